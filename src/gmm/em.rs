@@ -1,0 +1,334 @@
+//! Expectation–maximisation for a full-covariance GMM (paper Table 2, steps 1–2;
+//! ALGORITHM.md §2).
+//!
+//! E-step, in log space: ln r_nk = ln π_k + ln N(ξ_n; μ_k, Σ_k) − ln Σ_j π_j N(ξ_n; μ_j, Σ_j),
+//! with ln N from the Cholesky factor of Σ_k (no inverse) and the denominator by log-sum-exp.
+//!
+//! M-step: N_k = Σ_n r_nk, π_k = N_k / N, μ_k = Σ_n r_nk ξ_n / N_k,
+//! Σ_k = Σ_n r_nk (ξ_n − μ_k)(ξ_n − μ_k)ᵀ / N_k + diag(ε), where ε is the regulariser
+//! ([`Regularization`]): by default relative to each dimension's data variance, because time
+//! and space have different units (ALGORITHM.md writes ε I; per-dimension ε is the same idea
+//! made unit-safe). Adding ε is the exact maximiser of the expected log-likelihood penalised by
+//! −½ N_k tr(diag(ε) Σ_k⁻¹), so no covariance can go singular.
+//!
+//! Stop when the relative change of the log-likelihood |ΔL| / |L| falls below `tolerance`, or
+//! after `max_iterations`. Components come out sorted by time mean.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{init, FitError, Gmm, Samples};
+use crate::linalg::{log_sum_exp, symmetrize, FactoredGaussian};
+
+/// How the initial mixture is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Init {
+    /// Split [t_min, t_max] into K equal bins (deterministic; the default for trajectories).
+    Time,
+    /// k-means++ seeding then Lloyd iterations, with [`EmParams::seed`].
+    Kmeans,
+}
+
+/// The covariance regulariser added to the diagonal after every M-step.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase", tag = "kind", content = "value")]
+pub enum Regularization {
+    /// ε_d = value · Var(ξ_d) per dimension d (default 1e-4).
+    Relative(f64),
+    /// ε_d = value for every dimension (scikit-learn's `reg_covar`).
+    Absolute(f64),
+}
+
+/// EM settings. Build with [`EmParams::default`] and the `with_*` methods.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EmParams {
+    /// Initialisation.
+    pub init: Init,
+    /// Seed of the k-means++ initialisation.
+    pub seed: u64,
+    /// Relative log-likelihood change that stops EM.
+    pub tolerance: f64,
+    /// Most EM iterations.
+    pub max_iterations: usize,
+    /// Covariance regulariser.
+    pub regularization: Regularization,
+}
+
+impl Default for EmParams {
+    fn default() -> Self {
+        Self { init: Init::Time, seed: 0, tolerance: 1e-8, max_iterations: 500, regularization: Regularization::Relative(1e-4) }
+    }
+}
+
+impl EmParams {
+    /// Sets the initialisation.
+    #[must_use]
+    pub fn with_init(mut self, init: Init) -> Self {
+        self.init = init;
+        self
+    }
+
+    /// Sets the k-means++ seed.
+    #[must_use]
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// Sets the stopping tolerance.
+    #[must_use]
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+
+    /// Sets the iteration cap.
+    #[must_use]
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Self {
+        self.max_iterations = max_iterations;
+        self
+    }
+
+    /// Sets the regulariser.
+    #[must_use]
+    pub fn with_regularization(mut self, regularization: Regularization) -> Self {
+        self.regularization = regularization;
+        self
+    }
+
+    /// Checks every parameter once, so the EM loop can trust them.
+    ///
+    /// # Errors
+    /// [`FitError::InvalidParameter`] naming the parameter.
+    pub fn validate(&self) -> Result<(), FitError> {
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(FitError::InvalidParameter { name: "tolerance", reason: format!("{} is not a number ≥ 0", self.tolerance) });
+        }
+        if self.max_iterations == 0 || self.max_iterations > 100_000 {
+            return Err(FitError::InvalidParameter { name: "max_iterations", reason: format!("{} is outside 1..=100000", self.max_iterations) });
+        }
+        let (Regularization::Relative(r) | Regularization::Absolute(r)) = self.regularization;
+        if !(r.is_finite() && r > 0.0) {
+            return Err(FitError::InvalidParameter { name: "regularization", reason: format!("{r} is not a positive number") });
+        }
+        Ok(())
+    }
+
+    /// The regulariser ε_d for each dimension of `samples`.
+    pub(crate) fn regularizer(&self, samples: &Samples) -> Vec<f64> {
+        match self.regularization {
+            Regularization::Absolute(r) => vec![r; samples.dim()],
+            Regularization::Relative(r) => {
+                let (_, var) = samples.mean_and_variance();
+                // A dimension with no spread still gets a tiny positive ε.
+                let floor = var.iter().copied().fold(0.0, f64::max).max(1.0) * 1e-12;
+                var.iter().map(|&v| (r * v).max(floor)).collect()
+            }
+        }
+    }
+}
+
+/// What a fit did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EmReport {
+    /// EM iterations run.
+    pub iterations: usize,
+    /// `true` when the tolerance was met before `max_iterations`.
+    pub converged: bool,
+    /// Final total log-likelihood.
+    pub log_likelihood: f64,
+    /// Log-likelihood after each iteration's E-step (of the parameters before the M-step).
+    pub history: Vec<f64>,
+    /// The regulariser used, per dimension.
+    pub regularizer: Vec<f64>,
+}
+
+/// Checks K against the data.
+pub(crate) fn check_k(k: usize, samples: &Samples) -> Result<(), FitError> {
+    if k == 0 {
+        return Err(FitError::ZeroComponents);
+    }
+    if k > samples.len() {
+        return Err(FitError::TooManyComponents { k, samples: samples.len() });
+    }
+    Ok(())
+}
+
+/// Fits a K-component GMM to `samples` by EM.
+///
+/// # Errors
+/// [`FitError`] for bad K or parameters, or data that EM cannot fit (empty time bin,
+/// collapsed component, non-finite log-likelihood).
+pub fn fit(samples: &Samples, k: usize, params: &EmParams) -> Result<(Gmm, EmReport), FitError> {
+    params.validate()?;
+    check_k(k, samples)?;
+    let reg = params.regularizer(samples);
+    let start = match params.init {
+        Init::Time => init::time_bins(samples, k, &reg)?,
+        Init::Kmeans => init::kmeans_plus_plus(samples, k, &reg, params.seed)?,
+    };
+    run(samples, start, params, reg)
+}
+
+/// EM iterations from a given mixture.
+///
+/// # Errors
+/// As [`fit`].
+pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Result<(Gmm, EmReport), FitError> {
+    let k = gmm.n_components();
+    let mut resp = vec![0.0; samples.len() * k];
+    let mut history = Vec::new();
+    let mut converged = false;
+    let mut previous = f64::NEG_INFINITY;
+    let mut iterations = 0;
+    for iteration in 0..params.max_iterations {
+        let ll = e_step(samples, &gmm, &mut resp, &reg)?;
+        if !ll.is_finite() {
+            return Err(FitError::NonFinite { iteration });
+        }
+        history.push(ll);
+        iterations = iteration + 1;
+        if iteration > 0 && (ll - previous).abs() <= params.tolerance * ll.abs().max(f64::MIN_POSITIVE) {
+            converged = true;
+            break;
+        }
+        previous = ll;
+        gmm = m_step(samples, &resp, k, &reg)?;
+    }
+    let log_likelihood = if converged { *history.last().unwrap_or(&f64::NAN) } else { gmm.log_likelihood(samples)? };
+    if !log_likelihood.is_finite() {
+        return Err(FitError::NonFinite { iteration: iterations });
+    }
+    Ok((gmm, EmReport { iterations, converged, log_likelihood, history, regularizer: reg }))
+}
+
+/// E-step: fills `resp` (row-major `n × K`) and returns the total log-likelihood.
+pub(crate) fn e_step(samples: &Samples, gmm: &Gmm, resp: &mut [f64], reg: &[f64]) -> Result<f64, FitError> {
+    let k = gmm.n_components();
+    let factored: Vec<FactoredGaussian> = gmm
+        .means()
+        .iter()
+        .zip(gmm.covariances())
+        .enumerate()
+        .map(|(c, (m, s))| FactoredGaussian::new(m, s).ok_or(FitError::NotPositiveDefinite { component: c, regularizer: reg[0] }))
+        .collect::<Result<_, _>>()?;
+    let log_priors: Vec<f64> = gmm.priors().iter().map(|p| p.ln()).collect();
+    let mut total = 0.0;
+    for (x, r) in samples.rows().zip(resp.chunks_exact_mut(k)) {
+        for c in 0..k {
+            r[c] = log_priors[c] + factored[c].log_pdf(x);
+        }
+        let norm = log_sum_exp(r);
+        total += norm;
+        for v in r.iter_mut() {
+            *v = (*v - norm).exp();
+        }
+    }
+    Ok(total)
+}
+
+/// M-step from responsibilities (row-major `n × K`).
+pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Result<Gmm, FitError> {
+    let dim = samples.dim();
+    let n = samples.len() as f64;
+    let mut weight = vec![0.0; k];
+    let mut means = vec![DVector::<f64>::zeros(dim); k];
+    for (x, r) in samples.rows().zip(resp.chunks_exact(k)) {
+        for c in 0..k {
+            weight[c] += r[c];
+            for d in 0..dim {
+                means[c][d] += r[c] * x[d];
+            }
+        }
+    }
+    for c in 0..k {
+        // A component whose weight is below a few samples' worth has collapsed.
+        if !(weight[c] > 1e-10 * n) {
+            return Err(FitError::EmptyComponent { component: c });
+        }
+        means[c] /= weight[c];
+    }
+    let mut covs = vec![DMatrix::<f64>::zeros(dim, dim); k];
+    let mut diff = [0.0f64; crate::MAX_JOINT_DIM];
+    for (x, r) in samples.rows().zip(resp.chunks_exact(k)) {
+        for c in 0..k {
+            for d in 0..dim {
+                diff[d] = x[d] - means[c][d];
+            }
+            let cov = &mut covs[c];
+            for i in 0..dim {
+                let ri = r[c] * diff[i];
+                for j in 0..=i {
+                    cov[(i, j)] += ri * diff[j];
+                }
+            }
+        }
+    }
+    for c in 0..k {
+        let cov = &mut covs[c];
+        for i in 0..dim {
+            for j in 0..=i {
+                let v = cov[(i, j)] / weight[c];
+                cov[(i, j)] = v;
+                cov[(j, i)] = v;
+            }
+            cov[(i, i)] += reg[i];
+        }
+        symmetrize(cov);
+    }
+    let priors = weight.iter().map(|w| w / n).collect();
+    Ok(Gmm::from_parts_unchecked(priors, means, covs))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two noisy line pieces in (t, x, y).
+    fn two_strokes() -> Samples {
+        let mut data = Vec::new();
+        for i in 0..200 {
+            let t = i as f64 / 199.0;
+            let wiggle = ((i * 7919) % 101) as f64 / 101.0 - 0.5;
+            let (x, y) = if t < 0.5 { (t, 2.0 * t) } else { (t, 2.0 - 2.0 * t) };
+            data.extend([t, x + 0.01 * wiggle, y - 0.01 * wiggle]);
+        }
+        Samples::new(3, data).unwrap()
+    }
+
+    #[test]
+    fn log_likelihood_never_decreases_and_components_are_time_ordered() {
+        let s = two_strokes();
+        for init in [Init::Time, Init::Kmeans] {
+            let (gmm, report) = fit(&s, 4, &EmParams::default().with_init(init).with_seed(7)).unwrap();
+            for w in report.history.windows(2) {
+                assert!(w[1] >= w[0] - 1e-9 * w[0].abs(), "{init:?}: {} then {}", w[0], w[1]);
+            }
+            let t = gmm.time_means();
+            assert!(t.windows(2).all(|w| w[0] <= w[1]), "{t:?}");
+            assert!((gmm.priors().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!(gmm.covariances().iter().all(crate::linalg::is_symmetric_positive_definite));
+        }
+    }
+
+    #[test]
+    fn responsibilities_sum_to_one() {
+        let s = two_strokes();
+        let (gmm, _) = fit(&s, 3, &EmParams::default()).unwrap();
+        let mut resp = vec![0.0; s.len() * 3];
+        let reg = EmParams::default().regularizer(&s);
+        e_step(&s, &gmm, &mut resp, &reg).unwrap();
+        for r in resp.chunks_exact(3) {
+            assert!((r.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_k_and_parameters_are_named() {
+        let s = two_strokes();
+        assert_eq!(fit(&s, 0, &EmParams::default()).unwrap_err(), FitError::ZeroComponents);
+        assert!(matches!(fit(&s, 201, &EmParams::default()), Err(FitError::TooManyComponents { k: 201, samples: 200 })));
+        let bad = EmParams::default().with_tolerance(f64::NAN);
+        assert!(matches!(fit(&s, 2, &bad), Err(FitError::InvalidParameter { name: "tolerance", .. })));
+    }
+}

@@ -1,0 +1,239 @@
+//! Gaussian mixture regression: the reproduction ξ̂(t) of a GMM (paper §3, "execution";
+//! ALGORITHM.md §3).
+//!
+//! For input time t, with s_k = Σ_tt,k:
+//!
+//! ```text
+//! β_k(t) = π_k N(t; μ_t,k, s_k) / Σ_j π_j N(t; μ_t,j, s_j)          (responsibility)
+//! m_k(t) = μ_s,k + Σ_st,k (t − μ_t,k) / s_k                          (conditional mean)
+//! ξ̂(t)   = Σ_k β_k(t) m_k(t)
+//! Σ̂(t)   = Σ_k β_k(t) (Σ_ss,k − Σ_st,k Σ_ts,k / s_k + m_k m_kᵀ) − ξ̂ ξ̂ᵀ
+//! ```
+//!
+//! β is computed in log space (log-sum-exp): far from every component the plain form
+//! underflows to 0/0. [`Gmr`] precomputes everything that does not depend on t, so one query
+//! costs O(K D²) with no allocation.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::gmm::Gmm;
+use crate::linalg::LN_2PI;
+
+/// One component conditioned on time.
+#[derive(Debug, Clone, PartialEq)]
+struct Conditional {
+    mu_t: f64,
+    /// 1 / s_k.
+    inv_s: f64,
+    /// ln π_k − ½ ln(2π s_k).
+    log_weight: f64,
+    mu_s: DVector<f64>,
+    /// Σ_st,k / s_k.
+    slope: DVector<f64>,
+    /// Σ_ss,k − Σ_st,k Σ_ts,k / s_k.
+    covariance: DMatrix<f64>,
+}
+
+/// A GMM prepared for regression of position on time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gmr {
+    parts: Vec<Conditional>,
+    spatial_dim: usize,
+}
+
+/// A reproduction sampled at given times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reproduction {
+    /// Query times.
+    pub t: Vec<f64>,
+    /// Means ξ̂(t), `n × D`.
+    pub mean: DMatrix<f64>,
+    /// Covariances Σ̂(t), one `D × D` per time.
+    pub covariance: Vec<DMatrix<f64>>,
+    /// Activations β_k(t), `n × K`.
+    pub beta: DMatrix<f64>,
+}
+
+impl Gmr {
+    /// Prepares `gmm` for regression.
+    pub fn new(gmm: &Gmm) -> Self {
+        let d = gmm.spatial_dim();
+        let parts = gmm
+            .priors()
+            .iter()
+            .zip(gmm.means())
+            .zip(gmm.covariances())
+            .map(|((&pi, mu), sigma)| {
+                let s = sigma[(0, 0)];
+                let sigma_st = sigma.view((1, 0), (d, 1)).column(0).into_owned();
+                let slope = &sigma_st / s;
+                let covariance = sigma.view((1, 1), (d, d)) - &slope * sigma_st.transpose();
+                Conditional {
+                    mu_t: mu[0],
+                    inv_s: 1.0 / s,
+                    log_weight: pi.ln() - 0.5 * (LN_2PI + s.ln()),
+                    mu_s: mu.rows(1, d).into_owned(),
+                    slope,
+                    covariance,
+                }
+            })
+            .collect();
+        Self { parts, spatial_dim: d }
+    }
+
+    /// Number of components K.
+    pub fn n_components(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Spatial dimension D.
+    pub fn spatial_dim(&self) -> usize {
+        self.spatial_dim
+    }
+
+    /// ln(π_k N(t; μ_t,k, s_k)) for every k, written into `out` (length K).
+    #[inline]
+    pub fn log_activations_into(&self, t: f64, out: &mut [f64]) {
+        for (o, p) in out.iter_mut().zip(&self.parts) {
+            let dt = t - p.mu_t;
+            *o = p.log_weight - 0.5 * dt * dt * p.inv_s;
+        }
+    }
+
+    /// β_k(t) for every k, written into `out` (length K); they sum to 1.
+    #[inline]
+    pub fn beta_into(&self, t: f64, out: &mut [f64]) {
+        self.log_activations_into(t, out);
+        let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut sum = 0.0;
+        for v in out.iter_mut() {
+            *v = (*v - m).exp();
+            sum += *v;
+        }
+        for v in out.iter_mut() {
+            *v /= sum;
+        }
+    }
+
+    /// Conditional mean m_k(t) of component k, written into `out` (length D).
+    #[inline]
+    pub fn component_mean_into(&self, k: usize, t: f64, out: &mut [f64]) {
+        let p = &self.parts[k];
+        let dt = t - p.mu_t;
+        for (d, o) in out.iter_mut().enumerate() {
+            *o = p.mu_s[d] + p.slope[d] * dt;
+        }
+    }
+
+    /// ξ̂(t), written into `out` (length D); `beta` is scratch space of length K.
+    #[inline]
+    pub fn mean_into(&self, t: f64, beta: &mut [f64], out: &mut [f64]) {
+        self.beta_into(t, beta);
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for (p, &b) in self.parts.iter().zip(beta.iter()) {
+            let dt = t - p.mu_t;
+            for (d, o) in out.iter_mut().enumerate() {
+                *o += b * (p.mu_s[d] + p.slope[d] * dt);
+            }
+        }
+    }
+
+    /// ξ̂(t) at one time.
+    pub fn mean_at(&self, t: f64) -> DVector<f64> {
+        let mut beta = vec![0.0; self.parts.len()];
+        let mut out = DVector::zeros(self.spatial_dim);
+        self.mean_into(t, &mut beta, out.as_mut_slice());
+        out
+    }
+
+    /// Means at many times, row-major `n × D`, into `out` (length n·D).
+    pub fn means_into(&self, times: &[f64], out: &mut [f64]) {
+        let d = self.spatial_dim;
+        let mut beta = vec![0.0; self.parts.len()];
+        for (t, o) in times.iter().zip(out.chunks_exact_mut(d)) {
+            self.mean_into(*t, &mut beta, o);
+        }
+    }
+
+    /// Mean, covariance and β at every time in `times`.
+    pub fn predict(&self, times: &[f64]) -> Reproduction {
+        let (d, k) = (self.spatial_dim, self.parts.len());
+        let mut mean = DMatrix::zeros(times.len(), d);
+        let mut beta = DMatrix::zeros(times.len(), k);
+        let mut covariance = Vec::with_capacity(times.len());
+        let mut b = vec![0.0; k];
+        let mut m = DVector::zeros(d);
+        for (i, &t) in times.iter().enumerate() {
+            self.beta_into(t, &mut b);
+            let mut xi = DVector::<f64>::zeros(d);
+            let mut second = DMatrix::<f64>::zeros(d, d);
+            for (c, p) in self.parts.iter().enumerate() {
+                self.component_mean_into(c, t, m.as_mut_slice());
+                xi += b[c] * &m;
+                second += b[c] * (&p.covariance + &m * m.transpose());
+                beta[(i, c)] = b[c];
+            }
+            let mut cov = second - &xi * xi.transpose();
+            crate::linalg::symmetrize(&mut cov);
+            mean.row_mut(i).copy_from(&xi.transpose());
+            covariance.push(cov);
+        }
+        Reproduction { t: times.to_vec(), mean, covariance, beta }
+    }
+}
+
+/// `n` times evenly spaced over `[t0, t1]` (both ends included; `n = 1` gives `t0`).
+pub fn linspace(t0: f64, t1: f64, n: usize) -> Vec<f64> {
+    match n {
+        0 => Vec::new(),
+        1 => vec![t0],
+        _ => (0..n).map(|i| t0 + (t1 - t0) * i as f64 / (n - 1) as f64).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gmm::{fit, EmParams, Samples};
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn one_component_gmr_is_the_regression_line_of_its_samples() {
+        // Samples scattered about x = 2 + 3t, y = −t.
+        let mut data = Vec::new();
+        for i in 0..101 {
+            let t = i as f64 / 100.0;
+            let e = ((i * 37) % 17) as f64 / 17.0 - 0.5;
+            data.extend([t, 2.0 + 3.0 * t + 0.1 * e, -t + 0.05 * e * e]);
+        }
+        let s = Samples::new(3, data).unwrap();
+        let (gmm, _) = fit(&s, 1, &EmParams::default()).unwrap();
+        let gmr = Gmr::new(&gmm);
+        // Ordinary least squares of each axis on t.
+        let n = s.len() as f64;
+        let mt = s.rows().map(|r| r[0]).sum::<f64>() / n;
+        for axis in 1..3 {
+            let my = s.rows().map(|r| r[axis]).sum::<f64>() / n;
+            let sty: f64 = s.rows().map(|r| (r[0] - mt) * (r[axis] - my)).sum();
+            let stt: f64 = s.rows().map(|r| (r[0] - mt).powi(2)).sum();
+            // The regulariser adds ε to s_tt, so the slope is OLS shrunk by stt/(stt + nε).
+            let eps = EmParams::default().regularizer(&s)[0];
+            let slope = sty / (stt + n * eps);
+            for t in [0.0, 0.3, 1.0] {
+                assert_relative_eq!(gmr.mean_at(t)[axis - 1], my + slope * (t - mt), epsilon = 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn beta_sums_to_one_even_far_from_every_component() {
+        let s = Samples::new(3, (0..60).flat_map(|i| [i as f64, (i % 7) as f64, (i % 5) as f64]).collect()).unwrap();
+        let (gmm, _) = fit(&s, 3, &EmParams::default()).unwrap();
+        let gmr = Gmr::new(&gmm);
+        let r = gmr.predict(&[-1e6, 0.0, 30.0, 1e6]);
+        for i in 0..4 {
+            assert_relative_eq!(r.beta.row(i).sum(), 1.0, epsilon = 1e-12);
+            assert!(r.mean.row(i).iter().all(|v| v.is_finite()));
+        }
+    }
+}

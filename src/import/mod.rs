@@ -1,0 +1,159 @@
+//! Importers: bytes in, a validated [`DemoSet`] out.
+//!
+//! The core never opens files: the CLI reads them, the browser hands over an `ArrayBuffer`, and
+//! both call [`import_bytes`] with a `source` name used in error messages. Formats:
+//!
+//! | format | detected by | layout |
+//! | --- | --- | --- |
+//! | JSON | `.json`, or a first non-blank byte `{` | `{"name", "dt": s\|null, "demos": [{"t"?: [...], "x": [[x, y(, z)], ...]}]}` |
+//! | CSV  | `.csv` | one demo per file, header `t,x,y[,z]` (`t` optional) |
+//! | MAT  | `.mat`, or the `MATLAB 5.0 MAT-file` header | LASA (`demos{i}.pos`, `.t`, `dt`), PbDlib 2Dletters (`demos{i}.pos`), ds-opt 3D (`data{i}` 6×T, `dt`) |
+//!
+//! Inputs larger than [`MAX_INPUT_BYTES`] are refused before anything is parsed.
+
+mod csv;
+mod json;
+mod mat;
+
+pub use self::csv::from_csv;
+pub use self::json::{from_json, to_json};
+pub use self::mat::from_mat;
+
+use crate::demos::{DemoError, DemoSet};
+
+/// Largest input accepted by the importers: 64 MiB (a LASA shape is 0.35 MB).
+pub const MAX_INPUT_BYTES: usize = 64 * 1024 * 1024;
+
+/// Why bytes could not be read as demonstrations. `file` is the file name (or a label).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ImportError {
+    /// The input is empty.
+    #[error("{file}: the file is empty; give a JSON, CSV or .mat file with demonstrations")]
+    Empty {
+        /// File name.
+        file: String,
+    },
+    /// The input exceeds [`MAX_INPUT_BYTES`].
+    #[error("{file}: {bytes} bytes is over the {limit}-byte input limit; split the demonstrations into smaller files or resample them")]
+    TooLarge {
+        /// File name.
+        file: String,
+        /// Its size.
+        bytes: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The format could not be told from the name or content.
+    #[error("{file}: unknown format; use a .json, .csv or .mat file")]
+    UnknownFormat {
+        /// File name.
+        file: String,
+    },
+    /// Syntax or shape error in JSON.
+    #[error("{file}: line {line}, column {column}: {reason}")]
+    Json {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// Error in a CSV file.
+    #[error("{file}: line {line}: {reason}")]
+    Csv {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// Error in a MAT file.
+    #[error("{file}: {reason}")]
+    Mat {
+        /// File name.
+        file: String,
+        /// What is wrong, where (byte offset or variable) and how to fix it.
+        reason: String,
+    },
+    /// The file parsed, but its demonstrations are not usable.
+    #[error("{file}: {error}")]
+    Demos {
+        /// File name.
+        file: String,
+        /// What is wrong with the demonstrations.
+        error: DemoError,
+    },
+}
+
+/// A file format the importers understand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Demonstration-set JSON.
+    Json,
+    /// One demo per CSV file.
+    Csv,
+    /// MATLAB v5 `.mat`.
+    Mat,
+}
+
+impl Format {
+    /// Tells the format from the file name's extension, then from the content.
+    pub fn detect(source: &str, bytes: &[u8]) -> Option<Self> {
+        let lower = source.to_ascii_lowercase();
+        if lower.ends_with(".json") {
+            return Some(Self::Json);
+        }
+        if lower.ends_with(".csv") {
+            return Some(Self::Csv);
+        }
+        if lower.ends_with(".mat") || bytes.starts_with(b"MATLAB 5.0 MAT-file") {
+            return Some(Self::Mat);
+        }
+        match bytes.iter().find(|b| !b.is_ascii_whitespace()) {
+            Some(b'{') => Some(Self::Json),
+            Some(b) if b.is_ascii_alphabetic() => Some(Self::Csv),
+            _ => None,
+        }
+    }
+}
+
+/// Reads demonstrations from the bytes of a file called `source`, in any supported format.
+///
+/// # Errors
+/// An [`ImportError`] that names `source`, the place in it and a fix.
+pub fn import_bytes(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
+    check_size(source, bytes)?;
+    match Format::detect(source, bytes) {
+        Some(Format::Json) => from_json(source, bytes),
+        Some(Format::Csv) => from_csv(source, bytes),
+        Some(Format::Mat) => from_mat(source, bytes),
+        None => Err(ImportError::UnknownFormat { file: source.to_owned() }),
+    }
+}
+
+/// Refuses empty and oversized inputs before any parsing.
+pub(crate) fn check_size(source: &str, bytes: &[u8]) -> Result<(), ImportError> {
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(ImportError::Empty { file: source.to_owned() });
+    }
+    if bytes.len() > MAX_INPUT_BYTES {
+        return Err(ImportError::TooLarge { file: source.to_owned(), bytes: bytes.len(), limit: MAX_INPUT_BYTES });
+    }
+    Ok(())
+}
+
+/// The file stem of `source`, used as the set's name when the file has none.
+pub(crate) fn stem(source: &str) -> String {
+    let base = source.rsplit(['/', '\\']).next().unwrap_or(source);
+    base.rsplit_once('.').map_or(base, |(s, _)| s).to_owned()
+}
+
+/// Wraps a [`DemoError`] with the file name.
+pub(crate) fn demos_error(source: &str) -> impl Fn(DemoError) -> ImportError + '_ {
+    move |error| ImportError::Demos { file: source.to_owned(), error }
+}

@@ -1,0 +1,130 @@
+//! Small numerical helpers shared by EM, GMR and transfer.
+//!
+//! - `log_sum_exp`: ln Σ exp(a_i) = m + ln Σ exp(a_i − m), m = max a_i, so that responsibilities
+//!   far from every component neither underflow to 0/0 nor overflow.
+//! - Cholesky factors instead of inverses: a Gaussian log-density needs ln det Σ = 2 Σ ln L_ii
+//!   and the Mahalanobis term ‖L⁻¹(x − μ)‖², one triangular solve.
+
+use nalgebra::{DMatrix, DVector};
+
+/// ln 2π.
+pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// ln Σ exp(a_i), stable for any finite inputs; `-inf` for an empty slice.
+pub fn log_sum_exp(a: &[f64]) -> f64 {
+    let m = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !m.is_finite() {
+        return m;
+    }
+    m + a.iter().map(|&v| (v - m).exp()).sum::<f64>().ln()
+}
+
+/// Lower Cholesky factor of a symmetric matrix, or `None` if it is not positive definite
+/// (or holds a non-finite value).
+pub fn cholesky_lower(sigma: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    if sigma.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    nalgebra::Cholesky::new(sigma.clone()).map(|c| c.unpack())
+}
+
+/// `true` when `sigma` is square, symmetric to a relative `1e-9` and positive definite.
+pub fn is_symmetric_positive_definite(sigma: &DMatrix<f64>) -> bool {
+    if !sigma.is_square() {
+        return false;
+    }
+    let scale = sigma.amax().max(f64::MIN_POSITIVE);
+    let n = sigma.nrows();
+    for i in 0..n {
+        for j in 0..i {
+            if (sigma[(i, j)] - sigma[(j, i)]).abs() > 1e-9 * scale {
+                return false;
+            }
+        }
+    }
+    cholesky_lower(sigma).is_some()
+}
+
+/// Makes a matrix exactly symmetric: (Σ + Σᵀ)/2.
+pub fn symmetrize(sigma: &mut DMatrix<f64>) {
+    let n = sigma.nrows();
+    for i in 0..n {
+        for j in 0..i {
+            let v = 0.5 * (sigma[(i, j)] + sigma[(j, i)]);
+            sigma[(i, j)] = v;
+            sigma[(j, i)] = v;
+        }
+    }
+}
+
+/// A Gaussian in factored form, ready for many log-density evaluations.
+#[derive(Debug, Clone)]
+pub struct FactoredGaussian {
+    mean: DVector<f64>,
+    /// Lower Cholesky factor, row-major, `dim × dim`.
+    chol: Vec<f64>,
+    /// −½ (dim ln 2π + ln det Σ).
+    log_norm: f64,
+}
+
+impl FactoredGaussian {
+    /// Factors N(μ, Σ); `None` when Σ is not positive definite.
+    pub fn new(mean: &DVector<f64>, sigma: &DMatrix<f64>) -> Option<Self> {
+        let l = cholesky_lower(sigma)?;
+        let dim = mean.len();
+        let mut chol = vec![0.0; dim * dim];
+        let mut log_det = 0.0;
+        for i in 0..dim {
+            log_det += 2.0 * l[(i, i)].ln();
+            for j in 0..=i {
+                chol[i * dim + j] = l[(i, j)];
+            }
+        }
+        Some(Self { mean: mean.clone(), chol, log_norm: -0.5 * (dim as f64 * LN_2PI + log_det) })
+    }
+
+    /// ln N(x; μ, Σ) for a point given as a slice of length `dim`.
+    #[inline]
+    pub fn log_pdf(&self, x: &[f64]) -> f64 {
+        let dim = self.mean.len();
+        // Forward substitution L z = x − μ; the Mahalanobis distance is ‖z‖².
+        let mut z = [0.0f64; crate::MAX_JOINT_DIM];
+        let mut maha = 0.0;
+        for i in 0..dim {
+            let row = &self.chol[i * dim..i * dim + i + 1];
+            let mut s = x[i] - self.mean[i];
+            for j in 0..i {
+                s -= row[j] * z[j];
+            }
+            z[i] = s / row[i];
+            maha += z[i] * z[i];
+        }
+        self.log_norm - 0.5 * maha
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn log_sum_exp_is_stable_far_out() {
+        assert_relative_eq!(log_sum_exp(&[-1000.0, -1000.0]), -1000.0 + 2f64.ln(), epsilon = 1e-12);
+        assert_relative_eq!(log_sum_exp(&[1000.0, 0.0]), 1000.0, epsilon = 1e-12);
+        assert_eq!(log_sum_exp(&[]), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn factored_log_pdf_matches_the_closed_form() {
+        let sigma = DMatrix::from_row_slice(2, 2, &[2.0, 0.6, 0.6, 1.0]);
+        let mean = DVector::from_vec(vec![1.0, -1.0]);
+        let g = FactoredGaussian::new(&mean, &sigma).unwrap();
+        let x = [0.3, 0.2];
+        let d = DVector::from_row_slice(&x) - &mean;
+        let inv = sigma.clone().try_inverse().unwrap();
+        let expected = -0.5 * (2.0 * LN_2PI + sigma.determinant().ln() + (d.transpose() * inv * &d)[(0, 0)]);
+        assert_relative_eq!(g.log_pdf(&x), expected, epsilon = 1e-12);
+        assert!(FactoredGaussian::new(&mean, &DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_none());
+    }
+}
