@@ -182,6 +182,32 @@ impl Gmr {
     }
 }
 
+/// A trajectory as JSON: `{"t": [n], "x": [n × D], "covariance"?: [n × D × D], "beta"?: [n × K]}`,
+/// the output of `mkt reproduce` and the `trajectory` objects of `mkt transfer`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrajectoryJson {
+    /// Times.
+    pub t: Vec<f64>,
+    /// Positions, one row per time.
+    pub x: Vec<Vec<f64>>,
+    /// Covariances Σ̂(t), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance: Option<Vec<Vec<Vec<f64>>>>,
+    /// Activations β_k(t), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<Vec<Vec<f64>>>,
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+impl From<&Reproduction> for TrajectoryJson {
+    fn from(r: &Reproduction) -> Self {
+        Self { t: r.t.clone(), x: rows(&r.mean), covariance: Some(r.covariance.iter().map(rows).collect()), beta: Some(rows(&r.beta)) }
+    }
+}
+
 /// `n` times evenly spaced over `[t0, t1]` (both ends included; `n = 1` gives `t0`).
 pub fn linspace(t0: f64, t1: f64, n: usize) -> Vec<f64> {
     match n {

@@ -1,10 +1,49 @@
 //! `mkt`: the MKT-GMM command line. It parses arguments, reads files, calls the core and
-//! writes the result; nothing else.
+//! writes the result; nothing else. Exit codes: 0 success, 2 bad input, 1 internal failure.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod fit;
+#[cfg(not(target_arch = "wasm32"))]
+mod io;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
 
 #[cfg(not(target_arch = "wasm32"))]
+#[derive(Debug, clap::Parser)]
+#[command(name = "mkt", version, about = "MKT-GMM: learn a motion from demonstrations and transfer it to new via-points")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Align demonstrations and fit a GMM over (t, x, y[, z]).
+    Fit(fit::FitArgs),
+    /// Reproduce a model by GMR: mean, covariance and activations over time.
+    Reproduce(fit::ReproduceArgs),
+}
+
+#[cfg(not(target_arch = "wasm32"))]
 fn main() {
-    std::process::exit(0)
+    use clap::Parser;
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version exit 0; usage errors are bad input (2).
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            std::process::exit(code);
+        }
+    };
+    let result = match &cli.command {
+        Command::Fit(a) => fit::fit(a),
+        Command::Reproduce(a) => fit::reproduce(a),
+    };
+    if let Err(e) = result {
+        eprintln!("{e}");
+        std::process::exit(e.exit_code());
+    }
 }

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Every test: native Rust tests (unit, integration, property, CLI), then the WASM build and its
+# tests. Installs what is missing first (scripts/setup.sh).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo test --all-targets

@@ -1,0 +1,123 @@
+//! `mkt fit` and `mkt reproduce`.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use mkt_gmm::align::AlignParams;
+use mkt_gmm::gmm::{EmParams, Init, KChoice};
+use mkt_gmm::gmr::TrajectoryJson;
+use mkt_gmm::model::{FitParams, Model};
+
+use crate::io::{read_demos, read_model, write_output, CliError, CliResult};
+
+/// K on the command line: a number or `auto`.
+#[derive(Debug, Clone, Copy)]
+pub struct KArg(pub KChoice);
+
+impl std::str::FromStr for KArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(Self(KChoice::AUTO));
+        }
+        s.parse::<usize>().map(|k| Self(KChoice::Fixed(k))).map_err(|_| format!("`{s}` is not a number of components or `auto`"))
+    }
+}
+
+/// EM initialisation on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum InitArg {
+    /// K equal time bins (deterministic).
+    Time,
+    /// k-means++ with `--seed`.
+    Kmeans,
+}
+
+/// Learning options shared by `fit`, `transfer`, `compare` and `bench`.
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// Number of components, or `auto` (BIC over 2..=15).
+    #[arg(long, default_value = "auto")]
+    pub k: KArg,
+    /// EM initialisation.
+    #[arg(long, value_enum, default_value = "time")]
+    pub init: InitArg,
+    /// Seed of the k-means++ initialisation.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Samples per demo after alignment.
+    #[arg(long, default_value_t = mkt_gmm::align::DEFAULT_SAMPLES)]
+    pub samples: usize,
+    /// Align the demos by DTW to the demo of median duration before resampling.
+    #[arg(long)]
+    pub dtw: bool,
+}
+
+impl LearnArgs {
+    /// The core's fit parameters.
+    pub fn params(&self) -> FitParams {
+        let init = match self.init {
+            InitArg::Time => Init::Time,
+            InitArg::Kmeans => Init::Kmeans,
+        };
+        FitParams {
+            align: AlignParams { samples: self.samples, dtw: self.dtw, reference: None },
+            k: self.k.0,
+            em: EmParams::default().with_init(init).with_seed(self.seed),
+        }
+    }
+}
+
+/// Arguments of `mkt fit`.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Demonstration files: JSON, CSV (one demo per file) or MATLAB .mat.
+    #[arg(long, num_args = 1.., required = true)]
+    pub demos: Vec<PathBuf>,
+    #[command(flatten)]
+    pub learn: LearnArgs,
+    /// Where to write the model JSON.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `mkt fit`.
+pub fn fit(args: &FitArgs) -> CliResult<()> {
+    let set = read_demos(&args.demos)?;
+    let (model, _) = Model::fit(&set, &args.learn.params()).map_err(|e| CliError::BadInput(format!("{}: {e}", args.demos[0].display())))?;
+    write_output(Some(&args.out), &(model.to_json() + "\n"))?;
+    let fit = model.fit.as_ref().expect("a fitted model has fit info");
+    eprintln!(
+        "fitted K = {} on {} demos ({} iterations, log-likelihood {:.4}){}",
+        fit.k,
+        set.len(),
+        fit.iterations,
+        fit.log_likelihood,
+        if fit.bic.len() > 1 { format!(", BIC over K = {}..={}", fit.bic[0].k, fit.bic[fit.bic.len() - 1].k) } else { String::new() }
+    );
+    Ok(())
+}
+
+/// Arguments of `mkt reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Model JSON written by `mkt fit`.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Number of time samples over the model's time range.
+    #[arg(long, default_value_t = mkt_gmm::align::DEFAULT_SAMPLES)]
+    pub samples: usize,
+    /// Output file (stdout when absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `mkt reproduce`.
+pub fn reproduce(args: &ReproduceArgs) -> CliResult<()> {
+    if !(2..=mkt_gmm::align::MAX_SAMPLES).contains(&args.samples) {
+        return Err(CliError::BadInput(format!("--samples {} is outside 2..={}", args.samples, mkt_gmm::align::MAX_SAMPLES)));
+    }
+    let model = read_model(&args.model)?;
+    let traj = TrajectoryJson::from(&model.reproduce(args.samples));
+    write_output(args.out.as_deref(), &crate::io::to_json_line(&traj)?)
+}

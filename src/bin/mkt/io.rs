@@ -1,0 +1,118 @@
+//! File reading and writing for the CLI, and its error type.
+//!
+//! - Inputs are read whole, after a size check against [`mkt_gmm::import::MAX_INPUT_BYTES`],
+//!   so an oversized file is refused before anything is read.
+//! - Outputs are written to a temporary file in the target's folder and renamed into place, so
+//!   a failure never leaves a partial output file.
+//! - Exit codes: 0 success, 2 bad input (one line on stderr naming the file, the place and a
+//!   fix), 1 internal failure.
+
+use std::fmt::Display;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use mkt_gmm::demos::DemoSet;
+use mkt_gmm::import::{import_bytes, MAX_INPUT_BYTES};
+use mkt_gmm::model::Model;
+
+/// A failed command: what to print and which exit code to use.
+#[derive(Debug)]
+pub enum CliError {
+    /// The user's input is wrong (exit code 2).
+    BadInput(String),
+    /// Something failed that is not the user's input (exit code 1).
+    Internal(String),
+}
+
+impl CliError {
+    /// A bad-input error from anything displayable.
+    pub fn bad(e: impl Display) -> Self {
+        Self::BadInput(e.to_string())
+    }
+
+    /// The process exit code.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::BadInput(_) => 2,
+            Self::Internal(_) => 1,
+        }
+    }
+}
+
+impl Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::BadInput(m) => write!(f, "error: {m}"),
+            Self::Internal(m) => write!(f, "internal error: {m}"),
+        }
+    }
+}
+
+/// Result of a CLI step.
+pub type CliResult<T> = Result<T, CliError>;
+
+/// Reads a whole input file, refusing one over the importers' size limit before reading it.
+pub fn read_input(path: &Path) -> CliResult<Vec<u8>> {
+    let shown = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| CliError::BadInput(format!("{shown}: cannot read it ({e}); check the path")))?;
+    if meta.is_dir() {
+        return Err(CliError::BadInput(format!("{shown}: is a folder; give a file")));
+    }
+    if meta.len() > MAX_INPUT_BYTES as u64 {
+        return Err(CliError::BadInput(format!(
+            "{shown}: {} bytes is over the {MAX_INPUT_BYTES}-byte input limit; split or resample the data",
+            meta.len()
+        )));
+    }
+    std::fs::read(path).map_err(|e| CliError::BadInput(format!("{shown}: cannot read it ({e})")))
+}
+
+/// Reads a UTF-8 text input file.
+pub fn read_text(path: &Path) -> CliResult<String> {
+    String::from_utf8(read_input(path)?).map_err(|e| CliError::BadInput(format!("{}: not UTF-8 text ({e})", path.display())))
+}
+
+/// Reads one or more demonstration files into one set (several CSV files make one set).
+pub fn read_demos(paths: &[PathBuf]) -> CliResult<DemoSet> {
+    let mut sets = Vec::with_capacity(paths.len());
+    for p in paths {
+        let bytes = read_input(p)?;
+        sets.push(import_bytes(&p.display().to_string(), &bytes).map_err(CliError::bad)?);
+    }
+    let name = sets.first().map(|s| s.name.clone()).unwrap_or_default();
+    if sets.len() == 1 {
+        return Ok(sets.pop().expect("one set"));
+    }
+    DemoSet::concat(name, sets).map_err(|e| CliError::BadInput(format!("{}: {e}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))))
+}
+
+/// Reads a model JSON file.
+pub fn read_model(path: &Path) -> CliResult<Model> {
+    Model::from_json(&read_text(path)?).map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))
+}
+
+/// Writes `contents` to `path` atomically (temporary file, then rename), or to stdout for `None`.
+pub fn write_output(path: Option<&Path>, contents: &str) -> CliResult<()> {
+    match path {
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(contents.as_bytes()).and_then(|()| out.flush()).map_err(|e| CliError::Internal(format!("stdout: {e}")))
+        }
+        Some(path) => write_atomic(path, contents.as_bytes()),
+    }
+}
+
+/// Writes bytes to `path` through a temporary file in the same folder and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
+    let shown = path.display();
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display())))?;
+    tmp.write_all(bytes).and_then(|()| tmp.as_file().sync_all()).map_err(|e| CliError::Internal(format!("{shown}: write failed ({e})")))?;
+    tmp.persist(path).map_err(|e| CliError::BadInput(format!("{shown}: cannot replace it ({})", e.error)))?;
+    Ok(())
+}
+
+/// Serialises a value as pretty JSON, followed by a newline.
+pub fn to_json_line<T: serde::Serialize>(value: &T) -> CliResult<String> {
+    serde_json::to_string_pretty(value).map(|s| s + "\n").map_err(|e| CliError::Internal(format!("JSON output: {e}")))
+}
