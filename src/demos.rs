@@ -36,7 +36,9 @@ pub enum DemoError {
         expected: usize,
     },
     /// A point row has the wrong number of coordinates.
-    #[error("demo {demo}, sample {sample}: point has {got} coordinates, expected {expected}; every point of a demo must have the same length")]
+    #[error(
+        "demo {demo}, sample {sample}: point has {got} coordinates, expected {expected}; every point of a demo must have the same length"
+    )]
     RaggedPoint {
         /// Demo index.
         demo: usize,

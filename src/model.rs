@@ -194,13 +194,18 @@ impl Model {
     /// # Errors
     /// [`ModelError`] naming the place or the invalid part.
     pub fn from_json(text: &str) -> Result<Self, ModelError> {
-        let doc: ModelJson = serde_json::from_str(text).map_err(|e| ModelError::Json { line: e.line(), column: e.column(), reason: e.to_string() })?;
+        let doc: ModelJson =
+            serde_json::from_str(text).map_err(|e| ModelError::Json { line: e.line(), column: e.column(), reason: e.to_string() })?;
         if doc.schema_version != SCHEMA_VERSION {
             return Err(ModelError::Version(doc.schema_version));
         }
         let gmm = Gmm::try_from(&doc.gmm).map_err(|e| ModelError::Invalid(e.to_string()))?;
         if gmm.spatial_dim() != doc.dimension {
-            return Err(ModelError::Invalid(format!("`dimension` is {} but the means have {} spatial entries", doc.dimension, gmm.spatial_dim())));
+            return Err(ModelError::Invalid(format!(
+                "`dimension` is {} but the means have {} spatial entries",
+                doc.dimension,
+                gmm.spatial_dim()
+            )));
         }
         let [t0, t1] = doc.time_range;
         if !(t0.is_finite() && t1.is_finite() && t1 > t0) {

@@ -105,7 +105,10 @@ impl EmParams {
             return Err(FitError::InvalidParameter { name: "tolerance", reason: format!("{} is not a number ≥ 0", self.tolerance) });
         }
         if self.max_iterations == 0 || self.max_iterations > 100_000 {
-            return Err(FitError::InvalidParameter { name: "max_iterations", reason: format!("{} is outside 1..=100000", self.max_iterations) });
+            return Err(FitError::InvalidParameter {
+                name: "max_iterations",
+                reason: format!("{} is outside 1..=100000", self.max_iterations),
+            });
         }
         let (Regularization::Relative(r) | Regularization::Absolute(r)) = self.regularization;
         if !(r.is_finite() && r > 0.0) {

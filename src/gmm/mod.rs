@@ -55,7 +55,9 @@ pub enum FitError {
         component: usize,
     },
     /// A covariance is not positive definite even after regularisation.
-    #[error("component {component}: covariance is not positive definite; increase the regulariser (now {regularizer:e}) or use a smaller K")]
+    #[error(
+        "component {component}: covariance is not positive definite; increase the regulariser (now {regularizer:e}) or use a smaller K"
+    )]
     NotPositiveDefinite {
         /// Component index.
         component: usize,

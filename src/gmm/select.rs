@@ -54,7 +54,10 @@ pub fn fit_auto_k(samples: &Samples, choice: KChoice, params: &EmParams) -> Resu
         KChoice::Fixed(k) => (k, k),
         KChoice::Auto { min, max } => {
             if min == 0 || min > max {
-                return Err(FitError::InvalidParameter { name: "k", reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max") });
+                return Err(FitError::InvalidParameter {
+                    name: "k",
+                    reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max"),
+                });
             }
             (min, max.min(samples.len()))
         }

@@ -39,9 +39,7 @@ pub fn from_json(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
         file: source.to_owned(),
         line: e.line(),
         column: e.column(),
-        reason: format!(
-            "{e}; expected {{\"name\": ..., \"dt\": seconds or null, \"demos\": [{{\"t\": [...], \"x\": [[x, y], ...]}}]}}"
-        ),
+        reason: format!("{e}; expected {{\"name\": ..., \"dt\": seconds or null, \"demos\": [{{\"t\": [...], \"x\": [[x, y], ...]}}]}}"),
     })?;
     let raw = set.demos.into_iter().map(|d| RawDemo { t: d.t, x: d.x }).collect();
     DemoSet::new(set.name.unwrap_or_else(|| stem(source)), set.dt, raw).map_err(demos_error(source))
@@ -57,10 +55,7 @@ pub fn to_json(set: &DemoSet) -> String {
         demos: set
             .demos()
             .iter()
-            .map(|d| JsonDemo {
-                t: Some(d.t.clone()),
-                x: d.x.row_iter().map(|r| r.iter().copied().collect()).collect(),
-            })
+            .map(|d| JsonDemo { t: Some(d.t.clone()), x: d.x.row_iter().map(|r| r.iter().copied().collect()).collect() })
             .collect(),
     };
     serde_json::to_string(&out).expect("a demo set of finite numbers always serialises")

@@ -83,7 +83,8 @@ pub fn read_demos(paths: &[PathBuf]) -> CliResult<DemoSet> {
     if sets.len() == 1 {
         return Ok(sets.pop().expect("one set"));
     }
-    DemoSet::concat(name, sets).map_err(|e| CliError::BadInput(format!("{}: {e}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))))
+    DemoSet::concat(name, sets)
+        .map_err(|e| CliError::BadInput(format!("{}: {e}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))))
 }
 
 /// Reads a model JSON file.
@@ -106,7 +107,9 @@ pub fn write_output(path: Option<&Path>, contents: &str) -> CliResult<()> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
     let shown = path.display();
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display())))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
+        CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display()))
+    })?;
     tmp.write_all(bytes).and_then(|()| tmp.as_file().sync_all()).map_err(|e| CliError::Internal(format!("{shown}: write failed ({e})")))?;
     tmp.persist(path).map_err(|e| CliError::BadInput(format!("{shown}: cannot replace it ({})", e.error)))?;
     Ok(())
