@@ -130,6 +130,8 @@ pub fn align(set: &DemoSet, params: &AlignParams) -> Result<Aligned, FitError> {
 mod tests {
     use super::*;
     use crate::demos::RawDemo;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn demos_of_different_lengths_and_durations_share_one_axis() {

@@ -260,6 +260,8 @@ impl DemoSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn raw(points: &[[f64; 2]]) -> RawDemo {
         RawDemo { t: None, x: points.iter().map(|p| p.to_vec()).collect() }

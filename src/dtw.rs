@@ -102,6 +102,8 @@ pub fn align_to_reference(set: &DemoSet, reference: Option<usize>, n: usize) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn warping_a_time_distorted_copy_recovers_the_reference() {

@@ -222,6 +222,8 @@ mod tests {
     use super::*;
     use crate::gmm::{fit, EmParams, Samples};
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn one_component_gmr_is_the_regression_line_of_its_samples() {

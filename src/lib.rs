@@ -24,6 +24,7 @@ pub mod gmr;
 pub mod import;
 pub mod linalg;
 pub mod model;
+pub mod wasm;
 
 pub use error::{Error, Result};
 

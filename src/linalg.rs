@@ -107,6 +107,8 @@ impl FactoredGaussian {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn log_sum_exp_is_stable_far_out() {

@@ -286,6 +286,8 @@ pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     /// Two noisy line pieces in (t, x, y).
     fn two_strokes() -> Samples {

@@ -323,6 +323,8 @@ impl Gmm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn new_sorts_by_time_and_checks_parts() {

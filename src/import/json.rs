@@ -64,6 +64,8 @@ pub fn to_json(set: &DemoSet) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn reads_the_shared_schema_and_round_trips() {

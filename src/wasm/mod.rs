@@ -1,0 +1,209 @@
+//! WebAssembly bindings: the JavaScript face of the core, built by
+//! `wasm-pack build --target web` into the npm package `mkt-gmm` (`pkg/`).
+//!
+//! This module only **converts**: typed arrays ⇄ core types, small option and result objects
+//! through serde-wasm-bindgen, core errors → `JsError` (a JS `Error` whose `message` is the
+//! core's text). It holds no algorithm. It is the only place that imports wasm-bindgen and
+//! compiles only for `wasm32`.
+//!
+//! Conventions shared by every binding:
+//! - bulk data crosses as **row-major `Float64Array`**: an `n × D` array holds sample `i`,
+//!   coordinate `d` at index `i·D + d`; an `n × D × D` array holds matrix `i`, entry `(r, c)`
+//!   at `i·D² + r·D + c`. Every `///` doc states the shape (they become the `.d.ts` comments);
+//! - lengths and shapes are checked here, before the core is touched, and so are the sizes of
+//!   what a call would allocate ([`MAX_OUTPUT_VALUES`], [`MAX_FIT_CELLS`]): no input from JS,
+//!   however bad, may trap the module; after an error the next valid call works;
+//! - handles ([`demos::DemoSetHandle`] = JS `DemoSet`, [`model::ModelHandle`] = JS `Model`)
+//!   keep their data in WASM memory; JS calls `.free()` when it drops or replaces one (a
+//!   `FinalizationRegistry` frees forgotten ones eventually).
+//!
+//! Layout, one file per concept, so the transfer and UR5 bindings slot in beside them:
+//! [`demos`] (import, demo sets), [`model`] (fit, GMR, model JSON).
+#![cfg(target_arch = "wasm32")]
+
+pub mod demos;
+pub mod model;
+
+use wasm_bindgen::prelude::*;
+
+/// Largest number of `f64` values a single result may hold (64 Mi values = 512 MiB).
+pub const MAX_OUTPUT_VALUES: usize = 64 * 1024 * 1024;
+
+/// Largest `samples per demo × demos × (largest K + 1 + D)` a fit may need (EM keeps one
+/// responsibility per sample and component): 32 Mi values = 256 MiB.
+pub const MAX_FIT_CELLS: usize = 32 * 1024 * 1024;
+
+/// Installs `console_error_panic_hook` when the module is instantiated (`init`/`initSync`),
+/// so that a bug that panics prints its Rust message on the console.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+/// The crate version, e.g. `"0.1.0"`.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_owned()
+}
+
+/// A `JsError` with `message`.
+pub(crate) fn js_error(message: impl std::fmt::Display) -> JsError {
+    JsError::new(&message.to_string())
+}
+
+/// Checks that every value is finite; `cols` locates the bad one as (row, column).
+pub(crate) fn check_finite(what: &str, values: &[f64], cols: usize) -> Result<(), JsError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(js_error(format!(
+            "{what}: value {} at index {i} (row {}, column {}) is not a finite number; remove or replace NaN and ±Infinity",
+            js_number(values[i]),
+            i / cols.max(1),
+            i % cols.max(1)
+        ))),
+    }
+}
+
+/// `v` as JavaScript would print it (`NaN`, `Infinity`, `1e+300` style for huge values).
+pub(crate) fn js_number(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".to_owned()
+    } else if v.is_infinite() {
+        if v > 0.0 { "Infinity" } else { "-Infinity" }.to_owned()
+    } else if v != 0.0 && !(1e-6..1e21).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// Checks that a result of `count` values may be allocated.
+pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), JsError> {
+    match count {
+        Some(c) if c <= MAX_OUTPUT_VALUES => Ok(()),
+        _ => Err(js_error(format!("{what}: the result would hold more than {MAX_OUTPUT_VALUES} numbers; ask for fewer samples at a time"))),
+    }
+}
+
+/// Deserialises a small options object (`undefined`/`null` → the defaults). `fields` lists its
+/// JS field names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option
+/// would otherwise be ignored silently.
+pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(T::default());
+    }
+    if !value.is_object() || js_sys::Array::is_array(&value) {
+        return Err(js_error(format!("{what}: expected an object, got {}", describe(&value))));
+    }
+    let object: &js_sys::Object = value.unchecked_ref();
+    for key in js_sys::Object::keys(object).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !fields.contains(&key.as_str()) {
+            return Err(js_error(format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", "))));
+        }
+    }
+    serde_wasm_bindgen::from_value(value).map_err(|e| js_error(format!("{what}: {}", serde_message(e))))
+}
+
+/// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).
+fn serde_message(e: serde_wasm_bindgen::Error) -> String {
+    let value = JsValue::from(e);
+    match value.dyn_ref::<js_sys::Error>() {
+        Some(error) => error.message().into(),
+        None => value.as_string().unwrap_or_else(|| "invalid value".to_owned()),
+    }
+}
+
+/// A short description of a JS value for error messages.
+fn describe(value: &JsValue) -> String {
+    if js_sys::Array::is_array(value) {
+        return "an array".to_owned();
+    }
+    value.js_typeof().as_string().unwrap_or_else(|| "a value".to_owned())
+}
+
+/// Serialises a small result to a plain JS object.
+pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> {
+    value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))
+}
+
+#[wasm_bindgen(typescript_custom_section)]
+const TYPES: &'static str = r#"
+/** Number of components: a whole number ≥ 1, `"auto"` (BIC over 2..=15) or a BIC range. */
+export type KOption = number | "auto" | { min: number; max: number };
+
+/** Options of {@link fit}; every field is optional (defaults as the CLI's `mkt fit`). */
+export interface FitOptions {
+  /** Number of components K (default `"auto"`: the least BIC over K = 2..=15). */
+  k?: KOption;
+  /** EM initialisation: `"time"` (K equal time bins, default) or `"kmeans"` (k-means++). */
+  init?: "time" | "kmeans";
+  /** Seed of the k-means++ initialisation (default 0). */
+  seed?: number;
+  /** Samples per demo after alignment, 2..=1000000 (default 200). */
+  samples?: number;
+  /** Warp every demo onto a reference by DTW before resampling (default false). */
+  dtw?: boolean;
+  /** The DTW reference demo (0-based); default: the demo of median duration. */
+  reference?: number;
+  /** Relative log-likelihood change that stops EM (default 1e-8). */
+  tolerance?: number;
+  /** Most EM iterations, 1..=100000 (default 500). */
+  maxIterations?: number;
+  /** Covariance regulariser: ε_d = value·Var(ξ_d) (`"relative"`, default 1e-4) or ε_d = value. */
+  regularization?: { kind: "relative" | "absolute"; value: number };
+}
+
+/** The BIC of one K tried. */
+export interface KScore {
+  k: number;
+  /** −2 ln L + P ln N (lower is better). */
+  bic: number;
+  logLikelihood: number;
+}
+
+/** How a model was fitted. */
+export interface FitReport {
+  /** The K chosen. */
+  k: number;
+  /** EM iterations run for that K. */
+  iterations: number;
+  /** Whether EM met its tolerance. */
+  converged: boolean;
+  /** Final total log-likelihood. */
+  logLikelihood: number;
+  /** The BIC of every K tried, by increasing K (one entry for a fixed K). */
+  bic: KScore[];
+}
+
+/**
+ * A GMR reproduction at n times, D spatial dimensions (2 or 3), K components.
+ * All arrays are row-major.
+ */
+export interface Trajectory {
+  /** Query times, length n. */
+  t: Float64Array;
+  /** Mean ξ̂(t), n × D: `mean[i*D + d]`. */
+  mean: Float64Array;
+  /** Covariance Σ̂(t), n × D × D: `covariance[i*D*D + r*D + c]`. */
+  covariance: Float64Array;
+  /** Activations β_k(t), n × K: `beta[i*K + k]`; each row sums to 1. */
+  beta: Float64Array;
+  n: number;
+  dim: number;
+  k: number;
+}
+"#;
+
+#[wasm_bindgen]
+extern "C" {
+    /// `FitOptions` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "FitOptions")]
+    pub type FitOptionsJs;
+    /// `FitReport | undefined` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "FitReport | undefined")]
+    pub type FitReportJs;
+    /// `Trajectory` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "Trajectory")]
+    pub type TrajectoryJs;
+}

@@ -1,0 +1,308 @@
+//! Fitting ([`fit`]), the `Model` handle, GMR reproduction and model JSON.
+
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+use super::demos::DemoSetHandle;
+use super::{
+    check_finite, check_output_size, js_error, js_number, options_from, to_js, FitOptionsJs, FitReportJs, TrajectoryJs, MAX_FIT_CELLS,
+};
+use crate::align::AlignParams;
+use crate::gmm::{EmParams, Init, KChoice, KScore, Regularization};
+use crate::gmr::{linspace, Gmr, Reproduction};
+use crate::model::{FitParams, Model};
+
+/// Largest K the bindings accept (fixed or as the top of an `auto` range).
+pub const MAX_COMPONENTS: usize = 100;
+
+/// `k` as JS gives it: a number, `"auto"` or `{min, max}`.
+#[derive(Debug, Clone, Copy)]
+struct KOption(KChoice);
+
+impl<'de> Deserialize<'de> for KOption {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Fixed(usize),
+            Word(String),
+            Range { min: usize, max: usize },
+        }
+        let bad = || serde::de::Error::custom("`k` must be a whole number ≥ 1, \"auto\" or {min, max} with 1 ≤ min ≤ max");
+        match Raw::deserialize(d).map_err(|_| bad())? {
+            Raw::Fixed(k) => Ok(Self(KChoice::Fixed(k))),
+            Raw::Word(w) if w.eq_ignore_ascii_case("auto") => Ok(Self(KChoice::AUTO)),
+            Raw::Word(_) => Err(bad()),
+            Raw::Range { min, max } => Ok(Self(KChoice::Auto { min, max })),
+        }
+    }
+}
+
+/// The JS `FitOptions` (see the `.d.ts`); absent fields take the CLI's defaults.
+#[derive(Debug, Default, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+struct FitOptions {
+    k: Option<KOption>,
+    init: Option<Init>,
+    seed: Option<u64>,
+    samples: Option<usize>,
+    dtw: Option<bool>,
+    reference: Option<usize>,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+    regularization: Option<Regularization>,
+}
+
+impl FitOptions {
+    /// The JS field names, as in the `.d.ts`.
+    const FIELDS: &'static [&'static str] =
+        &["k", "init", "seed", "samples", "dtw", "reference", "tolerance", "maxIterations", "regularization"];
+
+    fn params(&self) -> FitParams {
+        let d = FitParams::default();
+        let mut em = EmParams::default();
+        em.init = self.init.unwrap_or(em.init);
+        em.seed = self.seed.unwrap_or(em.seed);
+        em.tolerance = self.tolerance.unwrap_or(em.tolerance);
+        em.max_iterations = self.max_iterations.unwrap_or(em.max_iterations);
+        em.regularization = self.regularization.unwrap_or(em.regularization);
+        FitParams {
+            align: AlignParams {
+                samples: self.samples.unwrap_or(d.align.samples),
+                dtw: self.dtw.unwrap_or(d.align.dtw),
+                reference: self.reference.or(d.align.reference),
+            },
+            k: self.k.map_or(d.k, |k| k.0),
+            em,
+        }
+    }
+}
+
+/// The JS `FitReport`.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct FitReport {
+    k: usize,
+    iterations: usize,
+    converged: bool,
+    log_likelihood: f64,
+    bic: Vec<KScoreJs>,
+}
+
+/// The JS `KScore`.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct KScoreJs {
+    k: usize,
+    bic: f64,
+    log_likelihood: f64,
+}
+
+impl From<&KScore> for KScoreJs {
+    fn from(s: &KScore) -> Self {
+        Self { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood }
+    }
+}
+
+/// Refuses a K or a problem size that would only exhaust memory or time.
+fn check_fit_size(set: &DemoSetHandle, params: &FitParams) -> Result<(), JsError> {
+    let k_max = match params.k {
+        KChoice::Fixed(k) => k,
+        KChoice::Auto { max, .. } => max,
+    };
+    if k_max > MAX_COMPONENTS {
+        return Err(js_error(format!("fit: K = {k_max} is over the limit of {MAX_COMPONENTS} components; use a smaller K or `auto`")));
+    }
+    let cells = set.set.len().checked_mul(params.align.samples).and_then(|n| n.checked_mul(k_max + 1 + set.set.dim()));
+    match cells {
+        Some(c) if c <= MAX_FIT_CELLS => Ok(()),
+        _ => Err(js_error(format!(
+            "fit: {} demos × {} samples with up to {k_max} components is too large for the browser; use fewer `samples` or a smaller K",
+            set.set.len(),
+            params.align.samples
+        ))),
+    }
+}
+
+/// Aligns the demonstrations and fits a GMM over (t, x, y[, z]), K given or chosen by BIC.
+///
+/// `options` (all optional): see `FitOptions`. The result is a `Model` handle; its
+/// `fitReport()` lists the BIC of every K tried. Throws on bad options, K too large for the
+/// data, or data EM cannot fit (the message says which and what to change).
+#[wasm_bindgen]
+pub fn fit(demos: &DemoSetHandle, options: Option<FitOptionsJs>) -> Result<ModelHandle, JsError> {
+    let options: FitOptions = options_from("fit options", options.map_or(JsValue::UNDEFINED, Into::into), FitOptions::FIELDS)?;
+    let params = options.params();
+    check_fit_size(demos, &params)?;
+    let (model, _aligned) = Model::fit(&demos.set, &params)?;
+    Ok(ModelHandle::new(model))
+}
+
+/// A fitted model (JS class `Model`): the GMM over (t, x, y[, z]) and its GMR, kept in WASM
+/// memory so that repeated reproductions cost no re-serialisation. Call `.free()` when it is
+/// replaced.
+#[wasm_bindgen(js_name = Model)]
+#[derive(Debug)]
+pub struct ModelHandle {
+    pub(crate) model: Model,
+    pub(crate) gmr: Gmr,
+}
+
+impl ModelHandle {
+    pub(crate) fn new(model: Model) -> Self {
+        let gmr = Gmr::new(&model.gmm);
+        Self { model, gmr }
+    }
+
+    /// Checks query times: finite, and a result of `per_time` values each may be allocated.
+    fn check_times(&self, what: &str, times: &[f64], per_time: usize) -> Result<(), JsError> {
+        check_output_size(what, times.len().checked_mul(per_time))?;
+        check_finite(what, times, 1)
+    }
+}
+
+/// The first non-finite value of a result, as an error naming its time.
+fn check_result(what: &str, times: &[f64], values: &[f64], per_time: usize) -> Result<(), JsError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(js_error(format!(
+            "{what}: time {} is too far from the model's time range for a finite result; query times near it",
+            js_number(times[i / per_time.max(1)])
+        ))),
+    }
+}
+
+fn row_major(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    m.transpose().as_slice().to_vec()
+}
+
+#[wasm_bindgen(js_class = Model)]
+impl ModelHandle {
+    /// Reads a model JSON document (as written by `toJson()` or `mkt fit`). Throws naming the
+    /// line and column, or the invalid part (priors, a covariance that is not positive
+    /// definite, ...).
+    #[wasm_bindgen(js_name = fromJson)]
+    pub fn from_json(text: &str) -> Result<ModelHandle, JsError> {
+        Ok(Self::new(Model::from_json(text)?))
+    }
+
+    /// The model as JSON (schema version 1; the CLI's `mkt fit` format).
+    #[wasm_bindgen(js_name = toJson)]
+    pub fn to_json(&self) -> String {
+        self.model.to_json()
+    }
+
+    /// Spatial dimension D (2 or 3).
+    #[wasm_bindgen(getter)]
+    pub fn dim(&self) -> usize {
+        self.model.dim()
+    }
+
+    /// Number of components K.
+    #[wasm_bindgen(getter, js_name = componentCount)]
+    pub fn component_count(&self) -> usize {
+        self.model.gmm.n_components()
+    }
+
+    /// The time range [t0, T] of the aligned demos, in the demos' time units: a
+    /// `Float64Array` of length 2.
+    #[wasm_bindgen(js_name = timeRange)]
+    pub fn time_range(&self) -> Vec<f64> {
+        vec![self.model.time_range.0, self.model.time_range.1]
+    }
+
+    /// How the model was fitted (K, EM iterations, convergence, log-likelihood and the BIC of
+    /// every K tried), or `undefined` for a model without that record.
+    #[wasm_bindgen(js_name = fitReport)]
+    pub fn fit_report(&self) -> Result<FitReportJs, JsError> {
+        let Some(f) = &self.model.fit else { return Ok(JsValue::UNDEFINED.into()) };
+        let bic = f.bic.iter().map(KScoreJs::from).collect();
+        let report = FitReport { k: f.k, iterations: f.iterations, converged: f.converged, log_likelihood: f.log_likelihood, bic };
+        Ok(to_js(&report)?.into())
+    }
+
+    /// Priors π_k, length K (they sum to 1; components sorted by time mean).
+    pub fn priors(&self) -> Vec<f64> {
+        self.model.gmm.priors().to_vec()
+    }
+
+    /// Means μ_k over (t, x, y[, z]), row-major K × (1 + D).
+    pub fn means(&self) -> Vec<f64> {
+        self.model.gmm.means().iter().flat_map(|m| m.iter().copied()).collect()
+    }
+
+    /// Covariances Σ_k over (t, x, y[, z]), row-major K × (1 + D) × (1 + D).
+    pub fn covariances(&self) -> Vec<f64> {
+        self.model.gmm.covariances().iter().flat_map(row_major).collect()
+    }
+
+    /// GMR at the given times (length n, finite): the mean ξ̂(t) (n × D), covariance Σ̂(t)
+    /// (n × D × D) and activations β(t) (n × K), all row-major (see `Trajectory`).
+    pub fn reproduce(&self, times: &[f64]) -> Result<TrajectoryJs, JsError> {
+        let (d, k) = (self.dim(), self.component_count());
+        self.check_times("Model.reproduce: times", times, d + d * d + k + 1)?;
+        trajectory_object(&self.gmr.predict(times))
+    }
+
+    /// GMR at `samples` times evenly spread over `timeRange()` (both ends included), as
+    /// `reproduce`. `samples` is 2..=1000000.
+    #[wasm_bindgen(js_name = reproduceEvenly)]
+    pub fn reproduce_evenly(&self, samples: usize) -> Result<TrajectoryJs, JsError> {
+        if !(2..=crate::align::MAX_SAMPLES).contains(&samples) {
+            return Err(js_error(format!("Model.reproduceEvenly: samples is {samples}; use 2..={}", crate::align::MAX_SAMPLES)));
+        }
+        let (t0, t1) = self.model.time_range;
+        self.reproduce(&linspace(t0, t1, samples))
+    }
+
+    /// The GMR mean only, at the given times (length n): row-major n × D. The cheap call for
+    /// redrawing a curve.
+    pub fn mean(&self, times: &[f64]) -> Result<Vec<f64>, JsError> {
+        let d = self.dim();
+        self.check_times("Model.mean: times", times, d)?;
+        let mut out = vec![0.0; times.len() * d];
+        self.gmr.means_into(times, &mut out);
+        check_result("Model.mean", times, &out, d)?;
+        Ok(out)
+    }
+
+    /// The GMR mean written into `out` (row-major n × D, `out.length` = `times.length · D`):
+    /// no allocation per call, for a render loop.
+    #[wasm_bindgen(js_name = meanInto)]
+    pub fn mean_into(&self, times: &[f64], out: &mut [f64]) -> Result<(), JsError> {
+        let d = self.dim();
+        if Some(out.len()) != times.len().checked_mul(d) {
+            return Err(js_error(format!(
+                "Model.meanInto: out holds {} numbers; it must hold times.length × D = {} × {d}",
+                out.len(),
+                times.len()
+            )));
+        }
+        check_finite("Model.meanInto: times", times, 1)?;
+        self.gmr.means_into(times, out);
+        check_result("Model.meanInto", times, out, d)
+    }
+}
+
+/// A `Reproduction` as the JS `Trajectory` object (`Float64Array` fields, row-major).
+pub(crate) fn trajectory_object(r: &Reproduction) -> Result<TrajectoryJs, JsError> {
+    let (n, d, k) = (r.t.len(), r.mean.ncols(), r.beta.ncols());
+    let mean = row_major(&r.mean);
+    let covariance: Vec<f64> = r.covariance.iter().flat_map(row_major).collect();
+    let beta = row_major(&r.beta);
+    check_result("reproduce", &r.t, &mean, d)?;
+    check_result("reproduce", &r.t, &covariance, d * d)?;
+    check_result("reproduce", &r.t, &beta, k)?;
+    let obj = js_sys::Object::new();
+    let set = |key: &str, value: JsValue| js_sys::Reflect::set(&obj, &key.into(), &value).map(drop);
+    let arr = |v: &[f64]| JsValue::from(js_sys::Float64Array::from(v));
+    set("t", arr(&r.t))
+        .and_then(|_| set("mean", arr(&mean)))
+        .and_then(|_| set("covariance", arr(&covariance)))
+        .and_then(|_| set("beta", arr(&beta)))
+        .and_then(|_| set("n", n.into()))
+        .and_then(|_| set("dim", d.into()))
+        .and_then(|_| set("k", k.into()))
+        .map_err(|_| js_error("reproduce: could not build the result object"))?;
+    Ok(JsValue::from(obj).into())
+}

@@ -1,0 +1,143 @@
+// Every error path of the JS API throws an `Error` carrying a clear message, and the module
+// keeps working: each bad call is followed by a valid fit + reproduction that must succeed.
+// A trapped module would instead throw `WebAssembly.RuntimeError` (checked explicitly).
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { mkt, loadSet, allFinite } from "./helpers.mjs";
+
+const letter = loadSet("data/letters/C.json");
+
+/** A valid call after an error: fit, reproduce, check the result. */
+function validCall() {
+  const model = mkt.fit(letter, { k: 3, samples: 40 });
+  const r = model.reproduceEvenly(20);
+  assert.equal(r.mean.length, 40);
+  assert.ok(allFinite(r.mean) && allFinite(r.covariance) && allFinite(r.beta));
+  model.free();
+}
+
+/** `call` must throw a plain `Error` (not a trap) whose message matches `pattern`. */
+function rejects(call, pattern) {
+  let error;
+  try {
+    call();
+  } catch (e) {
+    error = e;
+  }
+  assert.ok(error, `expected an error matching ${pattern}`);
+  assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
+  assert.ok(error instanceof Error, `not an Error: ${error}`);
+  assert.match(error.message, pattern);
+  validCall();
+}
+
+const enc = (s) => new TextEncoder().encode(s);
+const two = (lengths, points, times, dt) => mkt.DemoSet.fromArrays("t", 2, Uint32Array.from(lengths), Float64Array.from(points), times && Float64Array.from(times), dt);
+
+test("importDemos: bad bytes", () => {
+  rejects(() => mkt.importDemos("x.json", new Uint8Array()), /x\.json: the file is empty/);
+  rejects(() => mkt.importDemos("x.bin", Uint8Array.of(0, 159, 146, 150, 7)), /x\.bin: unknown format/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [')), /x\.json: line 1, column \d+/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"x": [[0, 0], [1, 1e999]]}]}')), /x\.json/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"x": [[0], [1]]}]}')), /1 coordinates; MKT-GMM works on 2D/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"x": [[0, 0]]}]}')), /demo 0 has 1 sample\(s\)/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": []}')), /no demonstrations/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"t": [0, 0], "x": [[0, 0], [1, 1]]}]}')), /strictly increasing/);
+  rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"x": [[0, 0], [1, 1]]}], "extra": 1}')), /unknown field `extra`/);
+  rejects(() => mkt.importDemos("x.mat", enc("MATLAB 5.0 MAT-file, garbage")), /x\.mat/);
+  rejects(() => mkt.importDemos("x.csv", enc("t,x,y\n0,0,oops\n")), /x\.csv/);
+});
+
+test("importDemos: random garbage never traps", () => {
+  let seed = 12345;
+  const rand = () => ((seed = (seed * 1103515245 + 12345) >>> 0) / 2 ** 32);
+  const names = ["g.json", "g.csv", "g.mat", "g"];
+  const prefixes = ["", "{", '{"demos": [{"x": [[', "MATLAB 5.0 MAT-file", "t,x,y\n"];
+  for (let i = 0; i < 300; i++) {
+    const bytes = new Uint8Array(Math.floor(rand() * 300));
+    for (let j = 0; j < bytes.length; j++) bytes[j] = rand() < 0.5 ? 32 + Math.floor(rand() * 95) : Math.floor(rand() * 256);
+    const prefix = enc(prefixes[i % prefixes.length]);
+    const all = new Uint8Array(prefix.length + bytes.length);
+    all.set(prefix);
+    all.set(bytes, prefix.length);
+    try {
+      mkt.importDemos(names[i % names.length], all).free();
+    } catch (e) {
+      assert.ok(!(e instanceof WebAssembly.RuntimeError), `trapped on input ${i}: ${e}`);
+      assert.ok(e instanceof Error && e.message.length > 0);
+    }
+  }
+  validCall();
+});
+
+test("DemoSet.fromArrays: bad shapes and values", () => {
+  for (const dim of [0, 1, 4]) {
+    rejects(() => mkt.DemoSet.fromArrays("d", dim, Uint32Array.of(2), new Float64Array(2 * dim)), /dim is \d; MKT-GMM works on 2D/);
+  }
+  rejects(() => two([3], [0, 0, 1, 1]), /3 × 2 numbers \(row-major\), got 4/);
+  rejects(() => two([2], [0, 0, NaN, 1]), /points: value NaN at index 2 \(row 1, column 0\)/);
+  rejects(() => two([2], [0, 0, 1, Infinity]), /value Infinity at index 3/);
+  rejects(() => two([2], [0, 0, 1, 1], [0]), /times needs one number per sample \(2\), got 1/);
+  rejects(() => two([2], [0, 0, 1, 1], [0, NaN]), /t is NaN/);
+  rejects(() => two([2], [0, 0, 1, 1], [1, 0]), /time 0 does not come after 1/);
+  rejects(() => two([2, 0], [0, 0, 1, 1]), /demo 1 has 0 sample\(s\)/);
+  rejects(() => two([], []), /no demonstrations/);
+  rejects(() => two([2], [0, 0, 1, 1], undefined, 0), /dt is 0/);
+  rejects(() => two([2], [0, 0, 1, 1], undefined, NaN), /dt is NaN/);
+});
+
+test("fit: bad options", () => {
+  rejects(() => mkt.fit(letter, 5), /fit options: expected an object, got number/);
+  rejects(() => mkt.fit(letter, { kk: 3 }), /fit options: unknown field `kk`; the fields are k, init, seed/);
+  rejects(() => mkt.fit(letter, [3]), /expected an object, got an array/);
+  rejects(() => mkt.fit(letter, { k: 0 }), /K = 0/);
+  for (const k of [-1, 2.5, "many", { min: 5 }, [3]]) rejects(() => mkt.fit(letter, { k }), /`k` must be a whole number/);
+  rejects(() => mkt.fit(letter, { k: { min: 5, max: 2 } }), /auto range 5..=2 is empty/);
+  rejects(() => mkt.fit(letter, { k: 1e9 }), /over the limit of 100 components/);
+  rejects(() => mkt.fit(letter, { k: { min: 2, max: 1e6 } }), /over the limit of 100 components/);
+  rejects(() => mkt.fit(letter, { samples: 1 }), /`samples`: 1 is outside 2..=1000000/);
+  rejects(() => mkt.fit(letter, { samples: 1e6 }), /too large for the browser/);
+  rejects(() => mkt.fit(letter, { tolerance: NaN }), /`tolerance`: NaN/);
+  rejects(() => mkt.fit(letter, { maxIterations: 0 }), /`max_iterations`/);
+  rejects(() => mkt.fit(letter, { regularization: { kind: "relative", value: -1 } }), /`regularization`: -1/);
+  rejects(() => mkt.fit(letter, { regularization: { kind: "bogus", value: 1 } }), /^fit options: unknown variant `bogus`, expected `relative` or `absolute`$/);
+  rejects(() => mkt.fit(letter, { init: "random" }), /unknown variant `random`/);
+  rejects(() => mkt.fit(letter, { seed: -1 }), /fit options/);
+  rejects(() => mkt.fit(letter, { dtw: true, reference: 99 }), /demo 99 does not exist/);
+  const tiny = two([5], [0, 0, 1, 1, 2, 0, 3, 1, 4, 0]);
+  rejects(() => mkt.fit(tiny, { k: 10, samples: 5 }), /K = 10 is more than the 5 samples/);
+  tiny.free();
+});
+
+test("Model: bad JSON, bad times, bad sizes", () => {
+  rejects(() => mkt.Model.fromJson("garbage"), /model JSON, line 1, column 1/);
+  const model = mkt.fit(letter, { k: 3, samples: 40 });
+  const doc = JSON.parse(model.toJson());
+  rejects(() => mkt.Model.fromJson(JSON.stringify({ ...doc, schema_version: 9 })), /schema version 9 is not supported/);
+  const notPd = structuredClone(doc);
+  notPd.gmm.covariances[0][0][0] = -1;
+  rejects(() => mkt.Model.fromJson(JSON.stringify(notPd)), /covariance 0 is not symmetric positive definite/);
+  const priors = structuredClone(doc);
+  priors.gmm.priors[0] = 0.9;
+  rejects(() => mkt.Model.fromJson(JSON.stringify(priors)), /priors sum to/);
+
+  rejects(() => model.reproduce(Float64Array.of(0, NaN)), /times: value NaN at index 1/);
+  rejects(() => model.reproduce(Float64Array.of(-Infinity)), /value -Infinity at index 0/);
+  rejects(() => model.reproduce(Float64Array.of(1e300)), /time 1e300 is too far from the model's time range/);
+  rejects(() => model.mean(Float64Array.of(1e300)), /time 1e300 is too far/);
+  rejects(() => model.reproduceEvenly(1), /samples is 1; use 2..=1000000/);
+  rejects(() => model.reproduceEvenly(2e9), /samples is 2000000000/);
+  rejects(() => model.meanInto(Float64Array.of(0, 1), new Float64Array(3)), /out holds 3 numbers; it must hold times.length × D = 2 × 2/);
+  rejects(() => model.reproduce(new Float64Array(7_000_000)), /more than 67108864 numbers/);
+  assert.equal(model.reproduce(new Float64Array()).n, 0);
+  model.free();
+});
+
+test("using a freed handle throws, and the module keeps working", () => {
+  const model = mkt.fit(letter, { k: 3, samples: 40 });
+  model.free();
+  rejects(() => model.reproduceEvenly(10), /null pointer|destroyed|freed/i);
+  const set = loadSet("data/letters/W.json");
+  set.free();
+  rejects(() => mkt.fit(set), /null pointer|destroyed|freed/i);
+});

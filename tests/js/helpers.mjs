@@ -1,0 +1,39 @@
+// Shared set-up of the JS tests: loads the built package pkg/ (run scripts/build-wasm.sh
+// first) synchronously, as a Node 20 user would, and reads the built-in data files.
+import { readFileSync, existsSync, readdirSync } from "node:fs";
+
+export const root = new URL("../../", import.meta.url);
+const pkgUrl = new URL("pkg/", root);
+const wasmUrl = new URL("mkt_gmm_bg.wasm", pkgUrl);
+if (!existsSync(wasmUrl)) {
+  throw new Error("pkg/mkt_gmm_bg.wasm is missing: build the package first (scripts/build-wasm.sh)");
+}
+
+export const mkt = await import(new URL("mkt_gmm.js", pkgUrl));
+mkt.initSync({ module: readFileSync(wasmUrl) });
+
+/** The bytes of a file under the repository root, e.g. `data/letters/W.json`. */
+export function dataBytes(relative) {
+  return new Uint8Array(readFileSync(new URL(relative, root)));
+}
+
+/** Every built-in data set: the letters and the 3D pick-and-place sets. */
+export const builtInSets = ["data/letters", "data/pick-place"].flatMap((dir) =>
+  readdirSync(new URL(dir, root))
+    .filter((f) => f.endsWith(".json"))
+    .sort()
+    .map((f) => `${dir}/${f}`),
+);
+
+/** Imports a built-in set (the caller frees it). */
+export function loadSet(relative) {
+  return mkt.importDemos(relative.split("/").pop(), dataBytes(relative));
+}
+
+/** Asserts that every value of a typed or plain array is finite. */
+export function allFinite(values) {
+  for (let i = 0; i < values.length; i++) {
+    if (!Number.isFinite(values[i])) return false;
+  }
+  return true;
+}

@@ -1,0 +1,57 @@
+// The package as a user gets it: `npm pack` pkg/, `npm install` the tarball into a fresh
+// temporary project (offline: the package has no dependencies), then a Node ESM script there
+// imports `mkt-gmm` by name, initialises it from the installed .wasm and fits and reproduces
+// the built-in letter W. Also checks the tarball's file list and its package.json fields.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
+import { mkdtempSync, writeFileSync, readFileSync, rmSync, copyFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import { fileURLToPath } from "node:url";
+import { root } from "./helpers.mjs";
+
+const npm = (args, cwd) => execFileSync("npm", [...args, "--no-audit", "--no-fund", "--loglevel=error"], { cwd, encoding: "utf8" });
+
+test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit and reproduce W", () => {
+  const dir = mkdtempSync(join(tmpdir(), "mkt-npm-"));
+  try {
+    const packed = JSON.parse(npm(["pack", fileURLToPath(new URL("pkg/", root)), "--json", "--pack-destination", dir], dir))[0];
+    const files = packed.files.map((f) => f.path).sort();
+    for (const f of ["package.json", "mkt_gmm.js", "mkt_gmm.d.ts", "mkt_gmm_bg.wasm", "README.md"]) assert.ok(files.includes(f), `${f} in ${files}`);
+
+    const project = join(dir, "project");
+    execFileSync("mkdir", [project]);
+    writeFileSync(join(project, "package.json"), JSON.stringify({ name: "user", private: true, type: "module" }));
+    npm(["install", "--offline", join(dir, packed.filename)], project);
+
+    const meta = JSON.parse(readFileSync(join(project, "node_modules/mkt-gmm/package.json"), "utf8"));
+    assert.equal(meta.name, "mkt-gmm");
+    assert.equal(meta.license, "MIT OR Apache-2.0");
+    assert.ok(meta.description && meta.repository?.url && meta.types === "mkt_gmm.d.ts");
+    assert.ok(readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8").includes("export function fit("));
+
+    copyFileSync(fileURLToPath(new URL("data/letters/W.json", root)), join(project, "W.json"));
+    // The README's Node example, as a user would write it.
+    writeFileSync(
+      join(project, "main.mjs"),
+      `import { readFileSync } from "node:fs";
+import init, { importDemos, fit } from "mkt-gmm";
+await init({ module_or_path: readFileSync(new URL(import.meta.resolve("mkt-gmm/mkt_gmm_bg.wasm"))) });
+const demos = importDemos("W.json", readFileSync("W.json"));
+const model = fit(demos, { k: "auto" });
+const r = model.reproduceEvenly(100);
+console.log(JSON.stringify({ k: model.componentCount, n: r.n, dim: r.dim, start: Array.from(r.mean.slice(0, 2)), end: Array.from(r.mean.slice(-2)) }));
+`,
+    );
+    const out = JSON.parse(execFileSync("node", ["main.mjs"], { cwd: project, encoding: "utf8" }));
+    assert.ok(out.k >= 2 && out.k <= 15, `K = ${out.k}`);
+    assert.equal(out.n, 100);
+    assert.equal(out.dim, 2);
+    assert.ok([...out.start, ...out.end].every(Number.isFinite));
+    // W is drawn left to right: it ends well to the right of where it starts.
+    assert.ok(out.end[0] > out.start[0], JSON.stringify(out));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
