@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{check_size, demos_error, stem, ImportError};
+use super::{check_size, demos_error, stem, strip_bom, ImportError};
 use crate::demos::{DemoSet, RawDemo};
 
 #[derive(Deserialize, Serialize)]
@@ -35,7 +35,7 @@ struct JsonDemo {
 /// [`ImportError::Demos`] when the demos themselves are not usable.
 pub fn from_json(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
     check_size(source, bytes)?;
-    let set: JsonSet = serde_json::from_slice(bytes).map_err(|e| ImportError::Json {
+    let set: JsonSet = serde_json::from_slice(strip_bom(bytes)).map_err(|e| ImportError::Json {
         file: source.to_owned(),
         line: e.line(),
         column: e.column(),

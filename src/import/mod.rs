@@ -5,11 +5,12 @@
 //!
 //! | format | detected by | layout |
 //! | --- | --- | --- |
-//! | JSON | `.json`, or a first non-blank byte `{` | `{"name", "dt": s\|null, "demos": [{"t"?: [...], "x": [[x, y(, z)], ...]}]}` |
-//! | CSV  | `.csv` | one demo per file, header `t,x,y[,z]` (`t` optional) |
-//! | MAT  | `.mat`, or the `MATLAB 5.0 MAT-file` header | LASA (`demos{i}.pos`, `.t`, `dt`), PbDlib 2Dletters (`demos{i}.pos`), ds-opt 3D (`data{i}` 6×T, `dt`) |
+//! | JSON | a first non-blank byte `{` or `[`, or `.json` | `{"name", "dt": s\|null, "demos": [{"t"?: [...], "x": [[x, y(, z)], ...]}]}` |
+//! | CSV  | `.csv`, or a first line like `t,x,y` | one demo per file, header `t,x,y[,z]` (`t` optional) |
+//! | MAT  | the MAT v5 header (whatever the name), or `.mat` | LASA (`demos{i}.pos`, `.t`, `dt`), PbDlib 2Dletters (`demos{i}.pos`), ds-opt 3D (`data{i}` 6×T, `dt`) |
 //!
-//! Inputs larger than [`MAX_INPUT_BYTES`] are refused before anything is parsed.
+//! Content signatures win over the name (see [`Format::detect`]). Inputs larger than
+//! [`MAX_INPUT_BYTES`] are refused before anything is parsed.
 
 mod csv;
 mod json;
@@ -102,24 +103,54 @@ pub enum Format {
 }
 
 impl Format {
-    /// Tells the format from the file name's extension, then from the content.
+    /// Tells the format of a file called `source` from its content, then from its name.
+    ///
+    /// 1. Signatures that text cannot have: a MAT v5 header (the endian indicator `IM`/`MI` at
+    ///    bytes 126-127 after version 0x0100, or the `MATLAB 5.0`/`MATLAB 7.3` text that opens
+    ///    every MAT file) means MAT; so a misnamed `.mat` file is still read right.
+    /// 2. Text whose first character (after a UTF-8 byte-order mark and blanks) is `{` or `[`
+    ///    is JSON: no CSV header starts that way.
+    /// 3. The extension (`.json`, `.csv`, `.mat`, any case).
+    /// 4. Text whose first line is a header of letters and commas (`t,x,y`) is CSV.
+    ///
+    /// Anything else (binary data without a known name) is `None`.
     pub fn detect(source: &str, bytes: &[u8]) -> Option<Self> {
-        let lower = source.to_ascii_lowercase();
-        if lower.ends_with(".json") {
-            return Some(Self::Json);
-        }
-        if lower.ends_with(".csv") {
-            return Some(Self::Csv);
-        }
-        if lower.ends_with(".mat") || bytes.starts_with(b"MATLAB 5.0 MAT-file") {
+        if is_mat(bytes) {
             return Some(Self::Mat);
         }
-        match bytes.iter().find(|b| !b.is_ascii_whitespace()) {
-            Some(b'{') => Some(Self::Json),
-            Some(b) if b.is_ascii_alphabetic() => Some(Self::Csv),
-            _ => None,
+        let text = strip_bom(bytes);
+        let first = text.iter().position(|b| !b.is_ascii_whitespace()).map(|i| &text[i..]).unwrap_or_default();
+        if matches!(first.first(), Some(b'{' | b'[')) {
+            return Some(Self::Json);
         }
+        let lower = source.trim_end().to_ascii_lowercase();
+        for (extension, format) in [(".json", Self::Json), (".csv", Self::Csv), (".mat", Self::Mat)] {
+            if lower.ends_with(extension) {
+                return Some(format);
+            }
+        }
+        let first_line = first.split(|&b| b == b'\n').next().unwrap_or_default();
+        let header_like = first_line.contains(&b',')
+            && first_line.iter().all(|&b| b.is_ascii_alphabetic() || b",\"' \t\r".contains(&b))
+            && first_line.iter().any(u8::is_ascii_alphabetic);
+        header_like.then_some(Self::Csv)
     }
+}
+
+/// `true` for bytes that open with a MAT v5 (or v7.3) header.
+fn is_mat(bytes: &[u8]) -> bool {
+    if bytes.starts_with(b"MATLAB 5.0 MAT-file") || bytes.starts_with(b"MATLAB 7.3 MAT-file") {
+        return true;
+    }
+    match bytes.get(124..128) {
+        Some([0, 1, b'I', b'M'] | [1, 0, b'M', b'I']) => bytes[..4] != [0; 4],
+        _ => false,
+    }
+}
+
+/// The bytes without a leading UTF-8 byte-order mark.
+pub(crate) fn strip_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)
 }
 
 /// Reads demonstrations from the bytes of a file called `source`, in any supported format.
