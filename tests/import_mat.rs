@@ -282,3 +282,33 @@ fn unusable_demos_are_reported_by_demo_validation() {
     let err = from_mat("n.mat", &mat_file(&[("dt", scalar(-1.0)), ("demos", cell(1, 1, vec![good]))], PLAIN)).unwrap_err();
     assert!(err.to_string().starts_with("n.mat: dt is -1"), "{err}");
 }
+
+#[test]
+fn a_decompression_bomb_stops_at_the_size_limit() {
+    // 300 MiB of zeros deflate to about 300 KB; the reader must stop inflating at its 256 MiB
+    // budget instead of producing them all.
+    let zeros = vec![0u8; 300 << 20];
+    let z = miniz_oxide::deflate::compress_to_vec_zlib(&zeros, 1);
+    drop(zeros);
+    let mut element = 15u32.to_le_bytes().to_vec();
+    element.extend((z.len() as u32).to_le_bytes());
+    element.extend(&z);
+    let reason = mat_reason(&with_element(&element));
+    assert!(reason.starts_with("byte 128: ") && reason.contains("inflates to more than 268435456 bytes"), "{reason}");
+}
+
+#[test]
+fn the_size_limit_counts_all_variables_and_decoded_values() {
+    // One variable of 10 Mi uint8 zeros inflates to 10 MiB and decodes to 80 MiB of f64: each
+    // alone is fine, but three exceed the 256 MiB budget of a file.
+    let n = 10 << 20;
+    let value = M::Num { dims: vec![1, n], data: vec![0.0; n as usize], storage: Storage::Uint8 };
+    let variable = compress_element(&matrix_element("x", &value, false), false);
+    let mut file = header(false);
+    file.extend(&variable);
+    assert!(mat_reason(&file).contains("`x` (double 1×10485760)"), "one variable is within the limit");
+    file.extend(&variable);
+    file.extend(&variable);
+    let reason = mat_reason(&file);
+    assert!(reason.contains("decodes to more than 268435456 bytes"), "{reason}");
+}
