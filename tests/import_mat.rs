@@ -9,12 +9,8 @@ use support::mat_writer::{
     cell, compress_element, header, mat_file, matrix_element, num, record, scalar, Options, Storage, COMPRESSED, M, PLAIN,
 };
 
-const ALL_OPTIONS: [Options; 4] = [
-    PLAIN,
-    COMPRESSED,
-    Options { big_endian: true, compressed: false },
-    Options { big_endian: true, compressed: true },
-];
+const ALL_OPTIONS: [Options; 4] =
+    [PLAIN, COMPRESSED, Options { big_endian: true, compressed: false }, Options { big_endian: true, compressed: true }];
 
 /// Demo `d` of a small 2D set: T = 5 + d samples on a curve, column-major 2×T.
 fn pos(d: usize) -> (Vec<f64>, usize) {
@@ -76,7 +72,10 @@ fn pbdlib_layout_has_no_time_so_the_sample_index_is_used() {
 }
 
 /// ds-opt: `data{i}` is 6×T (position rows, then velocity rows) and `t_k = k·dt`.
-fn ds_opt_like(n: usize, dt: f64) -> (Vec<(&'static str, M)>, Vec<Vec<Vec<f64>>>) {
+/// Per demo, per sample, the position.
+type Positions = Vec<Vec<Vec<f64>>>;
+
+fn ds_opt_like(n: usize, dt: f64) -> (Vec<(&'static str, M)>, Positions) {
     let mut items = Vec::new();
     let mut positions = Vec::new();
     for d in 0..n {

@@ -28,13 +28,20 @@ struct Columns {
 pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
     check_size(source, bytes)?;
     let fail = |line: u64, reason: String| ImportError::Csv { file: source.to_owned(), line, reason };
-    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(strip_bom(bytes));
+    let text = strip_bom(bytes);
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(text);
     let mut records = reader.byte_records().filter(|r| r.as_ref().map_or(true, |r| !(r.len() == 1 && r[0].is_empty())));
-    let line_of = |r: &csv::ByteRecord| r.position().map_or(0, csv::Position::line);
-    let csv_error = |e: csv::Error| {
-        let line = e.position().map_or(0, csv::Position::line);
-        fail(line, format!("{e}; save the file as comma-separated UTF-8 text"))
+    // The line from the byte offset, past the blank lines the csv crate skipped before the
+    // record (its own line count leaves them out).
+    let line_at = |p: Option<&csv::Position>| {
+        p.map_or(0, |p| {
+            let start = usize::try_from(p.byte()).unwrap_or(usize::MAX).min(text.len());
+            let first = text[start..].iter().position(|b| !matches!(b, b'\r' | b'\n')).map_or(text.len(), |i| start + i);
+            1 + text[..first].iter().filter(|&&b| b == b'\n').count() as u64
+        })
     };
+    let line_of = |r: &csv::ByteRecord| line_at(r.position());
+    let csv_error = |e: csv::Error| fail(line_at(e.position()), format!("{e}; save the file as comma-separated UTF-8 text"));
 
     let header = match records.next() {
         Some(r) => r.map_err(csv_error)?,
@@ -63,8 +70,16 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
         let cell = |i: usize| -> Result<f64, ImportError> {
             let text = String::from_utf8_lossy(&record[i]);
             text.parse::<f64>().map_err(|_| {
-                let shown = if text.is_empty() { "an empty cell".to_owned() } else { format!("`{}`", text.chars().take(40).collect::<String>()) };
-                fail(line, format!("column {} (`{}`): {shown} is not a number; write decimal numbers such as 0.25 or -1.5e-3", i + 1, columns.names[i]))
+                let shown =
+                    if text.is_empty() { "an empty cell".to_owned() } else { format!("`{}`", text.chars().take(40).collect::<String>()) };
+                fail(
+                    line,
+                    format!(
+                        "column {} (`{}`): {shown} is not a number; write decimal numbers such as 0.25 or -1.5e-3",
+                        i + 1,
+                        columns.names[i]
+                    ),
+                )
             })
         };
         if let Some(c) = columns.t {
@@ -135,7 +150,7 @@ mod tests {
 
     #[test]
     fn header_errors_say_what_is_expected() {
-        for text in ["0,1,2\n1,2,3\n", "t,x\n0,1\n1,2\n", "t,x,y,w\n0,1,2,3\n", "t,x,x,y\n0,1,2,3\n", "\n\n"] {
+        for text in ["0,1,2\n1,2,3\n", "t,x\n0,1\n1,2\n", "t,x,y,w\n0,1,2,3\n", "t,x,x,y\n0,1,2,3\n", "x;y\n1;2\n"] {
             let (line, reason) = csv_err(text);
             assert!(reason.contains("`t,x,y`"), "{text:?}: {reason}");
             assert!(line <= 1, "{text:?}: line {line}");
@@ -151,6 +166,9 @@ mod tests {
         let (line, reason) = csv_err("t,x,y\n0,1,2\n\n1,abc,3\n");
         assert_eq!(line, 4);
         assert!(reason.contains("column 2 (`x`)") && reason.contains("`abc`"), "{reason}");
+
+        let (line, _) = csv_err("t,x,y\r\n0,1,2\r\n\r\n  \r\n\r\n1,2\r\n");
+        assert_eq!(line, 6, "blank lines and CRLF count as lines");
 
         let (_, reason) = csv_err("x,y\n1,2\n3,\n");
         assert!(reason.contains("column 2 (`y`): an empty cell"), "{reason}");

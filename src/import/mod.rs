@@ -188,3 +188,47 @@ pub(crate) fn stem(source: &str) -> String {
 pub(crate) fn demos_error(source: &str) -> impl Fn(DemoError) -> ImportError + '_ {
     move |error| ImportError::Demos { file: source.to_owned(), error }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mat_header(indicator: &[u8; 4]) -> Vec<u8> {
+        let mut h = b"not the usual text".to_vec();
+        h.resize(124, b' ');
+        h.extend(indicator);
+        h
+    }
+
+    #[test]
+    fn content_signatures_win_over_the_name() {
+        let mat = mat_header(&[0, 1, b'I', b'M']);
+        for name in ["a.mat", "a.json", "a.csv", "a"] {
+            assert_eq!(Format::detect(name, &mat), Some(Format::Mat), "{name}");
+        }
+        assert_eq!(Format::detect("a", &mat_header(&[1, 0, b'M', b'I'])), Some(Format::Mat), "big-endian header");
+        assert_eq!(Format::detect("a", b"MATLAB 7.3 MAT-file, Platform"), Some(Format::Mat), "v7.3, refused later with a hint");
+        for json in [&b"{\"demos\": []}"[..], b"\xEF\xBB\xBF \n [1]", b"  {"] {
+            assert_eq!(Format::detect("a.csv", json), Some(Format::Json), "{json:?}");
+        }
+    }
+
+    #[test]
+    fn names_then_a_csv_header_decide_the_rest() {
+        assert_eq!(Format::detect("dir/A.JSON", b"oops"), Some(Format::Json));
+        assert_eq!(Format::detect("demo.Csv ", b"0,1,2"), Some(Format::Csv));
+        assert_eq!(Format::detect("x.mat", b"\0\0\0\0garbage"), Some(Format::Mat));
+        assert_eq!(Format::detect("demo", b"\xEF\xBB\xBFt,x,y\r\n0,1,2"), Some(Format::Csv));
+        assert_eq!(Format::detect("demo", b" \"T\", \"X\", \"Y\"\n"), Some(Format::Csv));
+        for unknown in [&b"0,1,2\n"[..], b"\x00\x01\x02", b"hello world", b"\xff\xfe,x"] {
+            assert_eq!(Format::detect("demo", unknown), None, "{unknown:?}");
+        }
+        assert_eq!(import_bytes("demo", b"\x00\x01\x02"), Err(ImportError::UnknownFormat { file: "demo".into() }));
+    }
+
+    #[test]
+    fn json_with_a_byte_order_mark_imports() {
+        let set = import_bytes("a", b"\xEF\xBB\xBF{\"demos\": [{\"x\": [[0, 0], [1, 1]]}]}").unwrap();
+        assert_eq!(set.len(), 1);
+    }
+}

@@ -35,7 +35,11 @@ pub fn scalar(v: f64) -> M {
 
 /// A 1×1 struct.
 pub fn record(fields: &[(&str, M)]) -> M {
-    M::Struct { dims: vec![1, 1], fields: fields.iter().map(|(n, _)| (*n).to_owned()).collect(), elements: vec![fields.iter().map(|(_, v)| v.clone()).collect()] }
+    M::Struct {
+        dims: vec![1, 1],
+        fields: fields.iter().map(|(n, _)| (*n).to_owned()).collect(),
+        elements: vec![fields.iter().map(|(_, v)| v.clone()).collect()],
+    }
 }
 
 /// A `rows × cols` cell.

@@ -96,7 +96,9 @@ fn demos_of_structs(demos: &Value) -> Result<Vec<RawDemo>, String> {
             for (i, item) in items.iter().enumerate() {
                 let place = format!("demos{{{}}}", i + 1);
                 match item {
-                    Value::Struct { fields, elements, .. } if elements.len() == 1 => raw.push(demo_of_struct(&place, fields, &elements[0])?),
+                    Value::Struct { fields, elements, .. } if elements.len() == 1 => {
+                        raw.push(demo_of_struct(&place, fields, &elements[0])?)
+                    }
                     other => return Err(format!("`{place}` is {}; {expected}", other.describe())),
                 }
             }
@@ -123,7 +125,11 @@ fn demo_of_struct(place: &str, fields: &[String], values: &[Value]) -> Result<Ra
         Some(Value::Numeric { real, .. }) if real.is_empty() => None,
         Some(Value::Numeric { dims, real, complex: false, .. }) if is_vector(dims) => {
             if real.len() != x.len() {
-                return Err(format!("`{place}.t` has {} time stamps for {} samples in `{place}.pos`; give one per column of `pos`", real.len(), x.len()));
+                return Err(format!(
+                    "`{place}.t` has {} time stamps for {} samples in `{place}.pos`; give one per column of `pos`",
+                    real.len(),
+                    x.len()
+                ));
             }
             Some(real.clone())
         }
@@ -168,7 +174,5 @@ fn positions(place: &str, value: &Value, with_velocity: bool) -> Result<Vec<Vec<
             return Err(format!("`{place}` is {rows}×{cols}; expected {wanted}"));
         }
     };
-    Ok((0..samples)
-        .map(|s| (0..dim).map(|a| if transposed { real[s + a * rows] } else { real[a + s * rows] }).collect())
-        .collect())
+    Ok((0..samples).map(|s| (0..dim).map(|a| if transposed { real[s + a * rows] } else { real[a + s * rows] }).collect()).collect())
 }

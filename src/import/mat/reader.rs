@@ -319,12 +319,16 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Vec<Variable>, ParseError> {
                 let mut inner = Cursor { buf: &inflated, pos: 0, end: inflated.len(), big_endian, inflated_from: Some(element.at) };
                 let matrix_element = inner.element()?;
                 if matrix_element.ty != MI_MATRIX {
-                    return Err(inner.error(0, format!("the compressed data holds an element of type {}, expected miMATRIX (14)", matrix_element.ty)));
+                    return Err(inner
+                        .error(0, format!("the compressed data holds an element of type {}, expected miMATRIX (14)", matrix_element.ty)));
                 }
                 variables.push(matrix(inner.inside(&matrix_element), 0, &mut budget)?);
             }
             ty => {
-                return Err(file.error(element.at, format!("a top-level element of type {ty}; a MAT file holds only miMATRIX (14) and miCOMPRESSED (15)")))
+                return Err(file.error(
+                    element.at,
+                    format!("a top-level element of type {ty}; a MAT file holds only miMATRIX (14) and miCOMPRESSED (15)"),
+                ))
             }
         }
     }
@@ -392,19 +396,25 @@ fn matrix(mut cur: Cursor<'_>, depth: usize, budget: &mut Budget) -> Result<Vari
     budget.charge(NODE_COST, &cur, start)?;
     if cur.remaining() == 0 {
         // An empty miMATRIX element stands for an empty 0×0 double array.
-        return Ok(Variable { name: String::new(), value: Value::Numeric { class: Class::Double, dims: vec![0, 0], real: Vec::new(), complex: false } });
+        return Ok(Variable {
+            name: String::new(),
+            value: Value::Numeric { class: Class::Double, dims: vec![0, 0], real: Vec::new(), complex: false },
+        });
     }
 
     let flags = cur.element()?;
     if flags.ty != MI_UINT32 || flags.data.len() != 8 {
-        return Err(cur.error(flags.at, format!("array flags must be 8 bytes of miUINT32 (6), found type {} with {} bytes", flags.ty, flags.data.len())));
+        return Err(cur.error(
+            flags.at,
+            format!("array flags must be 8 bytes of miUINT32 (6), found type {} with {} bytes", flags.ty, flags.data.len()),
+        ));
     }
     let word = cur.u32_from([flags.data[0], flags.data[1], flags.data[2], flags.data[3]]);
     let class = Class::from_code((word & 0xff) as u8);
     let complex = word & FLAG_COMPLEX != 0;
 
     let dims_element = cur.element()?;
-    if dims_element.ty != MI_INT32 || dims_element.data.len() % 4 != 0 || dims_element.data.is_empty() {
+    if dims_element.ty != MI_INT32 || !dims_element.data.len().is_multiple_of(4) || dims_element.data.is_empty() {
         return Err(cur.error(
             dims_element.at,
             format!("dimensions must be miINT32 (5) values, found type {} with {} bytes", dims_element.ty, dims_element.data.len()),
@@ -465,7 +475,10 @@ fn matrix(mut cur: Cursor<'_>, depth: usize, budget: &mut Budget) -> Result<Vari
 fn check_room(cur: &Cursor<'_>, count: usize, per: usize, what: &str) -> Result<(), ParseError> {
     let needed = count.saturating_mul(per);
     if needed > cur.remaining() / 8 {
-        return Err(cur.error(cur.pos, format!("the {what} dimensions call for {needed} arrays but only {} bytes remain (truncated or corrupted)", cur.remaining())));
+        return Err(cur.error(
+            cur.pos,
+            format!("the {what} dimensions call for {needed} arrays but only {} bytes remain (truncated or corrupted)", cur.remaining()),
+        ));
     }
     Ok(())
 }
@@ -494,13 +507,20 @@ fn field_names(cur: &mut Cursor<'_>) -> Result<Vec<String>, ParseError> {
     if names.data.is_empty() {
         return Ok(Vec::new());
     }
-    if len == 0 || len > MAX_FIELD_NAME_LEN || names.data.len() % len != 0 {
+    if len == 0 || len > MAX_FIELD_NAME_LEN || !names.data.len().is_multiple_of(len) {
         return Err(cur.error(
             len_element.at,
-            format!("struct field names take {} bytes, which is not a whole number of {len}-byte names (at most {MAX_FIELD_NAME_LEN})", names.data.len()),
+            format!(
+                "struct field names take {} bytes, which is not a whole number of {len}-byte names (at most {MAX_FIELD_NAME_LEN})",
+                names.data.len()
+            ),
         ));
     }
-    Ok(names.data.chunks_exact(len).map(|chunk| String::from_utf8_lossy(chunk.split(|&b| b == 0).next().unwrap_or(chunk)).into_owned()).collect())
+    Ok(names
+        .data
+        .chunks_exact(len)
+        .map(|chunk| String::from_utf8_lossy(chunk.split(|&b| b == 0).next().unwrap_or(chunk)).into_owned())
+        .collect())
 }
 
 /// Reads one numeric data element holding exactly `count` values, converted to `f64`.
@@ -514,7 +534,7 @@ fn numeric_part(cur: &mut Cursor<'_>, count: usize, budget: &mut Budget, what: &
         ty => return Err(cur.error(element.at, format!("the {what} of a numeric array has data type {ty}, which is not numeric"))),
     };
     let stored = element.data.len() / width;
-    if element.data.len() % width != 0 || stored != count {
+    if !element.data.len().is_multiple_of(width) || stored != count {
         return Err(cur.error(
             element.at,
             format!("the {what} holds {} bytes of {width}-byte values, but the dimensions call for {count} values", element.data.len()),
