@@ -223,6 +223,7 @@ fn absurd_dimensions_are_refused_without_allocating() {
         (M::Num { dims: vec![2, -3], data: vec![1.0], storage: Storage::Double }, "negative dimension"),
         (M::Cell { dims: vec![big, big], items: vec![scalar(1.0)] }, "only"),
         (M::Struct { dims: vec![1, big], fields: vec!["pos".into()], elements: vec![vec![scalar(1.0)]] }, "only"),
+        (M::Struct { dims: vec![big, big], fields: vec![], elements: vec![] }, "decodes to more than"),
     ] {
         for options in [PLAIN, COMPRESSED] {
             let reason = mat_reason(&mat_file(&[("demos", value.clone())], options));

@@ -21,8 +21,9 @@ pub(crate) const MAX_DECODED_BYTES: usize = 256 * 1024 * 1024;
 /// Longest struct field name accepted (MATLAB's `namelengthmax` is 63, plus a NUL).
 const MAX_FIELD_NAME_LEN: usize = 256;
 
-/// Bytes charged to the budget for each array node (cell, struct, matrix).
-const NODE_COST: usize = 64;
+/// Bytes charged to the budget for each array node (cell, struct, matrix) and struct element:
+/// about what one takes in memory, so that many tiny or empty arrays also meet the limit.
+const NODE_COST: usize = 128;
 
 // Data types of data elements (MAT-File Format, Table 1-1).
 const MI_INT8: u32 = 1;
@@ -456,6 +457,8 @@ fn matrix(mut cur: Cursor<'_>, depth: usize, budget: &mut Budget) -> Result<Vari
         Class::Struct => {
             let fields = field_names(&mut cur)?;
             check_room(&cur, count, fields.len(), "struct")?;
+            // A struct without fields stores nothing per element: charge the elements up front.
+            budget.charge(count.saturating_mul(NODE_COST), &cur, start)?;
             let mut elements = Vec::new();
             for _ in 0..count {
                 let mut values = Vec::new();
