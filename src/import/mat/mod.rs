@@ -170,7 +170,7 @@ fn positions(place: &str, value: &Value, with_velocity: bool) -> Result<Vec<Vec<
         4 | 6 if with_velocity => (rows / 2, cols, false),
         _ if (2..=3).contains(&cols) && !with_velocity => (cols, rows, true),
         _ => {
-            let wanted = if with_velocity { "6×T (rows 1-3 position, 4-6 velocity), 4×T or 3×T" } else { "D×T with D = 2 or 3" };
+            let wanted = if with_velocity { "6×T (rows 1-3 position, 4-6 velocity), 4×T, 3×T or 2×T" } else { "D×T with D = 2 or 3" };
             return Err(format!("`{place}` is {rows}×{cols}; expected {wanted}"));
         }
     };
