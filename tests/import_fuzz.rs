@@ -3,6 +3,9 @@
 
 mod support;
 
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+
 use mkt_gmm::demos::DemoSet;
 use mkt_gmm::import::{from_csv, from_mat, import_bytes};
 use proptest::prelude::*;

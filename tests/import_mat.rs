@@ -3,6 +3,9 @@
 
 mod support;
 
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+
 use mkt_gmm::demos::{DemoSet, RawDemo};
 use mkt_gmm::import::{from_mat, import_bytes, ImportError};
 use support::mat_writer::{
@@ -227,7 +230,9 @@ fn absurd_dimensions_are_refused_without_allocating() {
     ] {
         for options in [PLAIN, COMPRESSED] {
             let reason = mat_reason(&mat_file(&[("demos", value.clone())], options));
-            assert!(reason.contains(expect) && reason.starts_with("byte "), "{options:?}: {reason}");
+            // With a 32-bit usize (wasm32) the element count itself overflows first.
+            let overflow = cfg!(target_pointer_width = "32") && reason.contains("multiply to more elements");
+            assert!((reason.contains(expect) || overflow) && reason.starts_with("byte "), "{options:?}: {reason}");
         }
     }
 }

@@ -66,10 +66,12 @@ fn fit_and_reproduce_cross_as_row_major_arrays() {
     let beta = get(&r, "beta").unchecked_into::<Float64Array>().to_vec();
     assert_eq!((mean.len(), cov.len(), beta.len()), (14, 28, 28));
     assert_eq!(get(&r, "n").as_f64(), Some(7.0));
-    // Row-major: sample i is mean[2i..2i+2], equal to the cheap path and near (sin t, cos t).
+    // Row-major: sample i is mean[2i..2i+2], equal to the cheap path and near (sin t, cos t)
+    // (within 0.25: four linear pieces over most of a period; swapped axes would miss by ~1).
     assert_eq!(model.mean(&times).unwrap(), mean);
     for (i, t) in times.iter().enumerate() {
-        assert!((mean[2 * i] - t.sin()).abs() < 0.15 && (mean[2 * i + 1] - t.cos()).abs() < 0.15, "t = {t}");
+        let (x, y) = (mean[2 * i], mean[2 * i + 1]);
+        assert!((x - t.sin()).abs() < 0.25 && (y - t.cos()).abs() < 0.25, "t = {t}: ({x}, {y})");
         assert!((beta[4 * i..4 * i + 4].iter().sum::<f64>() - 1.0).abs() < 1e-12);
         assert_eq!(cov[4 * i + 1], cov[4 * i + 2]);
     }

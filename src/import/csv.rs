@@ -127,6 +127,8 @@ fn parse_header(header: &csv::ByteRecord) -> Result<Columns, String> {
 mod tests {
     use super::*;
     use crate::demos::DemoError;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn reads_headers_in_any_case_order_and_spacing() {

@@ -192,6 +192,8 @@ pub(crate) fn demos_error(source: &str) -> impl Fn(DemoError) -> ImportError + '
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn mat_header(indicator: &[u8; 4]) -> Vec<u8> {
         let mut h = b"not the usual text".to_vec();

@@ -80,6 +80,12 @@ impl DemoSetHandle {
         Ok(DemoSetHandle { set: DemoSet::new(name, dt, raw)? })
     }
 
+    /// A new set: this set's demos followed by `other`'s (for example one CSV file per demo).
+    /// Both stay valid; the new set keeps this set's name. Throws when their D differ.
+    pub fn concat(&self, other: &DemoSetHandle) -> Result<DemoSetHandle, JsError> {
+        Ok(DemoSetHandle { set: DemoSet::concat(self.set.name.clone(), vec![self.set.clone(), other.set.clone()])? })
+    }
+
     /// The set's name (from the file, or as given).
     #[wasm_bindgen(getter)]
     pub fn name(&self) -> String {

@@ -170,3 +170,15 @@ test("every FitOptions field is read; the defaults are those of `mkt fit`", () =
   assert.notEqual(s1.toJson(), s2.toJson(), "seed");
   for (const h of [a, b, s1, s2, set]) h.free();
 });
+
+test("DemoSet.concat joins one-demo CSV files into one set", () => {
+  const csv = (shift) => new TextEncoder().encode("t,x,y\n" + [0, 1, 2, 3].map((i) => `${i},${i + shift},${i * i}`).join("\n") + "\n");
+  const a = mkt.importDemos("a.csv", csv(0));
+  const b = mkt.importDemos("b.csv", csv(0.5));
+  const ab = a.concat(b);
+  assert.equal(ab.demoCount, 2);
+  assert.deepEqual([...ab.points(1).slice(0, 2)], [0.5, 0]);
+  const three = loadSet("data/pick-place/3D-pick-box.json");
+  assert.throws(() => ab.concat(three), /every demo must have the same dimension/);
+  for (const h of [a, b, ab, three]) h.free();
+});

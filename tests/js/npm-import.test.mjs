@@ -1,15 +1,17 @@
 // The package as a user gets it: `npm pack` pkg/, `npm install` the tarball into a fresh
-// temporary project (offline: the package has no dependencies), then a Node ESM script there
-// imports `mkt-gmm` by name, initialises it from the installed .wasm and fits and reproduces
-// the built-in letter W. Also checks the tarball's file list and its package.json fields.
+// temporary project (offline: the package has no dependencies), then Node ESM scripts there
+// (the README's Node example verbatim, and one that prints what is checked) import `mkt-gmm`
+// by name, initialise it from the installed .wasm and fit and reproduce the built-in
+// letter W. Also checks the tarball's file list and its package.json fields.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, writeFileSync, readFileSync, rmSync, copyFileSync } from "node:fs";
+import { mkdtempSync, mkdirSync, writeFileSync, readFileSync, rmSync, copyFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { root } from "./helpers.mjs";
+import { readmeExample } from "./readme.mjs";
 
 const npm = (args, cwd) => execFileSync("npm", [...args, "--no-audit", "--no-fund", "--loglevel=error"], { cwd, encoding: "utf8" });
 
@@ -21,7 +23,7 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit and re
     for (const f of ["package.json", "mkt_gmm.js", "mkt_gmm.d.ts", "mkt_gmm_bg.wasm", "README.md"]) assert.ok(files.includes(f), `${f} in ${files}`);
 
     const project = join(dir, "project");
-    execFileSync("mkdir", [project]);
+    mkdirSync(project);
     writeFileSync(join(project, "package.json"), JSON.stringify({ name: "user", private: true, type: "module" }));
     npm(["install", "--offline", join(dir, packed.filename)], project);
 
@@ -31,14 +33,19 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit and re
     assert.ok(meta.description && meta.repository?.url && meta.types === "mkt_gmm.d.ts");
     assert.ok(readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8").includes("export function fit("));
 
-    copyFileSync(fileURLToPath(new URL("data/letters/W.json", root)), join(project, "W.json"));
-    // The README's Node example, as a user would write it.
+    mkdirSync(join(project, "data/letters"), { recursive: true });
+    copyFileSync(fileURLToPath(new URL("data/letters/W.json", root)), join(project, "data/letters/W.json"));
+    // The README's Node example, verbatim.
+    writeFileSync(join(project, "readme.mjs"), readmeExample("js"));
+    const printed = execFileSync("node", ["readme.mjs"], { cwd: project, encoding: "utf8" });
+    assert.match(printed, /^\d+ Float64Array\(2\) \[/, printed);
+    // The same steps, printing what is checked below.
     writeFileSync(
       join(project, "main.mjs"),
       `import { readFileSync } from "node:fs";
 import init, { importDemos, fit } from "mkt-gmm";
 await init({ module_or_path: readFileSync(new URL(import.meta.resolve("mkt-gmm/mkt_gmm_bg.wasm"))) });
-const demos = importDemos("W.json", readFileSync("W.json"));
+const demos = importDemos("W.json", readFileSync("data/letters/W.json"));
 const model = fit(demos, { k: "auto" });
 const r = model.reproduceEvenly(100);
 console.log(JSON.stringify({ k: model.componentCount, n: r.n, dim: r.dim, start: Array.from(r.mean.slice(0, 2)), end: Array.from(r.mean.slice(-2)) }));
