@@ -101,10 +101,21 @@ impl Gmr {
     }
 
     /// β_k(t) for every k, written into `out` (length K); they sum to 1.
+    ///
+    /// Normalised by log-sum-exp. When even the largest activation is not representable (t so
+    /// far from every component, in its standard deviations, that (t − μ_t,k)² / s_k overflows),
+    /// β is the limit of the formula there: all weight on the component nearest to t in
+    /// standard deviations.
     #[inline]
     pub fn beta_into(&self, t: f64, out: &mut [f64]) {
         self.log_activations_into(t, out);
         let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if !m.is_finite() {
+            let nearest =
+                (0..self.parts.len()).min_by(|&a, &b| self.standard_distance(a, t).total_cmp(&self.standard_distance(b, t))).unwrap_or(0);
+            out.iter_mut().enumerate().for_each(|(k, v)| *v = if k == nearest { 1.0 } else { 0.0 });
+            return;
+        }
         let mut sum = 0.0;
         for v in out.iter_mut() {
             *v = (*v - m).exp();
@@ -113,6 +124,12 @@ impl Gmr {
         for v in out.iter_mut() {
             *v /= sum;
         }
+    }
+
+    /// |t − μ_t,k| / √s_k.
+    fn standard_distance(&self, k: usize, t: f64) -> f64 {
+        let p = &self.parts[k];
+        (t - p.mu_t).abs() * p.inv_s.sqrt()
     }
 
     /// Conditional mean m_k(t) of component k, written into `out` (length D).
@@ -155,6 +172,34 @@ impl Gmr {
         }
     }
 
+    /// ξ̂(t) and Σ̂(t) at one time, with no allocation: `beta` (length K) receives β(t),
+    /// `mean` (length D) ξ̂(t) and `covariance` (length D², row-major) Σ̂(t).
+    ///
+    /// Σ̂ is accumulated in the centred form Σ_k β_k (Σ_ss,k − Σ_st,k Σ_ts,k / s_k
+    /// + (m_k − ξ̂)(m_k − ξ̂)ᵀ), which equals ALGORITHM.md §3's
+    /// Σ_k β_k (… + m_k m_kᵀ) − ξ̂ ξ̂ᵀ but does not cancel digits when the positions are large
+    /// compared with their spread, and is positive semi-definite by construction.
+    pub fn moments_into(&self, t: f64, beta: &mut [f64], mean: &mut [f64], covariance: &mut [f64]) {
+        let d = self.spatial_dim;
+        self.mean_into(t, beta, mean);
+        covariance.iter_mut().for_each(|v| *v = 0.0);
+        let mut m = [0.0f64; crate::MAX_JOINT_DIM];
+        for (c, p) in self.parts.iter().enumerate() {
+            self.component_mean_into(c, t, &mut m[..d]);
+            for r in 0..d {
+                let dr = m[r] - mean[r];
+                for s in 0..=r {
+                    covariance[r * d + s] += beta[c] * (p.covariance[(r, s)] + dr * (m[s] - mean[s]));
+                }
+            }
+        }
+        for r in 0..d {
+            for s in 0..r {
+                covariance[s * d + r] = covariance[r * d + s];
+            }
+        }
+    }
+
     /// Mean, covariance and β at every time in `times`.
     pub fn predict(&self, times: &[f64]) -> Reproduction {
         let (d, k) = (self.spatial_dim, self.parts.len());
@@ -162,23 +207,31 @@ impl Gmr {
         let mut beta = DMatrix::zeros(times.len(), k);
         let mut covariance = Vec::with_capacity(times.len());
         let mut b = vec![0.0; k];
-        let mut m = DVector::zeros(d);
+        let mut xi = vec![0.0; d];
+        let mut cov = vec![0.0; d * d];
         for (i, &t) in times.iter().enumerate() {
-            self.beta_into(t, &mut b);
-            let mut xi = DVector::<f64>::zeros(d);
-            let mut second = DMatrix::<f64>::zeros(d, d);
-            for (c, p) in self.parts.iter().enumerate() {
-                self.component_mean_into(c, t, m.as_mut_slice());
-                xi += b[c] * &m;
-                second += b[c] * (&p.covariance + &m * m.transpose());
+            self.moments_into(t, &mut b, &mut xi, &mut cov);
+            for a in 0..d {
+                mean[(i, a)] = xi[a];
+            }
+            for c in 0..k {
                 beta[(i, c)] = b[c];
             }
-            let mut cov = second - &xi * xi.transpose();
-            crate::linalg::symmetrize(&mut cov);
-            mean.row_mut(i).copy_from(&xi.transpose());
-            covariance.push(cov);
+            covariance.push(DMatrix::from_row_slice(d, d, &cov));
         }
         Reproduction { t: times.to_vec(), mean, covariance, beta }
+    }
+}
+
+impl Reproduction {
+    /// `true` when every time, mean, covariance and activation is a finite number.
+    pub fn is_finite(&self) -> bool {
+        self.t
+            .iter()
+            .chain(self.mean.iter())
+            .chain(self.beta.iter())
+            .chain(self.covariance.iter().flat_map(|c| c.iter()))
+            .all(|v| v.is_finite())
     }
 }
 

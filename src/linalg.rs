@@ -20,12 +20,14 @@ pub fn log_sum_exp(a: &[f64]) -> f64 {
 }
 
 /// Lower Cholesky factor of a symmetric matrix, or `None` if it is not positive definite
-/// (or holds a non-finite value).
+/// (or holds a non-finite value, or its factor would: entries near `f64::MAX` overflow).
 pub fn cholesky_lower(sigma: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     if sigma.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    nalgebra::Cholesky::new(sigma.clone()).map(|c| c.unpack())
+    let l = nalgebra::Cholesky::new(sigma.clone())?.unpack();
+    let usable = l.iter().all(|v| v.is_finite()) && (0..l.nrows()).all(|i| l[(i, i)] > 0.0);
+    usable.then_some(l)
 }
 
 /// `true` when `sigma` is square, symmetric to a relative `1e-9` and positive definite.

@@ -20,11 +20,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::align::{align, AlignParams, Aligned};
 use crate::demos::DemoSet;
-use crate::gmm::{fit_auto_k, EmParams, FitError, Gmm, KChoice, KScore};
+use crate::gmm::{select_k, EmParams, FitError, Gmm, KChoice, KScore};
 use crate::gmr::{linspace, Gmr, Reproduction};
 
 /// The model JSON's schema version.
 pub const SCHEMA_VERSION: u32 = 1;
+
+/// Largest magnitude a model number (mean, covariance entry, time) may have when loaded.
+///
+/// GMR squares differences of means and multiplies covariance entries; a model of finite
+/// numbers up to `f64::MAX` could still overflow there and put Inf or NaN into a reproduction.
+/// 1e100 leaves every such product far from overflow and is far beyond any real trajectory.
+pub const MAX_MAGNITUDE: f64 = 1e100;
 
 /// Why a model document could not be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -153,7 +160,7 @@ impl Model {
     pub fn fit(set: &DemoSet, params: &FitParams) -> Result<(Self, Aligned), FitError> {
         let aligned = align(set, &params.align)?;
         let samples = aligned.samples();
-        let (gmm, report, bic) = fit_auto_k(&samples, params.k, &params.em)?;
+        let (gmm, report, bic) = select_k(&samples, aligned.time.len(), params.k, &params.em)?;
         let fit = FitInfo {
             k: gmm.n_components(),
             em: params.em.clone(),
@@ -199,6 +206,18 @@ impl Model {
         if doc.schema_version != SCHEMA_VERSION {
             return Err(ModelError::Version(doc.schema_version));
         }
+        if !(2..=3).contains(&doc.dimension) {
+            return Err(ModelError::Invalid(format!("`dimension` is {}; models are 2D or 3D", doc.dimension)));
+        }
+        check_magnitudes(&doc)?;
+        let align = doc.alignment;
+        if !(2..=crate::align::MAX_SAMPLES).contains(&align.samples) {
+            return Err(ModelError::Invalid(format!(
+                "alignment.samples is {}; it must lie in 2..={}",
+                align.samples,
+                crate::align::MAX_SAMPLES
+            )));
+        }
         let gmm = Gmm::try_from(&doc.gmm).map_err(|e| ModelError::Invalid(e.to_string()))?;
         if gmm.spatial_dim() != doc.dimension {
             return Err(ModelError::Invalid(format!(
@@ -213,4 +232,29 @@ impl Model {
         }
         Ok(Self { gmm, time_range: (t0, t1), alignment: doc.alignment, fit: doc.fit })
     }
+}
+
+/// Refuses numbers beyond ±[`MAX_MAGNITUDE`], naming where they are.
+fn check_magnitudes(doc: &ModelJson) -> Result<(), ModelError> {
+    let too_big = |what: String, v: f64| {
+        Err(ModelError::Invalid(format!("{what} is {v:e}, beyond ±{MAX_MAGNITUDE:e}; rescale the data (for example to metres or seconds)")))
+    };
+    for (i, &v) in doc.time_range.iter().enumerate() {
+        if v.abs() > MAX_MAGNITUDE {
+            return too_big(format!("time_range[{i}]"), v);
+        }
+    }
+    for (k, m) in doc.gmm.means.iter().enumerate() {
+        if let Some((i, &v)) = m.iter().enumerate().find(|(_, v)| v.abs() > MAX_MAGNITUDE) {
+            return too_big(format!("gmm.means[{k}][{i}]"), v);
+        }
+    }
+    for (k, c) in doc.gmm.covariances.iter().enumerate() {
+        for (r, row) in c.iter().enumerate() {
+            if let Some((col, &v)) = row.iter().enumerate().find(|(_, v)| v.abs() > MAX_MAGNITUDE) {
+                return too_big(format!("gmm.covariances[{k}][{r}][{col}]"), v);
+            }
+        }
+    }
+    Ok(())
 }

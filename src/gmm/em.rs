@@ -140,7 +140,9 @@ pub struct EmReport {
     pub converged: bool,
     /// Final total log-likelihood.
     pub log_likelihood: f64,
-    /// Log-likelihood after each iteration's E-step (of the parameters before the M-step).
+    /// Log-likelihood of each mixture EM went through, the initial one first: entry i is
+    /// scored by iteration i's E-step, before its M-step; the last entry is always the
+    /// returned mixture's ([`EmReport::log_likelihood`]).
     pub history: Vec<f64>,
     /// The regulariser used, per dimension.
     pub regularizer: Vec<f64>,
@@ -198,10 +200,15 @@ pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) ->
         previous = ll;
         gmm = m_step(samples, &resp, k, &reg)?;
     }
-    let log_likelihood = if converged { *history.last().unwrap_or(&f64::NAN) } else { gmm.log_likelihood(samples)? };
-    if !log_likelihood.is_finite() {
-        return Err(FitError::NonFinite { iteration: iterations });
+    if !converged {
+        // The last M-step's mixture has not been scored yet.
+        let ll = gmm.log_likelihood(samples)?;
+        if !ll.is_finite() {
+            return Err(FitError::NonFinite { iteration: iterations });
+        }
+        history.push(ll);
     }
+    let log_likelihood = *history.last().expect("at least one iteration ran");
     Ok((gmm, EmReport { iterations, converged, log_likelihood, history, regularizer: reg }))
 }
 
@@ -245,7 +252,8 @@ pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> 
         }
     }
     for c in 0..k {
-        // A component whose weight is below a few samples' worth has collapsed.
+        // A component with (almost) no responsibility left has collapsed: its mean would be
+        // 0/0. (Its covariance could not go singular, thanks to ε, but it explains nothing.)
         if !(weight[c] > 1e-10 * n) {
             return Err(FitError::EmptyComponent { component: c });
         }

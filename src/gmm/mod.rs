@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::linalg::{is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
 
 pub use em::{fit, EmParams, EmReport, Init, Regularization};
-pub use select::{fit_auto_k, KChoice, KScore};
+pub use select::{fit_auto_k, select_k, KChoice, KScore};
 
 /// Why EM could not fit a mixture, or why a mixture is invalid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
