@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::align::{align, AlignParams, Aligned};
 use crate::demos::DemoSet;
+use crate::gmm::select::effective_sample_count;
 use crate::gmm::{select_k, EmParams, FitError, Gmm, KChoice, KScore};
 use crate::gmr::{linspace, Gmr, Reproduction};
 
@@ -108,6 +109,10 @@ pub struct FitInfo {
     pub log_likelihood: f64,
     /// BIC of every K tried.
     pub bic: Vec<KScore>,
+    /// The effective sample count N_eff of the aligned demos that `auto` used
+    /// ([`crate::gmm::select::effective_sample_count`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effective_samples: Option<f64>,
 }
 
 /// Settings of the learning pipeline.
@@ -168,6 +173,7 @@ impl Model {
             converged: report.converged,
             log_likelihood: report.log_likelihood,
             bic,
+            effective_samples: Some(effective_sample_count(&samples, aligned.time.len())?),
         };
         let model = Self { gmm, time_range: (0.0, aligned.duration()), alignment: params.align, fit: Some(fit) };
         Ok((model, aligned))

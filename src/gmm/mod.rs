@@ -313,6 +313,26 @@ impl Gmm {
             .sum())
     }
 
+    /// Responsibilities r_nk = π_k N(ξ_n; μ_k, Σ_k) / Σ_j π_j N(ξ_n; μ_j, Σ_j), row-major `n × K`,
+    /// computed in log space (the E-step of [`em`]).
+    ///
+    /// # Errors
+    /// As [`Gmm::factored`].
+    pub fn responsibilities(&self, samples: &Samples) -> Result<Vec<f64>, FitError> {
+        let f = self.factored()?;
+        let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
+        let k = f.len();
+        let mut resp = vec![0.0; samples.len() * k];
+        for (x, r) in samples.rows().zip(resp.chunks_exact_mut(k)) {
+            for (c, g) in f.iter().enumerate() {
+                r[c] = log_priors[c] + g.log_pdf(x);
+            }
+            let norm = log_sum_exp(r);
+            r.iter_mut().for_each(|v| *v = (*v - norm).exp());
+        }
+        Ok(resp)
+    }
+
     /// Number of free parameters: (K−1) + K(1+D) + K(1+D)(2+D)/2 (ALGORITHM.md §2).
     pub fn n_parameters(&self) -> usize {
         let (k, d) = (self.n_components(), self.dim());

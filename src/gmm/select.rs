@@ -37,10 +37,10 @@ pub struct KScore {
     pub bic: f64,
     /// Its total log-likelihood on all aligned samples.
     pub log_likelihood: f64,
-    /// Mean log-likelihood of a held-out demonstration (higher is better): the criterion of
-    /// [`select_k`]. `None` for a fixed K, a single demo, or a K whose fold fits failed.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub held_out_log_likelihood: Option<f64>,
+    /// Its BIC with the effective sample count, [`effective_bic`] (lower is better): the
+    /// criterion of `auto` in [`select_k`]. Equal to `bic` when the effective count is N.
+    #[serde(default)]
+    pub effective_bic: f64,
 }
 
 /// BIC of a fitted mixture on `n_samples` samples.
@@ -74,7 +74,7 @@ pub fn fit_auto_k(samples: &Samples, choice: KChoice, params: &EmParams) -> Resu
             k,
             bic: bic(&gmm, report.log_likelihood, samples.len()),
             log_likelihood: report.log_likelihood,
-            held_out_log_likelihood: None,
+            effective_bic: bic(&gmm, report.log_likelihood, samples.len()),
         };
         return Ok((gmm, report, vec![score]));
     }
@@ -85,7 +85,7 @@ pub fn fit_auto_k(samples: &Samples, choice: KChoice, params: &EmParams) -> Resu
         match em::fit(samples, k, params) {
             Ok((gmm, report)) => {
                 let b = bic(&gmm, report.log_likelihood, samples.len());
-                scores.push(KScore { k, bic: b, log_likelihood: report.log_likelihood, held_out_log_likelihood: None });
+                scores.push(KScore { k, bic: b, log_likelihood: report.log_likelihood, effective_bic: b });
                 if best.as_ref().is_none_or(|(_, _, bb)| b < *bb) {
                     best = Some((gmm, report, b));
                 }
@@ -101,62 +101,62 @@ pub fn fit_auto_k(samples: &Samples, choice: KChoice, params: &EmParams) -> Resu
     }
 }
 
-/// Most folds of the held-out criterion: demo i is held out in fold i mod F.
-pub const MAX_FOLDS: usize = 5;
-
-/// `auto` stops trying larger K once this many K in a row have not improved the held-out
-/// log-likelihood (its curve is unimodal up to noise: see the module docs).
-pub const PATIENCE: usize = 3;
-
-/// One fold: the demos it trains on and the demos it holds out.
-struct Fold {
-    train: Samples,
-    test: Samples,
+/// BIC of a mixture whose `n_samples` samples carry the information of `effective_samples`
+/// independent ones: −2 (N_eff / N) ln L + P ln N_eff.
+pub fn effective_bic(gmm: &Gmm, log_likelihood: f64, n_samples: usize, effective_samples: f64) -> f64 {
+    -2.0 * (effective_samples / n_samples as f64) * log_likelihood + gmm.n_parameters() as f64 * effective_samples.ln()
 }
 
-/// Splits demo-after-demo samples into [`MAX_FOLDS`] (or fewer) train/test pairs by demo.
-fn folds(samples: &Samples, samples_per_demo: usize) -> Vec<Fold> {
-    let dim = samples.dim();
-    let demos = samples.len() / samples_per_demo;
-    let n_folds = demos.min(MAX_FOLDS);
-    let demo_rows = |d: usize| &samples.as_slice()[d * samples_per_demo * dim..(d + 1) * samples_per_demo * dim];
-    (0..n_folds)
-        .map(|f| {
-            let (mut train, mut test) = (Vec::new(), Vec::new());
-            for d in 0..demos {
-                if d % n_folds == f { &mut test } else { &mut train }.extend_from_slice(demo_rows(d));
-            }
-            let wrap = |v| Samples::new(dim, v).expect("rows of finite samples");
-            Fold { train: wrap(train), test: wrap(test) }
-        })
-        .collect()
-}
-
-/// Mean held-out log-likelihood per demo of K components, or `None` if a fold cannot be fitted.
-fn held_out(folds: &[Fold], k: usize, params: &EmParams, reg: &[f64], demos: usize) -> Option<f64> {
-    let mut total = 0.0;
-    for fold in folds {
-        let start = match params.init {
-            em::Init::Time => super::init::time_bins(&fold.train, k, reg),
-            em::Init::Kmeans => super::init::kmeans_plus_plus(&fold.train, k, reg, params.seed),
-        }
-        .ok()?;
-        let (gmm, _) = em::run(&fold.train, start, params, reg.to_vec()).ok()?;
-        total += gmm.log_likelihood(&fold.test).ok()?;
+/// The effective sample count N_eff = Σ_d clamp(L_d / σ, 1, n) of aligned demos (module docs).
+///
+/// `samples` holds the demos one after the other, `samples_per_demo` (n) rows each. L_d is the
+/// path length of demo d, σ the RMS distance of a demo from the mean demo at the same time.
+/// When σ is 0 (one demo, or identical demos) nothing tells the samples apart as noisy
+/// observations and N_eff = N, so the criterion is plain BIC.
+///
+/// # Errors
+/// [`FitError::InvalidParameter`] when `samples_per_demo` does not divide the samples.
+pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Result<f64, FitError> {
+    let n = samples_per_demo;
+    if n == 0 || samples.is_empty() || samples.len() % n != 0 {
+        return Err(FitError::InvalidParameter {
+            name: "samples_per_demo",
+            reason: format!("{n} does not divide the {} samples into whole demos", samples.len()),
+        });
     }
-    let mean = total / demos as f64;
-    mean.is_finite().then_some(mean)
+    let demos = samples.len() / n;
+    let dim = samples.dim();
+    let at = |d: usize, i: usize| &samples.row(d * n + i)[1..];
+    let mut mean = vec![0.0; n * (dim - 1)];
+    for d in 0..demos {
+        for i in 0..n {
+            for (m, v) in mean[i * (dim - 1)..(i + 1) * (dim - 1)].iter_mut().zip(at(d, i)) {
+                *m += v / demos as f64;
+            }
+        }
+    }
+    let mut squared = 0.0;
+    for d in 0..demos {
+        for i in 0..n {
+            squared += at(d, i).iter().zip(&mean[i * (dim - 1)..]).map(|(v, m)| (v - m) * (v - m)).sum::<f64>();
+        }
+    }
+    let sigma = (squared / samples.len() as f64).sqrt();
+    let scale = samples.rows().flat_map(|r| r[1..].iter()).fold(0.0f64, |a, v| a.max(v.abs()));
+    if !(sigma > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
+        return Ok(samples.len() as f64);
+    }
+    let length =
+        |d: usize| (1..n).map(|i| at(d, i).iter().zip(at(d, i - 1)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt()).sum::<f64>();
+    Ok((0..demos).map(|d| (length(d) / sigma).clamp(1.0, n as f64)).sum())
 }
 
-/// Fits with K given, or chosen by the held-out-demonstration criterion (module docs).
+/// Fits with K given, or chosen by the BIC with the effective sample count (module docs).
 ///
 /// `samples` must hold the aligned demos one after the other, `samples_per_demo` rows each
-/// (as [`crate::align::Aligned::samples`] makes them). Returns the model fitted on all
-/// samples at the chosen K, its EM report and the scores of every K tried: BIC and
-/// log-likelihood on all samples, and the held-out log-likelihood that chose K.
-///
-/// With a single demonstration nothing can be held out, and `auto` falls back to plain BIC
-/// ([`fit_auto_k`]).
+/// (as [`crate::align::Aligned::samples`] makes them). Returns the model fitted at the chosen
+/// K, its EM report and the scores of every K tried (plain BIC, log-likelihood and the
+/// effective BIC that chose K).
 ///
 /// # Errors
 /// [`FitError::InvalidParameter`] when `samples_per_demo` does not divide the samples or the
@@ -167,53 +167,36 @@ pub fn select_k(
     choice: KChoice,
     params: &EmParams,
 ) -> Result<(Gmm, EmReport, Vec<KScore>), FitError> {
-    if samples_per_demo == 0 || samples.len() % samples_per_demo != 0 {
-        return Err(FitError::InvalidParameter {
-            name: "samples_per_demo",
-            reason: format!("{samples_per_demo} does not divide the {} samples into whole demos", samples.len()),
-        });
-    }
-    let demos = samples.len() / samples_per_demo;
-    let KChoice::Auto { min, max } = choice else {
-        return fit_auto_k(samples, choice, params);
+    let effective = effective_sample_count(samples, samples_per_demo)?;
+    let (min, max) = match choice {
+        KChoice::Fixed(k) => (k, k),
+        KChoice::Auto { min, max } => {
+            if min == 0 || min > max {
+                return Err(FitError::InvalidParameter {
+                    name: "k",
+                    reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max"),
+                });
+            }
+            (min, max.min(samples.len()))
+        }
     };
-    if demos < 2 {
-        return fit_auto_k(samples, choice, params);
-    }
-    if min == 0 || min > max {
-        return Err(FitError::InvalidParameter { name: "k", reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max") });
-    }
-    params.validate()?;
-    let reg = params.regularizer(samples);
-    let folds = folds(samples, samples_per_demo);
-    // The largest K every training fold can hold.
-    let max = max.min(folds.iter().map(|f| f.train.len()).min().unwrap_or(0));
-    let mut scores = Vec::new();
     let mut best: Option<(Gmm, EmReport, f64)> = None;
-    let mut best_k = 0;
+    let mut scores = Vec::new();
     let mut first_error = None;
     for k in min..=max {
-        if best.is_some() && k >= best_k + PATIENCE {
-            break;
-        }
-        let (gmm, report) = match em::fit(samples, k, params) {
-            Ok(fitted) => fitted,
+        match em::fit(samples, k, params) {
+            Ok((gmm, report)) => {
+                let ll = report.log_likelihood;
+                let score = effective_bic(&gmm, ll, samples.len(), effective);
+                scores.push(KScore { k, bic: bic(&gmm, ll, samples.len()), log_likelihood: ll, effective_bic: score });
+                if best.as_ref().is_none_or(|(_, _, b)| score < *b) {
+                    best = Some((gmm, report, score));
+                }
+            }
+            // A fixed K must fit; in a range, a K that cannot be fitted is skipped.
+            Err(e) if matches!(choice, KChoice::Fixed(_)) => return Err(e),
             Err(e) => {
                 first_error.get_or_insert(e);
-                continue;
-            }
-        };
-        let held = held_out(&folds, k, params, &reg, demos);
-        scores.push(KScore {
-            k,
-            bic: bic(&gmm, report.log_likelihood, samples.len()),
-            log_likelihood: report.log_likelihood,
-            held_out_log_likelihood: held,
-        });
-        if let Some(h) = held {
-            if best.as_ref().is_none_or(|(_, _, b)| h > *b) {
-                best = Some((gmm, report, h));
-                best_k = k;
             }
         }
     }
