@@ -36,7 +36,8 @@ pub enum InitArg {
 /// Learning options shared by `fit`, `transfer`, `compare` and `bench`.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// Number of components, or `auto` (BIC over 2..=15).
+    /// Number of components, or `auto`: the K of least BIC with the effective sample count,
+    /// over 2..=15 (the BIC of every K tried is printed and stored in the model).
     #[arg(long, default_value = "auto")]
     pub k: KArg,
     /// EM initialisation.
@@ -87,13 +88,24 @@ pub fn fit(args: &FitArgs) -> CliResult<()> {
     let (model, _) = Model::fit(&set, &args.learn.params()).map_err(|e| CliError::BadInput(format!("{}: {e}", args.demos[0].display())))?;
     write_output(Some(&args.out), &(model.to_json() + "\n"))?;
     let fit = model.fit.as_ref().expect("a fitted model has fit info");
+    if fit.bic.len() > 1 {
+        eprintln!(
+            "K  BIC (all {} samples)  BIC (effective samples {:.0})",
+            set.len() * args.learn.samples,
+            fit.effective_samples.unwrap_or(f64::NAN)
+        );
+        for s in &fit.bic {
+            eprintln!("{:<2} {:>20.2}  {:>28.2}{}", s.k, s.bic, s.effective_bic, if s.k == fit.k { "  <- chosen" } else { "" });
+        }
+    }
     eprintln!(
-        "fitted K = {} on {} demos ({} iterations, log-likelihood {:.4}){}",
+        "fitted K = {} on {} demos ({} EM iterations{}, log-likelihood {:.4}); wrote {}",
         fit.k,
         set.len(),
         fit.iterations,
+        if fit.converged { "" } else { ", not converged" },
         fit.log_likelihood,
-        if fit.bic.len() > 1 { format!(", BIC over K = {}..={}", fit.bic[0].k, fit.bic[fit.bic.len() - 1].k) } else { String::new() }
+        args.out.display()
     );
     Ok(())
 }
@@ -118,6 +130,13 @@ pub fn reproduce(args: &ReproduceArgs) -> CliResult<()> {
         return Err(CliError::BadInput(format!("--samples {} is outside 2..={}", args.samples, mkt_gmm::align::MAX_SAMPLES)));
     }
     let model = read_model(&args.model)?;
-    let traj = TrajectoryJson::from(&model.reproduce(args.samples));
-    write_output(args.out.as_deref(), &crate::io::to_json_line(&traj)?)
+    let reproduction = model.reproduce(args.samples);
+    if !reproduction.is_finite() {
+        return Err(CliError::BadInput(format!(
+            "{}: the model's reproduction is not finite (its covariances are too ill-conditioned); refit it with `mkt fit`",
+            args.model.display()
+        )));
+    }
+    // Compact: a reproduction is n·(1 + D + D² + K) numbers, machine-read (plots, `transfer`).
+    write_output(args.out.as_deref(), &crate::io::to_compact_json_line(&TrajectoryJson::from(&reproduction))?)
 }

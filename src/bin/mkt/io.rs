@@ -115,7 +115,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
     Ok(())
 }
 
-/// Serialises a value as pretty JSON, followed by a newline.
+/// Serialises a value as pretty JSON, followed by a newline (small, human-read documents).
+#[allow(dead_code)] // not used by `fit`/`reproduce`; kept for the other subcommands
 pub fn to_json_line<T: serde::Serialize>(value: &T) -> CliResult<String> {
     serde_json::to_string_pretty(value).map(|s| s + "\n").map_err(|e| CliError::Internal(format!("JSON output: {e}")))
+}
+
+/// Serialises a value as compact JSON, followed by a newline (large, machine-read documents
+/// such as trajectories).
+pub fn to_compact_json_line<T: serde::Serialize>(value: &T) -> CliResult<String> {
+    serde_json::to_string(value).map(|s| s + "\n").map_err(|e| CliError::Internal(format!("JSON output: {e}")))
 }
