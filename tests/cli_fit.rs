@@ -73,11 +73,15 @@ fn fit_then_reproduce_letter_w_follows_the_mean_demo() {
 
 #[test]
 fn fit_then_reproduce_a_lasa_shape_with_k_6() {
-    let shape = root().join("../shared/data/json/lasa/GShape.json");
-    if !shape.exists() {
-        println!("skipped: {} is absent (LASA is not redistributed)", shape.display());
+    // shared/ sits beside the clone in CI; /work/shared serves git worktrees here.
+    let Some(shape) = [root().join("../shared"), PathBuf::from("/work/shared")]
+        .into_iter()
+        .map(|p| p.join("data/json/lasa/GShape.json"))
+        .find(|p| p.exists())
+    else {
+        println!("skipped: ../shared/data/json/lasa/GShape.json is absent (LASA is not redistributed)");
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let rms = fit_and_reproduce(&shape, "6", dir.path());
     assert!(rms < 0.03, "RMS distance to the mean demo is {rms} of the shape's size");
@@ -100,7 +104,10 @@ fn fails(args: &[&str], out: &Path, mention: &str) {
     // One error line (clap adds a blank line and "For more information, try '--help'." to
     // errors in the arguments themselves).
     let first = err.lines().next().unwrap_or_default();
-    assert!(first.starts_with("error: ") && err.lines().filter(|l| l.starts_with("error")).count() == 1, "{args:?}: one error line, got {err:?}");
+    assert!(
+        first.starts_with("error: ") && err.lines().filter(|l| l.starts_with("error")).count() == 1,
+        "{args:?}: one error line, got {err:?}"
+    );
     assert!(err.contains(mention), "{args:?}: `{err}` does not mention `{mention}`");
     assert!(!out.exists(), "{args:?}: {} was left behind", out.display());
     let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();

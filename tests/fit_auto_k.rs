@@ -1,13 +1,22 @@
 //! `--k auto` (BIC with the effective sample count, src/gmm/select.rs) picks 3 ≤ K ≤ 12 on
 //! real handwriting: every PbDlib letter shipped in data/letters, and every LASA shape when
 //! ../shared/data/json/lasa is present (LASA never enters the repository; the test says so and
-//! checks only the letters when it is absent). Plain BIC over all samples, for comparison,
+//! checks only the letters when it is absent; /work/shared is tried too, for worktrees). Plain BIC over all samples, for comparison,
 //! sits at the top of the 2..=15 range on most of them; the test prints both.
 
 use std::path::{Path, PathBuf};
 
 use mkt_gmm::import::import_bytes;
 use mkt_gmm::model::{FitParams, Model};
+
+/// The LASA JSON folder: `$CARGO_MANIFEST_DIR/../shared` (CI: shared/ beside the clone), else
+/// `/work/shared` (a git worktree on the development machine).
+fn lasa_dir() -> Option<PathBuf> {
+    [Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared"), PathBuf::from("/work/shared")]
+        .into_iter()
+        .map(|p| p.join("data/json/lasa"))
+        .find(|p| p.is_dir())
+}
 
 fn json_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> =
@@ -59,11 +68,10 @@ fn auto_k_is_between_3_and_12_for_every_letter() {
 
 #[test]
 fn auto_k_is_between_3_and_12_for_every_lasa_shape() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/json/lasa");
-    if !dir.is_dir() {
-        println!("skipped: {} is absent (LASA is not redistributed; put the shared data beside the repository)", dir.display());
+    let Some(dir) = lasa_dir() else {
+        println!("skipped: ../shared/data/json/lasa is absent (LASA is not redistributed; put the shared data beside the repository)");
         return;
-    }
+    };
     let files = json_files(&dir);
     assert_eq!(files.len(), 24, "the LASA set has 24 shapes");
     check(&files, "LASA");

@@ -1,9 +1,53 @@
-//! Choosing K by the Bayesian information criterion (ALGORITHM.md §2; the paper mentions
-//! BIC/AIC but never uses them):
+//! Choosing K (ALGORITHM.md §2; the paper mentions BIC/AIC but never uses them).
 //!
-//! BIC = −2 ln L + P ln N, with P = (K−1) + K(1+D) + K(1+D)(2+D)/2 free parameters
-//! ([`Gmm::n_parameters`]) and N the number of samples. The K of least BIC wins; every K tried
-//! is reported so a user can see the curve.
+//! **Plain BIC** `= −2 ln L + P ln N`, `P = (K−1) + K(1+D) + K(1+D)(2+D)/2`
+//! ([`Gmm::n_parameters`]), N the number of aligned samples. It is always reported
+//! ([`KScore::bic`]), but `auto` does not minimise it: BIC assumes N independent
+//! observations, and aligned demos are nothing like that. N = M·n samples of M smooth paths,
+//! each sample all but determined by its neighbours; resampling at 2n instead of n doubles
+//! ln L while the penalty grows by only P ln 2, so plain BIC buys components for as long as
+//! the range lasts. On the 24 LASA shapes at n = 200 it picks 12–15 of 2..=15 (15 for 18).
+//!
+//! **BIC with the effective sample count** (what `auto` minimises, [`effective_bic`]): if the
+//! N samples carry the information of N_eff independent observations, each sample's
+//! log-likelihood counts N_eff / N of one:
+//!
+//! ```text
+//! BIC_eff = −2 (N_eff / N) ln L + P ln N_eff
+//! ```
+//!
+//! EM is unchanged (uniform weights do not move its maximiser); only the comparison of K
+//! changes. **N_eff** ([`effective_sample_count`]) counts the positions along the demos that
+//! the data can tell apart: two points of a demo closer together than the demos' spread σ
+//! about their mean lie inside each other's uncertainty, so a demo of path length L_d pins
+//! down about L_d / σ positions, and `N_eff = Σ_d clamp(L_d / σ, 1, n)`, with σ the RMS
+//! distance of a demo from the mean demo at the same time. It uses only the data's own length
+//! and noise scales (no tuning constant), does not depend on n or on the units, grows with
+//! more demos and with more consistent ones, and gives a wide-spread set (LASA's
+//! Multi_Models, whose demos start far apart) few positions and so few components. With one
+//! demo (or identical demos) σ = 0 and N_eff = N: plain BIC.
+//!
+//! Results at the defaults (n = 200, time-based initialisation, range 2..=15), measured when
+//! this was written:
+//! - LASA (7 demos each): Angle 8, BendedLine 4, CShape 5, DoubleBendedLine 9, GShape 7,
+//!   JShape 5, JShape_2 5, LShape 5, Leaf_1 6, Line 3, Multi_Models_1 3, Multi_Models_2 3,
+//!   Multi_Models_3 4, Multi_Models_4 4, NShape 7, PShape 6, RShape 5, Saeghe 5, Sine 7,
+//!   Snake 8, Sshape 7, WShape 5, Worm 6, heee 7 (N_eff ≈ 15–360);
+//! - PbDlib letters (10–16 demos): A 7, B 9, C 6, D 7, E 8, F 8, G 8, H 7, I 5, K 9, L 5,
+//!   M 7, O 6, Q 9, T 5, U 5, V 5, W 8, X 8, Z 6.
+//!
+//! tests/fit_auto_k.rs asserts 3 ≤ K ≤ 12 on all of them.
+//!
+//! Two other fixes were tried on the same data and rejected:
+//! - N_eff = N / τ with τ the integrated autocorrelation time of the demos' deviations from
+//!   the mean demo (τ ≈ 30–65 samples, N_eff ≈ 20–45; of their velocity deviations,
+//!   τ ≈ 15–50): K = 2–5, and 2 for Angle, LShape and Line. Handwriting deviates from its mean
+//!   by slow, smooth warps; their decorrelation length counts independent *deviations*, not
+//!   how much of the path's shape the demos fix.
+//! - Held-out demonstrations (leave-demos-out log-likelihood, 5 folds or leave-one-out):
+//!   K = 2–7, and 2 for Line and JShape_2: with 5–6 training demos each component's spread is
+//!   under-estimated and the one held-out demo furthest from the rest decides the score. It
+//!   also costs (folds + 1) fits per K.
 
 use super::{em, EmParams, EmReport, FitError, Gmm, Samples};
 
