@@ -175,10 +175,11 @@ impl Gmr {
     /// ξ̂(t) and Σ̂(t) at one time, with no allocation: `beta` (length K) receives β(t),
     /// `mean` (length D) ξ̂(t) and `covariance` (length D², row-major) Σ̂(t).
     ///
-    /// Σ̂ is accumulated in the centred form Σ_k β_k (Σ_ss,k − Σ_st,k Σ_ts,k / s_k
-    /// + (m_k − ξ̂)(m_k − ξ̂)ᵀ), which equals ALGORITHM.md §3's
-    /// Σ_k β_k (… + m_k m_kᵀ) − ξ̂ ξ̂ᵀ but does not cancel digits when the positions are large
-    /// compared with their spread, and is positive semi-definite by construction.
+    /// Σ̂ is accumulated in the centred form
+    /// `Σ_k β_k (Σ_ss,k − Σ_st,k Σ_ts,k / s_k + (m_k − ξ̂)(m_k − ξ̂)ᵀ)`, which equals
+    /// ALGORITHM.md §3's `Σ_k β_k (… + m_k m_kᵀ) − ξ̂ ξ̂ᵀ` but does not cancel digits when the
+    /// positions are large compared with their spread, and is positive semi-definite by
+    /// construction.
     pub fn moments_into(&self, t: f64, beta: &mut [f64], mean: &mut [f64], covariance: &mut [f64]) {
         let d = self.spatial_dim;
         self.mean_into(t, beta, mean);

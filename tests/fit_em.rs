@@ -35,7 +35,7 @@ fn check_invariants(samples: &Samples, gmm: &Gmm, history: &[f64]) -> Result<(),
         return Err(format!("covariance {c} is not symmetric positive definite: {}", gmm.covariances()[c]));
     }
     let prior_sum: f64 = gmm.priors().iter().sum();
-    if (prior_sum - 1.0).abs() > 1e-12 || gmm.priors().iter().any(|p| !(*p > 0.0)) {
+    if (prior_sum - 1.0).abs() > 1e-12 || gmm.priors().iter().any(|p| p.is_nan() || *p <= 0.0) {
         return Err(format!("priors {:?} are not a distribution", gmm.priors()));
     }
     let t = gmm.time_means();

@@ -9,6 +9,7 @@
 //!   agree to 1e-6. The stopping rules differ in form (sklearn's is absolute on the per-sample
 //!   mean, ours relative on the total), so both are run far past the point where it matters.
 //!   sklearn also adds 10·ε_machine to every N_k, which changes nothing at these tolerances.
+//!
 //! GMR of the converged sklearn mixture, on a time grid that reaches 20 samples beyond the
 //! data at both ends, agrees with `gmr.GMM.predict` / `condition(...).to_mvn()` to 1e-9.
 
@@ -129,8 +130,8 @@ fn gmr_matches_the_gmr_package() {
         let mean = floats(&g["mean"][i]);
         let cov = matrix(&g["covariance"][i]);
         let beta = floats(&g["beta"][i]);
-        for a in 0..2 {
-            assert!((r.mean[(i, a)] - mean[a]).abs() <= 1e-9 * mean[a].abs().max(1.0), "t = {ti}: mean {} vs {}", r.mean[(i, a)], mean[a]);
+        for (a, m) in mean.iter().enumerate() {
+            assert!((r.mean[(i, a)] - m).abs() <= 1e-9 * m.abs().max(1.0), "t = {ti}: mean {} vs {m}", r.mean[(i, a)]);
         }
         let dc = (&r.covariance[i] - &cov).amax();
         assert!(dc <= 1e-9 * cov.amax().max(1.0), "t = {ti}: covariance differs by {dc}");

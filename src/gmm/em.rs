@@ -254,7 +254,7 @@ pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> 
     for c in 0..k {
         // A component with (almost) no responsibility left has collapsed: its mean would be
         // 0/0. (Its covariance could not go singular, thanks to ε, but it explains nothing.)
-        if !(weight[c] > 1e-10 * n) {
+        if weight[c].is_nan() || weight[c] <= 1e-10 * n {
             return Err(FitError::EmptyComponent { component: c });
         }
         means[c] /= weight[c];

@@ -76,7 +76,7 @@ pub fn kmeans_plus_plus(samples: &Samples, k: usize, reg: &[f64], seed: u64) -> 
     let mut best: Vec<f64> = (0..n).map(|i| dist2(row(i), &centres[0])).collect();
     while centres.len() < k {
         let total: f64 = best.iter().sum();
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(FitError::EmptyComponent { component: centres.len() });
         }
         let mut target = rng.random::<f64>() * total;

@@ -89,7 +89,7 @@ impl Samples {
     /// [`FitError::InvalidParameter`] if `dim` is 0, over [`crate::MAX_JOINT_DIM`], or does not
     /// divide the length, or if a value is not finite.
     pub fn new(dim: usize, data: Vec<f64>) -> Result<Self, FitError> {
-        if dim == 0 || dim > crate::MAX_JOINT_DIM || data.len() % dim != 0 {
+        if dim == 0 || dim > crate::MAX_JOINT_DIM || !data.len().is_multiple_of(dim) {
             return Err(FitError::InvalidParameter {
                 name: "samples",
                 reason: format!("{} values do not make rows of dimension {dim} (1 ≤ dim ≤ {})", data.len(), crate::MAX_JOINT_DIM),

@@ -162,7 +162,7 @@ pub fn effective_bic(gmm: &Gmm, log_likelihood: f64, n_samples: usize, effective
 /// [`FitError::InvalidParameter`] when `samples_per_demo` does not divide the samples.
 pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Result<f64, FitError> {
     let n = samples_per_demo;
-    if n == 0 || samples.is_empty() || samples.len() % n != 0 {
+    if n == 0 || samples.is_empty() || !samples.len().is_multiple_of(n) {
         return Err(FitError::InvalidParameter {
             name: "samples_per_demo",
             reason: format!("{n} does not divide the {} samples into whole demos", samples.len()),
@@ -187,7 +187,7 @@ pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Res
     }
     let sigma = (squared / samples.len() as f64).sqrt();
     let scale = samples.rows().flat_map(|r| r[1..].iter()).fold(0.0f64, |a, v| a.max(v.abs()));
-    if !(sigma > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
+    if sigma.is_nan() || sigma <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
         return Ok(samples.len() as f64);
     }
     let length =
