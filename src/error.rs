@@ -8,6 +8,7 @@ use crate::demos::DemoError;
 use crate::gmm::FitError;
 use crate::import::ImportError;
 use crate::model::ModelError;
+use crate::transfer::TransferError;
 
 /// Any error of the MKT-GMM pipeline.
 #[derive(Debug, thiserror::Error)]
@@ -25,6 +26,9 @@ pub enum Error {
     /// A model (JSON) that is malformed or not a valid mixture.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A transfer task that does not fit the model, or an empty segment.
+    #[error(transparent)]
+    Transfer(#[from] TransferError),
 }
 
 /// `Result` with the crate's [`Error`].

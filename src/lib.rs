@@ -9,7 +9,9 @@
 //! 1. [`import`]: JSON, CSV and MATLAB `.mat` bytes → a validated [`demos::DemoSet`];
 //! 2. [`align`] (and [`dtw`]): every demo on one time axis;
 //! 3. [`gmm`]: EM over ξ = [t; x], K given or chosen by BIC; [`model`] saves and loads it;
-//! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t).
+//! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t);
+//! 5. [`transfer`]: motion knowledge transfer to new via-points (Cases 1 and 2, Eq. 10 priors,
+//!    baselines, metrics), one-shot or interactive.
 //!
 //! The core knows nothing of files, printing or JavaScript: the `mkt` binary and the WASM
 //! bindings only convert.
@@ -24,6 +26,7 @@ pub mod gmr;
 pub mod import;
 pub mod linalg;
 pub mod model;
+pub mod transfer;
 
 pub use error::{Error, Result};
 

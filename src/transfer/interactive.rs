@@ -1,0 +1,648 @@
+//! The transfer engine, built once per (model, task) and updated per target move.
+//!
+//! [`InteractiveTransfer::new`] does everything that does not depend on the target positions:
+//! the via-point times (§7), the segmentation, the junction times and source pseudo via-points
+//! of Case 2 (Eq. 11), the steps Δ_k, the degenerate thresholds, ln N(t; μ_t,k, s_k) at every
+//! evaluation time of Eq. 10 and at every output sample (time means and variances are not
+//! changed by a transfer), and every buffer. [`InteractiveTransfer::set_target`] then recomputes
+//! the component maps (Eqs. 5–9, 12–14), the target means and GMR slopes, and π by Eq. 10 —
+//! O(K D) plus two tiny iterative solves, with no allocation. [`InteractiveTransfer::trajectory_into`]
+//! writes the GMR mean at the output samples (K exponentials per sample).
+//!
+//! **Eq. 10 runs on every move**, because π^tar depends on the target positions (it is part of
+//! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
+//! previous solution: then a drag gives exactly what `mkt transfer` gives for the same targets
+//! (no hysteresis, reproducible), and the cost stays small (K ≤ 15 variables, a few dozen BFGS
+//! iterations over M + pseudo via-points; see the `transfer` benchmark for the measured time).
+
+use nalgebra::DMatrix;
+
+use super::baselines::affine_map;
+use super::case1::{case1_map, DEGENERATE_FRACTION};
+use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy, AxisPlan};
+use super::knowledge::knowledge;
+use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
+use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
+use super::priors::{softmax_into, PriorProblem};
+use super::segments::{segment, Case, Segment};
+use super::similarity::similarity_map;
+use super::via::closest_approach_times;
+use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
+use crate::gmm::Gmm;
+use crate::gmr::{linspace, Gmr};
+use crate::linalg::LN_2PI;
+use crate::model::Model;
+
+/// Target via-points closer than this fraction of the source's size count as coincident.
+pub const COINCIDENT_FRACTION: f64 = 1e-6;
+
+#[derive(Debug, Clone, Copy)]
+struct Component {
+    mu_t: f64,
+    mu_s: Vec3,
+    /// Σ_st / s.
+    slope: Vec3,
+}
+
+/// A source pseudo via-point of a Case-2 segment.
+#[derive(Debug, Clone, Copy)]
+struct Pseudo {
+    time: f64,
+    source: Vec3,
+    target: Vec3,
+}
+
+#[derive(Debug, Clone)]
+struct SegmentPlan {
+    seg: Segment,
+    /// Indices into `pseudo` (n − 1 of them for n components).
+    pseudo: std::ops::Range<usize>,
+}
+
+/// A transfer kept ready for cheap target updates (see the module docs).
+#[derive(Debug, Clone)]
+pub struct InteractiveTransfer {
+    method: Method,
+    d: usize,
+    source: Gmm,
+    grid: Vec<f64>,
+    size: f64,
+    tol: Vec3,
+    comps: Vec<Component>,
+    via_times: Vec<f64>,
+    source_via: Vec<Vec3>,
+    target_via: Vec<Vec3>,
+    segments: Option<Vec<SegmentPlan>>,
+    pseudo: Vec<Pseudo>,
+    maps: Vec<ComponentMap>,
+    tar_mu_s: Vec<Vec3>,
+    tar_slope: Vec<Vec3>,
+    z: Vec<f64>,
+    priors: Vec<f64>,
+    problem: PriorProblem,
+    grid_log_act: Vec<f64>,
+    static_warnings: Vec<TransferWarning>,
+    warnings: Vec<TransferWarning>,
+    buf_a: Vec<f64>,
+    buf_g: Vec<f64>,
+    buf_w: Vec<f64>,
+    gammas: Vec<Vec3>,
+}
+
+fn log_gauss(t: f64, mu: f64, s: f64) -> f64 {
+    -0.5 * (LN_2PI + s.ln()) - 0.5 * (t - mu) * (t - mu) / s
+}
+
+impl InteractiveTransfer {
+    /// Prepares `task` (with its method) on `model`, and applies the task's target via-points.
+    ///
+    /// # Errors
+    /// [`TransferError`] for a task that does not fit the model, or an empty segment (MKT-GMM
+    /// methods only; the baselines need no segmentation).
+    pub fn new(model: &Model, task: &Task) -> Result<Self, TransferError> {
+        let d = model.dim();
+        task.validate(d)?;
+        let source = model.gmm.clone();
+        let k = source.n_components();
+        let gmr = Gmr::new(&source);
+        let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
+        let mut xs = vec![0.0; grid.len() * d];
+        gmr.means_into(&grid, &mut xs);
+        let mut lo = [f64::INFINITY; MAX_D];
+        let mut hi = [f64::NEG_INFINITY; MAX_D];
+        for row in xs.chunks_exact(d) {
+            for i in 0..d {
+                lo[i] = lo[i].min(row[i]);
+                hi[i] = hi[i].max(row[i]);
+            }
+        }
+        let size = (0..d).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+        let mut tol = [0.0; MAX_D];
+        for i in 0..d {
+            tol[i] = DEGENERATE_FRACTION * (hi[i] - lo[i]).max(1e-3 * size);
+        }
+        let comps: Vec<Component> = source
+            .means()
+            .iter()
+            .zip(source.covariances())
+            .map(|(m, c)| {
+                let s = c[(0, 0)];
+                let mut mu_s = [0.0; MAX_D];
+                let mut slope = [0.0; MAX_D];
+                for i in 0..d {
+                    mu_s[i] = m[i + 1];
+                    slope[i] = c[(i + 1, 0)] / s;
+                }
+                Component { mu_t: m[0], mu_s, slope }
+            })
+            .collect();
+        let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
+        let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
+        let via_times = match &task.source_via_times {
+            Some(t) => t.clone(),
+            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
+        };
+        let segmented = segment(&via_times, &source.time_means());
+        let segmented = match (segmented, task.method.is_mkt()) {
+            (Ok(s), _) => Some(s),
+            (Err(e), true) => return Err(e),
+            (Err(_), false) => None,
+        };
+        // Case 2: junction times (Eq. 11) and source pseudo via-points.
+        let mut static_warnings = Vec::new();
+        let mut pseudo = Vec::new();
+        let mut beta = vec![0.0; k];
+        let segments = segmented.map(|segs| {
+            segs.into_iter()
+                .map(|seg| {
+                    let start = pseudo.len();
+                    if seg.case() == Case::Two {
+                        for c in seg.components.start..seg.components.end - 1 {
+                            let time = match junction_time(&source, &gmr, c, &mut beta) {
+                                Ok(t) => t,
+                                Err(t) => {
+                                    static_warnings.push(TransferWarning { kind: WarningKind::NoJunctionRoot { component: c, time: t } });
+                                    t
+                                }
+                            };
+                            let p = vec3(gmr.mean_at(time).as_slice());
+                            pseudo.push(Pseudo { time, source: p, target: p });
+                        }
+                    }
+                    SegmentPlan { seg, pseudo: start..pseudo.len() }
+                })
+                .collect::<Vec<_>>()
+        });
+        // Eq. 10's evaluation points: the real via-points, then the pseudo ones.
+        let m = via_times.len();
+        let e = m + pseudo.len();
+        let z0: Vec<f64> = source.priors().iter().map(|p| p.ln()).collect();
+        let mut problem = PriorProblem::new(k, e, d, z0.clone(), size);
+        let eval_times = via_times.iter().copied().chain(pseudo.iter().map(|p| p.time));
+        for (ei, t) in eval_times.enumerate() {
+            for (c, comp) in comps.iter().enumerate() {
+                problem.log_activation[ei * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
+            }
+        }
+        let mut grid_log_act = vec![0.0; grid.len() * k];
+        for (i, &t) in grid.iter().enumerate() {
+            for (c, comp) in comps.iter().enumerate() {
+                grid_log_act[i * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
+            }
+        }
+        let mut this = Self {
+            method: task.method,
+            d,
+            grid,
+            size,
+            tol,
+            via_times,
+            source_via,
+            target_via,
+            segments,
+            pseudo,
+            maps: vec![ComponentMap::identity(); k],
+            tar_mu_s: comps.iter().map(|c| c.mu_s).collect(),
+            tar_slope: comps.iter().map(|c| c.slope).collect(),
+            comps,
+            priors: source.priors().to_vec(),
+            z: z0,
+            problem,
+            grid_log_act,
+            warnings: Vec::with_capacity(static_warnings.len() + 4 * (m + k) + 8),
+            static_warnings,
+            buf_a: vec![0.0; k],
+            buf_g: vec![0.0; k],
+            buf_w: vec![0.0; k],
+            gammas: vec![[1.0; MAX_D]; k],
+            source,
+        };
+        this.update();
+        Ok(this)
+    }
+
+    /// Spatial dimension D.
+    pub fn dim(&self) -> usize {
+        self.d
+    }
+
+    /// Number of real via-points M.
+    pub fn n_via(&self) -> usize {
+        self.via_times.len()
+    }
+
+    /// Number of output samples n.
+    pub fn n_samples(&self) -> usize {
+        self.grid.len()
+    }
+
+    /// The output sample times.
+    pub fn times(&self) -> &[f64] {
+        &self.grid
+    }
+
+    /// The via-point times.
+    pub fn via_times(&self) -> &[f64] {
+        &self.via_times
+    }
+
+    /// The current target priors π^tar.
+    pub fn priors(&self) -> &[f64] {
+        &self.priors
+    }
+
+    /// The current warnings.
+    pub fn warnings(&self) -> &[TransferWarning] {
+        &self.warnings
+    }
+
+    /// The method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Number of pseudo via-points.
+    pub fn n_pseudo(&self) -> usize {
+        self.pseudo.len()
+    }
+
+    /// Target pseudo via-points, row-major `n_pseudo × D`, into `out`.
+    ///
+    /// # Errors
+    /// [`TransferError::BufferLength`] for a buffer of the wrong length.
+    pub fn pseudo_via_into(&self, out: &mut [f64]) -> Result<(), TransferError> {
+        let d = self.d;
+        if out.len() != self.pseudo.len() * d {
+            return Err(TransferError::BufferLength {
+                expected: self.pseudo.len() * d,
+                got: out.len(),
+                what: "pseudo via-points, n_pseudo × D",
+            });
+        }
+        for (o, p) in out.chunks_exact_mut(d).zip(&self.pseudo) {
+            o.copy_from_slice(&p.target[..d]);
+        }
+        Ok(())
+    }
+
+    /// Moves target via-point `index` to `position` (length D) and updates the transfer.
+    ///
+    /// # Errors
+    /// [`TransferError::IndexOutOfRange`], [`TransferError::WrongDimension`] or
+    /// [`TransferError::NonFinite`]; the transfer is unchanged then.
+    pub fn set_target(&mut self, index: usize, position: &[f64]) -> Result<(), TransferError> {
+        let m = self.via_times.len();
+        if index >= m {
+            return Err(TransferError::IndexOutOfRange { index, count: m });
+        }
+        if position.len() != self.d {
+            return Err(TransferError::WrongDimension { list: "target_via", index, got: position.len(), expected: self.d });
+        }
+        if let Some(&value) = position.iter().find(|v| !v.is_finite()) {
+            return Err(TransferError::NonFinite { list: "target_via", index, value });
+        }
+        self.target_via[index] = vec3(position);
+        self.update();
+        Ok(())
+    }
+
+    /// The GMR mean of the target at the output samples, row-major `n × D`, into `out`.
+    /// Allocation-free: K exponentials and K·D multiply-adds per sample.
+    ///
+    /// # Errors
+    /// [`TransferError::BufferLength`] unless `out.len() == n · D`.
+    pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), TransferError> {
+        let (d, k) = (self.d, self.comps.len());
+        if out.len() != self.grid.len() * d {
+            return Err(TransferError::BufferLength { expected: self.grid.len() * d, got: out.len(), what: "trajectory, n × D" });
+        }
+        let mut a = [0.0f64; 64];
+        let big = k > a.len();
+        for (i, (o, &t)) in out.chunks_exact_mut(d).zip(&self.grid).enumerate() {
+            let la = &self.grid_log_act[i * k..(i + 1) * k];
+            o.iter_mut().for_each(|v| *v = 0.0);
+            if big {
+                // More components than the stack buffer: two passes without storing β.
+                let mx = (0..k).map(|c| self.z[c] + la[c]).fold(f64::NEG_INFINITY, f64::max);
+                let sum: f64 = (0..k).map(|c| (self.z[c] + la[c] - mx).exp()).sum();
+                for c in 0..k {
+                    let b = (self.z[c] + la[c] - mx).exp() / sum;
+                    self.add_component(o, c, t, b);
+                }
+                continue;
+            }
+            let mut mx = f64::NEG_INFINITY;
+            for c in 0..k {
+                a[c] = self.z[c] + la[c];
+                mx = mx.max(a[c]);
+            }
+            let mut sum = 0.0;
+            for v in a[..k].iter_mut() {
+                *v = (*v - mx).exp();
+                sum += *v;
+            }
+            for c in 0..k {
+                self.add_component(o, c, t, a[c] / sum);
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn add_component(&self, o: &mut [f64], c: usize, t: f64, b: f64) {
+        let dt = t - self.comps[c].mu_t;
+        let (mu, sl) = (&self.tar_mu_s[c], &self.tar_slope[c]);
+        for (j, v) in o.iter_mut().enumerate() {
+            *v += b * (mu[j] + sl[j] * dt);
+        }
+    }
+
+    fn warn(&mut self, kind: WarningKind) {
+        self.warnings.push(TransferWarning { kind });
+    }
+
+    /// Recomputes maps, target components and π for the current targets.
+    fn update(&mut self) {
+        let d = self.d;
+        self.warnings.clear();
+        for i in 0..self.static_warnings.len() {
+            let w = self.static_warnings[i];
+            self.warnings.push(w);
+        }
+        for m in 0..self.target_via.len().saturating_sub(1) {
+            if norm(d, &sub(&self.target_via[m + 1], &self.target_via[m])) <= COINCIDENT_FRACTION * self.size {
+                self.warn(WarningKind::CoincidentViaPoints { first: m, source: false });
+            }
+        }
+        match self.method {
+            Method::Direct => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
+            Method::Affine => {
+                let map = affine_map(d, &self.source_via, &self.target_via);
+                self.maps.iter_mut().for_each(|m| *m = map);
+            }
+            Method::Mkt | Method::MktSimilarity => self.segment_maps(),
+        }
+        for c in 0..self.comps.len() {
+            let comp = self.comps[c];
+            self.tar_mu_s[c] = self.maps[c].apply(d, comp.mu_t, &comp.mu_s);
+            self.tar_slope[c] = self.maps[c].apply_direction(d, 1.0, &comp.slope);
+        }
+        if self.method.is_mkt() {
+            self.optimise_priors();
+        } else {
+            self.priors.copy_from_slice(self.source.priors());
+            for (z, p) in self.z.iter_mut().zip(&self.priors) {
+                *z = p.ln();
+            }
+        }
+    }
+
+    fn segment_maps(&mut self) {
+        let d = self.d;
+        let Some(segments) = self.segments.take() else { return };
+        for plan in &segments {
+            let s = plan.seg.index;
+            let (pa, pb) = (self.source_via[s], self.source_via[s + 1]);
+            let (qa, qb) = (self.target_via[s], self.target_via[s + 1]);
+            let (ta, tb) = (self.via_times[s], self.via_times[s + 1]);
+            let similarity = self.method == Method::MktSimilarity;
+            if similarity || plan.seg.case() == Case::One {
+                let (map, degenerate) = if similarity {
+                    let tol_plane = self.tol[0].hypot(self.tol[1]);
+                    similarity_map(d, &pa, &pb, &qa, &qb, ta, tb, tol_plane, self.tol[2])
+                } else {
+                    let c = case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol);
+                    (c.map, c.degenerate)
+                };
+                self.report_degenerate(s, &degenerate);
+                for c in plan.seg.components.clone() {
+                    self.maps[c] = map;
+                }
+                for p in plan.pseudo.clone() {
+                    let ps = self.pseudo[p];
+                    self.pseudo[p].target = map.apply(d, ps.time, &ps.source);
+                }
+                continue;
+            }
+            self.case2_maps(plan, pa, pb, qa, qb, ta, tb);
+        }
+        self.segments = Some(segments);
+    }
+
+    fn report_degenerate(&mut self, s: usize, degenerate: &[bool; 3]) {
+        let d = self.d;
+        if degenerate[..d].iter().all(|&b| b) {
+            self.warn(WarningKind::CoincidentViaPoints { first: s, source: true });
+        } else {
+            for (axis, _) in degenerate[..d].iter().enumerate().filter(|(_, &b)| b) {
+                self.warn(WarningKind::DegenerateAxis { segment: s, axis });
+            }
+        }
+    }
+
+    /// Case 2 (Eqs. 11–14) for one segment: γ per component and axis, then the target chain.
+    #[allow(clippy::too_many_arguments)]
+    fn case2_maps(&mut self, plan: &SegmentPlan, pa: Vec3, pb: Vec3, qa: Vec3, qb: Vec3, ta: f64, tb: f64) {
+        let d = self.d;
+        let comps = plan.seg.components.clone();
+        let n = comps.len();
+        // Source chain q_0 = p_a, pseudo…, q_n = p_b.
+        let point = |this: &Self, j: usize| -> Vec3 {
+            if j == 0 {
+                pa
+            } else if j == n {
+                pb
+            } else {
+                this.pseudo[plan.pseudo.start + j - 1].source
+            }
+        };
+        let time = |this: &Self, j: usize| -> f64 {
+            if j == 0 {
+                ta
+            } else if j == n {
+                tb
+            } else {
+                this.pseudo[plan.pseudo.start + j - 1].time
+            }
+        };
+        let mut h = [0.0; MAX_D];
+        for axis in 0..d {
+            for j in 0..n {
+                self.buf_w[j] = point(self, j + 1)[axis] - point(self, j)[axis];
+                // Δ_k
+            }
+            let rise = qb[axis] - qa[axis];
+            let plan_axis = axis_plan(&self.buf_w[..n], rise, self.tol[axis]);
+            let kappa = match plan_axis {
+                AxisPlan::Scale { kappa } => {
+                    for j in 0..n {
+                        self.buf_a[j] = kappa * self.buf_w[j];
+                    }
+                    if feasible_start(&self.buf_a[..n], rise, &mut self.buf_g[..n]) {
+                        Some(kappa)
+                    } else {
+                        None
+                    }
+                }
+                AxisPlan::Degenerate => {
+                    self.warn(WarningKind::DegenerateAxis { segment: plan.seg.index, axis });
+                    None
+                }
+                AxisPlan::Infeasible => None,
+            };
+            match kappa {
+                Some(kappa) => {
+                    solve_scale_energy(&self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
+                    for (j, c) in comps.clone().enumerate() {
+                        self.gammas[c][axis] = kappa * self.buf_g[j];
+                    }
+                }
+                None => {
+                    if plan_axis != AxisPlan::Degenerate {
+                        self.warn(WarningKind::InfeasibleAxis { segment: plan.seg.index, axis });
+                    }
+                    h[axis] = (rise - (pb[axis] - pa[axis])) / (tb - ta);
+                    for c in comps.clone() {
+                        self.gammas[c][axis] = 1.0;
+                    }
+                }
+            }
+        }
+        // Target chain q^tar_k = q^tar_{k−1} + γ_k ⊙ Δ_k + h (τ_k − τ_{k−1}), and Case 1 per component.
+        let mut q_prev = qa;
+        for (j, c) in comps.enumerate() {
+            let (src_prev, src_next) = (point(self, j), point(self, j + 1));
+            let (t_prev, t_next) = (time(self, j), time(self, j + 1));
+            let map = ComponentMap::diagonal(d, &self.gammas[c], &h, &src_prev, &q_prev, t_prev);
+            self.maps[c] = map;
+            let q_next = if j + 1 == n { qb } else { map.apply(d, t_next, &src_next) };
+            if j + 1 < n {
+                self.pseudo[plan.pseudo.start + j].target = q_next;
+            }
+            q_prev = q_next;
+        }
+    }
+
+    fn optimise_priors(&mut self) {
+        let (d, k) = (self.d, self.comps.len());
+        let m = self.via_times.len();
+        for ei in 0..m + self.pseudo.len() {
+            let (t, target) =
+                if ei < m { (self.via_times[ei], self.target_via[ei]) } else { (self.pseudo[ei - m].time, self.pseudo[ei - m].target) };
+            for a in 0..d {
+                self.problem.targets[ei * d + a] = target[a];
+            }
+            for c in 0..k {
+                let dt = t - self.comps[c].mu_t;
+                for a in 0..d {
+                    self.problem.cond_mean[(ei * k + c) * d + a] = self.tar_mu_s[c][a] + self.tar_slope[c][a] * dt;
+                }
+            }
+        }
+        self.z.copy_from_slice(&self.problem.z0);
+        self.problem.solve(&mut self.z); // Eq. (10)
+        softmax_into(&self.z, &mut self.priors);
+        for (z, p) in self.z.iter_mut().zip(&self.priors) {
+            *z = p.ln();
+        }
+    }
+
+    /// The full result for the current targets: target GMM, reproductions, pseudo via-points,
+    /// knowledge, metrics (run time 0: the caller measures it) and warnings.
+    ///
+    /// # Errors
+    /// [`TransferError::InvalidTarget`] if the target mixture is not valid (a bug).
+    pub fn result(&self) -> Result<TransferResult, TransferError> {
+        let d = self.d;
+        let mut means = Vec::with_capacity(self.comps.len());
+        let mut covs = Vec::with_capacity(self.comps.len());
+        for (c, map) in self.maps.iter().enumerate() {
+            let (mu, mut sigma) = map.apply_component(&self.source.means()[c], &self.source.covariances()[c]);
+            regularise(&mut sigma, &self.source.covariances()[c]);
+            means.push(mu);
+            covs.push(sigma);
+        }
+        let target = Gmm::new(self.priors.clone(), means, covs).map_err(|e| TransferError::InvalidTarget(e.to_string()))?;
+        let source_trajectory = Gmr::new(&self.source).predict(&self.grid);
+        let tgmr = Gmr::new(&target);
+        let target_trajectory = tgmr.predict(&self.grid);
+        let m = self.via_times.len();
+        let targets = DMatrix::from_fn(m, d, |i, j| self.target_via[i][j]);
+        let predicted = DMatrix::from_fn(m, d, |i, j| tgmr.mean_at(self.via_times[i])[j]);
+        let (via_error_mean, via_error_max) = via_error(&targets, &predicted);
+        let metrics = Metrics {
+            via_error_mean,
+            via_error_max,
+            shape_distance: procrustes_disparity(&source_trajectory.mean, &target_trajectory.mean),
+            jerk: normalised_jerk(&self.grid, &target_trajectory.mean),
+            time_ms: 0.0,
+        };
+        let rows = |f: &dyn Fn(&Pseudo) -> Vec3| self.pseudo.iter().map(|p| f(p)[..d].to_vec()).collect::<Vec<_>>();
+        let times: Vec<f64> = self.pseudo.iter().map(|p| p.time).collect();
+        let (source_pseudo_via, target_pseudo_via) = if self.method.is_mkt() {
+            (TimedPoints { t: times.clone(), x: rows(&|p| p.source) }, TimedPoints { t: times, x: rows(&|p| p.target) })
+        } else {
+            (TimedPoints { t: times, x: rows(&|p| p.source) }, TimedPoints::default())
+        };
+        let knowledge = self.knowledge();
+        let all_finite = target.means().iter().all(|m| m.iter().all(|v| v.is_finite()))
+            && target_trajectory.mean.iter().all(|v| v.is_finite())
+            && target_trajectory.covariance.iter().all(|c| c.iter().all(|v| v.is_finite()));
+        if !all_finite {
+            return Err(TransferError::InvalidTarget("a non-finite value in the target".into()));
+        }
+        Ok(TransferResult {
+            method: self.method,
+            source: self.source.clone(),
+            via_times: self.via_times.clone(),
+            target,
+            source_trajectory,
+            target_trajectory,
+            source_pseudo_via,
+            target_pseudo_via,
+            knowledge,
+            metrics,
+            warnings: self.warnings.clone(),
+        })
+    }
+
+    /// Motion knowledge per component (empty when no segmentation exists, for a baseline).
+    pub fn knowledge(&self) -> Vec<super::Knowledge> {
+        let Some(segments) = &self.segments else { return Vec::new() };
+        let mut out = Vec::with_capacity(self.comps.len());
+        for plan in segments {
+            let s = plan.seg.index;
+            let n = plan.seg.components.len();
+            for (j, c) in plan.seg.components.clone().enumerate() {
+                // The component's pair: its via-points (Case 1) or its links of the pseudo chain (Case 2).
+                let chain = |j: usize| -> Vec3 {
+                    match j {
+                        0 => self.source_via[s],
+                        j if j == n => self.source_via[s + 1],
+                        j => self.pseudo[plan.pseudo.start + j - 1].source,
+                    }
+                };
+                let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
+                out.push(knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]));
+            }
+        }
+        out
+    }
+}
+
+/// Keeps Σ^tar positive definite when a scale collapses an axis (γ = 0, coincident target
+/// via-points): adds ε_d = 1e-9 Σ^src_dd (×100 per retry) to the spatial diagonal until the
+/// Cholesky factor exists.
+fn regularise(sigma: &mut DMatrix<f64>, source: &DMatrix<f64>) {
+    let d = sigma.nrows() - 1;
+    let mut eps = 1e-9;
+    for _ in 0..6 {
+        if crate::linalg::cholesky_lower(sigma).is_some() && crate::linalg::is_symmetric_positive_definite(sigma) {
+            return;
+        }
+        for i in 1..=d {
+            sigma[(i, i)] += eps * source[(i, i)];
+        }
+        eps *= 100.0;
+    }
+}
