@@ -30,9 +30,9 @@
 //!    infeasible; so is an axis with (almost) no source extent: both get γ = 1 plus the
 //!    time-shear of Case 1, with a warning.
 //!
-//!    **Feasible start.** g = 1, then the residual r = D − Σ a_k is spread over the components
-//!    whose a_k has the sign of r in proportion to a_k, which keeps g > 0; for a monotone axis
-//!    this is the uniform scaling g = D / Σ a_k.
+//!    **Feasible start.** For a monotone axis the uniform scaling g = D / Σ a_k (ALGORITHM.md);
+//!    otherwise g = 1, then the residual r = D − Σ a_k is spread over the components whose a_k
+//!    has the sign of r, in proportion to |a_k|, which keeps g > 0.
 //! 4. **Target pseudo via-points** q^tar_0 = p^tar_a, q^tar_k = q^tar_{k−1} + γ_k ⊙ Δ_k (+ the shear
 //!    of a degenerate axis); the chain ends at p^tar_b by construction. τ_k are kept.
 //! 5. Case 1 for each component with its pair (q^tar_{k−1}, q^tar_k).
@@ -161,12 +161,20 @@ pub fn axis_plan(delta: &[f64], rise: f64, tol: f64) -> AxisPlan {
 
 /// A feasible g > 0 with Σ a_k g_k = target (see the module docs); `false` if none exists.
 pub fn feasible_start(a: &[f64], target: f64, g: &mut [f64]) -> bool {
+    let sum: f64 = a.iter().sum();
+    if target != 0.0 && a.iter().all(|&v| v * target >= 0.0) {
+        // Monotone (after κ): the uniform scaling D / Σ a_k.
+        let u = target / sum;
+        g.iter_mut().for_each(|v| *v = u);
+        return u > 0.0 && u.is_finite();
+    }
+    // Mixed signs: g = 1, then spread the residual over the steps of its sign.
     g.iter_mut().for_each(|v| *v = 1.0);
-    let r = target - a.iter().sum::<f64>();
-    let same: f64 = a.iter().filter(|&&v| v * r > 0.0).map(|v| v.abs()).sum();
+    let r = target - sum;
     if r == 0.0 {
         return true;
     }
+    let same: f64 = a.iter().filter(|&&v| v * r > 0.0).map(|v| v.abs()).sum();
     if same <= 0.0 {
         return false;
     }
@@ -336,6 +344,17 @@ mod tests {
                 prop_assert!((scale_energy_derivative(g[k]) - sol.multiplier * a[k]).abs() < 1e-8);
             }
         }
+    }
+
+    #[test]
+    fn a_monotone_axis_starts_from_the_uniform_scaling() {
+        let a = [-1.0, -2.0, -0.5];
+        let mut g = [0.0; 3];
+        // Shrinking (the target rise is smaller than the source's) must be feasible too.
+        assert!(feasible_start(&a, -1.75, &mut g));
+        assert_eq!(g, [0.5; 3]);
+        assert!(feasible_start(&a, -7.0, &mut g));
+        assert_eq!(g, [2.0; 3]);
     }
 
     #[test]

@@ -5,6 +5,8 @@
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
+#[cfg(not(target_arch = "wasm32"))]
+mod transfer;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -24,6 +26,10 @@ enum Command {
     Fit(fit::FitArgs),
     /// Reproduce a model by GMR: mean, covariance and activations over time.
     Reproduce(fit::ReproduceArgs),
+    /// Transfer the motion to new via-points (MKT-GMM, or a baseline) and write result.json.
+    Transfer(transfer::TransferArgs),
+    /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
+    Compare(transfer::CompareArgs),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -41,6 +47,8 @@ fn main() {
     let result = match &cli.command {
         Command::Fit(a) => fit::fit(a),
         Command::Reproduce(a) => fit::reproduce(a),
+        Command::Transfer(a) => transfer::transfer(a),
+        Command::Compare(a) => transfer::compare(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");

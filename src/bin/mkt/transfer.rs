@@ -1,0 +1,158 @@
+//! `mkt transfer` and `mkt compare`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use mkt_gmm::model::Model;
+use mkt_gmm::transfer::{transfer_with, Knowledge, Method, Task, TransferError, TransferResult};
+
+use crate::io::{read_demos, read_model, read_text, to_json_line, write_output, CliError, CliResult};
+
+/// Where the source model comes from.
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+pub struct SourceArgs {
+    /// Demonstration files (JSON, CSV, .mat), fitted first with the task's `k`, `init`, `samples`.
+    #[arg(long, num_args = 1..)]
+    pub demos: Vec<PathBuf>,
+    /// A model JSON written by `mkt fit` (the task's `k` and `init` are then ignored).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+/// Arguments of `mkt transfer`.
+#[derive(Debug, Args)]
+pub struct TransferArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// The task JSON: {"k", "init", "samples", "method", "source_via", "source_via_times"?, "target_via"}.
+    #[arg(long)]
+    pub task: PathBuf,
+    /// Where to write result.json (stdout when absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the motion knowledge per component (the paper's Tables 3–5: η, λ^f, λ^b, κ, A_k) to stderr.
+    #[arg(long)]
+    pub knowledge: bool,
+}
+
+/// Arguments of `mkt compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// The task JSON (its `method` is ignored: every method is run).
+    #[arg(long)]
+    pub task: PathBuf,
+    /// Print JSON (one object per method) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn read_task(path: &Path) -> CliResult<Task> {
+    Task::from_json(&read_text(path)?).map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))
+}
+
+fn load_source(source: &SourceArgs, task: &Task, task_path: &Path) -> CliResult<Model> {
+    if let Some(path) = &source.model {
+        return read_model(path);
+    }
+    let params = task.fit_params().map_err(|e| CliError::BadInput(format!("{}: {e}", task_path.display())))?;
+    let set = read_demos(&source.demos)?;
+    let (model, _) = Model::fit(&set, &params).map_err(|e| CliError::BadInput(format!("{}: {e}", source.demos[0].display())))?;
+    Ok(model)
+}
+
+fn run(model: &Model, task: &Task, method: Method, task_path: &Path) -> CliResult<TransferResult> {
+    let start = Instant::now();
+    let mut result = transfer_with(model, task, method).map_err(|e| match e {
+        TransferError::InvalidTarget(_) => CliError::Internal(e.to_string()),
+        e => CliError::BadInput(format!("{}: {e}", task_path.display())),
+    })?;
+    result.metrics.time_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(result)
+}
+
+/// Runs `mkt transfer`.
+pub fn transfer(args: &TransferArgs) -> CliResult<()> {
+    let task = read_task(&args.task)?;
+    let model = load_source(&args.source, &task, &args.task)?;
+    let result = run(&model, &task, task.method, &args.task)?;
+    if args.knowledge {
+        eprint!("{}", knowledge_table(&result.knowledge, model.dim()));
+    }
+    for w in &result.warnings {
+        eprintln!("warning: {}", w.message());
+    }
+    write_output(args.out.as_deref(), &to_json_line(&result.to_json())?)
+}
+
+/// Runs `mkt compare`.
+pub fn compare(args: &CompareArgs) -> CliResult<()> {
+    let task = read_task(&args.task)?;
+    let model = load_source(&args.source, &task, &args.task)?;
+    let mut rows = Vec::new();
+    for method in Method::ALL {
+        rows.push(run(&model, &task, method, &args.task)?);
+    }
+    if args.json {
+        let doc: Vec<_> =
+            rows.iter().map(|r| serde_json::json!({"method": r.method.name(), "metrics": r.metrics, "warnings": r.warnings})).collect();
+        return write_output(None, &to_json_line(&doc)?);
+    }
+    let mut out = format!(
+        "{:<16} {:>14} {:>14} {:>14} {:>12} {:>10} {:>8}\n",
+        "method", "via_err_mean", "via_err_max", "shape_dist", "jerk", "time_ms", "warnings"
+    );
+    for r in &rows {
+        let m = &r.metrics;
+        out += &format!(
+            "{:<16} {:>14.6} {:>14.6} {:>14.6} {:>12.2} {:>10.3} {:>8}\n",
+            r.method.name(),
+            m.via_error_mean,
+            m.via_error_max,
+            m.shape_distance,
+            m.jerk,
+            m.time_ms,
+            r.warnings.len()
+        );
+    }
+    write_output(None, &out)
+}
+
+/// The motion knowledge as a text table (one row per component).
+fn knowledge_table(knowledge: &[Knowledge], d: usize) -> String {
+    let axes = ["x", "y", "z"];
+    let mut head = format!("{:>3} {:>3} {:>4} {:>10}", "k", "seg", "case", "t_mean");
+    let eta_names: &[&str] = if d == 3 { &["eta_xy", "eta_xz", "eta_yz"] } else { &["eta"] };
+    for n in eta_names {
+        head += &format!(" {n:>8}");
+    }
+    for p in ["lf", "lb"] {
+        for a in &axes[..d] {
+            head += &format!(" {:>8}", format!("{p}_{a}"));
+        }
+    }
+    for a in &axes[..d] {
+        head += &format!(" {:>7}", format!("kappa_{a}"));
+    }
+    head += "  A_k (rows over t, x, y[, z])\n";
+    let mut out = String::from("motion knowledge (paper Tables 3-5):\n") + &head;
+    for k in knowledge {
+        let case = match k.case {
+            mkt_gmm::transfer::segments::Case::One => 1,
+            mkt_gmm::transfer::segments::Case::Two => 2,
+        };
+        out += &format!("{:>3} {:>3} {:>4} {:>10.4}", k.component, k.segment, case, k.time_mean);
+        for v in k.eta.iter().chain(&k.lambda_f).chain(&k.lambda_b) {
+            out += &format!(" {v:>8.4}");
+        }
+        for v in &k.kappa {
+            out += &format!(" {v:>7}");
+        }
+        let rows: Vec<String> = k.a.iter().map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(" ")).collect();
+        out += &format!("  [{}]\n", rows.join("; "));
+    }
+    out
+}

@@ -1,0 +1,77 @@
+//! Shared helpers of the transfer tests: the built-in data, fitted models, via-points found on
+//! the source reproduction, and seeded target perturbations.
+#![allow(dead_code)]
+
+use mkt_gmm::gmm::{KChoice, Samples};
+use mkt_gmm::import::import_bytes;
+use mkt_gmm::model::{FitParams, Model};
+use mkt_gmm::transfer::Task;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// The crate's own folder.
+pub fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Fits a built-in data file (`data/...`) with K components (time-based initialisation).
+pub fn fit(rel: &str, k: usize) -> Model {
+    let bytes = std::fs::read(root().join(rel)).expect("built-in data file");
+    let set = import_bytes(rel, &bytes).expect("valid data");
+    let params = FitParams { k: KChoice::Fixed(k), ..FitParams::default() };
+    Model::fit(&set, &params).expect("fit").0
+}
+
+/// The source reproduction's mean at `n` samples, one row per sample.
+pub fn reproduction(model: &Model, n: usize) -> Vec<Vec<f64>> {
+    let r = model.reproduce(n);
+    r.mean.row_iter().map(|row| row.iter().copied().collect()).collect()
+}
+
+/// Extent (max − min) of each axis and the bounding-box diagonal of a path.
+pub fn extent(path: &[Vec<f64>]) -> (Vec<f64>, f64) {
+    let d = path[0].len();
+    let ext: Vec<f64> = (0..d)
+        .map(|j| {
+            let (lo, hi) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[j]), hi.max(p[j])));
+            hi - lo
+        })
+        .collect();
+    let diag = ext.iter().map(|e| e * e).sum::<f64>().sqrt();
+    (ext, diag)
+}
+
+/// Indices of the interior local extrema of coordinate `axis` along a path.
+pub fn interior_extrema(path: &[Vec<f64>], axis: usize) -> Vec<usize> {
+    (1..path.len() - 1).filter(|&i| (path[i][axis] - path[i - 1][axis]) * (path[i + 1][axis] - path[i][axis]) < 0.0).collect()
+}
+
+/// Every target via-point moved by up to ±`fraction` of each axis's extent (uniform, seeded);
+/// axes listed in `frozen` are not moved.
+pub fn perturb(source: &[Vec<f64>], ext: &[f64], fraction: f64, frozen: &[usize], rng: &mut Pcg64) -> Vec<Vec<f64>> {
+    source
+        .iter()
+        .map(|p| {
+            p.iter()
+                .enumerate()
+                .map(|(j, v)| if frozen.contains(&j) { *v } else { v + rng.random_range(-fraction..fraction) * ext[j] })
+                .collect()
+        })
+        .collect()
+}
+
+/// A seeded generator.
+pub fn rng(seed: u64) -> Pcg64 {
+    Pcg64::seed_from_u64(seed)
+}
+
+/// A task with given via-points and method name.
+pub fn task(source_via: Vec<Vec<f64>>, target_via: Vec<Vec<f64>>, method: &str) -> Task {
+    let doc = serde_json::json!({"samples": 200, "method": method, "source_via": source_via, "target_via": target_via});
+    Task::from_json(&doc.to_string()).expect("task")
+}
+
+/// A model with a given mixture over a time range (for synthetic tests).
+pub fn samples(dim: usize, data: Vec<f64>) -> Samples {
+    Samples::new(dim, data).unwrap()
+}
