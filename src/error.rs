@@ -7,6 +7,7 @@
 use crate::demos::DemoError;
 use crate::gmm::FitError;
 use crate::import::ImportError;
+use crate::kinematics::KinematicsError;
 use crate::model::ModelError;
 
 /// Any error of the MKT-GMM pipeline.
@@ -25,6 +26,9 @@ pub enum Error {
     /// A model (JSON) that is malformed or not a valid mixture.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
 }
 
 /// `Result` with the crate's [`Error`].

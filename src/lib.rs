@@ -9,7 +9,8 @@
 //! 1. [`import`]: JSON, CSV and MATLAB `.mat` bytes → a validated [`demos::DemoSet`];
 //! 2. [`align`] (and [`dtw`]): every demo on one time axis;
 //! 3. [`gmm`]: EM over ξ = [t; x], K given or chosen by BIC; [`model`] saves and loads it;
-//! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t).
+//! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t);
+//! 5. [`kinematics`]: UR5/UR5e FK and closed-form IK, continuous joint paths, URScript/ROS/CSV export.
 //!
 //! The core knows nothing of files, printing or JavaScript: the `mkt` binary and the WASM
 //! bindings only convert.
@@ -22,6 +23,7 @@ pub mod error;
 pub mod gmm;
 pub mod gmr;
 pub mod import;
+pub mod kinematics;
 pub mod linalg;
 pub mod model;
 

@@ -1,0 +1,79 @@
+//! UR5 / UR5e kinematics and joint paths (UR5.md; paper §4, the UR5 experiments).
+//!
+//! - [`robot`]: DH tables as data ([`Robot::UR5`] CB3, [`Robot::UR5E`]), joint limits, the
+//!   [`Pose`] type. Frames: base = the controller's Base frame (ROS `base`), end = the flange
+//!   (ROS `tool0`); a TCP is a separate flange → TCP [`Pose`].
+//! - [`fk()`]: closed-form forward kinematics; [`ik()`]: all (up to 8) closed-form inverse
+//!   solutions with their branch index; [`singularity`]: shoulder, elbow and wrist proximity.
+//! - [`task`]: a Cartesian trajectory (2D letter or 3D pick-and-place path) mapped onto the robot
+//!   with approach, retreat and dwell segments (UR5.md §9).
+//! - [`path`]: [`plan_path`] turns it into one continuous joint path sampled at the control rate,
+//!   within position, speed and acceleration limits, time-scaled when needed (UR5.md §6–8).
+//! - [`export`]: URScript, ROS `JointTrajectory` (JSON/YAML) and CSV text (UR5.md §10).
+//!
+//! Units: metres, radians, seconds. Nothing here reads files or prints; exporters return
+//! `String`s. The kinematics never allocates per sample (fixed-size arrays).
+
+pub mod export;
+pub mod fk;
+pub mod ik;
+pub mod path;
+pub mod robot;
+pub mod singularity;
+pub mod task;
+
+pub use fk::fk;
+pub use ik::{ik, BranchFailure, IkSolution, IkSolutions};
+pub use path::{plan_path, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
+pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
+pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};
+pub use task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
+
+/// Errors of the kinematics, path planning and export.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum KinematicsError {
+    /// A pose that is not a rigid transform.
+    #[error("invalid pose: {reason}")]
+    InvalidPose {
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// A parameter outside its valid range.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParam {
+        /// The parameter (as on the command line).
+        name: &'static str,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// The trajectory cannot be used (shape, NaN, time stamps).
+    #[error("invalid trajectory: {reason}")]
+    InvalidTrajectory {
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// Some samples have no IK solution within the joint limits on the chosen branch.
+    #[error("{} of {total} samples cannot be reached: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    Unreachable {
+        /// The offending samples (sample index, time, point, reason).
+        samples: Vec<SampleIssue>,
+        /// Number of samples in the path.
+        total: usize,
+        /// How to fix it.
+        hint: String,
+    },
+    /// Joint speed or acceleration stays over the limit even after time scaling (a jump, in
+    /// practice near a singularity or at a branch change).
+    #[error("{} of {total} samples exceed the joint limits even after slowing down {time_scale:.1}×: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    OverLimit {
+        /// The offending samples.
+        samples: Vec<SampleIssue>,
+        /// Number of samples in the path.
+        total: usize,
+        /// The time scale reached.
+        time_scale: f64,
+        /// How to fix it.
+        hint: String,
+    },
+}

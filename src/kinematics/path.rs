@@ -1,0 +1,695 @@
+//! Joint paths: one IK solution per sample, continuous, within limits, time-scaled
+//! (UR5.md §6–8).
+//!
+//! For each sample k (TCP pose T_k, flange pose T_k · T_tcp⁻¹) the IK gives up to 8 solutions
+//! (q6 of the previous sample is passed as the free q6 at a wrist singularity). Each joint is
+//! lifted to the 2π-equivalent nearest the previous sample and shifted by ±2π into the joint
+//! limits (solutions still outside are discarded). The branch is chosen at the first sample
+//! (the user's `branch`, or the solution nearest the seed) and locked by default. The choice is
+//!
+//! ```text
+//! s* = argmin_s max_j |s_j − prev_j| / v_max,j        (ties: smaller Σ_j (s_j − prev_j)²)
+//! ```
+//!
+//! Then velocities (central differences) and accelerations (second differences) are checked
+//! against the planning limits v_plan = speed_fraction · v_max and a_max. When exceeded, the
+//! whole plan is slowed uniformly by
+//!
+//! ```text
+//! k = max(1, max_j |q̇_j| / v_plan,j, √(max_j |q̈_j| / a_max))
+//! ```
+//!
+//! resampled at the same dt and checked again (UR5.md §8). A jump (a branch or wrist flip) does
+//! not shrink with k, so it ends in [`KinematicsError::OverLimit`] naming the sample times:
+//! there is never a silent jump. Unreachable samples end in [`KinematicsError::Unreachable`].
+
+use std::fmt::Write as _;
+
+use nalgebra::Vector3;
+
+use super::ik::{ik, BranchFailure};
+use super::robot::{Pose, Robot, HOME};
+use super::singularity::{proximity, SingularityKind, SingularityThresholds};
+use super::task::{build_plan, check_trajectory, CartesianPlan, TaskParams, TaskSummary};
+use super::KinematicsError;
+
+/// What the robot is doing at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Phase {
+    /// Moving towards the task (pen down, descent to the pick point).
+    Approach,
+    /// Following the trajectory.
+    Task,
+    /// Moving away from the task (pen up, rise from the place point).
+    Retreat,
+    /// Standing still while the gripper closes.
+    Grasp,
+    /// Standing still while the gripper opens.
+    Release,
+}
+
+impl Phase {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Approach => "approach",
+            Self::Task => "task",
+            Self::Retreat => "retreat",
+            Self::Grasp => "grasp",
+            Self::Release => "release",
+        }
+    }
+}
+
+/// Whether the IK branch may change along the path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BranchPolicy {
+    /// Keep the first sample's branch (the default; a configuration change mid-stroke is an error).
+    Locked,
+    /// Any branch, if the speed check passes (for exploration).
+    Free,
+}
+
+/// Motion and limit parameters of [`plan_path`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionParams {
+    /// Sample rate in Hz; `None` = the controller's (125 Hz CB3, 500 Hz e-Series). It may not
+    /// exceed the controller's rate.
+    pub rate_hz: Option<f64>,
+    /// Fraction of the hard joint speed limit to plan with (0 < f ≤ 1); default 0.5 (π/2 rad/s).
+    pub speed_fraction: f64,
+    /// Planning joint acceleration limit (rad/s²); default 1.4. Above 1.4 a warning, above 5
+    /// an error unless `force`.
+    pub a_max: f64,
+    /// Allow `a_max` above 5 rad/s².
+    pub force: bool,
+    /// Branch of the first sample (0..8); `None` = the one nearest `seed`.
+    pub branch: Option<u8>,
+    /// Branch policy; default locked.
+    pub branch_policy: BranchPolicy,
+    /// Joint vector the first sample is chosen near (rad); default the tool-down home.
+    pub seed: [f64; 6],
+    /// Largest uniform slow-down allowed before giving up (default 20).
+    pub max_time_scale: f64,
+}
+
+impl Default for MotionParams {
+    fn default() -> Self {
+        Self {
+            rate_hz: None,
+            speed_fraction: 0.5,
+            a_max: DEFAULT_ACCELERATION,
+            force: false,
+            branch: None,
+            branch_policy: BranchPolicy::Locked,
+            seed: HOME,
+            max_time_scale: 20.0,
+        }
+    }
+}
+
+/// Planning acceleration (rad/s²), the URScript `movej` default (UR5.md §7).
+pub const DEFAULT_ACCELERATION: f64 = 1.4;
+/// Acceleration above which a path is rejected unless forced (rad/s², UR ROS 2 MoveIt default).
+pub const HARD_ACCELERATION: f64 = 5.0;
+
+/// Why a sample is rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SampleProblem {
+    /// No solution on any branch.
+    Unreachable(BranchFailure),
+    /// The locked (or requested) branch has no solution here.
+    BranchUnreachable {
+        /// The branch.
+        branch: u8,
+        /// Why.
+        reason: BranchFailure,
+    },
+    /// The branch's solution is outside the limits of joint `joint` (0-based).
+    JointLimit {
+        /// Joint index.
+        joint: usize,
+        /// The angle (rad).
+        value: f64,
+    },
+    /// Joint speed over the planning limit (a jump).
+    Speed {
+        /// Joint index.
+        joint: usize,
+        /// Speed needed (rad/s).
+        value: f64,
+        /// Limit (rad/s).
+        limit: f64,
+    },
+    /// Joint acceleration over the planning limit.
+    Acceleration {
+        /// Joint index.
+        joint: usize,
+        /// Acceleration needed (rad/s²).
+        value: f64,
+        /// Limit (rad/s²).
+        limit: f64,
+    },
+}
+
+impl SampleProblem {
+    fn describe(&self, near: &str) -> String {
+        match *self {
+            Self::Unreachable(r) => format!("unreachable: {}", r.describe()),
+            Self::BranchUnreachable { branch, reason } => format!("no solution on the locked branch {branch}: {}", reason.describe()),
+            Self::JointLimit { joint, value } => {
+                format!("{} would be at {value:.3} rad, outside its limits", super::robot::JOINT_NAMES[joint])
+            }
+            Self::Speed { joint, value, limit } => {
+                format!("{} needs {value:.2} rad/s (limit {limit:.2}){near}", super::robot::JOINT_NAMES[joint])
+            }
+            Self::Acceleration { joint, value, limit } => {
+                format!("{} needs {value:.2} rad/s² (limit {limit:.2}){near}", super::robot::JOINT_NAMES[joint])
+            }
+        }
+    }
+
+    fn same_kind(&self, other: &Self) -> bool {
+        use SampleProblem::*;
+        match (self, other) {
+            (Unreachable(a), Unreachable(b)) => a == b,
+            (BranchUnreachable { reason: a, .. }, BranchUnreachable { reason: b, .. }) => a == b,
+            (JointLimit { joint: a, .. }, JointLimit { joint: b, .. }) => a == b,
+            (Speed { joint: a, .. }, Speed { joint: b, .. }) | (Acceleration { joint: a, .. }, Acceleration { joint: b, .. }) => a == b,
+            _ => false,
+        }
+    }
+}
+
+/// One rejected sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleIssue {
+    /// Sample index in the planned path.
+    pub index: usize,
+    /// Time from the path start (s).
+    pub t: f64,
+    /// The trajectory's own time at this sample (its `t` units), for samples of the task phase.
+    pub source_t: Option<f64>,
+    /// The phase.
+    pub phase: Phase,
+    /// TCP position in the base frame (m).
+    pub point: [f64; 3],
+    /// Why.
+    pub problem: SampleProblem,
+    /// Singularities near this sample (for speed problems).
+    pub near: Vec<SingularityKind>,
+}
+
+/// Runs of consecutive samples with the same problem, as text naming their times (at most 6
+/// runs, then a count).
+pub(crate) fn describe_issues(samples: &[SampleIssue]) -> String {
+    let mut runs: Vec<(&SampleIssue, &SampleIssue, usize)> = Vec::new();
+    for s in samples {
+        match runs.last_mut() {
+            Some((_, last, count)) if s.index == last.index + 1 && s.problem.same_kind(&last.problem) => {
+                *last = s;
+                *count += 1;
+            }
+            _ => runs.push((s, s, 1)),
+        }
+    }
+    let mut out = String::new();
+    for (i, (first, last, count)) in runs.iter().enumerate() {
+        if i == 6 {
+            let _ = write!(out, "; and {} more runs", runs.len() - 6);
+            break;
+        }
+        if i > 0 {
+            out.push_str("; ");
+        }
+        let when =
+            if count > &1 { format!("t = {:.3}–{:.3} s ({count} samples)", first.t, last.t) } else { format!("t = {:.3} s", first.t) };
+        let source = match (first.source_t, last.source_t) {
+            (Some(a), Some(b)) if count > &1 => format!(", trajectory t = {a}–{b}"),
+            (Some(a), _) => format!(", trajectory t = {a}"),
+            _ => String::new(),
+        };
+        let near = if first.near.is_empty() {
+            String::new()
+        } else {
+            format!(" near the {} singularity", first.near.iter().map(|k| k.name()).collect::<Vec<_>>().join(" and "))
+        };
+        let p = first.point;
+        let _ = write!(
+            out,
+            "{when} ({}{source}, TCP at ({:.3}, {:.3}, {:.3}) m): {}",
+            first.phase.name(),
+            p[0],
+            p[1],
+            p[2],
+            first.problem.describe(&near)
+        );
+    }
+    out
+}
+
+/// A warning attached to a time range of the path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathWarning {
+    /// First time (s).
+    pub t_start: f64,
+    /// Last time (s).
+    pub t_end: f64,
+    /// Number of samples concerned.
+    pub samples: usize,
+    /// The singularity, when the warning is about one.
+    pub singularity: Option<SingularityKind>,
+    /// What and why.
+    pub message: String,
+}
+
+/// A planned joint path, uniformly sampled.
+///
+/// Shapes: every per-sample vector has `len()` entries; joint vectors are in the order of
+/// [`super::ROS_JOINT_NAMES`], radians (rad/s, rad/s²). `t[0] = 0` and `t[i] = i · dt` seconds.
+/// Sample 0 is the first pose of the plan (the hover or above-pick point), which the robot must
+/// reach by a separate joint move first; the path starts and ends at rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointPath {
+    /// The robot.
+    pub robot: Robot,
+    /// Sample period (s).
+    pub dt: f64,
+    /// Times from the start (s).
+    pub t: Vec<f64>,
+    /// Joint angles (rad).
+    pub q: Vec<[f64; 6]>,
+    /// Joint velocities (rad/s), central differences.
+    pub qd: Vec<[f64; 6]>,
+    /// Joint accelerations (rad/s²), second differences.
+    pub qdd: Vec<[f64; 6]>,
+    /// TCP positions in the base frame (m).
+    pub tcp_position: Vec<[f64; 3]>,
+    /// The trajectory's own time at each sample of the task phase.
+    pub source_t: Vec<Option<f64>>,
+    /// Phase of each sample.
+    pub phase: Vec<Phase>,
+    /// IK branch of each sample.
+    pub branch: Vec<u8>,
+    /// TCP orientation in the base frame (constant along the path).
+    pub tcp_rotation: nalgebra::Matrix3<f64>,
+    /// Flange → TCP transform.
+    pub tcp: Pose,
+    /// Uniform slow-down applied to the nominal plan (≥ 1).
+    pub time_scale: f64,
+    /// Planning speed limit per joint (rad/s).
+    pub velocity_limit: [f64; 6],
+    /// Planning acceleration limit (rad/s²).
+    pub acceleration_limit: f64,
+    /// Largest |q̇_j| per joint (rad/s).
+    pub peak_velocity: [f64; 6],
+    /// Largest |q̈_j| per joint (rad/s²).
+    pub peak_acceleration: [f64; 6],
+    /// Warnings (singularity proximity, time scaling, acceleration setting, task fit).
+    pub warnings: Vec<PathWarning>,
+    /// What the task mapping did.
+    pub task: TaskSummary,
+}
+
+impl JointPath {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True for an empty path (never returned by [`plan_path`]).
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Duration (s).
+    pub fn duration(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// The TCP pose of sample `i` in the base frame.
+    pub fn tcp_pose(&self, i: usize) -> Pose {
+        Pose { rotation: self.tcp_rotation, translation: Vector3::from(self.tcp_position[i]) }
+    }
+
+    /// The IK branch of the first sample.
+    pub fn first_branch(&self) -> u8 {
+        self.branch[0]
+    }
+}
+
+/// Plans a joint path for `task` on `robot` from a trajectory.
+///
+/// - `times`: n ≥ 2 strictly increasing times, in the trajectory's own units (sample index,
+///   seconds: only their spacing matters; the duration comes from the task's speed or duration).
+/// - `positions`: row-major n × D, D = 2 for writing (letter units), 3 for pick-and-place (m).
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] / [`KinematicsError::InvalidTrajectory`] for bad input;
+/// [`KinematicsError::Unreachable`] when samples have no solution on the branch within the joint
+/// limits; [`KinematicsError::OverLimit`] when speed or acceleration stay over the limits after
+/// slowing down by `motion.max_time_scale`. Both list the offending sample times.
+pub fn plan_path(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    times: &[f64],
+    positions: &[f64],
+) -> Result<JointPath, KinematicsError> {
+    let dt = validate_motion(robot, motion)?;
+    task.validate()?;
+    check_trajectory(times, positions, task.task.dim(), task.task.name())?;
+    let plan = build_plan(task, times, positions)?;
+    let v_plan = robot.limits.velocity.map(|v| v * motion.speed_fraction);
+    let nominal: f64 = plan.segments.iter().map(|s| s.duration).sum();
+    let mut scale = 1.0_f64;
+    let mut warnings = Vec::new();
+    if motion.a_max > DEFAULT_ACCELERATION {
+        warnings.push(PathWarning {
+            t_start: 0.0,
+            t_end: 0.0,
+            samples: 0,
+            singularity: None,
+            message: format!("planning acceleration {} rad/s² is above the {DEFAULT_ACCELERATION} rad/s² default", motion.a_max),
+        });
+    }
+    for message in &plan.summary.warnings {
+        warnings.push(PathWarning { t_start: 0.0, t_end: 0.0, samples: 0, singularity: None, message: message.clone() });
+    }
+    let mut attempt = 0;
+    loop {
+        // Uniform grid: round the scaled duration up to whole samples.
+        let steps = ((nominal * scale / dt) - 1e-9).ceil().max(1.0) as usize;
+        let actual_scale = steps as f64 * dt / nominal;
+        let mut path = sample_and_solve(robot, task, motion, &plan, dt, steps, actual_scale)?;
+        differentiate(&mut path);
+        let (need, issues) = limit_check(&path, &v_plan, motion.a_max);
+        if need <= 1.0 + 1e-9 {
+            if actual_scale > 1.0 + 1e-6 {
+                warnings.push(PathWarning {
+                    t_start: 0.0,
+                    t_end: path.duration(),
+                    samples: path.len(),
+                    singularity: None,
+                    message: format!(
+                        "time scaled by {actual_scale:.3} to keep joint speed ≤ {:.3} rad/s and acceleration ≤ {} rad/s²; duration {:.3} s",
+                        v_plan.iter().cloned().fold(f64::INFINITY, f64::min),
+                        motion.a_max,
+                        path.duration()
+                    ),
+                });
+            }
+            warnings.extend(singularity_warnings(robot, &path));
+            path.warnings = warnings;
+            path.time_scale = actual_scale;
+            path.velocity_limit = v_plan;
+            path.acceleration_limit = motion.a_max;
+            return Ok(path);
+        }
+        attempt += 1;
+        let next = actual_scale * need * 1.02;
+        if next > motion.max_time_scale || attempt > 6 {
+            return Err(KinematicsError::OverLimit {
+                total: path.len(),
+                time_scale: actual_scale,
+                samples: issues,
+                hint: "a joint jumps there (a branch change or a flip near a singularity, which slowing down cannot fix); move the task away from the singular region, choose another --branch, or allow a larger --max-time-scale if the path is only fast".into(),
+            });
+        }
+        scale = next / 1.0;
+    }
+}
+
+/// Checks the motion parameters; returns the sample period.
+fn validate_motion(robot: &Robot, m: &MotionParams) -> Result<f64, KinematicsError> {
+    let bad = |name, reason: String| Err(KinematicsError::InvalidParam { name, reason });
+    let rate = m.rate_hz.unwrap_or(robot.rate_hz());
+    if !(rate.is_finite() && rate >= 1.0 && rate <= robot.rate_hz() * (1.0 + 1e-9)) {
+        return bad("rate", format!("{rate} Hz; use 1 to {} Hz (the {} controller rate)", robot.rate_hz(), robot.label));
+    }
+    if !(m.speed_fraction.is_finite() && m.speed_fraction > 0.0 && m.speed_fraction <= 1.0) {
+        return bad(
+            "vmax-scale",
+            format!("{}; use a fraction in (0, 1] of the {} rad/s joint speed limit", m.speed_fraction, robot.limits.velocity[0]),
+        );
+    }
+    if !(m.a_max.is_finite() && m.a_max > 0.0) {
+        return bad("amax", format!("{} rad/s² must be positive", m.a_max));
+    }
+    if m.a_max > HARD_ACCELERATION && !m.force {
+        return bad("amax", format!("{} rad/s² is above {HARD_ACCELERATION} rad/s² (no UR acceleration limit is published; 5 is the UR ROS 2 default); pass --force to allow it", m.a_max));
+    }
+    if let Some(b) = m.branch {
+        if b >= 8 {
+            return bad("branch", format!("{b}; branches are 0..7"));
+        }
+    }
+    if m.seed.iter().any(|x| !x.is_finite()) {
+        return bad("seed", "every joint value must be a finite number".into());
+    }
+    if !(m.max_time_scale.is_finite() && m.max_time_scale >= 1.0) {
+        return bad("max-time-scale", format!("{} must be ≥ 1", m.max_time_scale));
+    }
+    Ok(1.0 / rate)
+}
+
+/// Lifts joint values of `s` to the 2π-equivalents nearest `prev`, within the limits; the
+/// first joint outside them otherwise.
+fn lift(s: &[f64; 6], prev: &[f64; 6], robot: &Robot) -> Result<[f64; 6], (usize, f64)> {
+    use std::f64::consts::TAU;
+    let mut out = *s;
+    for j in 0..6 {
+        let mut v = s[j] + TAU * ((prev[j] - s[j]) / TAU).round();
+        if v > robot.limits.upper[j] {
+            v -= TAU;
+        }
+        if v < robot.limits.lower[j] {
+            v += TAU;
+        }
+        if v < robot.limits.lower[j] || v > robot.limits.upper[j] {
+            return Err((j, v));
+        }
+        out[j] = v;
+    }
+    Ok(out)
+}
+
+fn sample_and_solve(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    plan: &CartesianPlan,
+    dt: f64,
+    steps: usize,
+    scale: f64,
+) -> Result<JointPath, KinematicsError> {
+    let n = steps + 1;
+    let tcp_inv = task.tcp.inverse();
+    let flange_rotation = plan.rotation * tcp_inv.rotation;
+    let flange_offset = plan.rotation * tcp_inv.translation;
+    let weights = robot.limits.velocity.map(|v| 1.0 / v);
+    let mut path = JointPath {
+        robot: *robot,
+        dt,
+        t: Vec::with_capacity(n),
+        q: Vec::with_capacity(n),
+        qd: Vec::new(),
+        qdd: Vec::new(),
+        tcp_position: Vec::with_capacity(n),
+        source_t: Vec::with_capacity(n),
+        phase: Vec::with_capacity(n),
+        branch: Vec::with_capacity(n),
+        tcp_rotation: plan.rotation,
+        tcp: task.tcp,
+        time_scale: scale,
+        velocity_limit: [0.0; 6],
+        acceleration_limit: 0.0,
+        peak_velocity: [0.0; 6],
+        peak_acceleration: [0.0; 6],
+        warnings: Vec::new(),
+        task: plan.summary.clone(),
+    };
+    let mut issues = Vec::new();
+    let mut prev = motion.seed;
+    let mut locked: Option<u8> = None;
+    let (mut seg, mut seg_start) = (0usize, 0.0f64);
+    for i in 0..n {
+        let t = i as f64 * dt;
+        // Nominal time of this sample, and its segment.
+        let tau = if i == steps { f64::INFINITY } else { t / scale };
+        while seg + 1 < plan.segments.len() && tau > seg_start + plan.segments[seg].duration {
+            seg_start += plan.segments[seg].duration;
+            seg += 1;
+        }
+        let segment = &plan.segments[seg];
+        let (tip, source_t) = segment.at((tau - seg_start).min(segment.duration));
+        let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };
+        let sols = ik(&robot.dh, &flange, prev[5]);
+        let wanted = if i == 0 { motion.branch } else { locked.filter(|_| motion.branch_policy == BranchPolicy::Locked) };
+        let mut best: Option<(f64, f64, u8, [f64; 6])> = None;
+        let mut limit_hit = None;
+        for s in sols.iter() {
+            if wanted.is_some_and(|b| b != s.branch) {
+                continue;
+            }
+            match lift(&s.q, &prev, robot) {
+                Ok(q) => {
+                    let (mut worst, mut sum) = (0.0f64, 0.0);
+                    for j in 0..6 {
+                        let d = q[j] - prev[j];
+                        worst = worst.max(d.abs() * weights[j]);
+                        sum += d * d;
+                    }
+                    if best.is_none_or(|(w, ss, _, _)| worst < w - 1e-12 || (worst <= w + 1e-12 && sum < ss)) {
+                        best = Some((worst, sum, s.branch, q));
+                    }
+                }
+                Err((joint, value)) => limit_hit = Some(SampleProblem::JointLimit { joint, value }),
+            }
+        }
+        let chosen = match best {
+            Some((_, _, b, q)) => Some((b, q)),
+            None => {
+                let problem = match (wanted, limit_hit) {
+                    (_, Some(p)) => p,
+                    (Some(b), None) if !sols.is_empty() => {
+                        SampleProblem::BranchUnreachable { branch: b, reason: sols.branch(b).err().unwrap_or(BranchFailure::OutOfReach) }
+                    }
+                    _ => SampleProblem::Unreachable(sols.branch(wanted.unwrap_or(0)).err().unwrap_or(BranchFailure::OutOfReach)),
+                };
+                issues.push(SampleIssue { index: i, t, source_t, phase: segment.phase, point: tip.into(), problem, near: Vec::new() });
+                None
+            }
+        };
+        let (b, q) = chosen.unwrap_or((locked.unwrap_or(0), prev));
+        if i == 0 || locked.is_none() && chosen.is_some() {
+            locked = chosen.map(|(b, _)| b);
+        }
+        prev = q;
+        path.t.push(t);
+        path.q.push(q);
+        path.tcp_position.push(tip.into());
+        path.source_t.push(source_t);
+        path.phase.push(segment.phase);
+        path.branch.push(b);
+    }
+    if !issues.is_empty() {
+        return Err(KinematicsError::Unreachable {
+            total: n,
+            samples: issues,
+            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
+        });
+    }
+    Ok(path)
+}
+
+/// Central-difference velocities and second-difference accelerations (the path starts and
+/// ends at rest, so one-sided values at the ends).
+fn differentiate(path: &mut JointPath) {
+    let (n, dt) = (path.q.len(), path.dt);
+    path.qd = vec![[0.0; 6]; n];
+    path.qdd = vec![[0.0; 6]; n];
+    if n < 3 {
+        return;
+    }
+    for i in 1..n - 1 {
+        for j in 0..6 {
+            let (a, b, c) = (path.q[i - 1][j], path.q[i][j], path.q[i + 1][j]);
+            path.qd[i][j] = (c - a) / (2.0 * dt);
+            path.qdd[i][j] = (c - 2.0 * b + a) / (dt * dt);
+        }
+    }
+    for j in 0..6 {
+        path.qd[0][j] = (path.q[1][j] - path.q[0][j]) / dt;
+        path.qd[n - 1][j] = (path.q[n - 1][j] - path.q[n - 2][j]) / dt;
+        path.qdd[0][j] = path.qdd[1][j];
+        path.qdd[n - 1][j] = path.qdd[n - 2][j];
+    }
+    for i in 0..n {
+        for j in 0..6 {
+            path.peak_velocity[j] = path.peak_velocity[j].max(path.qd[i][j].abs());
+            path.peak_acceleration[j] = path.peak_acceleration[j].max(path.qdd[i][j].abs());
+        }
+    }
+}
+
+/// The slow-down needed (≤ 1 when within limits), and the samples over a limit. The speed
+/// test includes the one-step differences |Δq|/dt, so a jump between two samples is caught.
+fn limit_check(path: &JointPath, v_plan: &[f64; 6], a_max: f64) -> (f64, Vec<SampleIssue>) {
+    let mut need = 0.0f64;
+    let mut issues = Vec::new();
+    for i in 0..path.len() {
+        let mut worst: Option<(f64, SampleProblem)> = None;
+        for j in 0..6 {
+            let step = if i > 0 { (path.q[i][j] - path.q[i - 1][j]).abs() / path.dt } else { 0.0 };
+            let v = path.qd[i][j].abs().max(step);
+            let rv = v / v_plan[j];
+            let ra = (path.qdd[i][j].abs() / a_max).sqrt();
+            need = need.max(rv).max(ra);
+            if rv > 1.0 + 1e-9 && worst.is_none_or(|(w, _)| rv > w) {
+                worst = Some((rv, SampleProblem::Speed { joint: j, value: v, limit: v_plan[j] }));
+            }
+            if ra > 1.0 + 1e-9 && worst.is_none_or(|(w, _)| ra > w) {
+                worst = Some((ra, SampleProblem::Acceleration { joint: j, value: path.qdd[i][j].abs(), limit: a_max }));
+            }
+        }
+        if let Some((_, problem)) = worst {
+            let near = proximity(&path.robot.dh, &path.q[i]).kinds(&SingularityThresholds::default()).collect();
+            issues.push(SampleIssue {
+                index: i,
+                t: path.t[i],
+                source_t: path.source_t[i],
+                phase: path.phase[i],
+                point: path.tcp_position[i],
+                problem,
+                near,
+            });
+        }
+    }
+    (need, issues)
+}
+
+/// One warning per run of consecutive samples near each kind of singularity (UR5.md §5).
+fn singularity_warnings(robot: &Robot, path: &JointPath) -> Vec<PathWarning> {
+    let th = SingularityThresholds::default();
+    let mut out = Vec::new();
+    for kind in [SingularityKind::Shoulder, SingularityKind::Elbow, SingularityKind::Wrist] {
+        let mut run: Option<(usize, usize, f64)> = None;
+        let flush = |run: &mut Option<(usize, usize, f64)>, out: &mut Vec<PathWarning>| {
+            if let Some((a, b, worst)) = run.take() {
+                let measure = match kind {
+                    SingularityKind::Shoulder => {
+                        format!("wrist centre {worst:.3} m outside the shoulder cylinder (warn below {} m)", th.shoulder_m)
+                    }
+                    SingularityKind::Elbow => format!("|sin q3| down to {worst:.3} (warn below {})", th.elbow),
+                    SingularityKind::Wrist => format!("|sin q5| down to {worst:.3} (warn below {})", th.wrist),
+                };
+                out.push(PathWarning {
+                    t_start: path.t[a],
+                    t_end: path.t[b],
+                    samples: b - a + 1,
+                    singularity: Some(kind),
+                    message: format!("near the {} singularity at t = {:.3}–{:.3} s: {measure}", kind.name(), path.t[a], path.t[b]),
+                });
+            }
+        };
+        for (i, q) in path.q.iter().enumerate() {
+            let p = proximity(&robot.dh, q);
+            let measure = match kind {
+                SingularityKind::Shoulder => p.shoulder_margin,
+                SingularityKind::Elbow => p.sin_q3.abs(),
+                SingularityKind::Wrist => p.sin_q5.abs(),
+            };
+            if p.kinds(&th).any(|k| k == kind) {
+                run = Some(match run {
+                    Some((a, _, w)) => (a, i, w.min(measure)),
+                    None => (i, i, measure),
+                });
+            } else {
+                flush(&mut run, &mut out);
+            }
+        }
+        flush(&mut run, &mut out);
+    }
+    out
+}
