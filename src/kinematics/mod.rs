@@ -65,7 +65,7 @@ pub enum KinematicsError {
     },
     /// Joint speed or acceleration stays over the limit even after time scaling (a jump, in
     /// practice near a singularity or at a branch change).
-    #[error("{} of {total} samples exceed the joint limits even after slowing down {time_scale:.1}×: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    #[error("{} of {total} samples exceed the joint limits at time scale {time_scale:.2}, and {needed:.1}× slower would still be needed (the limit is {max_time_scale}×): {}; {hint}", samples.len(), path::describe_issues(samples))]
     OverLimit {
         /// The offending samples.
         samples: Vec<SampleIssue>,
@@ -73,6 +73,10 @@ pub enum KinematicsError {
         total: usize,
         /// The time scale reached.
         time_scale: f64,
+        /// The further slow-down that would be needed.
+        needed: f64,
+        /// The largest time scale allowed.
+        max_time_scale: f64,
         /// How to fix it.
         hint: String,
     },

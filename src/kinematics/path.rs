@@ -385,7 +385,7 @@ pub fn plan_path(
         differentiate(&mut path);
         let (need, issues) = limit_check(&path, &v_plan, motion.a_max);
         if need <= 1.0 + 1e-9 {
-            if actual_scale > 1.0 + 1e-6 {
+            if actual_scale > 1.001 {
                 warnings.push(PathWarning {
                     t_start: 0.0,
                     t_end: path.duration(),
@@ -412,11 +412,13 @@ pub fn plan_path(
             return Err(KinematicsError::OverLimit {
                 total: path.len(),
                 time_scale: actual_scale,
+                needed: need,
+                max_time_scale: motion.max_time_scale,
                 samples: issues,
-                hint: "a joint jumps there (a branch change or a flip near a singularity, which slowing down cannot fix); move the task away from the singular region, choose another --branch, or allow a larger --max-time-scale if the path is only fast".into(),
+                hint: "either a joint jumps there (a jump in the trajectory itself, or a flip near a singularity, which slowing down cannot fix: smooth the trajectory, move the task away from the singular region, or choose another --branch) or the path is only fast (give a longer --duration, a lower --speed or a larger --max-time-scale)".into(),
             });
         }
-        scale = next / 1.0;
+        scale = next;
     }
 }
 

@@ -601,8 +601,9 @@ pub const FIT_RADIUS: [f64; 2] = [0.30, 0.65];
 /// Comfortable TCP height (m), UR5.md §9.2.
 pub const FIT_HEIGHT: [f64; 2] = [0.00, 0.30];
 
-/// The translation that puts the most points into the comfortable box: the bounding-box centre
-/// goes to height 0.15 m and to the best of a grid of horizontal positions (radius 0.30–0.65 m
+/// The translation that puts the most points into the comfortable box: the bounding box is
+/// centred on height 0.15 m (or rests on height 0 when taller than 0.30 m), and its centre goes
+/// to the best of a grid of horizontal positions (radius 0.30–0.65 m
 /// by 0.025 m, direction by 5°); ties go to the direction nearest the default writing plane's
 /// (in front of the home posture), then to the middle radius. Returns it with the number of
 /// points left outside.
@@ -613,7 +614,9 @@ fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) {
         hi = hi.sup(p);
     }
     let centre = 0.5 * (lo + hi);
-    let dz = 0.5 * (FIT_HEIGHT[0] + FIT_HEIGHT[1]) - centre.z;
+    // Centred in the height range when it fits, else the lowest point on its floor.
+    let bottom = (0.5 * (FIT_HEIGHT[0] + FIT_HEIGHT[1]) - 0.5 * (hi.z - lo.z)).max(FIT_HEIGHT[0]);
+    let dz = bottom - lo.z;
     let preferred = (-0.10f64).atan2(-0.45);
     let mut best = (usize::MAX, f64::INFINITY, Vector3::zeros());
     for ri in 0..=14 {

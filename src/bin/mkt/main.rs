@@ -5,6 +5,8 @@
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
+#[cfg(not(target_arch = "wasm32"))]
+mod ur5;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -24,6 +26,8 @@ enum Command {
     Fit(fit::FitArgs),
     /// Reproduce a model by GMR: mean, covariance and activations over time.
     Reproduce(fit::ReproduceArgs),
+    /// UR5/UR5e kinematics and joint-path export (fk, ik, path).
+    Ur5(ur5::Ur5Args),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -41,6 +45,7 @@ fn main() {
     let result = match &cli.command {
         Command::Fit(a) => fit::fit(a),
         Command::Reproduce(a) => fit::reproduce(a),
+        Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");

@@ -1,0 +1,528 @@
+//! `mkt ur5 fk|ik|path`: UR5 / UR5e forward and inverse kinematics, and a trajectory turned
+//! into a joint path exported as URScript, ROS JointTrajectory or CSV (UR5.md §10.4).
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use clap::{Args, Subcommand, ValueEnum};
+use mkt_gmm::gmr::TrajectoryJson;
+use mkt_gmm::kinematics::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
+use mkt_gmm::kinematics::{
+    fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, MotionParams, PickPlaceParams, Placement, Pose, Robot, Scale, Task,
+    TaskParams, WritingParams, HOME,
+};
+
+use crate::io::{read_text, to_json_line, write_atomic, write_output, CliError, CliResult};
+
+/// `mkt ur5`.
+#[derive(Debug, Args)]
+pub struct Ur5Args {
+    #[command(subcommand)]
+    pub command: Ur5Command,
+}
+
+/// The `mkt ur5` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Ur5Command {
+    /// Forward kinematics: prints {"T": 4×4 base→flange pose, row-major}.
+    Fk(FkArgs),
+    /// Inverse kinematics: prints {"solutions": [{"branch", "q"}, ...]} (up to 8).
+    Ik(IkArgs),
+    /// Turn a trajectory (of `mkt reproduce` or `mkt transfer`) into a joint path and export it.
+    Path(Box<PathArgs>),
+}
+
+/// A robot name on the command line.
+#[derive(Debug, Clone, Copy)]
+pub struct RobotArg(pub Robot);
+
+impl FromStr for RobotArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Robot::by_name(s).map(Self).ok_or_else(|| {
+            format!("unknown robot `{s}`; use one of {}", mkt_gmm::kinematics::ROBOTS.iter().map(|r| r.name).collect::<Vec<_>>().join(", "))
+        })
+    }
+}
+
+/// A comma-separated list of N numbers.
+#[derive(Debug, Clone, Copy)]
+pub struct Numbers<const N: usize>(pub [f64; N]);
+
+fn parse_numbers(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|v| {
+            let v = v.trim();
+            v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| format!("`{v}` is not a finite number"))
+        })
+        .collect()
+}
+
+impl<const N: usize> FromStr for Numbers<N> {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let v = parse_numbers(s)?;
+        <[f64; N]>::try_from(v.as_slice()).map(Self).map_err(|_| format!("{} values given; expected {N}, comma-separated", v.len()))
+    }
+}
+
+/// A TCP offset: x,y,z (m) or x,y,z,rx,ry,rz (rotation vector, rad).
+#[derive(Debug, Clone, Copy)]
+pub struct TcpArg(pub [f64; 6]);
+
+impl FromStr for TcpArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let v = parse_numbers(s)?;
+        match v.len() {
+            3 => Ok(Self([v[0], v[1], v[2], 0.0, 0.0, 0.0])),
+            6 => Ok(Self([v[0], v[1], v[2], v[3], v[4], v[5]])),
+            n => Err(format!("{n} values given; expected x,y,z or x,y,z,rx,ry,rz")),
+        }
+    }
+}
+
+/// `auto` or a number.
+#[derive(Debug, Clone, Copy)]
+pub struct AutoOr<T>(pub Option<T>);
+
+impl<T: FromStr> FromStr for AutoOr<T> {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(Self(None));
+        }
+        s.parse::<T>().map(|v| Self(Some(v))).map_err(|_| format!("`{s}` is neither `auto` nor a valid value"))
+    }
+}
+
+/// Placement of a pick-and-place path: `fit`, `as-is`, or x,y,z[,yaw].
+#[derive(Debug, Clone, Copy)]
+pub struct PlacementArg(pub Placement);
+
+impl FromStr for PlacementArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "fit" => return Ok(Self(Placement::Fit)),
+            "as-is" | "asis" | "none" => return Ok(Self(Placement::AsIs)),
+            _ => {}
+        }
+        let v = parse_numbers(s)?;
+        match v.len() {
+            3 | 4 => Ok(Self(Placement::Pose { translation: [v[0], v[1], v[2]], yaw: v.get(3).copied().unwrap_or(0.0) })),
+            n => Err(format!("{n} values given; expected `fit`, `as-is`, or x,y,z[,yaw]")),
+        }
+    }
+}
+
+/// Arguments of `mkt ur5 fk`.
+#[derive(Debug, Args)]
+pub struct FkArgs {
+    /// Robot model.
+    #[arg(long, default_value = "ur5")]
+    pub robot: RobotArg,
+    /// Joint angles q1..q6 in rad, comma-separated.
+    #[arg(long, allow_hyphen_values = true)]
+    pub q: Numbers<6>,
+}
+
+/// Arguments of `mkt ur5 ik`.
+#[derive(Debug, Args)]
+pub struct IkArgs {
+    /// Robot model.
+    #[arg(long, default_value = "ur5")]
+    pub robot: RobotArg,
+    /// Base→flange pose, the top 3 rows of the 4×4 matrix, row-major: r00,r01,r02,x,r10,r11,r12,y,r20,r21,r22,z (m).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pose: Numbers<12>,
+    /// Free wrist-3 angle (rad) used at an exact wrist singularity (sin q5 = 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub q6: f64,
+}
+
+/// The task of `mkt ur5 path`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TaskArg {
+    /// A 2D letter written with a pen on a plane.
+    Writing,
+    /// A 3D pick-and-place path.
+    PickPlace,
+}
+
+/// Export format.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum FormatArg {
+    /// URScript: movej to the hover point, then servoj streaming at the controller rate.
+    Urscript,
+    /// URScript with movel/movep Cartesian waypoints (the controller does the IK).
+    UrscriptCartesian,
+    /// ROS JointTrajectory as JSON.
+    RosJson,
+    /// ROS JointTrajectory as YAML.
+    RosYaml,
+    /// Plain CSV (t, six joints), with a .meta.json sidecar.
+    Csv,
+    /// RTDE-recorder-style CSV (space-separated timestamp target_q_0..5), with a .meta.json sidecar.
+    CsvRtde,
+}
+
+/// `--add-approach`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum AddApproachArg {
+    /// On when the path starts within 2 cm of the pick point.
+    Auto,
+    /// Always add above(pick) → pick and place → above(place).
+    On,
+    /// Never (the demonstration has its own lift and descent).
+    Off,
+}
+
+/// Arguments of `mkt ur5 path`.
+#[derive(Debug, Args)]
+pub struct PathArgs {
+    /// Trajectory JSON: the output of `mkt reproduce` ({"t", "x"}) or of `mkt transfer` (its target.trajectory is used).
+    #[arg(long)]
+    pub trajectory: PathBuf,
+    /// What the trajectory is: a 2D letter or a 3D pick-and-place path.
+    #[arg(long, value_enum)]
+    pub task: TaskArg,
+    /// Robot model.
+    #[arg(long, default_value = "ur5")]
+    pub robot: RobotArg,
+    /// Export format.
+    #[arg(long, value_enum, default_value = "urscript")]
+    pub format: FormatArg,
+    /// Output file (stdout when absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Metadata sidecar; default <out>.meta.json for the CSV formats (none for stdout).
+    #[arg(long)]
+    pub meta: Option<PathBuf>,
+
+    /// Sample rate: `auto` (125 Hz UR5, 500 Hz UR5e) or Hz, at most the controller rate.
+    #[arg(long, default_value = "auto")]
+    pub rate: AutoOr<f64>,
+    /// Flange→TCP offset x,y,z[,rx,ry,rz] (m, rad): the pen or gripper.
+    #[arg(long, default_value = "0,0,0.15", allow_hyphen_values = true)]
+    pub tcp: TcpArg,
+    /// Mean TCP speed along the trajectory (m/s); default 0.05 writing, 0.15 pick-place.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Duration of the trajectory part (s), instead of --speed.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Peak speed of pen down/up and of approach/retreat moves (m/s); default 0.02 writing, 0.05 pick-place.
+    #[arg(long)]
+    pub approach_speed: Option<f64>,
+
+    /// Writing plane pose x,y,z,rx,ry,rz in the base frame (origin where the letter lands; rotation vector, rad).
+    #[arg(long, default_value = "-0.45,-0.10,0,0,0,0", allow_hyphen_values = true)]
+    pub plane: Numbers<6>,
+    /// Letter height when fitting (m).
+    #[arg(long, default_value_t = 0.10)]
+    pub letter_height: f64,
+    /// Largest letter width when fitting (m).
+    #[arg(long)]
+    pub letter_width: Option<f64>,
+    /// Fixed scale (m per trajectory unit) instead of fitting; the letter's (0,0) lands on the plane origin.
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Pen-up hover height above the plane (m).
+    #[arg(long, default_value_t = 0.020)]
+    pub hover: f64,
+    /// Extra pen depth into the plane when writing (m).
+    #[arg(long, default_value_t = 0.0)]
+    pub press: f64,
+    /// Pen yaw about its axis (rad); −π/2 keeps q6 near q1 as in the tool-down home.
+    #[arg(long, default_value_t = -std::f64::consts::FRAC_PI_2, allow_hyphen_values = true)]
+    pub pen_yaw: f64,
+
+    /// Pick-and-place placement: `fit` (translate into the comfortable box), `as-is`, or x,y,z[,yaw].
+    #[arg(long, default_value = "fit", allow_hyphen_values = true)]
+    pub task_pose: PlacementArg,
+    /// Grasp point x,y,z in the trajectory's frame (default: its first point).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pick: Option<Numbers<3>>,
+    /// Release point x,y,z in the trajectory's frame (default: its last point).
+    #[arg(long, allow_hyphen_values = true)]
+    pub place: Option<Numbers<3>>,
+    /// Height of the approach/retreat points above pick and place (m).
+    #[arg(long, default_value_t = 0.10)]
+    pub approach_height: f64,
+    /// Approach and retreat moves around pick and place.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub add_approach: AddApproachArg,
+    /// Gripper wait at grasp and release (s).
+    #[arg(long, default_value_t = 0.5)]
+    pub dwell: f64,
+    /// Gripper yaw about the downward tool axis (rad).
+    #[arg(long, default_value_t = -std::f64::consts::FRAC_PI_2, allow_hyphen_values = true)]
+    pub tool_yaw: f64,
+
+    /// IK branch of the first sample: `auto` (nearest --seed) or 0..7.
+    #[arg(long, default_value = "auto")]
+    pub branch: AutoOr<u8>,
+    /// Allow branch changes along the path (only if the speed check passes).
+    #[arg(long)]
+    pub free_branch: bool,
+    /// Seed joint vector q1..q6 (rad) that the first sample is chosen near; default the tool-down home.
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<Numbers<6>>,
+    /// Fraction of the π rad/s joint speed limit to plan with.
+    #[arg(long, default_value_t = 0.5)]
+    pub vmax_scale: f64,
+    /// Planning joint acceleration limit (rad/s²); above 5 needs --force.
+    #[arg(long, default_value_t = 1.4)]
+    pub amax: f64,
+    /// Allow --amax above 5 rad/s².
+    #[arg(long)]
+    pub force: bool,
+    /// Largest uniform slow-down before giving up.
+    #[arg(long, default_value_t = 20.0)]
+    pub max_time_scale: f64,
+
+    /// servoj lookahead time (s), 0.03–0.2.
+    #[arg(long, default_value_t = 0.1)]
+    pub servo_lookahead: f64,
+    /// servoj gain, 100–2000.
+    #[arg(long, default_value_t = 300.0)]
+    pub servo_gain: f64,
+    /// URScript without `def …():`/`end`, for a PolyScope Script node.
+    #[arg(long)]
+    pub body_only: bool,
+    /// URScript program name.
+    #[arg(long, default_value = "mktgmm_path")]
+    pub program_name: String,
+    /// URScript lines for the grasp (e.g. "set_digital_out(0, True)").
+    #[arg(long)]
+    pub grasp_script: Option<String>,
+    /// URScript lines for the release.
+    #[arg(long)]
+    pub release_script: Option<String>,
+    /// Cartesian variant: waypoint spacing (m).
+    #[arg(long, default_value_t = 0.003)]
+    pub spacing: f64,
+    /// Cartesian variant: movep blend radius (m).
+    #[arg(long, default_value_t = 0.001)]
+    pub blend: f64,
+
+    /// ROS 1 time fields (secs/nsecs, header.seq) instead of ROS 2.
+    #[arg(long)]
+    pub ros1: bool,
+    /// ROS point rate (Hz).
+    #[arg(long, default_value_t = 50.0)]
+    pub ros_rate: f64,
+    /// time_from_start of the first ROS point (s).
+    #[arg(long, default_value_t = 3.0)]
+    pub ros_start: f64,
+    /// ROS header.frame_id.
+    #[arg(long, default_value = "")]
+    pub frame_id: String,
+    /// CSV: add joint velocity columns.
+    #[arg(long)]
+    pub velocities: bool,
+}
+
+/// Runs `mkt ur5 ...`.
+pub fn run(args: &Ur5Args) -> CliResult<()> {
+    match &args.command {
+        Ur5Command::Fk(a) => {
+            let t = fk(&a.robot.0.dh, &a.q.0);
+            write_output(None, &to_json_line(&serde_json::json!({ "T": t.to_rows() }))?)
+        }
+        Ur5Command::Ik(a) => {
+            let pose = Pose::from_row_major_3x4(&a.pose.0).map_err(|e| CliError::BadInput(format!("--pose: {e}")))?;
+            if !a.q6.is_finite() {
+                return Err(CliError::BadInput("--q6 must be a finite number".into()));
+            }
+            let sols = ik(&a.robot.0.dh, &pose, a.q6);
+            if sols.is_empty() {
+                eprintln!(
+                    "note: no IK solution on {}: {}",
+                    a.robot.0.label,
+                    sols.branch(0).err().map(|r| r.describe()).unwrap_or_default()
+                );
+            }
+            let list: Vec<_> = sols.iter().map(|s| serde_json::json!({ "branch": s.branch, "q": s.q })).collect();
+            write_output(None, &to_json_line(&serde_json::json!({ "solutions": list }))?)
+        }
+        Ur5Command::Path(a) => path(a),
+    }
+}
+
+/// Finds the trajectory object: a bare {t, x}, a transfer result's target.trajectory, or a
+/// {"trajectory": …} wrapper.
+fn find_trajectory(file: &Path, text: &str) -> CliResult<TrajectoryJson> {
+    let shown = file.display();
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| CliError::BadInput(format!("{shown}: not valid JSON ({e})")))?;
+    let traj = if value.get("t").is_some() {
+        &value
+    } else if let Some(t) = value.get("target").and_then(|t| t.get("trajectory")) {
+        t
+    } else if let Some(t) = value.get("trajectory") {
+        t
+    } else {
+        return Err(CliError::BadInput(format!(
+            "{shown}: neither a trajectory {{\"t\": [...], \"x\": [[...]]}} (mkt reproduce) nor a transfer result with target.trajectory (mkt transfer)"
+        )));
+    };
+    serde_json::from_value(traj.clone()).map_err(|e| {
+        CliError::BadInput(format!("{shown}: the trajectory object is malformed ({e}); it needs \"t\": [numbers] and \"x\": [[numbers]]"))
+    })
+}
+
+fn task_params(a: &PathArgs) -> TaskParams {
+    let tcp = Pose::from_ur_pose(&a.tcp.0);
+    let task = match a.task {
+        TaskArg::Writing => {
+            let d = WritingParams::default();
+            Task::Writing(WritingParams {
+                plane: Pose::from_ur_pose(&a.plane.0),
+                scale: a.scale.map_or(Scale::Fit { height: a.letter_height, width: a.letter_width }, Scale::Fixed),
+                pen_yaw: a.pen_yaw,
+                hover: a.hover,
+                press: a.press,
+                approach_speed: a.approach_speed.unwrap_or(d.approach_speed),
+                speed: a.speed.unwrap_or(d.speed),
+                duration: a.duration,
+            })
+        }
+        TaskArg::PickPlace => {
+            let d = PickPlaceParams::default();
+            Task::PickPlace(PickPlaceParams {
+                placement: a.task_pose.0,
+                pick: a.pick.map(|p| p.0),
+                place: a.place.map(|p| p.0),
+                tool_yaw: a.tool_yaw,
+                approach_height: a.approach_height,
+                approach_speed: a.approach_speed.unwrap_or(d.approach_speed),
+                dwell: a.dwell,
+                add_approach: match a.add_approach {
+                    AddApproachArg::Auto => AddApproach::Auto,
+                    AddApproachArg::On => AddApproach::On,
+                    AddApproachArg::Off => AddApproach::Off,
+                },
+                speed: a.speed.unwrap_or(d.speed),
+                duration: a.duration,
+            })
+        }
+    };
+    TaskParams { task, tcp }
+}
+
+fn motion_params(a: &PathArgs) -> MotionParams {
+    MotionParams {
+        rate_hz: a.rate.0,
+        speed_fraction: a.vmax_scale,
+        a_max: a.amax,
+        force: a.force,
+        branch: a.branch.0,
+        branch_policy: if a.free_branch { BranchPolicy::Free } else { BranchPolicy::Locked },
+        seed: a.seed.map_or(HOME, |s| s.0),
+        max_time_scale: a.max_time_scale,
+    }
+}
+
+/// The export text of `path` in the chosen format.
+fn export_text(a: &PathArgs, path: &JointPath) -> Result<String, mkt_gmm::kinematics::KinematicsError> {
+    let script = UrScriptOptions {
+        program_name: a.program_name.clone(),
+        body_only: a.body_only,
+        lookahead_time: a.servo_lookahead,
+        gain: a.servo_gain,
+        grasp_script: a.grasp_script.clone(),
+        release_script: a.release_script.clone(),
+        ..UrScriptOptions::default()
+    };
+    let ros = RosOptions { ros1: a.ros1, rate_hz: a.ros_rate, start_time: a.ros_start, frame_id: a.frame_id.clone() };
+    match a.format {
+        FormatArg::Urscript => export::urscript(path, &script),
+        FormatArg::UrscriptCartesian => export::urscript_cartesian(
+            path,
+            &script,
+            &CartesianOptions { spacing: a.spacing, blend: a.blend, ..CartesianOptions::default() },
+        ),
+        FormatArg::RosJson => export::ros_json(path, &ros),
+        FormatArg::RosYaml => export::ros_yaml(path, &ros),
+        FormatArg::Csv => export::csv_plain(path, a.velocities),
+        FormatArg::CsvRtde => export::csv_rtde(path, a.velocities),
+    }
+}
+
+fn format_name(f: FormatArg) -> &'static str {
+    match f {
+        FormatArg::Urscript => "urscript",
+        FormatArg::UrscriptCartesian => "urscript-cartesian",
+        FormatArg::RosJson => "ros-json",
+        FormatArg::RosYaml => "ros-yaml",
+        FormatArg::Csv => "csv",
+        FormatArg::CsvRtde => "csv-rtde",
+    }
+}
+
+/// Runs `mkt ur5 path`: everything is computed before anything is written, the output and its
+/// sidecar go through temporary files, and a failed sidecar removes the output again.
+fn path(a: &PathArgs) -> CliResult<()> {
+    let shown = a.trajectory.display();
+    let traj = find_trajectory(&a.trajectory, &read_text(&a.trajectory)?)?;
+    let task = task_params(a);
+    let dim = task.task.dim();
+    if let Some((i, row)) = traj.x.iter().enumerate().find(|(_, r)| r.len() != dim) {
+        return Err(CliError::BadInput(format!(
+            "{shown}: x[{i}] has {} values; the {} task takes {dim}D positions ({}); use --task {}",
+            row.len(),
+            task.task.name(),
+            if dim == 2 { "x, y" } else { "x, y, z" },
+            if row.len() == 3 { "pick-place" } else { "writing" }
+        )));
+    }
+    let positions: Vec<f64> = traj.x.iter().flatten().copied().collect();
+    let robot = a.robot.0;
+    let planned =
+        plan_path(&robot, &task, &motion_params(a), &traj.t, &positions).map_err(|e| CliError::BadInput(format!("{shown}: {e}")))?;
+    let text = export_text(a, &planned).map_err(CliError::bad)?;
+    let is_csv = matches!(a.format, FormatArg::Csv | FormatArg::CsvRtde);
+    let meta_path =
+        a.meta.clone().or_else(|| if is_csv { a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display()))) } else { None });
+    let meta = match &meta_path {
+        Some(_) => Some(
+            export::meta_json(&planned, format_name(a.format), &export::csv_columns(a.format == FormatArg::CsvRtde, a.velocities))
+                .map_err(CliError::bad)?,
+        ),
+        None => None,
+    };
+    write_output(a.out.as_deref(), &text)?;
+    if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
+        if let Err(e) = write_atomic(mp, meta.as_bytes()) {
+            if let Some(out) = &a.out {
+                let _ = std::fs::remove_file(out);
+            }
+            return Err(e);
+        }
+    }
+    report(&planned);
+    Ok(())
+}
+
+/// A short summary on stderr.
+fn report(p: &JointPath) {
+    let peak = p.peak_velocity.iter().cloned().fold(0.0, f64::max);
+    let peak_a = p.peak_acceleration.iter().cloned().fold(0.0, f64::max);
+    eprintln!(
+        "{}: {} samples at {} Hz, {:.3} s (time scale {:.3}), branch {}, peak joint speed {:.3} rad/s (limit {:.3}), peak acceleration {:.3} rad/s² (limit {})",
+        p.robot.label,
+        p.len(),
+        (1.0 / p.dt).round(),
+        p.duration(),
+        p.time_scale,
+        p.first_branch(),
+        peak,
+        p.velocity_limit.iter().cloned().fold(f64::INFINITY, f64::min),
+        peak_a,
+        p.acceleration_limit
+    );
+    for w in &p.warnings {
+        eprintln!("warning: {}", w.message);
+    }
+}
