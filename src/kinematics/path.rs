@@ -206,7 +206,7 @@ pub(crate) fn describe_issues(samples: &[SampleIssue]) -> String {
     let mut runs: Vec<(&SampleIssue, &SampleIssue, usize)> = Vec::new();
     for s in samples {
         match runs.last_mut() {
-            Some((_, last, count)) if s.index == last.index + 1 && s.problem.same_kind(&last.problem) => {
+            Some((_, last, count)) if s.index == last.index + 1 && s.phase == last.phase && s.problem.same_kind(&last.problem) => {
                 *last = s;
                 *count += 1;
             }
