@@ -7,6 +7,7 @@
 use crate::demos::DemoError;
 use crate::gmm::FitError;
 use crate::import::ImportError;
+use crate::kinematics::KinematicsError;
 use crate::model::ModelError;
 use crate::transfer::TransferError;
 
@@ -29,6 +30,9 @@ pub enum Error {
     /// A transfer task that does not fit the model, or an empty segment.
     #[error(transparent)]
     Transfer(#[from] TransferError),
+    /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
 }
 
 /// `Result` with the crate's [`Error`].

@@ -12,6 +12,7 @@
 //! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t);
 //! 5. [`transfer`]: motion knowledge transfer to new via-points (Cases 1 and 2, Eq. 10 priors,
 //!    baselines, metrics), one-shot or interactive.
+//! 6. [`kinematics`]: UR5/UR5e FK and closed-form IK, continuous joint paths, URScript/ROS/CSV export.
 //!
 //! The core knows nothing of files, printing or JavaScript: the `mkt` binary and the WASM
 //! bindings only convert.
@@ -24,6 +25,7 @@ pub mod error;
 pub mod gmm;
 pub mod gmr;
 pub mod import;
+pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod transfer;

@@ -7,6 +7,7 @@ mod fit;
 mod io;
 #[cfg(not(target_arch = "wasm32"))]
 mod transfer;
+mod ur5;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -30,6 +31,8 @@ enum Command {
     Transfer(transfer::TransferArgs),
     /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
     Compare(transfer::CompareArgs),
+    /// UR5/UR5e kinematics and joint-path export (fk, ik, path).
+    Ur5(ur5::Ur5Args),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -49,6 +52,7 @@ fn main() {
         Command::Reproduce(a) => fit::reproduce(a),
         Command::Transfer(a) => transfer::transfer(a),
         Command::Compare(a) => transfer::compare(a),
+        Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");
