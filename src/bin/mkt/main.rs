@@ -5,6 +5,9 @@
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
+#[cfg(not(target_arch = "wasm32"))]
+mod transfer;
+mod ur5;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -24,6 +27,12 @@ enum Command {
     Fit(fit::FitArgs),
     /// Reproduce a model by GMR: mean, covariance and activations over time.
     Reproduce(fit::ReproduceArgs),
+    /// Transfer the motion to new via-points (MKT-GMM, or a baseline) and write result.json.
+    Transfer(transfer::TransferArgs),
+    /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
+    Compare(transfer::CompareArgs),
+    /// UR5/UR5e kinematics and joint-path export (fk, ik, path).
+    Ur5(ur5::Ur5Args),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -41,6 +50,9 @@ fn main() {
     let result = match &cli.command {
         Command::Fit(a) => fit::fit(a),
         Command::Reproduce(a) => fit::reproduce(a),
+        Command::Transfer(a) => transfer::transfer(a),
+        Command::Compare(a) => transfer::compare(a),
+        Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");
