@@ -2,6 +2,8 @@
 //! W (fit, then reproduce; the reproduction follows the mean of the aligned demos), on a LASA
 //! shape from ../shared when present (K = 6), `--help` on every command, and exit codes for
 //! bad input (2) with one line on stderr naming the file, and no output file left behind.
+// The CLI is native only: nothing to run under wasm32 (`wasm-pack test`).
+#![cfg(not(target_arch = "wasm32"))]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,6 +1,8 @@
 //! `mkt transfer` and `mkt compare` end to end: the result.json schema, the compare table,
 //! and exit code 2 with one clear line for bad tasks (wrong counts, wrong dimension, NaN,
 //! an empty segment), with no output file written.
+// The CLI is native only: nothing to run under wasm32 (`wasm-pack test`).
+#![cfg(not(target_arch = "wasm32"))]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -546,6 +546,8 @@ pub fn csv_columns(rtde: bool, velocities: bool) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn nine_decimals_without_negative_zero() {

@@ -59,6 +59,8 @@ pub fn fk_dh_product(dh: &DhParams, q: &[f64; 6]) -> Pose {
 mod tests {
     use super::*;
     use crate::kinematics::Robot;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn zero_pose_flange_is_where_ur5_md_says() {

@@ -166,6 +166,8 @@ pub fn ik(dh: &DhParams, flange: &Pose, q6_if_singular: f64) -> IkSolutions {
 mod tests {
     use super::*;
     use crate::kinematics::{fk, Robot, HOME};
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn home_posture_is_branch_2_with_eight_solutions_on_both_robots() {

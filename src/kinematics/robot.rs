@@ -218,6 +218,8 @@ pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn ur_pose_round_trips_and_matches_the_pen_down_rotation_vector() {

@@ -107,6 +107,8 @@ mod tests {
     use super::*;
     use crate::kinematics::{Robot, HOME};
     use std::f64::consts::FRAC_PI_2;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn upright_pose_is_singular_in_all_three_ways_and_home_in_none() {

@@ -646,6 +646,8 @@ fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn natural_spline_interpolates_its_knots_and_a_line_exactly() {

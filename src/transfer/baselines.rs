@@ -98,6 +98,8 @@ fn determined_inverse(d: usize, s: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn an_exact_affine_map_is_recovered() {

@@ -149,6 +149,8 @@ pub fn sub(a: &Vec3, b: &Vec3) -> Vec3 {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn component_map_moves_the_conditional_mean_like_a_point() {

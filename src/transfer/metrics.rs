@@ -105,6 +105,8 @@ pub fn normalised_jerk(t: &[f64], x: &DMatrix<f64>) -> f64 {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn procrustes_ignores_similarity_and_sees_shape() {

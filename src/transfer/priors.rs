@@ -280,6 +280,8 @@ pub fn softmax_into(z: &[f64], out: &mut [f64]) {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn problem() -> PriorProblem {
         // Two components on a line, three evaluation points.

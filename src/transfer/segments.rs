@@ -73,6 +73,8 @@ pub fn segment(via_times: &[f64], time_means: &[f64]) -> Result<Vec<Segment>, Tr
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn mixed_motion_splits_into_case1_and_case2() {

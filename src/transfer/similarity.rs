@@ -93,6 +93,8 @@ pub fn fit_similarity_2d(src: &[Vec3], tar: &[Vec3]) -> ([[f64; 2]; 2], [f64; 2]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn a_horizontal_stroke_can_become_diagonal() {

@@ -121,6 +121,8 @@ mod tests {
     use super::*;
     use crate::gmm::Gmm;
     use nalgebra::{DMatrix, DVector};
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn line_model() -> Gmm {
         // One component along x = t, y = 0 over t ∈ [0, 10].

@@ -18,11 +18,13 @@
 //!   `FinalizationRegistry` frees forgotten ones eventually).
 //!
 //! Layout, one file per concept, so the transfer and UR5 bindings slot in beside them:
-//! [`demos`] (import, demo sets), [`model`] (fit, GMR, model JSON).
+//! [`demos`] (import, demo sets), [`model`] (fit, GMR, model JSON), [`transfer`] (the
+//! interactive transfer handle).
 #![cfg(target_arch = "wasm32")]
 
 pub mod demos;
 pub mod model;
+pub mod transfer;
 
 use wasm_bindgen::prelude::*;
 
@@ -193,6 +195,83 @@ export interface Trajectory {
   dim: number;
   k: number;
 }
+
+/** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
+export interface TransferTask {
+  /** M ≥ 2 via-points on the source motion (start, end, and any in between), in time order. */
+  sourceVia: number[][];
+  /** Where each of them should go: M points. */
+  targetVia: number[][];
+  /** Their times (M, increasing); default: by closest approach along the source reproduction. */
+  sourceViaTimes?: number[];
+  /** `"mkt"` (default), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
+  method?: "mkt" | "mkt-similarity" | "direct" | "affine";
+  /** Output samples over the model's time range (default 200). */
+  samples?: number;
+}
+
+/** A degenerate case met and handled by a transfer. */
+export interface TransferWarning {
+  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root";
+  /** What happened and what was done. */
+  message: string;
+  segment?: number;
+  axis?: number;
+  first?: number;
+  source?: boolean;
+  component?: number;
+  time?: number;
+}
+
+/** The motion knowledge of one component (the paper's Tables 3–5). */
+export interface Knowledge {
+  component: number;
+  segment: number;
+  case: string;
+  time_mean: number;
+  eta: number[];
+  lambda_f: number[];
+  lambda_b: number[];
+  kappa: number[];
+  /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
+  a: number[][];
+}
+
+/** Metrics of a transfer (`time_ms` is 0: measure it in JS). */
+export interface TransferMetrics {
+  via_error_mean: number;
+  via_error_max: number;
+  shape_distance: number;
+  jerk: number;
+  time_ms: number;
+}
+
+/** A mixture as nested arrays, over (t, x, y[, z]). */
+export interface GmmJson {
+  priors: number[];
+  means: number[][];
+  covariances: number[][][];
+}
+
+/** The `mkt transfer` result.json document (snake_case, nested arrays). */
+export interface TransferResult {
+  method: string;
+  k: number;
+  source: {
+    gmm: GmmJson;
+    via_times: number[];
+    trajectory: { t: number[]; x: number[][] };
+    pseudo_via: { t: number[]; x: number[][] };
+  };
+  target: {
+    gmm: GmmJson;
+    trajectory: { t: number[]; x: number[][]; covariance: number[][][] };
+    pseudo_via: { t: number[]; x: number[][] };
+    knowledge: Knowledge[];
+  };
+  metrics: TransferMetrics;
+  warnings: TransferWarning[];
+}
 "#;
 
 #[wasm_bindgen]
@@ -206,4 +285,13 @@ extern "C" {
     /// `Trajectory` in the `.d.ts`.
     #[wasm_bindgen(typescript_type = "Trajectory")]
     pub type TrajectoryJs;
+    /// `TransferWarning[]` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "TransferWarning[]")]
+    pub type TransferWarningsJs;
+    /// `TransferResult` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "TransferResult")]
+    pub type TransferResultJs;
+    /// `TransferTask` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "TransferTask")]
+    pub type TransferTaskJs;
 }

@@ -1,5 +1,5 @@
 // The README's browser example, verbatim, in headless Chromium: the package loads as a plain ES
-// module (no bundler), fetches its .wasm, imports the letter W and fits and reproduces it.
+// module (no bundler), fetches its .wasm, imports the letter W, fits it and moves a via-point.
 // A small static server serves the repository root, plus the README's HTML at /example.html.
 // Needs Debian's chromium (scripts/setup.sh installs it) and npm's playwright-core; skipped
 // with a note when the browser is absent.
@@ -48,7 +48,9 @@ test("the README's browser example runs in headless Chromium", { skip: !existsSy
     await page.waitForFunction(() => document.getElementById("out").textContent.startsWith("K ="), null, { timeout: 120_000 });
     const text = await page.textContent("#out");
     assert.deepEqual(errors, []);
-    assert.match(text, /^K = \d+; the W ends at \(-?\d+\.\d\d, -?\d+\.\d\d\)$/);
+    const match = text.match(/^K = \d+; via-point error (\d+\.\d{4})$/);
+    assert.ok(match, text);
+    assert.ok(Number(match[1]) < 0.5, text); // the W spans about 20 units
   } finally {
     await browser.close();
     server.close();

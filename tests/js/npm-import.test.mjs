@@ -1,8 +1,8 @@
 // The package as a user gets it: `npm pack` pkg/, `npm install` the tarball into a fresh
 // temporary project (offline: the package has no dependencies), then Node ESM scripts there
 // (the README's Node example verbatim, and one that prints what is checked) import `mkt-gmm`
-// by name, initialise it from the installed .wasm and fit and reproduce the built-in
-// letter W. Also checks the tarball's file list and its package.json fields.
+// by name, initialise it from the installed .wasm, fit the built-in letter W, move one
+// via-point and read back the trajectory through it. Also checks the tarball's file list and its package.json fields.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
@@ -15,7 +15,7 @@ import { readmeExample } from "./readme.mjs";
 
 const npm = (args, cwd) => execFileSync("npm", [...args, "--no-audit", "--no-fund", "--loglevel=error"], { cwd, encoding: "utf8" });
 
-test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit and reproduce W", () => {
+test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, move a via-point", () => {
   const dir = mkdtempSync(join(tmpdir(), "mkt-npm-"));
   try {
     const packed = JSON.parse(npm(["pack", fileURLToPath(new URL("pkg/", root)), "--json", "--pack-destination", dir], dir))[0];
@@ -38,26 +38,33 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit and re
     // The README's Node example, verbatim.
     writeFileSync(join(project, "readme.mjs"), readmeExample("js"));
     const printed = execFileSync("node", ["readme.mjs"], { cwd: project, encoding: "utf8" });
-    assert.match(printed, /^\d+ Float64Array\(2\) \[/, printed);
+    assert.match(printed, /^[\d.e-]+ Float64Array\(2\) \[/, printed);
     // The same steps, printing what is checked below.
     writeFileSync(
       join(project, "main.mjs"),
       `import { readFileSync } from "node:fs";
-import init, { importDemos, fit } from "mkt-gmm";
+import init, { importDemos, fit, Transfer } from "mkt-gmm";
 await init({ module_or_path: readFileSync(new URL(import.meta.resolve("mkt-gmm/mkt_gmm_bg.wasm"))) });
-const demos = importDemos("W.json", readFileSync("data/letters/W.json"));
-const model = fit(demos, { k: "auto" });
-const r = model.reproduceEvenly(100);
-console.log(JSON.stringify({ k: model.componentCount, n: r.n, dim: r.dim, start: Array.from(r.mean.slice(0, 2)), end: Array.from(r.mean.slice(-2)) }));
+const model = fit(importDemos("W.json", readFileSync("data/letters/W.json")), { k: "auto" });
+const src = model.reproduceEvenly(200).mean;
+const via = [0, 100, 199].map((i) => [src[2 * i], src[2 * i + 1]]);
+const transfer = new Transfer(model, { sourceVia: via, targetVia: via });
+const moved = [via[1][0] + 2, via[1][1] + 3];
+transfer.setTarget(1, Float64Array.from(moved));
+const path = transfer.trajectory();
+const times = transfer.times(), tm = transfer.viaTimes()[1];
+const i = times.reduce((b, t, j) => (Math.abs(t - tm) < Math.abs(times[b] - tm) ? j : b), 0);
+console.log(JSON.stringify({ k: model.componentCount, n: transfer.sampleCount, moved, at: [path[2 * i], path[2 * i + 1]],
+  error: transfer.result().metrics.via_error_max, finite: path.every(Number.isFinite) }));
 `,
     );
     const out = JSON.parse(execFileSync("node", ["main.mjs"], { cwd: project, encoding: "utf8" }));
     assert.ok(out.k >= 2 && out.k <= 15, `K = ${out.k}`);
-    assert.equal(out.n, 100);
-    assert.equal(out.dim, 2);
-    assert.ok([...out.start, ...out.end].every(Number.isFinite));
-    // W is drawn left to right: it ends well to the right of where it starts.
-    assert.ok(out.end[0] > out.start[0], JSON.stringify(out));
+    assert.equal(out.n, 200);
+    assert.ok(out.finite);
+    // The trajectory passes through the moved via-point (the W spans about 20 units).
+    assert.ok(Math.hypot(out.at[0] - out.moved[0], out.at[1] - out.moved[1]) < 0.5, JSON.stringify(out));
+    assert.ok(out.error < 0.5, JSON.stringify(out));
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }

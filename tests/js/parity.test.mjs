@@ -15,13 +15,19 @@
 // e.g. β far from a component; `exp`/`ln` may differ in the last ulp between glibc and the
 // wasm32 libm).
 //
+// Transfer: on the letter W and on 3D-pick-box (the CLI's K = 6 models, loaded into WASM with
+// Model.fromJson), a task with the start, the middle and the end of the source reproduction,
+// the middle one moved, through `mkt transfer --model --task` and Transfer.fromTaskJson for
+// each of the four methods: every number of result.json agrees (except metrics.time_ms, a
+// clock reading), and so do every key and string.
+//
 // The CLI binary is $MKT_BIN when set (scripts/test-wasm.sh builds it once), otherwise this
 // test builds it with `cargo build --profile test --bin mkt` (opt-level 1: EM is 15× faster
 // than at opt-level 0).
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, readFileSync, rmSync } from "node:fs";
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -96,4 +102,42 @@ for (const { set: relative, k } of cases) {
     model.free();
     set.free();
   });
+}
+
+/** Every leaf of a JSON tree as [path, value], in document order. */
+function leaves(value, path = "", out = []) {
+  if (Array.isArray(value)) value.forEach((v, i) => leaves(v, `${path}[${i}]`, out));
+  else if (value !== null && typeof value === "object") for (const [k, v] of Object.entries(value)) leaves(v, `${path}.${k}`, out);
+  else out.push([path, value]);
+  return out;
+}
+
+for (const relative of ["data/letters/W.json", "data/pick-place/3D-pick-box.json"]) {
+  for (const method of ["mkt", "mkt-similarity", "direct", "affine"]) {
+    test(`native CLI and WASM transfers agree on ${relative}, method ${method}`, () => {
+      const stem = relative.split("/").pop().replace(/\.json$/, "");
+      const modelPath = join(dir, `${stem}-k6.model.json`);
+      const quiet = { cwd: rootPath, stdio: ["ignore", "ignore", "pipe"] };
+      execFileSync(bin, ["fit", "--demos", join(rootPath, relative), "--k", "6", "--out", modelPath], quiet);
+      const model = mkt.Model.fromJson(readFileSync(modelPath, "utf8"));
+      const src = model.reproduceEvenly(200);
+      const D = model.dim;
+      const at = (i, shift = 0) => Array.from(src.mean.slice(i * D, (i + 1) * D), (v) => v + shift);
+      const task = JSON.stringify({ method, samples: 150, source_via: [at(0), at(100), at(199)], target_via: [at(0), at(100, 0.5), at(199)] });
+      const taskPath = join(dir, `${stem}-${method}.task.json`);
+      const resultPath = join(dir, `${stem}-${method}.result.json`);
+      writeFileSync(taskPath, task);
+      execFileSync(bin, ["transfer", "--model", modelPath, "--task", taskPath, "--out", resultPath], quiet);
+      const native = leaves(JSON.parse(readFileSync(resultPath, "utf8")));
+      const transfer = mkt.Transfer.fromTaskJson(model, task);
+      const wasm = leaves(JSON.parse(transfer.resultJson()));
+      assert.deepEqual(wasm.map(([p]) => p), native.map(([p]) => p), "same keys and array lengths");
+      const numbers = native.filter(([p, v]) => typeof v === "number" && p !== ".metrics.time_ms");
+      const wasmNumbers = wasm.filter(([p, v]) => typeof v === "number" && p !== ".metrics.time_ms");
+      assert.deepEqual(wasm.filter(([, v]) => typeof v !== "number"), native.filter(([, v]) => typeof v !== "number"));
+      assertClose(`${method} result.json`, wasmNumbers.map(([, v]) => v), numbers.map(([, v]) => v));
+      transfer.free();
+      model.free();
+    });
+  }
 }

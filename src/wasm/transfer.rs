@@ -1,0 +1,187 @@
+//! Motion knowledge transfer from JS: the interactive `Transfer` handle over the core's
+//! [`InteractiveTransfer`] (one code path with `mkt transfer`).
+
+use serde::Deserialize;
+use wasm_bindgen::prelude::*;
+
+use super::model::ModelHandle;
+use super::{check_output_size, js_error, options_from, to_js, TransferResultJs, TransferTaskJs, TransferWarningsJs};
+use crate::model::Model;
+use crate::transfer::{InteractiveTransfer, Method, Task, TaskK};
+
+/// The JS `TransferTask` (see the `.d.ts`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(rename_all = "camelCase", default)]
+struct TransferTask {
+    source_via: Vec<Vec<f64>>,
+    target_via: Vec<Vec<f64>>,
+    source_via_times: Option<Vec<f64>>,
+    method: Option<Method>,
+    samples: Option<usize>,
+}
+
+impl TransferTask {
+    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples"];
+
+    fn task(self) -> Task {
+        Task {
+            k: TaskK::default(),
+            init: crate::gmm::Init::Time,
+            seed: 0,
+            samples: self.samples.unwrap_or(crate::align::DEFAULT_SAMPLES),
+            method: self.method.unwrap_or_default(),
+            source_via: self.source_via,
+            source_via_times: self.source_via_times,
+            target_via: self.target_via,
+        }
+    }
+}
+
+/// A transfer kept ready for interactive use (JS class `Transfer`): the source model, the
+/// via-points and every quantity that does not depend on the target positions. Moving one
+/// target via-point (`setTarget`) and reading the trajectory (`trajectoryInto`) allocate
+/// nothing. Call `.free()` when done.
+#[wasm_bindgen(js_name = Transfer)]
+#[derive(Debug)]
+pub struct TransferHandle {
+    engine: InteractiveTransfer,
+    time_range: (f64, f64),
+    alignment: crate::align::AlignParams,
+}
+
+/// Refuses output grids that could not be allocated (n samples × (K + D) values).
+fn check_task_size(model: &Model, task: &Task) -> Result<(), JsError> {
+    let per_sample = model.gmm.n_components() + model.dim() * (model.dim() + 2) + 2;
+    check_output_size("Transfer: samples", task.samples.checked_mul(per_sample))
+}
+
+fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
+    check_task_size(&model.model, &task)?;
+    let engine = InteractiveTransfer::new(&model.model, &task)?;
+    Ok(TransferHandle { engine, time_range: model.model.time_range, alignment: model.model.alignment })
+}
+
+#[wasm_bindgen(js_class = Transfer)]
+impl TransferHandle {
+    /// Prepares a transfer of `model` to new via-points and applies the task's targets.
+    ///
+    /// `task`: `{ sourceVia: [[x, y(, z)], ...] (M ≥ 2 points on the source motion),
+    /// targetVia: [[x, y(, z)], ...] (M), sourceViaTimes?: [t, ...] (M, increasing; default:
+    /// by closest approach along the source reproduction), method?: "mkt" | "mkt-similarity" |
+    /// "direct" | "affine" (default "mkt"), samples?: number (output samples, default 200) }`.
+    ///
+    /// Throws on a bad task (counts, dimensions, NaN, times) or a segment between two
+    /// via-points that holds no component (the message names the via-points and the fix).
+    #[wasm_bindgen(constructor)]
+    pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
+        let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;
+        start(model, task.task())
+    }
+
+    /// Prepares a transfer from a task document in the `mkt transfer --task` JSON schema
+    /// (`{"method", "samples", "source_via", "source_via_times"?, "target_via"}`; `k`, `init`
+    /// and `seed` are for fitting and are ignored here).
+    #[wasm_bindgen(js_name = fromTaskJson)]
+    pub fn from_task_json(model: &ModelHandle, text: &str) -> Result<TransferHandle, JsError> {
+        start(model, Task::from_json(text)?)
+    }
+
+    /// Moves target via-point `index` (0-based) to `position` (length D) and updates the
+    /// transfer (component maps, target means, priors by Eq. 10). Throws on a bad index,
+    /// length or value; the transfer is then unchanged.
+    #[wasm_bindgen(js_name = setTarget)]
+    pub fn set_target(&mut self, index: usize, position: &[f64]) -> Result<(), JsError> {
+        Ok(self.engine.set_target(index, position)?)
+    }
+
+    /// The target GMR mean at the output times `times()`: row-major n × D.
+    pub fn trajectory(&self) -> Result<Vec<f64>, JsError> {
+        let mut out = vec![0.0; self.engine.n_samples() * self.engine.dim()];
+        self.engine.trajectory_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// The target GMR mean written into `out` (row-major n × D, `out.length` =
+    /// `sampleCount · dim`): no allocation, for a drag loop.
+    #[wasm_bindgen(js_name = trajectoryInto)]
+    pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), JsError> {
+        Ok(self.engine.trajectory_into(out)?)
+    }
+
+    /// Spatial dimension D.
+    #[wasm_bindgen(getter)]
+    pub fn dim(&self) -> usize {
+        self.engine.dim()
+    }
+
+    /// Number of via-points M.
+    #[wasm_bindgen(getter, js_name = viaCount)]
+    pub fn via_count(&self) -> usize {
+        self.engine.n_via()
+    }
+
+    /// Number of output samples n.
+    #[wasm_bindgen(getter, js_name = sampleCount)]
+    pub fn sample_count(&self) -> usize {
+        self.engine.n_samples()
+    }
+
+    /// The method: `"mkt"`, `"mkt-similarity"`, `"direct"` or `"affine"`.
+    #[wasm_bindgen(getter)]
+    pub fn method(&self) -> String {
+        self.engine.method().name().to_owned()
+    }
+
+    /// The output times, length n (evenly over the model's time range).
+    pub fn times(&self) -> Vec<f64> {
+        self.engine.times().to_vec()
+    }
+
+    /// The via-point times t_m, length M.
+    #[wasm_bindgen(js_name = viaTimes)]
+    pub fn via_times(&self) -> Vec<f64> {
+        self.engine.via_times().to_vec()
+    }
+
+    /// The current target priors π^tar (Eq. 10), length K.
+    pub fn priors(&self) -> Vec<f64> {
+        self.engine.priors().to_vec()
+    }
+
+    /// The current target pseudo via-points (Case 2), row-major P × D.
+    #[wasm_bindgen(js_name = pseudoVia)]
+    pub fn pseudo_via(&self) -> Result<Vec<f64>, JsError> {
+        let mut out = vec![0.0; self.engine.n_pseudo() * self.engine.dim()];
+        self.engine.pseudo_via_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// The current warnings (degenerate cases handled): `[{ kind, ..., message }]`.
+    pub fn warnings(&self) -> Result<TransferWarningsJs, JsError> {
+        Ok(to_js(&self.engine.warnings())?.into())
+    }
+
+    /// The full result for the current targets as the `mkt transfer` result.json document
+    /// (target GMM, both reproductions, pseudo via-points, motion knowledge, metrics with
+    /// `time_ms` 0, warnings).
+    #[wasm_bindgen(js_name = resultJson)]
+    pub fn result_json(&self) -> Result<String, JsError> {
+        let result = self.engine.result()?;
+        serde_json::to_string(&result.to_json()).map_err(js_error)
+    }
+
+    /// The full result as a plain object with the fields of `resultJson()` (snake_case, as in
+    /// result.json).
+    pub fn result(&self) -> Result<TransferResultJs, JsError> {
+        Ok(to_js(&self.engine.result()?.to_json())?.into())
+    }
+
+    /// The target model for the current targets, as a `Model` (to reproduce with covariance
+    /// and β, or to save as JSON).
+    #[wasm_bindgen(js_name = targetModel)]
+    pub fn target_model(&self) -> Result<ModelHandle, JsError> {
+        let result = self.engine.result()?;
+        let model = Model { gmm: result.target, time_range: self.time_range, alignment: self.alignment, fit: None };
+        Ok(ModelHandle::new(model))
+    }
+}
