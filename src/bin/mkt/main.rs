@@ -7,6 +7,7 @@ mod fit;
 mod io;
 #[cfg(not(target_arch = "wasm32"))]
 mod transfer;
+#[cfg(not(target_arch = "wasm32"))]
 mod ur5;
 
 #[cfg(target_arch = "wasm32")]
