@@ -317,7 +317,10 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
                 s.snippet(phase, opts);
                 s.line(&format!("sleep({:.3})", (end + 1 - start) as f64 * path.dt));
             }
-            Phase::Approach | Phase::Retreat => s.line(&format!("movel({}, a={a}, v={:.4})", pose(end), peak)),
+            // An approach ends where the next phase starts (the sample grid need not hit it).
+            Phase::Approach | Phase::Retreat => {
+                s.line(&format!("movel({}, a={a}, v={:.4})", pose(if end + 1 < path.len() { end + 1 } else { end }), peak))
+            }
             Phase::Task => {
                 let length: f64 = (from..end).map(|i| dist(i, i + 1)).sum();
                 let v = (length / ((end - from).max(1) as f64 * path.dt)).max(0.001);

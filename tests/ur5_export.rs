@@ -1,0 +1,352 @@
+//! Exports parsed back (UR5.md §10): URScript by a structural check of its commands, ROS JSON
+//! by serde_json, ROS YAML by yaml-rust2, CSV by the `csv` crate; joint values must match the
+//! path to the 9 written decimals. Plus one golden file per format in `tests/golden/` (see its
+//! README; regenerate with `UPDATE_GOLDEN=1 cargo test --test ur5_export`).
+
+use mkt_gmm::kinematics::export::{self, CartesianOptions, RosOptions, UrScriptOptions, GENERATOR};
+use mkt_gmm::kinematics::{plan_path, JointPath, MotionParams, Phase, Robot, Scale, Task, TaskParams, ROS_JOINT_NAMES};
+use yaml_rust2::{Yaml, YamlLoader};
+
+/// Half a unit of the 9th decimal, plus rounding slack.
+const TOL: f64 = 5.1e-10;
+
+fn letter_w(robot: &Robot) -> JointPath {
+    let text = std::fs::read_to_string(format!("{}/data/letters/W.json", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let d = &v["demos"][0];
+    let t: Vec<f64> = d["t"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let x: Vec<f64> = d["x"].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect();
+    plan_path(robot, &TaskParams::writing(), &MotionParams::default(), &t, &x).unwrap()
+}
+
+/// The golden input: UR5e, default plane and pen, a 15 mm stroke along +u starting at the
+/// plane origin (fixed scale 1 m per unit), pen down and up at 0.05 m/s, sampled at 125 Hz.
+fn golden_stroke() -> JointPath {
+    let mut task = TaskParams::writing();
+    if let Task::Writing(w) = &mut task.task {
+        w.scale = Scale::Fixed(1.0);
+        w.approach_speed = 0.05;
+    }
+    let motion = MotionParams { rate_hz: Some(125.0), ..MotionParams::default() };
+    plan_path(&Robot::UR5E, &task, &motion, &[0.0, 1.0, 2.0, 3.0], &[0.0, 0.0, 0.005, 0.0, 0.010, 0.0, 0.015, 0.0]).unwrap()
+}
+
+/// A pick-and-place path (smooth arc) to see the gripper hooks.
+fn pick_place() -> JointPath {
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    for i in 0..100 {
+        let s = i as f64 / 99.0;
+        t.push(2.0 * s);
+        x.extend([-0.5 + 0.1 * s, -0.3 + 0.6 * s, 0.4 + 0.15 * (std::f64::consts::PI * s).sin()]);
+    }
+    plan_path(&Robot::UR5, &TaskParams::pick_place(), &MotionParams::default(), &t, &x).unwrap()
+}
+
+fn numbers(list: &str) -> Vec<f64> {
+    list.split(',').map(|v| v.trim().parse::<f64>().unwrap_or_else(|_| panic!("`{v}` is not a number"))).collect()
+}
+
+fn assert_joints(got: &[f64], want: &[f64; 6], what: &str) {
+    assert_eq!(got.len(), 6, "{what}");
+    for j in 0..6 {
+        assert!((got[j] - want[j]).abs() <= TOL, "{what}, joint {j}: {} vs {}", got[j], want[j]);
+    }
+}
+
+/// The argument list of `name(...)` on a line, split at the top-level `]`.
+fn call_args<'a>(line: &'a str, name: &str) -> Option<&'a str> {
+    let rest = line.trim().strip_prefix(name)?.strip_prefix('(')?;
+    rest.strip_suffix(')')
+}
+
+/// A structural check of a servoj program: one `def`/`end` (unless body-only), `set_tcp`,
+/// one `movej` to sample 0, one `servoj` per sample with the path's joints and step time,
+/// `stopj` last, nothing but comments and known commands.
+fn check_servoj_script(script: &str, path: &JointPath, body_only: bool) {
+    let lines: Vec<&str> = script.lines().collect();
+    let body: Vec<&str> = if body_only {
+        assert!(!script.contains("def ") && !lines.iter().any(|l| l.trim() == "end"));
+        lines.clone()
+    } else {
+        assert_eq!(lines[0], "def mktgmm_path():");
+        assert_eq!(*lines.last().unwrap(), "end");
+        assert!(lines[1..lines.len() - 1].iter().all(|l| l.starts_with("  ")), "indented body");
+        lines[1..lines.len() - 1].to_vec()
+    };
+    let commands: Vec<&str> = body.iter().map(|l| l.trim()).filter(|l| !l.starts_with('#')).collect();
+    assert!(commands[0].starts_with("set_tcp(p[0.000000000, 0.000000000, 0.150000000,"), "{}", commands[0]);
+    let movej = call_args(commands[1], "movej").expect("movej second");
+    let (joints, tail) = movej.strip_prefix('[').unwrap().split_once(']').unwrap();
+    assert_joints(&numbers(joints), &path.q[0], "movej");
+    assert!(tail.contains("a=") && tail.contains("v="));
+    assert_eq!(*commands.last().unwrap(), "stopj(2.0)");
+    let servo: Vec<&str> = commands.iter().filter_map(|c| call_args(c, "servoj")).collect();
+    assert_eq!(servo.len(), path.len());
+    for (i, args) in servo.iter().enumerate() {
+        let (joints, tail) = args.strip_prefix('[').unwrap().split_once(']').unwrap();
+        assert_joints(&numbers(joints), &path.q[i], &format!("servoj {i}"));
+        assert_eq!(tail, format!(", t={}, lookahead_time=0.1, gain=300", path.dt));
+        // Every written value has 9 decimals.
+        assert!(joints.split(',').all(|v| v.trim().split_once('.').is_some_and(|(_, d)| d.len() == 9)));
+    }
+    for c in &commands[2..commands.len() - 1] {
+        assert!(c.starts_with("servoj(") || c.starts_with("textmsg(") || c.starts_with("set_digital_out("), "unexpected command `{c}`");
+    }
+}
+
+#[test]
+fn urscript_servoj_program_has_one_target_per_sample() {
+    for robot in [Robot::UR5, Robot::UR5E] {
+        let path = letter_w(&robot);
+        let script = export::urscript(&path, &UrScriptOptions::default()).unwrap();
+        check_servoj_script(&script, &path, false);
+        assert!(script.contains(&format!("robot={}", robot.name)) && script.contains(GENERATOR));
+        let body = export::urscript(&path, &UrScriptOptions { body_only: true, ..UrScriptOptions::default() }).unwrap();
+        check_servoj_script(&body, &path, true);
+    }
+}
+
+#[test]
+fn urscript_gripper_snippets_sit_at_the_grasp_and_the_release() {
+    let path = pick_place();
+    let opts = UrScriptOptions {
+        grasp_script: Some("set_digital_out(0, True)".into()),
+        release_script: Some("set_digital_out(0, False)".into()),
+        ..UrScriptOptions::default()
+    };
+    let script = export::urscript(&path, &opts).unwrap();
+    check_servoj_script(&script, &path, false);
+    // The snippet comes right before the first servoj of the dwell, whose target is the
+    // first grasp sample.
+    let lines: Vec<&str> = script.lines().map(str::trim).collect();
+    let at = lines.iter().position(|l| *l == "set_digital_out(0, True)").unwrap();
+    let first_grasp = path.phase.iter().position(|&p| p == Phase::Grasp).unwrap();
+    let next = lines[at + 1..].iter().find_map(|l| call_args(l, "servoj")).unwrap();
+    assert_joints(&numbers(next.strip_prefix('[').unwrap().split_once(']').unwrap().0), &path.q[first_grasp], "grasp");
+    assert!(lines.iter().position(|l| *l == "set_digital_out(0, False)").unwrap() > at);
+}
+
+#[test]
+fn urscript_cartesian_waypoints_lie_on_the_path() {
+    let path = letter_w(&Robot::UR5E);
+    let script = export::urscript_cartesian(&path, &UrScriptOptions::default(), &CartesianOptions::default()).unwrap();
+    let commands: Vec<&str> = script.lines().map(str::trim).filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(commands[0], "def mktgmm_path():");
+    assert!(commands[2].starts_with("movej(["));
+    let moves: Vec<(&str, Vec<f64>)> = commands
+        .iter()
+        .filter_map(|c| {
+            let (name, args) = c.split_once("(p[")?;
+            let (pose, _) = args.split_once(']')?;
+            Some((name, numbers(pose)))
+        })
+        .filter(|(name, _)| *name == "movel" || *name == "movep")
+        .collect();
+    assert!(moves.len() > 50, "{} waypoints", moves.len());
+    assert_eq!(moves[0].0, "movel", "pen down first");
+    let rotvec = path.tcp_pose(0).to_ur_pose();
+    let mut last = None;
+    for (_, pose) in &moves {
+        assert!((pose[3] - rotvec[3]).abs() < TOL && (pose[4] - rotvec[4]).abs() < TOL && (pose[5] - rotvec[5]).abs() < TOL);
+        let nearest = path
+            .tcp_position
+            .iter()
+            .map(|p| ((p[0] - pose[0]).powi(2) + (p[1] - pose[1]).powi(2) + (p[2] - pose[2]).powi(2)).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-9, "waypoint {pose:?} is {nearest} m off the path");
+        if let Some(prev) = last {
+            let prev: &Vec<f64> = prev;
+            // Along the letter the waypoints are a few mm apart; pen down and up are vertical.
+            let gap = ((prev[0] - pose[0]).powi(2) + (prev[1] - pose[1]).powi(2)).sqrt();
+            let vertical = (prev[2] - pose[2]).abs();
+            assert!((gap < 0.01 && vertical < 1e-9) || (gap < 1e-9 && vertical <= 0.02 + 1e-9), "waypoints {gap} m apart, {vertical} m up");
+        }
+        last = Some(pose);
+    }
+    let end = path.tcp_position[path.len() - 1];
+    let final_pose = &moves.last().unwrap().1;
+    assert!((final_pose[2] - end[2]).abs() < TOL, "ends pen up at hover");
+}
+
+fn json_points(text: &str, ros1: bool) -> Vec<(Vec<f64>, Vec<f64>, f64)> {
+    let v: serde_json::Value = serde_json::from_str(text).expect("valid JSON");
+    let (s, ns) = if ros1 { ("secs", "nsecs") } else { ("sec", "nanosec") };
+    assert_eq!(v["header"]["stamp"][s], 0);
+    assert_eq!(v["header"].get("seq").is_some(), ros1);
+    let names: Vec<&str> = v["joint_names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    assert_eq!(names, ROS_JOINT_NAMES);
+    v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let f = |k: &str| p[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect::<Vec<_>>();
+            let tf = &p["time_from_start"];
+            let nsec = tf[ns].as_u64().unwrap();
+            assert!(nsec < 1_000_000_000);
+            (f("positions"), f("velocities"), tf[s].as_u64().unwrap() as f64 + nsec as f64 * 1e-9)
+        })
+        .collect()
+}
+
+fn yaml_points(text: &str, ros1: bool) -> Vec<(Vec<f64>, Vec<f64>, f64)> {
+    let docs = YamlLoader::load_from_str(text).expect("valid YAML");
+    let doc = &docs[0];
+    let (s, ns) = if ros1 { ("secs", "nsecs") } else { ("sec", "nanosec") };
+    assert_eq!(doc["header"]["stamp"][s].as_i64(), Some(0));
+    assert_eq!(doc["header"]["frame_id"].as_str(), Some(""));
+    assert_eq!(!matches!(doc["header"]["seq"], Yaml::BadValue), ros1);
+    let names: Vec<&str> = doc["joint_names"].as_vec().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    assert_eq!(names, ROS_JOINT_NAMES);
+    doc["points"]
+        .as_vec()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let f = |k: &str| p[k].as_vec().unwrap().iter().map(|x| x.as_f64().unwrap()).collect::<Vec<_>>();
+            let tf = &p["time_from_start"];
+            (f("positions"), f("velocities"), tf[s].as_i64().unwrap() as f64 + tf[ns].as_i64().unwrap() as f64 * 1e-9)
+        })
+        .collect()
+}
+
+fn check_ros_points(points: &[(Vec<f64>, Vec<f64>, f64)], path: &JointPath, opts: &RosOptions) {
+    let stride = ((1.0 / opts.rate_hz) / path.dt).round() as usize;
+    let expected: Vec<usize> = (0..path.len())
+        .step_by(stride)
+        .chain(std::iter::once(path.len() - 1))
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert_eq!(points.len(), expected.len());
+    for (k, (&i, (q, qd, t))) in expected.iter().zip(points).enumerate() {
+        assert_joints(q, &path.q[i], &format!("point {k} positions"));
+        assert_joints(qd, &path.qd[i], &format!("point {k} velocities"));
+        assert!((t - (opts.start_time + path.t[i])).abs() < 1e-9, "point {k} time {t}");
+        if k > 0 {
+            assert!(*t > points[k - 1].2, "time_from_start strictly increasing");
+        }
+    }
+    assert!((points[0].2 - opts.start_time).abs() < 1e-12, "first point at the start time");
+}
+
+#[test]
+fn ros_json_and_yaml_parse_back_to_the_path_for_ros2_and_ros1() {
+    for robot in [Robot::UR5, Robot::UR5E] {
+        let path = letter_w(&robot);
+        for ros1 in [false, true] {
+            let opts = RosOptions { ros1, ..RosOptions::default() };
+            check_ros_points(&json_points(&export::ros_json(&path, &opts).unwrap(), ros1), &path, &opts);
+            check_ros_points(&yaml_points(&export::ros_yaml(&path, &opts).unwrap(), ros1), &path, &opts);
+        }
+    }
+}
+
+fn check_csv(text: &str, path: &JointPath, delimiter: u8, velocities: bool) {
+    let mut reader = csv::ReaderBuilder::new().delimiter(delimiter).from_reader(text.as_bytes());
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, export::csv_columns(delimiter == b' ', velocities));
+    let mut n = 0;
+    for (i, row) in reader.records().enumerate() {
+        let row: Vec<f64> = row.unwrap().iter().map(|v| v.parse().unwrap()).collect();
+        assert!((row[0] - path.t[i]).abs() < 1e-6);
+        assert_joints(&row[1..7], &path.q[i], &format!("row {i}"));
+        if velocities {
+            assert_joints(&row[7..13], &path.qd[i], &format!("row {i} velocities"));
+        }
+        n += 1;
+    }
+    assert_eq!(n, path.len());
+}
+
+#[test]
+fn csv_plain_and_rtde_parse_back_to_the_path() {
+    let path = letter_w(&Robot::UR5);
+    for velocities in [false, true] {
+        check_csv(&export::csv_plain(&path, velocities).unwrap(), &path, b',', velocities);
+        check_csv(&export::csv_rtde(&path, velocities).unwrap(), &path, b' ', velocities);
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&export::meta_json(&path, "csv", &export::csv_columns(false, false)).unwrap()).unwrap();
+    assert_eq!(meta["robot"], "ur5");
+    assert_eq!(meta["rate_hz"], 125.0);
+    assert_eq!(meta["branch"], 2);
+    assert_eq!(meta["samples"], path.len());
+    assert_eq!(meta["tcp"][2], 0.15);
+    assert_eq!(meta["task"]["plane"][0], -0.45);
+    assert_eq!(meta["generator"], GENERATOR);
+}
+
+#[test]
+fn exporters_refuse_bad_options_and_non_finite_paths() {
+    let mut path = golden_stroke();
+    assert!(export::urscript(&path, &UrScriptOptions { gain: 50.0, ..UrScriptOptions::default() })
+        .unwrap_err()
+        .to_string()
+        .contains("servo-gain"));
+    assert!(export::urscript(&path, &UrScriptOptions { lookahead_time: 0.5, ..UrScriptOptions::default() })
+        .unwrap_err()
+        .to_string()
+        .contains("servo-lookahead"));
+    assert!(export::urscript(&path, &UrScriptOptions { program_name: "1 bad".into(), ..UrScriptOptions::default() }).is_err());
+    assert!(export::ros_json(&path, &RosOptions { rate_hz: 0.0, ..RosOptions::default() }).is_err());
+    assert!(export::urscript_cartesian(
+        &path,
+        &UrScriptOptions::default(),
+        &CartesianOptions { blend: 0.01, ..CartesianOptions::default() }
+    )
+    .is_err());
+    path.q[3][2] = f64::NAN;
+    for out in [
+        export::urscript(&path, &UrScriptOptions::default()),
+        export::ros_yaml(&path, &RosOptions::default()),
+        export::csv_plain(&path, false),
+        export::csv_rtde(&path, false),
+    ] {
+        assert!(out.unwrap_err().to_string().contains("not a finite number"));
+    }
+}
+
+#[test]
+fn golden_files_match_and_agree_with_the_ur5_md_examples() {
+    let path = golden_stroke();
+    // UR5.md §9.1: the hover q (movej target) and the first pen-down q, rounded to 6 decimals.
+    let hover = [-0.074689, -1.340324, 2.238036, -2.468509, -1.570796, -0.074689];
+    let pen_down = [-0.074689, -1.292036, 2.252956, -2.531717, -1.570796, -0.074689];
+    let first_task = path.phase.iter().position(|&p| p == Phase::Task).unwrap();
+    for j in 0..6 {
+        assert!((path.q[0][j] - hover[j]).abs() < 1e-6);
+        assert!((path.q[first_task][j] - pen_down[j]).abs() < 1e-6);
+    }
+    let files = [
+        ("ur5e_stroke.script", export::urscript(&path, &UrScriptOptions::default()).unwrap()),
+        (
+            "ur5e_stroke_cartesian.script",
+            export::urscript_cartesian(&path, &UrScriptOptions::default(), &CartesianOptions::default()).unwrap(),
+        ),
+        ("ur5e_stroke.ros2.json", export::ros_json(&path, &RosOptions::default()).unwrap()),
+        ("ur5e_stroke.ros2.yaml", export::ros_yaml(&path, &RosOptions::default()).unwrap()),
+        ("ur5e_stroke.csv", export::csv_plain(&path, false).unwrap()),
+        ("ur5e_stroke.rtde.csv", export::csv_rtde(&path, false).unwrap()),
+        ("ur5e_stroke.csv.meta.json", export::meta_json(&path, "csv", &export::csv_columns(false, false)).unwrap()),
+    ];
+    let dir = format!("{}/tests/golden", env!("CARGO_MANIFEST_DIR"));
+    let update = std::env::var_os("UPDATE_GOLDEN").is_some();
+    for (name, text) in files {
+        let file = format!("{dir}/{name}");
+        if update {
+            std::fs::write(&file, &text).unwrap();
+            continue;
+        }
+        let golden =
+            std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}; run UPDATE_GOLDEN=1 cargo test --test ur5_export"));
+        // The generator version is the only field allowed to change.
+        let strip = |s: &str| s.replace(GENERATOR, "mkt-gmm VERSION");
+        assert!(
+            strip(&golden) == strip(&text),
+            "{name} differs from its golden file; if the change is intended, regenerate (see tests/golden/README.md)"
+        );
+    }
+    // The golden servoj program also passes the structural check.
+    check_servoj_script(&std::fs::read_to_string(format!("{dir}/ur5e_stroke.script")).unwrap(), &path, false);
+}
