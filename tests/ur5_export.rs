@@ -3,6 +3,9 @@
 //! path to the 9 written decimals. Plus one golden file per format in `tests/golden/` (see its
 //! README; regenerate with `UPDATE_GOLDEN=1 cargo test --test ur5_export`).
 
+// UR5.md's examples are rounded to 6 decimals; −1.570796 is one of them, not a typo for π/2.
+#![allow(clippy::approx_constant)]
+
 use mkt_gmm::kinematics::export::{self, CartesianOptions, RosOptions, UrScriptOptions, GENERATOR};
 use mkt_gmm::kinematics::{plan_path, JointPath, MotionParams, Phase, Robot, Scale, Task, TaskParams, ROS_JOINT_NAMES};
 use yaml_rust2::{Yaml, YamlLoader};

@@ -5,11 +5,14 @@
 //! built-in `data/pick-place/3D-cube-pick.json` demo 0 (raw, with a 7.6 cm recording glitch
 //! between samples 82 and 83), and a smooth synthetic pick-and-place arc.
 
+// UR5.md's examples are rounded to 6 decimals; −1.570796 is one of them, not a typo for π/2.
+#![allow(clippy::approx_constant)]
+
 use std::f64::consts::PI;
 
 use mkt_gmm::kinematics::{
-    fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, KinematicsError, MotionParams, Phase, PickPlaceParams, Placement, Pose, Robot,
-    SampleProblem, Scale, Task, TaskParams, WritingParams,
+    fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, KinematicsError, MotionParams, Phase, Placement, Pose, Robot, SampleProblem,
+    Scale, Task, TaskParams, WritingParams,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -228,7 +231,8 @@ fn bad_input_is_refused_with_a_named_reason() {
     let task = TaskParams::writing();
     let m = MotionParams::default();
     let r = Robot::UR5;
-    let cases: Vec<(Box<dyn Fn() -> Result<JointPath, KinematicsError>>, &str)> = vec![
+    type Plan<'a> = Box<dyn Fn() -> Result<JointPath, KinematicsError> + 'a>;
+    let cases: Vec<(Plan<'_>, &str)> = vec![
         (Box::new(|| plan_path(&r, &task, &m, &t[..1], &x[..2])), "at least 2"),
         (Box::new(|| plan_path(&r, &task, &m, &t, &x[..x.len() - 1])), "2D positions"),
         (Box::new(|| plan_path(&r, &TaskParams::pick_place(), &m, &t, &x)), "3D positions"),

@@ -119,7 +119,7 @@ fn check_path(path: &JointPath) -> Result<(), KinematicsError> {
         .chain(path.qd.iter().flatten())
         .chain(path.tcp_position.iter().flatten())
         .all(|v| v.is_finite());
-    if !finite || !(path.dt.is_finite() && path.dt > 0.0) {
+    if !(finite && path.dt.is_finite() && path.dt > 0.0) {
         return Err(bad("path", "the joint path holds a value that is not a finite number".into()));
     }
     Ok(())

@@ -125,20 +125,28 @@ pub fn ik(dh: &DhParams, flange: &Pose, q6_if_singular: f64) -> IkSolutions {
         let (s1, c1) = q1.sin_cos();
         // Step 2: the wrist 2 angle from the approach axis, cos q5 = ẑ · e_l.
         let cos5 = (zh.x * s1 - zh.y * c1).clamp(-1.0, 1.0);
+        let sin5_abs = (1.0 - cos5 * cos5).max(0.0).sqrt();
+        // x̂ · e_l and ŷ · e_l, shared by both wrist branches.
+        let (xl, yl) = (xh.x * s1 - xh.y * c1, yh.x * s1 - yh.y * c1);
         for (w, sigma_w) in [(0usize, 1.0), (1, -1.0)] {
-            let q5 = sigma_w * cos5.acos();
-            let (s5, c5) = q5.sin_cos();
+            // Sines and cosines come from the geometry rather than from sin_cos of the angles
+            // (the same values, fewer transcendental calls).
+            let (q5, s5, c5) = (sigma_w * cos5.acos(), sigma_w * sin5_abs, cos5);
             // Step 3: wrist 3 from x̂ · e_l = s5 c6 and ŷ · e_l = −s5 s6.
-            let q6 = if s5.abs() < WRIST_EXACT_EPS {
-                q6_if_singular
+            let (q6, s6, c6) = if s5.abs() < WRIST_EXACT_EPS {
+                let (s6, c6) = q6_if_singular.sin_cos();
+                (q6_if_singular, s6, c6)
             } else {
-                (-(yh.x * s1 - yh.y * c1) / s5).atan2((xh.x * s1 - xh.y * c1) / s5)
+                let (sn, cs) = (-yl / s5, xl / s5);
+                let norm = sn.hypot(cs).max(f64::MIN_POSITIVE);
+                (sn.atan2(cs), sn / norm, cs / norm)
             };
-            let (s6, c6) = q6.sin_cos();
-            // Step 4: q234 from the x axis of frame 4.
+            // Step 4: q234 from the x axis of frame 4 (a unit vector in the arm plane).
             let x4 = c5 * c6 * xh - c5 * s6 * yh - s5 * zh;
-            let q234 = x4.z.atan2(x4.x * c1 + x4.y * s1);
-            let (s234, c234) = q234.sin_cos();
+            let x4_r = x4.x * c1 + x4.y * s1;
+            let q234 = x4.z.atan2(x4_r);
+            let norm = x4.z.hypot(x4_r).max(f64::MIN_POSITIVE);
+            let (s234, c234) = (x4.z / norm, x4_r / norm);
             // Step 5: the planar 2R chain of the shoulder lift and the elbow.
             let x = p5.x * c1 + p5.y * s1 - dh.d5 * s234;
             let y = p5.z - dh.d1 + dh.d5 * c234;
@@ -148,11 +156,12 @@ pub fn ik(dh: &DhParams, flange: &Pose, q6_if_singular: f64) -> IkSolutions {
                 branches[4 * s + 2 * w + 1] = Err(BranchFailure::OutOfReach);
                 continue;
             }
-            let elbow = cos3.clamp(-1.0, 1.0).acos();
+            let c3 = cos3.clamp(-1.0, 1.0);
+            let (elbow, sin3_abs) = (c3.acos(), (1.0 - c3 * c3).max(0.0).sqrt());
+            let target_angle = y.atan2(x);
             for (e, sigma_e) in [(0usize, 1.0), (1, -1.0)] {
-                let q3 = sigma_e * elbow;
-                let (s3, c3) = q3.sin_cos();
-                let q2 = y.atan2(x) - (dh.a3 * s3).atan2(dh.a2 + dh.a3 * c3);
+                let (q3, s3) = (sigma_e * elbow, sigma_e * sin3_abs);
+                let q2 = target_angle - (dh.a3 * s3).atan2(dh.a2 + dh.a3 * c3);
                 let q4 = q234 - q2 - q3;
                 // Step 6.
                 branches[4 * s + 2 * w + e] = Ok([q1, q2, q3, q4, q5, q6].map(wrap_angle));

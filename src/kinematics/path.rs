@@ -617,6 +617,7 @@ fn differentiate(path: &mut JointPath) {
 
 /// The slow-down needed (≤ 1 when within limits), and the samples over a limit. The speed
 /// test includes the one-step differences |Δq|/dt, so a jump between two samples is caught.
+#[allow(clippy::needless_range_loop)] // joint j indexes several per-joint arrays at once
 fn limit_check(path: &JointPath, v_plan: &[f64; 6], a_max: f64) -> (f64, Vec<SampleIssue>) {
     let mut need = 0.0f64;
     let mut issues = Vec::new();

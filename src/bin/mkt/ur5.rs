@@ -25,9 +25,9 @@ pub struct Ur5Args {
 #[derive(Debug, Subcommand)]
 pub enum Ur5Command {
     /// Forward kinematics: prints {"T": 4×4 base→flange pose, row-major}.
-    Fk(FkArgs),
+    Fk(Box<FkArgs>),
     /// Inverse kinematics: prints {"solutions": [{"branch", "q"}, ...]} (up to 8).
-    Ik(IkArgs),
+    Ik(Box<IkArgs>),
     /// Turn a trajectory (of `mkt reproduce` or `mkt transfer`) into a joint path and export it.
     Path(Box<PathArgs>),
 }
