@@ -7,7 +7,8 @@
 //! changed by a transfer), and every buffer. [`InteractiveTransfer::set_target`] then recomputes
 //! the component maps (Eqs. 5–9, 12–14), the target means and GMR slopes, and π by Eq. 10 —
 //! O(K D) plus two tiny iterative solves, with no allocation. [`InteractiveTransfer::trajectory_into`]
-//! writes the GMR mean at the output samples (K exponentials per sample).
+//! writes the GMR mean at the output samples (no exponential: the scaled activations are
+//! precomputed, so a sample costs K multiplications for β and K·D multiply-adds).
 //!
 //! **Eq. 10 runs on every move**, because π^tar depends on the target positions (it is part of
 //! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
@@ -80,7 +81,8 @@ pub struct InteractiveTransfer {
     z: Vec<f64>,
     priors: Vec<f64>,
     problem: PriorProblem,
-    grid_log_act: Vec<f64>,
+    /// N(t_i; μ_t,k, s_k) / max_j N(t_i; μ_t,j, s_j), `n × K`.
+    grid_activation: Vec<f64>,
     static_warnings: Vec<TransferWarning>,
     warnings: Vec<TransferWarning>,
     buf_a: Vec<f64>,
@@ -184,11 +186,14 @@ impl InteractiveTransfer {
                 problem.log_activation[ei * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
             }
         }
-        let mut grid_log_act = vec![0.0; grid.len() * k];
+        let mut grid_activation = vec![0.0; grid.len() * k];
         for (i, &t) in grid.iter().enumerate() {
+            let row = &mut grid_activation[i * k..(i + 1) * k];
             for (c, comp) in comps.iter().enumerate() {
-                grid_log_act[i * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
+                row[c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
             }
+            let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            row.iter_mut().for_each(|v| *v = (*v - mx).exp()); // scaled in log space, so never all 0
         }
         let mut this = Self {
             method: task.method,
@@ -208,7 +213,7 @@ impl InteractiveTransfer {
             priors: source.priors().to_vec(),
             z: z0,
             problem,
-            grid_log_act,
+            grid_activation,
             warnings: Vec::with_capacity(static_warnings.len() + 4 * (m + k) + 8),
             static_warnings,
             buf_a: vec![0.0; k],
@@ -307,7 +312,7 @@ impl InteractiveTransfer {
     }
 
     /// The GMR mean of the target at the output samples, row-major `n × D`, into `out`.
-    /// Allocation-free: K exponentials and K·D multiply-adds per sample.
+    /// Allocation-free: K + K·D multiply-adds per sample.
     ///
     /// # Errors
     /// [`TransferError::BufferLength`] unless `out.len() == n · D`.
@@ -316,33 +321,17 @@ impl InteractiveTransfer {
         if out.len() != self.grid.len() * d {
             return Err(TransferError::BufferLength { expected: self.grid.len() * d, got: out.len(), what: "trajectory, n × D" });
         }
-        let mut a = [0.0f64; 64];
-        let big = k > a.len();
         for (i, (o, &t)) in out.chunks_exact_mut(d).zip(&self.grid).enumerate() {
-            let la = &self.grid_log_act[i * k..(i + 1) * k];
+            // β_k(t) = π_k N_k(t) / Σ_j π_j N_j(t), with N_k(t) / max_j N_j(t) precomputed: no
+            // exponential here, and no 0/0 (the largest term is π_max-weighted 1).
+            let e = &self.grid_activation[i * k..(i + 1) * k];
+            let sum: f64 = (0..k).map(|c| self.priors[c] * e[c]).sum();
             o.iter_mut().for_each(|v| *v = 0.0);
-            if big {
-                // More components than the stack buffer: two passes without storing β.
-                let mx = (0..k).map(|c| self.z[c] + la[c]).fold(f64::NEG_INFINITY, f64::max);
-                let sum: f64 = (0..k).map(|c| (self.z[c] + la[c] - mx).exp()).sum();
-                for c in 0..k {
-                    let b = (self.z[c] + la[c] - mx).exp() / sum;
+            for c in 0..k {
+                let b = self.priors[c] * e[c] / sum;
+                if b > 0.0 {
                     self.add_component(o, c, t, b);
                 }
-                continue;
-            }
-            let mut mx = f64::NEG_INFINITY;
-            for c in 0..k {
-                a[c] = self.z[c] + la[c];
-                mx = mx.max(a[c]);
-            }
-            let mut sum = 0.0;
-            for v in a[..k].iter_mut() {
-                *v = (*v - mx).exp();
-                sum += *v;
-            }
-            for c in 0..k {
-                self.add_component(o, c, t, a[c] / sum);
             }
         }
         Ok(())

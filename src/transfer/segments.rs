@@ -11,13 +11,22 @@ use std::ops::Range;
 
 use super::TransferError;
 
-/// Which case a segment is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+/// Which case a segment is (serialised as the number 1 or 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Case {
     /// One component between the via-points (Eqs. 5–9).
     One,
     /// Several components (pseudo via-points, Eqs. 11–14).
     Two,
+}
+
+impl serde::Serialize for Case {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(match self {
+            Self::One => 1,
+            Self::Two => 2,
+        })
+    }
 }
 
 /// The components of one segment.
