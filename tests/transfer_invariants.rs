@@ -9,6 +9,8 @@
 //! for a mirroring of a monotone axis (κ = −1, γ = 1 is then optimal) and for any uniform S in
 //! the similarity mode, which is what is tested.
 
+#![allow(clippy::needless_range_loop)] // axis loops mirror the equations
+
 mod common;
 
 use std::sync::OnceLock;

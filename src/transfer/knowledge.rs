@@ -42,6 +42,7 @@ pub struct Knowledge {
 }
 
 /// η, λ^f, λ^b of a source component between `q_a` and `q_b`, and κ, A of its map.
+#[allow(clippy::too_many_arguments)]
 pub fn knowledge(
     component: usize,
     segment: usize,

@@ -85,7 +85,7 @@ pub fn normalised_jerk(t: &[f64], x: &DMatrix<f64>) -> f64 {
     let duration = t[n - 1] - t[0];
     let dt = duration / (n - 1) as f64;
     let length: f64 = (1..n).map(|i| (x.row(i) - x.row(i - 1)).norm()).sum();
-    if !(duration > 0.0) || length <= 1e-12 * (1.0 + x.amax()) {
+    if duration.is_nan() || duration <= 0.0 || length <= 1e-12 * (1.0 + x.amax()) {
         return 0.0;
     }
     let mut integral = 0.0;

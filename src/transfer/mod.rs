@@ -26,6 +26,10 @@
 //! junction, π as softmax(z), and components before the first / after the last via-point, which
 //! join the first / last segment.
 
+// Index loops over axes and components mirror the equations (x_d, γ_d,k); iterator chains
+// over three parallel fixed-size arrays would hide them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod baselines;
 pub mod case1;
 pub mod case2;
