@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::linalg::{is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
 
 pub use em::{fit, EmParams, EmReport, Init, Regularization};
-pub use select::{fit_auto_k, KChoice, KScore};
+pub use select::{fit_auto_k, select_k, KChoice, KScore};
 
 /// Why EM could not fit a mixture, or why a mixture is invalid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -89,7 +89,7 @@ impl Samples {
     /// [`FitError::InvalidParameter`] if `dim` is 0, over [`crate::MAX_JOINT_DIM`], or does not
     /// divide the length, or if a value is not finite.
     pub fn new(dim: usize, data: Vec<f64>) -> Result<Self, FitError> {
-        if dim == 0 || dim > crate::MAX_JOINT_DIM || data.len() % dim != 0 {
+        if dim == 0 || dim > crate::MAX_JOINT_DIM || !data.len().is_multiple_of(dim) {
             return Err(FitError::InvalidParameter {
                 name: "samples",
                 reason: format!("{} values do not make rows of dimension {dim} (1 ≤ dim ≤ {})", data.len(), crate::MAX_JOINT_DIM),
@@ -311,6 +311,26 @@ impl Gmm {
                 log_sum_exp(&buf)
             })
             .sum())
+    }
+
+    /// Responsibilities r_nk = π_k N(ξ_n; μ_k, Σ_k) / Σ_j π_j N(ξ_n; μ_j, Σ_j), row-major `n × K`,
+    /// computed in log space (the E-step of [`em`]).
+    ///
+    /// # Errors
+    /// As [`Gmm::factored`].
+    pub fn responsibilities(&self, samples: &Samples) -> Result<Vec<f64>, FitError> {
+        let f = self.factored()?;
+        let log_priors: Vec<f64> = self.priors.iter().map(|p| p.ln()).collect();
+        let k = f.len();
+        let mut resp = vec![0.0; samples.len() * k];
+        for (x, r) in samples.rows().zip(resp.chunks_exact_mut(k)) {
+            for (c, g) in f.iter().enumerate() {
+                r[c] = log_priors[c] + g.log_pdf(x);
+            }
+            let norm = log_sum_exp(r);
+            r.iter_mut().for_each(|v| *v = (*v - norm).exp());
+        }
+        Ok(resp)
     }
 
     /// Number of free parameters: (K−1) + K(1+D) + K(1+D)(2+D)/2 (ALGORITHM.md §2).
