@@ -29,6 +29,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod transfer;
+pub mod wasm;
 
 pub use error::{Error, Result};
 
