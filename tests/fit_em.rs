@@ -2,9 +2,14 @@
 //! iterations, responsibilities sum to 1, every covariance is symmetric positive definite,
 //! priors are a distribution and components come out in time order. Checked on a real letter
 //! and, by proptest, on random data for both initialisations.
+//!
+//! Monotonicity is exact for EM itself, so it is checked with a negligible regulariser
+//! (ε = 1e-10 of each dimension's variance). With the default ε = 1e-4 the M-step is not the
+//! maximiser of a fixed objective (src/gmm/em.rs explains) and ln L may fall slightly late in a
+//! fit (proptest found 1.8e-4 of |L|), so there only the other invariants are checked.
 
 use mkt_gmm::align::{align, AlignParams};
-use mkt_gmm::gmm::{fit, EmParams, Gmm, Init, Samples};
+use mkt_gmm::gmm::{fit, EmParams, Gmm, Init, Regularization, Samples};
 use mkt_gmm::import::import_bytes;
 use mkt_gmm::linalg::is_symmetric_positive_definite;
 use proptest::prelude::*;
@@ -15,11 +20,18 @@ fn letter(name: &str, samples: usize) -> Samples {
     align(&set, &AlignParams { samples, ..Default::default() }).unwrap().samples()
 }
 
-/// Every invariant of a fitted mixture; `Err` names the first one broken.
-fn check_invariants(samples: &Samples, gmm: &Gmm, history: &[f64]) -> Result<(), String> {
+/// EM with a regulariser too small to matter, for which the ascent of ln L is exact.
+fn plain_em() -> EmParams {
+    EmParams::default().with_regularization(Regularization::Relative(1e-10))
+}
+
+/// Every invariant of a fitted mixture; `Err` names the first one broken. `fall` is how much
+/// of |L| the log-likelihood may lose in one iteration: for plain EM 1e-9 (rounding), plus
+/// 1e-6 nats per sample for what the negligible ε still moves.
+fn check_invariants(samples: &Samples, gmm: &Gmm, history: &[f64], fall: f64) -> Result<(), String> {
+    let slack = |l: f64| fall * l.abs().max(1.0) + 1e-6 * samples.len() as f64;
     for (i, w) in history.windows(2).enumerate() {
-        // EM's ascent is exact; allow rounding on the order of 1e-9 of |L|.
-        if w[1] < w[0] - 1e-9 * w[0].abs().max(1.0) {
+        if w[1] < w[0] - slack(w[0]) {
             return Err(format!("log-likelihood fell from {} to {} at iteration {}", w[0], w[1], i + 1));
         }
     }
@@ -55,9 +67,11 @@ fn em_on_letter_w_keeps_every_invariant() {
     let s = letter("W", 100);
     for init in [Init::Time, Init::Kmeans] {
         for k in [1, 3, 6, 10] {
-            let (gmm, report) = fit(&s, k, &EmParams::default().with_init(init).with_seed(3)).unwrap();
-            assert!(report.history.len() >= 2, "{init:?} K={k}: {} iterations", report.history.len());
-            check_invariants(&s, &gmm, &report.history).unwrap_or_else(|e| panic!("{init:?}, K = {k}: {e}"));
+            for (params, fall) in [(plain_em(), 1e-9), (EmParams::default(), f64::INFINITY)] {
+                let (gmm, report) = fit(&s, k, &params.with_init(init).with_seed(3)).unwrap();
+                assert!(report.history.len() >= 2, "{init:?} K={k}: {} iterations", report.history.len());
+                check_invariants(&s, &gmm, &report.history, fall).unwrap_or_else(|e| panic!("{init:?}, K = {k}, fall {fall}: {e}"));
+            }
         }
     }
 }
@@ -113,15 +127,17 @@ proptest! {
     #[test]
     fn em_invariants_hold_on_random_data(s in random_samples(), k in 1usize..6, kmeans in any::<bool>(), seed in 0u64..1000) {
         let init = if kmeans { Init::Kmeans } else { Init::Time };
-        match fit(&s, k, &EmParams::default().with_init(init).with_seed(seed)) {
-            Ok((gmm, report)) => {
-                prop_assert!(report.log_likelihood.is_finite());
-                if let Err(e) = check_invariants(&s, &gmm, &report.history) {
-                    return Err(TestCaseError::fail(e));
+        for (params, fall) in [(plain_em(), 1e-9), (EmParams::default(), f64::INFINITY)] {
+            match fit(&s, k, &params.with_init(init).with_seed(seed)) {
+                Ok((gmm, report)) => {
+                    prop_assert!(report.log_likelihood.is_finite());
+                    if let Err(e) = check_invariants(&s, &gmm, &report.history, fall) {
+                        return Err(TestCaseError::fail(format!("fall {fall}: {e}")));
+                    }
                 }
+                // A collapsed k-means cluster is a named error, never a panic or a NaN model.
+                Err(e) => prop_assert!(kmeans, "time-based init failed: {e}"),
             }
-            // A collapsed k-means cluster is a named error, never a panic or a NaN model.
-            Err(e) => prop_assert!(kmeans, "time-based init failed: {e}"),
         }
     }
 }

@@ -52,7 +52,7 @@ fn rejects_priors_that_are_not_a_distribution() {
 fn rejects_wrong_dimensions() {
     rejects(|d| d["dimension"] = json!(3), "`dimension` is 3");
     rejects(|d| d["dimension"] = json!(1), "`dimension` is 1");
-    rejects(|d| d["gmm"]["means"][0].as_array_mut().unwrap().push(json!(0.0)), "mean 0 has 4 entries");
+    rejects(|d| d["gmm"]["means"][1].as_array_mut().unwrap().push(json!(0.0)), "mean 1 has 4 entries, mean 0 has 3");
     rejects(|d| d["gmm"]["covariances"][1].as_array_mut().unwrap().pop().map(|_| ()).unwrap(), "covariance 1 is not square");
     rejects(|d| d["gmm"]["means"].as_array_mut().unwrap().truncate(2), "4 priors, 2 means");
 }

@@ -8,8 +8,15 @@
 //! Σ_k = Σ_n r_nk (ξ_n − μ_k)(ξ_n − μ_k)ᵀ / N_k + diag(ε), where ε is the regulariser
 //! ([`Regularization`]): by default relative to each dimension's data variance, because time
 //! and space have different units (ALGORITHM.md writes ε I; per-dimension ε is the same idea
-//! made unit-safe). Adding ε is the exact maximiser of the expected log-likelihood penalised by
-//! −½ N_k tr(diag(ε) Σ_k⁻¹), so no covariance can go singular.
+//! made unit-safe), so no covariance can go singular. This is scikit-learn's `reg_covar`.
+//!
+//! Monotonicity: plain EM never decreases ln L. With ε the M-step is no longer the exact
+//! maximiser of a fixed objective (it maximises the expected log-likelihood penalised by
+//! −½ N_k tr(diag(ε) Σ_k⁻¹), a penalty weighted by the current N_k), so late in a fit ln L can
+//! fall slightly (seen in tests: up to 1.8e-4 of |L|) while EM moves on to the regularised
+//! fixed point, the one scikit-learn's `reg_covar` also reaches. Stopping at the first fall
+//! would stop short of it (by 1e-3 in a prior on tests/fit_reference.rs's data), so EM goes on.
+//! tests/fit_em.rs checks exact monotonicity with a negligible ε.
 //!
 //! Stop when the relative change of the log-likelihood |ΔL| / |L| falls below `tolerance`, or
 //! after `max_iterations`. Components come out sorted by time mean.
