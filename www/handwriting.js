@@ -1,0 +1,798 @@
+// The handwriting view: demonstrations → model → via-points → transferred trajectory.
+// Every number shown comes from the engine (WASM); this file holds UI state, hit-testing and
+// drawing calls only.
+
+import { History } from "./history.js";
+import * as R from "./render2d.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, swatch, warningsList } from "./ui.js";
+
+export const LETTERS = ["A", "B", "C", "D", "E", "F", "G", "H", "I", "K", "L", "M", "O", "Q", "T", "U", "V", "W", "X", "Z"];
+// Starting settings for the built-in letters (the user can change both): the number of
+// components and where the via-points start. "junctions": start, the K−1 component junctions
+// and end (paper Case 1: one component per segment); "ends": start and end only (Case 2).
+const PRESETS = {
+  W: { k: 4, via: "junctions" }, V: { k: 2, via: "junctions" }, L: { k: 2, via: "junctions" },
+  Z: { k: 3, via: "junctions" }, M: { k: 4, via: "junctions" }, N: { k: 3, via: "junctions" },
+  C: { k: 3, via: "ends" }, O: { k: 4, via: "ends" }, U: { k: 3, via: "ends" }, G: { k: 5, via: "ends" },
+};
+const DEFAULT_PRESET = { k: "auto", via: "ends" };
+const SAMPLES = 200;
+const HIT_VIA_PX = 13;
+const HIT_LINE_PX = 9;
+const METHODS = ["mkt", "mkt-similarity", "direct", "affine"];
+
+export class HandwritingView {
+  constructor(engine, { onState } = {}) {
+    this.engine = engine;
+    this.onState = onState || (() => {});
+    this.canvas = $("hw-canvas");
+    this.history = new History();
+    this.s = {
+      sourceName: null, // "letter W", a file name, or "3 drawn demos"
+      demos: null, // engine DemoSet (JS view: {dim, demos: [{t, x}]})
+      fit: null, // engine Fit
+      k: "auto",
+      viaStyle: "junctions",
+      dtw: false,
+      method: "mkt",
+      overlay: false,
+      via: null, // {times: number[], src: [x,y][], tgt: [x,y][]}
+      selected: -1,
+      hover: -1,
+      session: null,
+      traj: null, // {t: Float64Array, x: Float64Array} shown target (last valid)
+      result: null, // full result of the last valid transfer
+      others: [], // [{method, x}] overlay
+      viaError: null, // {text, index}
+      bounds: [0, 0, 1, 1],
+      drawing: false,
+      strokes: [], // drawn demos in world coordinates: [{t: [], xy: [[x, y]]}]
+      ink: null, // the stroke being drawn, screen + world
+      drag: null,
+      dragTimes: [],
+      lastDragMs: null,
+      busy: false,
+    };
+    this.pending = null;
+    this.frame = 0;
+    this.view = null;
+    this.bindControls();
+  }
+
+  // ------------------------------------------------------------------ controls
+  bindControls() {
+    const s = this.s;
+    fillSelect($("hw-letter"), [["", "—"], ...LETTERS.map((l) => [l, `letter ${l}`])], "W");
+    fillSelect($("hw-k"), [["auto", "auto (BIC)"], ...Array.from({ length: 12 }, (_, i) => [i + 1, String(i + 1)])], "auto");
+    $("hw-letter").addEventListener("change", (e) => e.target.value && this.loadLetter(e.target.value));
+    $("hw-open").addEventListener("click", () => $("hw-file").click());
+    $("hw-file").addEventListener("change", async (e) => {
+      const f = e.target.files[0];
+      e.target.value = "";
+      if (f) await this.loadFile(f);
+    });
+    $("hw-dtw").addEventListener("change", (e) => {
+      s.dtw = e.target.checked;
+      if (s.demos) this.refit();
+    });
+    $("hw-k").addEventListener("change", (e) => {
+      s.k = e.target.value === "auto" ? "auto" : Number(e.target.value);
+      this.refit({ keepVia: true });
+    });
+    $("hw-method").addEventListener("change", (e) => {
+      s.method = e.target.value;
+      this.rebuildSession();
+    });
+    $("hw-overlay").addEventListener("change", (e) => {
+      s.overlay = e.target.checked;
+      this.computeOthers();
+      this.redraw();
+    });
+    for (const id of ["show-demos", "show-ellipses", "show-source", "show-tube"]) $(id).addEventListener("change", () => this.redraw());
+    $("hw-delete").addEventListener("click", () => this.deleteSelected());
+    $("hw-undo").addEventListener("click", () => this.undo());
+    $("hw-redo").addEventListener("click", () => this.redo());
+    $("hw-reset").addEventListener("click", () => this.resetTargets());
+    $("hw-draw").addEventListener("click", () => this.setDrawing(!s.drawing));
+    $("hw-fit-drawn").addEventListener("click", () => this.fitDrawn());
+    $("hw-clear-drawn").addEventListener("click", () => {
+      s.strokes = [];
+      this.updateDrawButtons();
+      this.redraw();
+    });
+    this.canvas.addEventListener("keydown", (e) => this.onKey(e));
+    this.canvas.addEventListener("pointerdown", (e) => this.onPointerDown(e));
+    this.canvas.addEventListener("pointermove", (e) => this.onPointerMove(e));
+    this.canvas.addEventListener("pointerup", (e) => this.onPointerUp(e));
+    this.canvas.addEventListener("pointercancel", (e) => this.onPointerUp(e));
+    this.canvas.addEventListener("lostpointercapture", () => this.s.drag && this.endDrag());
+  }
+
+  onKey(e) {
+    if (e.key === "Delete" || e.key === "Backspace") {
+      e.preventDefault();
+      this.deleteSelected();
+    } else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === "z") {
+      e.preventDefault();
+      if (e.shiftKey) this.redo();
+      else this.undo();
+    } else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === "y") {
+      e.preventDefault();
+      this.redo();
+    } else if (e.key === "Escape" && this.s.drawing) {
+      this.setDrawing(false);
+    }
+  }
+
+  // ------------------------------------------------------------------ loading
+  async loadLetter(letter) {
+    const preset = PRESETS[letter] || DEFAULT_PRESET;
+    let bytes;
+    try {
+      const res = await fetch(`/data/letters/${letter}.json`);
+      if (!res.ok) throw new Error(`/data/letters/${letter}.json: HTTP ${res.status}; is the server serving data/?`);
+      bytes = new Uint8Array(await res.arrayBuffer());
+    } catch (e) {
+      showError("err-demos", `Could not load letter ${letter}: ${messageOf(e)}`);
+      return false;
+    }
+    return this.useBytes(`${letter}.json`, bytes, { label: `letter ${letter}`, preset });
+  }
+
+  async loadFile(file) {
+    const bytes = new Uint8Array(await file.arrayBuffer());
+    return this.useBytes(file.name, bytes, { label: file.name, preset: DEFAULT_PRESET, fromFile: true });
+  }
+
+  /** Imports `bytes` and fits them; on any error the previous demos, model and edits stay. */
+  useBytes(name, bytes, { label, preset, fromFile = false }) {
+    let demos;
+    try {
+      demos = this.engine.importDemos(name, bytes);
+    } catch (e) {
+      showError("err-demos", messageOf(e));
+      this.publish();
+      return false;
+    }
+    if (demos.dim !== 2) {
+      const dim = demos.dim;
+      demos.free?.();
+      showError("err-demos", `${name}: the handwriting view needs 2D demonstrations (x, y); this file has ${dim} spatial axes. Open 3D demos in the pick-and-place view.`);
+      this.publish();
+      return false;
+    }
+    const ok = this.fitDemos(demos, { label, preset, dtw: fromFile ? this.s.dtw : this.s.dtw });
+    if (ok) {
+      clearError("err-demos");
+      if (fromFile) $("hw-letter").value = "";
+    }
+    return ok;
+  }
+
+  /** Fits new demos; commits them only if the fit and transfer set-up succeed. */
+  fitDemos(demos, { label, preset, dtw }) {
+    const s = this.s;
+    const k = preset ? preset.k : s.k;
+    let fit;
+    try {
+      fit = this.engine.fit(demos, { k, dtw, samples: SAMPLES });
+    } catch (e) {
+      demos.free?.();
+      showError("err-demos", `${label}: ${messageOf(e)}`);
+      this.publish();
+      return false;
+    }
+    this.s.demos?.free?.();
+    this.s.fit?.free?.();
+    s.demos = demos;
+    s.fit = fit;
+    s.sourceName = label;
+    if (preset) {
+      s.k = preset.k;
+      s.viaStyle = preset.via;
+      $("hw-k").value = String(preset.k);
+    }
+    s.dtw = dtw;
+    $("hw-dtw").checked = dtw;
+    clearError("err-model");
+    s.bounds = R.boundsOf([...demos.demos.map((d) => d.x), fit.repro.x]);
+    s.via = this.defaultVia(fit, s.viaStyle);
+    s.selected = -1;
+    this.history.reset(this.snapshot());
+    s.traj = null;
+    s.result = null;
+    this.rebuildSession();
+    this.updateInfo();
+    return true;
+  }
+
+  /** Refits the current demos with the current K and DTW setting; keeps the user's via-points. */
+  refit({ keepVia = true } = {}) {
+    const s = this.s;
+    if (!s.demos) return;
+    let fit;
+    try {
+      fit = this.engine.fit(s.demos, { k: s.k, dtw: s.dtw, samples: SAMPLES });
+    } catch (e) {
+      showError("err-model", `K = ${s.k}: ${messageOf(e)}`);
+      this.publish();
+      return;
+    }
+    clearError("err-model");
+    s.fit?.free?.();
+    s.fit = fit;
+    const edited = s.via && s.via.tgt.some((p, i) => p[0] !== s.via.src[i][0] || p[1] !== s.via.src[i][1]);
+    if (!keepVia || !edited) {
+      s.via = this.defaultVia(fit, s.viaStyle);
+      s.selected = -1;
+      this.history.push(this.snapshot());
+    } else {
+      // The user's via-points stay (positions, not times): their times are found again on the
+      // new source reproduction.
+      s.via = { times: null, src: s.via.src.map((p) => [...p]), tgt: s.via.tgt.map((p) => [...p]) };
+    }
+    this.rebuildSession();
+    this.updateInfo();
+  }
+
+  defaultVia(fit, style) {
+    const times = this.engine.defaultViaTimes(fit, style);
+    const src = this.engine.sourceAt(fit, times);
+    return { times: [...times], src, tgt: src.map((p) => [...p]) };
+  }
+
+  // ------------------------------------------------------------------ transfer
+  /** Builds the interactive transfer for the current model, via-points and method. */
+  rebuildSession() {
+    const s = this.s;
+    if (!s.fit || !s.via) return;
+    s.session?.free?.();
+    s.session = null;
+    try {
+      const session = this.engine.session(s.fit, { method: s.method, sourceVia: s.via.src, sourceViaTimes: s.via.times });
+      s.session = session;
+      if (!s.via.times) s.via.times = [...session.viaTimes()];
+      s.via.tgt.forEach((p, i) => session.setTarget(i, p));
+      this.commitResult();
+    } catch (e) {
+      this.setViaError(e);
+    }
+    this.redraw();
+  }
+
+  /** Full result of the session (trajectory, knowledge, metrics, warnings) after an edit. */
+  commitResult() {
+    const s = this.s;
+    if (!s.session) return;
+    try {
+      const result = s.session.result();
+      s.result = result;
+      s.traj = { t: result.t, x: result.x, cov: result.cov };
+      s.viaError = null;
+      clearError("err-via");
+      clearError("err-canvas");
+    } catch (e) {
+      this.setViaError(e);
+    }
+    this.computeOthers();
+    this.updatePanels();
+    this.redraw();
+  }
+
+  setViaError(e) {
+    const text = messageOf(e);
+    const s = this.s;
+    s.viaError = { text, index: viaIndexIn(text, s.via ? s.via.tgt.length : 0) };
+    showError("err-via", `${text}\nThe last valid trajectory stays on screen; move, delete or undo the via-point.`);
+    this.publish();
+  }
+
+  computeOthers() {
+    const s = this.s;
+    s.others = [];
+    s.compare = null;
+    if (!s.fit || !s.via || !s.via.times || s.viaError) return;
+    try {
+      s.compare = this.engine.compare(s.fit, { sourceVia: s.via.src, sourceViaTimes: s.via.times, targetVia: s.via.tgt });
+      s.others = s.compare.filter((c) => c.method !== s.method && c.x);
+    } catch (e) {
+      s.compare = null;
+    }
+  }
+
+  // ------------------------------------------------------------------ edits
+  snapshot() {
+    const v = this.s.via;
+    return v ? { times: v.times ? [...v.times] : null, src: v.src.map((p) => [...p]), tgt: v.tgt.map((p) => [...p]), selected: this.s.selected } : null;
+  }
+
+  restore(snap) {
+    if (!snap) return;
+    const s = this.s;
+    const structural = !s.via || !snap.times || !s.via.times || snap.times.length !== s.via.times.length || snap.times.some((t, i) => t !== s.via.times[i]);
+    s.via = { times: snap.times ? [...snap.times] : null, src: snap.src.map((p) => [...p]), tgt: snap.tgt.map((p) => [...p]) };
+    s.selected = Math.min(snap.selected, s.via.tgt.length - 1);
+    if (structural || !s.session) this.rebuildSession();
+    else {
+      try {
+        s.via.tgt.forEach((p, i) => s.session.setTarget(i, p));
+      } catch (e) {
+        this.setViaError(e);
+      }
+      this.commitResult();
+    }
+    this.updateButtons();
+  }
+
+  undo() {
+    this.restore(this.history.undo());
+  }
+
+  redo() {
+    this.restore(this.history.redo());
+  }
+
+  resetTargets() {
+    const s = this.s;
+    if (!s.fit) return;
+    s.via = this.defaultVia(s.fit, s.viaStyle);
+    s.selected = -1;
+    this.history.push(this.snapshot());
+    this.rebuildSession();
+  }
+
+  deleteSelected() {
+    const s = this.s;
+    if (!s.via || s.selected < 0) return;
+    if (s.via.tgt.length <= 2) {
+      showError("err-via", "Start and end must stay: a task needs at least two via-points.");
+      return;
+    }
+    const i = s.selected;
+    s.via.times.splice(i, 1);
+    s.via.src.splice(i, 1);
+    s.via.tgt.splice(i, 1);
+    s.selected = -1;
+    this.history.push(this.snapshot());
+    this.rebuildSession();
+    this.updateButtons();
+  }
+
+  /** Adds a via-point at sample `i` of the shown target trajectory (the nearest time). */
+  addViaAt(i) {
+    const s = this.s;
+    const t = s.traj.t[i];
+    if (s.via.times.some((u) => Math.abs(u - t) < 1e-9)) return;
+    const pos = this.engine.sourceAt(s.fit, [t])[0];
+    const tgt = [s.traj.x[2 * i], s.traj.x[2 * i + 1]];
+    let j = s.via.times.findIndex((u) => u > t);
+    if (j < 0) j = s.via.times.length;
+    s.via.times.splice(j, 0, t);
+    s.via.src.splice(j, 0, pos);
+    s.via.tgt.splice(j, 0, tgt);
+    s.selected = j;
+    this.history.push(this.snapshot());
+    this.rebuildSession();
+    this.updateButtons();
+  }
+
+  // ------------------------------------------------------------------ pointer
+  pointerPos(e) {
+    const r = this.canvas.getBoundingClientRect();
+    return [e.clientX - r.left, e.clientY - r.top];
+  }
+
+  hitVia(px, py) {
+    const s = this.s;
+    if (!s.via || !this.view) return -1;
+    let best = -1, bd = HIT_VIA_PX;
+    s.via.tgt.forEach((p, i) => {
+      const [qx, qy] = this.view.toScreen(p[0], p[1]);
+      const d = Math.hypot(qx - px, qy - py);
+      if (d <= bd) { bd = d; best = i; }
+    });
+    return best;
+  }
+
+  hitLine(px, py) {
+    const s = this.s;
+    if (!s.traj || !this.view) return -1;
+    let best = -1, bd = HIT_LINE_PX;
+    const x = s.traj.x;
+    for (let i = 0; i < x.length / 2; i++) {
+      const [qx, qy] = this.view.toScreen(x[2 * i], x[2 * i + 1]);
+      const d = Math.hypot(qx - px, qy - py);
+      if (d < bd) { bd = d; best = i; }
+    }
+    return best;
+  }
+
+  onPointerDown(e) {
+    const s = this.s;
+    this.canvas.focus();
+    const [px, py] = this.pointerPos(e);
+    if (s.drawing) {
+      this.canvas.setPointerCapture(e.pointerId);
+      s.ink = { screen: [[px, py]], world: [this.view.toWorld(px, py)], t: [0], t0: e.timeStamp };
+      this.redraw();
+      return;
+    }
+    const i = this.hitVia(px, py);
+    if (i >= 0) {
+      this.canvas.setPointerCapture(e.pointerId);
+      s.selected = i;
+      s.drag = { index: i, start: [...s.via.tgt[i]] };
+      this.updateButtons();
+      this.redraw();
+      return;
+    }
+    const j = this.hitLine(px, py);
+    if (j >= 0 && !s.viaError) {
+      this.addViaAt(j);
+      return;
+    }
+    s.selected = -1;
+    this.updateButtons();
+    this.redraw();
+  }
+
+  onPointerMove(e) {
+    const s = this.s;
+    const [px, py] = this.pointerPos(e);
+    if (s.drawing && s.ink) {
+      const evs = e.getCoalescedEvents ? e.getCoalescedEvents() : [e];
+      for (const ev of evs.length ? evs : [e]) {
+        const q = this.pointerPos(ev);
+        s.ink.screen.push(q);
+        s.ink.world.push(this.view.toWorld(q[0], q[1]));
+        s.ink.t.push((ev.timeStamp - s.ink.t0) / 1000);
+      }
+      this.requestFrame();
+      return;
+    }
+    if (s.drag) {
+      this.pending = this.view.toWorld(px, py);
+      this.requestFrame();
+      return;
+    }
+    const h = this.hitVia(px, py);
+    const onLine = h < 0 && this.hitLine(px, py) >= 0;
+    this.canvas.style.cursor = s.drawing ? "crosshair" : h >= 0 ? "grab" : onLine ? "copy" : "default";
+    if (h !== s.hover) {
+      s.hover = h;
+      this.redraw();
+    }
+  }
+
+  onPointerUp(e) {
+    const s = this.s;
+    if (s.drawing && s.ink) {
+      const ink = s.ink;
+      s.ink = null;
+      if (ink.world.length >= 2) s.strokes.push({ t: ink.t, xy: ink.world });
+      this.updateDrawButtons();
+      this.redraw();
+      return;
+    }
+    if (s.drag) {
+      if (this.pending) this.applyDrag();
+      this.endDrag();
+    }
+    void e;
+  }
+
+  endDrag() {
+    const s = this.s;
+    const d = s.drag;
+    s.drag = null;
+    if (!d) return;
+    const moved = s.via.tgt[d.index][0] !== d.start[0] || s.via.tgt[d.index][1] !== d.start[1];
+    if (moved) {
+      this.history.push(this.snapshot());
+      this.commitResult();
+    }
+    this.updateButtons();
+  }
+
+  requestFrame() {
+    if (this.frame) return;
+    this.frame = requestAnimationFrame(() => {
+      this.frame = 0;
+      if (this.s.drag && this.pending) this.applyDrag();
+      this.redraw();
+    });
+  }
+
+  /** One live update: move the target via-point, read the new trajectory (cheap WASM path). */
+  applyDrag() {
+    const s = this.s;
+    const p = this.pending;
+    this.pending = null;
+    if (!p || !s.drag || !s.session) {
+      if (p && s.drag) s.via.tgt[s.drag.index] = p;
+      return;
+    }
+    const i = s.drag.index;
+    s.via.tgt[i] = p;
+    const t0 = performance.now();
+    try {
+      s.session.setTarget(i, p);
+      const x = s.session.trajectory();
+      s.traj = { t: s.traj ? s.traj.t : s.session.times(), x, cov: null };
+      if (s.viaError) {
+        s.viaError = null;
+        clearError("err-via");
+      }
+    } catch (e) {
+      this.setViaError(e);
+    }
+    const dt = performance.now() - t0;
+    s.lastDragMs = dt;
+    s.dragTimes.push(dt);
+    if (s.dragTimes.length > 2000) s.dragTimes.shift();
+  }
+
+  // ------------------------------------------------------------------ drawing demos
+  setDrawing(on) {
+    const s = this.s;
+    s.drawing = on;
+    $("hw-draw").setAttribute("aria-pressed", String(on));
+    $("hw-draw").textContent = on ? "Stop drawing" : "Draw demos";
+    $("hw-drawing-banner").hidden = !on;
+    if (on) {
+      s.selected = -1;
+      if (!s.demos) s.bounds = [0, 0, 100, 100];
+    }
+    this.canvas.style.cursor = on ? "crosshair" : "default";
+    this.updateDrawButtons();
+    this.redraw();
+  }
+
+  updateDrawButtons() {
+    const n = this.s.strokes.length;
+    $("hw-drawn-count").textContent = String(n);
+    $("hw-fit-drawn").disabled = n < 1;
+    $("hw-clear-drawn").disabled = n < 1;
+    $("hw-fit-drawn").textContent = n ? `Fit ${n} drawn` : "Fit drawn";
+  }
+
+  /** Turns the drawn strokes into a demonstration set (through the WASM importer) and fits it. */
+  fitDrawn() {
+    const s = this.s;
+    if (!s.strokes.length) return;
+    let demos;
+    try {
+      demos = this.engine.demosFromStrokes(s.strokes);
+    } catch (e) {
+      showError("err-demos", `Drawn demos: ${messageOf(e)}`);
+      this.publish();
+      return false;
+    }
+    const n = s.strokes.length;
+    const ok = this.fitDemos(demos, { label: `${n} drawn demo${n > 1 ? "s" : ""}`, preset: { k: s.k, via: "ends" }, dtw: true });
+    if (ok) {
+      clearError("err-demos");
+      $("hw-letter").value = "";
+      s.strokes = [];
+      this.setDrawing(false);
+    }
+    return ok;
+  }
+
+  // ------------------------------------------------------------------ panels
+  updateInfo() {
+    const s = this.s;
+    if (!s.fit) return;
+    const d = s.demos;
+    const n = d.demos.reduce((a, x) => a + x.t.length, 0);
+    $("hw-source-info").textContent = `${s.sourceName}: ${d.demos.length} demos, ${n} samples${s.dtw ? ", DTW-aligned" : ""}`;
+    $("hw-model-info").textContent = `K = ${s.fit.k}${s.k === "auto" ? " chosen by BIC" : ""} · ${s.fit.converged ? "EM converged" : "EM stopped at its iteration limit"} in ${s.fit.iterations} iterations`;
+    this.updateButtons();
+  }
+
+  updateButtons() {
+    $("hw-undo").disabled = !this.history.canUndo;
+    $("hw-redo").disabled = !this.history.canRedo;
+    $("hw-delete").disabled = this.s.selected < 0;
+  }
+
+  updatePanels() {
+    const s = this.s;
+    const fit = s.fit;
+    if (!fit) return;
+    // BIC curve.
+    const bic = fit.bic || [];
+    if (bic.length) {
+      linePlot($("hw-bic"), {
+        series: [{ x: bic.map((b) => b.k), y: bic.map((b) => b.bic), colour: "#1f6feb" }],
+        points: bic.map((b) => ({ x: b.k, y: b.bic, colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
+        xLabel: "K",
+      });
+    } else {
+      linePlot($("hw-bic"), { xLabel: `K = ${fit.k} given: choose "auto" to see the BIC curve` });
+    }
+    // β_k(t) with the junction times.
+    const r = s.result;
+    const beta = r && r.beta ? r.beta : fit.repro.beta;
+    const t = r && r.beta ? r.t : fit.repro.t;
+    const K = fit.k;
+    const series = [];
+    for (let k = 0; k < K; k++) {
+      const y = new Array(t.length);
+      for (let i = 0; i < t.length; i++) y[i] = beta[i * K + k];
+      series.push({ x: Array.from(t), y, colour: R.componentColour(k) });
+    }
+    const marks = (r && r.junctionTimes ? r.junctionTimes : fit.junctionTimes || []).map((x) => ({ x, colour: "#555", dash: [3, 3] }));
+    const viaMarks = (s.via && s.via.times ? s.via.times : []).map((x) => ({ x, colour: "rgba(214,45,32,.55)" }));
+    linePlot($("hw-beta"), { series, marks: [...viaMarks, ...marks], yRange: [0, 1.02], xLabel: "t" });
+    // Metrics for every method.
+    const rows = (s.compare || (r ? [{ method: s.method, metrics: r.metrics }] : [])).map((c) => [
+      c.method,
+      fmt(c.metrics?.via_error_mean),
+      fmt(c.metrics?.via_error_max),
+      fmt(c.metrics?.shape_distance),
+      fmt(c.metrics?.jerk),
+    ]);
+    const cur = rows.findIndex((row) => row[0] === s.method);
+    fillTable($("hw-metrics"), ["method", "via err<br>mean", "via err<br>max", "shape<br>dist.", "jerk"], rows, { currentRow: cur });
+    // Motion knowledge (paper Tables 3–5).
+    const kn = r && r.knowledge ? r.knowledge : [];
+    fillTable(
+      $("hw-knowledge"),
+      ["k", "η", "λ<sup>f</sup> x, y", "λ<sup>b</sup> x, y", "A<sub>k</sub> (γ x, y)"],
+      kn.map((q, k) => [
+        { html: `${swatch(k)}${k + 1}` },
+        fmt(q.eta),
+        pair(q.lambda_f),
+        pair(q.lambda_b),
+        q.a ? pair(diagOf(q.a)) : "–",
+      ]),
+    );
+    const warns = (r && r.warnings) || [];
+    warningsList($("hw-warnings"), warns.map((w) => (typeof w === "string" ? w : w.message || JSON.stringify(w))));
+    this.publish();
+  }
+
+  // ------------------------------------------------------------------ render
+  redraw() {
+    const s = this.s;
+    const c = this.canvas;
+    const ctx = R.fitCanvas(c);
+    R.clear(ctx, c);
+    this.view = R.makeView(c, s.bounds);
+    const v = this.view;
+    R.drawGrid(ctx, c, v);
+    if (s.fit && s.demos) {
+      if ($("show-demos").checked) R.drawDemos(ctx, v, s.demos.demos);
+      if ($("show-ellipses").checked) R.drawEllipses(ctx, v, s.fit.gmm);
+      if ($("show-source").checked) {
+        R.drawSource(ctx, v, s.fit.repro.x);
+        if (s.via) R.drawSourceVia(ctx, v, s.via.src);
+      }
+    }
+    if (s.traj) {
+      if ($("show-tube").checked && s.traj.cov) R.drawTube(ctx, v, s.traj.x, s.traj.cov);
+      else if ($("show-tube").checked && s.result && s.result.cov && !s.drag) R.drawTube(ctx, v, s.result.x, s.result.cov);
+      if (s.overlay) for (const o of s.others) R.drawTrajectory(ctx, v, o.x, R.METHOD_COLOURS[o.method] || "#888", 1.5, [2, 3]);
+      R.drawTrajectory(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20", 3);
+      R.drawStartArrow(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20");
+      if (s.result && s.result.pseudo && !s.drag) R.drawPseudo(ctx, v, s.result.pseudo);
+    }
+    if (s.via) {
+      R.drawVia(ctx, v, s.via.tgt, { selected: s.selected, hover: s.hover, errorIndex: s.viaError ? s.viaError.index : -1 });
+      if (s.viaError) {
+        const i = s.viaError.index >= 0 ? s.viaError.index : 0;
+        const p = s.via.tgt[i];
+        const [px, py] = v.toScreen(p[0], p[1]);
+        R.drawCallout(ctx, px, py, firstLine(s.viaError.text));
+      }
+    }
+    if (s.overlay && s.others.length) drawMethodKey(ctx, c, [s.method, ...s.others.map((o) => o.method)]);
+    if (s.drawing) R.drawInk(ctx, s.strokes.map((st) => st.xy.map(([x, y]) => v.toScreen(x, y))), s.ink ? s.ink.screen : null);
+    this.publish();
+  }
+
+  /** Read-only state for tests and the console. */
+  state() {
+    const s = this.s;
+    const v = this.view;
+    const via = s.via;
+    return {
+      source: s.sourceName,
+      demoCount: s.demos ? s.demos.demos.length : 0,
+      k: s.fit ? s.fit.k : null,
+      kSetting: s.k,
+      method: s.method,
+      dtw: s.dtw,
+      bic: s.fit ? (s.fit.bic || []).map((b) => ({ k: b.k, bic: b.bic })) : [],
+      via: via ? { times: via.times ? [...via.times] : null, source: via.src.map((p) => [...p]), target: via.tgt.map((p) => [...p]) } : null,
+      viaScreen: via && v ? via.tgt.map((p) => v.toScreen(p[0], p[1])) : [],
+      selected: s.selected,
+      trajectory: s.traj ? { t: Array.from(s.traj.t), x: Array.from(s.traj.x) } : null,
+      trajectoryScreen: s.traj && v ? Array.from({ length: s.traj.x.length / 2 }, (_, i) => v.toScreen(s.traj.x[2 * i], s.traj.x[2 * i + 1])) : [],
+      knowledgeRows: s.result && s.result.knowledge ? s.result.knowledge.length : 0,
+      metrics: s.compare ? s.compare.map((c) => ({ method: c.method, ...c.metrics })) : [],
+      overlay: s.others.map((o) => o.method),
+      pseudoCount: s.result && s.result.pseudo ? s.result.pseudo.length / 2 : 0,
+      warnings: s.result ? (s.result.warnings || []).length : 0,
+      viaError: s.viaError ? s.viaError.text : null,
+      drawing: s.drawing,
+      strokes: s.strokes.length,
+      canUndo: this.history.canUndo,
+      canRedo: this.history.canRedo,
+      dragTimesMs: [...s.dragTimes],
+    };
+  }
+
+  publish() {
+    this.onState();
+  }
+
+  // ------------------------------------------------------------------ export
+  exportAs(kind) {
+    const s = this.s;
+    clearError("err-export-hw");
+    try {
+      if (!s.traj || !s.result) throw new Error("Nothing to export yet: load a letter or demos first.");
+      const base = (s.sourceName || "trajectory").replace(/[^A-Za-z0-9_-]+/g, "-");
+      const traj = { t: s.result.t, x: s.result.x, dim: 2, cov: s.result.cov };
+      if (kind === "traj-csv") download(`${base}-${s.method}.csv`, this.engine.trajectoryCsv(traj), "text/csv");
+      else if (kind === "traj-json") download(`${base}-${s.method}.json`, this.engine.trajectoryJson(traj), "application/json");
+      else if (kind === "model-json") download(`${base}-${s.method}-model.json`, s.session.modelJson(), "application/json");
+      else {
+        const path = this.engine.writingPath(traj, { robot: "ur5" });
+        if (kind === "urscript") download(`${base}-${s.method}.script`, this.engine.exportPath(path, "urscript"), "text/plain");
+        else download(`${base}-${s.method}-joint-trajectory.json`, this.engine.exportPath(path, "ros-json"), "application/json");
+        path.free?.();
+      }
+    } catch (e) {
+      showError("err-export-hw", messageOf(e));
+    }
+  }
+}
+
+function pair(v) {
+  if (!v) return "–";
+  return Array.from(v).map((x) => fmt(x, 2)).join(", ");
+}
+
+function diagOf(a) {
+  // A_k over (t, x, y): its spatial diagonal, [γ_x, γ_y]. Accepts rows or a flat row-major array.
+  if (Array.isArray(a[0])) return a.slice(1).map((row, i) => row[i + 1]);
+  const n = Math.round(Math.sqrt(a.length));
+  return Array.from({ length: n - 1 }, (_, i) => a[(i + 1) * n + i + 1]);
+}
+
+function firstLine(text) {
+  const line = text.split("\n")[0];
+  return line.length > 90 ? line.slice(0, 87) + "…" : line;
+}
+
+/** The via-point an error message names ("via-point 3", "via-points 2 and 3"), 0-based, or −1. */
+function viaIndexIn(text, count) {
+  const m = /via-points?\s+#?(\d+)/i.exec(text);
+  if (!m) return -1;
+  const i = Number(m[1]) - 1;
+  return i >= 0 && i < count ? i : -1;
+}
+
+function drawMethodKey(ctx, canvas, methods) {
+  ctx.save();
+  ctx.font = "11px system-ui, sans-serif";
+  let y = canvas.clientHeight - 10 - 15 * (methods.length - 1);
+  for (const m of methods) {
+    ctx.strokeStyle = R.METHOD_COLOURS[m] || "#888";
+    ctx.lineWidth = m === methods[0] ? 3 : 1.5;
+    ctx.setLineDash(m === methods[0] ? [] : [2, 3]);
+    ctx.beginPath();
+    ctx.moveTo(10, y - 4);
+    ctx.lineTo(30, y - 4);
+    ctx.stroke();
+    ctx.fillStyle = "#333";
+    ctx.fillText(m, 35, y);
+    y += 15;
+  }
+  ctx.restore();
+}
+
+export { METHODS };

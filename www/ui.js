@@ -1,0 +1,213 @@
+// DOM helpers: error boxes beside their controls, tables, small line plots, downloads.
+
+import { componentColour, fitCanvas } from "./render2d.js";
+
+export const $ = (id) => {
+  const el = document.getElementById(id);
+  if (!el) throw new Error(`page element #${id} is missing`);
+  return el;
+};
+
+/** The message of anything thrown (a WASM JsError, a TypeError, a string). */
+export function messageOf(e) {
+  if (e instanceof Error) return e.message || String(e);
+  if (typeof e === "string") return e;
+  try {
+    return JSON.stringify(e);
+  } catch {
+    return String(e);
+  }
+}
+
+export function showError(id, text) {
+  const el = $(id);
+  el.textContent = text;
+  el.hidden = false;
+}
+
+export function clearError(id) {
+  const el = $(id);
+  el.textContent = "";
+  el.hidden = true;
+}
+
+export function setStatus(text, bad = false) {
+  const el = $("status");
+  el.textContent = text;
+  el.classList.toggle("bad", bad);
+}
+
+export function fmt(v, digits = 3) {
+  if (v === null || v === undefined) return "–";
+  if (typeof v !== "number") return String(v);
+  if (!Number.isFinite(v)) return "–";
+  const a = Math.abs(v);
+  if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(2);
+  return v.toFixed(digits);
+}
+
+/** Fills `table` with a header row and body rows; cells are strings or {html} or {text, cls}. */
+export function fillTable(table, head, rows, { currentRow = -1 } = {}) {
+  table.textContent = "";
+  const thead = table.createTHead();
+  const hr = thead.insertRow();
+  for (const h of head) {
+    const th = document.createElement("th");
+    th.innerHTML = h;
+    hr.appendChild(th);
+  }
+  const body = table.createTBody();
+  rows.forEach((r, i) => {
+    const tr = body.insertRow();
+    if (i === currentRow) tr.className = "current";
+    for (const c of r) {
+      const td = tr.insertCell();
+      if (c && typeof c === "object" && "html" in c) td.innerHTML = c.html;
+      else td.textContent = c;
+    }
+  });
+}
+
+export function swatch(k) {
+  return `<i class="sw-k" style="background:${componentColour(k)}"></i>`;
+}
+
+/**
+ * A small line plot. `series`: [{x: number[], y: number[], colour, width?, dash?}];
+ * `marks`: vertical lines [{x, colour, dash?, label?}]; `points`: [{x, y, colour, r}].
+ * Returns the plot's x-mapping (for hit-testing).
+ */
+export function linePlot(canvas, { series = [], marks = [], points = [], bands = [], xRange, yRange, xLabel = "", yTicks = true, cursor = null }) {
+  const ctx = fitCanvas(canvas);
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  ctx.clearRect(0, 0, w, h);
+  const L = 34, R = 8, T = 8, B = xLabel ? 20 : 12;
+  let [x0, x1] = xRange || extent(series.flatMap((s) => s.x));
+  let [y0, y1] = yRange || extent(series.flatMap((s) => s.y).concat(points.map((p) => p.y)));
+  if (!(x1 > x0)) { x0 -= 1; x1 += 1; }
+  if (!(y1 > y0)) { const c = y0; y0 = c - 1; y1 = c + 1; }
+  const X = (x) => L + ((x - x0) / (x1 - x0)) * (w - L - R);
+  const Y = (y) => T + (1 - (y - y0) / (y1 - y0)) * (h - T - B);
+  ctx.font = "10px system-ui, sans-serif";
+  ctx.strokeStyle = "#d8dde3";
+  ctx.lineWidth = 1;
+  ctx.strokeRect(L + 0.5, T + 0.5, w - L - R - 1, h - T - B - 1);
+  ctx.fillStyle = "#6b7580";
+  if (yTicks) {
+    ctx.textAlign = "right";
+    for (const v of [y0, (y0 + y1) / 2, y1]) ctx.fillText(shortNum(v), L - 3, Y(v) + 3);
+  }
+  ctx.textAlign = "center";
+  ctx.fillText(shortNum(x0), X(x0) + 6, h - 3);
+  ctx.fillText(shortNum(x1), X(x1) - 8, h - 3);
+  if (xLabel) ctx.fillText(xLabel, (L + w - R) / 2, h - 3);
+  ctx.textAlign = "left";
+  for (const b of bands) {
+    ctx.fillStyle = b.colour;
+    ctx.fillRect(X(b.x0), T, Math.max(2, X(b.x1) - X(b.x0)), h - T - B);
+  }
+  for (const m of marks) {
+    ctx.save();
+    ctx.strokeStyle = m.colour || "#555";
+    if (m.dash) ctx.setLineDash(m.dash);
+    ctx.beginPath();
+    ctx.moveTo(X(m.x) + 0.5, T);
+    ctx.lineTo(X(m.x) + 0.5, h - B);
+    ctx.stroke();
+    ctx.restore();
+  }
+  for (const s of series) {
+    ctx.save();
+    ctx.strokeStyle = s.colour;
+    ctx.lineWidth = s.width || 1.5;
+    if (s.dash) ctx.setLineDash(s.dash);
+    ctx.beginPath();
+    for (let i = 0; i < s.x.length; i++) {
+      const px = X(s.x[i]), py = Y(s.y[i]);
+      if (i) ctx.lineTo(px, py);
+      else ctx.moveTo(px, py);
+    }
+    ctx.stroke();
+    ctx.restore();
+  }
+  for (const p of points) {
+    ctx.beginPath();
+    ctx.arc(X(p.x), Y(p.y), p.r || 3, 0, 2 * Math.PI);
+    ctx.fillStyle = p.colour;
+    ctx.fill();
+  }
+  if (cursor !== null) {
+    ctx.strokeStyle = "#111";
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    ctx.moveTo(X(cursor), T);
+    ctx.lineTo(X(cursor), h - B);
+    ctx.stroke();
+  }
+  return { X, Y, x0, x1, L, R, w };
+}
+
+function extent(values) {
+  let lo = Infinity, hi = -Infinity;
+  for (const v of values) {
+    if (!Number.isFinite(v)) continue;
+    if (v < lo) lo = v;
+    if (v > hi) hi = v;
+  }
+  return Number.isFinite(lo) ? [lo, hi] : [0, 1];
+}
+
+function shortNum(v) {
+  const a = Math.abs(v);
+  if (a >= 1e4 || (a < 1e-2 && a !== 0)) return v.toExponential(0);
+  if (a >= 100) return v.toFixed(0);
+  if (a >= 10) return v.toFixed(1);
+  return v.toFixed(2);
+}
+
+/** Saves `text` as a file: an <a download> click on a Blob URL. */
+export function download(filename, text, mime = "text/plain") {
+  const blob = new Blob([text], { type: `${mime};charset=utf-8` });
+  const url = URL.createObjectURL(blob);
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = filename;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+export function fillSelect(select, options, value) {
+  select.textContent = "";
+  for (const [v, label] of options) {
+    const o = document.createElement("option");
+    o.value = String(v);
+    o.textContent = label;
+    select.appendChild(o);
+  }
+  if (value !== undefined) select.value = String(value);
+}
+
+export function warningsList(ul, warnings, okText) {
+  ul.textContent = "";
+  if (!warnings.length && okText) {
+    const li = document.createElement("li");
+    li.className = "ok";
+    li.textContent = okText;
+    ul.appendChild(li);
+    return;
+  }
+  for (const w of warnings) {
+    const li = document.createElement("li");
+    li.textContent = typeof w === "string" ? w : w.text;
+    if (w.onClick) {
+      const b = document.createElement("button");
+      b.type = "button";
+      b.textContent = w.button || "show";
+      b.addEventListener("click", w.onClick);
+      li.appendChild(b);
+    }
+    ul.appendChild(li);
+  }
+}
