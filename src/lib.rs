@@ -29,3 +29,7 @@ pub use error::{Error, Result};
 
 /// Largest joint dimension 1 + D (D ≤ 3).
 pub const MAX_JOINT_DIM: usize = 4;
+
+/// Interim bindings for the browser app (`www/`), until `src/wasm.rs` (issue 4) provides them.
+#[cfg(target_arch = "wasm32")]
+mod wasm_app;

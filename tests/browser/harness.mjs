@@ -1,0 +1,164 @@
+// Test harness: the app server on a free port, Debian's Chromium through playwright-core with a
+// fresh profile, console-error capture, and a non-blank check for screenshots.
+import { spawn } from "node:child_process";
+import { mkdtemp, rm, mkdir } from "node:fs/promises";
+import { tmpdir } from "node:os";
+import { join, dirname } from "node:path";
+import { fileURLToPath } from "node:url";
+import { chromium } from "playwright-core";
+
+export const ROOT = join(dirname(fileURLToPath(import.meta.url)), "..", "..");
+export const ARTIFACTS = join(ROOT, "test-artifacts");
+const CHROMIUM = process.env.CHROMIUM || "/usr/bin/chromium";
+const ARGS = [
+  "--headless",
+  "--no-sandbox",
+  "--disable-gpu",
+  "--disable-quic",
+  "--no-first-run",
+  "--disable-background-networking",
+  "--disable-component-update",
+  "--disable-sync",
+];
+
+/** Starts scripts/serve.mjs on a free port; resolves to {url, stop()}. */
+export function startServer() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(process.execPath, [join(ROOT, "scripts", "serve.mjs")], {
+      env: { ...process.env, PORT: "0" },
+      stdio: ["ignore", "pipe", "pipe"],
+    });
+    let out = "";
+    let err = "";
+    const timer = setTimeout(() => reject(new Error(`server did not start in 10 s: ${out}${err}`)), 10_000);
+    child.stdout.on("data", (d) => {
+      out += d;
+      const m = /serving (http:\/\/localhost:\d+\/)/.exec(out);
+      if (m) {
+        clearTimeout(timer);
+        resolve({
+          url: m[1],
+          stop: () =>
+            new Promise((done) => {
+              if (child.exitCode !== null) return done();
+              child.once("exit", () => done());
+              child.kill("SIGTERM");
+            }),
+        });
+      }
+    });
+    child.stderr.on("data", (d) => (err += d));
+    child.once("exit", (code) => {
+      clearTimeout(timer);
+      reject(new Error(`server exited with ${code}: ${err}`));
+    });
+  });
+}
+
+/** Chromium with a fresh user-data-dir; resolves to {context, close()}. */
+export async function launch({ viewport = { width: 1280, height: 800 }, deviceScaleFactor = 1, isMobile = false, hasTouch = false } = {}) {
+  const profile = await mkdtemp(join(tmpdir(), "mkt-chromium-"));
+  const downloads = await mkdtemp(join(tmpdir(), "mkt-downloads-"));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: ARGS,
+    viewport,
+    deviceScaleFactor,
+    isMobile,
+    hasTouch,
+    acceptDownloads: true,
+    downloadsPath: downloads,
+    offline: false,
+  });
+  return {
+    context,
+    close: async () => {
+      await context.close();
+      await rm(profile, { recursive: true, force: true });
+      await rm(downloads, { recursive: true, force: true });
+    },
+  };
+}
+
+/** Opens `url` and records console errors, page errors and failed requests in `problems`. */
+export async function openPage(context, url) {
+  const page = await context.newPage();
+  const problems = [];
+  page.on("console", (m) => {
+    if (m.type() === "error" || m.type() === "warning") problems.push(`console.${m.type()}: ${m.text()}`);
+  });
+  page.on("pageerror", (e) => problems.push(`page error: ${e.message}`));
+  page.on("requestfailed", (r) => problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+  page.on("response", (r) => {
+    if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`);
+  });
+  await page.goto(url);
+  return { page, problems };
+}
+
+export async function waitReady(page, timeout = 30_000) {
+  await page.waitForFunction(() => window.mktState && (window.mktState.ready || window.mktState.error), null, { timeout });
+  const err = await page.evaluate(() => window.mktState.error);
+  if (err) throw new Error(`the app did not start: ${err}`);
+}
+
+export const state = (page) => page.evaluate(() => JSON.parse(JSON.stringify(window.mktState)));
+
+/**
+ * Saves a screenshot under test-artifacts/ and returns the number of distinct colours in it,
+ * counted by decoding the PNG in the browser (no image library needed in Node).
+ */
+export async function screenshotColours(page, name, context) {
+  await mkdir(ARTIFACTS, { recursive: true });
+  const path = join(ARTIFACTS, name);
+  const png = await page.screenshot({ path });
+  const probe = await context.newPage();
+  const colours = await probe.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement("canvas");
+    c.width = img.width;
+    c.height = img.height;
+    const ctx = c.getContext("2d");
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    return seen.size;
+  }, png.toString("base64"));
+  await probe.close();
+  return { path, colours };
+}
+
+/** Median of numbers. */
+export function median(xs) {
+  const a = [...xs].sort((p, q) => p - q);
+  if (!a.length) return NaN;
+  const m = a.length >> 1;
+  return a.length % 2 ? a[m] : (a[m - 1] + a[m]) / 2;
+}
+
+/** Smallest distance from point p to the interleaved 2D/3D polyline samples of x. */
+export function nearestSampleDistance(x, p, dim = 2) {
+  let best = Infinity;
+  for (let i = 0; i + dim - 1 < x.length; i += dim) {
+    let s = 0;
+    for (let j = 0; j < dim; j++) s += (x[i + j] - p[j]) ** 2;
+    best = Math.min(best, Math.sqrt(s));
+  }
+  return best;
+}
+
+/** Bounding-box diagonal of interleaved points. */
+export function diagonal(x, dim = 2) {
+  const lo = Array(dim).fill(Infinity), hi = Array(dim).fill(-Infinity);
+  for (let i = 0; i + dim - 1 < x.length; i += dim) {
+    for (let j = 0; j < dim; j++) {
+      lo[j] = Math.min(lo[j], x[i + j]);
+      hi[j] = Math.max(hi[j], x[i + j]);
+    }
+  }
+  return Math.hypot(...lo.map((l, j) => hi[j] - l));
+}

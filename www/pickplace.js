@@ -1,0 +1,555 @@
+// The pick-and-place view: a 3D demonstration mapped into the UR5 workspace, transferred to each
+// pick→place pair, and run as a UR5 joint path (IK, limits and speeds checked in WASM).
+
+import { OrbitCamera, drawScene, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
+import { fitCanvas } from "./render2d.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, warningsList } from "./ui.js";
+
+const JOINT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
+const TABLE = { x0: -0.95, x1: 0.35, y0: -0.75, y1: 0.75 };
+const TOOL_LENGTH = 0.15;
+const SAMPLES = 200;
+// Extra pick and place locations, as offsets (m) from the demonstration's own start and end.
+const PICK_OFFSETS = [[0, 0, 0], [0.08, 0.16, 0], [-0.1, -0.12, 0]];
+const PLACE_OFFSETS = [[0, 0, 0], [0.1, -0.14, 0], [-0.08, 0.12, 0.05]];
+const HIT_PX = 14;
+
+export class PickPlaceView {
+  constructor(engine, { onState } = {}) {
+    this.engine = engine;
+    this.onState = onState || (() => {});
+    this.canvas = $("pp-canvas");
+    this.cam = new OrbitCamera();
+    this.s = {
+      dataset: "3D-pick-box",
+      robot: "ur5",
+      method: "mkt",
+      demos: null,
+      fit: null,
+      source: null, // {start, end, times}
+      picks: [],
+      places: [],
+      pair: [1, 1],
+      all: false,
+      session: null,
+      traj: null, // Float64Array n×3 for the chosen pair
+      allTraj: [], // [{pair, x}]
+      path: null, // {t, q, warnings}
+      metrics: null,
+      time: 0,
+      playing: false,
+      frameCount: 0,
+      q: null,
+      drag: null,
+      orbit: null,
+      hover: null,
+      error: null,
+      loaded: false,
+    };
+    this.raf = 0;
+    this.lastTick = 0;
+    this.bindControls();
+  }
+
+  bindControls() {
+    const s = this.s;
+    $("pp-dataset").addEventListener("change", (e) => this.load(e.target.value));
+    $("pp-robot").addEventListener("change", (e) => {
+      s.robot = e.target.value;
+      this.updatePath();
+    });
+    $("pp-method").addEventListener("change", (e) => {
+      s.method = e.target.value;
+      this.rebuildSession();
+    });
+    $("pp-pick").addEventListener("change", (e) => this.choosePair(Number(e.target.value), s.pair[1]));
+    $("pp-place").addEventListener("change", (e) => this.choosePair(s.pair[0], Number(e.target.value)));
+    $("pp-all").addEventListener("change", (e) => {
+      s.all = e.target.checked;
+      this.computeAll();
+      this.redraw();
+    });
+    $("pp-play").addEventListener("click", () => this.setPlaying(!s.playing));
+    $("pp-scrub").addEventListener("input", (e) => {
+      this.setPlaying(false);
+      if (s.path) this.seek((Number(e.target.value) / 1000) * this.duration());
+    });
+    const c = this.canvas;
+    c.addEventListener("pointerdown", (e) => this.onDown(e));
+    c.addEventListener("pointermove", (e) => this.onMove(e));
+    c.addEventListener("pointerup", (e) => this.onUp(e));
+    c.addEventListener("pointercancel", (e) => this.onUp(e));
+    c.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      this.cam.zoom(Math.exp(e.deltaY * 0.001));
+      this.redraw();
+    }, { passive: false });
+  }
+
+  // ------------------------------------------------------------------ loading
+  async load(name) {
+    const s = this.s;
+    clearError("err-pp-task");
+    let demos, fit;
+    try {
+      const res = await fetch(`/data/pick-place/${name}.json`);
+      if (!res.ok) throw new Error(`/data/pick-place/${name}.json: HTTP ${res.status}`);
+      const raw = this.engine.importDemos(`${name}.json`, new Uint8Array(await res.arrayBuffer()));
+      demos = this.engine.fitToWorkspace(raw, s.robot);
+      raw.free?.();
+      fit = this.engine.fit(demos, { k: "auto", dtw: false, samples: SAMPLES });
+    } catch (e) {
+      demos?.free?.();
+      showError("err-pp-task", `${name}: ${messageOf(e)}`);
+      $("pp-dataset").value = s.dataset;
+      this.publish();
+      return false;
+    }
+    s.demos?.free?.();
+    s.fit?.free?.();
+    s.dataset = name;
+    s.demos = demos;
+    s.fit = fit;
+    const x = fit.repro.x;
+    const n = x.length / 3;
+    const start = [x[0], x[1], x[2]];
+    const end = [x[3 * (n - 1)], x[3 * (n - 1) + 1], x[3 * (n - 1) + 2]];
+    s.source = { start, end, times: [fit.timeRange[0], fit.timeRange[1]] };
+    s.picks = PICK_OFFSETS.map((o) => start.map((v, i) => round3(v + o[i])));
+    s.places = PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
+    s.pair = [1, 1];
+    $("pp-info").textContent = `${demos.demos.length} demos mapped into the ${s.robot.toUpperCase()} workspace · K = ${fit.k} (BIC)`;
+    this.fillLocations();
+    this.fillPairSelects();
+    this.rebuildSession();
+    s.loaded = true;
+    return true;
+  }
+
+  rebuildSession() {
+    const s = this.s;
+    if (!s.fit) return;
+    s.session?.free?.();
+    s.session = null;
+    try {
+      s.session = this.engine.session(s.fit, { method: s.method, sourceVia: [s.source.start, s.source.end], sourceViaTimes: s.source.times });
+      clearError("err-pp-task");
+    } catch (e) {
+      showError("err-pp-task", messageOf(e));
+    }
+    this.updateTransfer();
+    this.computeAll();
+    this.updatePath();
+  }
+
+  /** Trajectory for the chosen pair (cheap path while dragging). */
+  updateTransfer(live = false) {
+    const s = this.s;
+    if (!s.session) return;
+    try {
+      s.session.setTarget(0, s.picks[s.pair[0]]);
+      s.session.setTarget(1, s.places[s.pair[1]]);
+      s.traj = s.session.trajectory();
+      clearError("err-pp-loc");
+      if (!live) {
+        const r = s.session.result();
+        s.traj = r.x;
+        s.trajT = r.t;
+        s.warningsTransfer = r.warnings || [];
+        try {
+          s.metrics = this.engine.compare(s.fit, { sourceVia: [s.source.start, s.source.end], sourceViaTimes: s.source.times, targetVia: [s.picks[s.pair[0]], s.places[s.pair[1]]] });
+        } catch {
+          s.metrics = null;
+        }
+        this.fillMetrics();
+      }
+    } catch (e) {
+      showError("err-pp-loc", messageOf(e));
+    }
+  }
+
+  computeAll() {
+    const s = this.s;
+    s.allTraj = [];
+    if (!s.all || !s.session) return;
+    try {
+      for (let i = 0; i < s.picks.length; i++) {
+        for (let j = 0; j < s.places.length; j++) {
+          s.session.setTarget(0, s.picks[i]);
+          s.session.setTarget(1, s.places[j]);
+          s.allTraj.push({ pair: [i, j], x: s.session.trajectory().slice() });
+        }
+      }
+      s.session.setTarget(0, s.picks[s.pair[0]]);
+      s.session.setTarget(1, s.places[s.pair[1]]);
+    } catch (e) {
+      showError("err-pp-loc", messageOf(e));
+    }
+  }
+
+  /** The joint path for the chosen pair (WASM IK, continuity, limits, time scaling). */
+  updatePath() {
+    const s = this.s;
+    if (!s.traj) return;
+    s.path?.free?.();
+    s.path = null;
+    try {
+      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tool_length: TOOL_LENGTH, pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] });
+      clearError("err-pp-task");
+    } catch (e) {
+      showError("err-pp-task", `Joint path: ${messageOf(e)}`);
+    }
+    this.seek(0);
+    this.fillWarnings();
+    this.drawJoints();
+  }
+
+  choosePair(i, j) {
+    this.s.pair = [i, j];
+    $("pp-pick").value = String(i);
+    $("pp-place").value = String(j);
+    this.fillLocations();
+    this.updateTransfer();
+    this.updatePath();
+  }
+
+  // ------------------------------------------------------------------ playback
+  duration() {
+    const t = this.s.path ? this.s.path.t : null;
+    return t && t.length ? t[t.length - 1] - t[0] : 0;
+  }
+
+  setPlaying(on) {
+    const s = this.s;
+    if (on && !s.path) return;
+    s.playing = on;
+    $("pp-play").textContent = on ? "❚❚ Pause" : "▶ Play";
+    $("pp-play").setAttribute("aria-pressed", String(on));
+    if (on) {
+      if (s.time >= this.duration()) s.time = 0;
+      this.lastTick = performance.now();
+      this.tick();
+    }
+    this.publish();
+  }
+
+  tick() {
+    const s = this.s;
+    if (!s.playing) return;
+    const now = performance.now();
+    const dt = (now - this.lastTick) / 1000;
+    this.lastTick = now;
+    let t = s.time + dt;
+    if (t >= this.duration()) {
+      t = this.duration();
+      this.seek(t);
+      this.setPlaying(false);
+      return;
+    }
+    this.seek(t);
+    this.raf = requestAnimationFrame(() => this.tick());
+  }
+
+  /** Shows the arm at time t: the path sample at or before t, its link frames from WASM FK. */
+  seek(t) {
+    const s = this.s;
+    s.time = t;
+    const p = s.path;
+    if (p && p.t.length) {
+      const t0 = p.t[0];
+      let i = 0;
+      let lo = 0, hi = p.t.length - 1;
+      while (lo <= hi) {
+        const m = (lo + hi) >> 1;
+        if (p.t[m] - t0 <= t) { i = m; lo = m + 1; } else hi = m - 1;
+      }
+      s.sample = i;
+      s.q = p.q.subarray(6 * i, 6 * i + 6);
+      try {
+        s.frames = this.engine.linkFrames(s.robot, s.q);
+        s.frameCount++;
+      } catch (e) {
+        showError("err-pp-task", messageOf(e));
+      }
+      const d = this.duration();
+      $("pp-scrub").value = String(d > 0 ? Math.round((t / d) * 1000) : 0);
+    } else {
+      s.q = null;
+      s.frames = null;
+    }
+    $("pp-time").textContent = `${t.toFixed(2)} s`;
+    this.redraw();
+    this.drawJoints();
+  }
+
+  // ------------------------------------------------------------------ pointer
+  pos(e) {
+    const r = this.canvas.getBoundingClientRect();
+    return [e.clientX - r.left, e.clientY - r.top];
+  }
+
+  hit(px, py) {
+    const s = this.s;
+    let best = null, bd = HIT_PX;
+    const test = (kind, list) => list.forEach((p, index) => {
+      const [qx, qy] = this.cam.project(p);
+      const d = Math.hypot(qx - px, qy - py);
+      if (d < bd) { bd = d; best = { kind, index }; }
+    });
+    test("pick", s.picks);
+    test("place", s.places);
+    return best;
+  }
+
+  onDown(e) {
+    const [px, py] = this.pos(e);
+    this.canvas.setPointerCapture(e.pointerId);
+    const h = this.hit(px, py);
+    if (h) {
+      const list = h.kind === "pick" ? this.s.picks : this.s.places;
+      this.s.drag = { ...h, vertical: e.shiftKey, start: [...list[h.index]] };
+      if (h.kind === "pick") this.s.pair[0] = h.index;
+      else this.s.pair[1] = h.index;
+      $("pp-pick").value = String(this.s.pair[0]);
+      $("pp-place").value = String(this.s.pair[1]);
+      this.setPlaying(false);
+    } else {
+      this.s.orbit = [px, py];
+    }
+  }
+
+  onMove(e) {
+    const s = this.s;
+    const [px, py] = this.pos(e);
+    if (s.drag) {
+      const list = s.drag.kind === "pick" ? s.picks : s.places;
+      const cur = list[s.drag.index];
+      const p = s.drag.vertical ? this.cam.pickVertical(px, py, cur) : this.cam.pickPlane(px, py, cur[2]);
+      if (p) {
+        list[s.drag.index] = s.drag.vertical ? [cur[0], cur[1], round3(Math.max(0, p[2]))] : [round3(p[0]), round3(p[1]), cur[2]];
+        this.updateTransfer(true);
+        this.fillLocations();
+        this.redraw();
+      }
+      return;
+    }
+    if (s.orbit) {
+      this.cam.orbit(px - s.orbit[0], py - s.orbit[1]);
+      s.orbit = [px, py];
+      this.redraw();
+      return;
+    }
+    const h = this.hit(px, py);
+    this.canvas.style.cursor = h ? "grab" : "default";
+    if ((h && (!s.hover || h.kind !== s.hover.kind || h.index !== s.hover.index)) || (!h && s.hover)) {
+      s.hover = h;
+      this.redraw();
+    }
+  }
+
+  onUp() {
+    const s = this.s;
+    if (s.drag) {
+      s.drag = null;
+      this.afterLocationChange();
+    }
+    s.orbit = null;
+  }
+
+  afterLocationChange() {
+    this.updateTransfer();
+    this.computeAll();
+    this.updatePath();
+    this.fillLocations();
+  }
+
+  // ------------------------------------------------------------------ panels
+  fillLocations() {
+    const s = this.s;
+    const table = $("pp-locations");
+    table.textContent = "";
+    const head = table.createTHead().insertRow();
+    for (const h of ["", "x", "y", "z"]) {
+      const th = document.createElement("th");
+      th.textContent = h;
+      head.appendChild(th);
+    }
+    const body = table.createTBody();
+    const row = (kind, list, i) => {
+      const tr = body.insertRow();
+      const sel = kind === "pick" ? s.pair[0] === i : s.pair[1] === i;
+      if (sel) tr.className = "sel";
+      const th = document.createElement("th");
+      th.innerHTML = `<span style="color:${kind === "pick" ? PICK_COLOUR : PLACE_COLOUR}">●</span> ${kind === "pick" ? "P" : "L"}${i + 1}`;
+      tr.appendChild(th);
+      for (let a = 0; a < 3; a++) {
+        const td = tr.insertCell();
+        const input = document.createElement("input");
+        input.type = "number";
+        input.step = "0.01";
+        input.value = list[i][a].toFixed(3);
+        input.setAttribute("aria-label", `${kind} ${i + 1} ${"xyz"[a]}`);
+        input.dataset.kind = kind;
+        input.dataset.index = String(i);
+        input.dataset.axis = String(a);
+        input.addEventListener("change", () => {
+          const v = Number(input.value);
+          if (input.value.trim() === "" || !Number.isFinite(v)) {
+            input.classList.add("bad");
+            showError("err-pp-loc", `${kind === "pick" ? "P" : "L"}${i + 1} ${"xyz"[a]}: "${input.value}" is not a number; type metres, e.g. -0.45`);
+            return;
+          }
+          input.classList.remove("bad");
+          clearError("err-pp-loc");
+          list[i][a] = v;
+          this.afterLocationChange();
+          this.redraw();
+        });
+        td.appendChild(input);
+      }
+    };
+    s.picks.forEach((_, i) => row("pick", s.picks, i));
+    s.places.forEach((_, i) => row("place", s.places, i));
+  }
+
+  fillPairSelects() {
+    const s = this.s;
+    fillSelect($("pp-pick"), s.picks.map((_, i) => [i, `P${i + 1}`]), s.pair[0]);
+    fillSelect($("pp-place"), s.places.map((_, i) => [i, `L${i + 1}`]), s.pair[1]);
+  }
+
+  fillMetrics() {
+    const rows = (this.s.metrics || []).map((c) => [c.method, fmt(c.metrics?.via_error_mean), fmt(c.metrics?.shape_distance), fmt(c.metrics?.jerk)]);
+    fillTable($("pp-metrics"), ["method", "via err (m)", "shape dist.", "jerk"], rows, { currentRow: rows.findIndex((r) => r[0] === this.s.method) });
+  }
+
+  fillWarnings() {
+    const s = this.s;
+    const items = [];
+    for (const w of s.warningsTransfer || []) items.push({ text: `transfer: ${typeof w === "string" ? w : w.message}` });
+    for (const w of (s.path && s.path.warnings) || []) {
+      const t = w.t ?? w.time;
+      items.push({ text: `t = ${fmt(t, 2)} s: ${w.message || w.kind}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(t - (s.path.t[0] || 0)); } });
+    }
+    if (s.path && s.path.timeScale > 1.0001) items.push({ text: `Slowed down ×${fmt(s.path.timeScale, 2)} to stay within joint speed and acceleration limits.` });
+    warningsList($("pp-warnings"), items, s.path ? "Reachable, within joint limits and speeds." : "");
+  }
+
+  drawJoints() {
+    const s = this.s;
+    const p = s.path;
+    const canvas = $("pp-joints");
+    if (!p) {
+      linePlot(canvas, { xLabel: "t (s)" });
+      return;
+    }
+    const t0 = p.t[0];
+    const t = Array.from(p.t, (v) => v - t0);
+    const series = JOINT_COLOURS.map((colour, j) => ({ x: t, y: t.map((_, i) => p.q[6 * i + j]), colour }));
+    const marks = (p.warnings || []).map((w) => ({ x: (w.t ?? w.time) - t0, colour: "rgba(210,0,0,.7)", dash: [2, 2] }));
+    linePlot(canvas, { series, marks, xLabel: "t (s)", cursor: s.time });
+    const legend = $("pp-joint-legend");
+    if (!legend.childElementCount) {
+      legend.innerHTML = JOINT_COLOURS.map((c, j) => `<span><i class="sw" style="background:${c}"></i>q${j + 1}</span>`).join(" ");
+    }
+  }
+
+  // ------------------------------------------------------------------ render
+  redraw() {
+    const s = this.s;
+    const c = this.canvas;
+    const ctx = fitCanvas(c);
+    this.cam.resize(c.clientWidth, c.clientHeight);
+    const trajectories = [];
+    if (s.all) for (const a of s.allTraj) trajectories.push({ x: a.x, colour: "#5b6b7f", width: 1.5, alpha: 0.55 });
+    if (s.demos && !s.all) for (const d of s.demos.demos) trajectories.push({ x: d.x, colour: "rgba(120,130,142,.5)", width: 1 });
+    if (s.fit && !s.all) trajectories.push({ x: s.fit.repro.x, colour: "#1f6feb", width: 1.5, dash: [6, 4] });
+    if (s.traj) trajectories.push({ x: s.traj, colour: "#d62d20", width: 3 });
+    let arm = null, carry = null, objectAt = null, warnAt = [];
+    if (s.frames) {
+      arm = { frames: s.frames, tool: TOOL_LENGTH, gripperOpen: !this.carrying() };
+      const f = s.frames, o = 96;
+      const tip = [f[o + 3] + f[o + 2] * TOOL_LENGTH, f[o + 7] + f[o + 6] * TOOL_LENGTH, f[o + 11] + f[o + 10] * TOOL_LENGTH];
+      if (this.carrying()) carry = [tip[0], tip[1], tip[2] - 0.03];
+      else if (s.path) {
+        const done = s.time >= this.releaseTime();
+        const p = done ? s.places[s.pair[1]] : s.picks[s.pair[0]];
+        objectAt = [p[0], p[1], p[2] - 0.03];
+      }
+    }
+    drawScene(ctx, this.cam, { table: TABLE, picks: s.picks, places: s.places, pair: s.pair, trajectories, arm, carry, objectAt, hover: s.hover, warnAt });
+    this.publish();
+  }
+
+  graspTime() {
+    const ev = this.s.path && this.s.path.events;
+    return ev && Number.isFinite(ev.grasp) ? ev.grasp : 0;
+  }
+
+  releaseTime() {
+    const ev = this.s.path && this.s.path.events;
+    return ev && Number.isFinite(ev.release) ? ev.release : this.duration();
+  }
+
+  carrying() {
+    const s = this.s;
+    return !!s.path && s.time >= this.graspTime() && s.time < this.releaseTime();
+  }
+
+  state() {
+    const s = this.s;
+    return {
+      loaded: s.loaded,
+      dataset: s.dataset,
+      robot: s.robot,
+      method: s.method,
+      k: s.fit ? s.fit.k : null,
+      picks: s.picks.map((p) => [...p]),
+      places: s.places.map((p) => [...p]),
+      pair: [...s.pair],
+      showAll: s.all,
+      allPairs: s.allTraj.length,
+      trajectory: s.traj ? Array.from(s.traj) : null,
+      pathSamples: s.path ? s.path.t.length : 0,
+      duration: this.duration(),
+      time: s.time,
+      playing: s.playing,
+      q: s.q ? Array.from(s.q) : null,
+      sample: s.sample ?? null,
+      frameUpdates: s.frameCount,
+      warnings: s.path ? (s.path.warnings || []).map((w) => ({ t: w.t ?? w.time, kind: w.kind, message: w.message })) : [],
+      markerScreen: {
+        picks: s.picks.map((p) => this.cam.project(p).slice(0, 2)),
+        places: s.places.map((p) => this.cam.project(p).slice(0, 2)),
+      },
+    };
+  }
+
+  publish() {
+    this.onState();
+  }
+
+  exportAs(kind) {
+    const s = this.s;
+    clearError("err-export-pp");
+    try {
+      if (!s.traj) throw new Error("Nothing to export yet: the demonstration is still loading.");
+      const base = `${s.dataset}-P${s.pair[0] + 1}-L${s.pair[1] + 1}-${s.method}`;
+      const traj = { t: s.trajT || s.fit.repro.t, x: s.traj, dim: 3 };
+      if (kind === "traj-csv") download(`${base}.csv`, this.engine.trajectoryCsv(traj), "text/csv");
+      else if (kind === "traj-json") download(`${base}.json`, this.engine.trajectoryJson(traj), "application/json");
+      else if (kind === "model-json") download(`${base}-model.json`, s.session.modelJson(), "application/json");
+      else {
+        if (!s.path) throw new Error("No joint path: fix the warnings above first.");
+        if (kind === "urscript") download(`${base}-${s.robot}.script`, this.engine.exportPath(s.path, "urscript"), "text/plain");
+        else download(`${base}-${s.robot}-joint-trajectory.json`, this.engine.exportPath(s.path, "ros-json"), "application/json");
+      }
+    } catch (e) {
+      showError("err-export-pp", messageOf(e));
+    }
+  }
+}
+
+function round3(v) {
+  return Math.round(v * 1000) / 1000;
+}
