@@ -15,7 +15,7 @@ use crate::align::AlignParams;
 use crate::demos::DemoSet;
 use crate::gmm::{EmParams, KChoice};
 use crate::gmr::{linspace, Gmr};
-use crate::model::{FitParams, GmmJson, Model};
+use crate::model::{FitParams, Model};
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -39,13 +39,6 @@ pub fn app_version() -> String {
 #[wasm_bindgen(js_name = AppDemoSet)]
 pub struct AppDemoSet(DemoSet);
 
-/// One demonstration for drawing: `t` (n) and `x` (n × D, row-major).
-#[derive(Serialize)]
-struct DemoOut {
-    t: Vec<f64>,
-    x: Vec<f64>,
-}
-
 #[wasm_bindgen(js_class = AppDemoSet)]
 impl AppDemoSet {
     /// Spatial dimension D.
@@ -55,16 +48,25 @@ impl AppDemoSet {
     }
 
     /// Number of demonstrations.
-    #[wasm_bindgen(getter)]
-    pub fn len(&self) -> usize {
+    #[wasm_bindgen(getter, js_name = demoCount)]
+    pub fn demo_count(&self) -> usize {
         self.0.len()
     }
 
-    /// Demo `i` as `{t: number[], x: number[] (n × D row-major)}`.
-    pub fn demo(&self, i: usize) -> Result<JsValue, JsError> {
-        let d = self.0.demos().get(i).ok_or_else(|| js_err(format!("demo {i} does not exist; the set has {}", self.0.len())))?;
-        let out = DemoOut { t: d.t.clone(), x: row_major(&d.x) };
-        serde_wasm_bindgen::to_value(&out).map_err(js_err)
+    /// Time stamps of demo `index` (length n).
+    pub fn times(&self, index: usize) -> Result<Vec<f64>, JsError> {
+        Ok(self.demo(index)?.t.clone())
+    }
+
+    /// Points of demo `index`, row-major n × D.
+    pub fn points(&self, index: usize) -> Result<Vec<f64>, JsError> {
+        Ok(row_major(&self.demo(index)?.x))
+    }
+}
+
+impl AppDemoSet {
+    fn demo(&self, i: usize) -> Result<&crate::demos::Demo, JsError> {
+        self.0.demos().get(i).ok_or_else(|| js_err(format!("demo {i} does not exist; the set has {}", self.0.len())))
     }
 }
 
@@ -100,8 +102,8 @@ pub struct AppModel {
 }
 
 /// Fits a GMM to `demos`. `options`: `{k: number | "auto", dtw?: bool, samples?: number}`.
-#[wasm_bindgen(js_name = appFitModel)]
-pub fn app_fit_model(demos: &AppDemoSet, options: JsValue) -> Result<AppModel, JsError> {
+#[wasm_bindgen(js_name = appFit)]
+pub fn app_fit(demos: &AppDemoSet, options: JsValue) -> Result<AppModel, JsError> {
     let o: FitOptions = serde_wasm_bindgen::from_value(options).map_err(|e| js_err(format!("fit options: {e}")))?;
     let k = match o.k {
         KOption::Named(s) if s == "auto" => KChoice::AUTO,
@@ -117,11 +119,21 @@ pub fn app_fit_model(demos: &AppDemoSet, options: JsValue) -> Result<AppModel, J
 }
 
 #[derive(Serialize)]
-struct ReproOut {
-    t: Vec<f64>,
-    mean: Vec<f64>,
-    covariance: Vec<f64>,
-    beta: Vec<f64>,
+#[serde(rename_all = "camelCase")]
+struct FitReport {
+    k: usize,
+    iterations: usize,
+    converged: bool,
+    log_likelihood: f64,
+    bic: Vec<KScore>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct KScore {
+    k: usize,
+    bic: f64,
+    log_likelihood: f64,
 }
 
 #[wasm_bindgen(js_class = AppModel)]
@@ -132,15 +144,39 @@ impl AppModel {
         self.model.dim()
     }
 
-    /// The mixture `{priors: [K], means: [K][1+D], covariances: [K][1+D][1+D]}` over (t, x…).
-    pub fn gmm(&self) -> Result<JsValue, JsError> {
-        serde_wasm_bindgen::to_value(&GmmJson::from(&self.model.gmm)).map_err(js_err)
+    /// Number of components K.
+    #[wasm_bindgen(getter, js_name = componentCount)]
+    pub fn component_count(&self) -> usize {
+        self.model.gmm.n_components()
     }
 
-    /// How it was fitted: `{k, iterations, converged, log_likelihood, bic: [{k, bic, log_likelihood}]}`.
-    #[wasm_bindgen(js_name = fitInfo)]
-    pub fn fit_info(&self) -> Result<JsValue, JsError> {
-        serde_wasm_bindgen::to_value(&self.model.fit).map_err(js_err)
+    /// π_k (length K).
+    pub fn priors(&self) -> Vec<f64> {
+        self.model.gmm.priors().to_vec()
+    }
+
+    /// μ_k over (t, x…), row-major K × (1 + D).
+    pub fn means(&self) -> Vec<f64> {
+        self.model.gmm.means().iter().flat_map(|m| m.iter().copied().collect::<Vec<_>>()).collect()
+    }
+
+    /// Σ_k, row-major K × (1 + D) × (1 + D).
+    pub fn covariances(&self) -> Vec<f64> {
+        self.model.gmm.covariances().iter().flat_map(row_major).collect()
+    }
+
+    /// `{k, iterations, converged, logLikelihood, bic: [{k, bic, logLikelihood}]}`, or undefined.
+    #[wasm_bindgen(js_name = fitReport)]
+    pub fn fit_report(&self) -> Result<JsValue, JsError> {
+        let Some(f) = &self.model.fit else { return Ok(JsValue::UNDEFINED) };
+        let report = FitReport {
+            k: f.k,
+            iterations: f.iterations,
+            converged: f.converged,
+            log_likelihood: f.log_likelihood,
+            bic: f.bic.iter().map(|s| KScore { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood }).collect(),
+        };
+        serde_wasm_bindgen::to_value(&report).map_err(js_err)
     }
 
     /// `[t0, t1]`.
@@ -149,23 +185,31 @@ impl AppModel {
         vec![self.model.time_range.0, self.model.time_range.1]
     }
 
-    /// GMR at `samples` even times: `{t: [n], mean: [n × D], covariance: [n × D × D], beta: [n × K]}`.
-    pub fn reproduce(&self, samples: usize) -> Result<JsValue, JsError> {
-        let r = self.gmr.predict(&linspace(self.model.time_range.0, self.model.time_range.1, samples.clamp(2, 100_000)));
-        let covariance = r.covariance.iter().flat_map(row_major).collect();
-        let out = ReproOut { t: r.t.clone(), mean: row_major(&r.mean), covariance, beta: row_major(&r.beta) };
-        serde_wasm_bindgen::to_value(&out).map_err(js_err)
+    /// GMR at `samples` even times: `{t: [n], mean: [n × D], covariance: [n × D × D], beta: [n × K]}`
+    /// as Float64Arrays.
+    #[wasm_bindgen(js_name = reproduceEvenly)]
+    pub fn reproduce_evenly(&self, samples: usize) -> Result<JsValue, JsError> {
+        if !(2..=100_000).contains(&samples) {
+            return Err(js_err(format!("samples is {samples}; use 2..=100000")));
+        }
+        let r = self.gmr.predict(&linspace(self.model.time_range.0, self.model.time_range.1, samples));
+        let covariance: Vec<f64> = r.covariance.iter().flat_map(row_major).collect();
+        let obj = js_sys::Object::new();
+        let arr = |v: &[f64]| JsValue::from(Float64Array::from(v));
+        for (key, value) in [("t", arr(&r.t)), ("mean", arr(&row_major(&r.mean))), ("covariance", arr(&covariance)), ("beta", arr(&row_major(&r.beta)))] {
+            js_sys::Reflect::set(&obj, &key.into(), &value).map_err(|_| js_err("reproduce: could not build the result"))?;
+        }
+        Ok(obj.into())
     }
 
     /// GMR means at `times`: `n × D`, row-major.
-    #[wasm_bindgen(js_name = meanAt)]
-    pub fn mean_at(&self, times: &[f64]) -> Result<Float64Array, JsError> {
+    pub fn mean(&self, times: &[f64]) -> Result<Vec<f64>, JsError> {
         if let Some(t) = times.iter().find(|t| !t.is_finite()) {
             return Err(js_err(format!("time {t} is not a finite number")));
         }
         let mut out = vec![0.0; times.len() * self.model.dim()];
         self.gmr.means_into(times, &mut out);
-        Ok(Float64Array::from(out.as_slice()))
+        Ok(out)
     }
 
     /// The model JSON document.

@@ -49,30 +49,33 @@ function makeEngine() {
 
     /** DemoSet → fitted model (EM, K or BIC) plus everything the view draws. */
     fit(demos, { k = "auto", dtw = false, samples = 200 } = {}) {
-      const model = need("fitModel")(demos.handle, { k, dtw, samples });
-      const gmm = model.gmm();
-      const repro = model.reproduce(samples);
-      let junctionTimes = [];
+      const model = need("fit")(demos.handle, { k, dtw, samples });
       try {
-        junctionTimes = Array.from(model.junctionTimes());
-      } catch {
-        junctionTimes = [];
+        const K = prop(model, "componentCount");
+        const D = prop(model, "dim");
+        const gmm = gmmView(model.priors(), model.means(), model.covariances(), K, D);
+        const repro = model.reproduceEvenly(samples);
+        let junctionTimes = [];
+        if (typeof model.junctionTimes === "function") junctionTimes = Array.from(model.junctionTimes());
+        const info = model.fitReport() || {};
+        return {
+          handle: model,
+          dim: D,
+          k: K,
+          gmm,
+          bic: info.bic || [],
+          converged: info.converged,
+          iterations: info.iterations,
+          repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },
+          junctionTimes,
+          timeRange: Array.from(model.timeRange()),
+          toJson: () => model.toJson(),
+          free: () => model.free(),
+        };
+      } catch (e) {
+        model.free();
+        throw e;
       }
-      const info = model.fitInfo();
-      return {
-        handle: model,
-        dim: model.dim,
-        k: gmm.priors.length,
-        gmm,
-        bic: info.bic || [],
-        converged: info.converged,
-        iterations: info.iterations,
-        repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },
-        junctionTimes,
-        timeRange: Array.from(model.timeRange()),
-        toJson: () => model.toJson(),
-        free: () => model.free(),
-      };
     },
 
     /** Times of the default via-points: start and end, plus the component junctions. */
@@ -84,7 +87,7 @@ function makeEngine() {
 
     /** Source reproduction ξ̂^src(t) at the given times: [[x, y(, z)], ...]. */
     sourceAt(fit, times) {
-      const x = fit.handle.meanAt(f64(times));
+      const x = fit.handle.mean(f64(times));
       const d = fit.dim;
       return Array.from({ length: times.length }, (_, i) => Array.from(x.subarray(i * d, i * d + d)));
     },
@@ -172,14 +175,28 @@ function makeEngine() {
   };
 }
 
+/** A getter or a method of a wasm-bindgen class, read either way. */
+function prop(obj, name) {
+  const v = obj[name];
+  return typeof v === "function" ? v.call(obj) : v;
+}
+
 function demoView(set) {
-  const dim = set.dim;
+  const dim = prop(set, "dim");
   const demos = [];
-  for (let i = 0; i < set.len; i++) {
-    const d = set.demo(i);
-    demos.push({ t: d.t, x: d.x });
-  }
+  const n = prop(set, "demoCount");
+  for (let i = 0; i < n; i++) demos.push({ t: f64(set.times(i)), x: f64(set.points(i)) });
   return { handle: set, dim, demos, free: () => set.free() };
+}
+
+/** Flat K, K×(1+D), K×(1+D)×(1+D) arrays → {priors, means[k][j], covariances[k][r][c]}. */
+function gmmView(priors, means, covs, K, D) {
+  const J = 1 + D;
+  return {
+    priors: Array.from(priors),
+    means: Array.from({ length: K }, (_, k) => Array.from(means.slice(k * J, k * J + J))),
+    covariances: Array.from({ length: K }, (_, k) => Array.from({ length: J }, (_, r) => Array.from(covs.slice(k * J * J + r * J, k * J * J + r * J + J)))),
+  };
 }
 
 function pathView(p) {

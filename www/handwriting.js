@@ -257,6 +257,7 @@ export class HandwritingView {
     } catch (e) {
       this.setViaError(e);
     }
+    this.updatePanels();
     this.redraw();
   }
 
