@@ -37,6 +37,7 @@ pub fn app_version() -> String {
 
 /// A validated set of demonstrations.
 #[wasm_bindgen(js_name = AppDemoSet)]
+#[derive(Debug)]
 pub struct AppDemoSet(DemoSet);
 
 #[wasm_bindgen(js_class = AppDemoSet)]
@@ -96,6 +97,7 @@ struct FitOptions {
 
 /// A fitted model.
 #[wasm_bindgen(js_name = AppModel)]
+#[derive(Debug)]
 pub struct AppModel {
     model: Model,
     gmr: Gmr,

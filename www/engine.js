@@ -28,8 +28,23 @@ function f64(a) {
 
 const enc = new TextEncoder();
 
+/** Which groups of bindings this build has (tests skip, with a note, what is not built yet). */
+function capabilities() {
+  const has = (name) => typeof W[name] === "function" || typeof W["app" + name[0].toUpperCase() + name.slice(1)] === "function";
+  return {
+    fit: has("fit") && has("importDemos"),
+    junctions: typeof (W.Model || W.AppModel)?.prototype?.junctionTimes === "function",
+    transfer: typeof W.TransferSession === "function",
+    compare: has("compareMethods"),
+    trajectoryExport: has("trajectoryCsv") && has("trajectoryJson"),
+    ur5: has("ur5LinkFrames") && has("ur5PickPlacePath") && has("fitDemosToWorkspace"),
+    ur5Writing: has("ur5WritingPath"),
+  };
+}
+
 function makeEngine() {
   return {
+    caps: capabilities(),
     version: typeof W.version === "function" ? W.version() : typeof W.appVersion === "function" ? W.appVersion() : "?",
 
     /** bytes → DemoSet handle plus a JS view {dim, demos: [{t, x}]} for drawing. */

@@ -17,6 +17,7 @@ Object.defineProperty(window, "mktState", {
       view: app.view,
       loadMs: app.loadMs,
       engineVersion: app.engine ? app.engine.version : null,
+      caps: app.engine ? { ...app.engine.caps } : null,
       handwriting: app.hw ? app.hw.state() : null,
       pickPlace: app.pp ? app.pp.state() : null,
     });

@@ -1,0 +1,308 @@
+// The browser app in real headless Chromium (Debian's /usr/bin/chromium via playwright-core).
+// The server starts on a free port before the tests and stops after them.
+//
+//   node --test tests/browser/     (needs pkg/ built: scripts/build-wasm.sh)
+//
+// Parts of the app that wait for bindings not yet in the WASM package (see www/NEEDS.md) are
+// skipped with a note saying which binding is missing; they run as soon as it is built.
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import { readFile, copyFile, mkdir } from "node:fs/promises";
+import { join } from "node:path";
+import { startServer, launch, openPage, waitReady, state, screenshotColours, median, nearestSampleDistance, diagonal, ROOT } from "./harness.mjs";
+
+let server, browser, page, problems, caps;
+
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+  ({ page, problems } = await openPage(browser.context, server.url));
+  await waitReady(page);
+  caps = (await state(page)).caps;
+  console.log(`# WASM bindings in this build: ${JSON.stringify(caps)}`);
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+const hw = async () => (await state(page)).handwriting;
+const pp = async () => (await state(page)).pickPlace;
+const skipUnless = (t, cap, what) => {
+  if (caps[cap]) return false;
+  t.skip(`needs the ${what} bindings (www/NEEDS.md), not in this WASM build`);
+  return true;
+};
+const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
+
+async function canvasColours(id) {
+  return page.evaluate((i) => {
+    const src = document.getElementById(i);
+    // Read a copy, so the page's own canvas never becomes a readback canvas.
+    const c = document.createElement("canvas");
+    c.width = src.width;
+    c.height = src.height;
+    const ctx = c.getContext("2d", { willReadFrequently: true });
+    ctx.drawImage(src, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
+    return seen.size;
+  }, id);
+}
+
+async function chooseLetter(letter) {
+  await page.selectOption("#hw-letter", letter);
+  await page.waitForFunction((l) => window.mktState.handwriting.source === `letter ${l}`, letter);
+}
+
+test("the page loads fast, with no console errors, and shows the letter W fitted", async () => {
+  const s = await state(page);
+  console.log(`# page ready in ${s.loadMs.toFixed(0)} ms (WASM init, fetch of W.json, EM with K = 4)`);
+  assert.equal(s.view, "hw");
+  assert.equal(s.handwriting.source, "letter W");
+  assert.equal(s.handwriting.k, 4);
+  assert.ok(s.handwriting.demoCount >= 10, `W has 10-16 demos, got ${s.handwriting.demoCount}`);
+  assert.deepEqual(problems, []);
+  assert.ok((await canvasColours("hw-canvas")) > 50, "the handwriting canvas is drawn");
+  assert.ok((await canvasColours("hw-beta")) > 10, "the β plot is drawn");
+});
+
+test("a built-in letter is fitted and drawn, with its demos, model and via-points", async () => {
+  await chooseLetter("C");
+  const s = await hw();
+  assert.equal(s.k, 3, "preset K for C");
+  assert.equal(s.via.target.length, 2, "C starts with start and end only (Case 2)");
+  for (const p of s.via.target) assert.ok(p.every(Number.isFinite));
+  assert.ok((await canvasColours("hw-canvas")) > 50);
+  await chooseLetter("W");
+  assert.deepEqual(problems, []);
+});
+
+test("dragging a via-point moves the trajectory through its new position", async (t) => {
+  if (skipUnless(t, "transfer", "TransferSession")) return;
+  await chooseLetter("W");
+  const before = await hw();
+  const i = Math.floor(before.via.target.length / 2);
+  const [sx, sy] = before.viaScreen[i];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 20; k++) await page.mouse.move(box.x + sx + 2 * k, box.y + sy - 3 * k);
+  await page.mouse.up();
+  const after_ = await hw();
+  const moved = after_.via.target[i];
+  assert.notDeepEqual(moved, before.via.target[i], "the via-point moved");
+  const d = nearestSampleDistance(after_.trajectory.x, moved);
+  const diag = diagonal(after_.trajectory.x);
+  assert.ok(d < 0.02 * diag, `trajectory passes within ${d.toFixed(3)} of the moved via-point (2 % of ${diag.toFixed(2)} allowed)`);
+  assert.ok(after_.canUndo);
+  await page.click("#hw-undo");
+  assert.deepEqual((await hw()).via.target[i], before.via.target[i], "undo puts it back");
+  await page.click("#hw-redo");
+  assert.deepEqual((await hw()).via.target[i], moved, "redo moves it again");
+});
+
+test("a click on the trajectory adds a via-point; Delete removes the selected one", async (t) => {
+  if (skipUnless(t, "transfer", "TransferSession")) return;
+  await chooseLetter("W");
+  const s = await hw();
+  const n = s.via.target.length;
+  // A trajectory sample a quarter of the way between the first two via-points.
+  const j = s.trajectory.t.findIndex((tt) => tt > s.via.times[0] + (s.via.times[1] - s.via.times[0]) / 4);
+  const [px, py] = s.trajectoryScreen[j];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.mouse.click(box.x + px, box.y + py);
+  const added = await hw();
+  assert.equal(added.via.target.length, n + 1);
+  assert.ok(added.selected >= 0);
+  await page.keyboard.press("Delete");
+  assert.equal((await hw()).via.target.length, n);
+});
+
+test("switching the method and K refits and redraws", async (t) => {
+  await chooseLetter("W");
+  await page.selectOption("#hw-k", "auto");
+  await page.waitForFunction(() => window.mktState.handwriting.kSetting === "auto");
+  let s = await hw();
+  assert.ok(s.bic.length > 3, "auto K shows the BIC curve over several K");
+  const best = s.bic.reduce((a, b) => (b.bic < a.bic ? b : a));
+  assert.equal(s.k, best.k, "auto picks the K of least BIC");
+  await page.selectOption("#hw-k", "6");
+  s = await hw();
+  assert.equal(s.k, 6);
+  await page.selectOption("#hw-k", "4");
+  if (!caps.transfer) {
+    t.diagnostic("method switching needs the TransferSession binding; K switching checked");
+    return;
+  }
+  for (const m of ["mkt-similarity", "direct", "affine", "mkt"]) {
+    await page.selectOption("#hw-method", m);
+    s = await hw();
+    assert.equal(s.method, m);
+    assert.ok(s.trajectory && s.trajectory.x.every(Number.isFinite), `${m} gives a trajectory`);
+  }
+  if (caps.compare) {
+    await page.check("#hw-overlay");
+    s = await hw();
+    assert.equal(s.overlay.length, 3, "the other three methods are overlaid");
+    assert.equal(s.metrics.length, 4, "metrics for each method");
+    await page.uncheck("#hw-overlay");
+  }
+});
+
+test("importing a file (JSON) fits its demos", async () => {
+  const letter = JSON.parse(await readFile(join(ROOT, "data", "letters", "Z.json"), "utf8"));
+  const doc = { name: "my-z", dt: null, demos: letter.demos.slice(0, 5) };
+  await page.setInputFiles("#hw-file", { name: "my-z.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
+  await page.waitForFunction(() => window.mktState.handwriting.source === "my-z.json");
+  const s = await hw();
+  assert.equal(s.demoCount, 5);
+  assert.equal(await visibleError("err-demos"), null);
+});
+
+test("a bad file shows an error beside the file control; the previous state stays; a good file recovers", async () => {
+  await chooseLetter("W");
+  const before = await hw();
+  await page.setInputFiles("#hw-file", { name: "broken.json", mimeType: "application/json", buffer: Buffer.from('{"demos": [ {"x": [[1, 2], [3') });
+  await page.waitForFunction(() => !document.getElementById("err-demos").hidden);
+  const msg = await visibleError("err-demos");
+  assert.match(msg, /broken\.json/, "the message names the file");
+  const during = await hw();
+  assert.equal(during.source, "letter W", "the letter stays loaded");
+  assert.equal(during.k, before.k);
+  assert.deepEqual(during.via, before.via, "the via-points are untouched");
+  // Too few samples: a demo of one point.
+  await page.setInputFiles("#hw-file", { name: "short.json", mimeType: "application/json", buffer: Buffer.from('{"demos": [{"x": [[1, 2]]}]}') });
+  await page.waitForFunction(() => /short\.json/.test(document.getElementById("err-demos").textContent));
+  assert.equal((await hw()).source, "letter W");
+  await chooseLetter("V");
+  assert.equal(await visibleError("err-demos"), null, "the error goes once a valid letter loads");
+  await chooseLetter("W");
+  assert.deepEqual(problems, [], "user errors are shown on the page, not as console errors");
+});
+
+test("drawing three demonstrations with the mouse and fitting them (DTW)", async () => {
+  await page.click("#hw-draw");
+  const box = await page.locator("#hw-canvas").boundingBox();
+  for (let d = 0; d < 3; d++) {
+    const x0 = box.x + 120 + 6 * d, y0 = box.y + 150 + 4 * d;
+    await page.mouse.move(x0, y0);
+    await page.mouse.down();
+    // A "V": down-right then up-right, at a slightly different pace each time.
+    const n = 30 + 8 * d;
+    for (let k = 1; k <= n; k++) {
+      const u = k / n;
+      const x = x0 + 300 * u;
+      const y = y0 + (u < 0.5 ? 2 * u : 2 - 2 * u) * 260;
+      await page.mouse.move(x, y);
+    }
+    await page.mouse.up();
+  }
+  assert.equal((await hw()).strokes, 3);
+  await page.click("#hw-fit-drawn");
+  await page.waitForFunction(() => /drawn/.test(window.mktState.handwriting.source || ""));
+  const s = await hw();
+  assert.equal(s.demoCount, 3);
+  assert.equal(s.dtw, true, "drawn demos are aligned by DTW");
+  assert.equal(s.drawing, false);
+  assert.ok(s.k >= 1);
+  await chooseLetter("W");
+});
+
+test("the drag update time (median over many drags) is measured and printed", async (t) => {
+  if (skipUnless(t, "transfer", "TransferSession")) return;
+  await chooseLetter("W");
+  const s = await hw();
+  const [sx, sy] = s.viaScreen[1];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  const start = s.dragTimesMs.length;
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 0; k < 200; k++) {
+    await page.mouse.move(box.x + sx + 30 * Math.sin(k / 10), box.y + sy + 30 * Math.cos(k / 13));
+    if (k % 4 === 3) await page.evaluate(() => new Promise(requestAnimationFrame));
+  }
+  await page.mouse.up();
+  const times = (await hw()).dragTimesMs.slice(start);
+  assert.ok(times.length >= 20, `got ${times.length} drag updates`);
+  console.log(`# drag update (setTarget + trajectory in WASM): median ${median(times).toFixed(3)} ms over ${times.length} updates, max ${Math.max(...times).toFixed(3)} ms`);
+  await page.click("#hw-reset");
+});
+
+test("exports download non-empty, parseable files", async (t) => {
+  if (skipUnless(t, "transfer", "TransferSession")) return;
+  await chooseLetter("W");
+  const kinds = [["model-json", "json"]];
+  if (caps.trajectoryExport) kinds.push(["traj-csv", "csv"], ["traj-json", "json"]);
+  if (caps.ur5Writing) kinds.push(["urscript", "script"], ["ros-json", "json"]);
+  for (const [kind, type] of kinds) {
+    const [dl] = await Promise.all([page.waitForEvent("download"), page.click(`#view-hw [data-export="${kind}"]`)]);
+    const text = await readFile(await dl.path(), "utf8");
+    assert.ok(text.length > 20, `${kind} is not empty`);
+    if (type === "json") JSON.parse(text);
+    if (type === "csv") {
+      const lines = text.trim().split(/\r?\n/);
+      assert.match(lines[0], /^t,x,y/);
+      assert.ok(lines.slice(1).every((l) => l.split(",").length === 3 && l.split(",").every((v) => Number.isFinite(Number(v)))));
+    }
+    if (type === "script") assert.match(text, /servoj|movej/);
+  }
+  t.diagnostic(`exported: ${kinds.map((k) => k[0]).join(", ")}`);
+});
+
+test("screenshots of the handwriting view are not blank (1280×800 and phone)", async () => {
+  await chooseLetter("W");
+  const shot = await screenshotColours(page, "handwriting-1280x800.png", browser.context);
+  console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
+  assert.ok(shot.colours > 200, `screenshot has ${shot.colours} colours`);
+  await mkdir(join(ROOT, "docs"), { recursive: true });
+  await copyFile(shot.path, join(ROOT, "docs", "screenshot-handwriting.png"));
+  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  try {
+    const { page: p, problems: pr } = await openPage(phone.context, server.url);
+    await waitReady(p);
+    const s = await screenshotColours(p, "handwriting-phone.png", phone.context);
+    console.log(`# ${s.path}: ${s.colours} distinct colours`);
+    assert.ok(s.colours > 200);
+    const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(overflow <= 0, `no horizontal scrolling on a phone (overflow ${overflow}px)`);
+    assert.deepEqual(pr, []);
+  } finally {
+    await phone.close();
+  }
+});
+
+test("the pick-and-place view animates the UR5 along its joint path", async (t) => {
+  await page.click("#tab-pp");
+  assert.equal((await state(page)).view, "pp");
+  if (skipUnless(t, "ur5", "UR5 (ur5LinkFrames, ur5PickPlacePath, fitDemosToWorkspace)")) {
+    await page.click("#tab-hw");
+    return;
+  }
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  const s0 = await pp();
+  assert.equal(s0.picks.length, 3);
+  assert.equal(s0.places.length, 3);
+  await page.click("#pp-play");
+  await page.waitForTimeout(700);
+  const s1 = await pp();
+  assert.ok(s1.time > 0, "time advances while playing");
+  assert.ok(s1.frameUpdates > s0.frameUpdates + 5, "the arm is redrawn from WASM FK on each frame");
+  assert.notDeepEqual(s1.q, s0.q, "the joints move");
+  await page.click("#pp-play");
+  assert.equal((await pp()).playing, false);
+  await page.locator("#pp-scrub").fill("500");
+  const s2 = await pp();
+  assert.ok(Math.abs(s2.time - s2.duration / 2) < 0.05 * s2.duration + 0.05, "scrubbing seeks");
+  await page.check("#pp-all");
+  assert.equal((await pp()).allPairs, 9, "every pick→place pair at once");
+  const shot = await screenshotColours(page, "pickplace-1280x800.png", browser.context);
+  console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
+  assert.ok(shot.colours > 200);
+  await copyFile(shot.path, join(ROOT, "docs", "screenshot-pickplace.png"));
+  await page.uncheck("#pp-all");
+  assert.deepEqual(problems, []);
+  await page.click("#tab-hw");
+});
