@@ -220,3 +220,157 @@ impl AppModel {
         self.model.to_json()
     }
 }
+
+// ---------------------------------------------------------------------------------------- UR5
+
+use crate::demos::RawDemo;
+use crate::kinematics::export::{ros_json, urscript, RosOptions, UrScriptOptions};
+use crate::kinematics::task::fit_translation;
+use crate::kinematics::{link_frames, plan_path, AddApproach, JointPath, MotionParams, Phase, PickPlaceParams, Placement, Pose, Robot, Task, TaskParams};
+
+fn robot_named(name: &str) -> Result<Robot, JsError> {
+    Robot::by_name(name).ok_or_else(|| js_err(format!("unknown robot `{name}`; use `ur5` or `ur5e`")))
+}
+
+fn six(q: &[f64]) -> Result<[f64; 6], JsError> {
+    let q: [f64; 6] = q.try_into().map_err(|_| js_err(format!("q has {} values; give the 6 joint angles in radians", q.len())))?;
+    if q.iter().any(|v| !v.is_finite()) {
+        return Err(js_err("q holds a value that is not a finite number"));
+    }
+    Ok(q)
+}
+
+/// Link frames at joint angles `q` (6, rad): 7 row-major 4×4 matrices (base, then the frames of
+/// joints 1–6; the last is the flange), flattened to 112 values.
+#[wasm_bindgen(js_name = appUr5LinkFrames)]
+pub fn app_ur5_link_frames(robot: &str, q: &[f64]) -> Result<Vec<f64>, JsError> {
+    let frames = link_frames(&robot_named(robot)?.dh, &six(q)?);
+    Ok(frames.iter().flat_map(|f| f.to_rows().into_iter().flatten()).collect())
+}
+
+/// The 3D demos translated into the robot's comfortable box (UR5.md §9.2, the core's fit
+/// translation over every demo point); times unchanged.
+#[wasm_bindgen(js_name = appFitDemosToWorkspace)]
+pub fn app_fit_demos_to_workspace(demos: &AppDemoSet, robot: &str) -> Result<AppDemoSet, JsError> {
+    robot_named(robot)?;
+    let set = &demos.0;
+    if set.dim() != 3 {
+        return Err(js_err(format!("pick-and-place needs 3D demonstrations; these have {} axes", set.dim())));
+    }
+    let points: Vec<nalgebra::Vector3<f64>> =
+        set.demos().iter().flat_map(|d| d.x.row_iter().map(|r| nalgebra::Vector3::new(r[0], r[1], r[2])).collect::<Vec<_>>()).collect();
+    let (shift, _outside) = fit_translation(&points);
+    let raw = set
+        .demos()
+        .iter()
+        .map(|d| RawDemo { t: Some(d.t.clone()), x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect() })
+        .collect();
+    DemoSet::new(set.name.clone(), set.dt, raw).map(AppDemoSet).map_err(js_err)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PathOptions {
+    robot: String,
+    #[serde(default)]
+    tool_length: Option<f64>,
+    #[serde(default)]
+    pick: Option<[f64; 3]>,
+    #[serde(default)]
+    place: Option<[f64; 3]>,
+}
+
+fn plan(t: &[f64], x: &[f64], options: JsValue, pick_place: bool) -> Result<AppJointPath, JsError> {
+    let o: PathOptions = serde_wasm_bindgen::from_value(options).map_err(|e| js_err(format!("path options: {e}")))?;
+    let robot = robot_named(&o.robot)?;
+    let mut task = if pick_place { TaskParams::pick_place() } else { TaskParams::writing() };
+    if let Some(l) = o.tool_length {
+        task.tcp = Pose::from_translation(0.0, 0.0, l);
+    }
+    if pick_place {
+        // The trajectory is already in the base frame (see appFitDemosToWorkspace).
+        let p = PickPlaceParams { placement: Placement::AsIs, pick: o.pick, place: o.place, add_approach: AddApproach::Auto, ..PickPlaceParams::default() };
+        task.task = Task::PickPlace(p);
+    }
+    let path = plan_path(&robot, &task, &MotionParams::default(), t, x).map_err(js_err)?;
+    Ok(AppJointPath(path))
+}
+
+/// Joint path for a 3D trajectory in the base frame (n times, n × 3 positions): approach,
+/// grasp, the path, release, retreat. `options`: `{robot, tool_length?, pick?, place?}`.
+#[wasm_bindgen(js_name = appUr5PickPlacePath)]
+pub fn app_ur5_pick_place_path(t: &[f64], x: &[f64], options: JsValue) -> Result<AppJointPath, JsError> {
+    plan(t, x, options, true)
+}
+
+/// Joint path writing a 2D trajectory (n × 2) on the default plane (UR5.md §9.1).
+#[wasm_bindgen(js_name = appUr5WritingPath)]
+pub fn app_ur5_writing_path(t: &[f64], x: &[f64], options: JsValue) -> Result<AppJointPath, JsError> {
+    plan(t, x, options, false)
+}
+
+/// A planned UR5 joint path.
+#[wasm_bindgen(js_name = AppJointPath)]
+#[derive(Debug)]
+pub struct AppJointPath(JointPath);
+
+#[derive(Serialize)]
+struct WarningOut {
+    t: f64,
+    t_end: f64,
+    kind: &'static str,
+    message: String,
+}
+
+#[derive(Serialize)]
+struct EventsOut {
+    grasp: Option<f64>,
+    release: Option<f64>,
+}
+
+#[wasm_bindgen(js_class = AppJointPath)]
+impl AppJointPath {
+    /// Sample times (s), n.
+    pub fn times(&self) -> Vec<f64> {
+        self.0.t.clone()
+    }
+
+    /// Joint angles (rad), n × 6.
+    pub fn joints(&self) -> Vec<f64> {
+        self.0.q.iter().flatten().copied().collect()
+    }
+
+    /// `[{t, t_end, kind, message}]`.
+    pub fn warnings(&self) -> Result<JsValue, JsError> {
+        let w: Vec<WarningOut> = self
+            .0
+            .warnings
+            .iter()
+            .map(|w| WarningOut { t: w.t_start, t_end: w.t_end, kind: w.singularity.map_or("path", |s| s.name()), message: w.message.clone() })
+            .collect();
+        serde_wasm_bindgen::to_value(&w).map_err(js_err)
+    }
+
+    /// The uniform slow-down applied (≥ 1).
+    #[wasm_bindgen(js_name = timeScale)]
+    pub fn time_scale(&self) -> f64 {
+        self.0.time_scale
+    }
+
+    /// `{grasp, release}`: the end of the grasp wait and the start of the release wait (s).
+    pub fn events(&self) -> Result<JsValue, JsError> {
+        let p = &self.0;
+        let grasp = p.phase.iter().rposition(|ph| *ph == Phase::Grasp).map(|i| p.t[i]);
+        let release = p.phase.iter().position(|ph| *ph == Phase::Release).map(|i| p.t[i]);
+        serde_wasm_bindgen::to_value(&EventsOut { grasp, release }).map_err(js_err)
+    }
+
+    /// The path as `urscript` or `ros-json`.
+    pub fn export(&self, format: &str) -> Result<String, JsError> {
+        match format {
+            "urscript" => urscript(&self.0, &UrScriptOptions::default()).map_err(js_err),
+            "ros-json" => ros_json(&self.0, &RosOptions::default()).map_err(js_err),
+            other => Err(js_err(format!("unknown export format `{other}`; use `urscript` or `ros-json`"))),
+        }
+    }
+}

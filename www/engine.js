@@ -221,6 +221,7 @@ function pathView(p) {
     q: p.joints(),
     warnings: p.warnings(),
     timeScale: p.timeScale ? p.timeScale() : 1,
+    events: typeof p.events === "function" ? p.events() : null,
     free: () => p.free(),
   };
 }

@@ -135,7 +135,10 @@ export class PickPlaceView {
       s.session = this.engine.session(s.fit, { method: s.method, sourceVia: [s.source.start, s.source.end], sourceViaTimes: s.source.times });
       clearError("err-pp-task");
     } catch (e) {
-      showError("err-pp-task", messageOf(e));
+      // Without a transfer the arm still runs the source reproduction (GMR from WASM).
+      showError("err-pp-task", `${messageOf(e)}\nShowing the source motion (demo start → end) until then.`);
+      s.traj = s.fit.repro.x;
+      s.trajT = s.fit.repro.t;
     }
     this.updateTransfer();
     this.computeAll();
@@ -194,8 +197,9 @@ export class PickPlaceView {
     s.path?.free?.();
     s.path = null;
     try {
-      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tool_length: TOOL_LENGTH, pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] });
-      clearError("err-pp-task");
+      const ends = s.session ? { pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] } : {};
+      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tool_length: TOOL_LENGTH, ...ends });
+      if (s.session) clearError("err-pp-task");
     } catch (e) {
       showError("err-pp-task", `Joint path: ${messageOf(e)}`);
     }

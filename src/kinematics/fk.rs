@@ -40,19 +40,27 @@ pub fn fk(dh: &DhParams, q: &[f64; 6]) -> Pose {
 /// The base → flange pose as the product of the six DH link transforms (slow; a reference
 /// for tests and for checking [`fk`]).
 pub fn fk_dh_product(dh: &DhParams, q: &[f64; 6]) -> Pose {
+    link_frames(dh, q)[6]
+}
+
+/// Every partial DH product: frame 0 is the base, frame i (1..=6) is A_1 ⋯ A_i, the frame whose
+/// z axis is joint i+1's axis; frame 6 is the flange. Used to draw the arm link by link.
+pub fn link_frames(dh: &DhParams, q: &[f64; 6]) -> [Pose; 7] {
     use std::f64::consts::FRAC_PI_2;
     let a = [0.0, dh.a2, dh.a3, 0.0, 0.0, 0.0];
     let d = [dh.d1, 0.0, 0.0, dh.d4, dh.d5, dh.d6];
     let alpha = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
-    (0..6).fold(Pose::IDENTITY, |acc, i| {
+    let mut frames = [Pose::IDENTITY; 7];
+    for i in 0..6 {
         // A_i = Rz(q_i) · Tz(d_i) · Tx(a_i) · Rx(α_i)
         let rz = super::robot::rot_z(q[i]);
         let link = Pose {
             rotation: rz * super::robot::rot_x(alpha[i]),
             translation: rz * Vector3::new(a[i], 0.0, 0.0) + Vector3::new(0.0, 0.0, d[i]),
         };
-        acc.then(&link)
-    })
+        frames[i + 1] = frames[i].then(&link);
+    }
+    frames
 }
 
 #[cfg(test)]
@@ -80,6 +88,21 @@ mod tests {
                 }
                 assert!(fk(&robot.dh, &q).max_abs_diff(&fk_dh_product(&robot.dh, &q)) < 1e-12);
             }
+        }
+    }
+
+    #[test]
+    fn link_frames_start_at_the_base_and_place_the_shoulder_at_d1() {
+        for robot in crate::kinematics::ROBOTS {
+            let q = [0.3, -1.2, 1.9, -2.2, -1.5707963, 0.4];
+            let f = link_frames(&robot.dh, &q);
+            assert!(f[0].max_abs_diff(&Pose::IDENTITY) < 1e-15);
+            // Joint 2 sits on the base axis at height d1, whatever q1 is.
+            assert!((f[1].translation - Vector3::new(0.0, 0.0, robot.dh.d1)).amax() < 1e-12);
+            // The upper arm is |a2| long and the forearm |a3|.
+            assert!(((f[2].translation - f[1].translation).norm() - robot.dh.a2.abs()).abs() < 1e-12);
+            assert!(((f[3].translation - f[2].translation).norm() - robot.dh.a3.abs()).abs() < 1e-12);
+            assert!(f[6].max_abs_diff(&fk(&robot.dh, &q)) < 1e-12);
         }
     }
 }

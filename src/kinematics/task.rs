@@ -606,7 +606,7 @@ pub const FIT_HEIGHT: [f64; 2] = [0.00, 0.30];
 /// by 0.025 m, direction by 5°); ties go to the direction nearest the default writing plane's
 /// (in front of the home posture), then to the middle radius. Returns it with the number of
 /// points left outside.
-fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) {
+pub(crate) fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) {
     let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
     for p in points {
         lo = lo.inf(p);
