@@ -13,6 +13,9 @@ const SAMPLES = 200;
 const PICK_OFFSETS = [[0, 0, 0], [0.08, 0.16, 0], [-0.1, -0.12, 0]];
 const PLACE_OFFSETS = [[0, 0, 0], [0.1, -0.14, 0], [-0.08, 0.12, 0.05]];
 const HIT_PX = 14;
+// Components for the 3D demos: enough for the lift, carry and descent (Case 2 between pick and
+// place); BIC over 2..15 in the browser takes seconds for little gain here.
+const PP_K = 6;
 
 export class PickPlaceView {
   constructor(engine, { onState } = {}) {
@@ -97,7 +100,7 @@ export class PickPlaceView {
       const raw = this.engine.importDemos(`${name}.json`, new Uint8Array(await res.arrayBuffer()));
       demos = this.engine.fitToWorkspace(raw, s.robot);
       raw.free?.();
-      fit = this.engine.fit(demos, { k: "auto", dtw: false, samples: SAMPLES });
+      fit = this.engine.fit(demos, { k: PP_K, dtw: false, samples: SAMPLES });
     } catch (e) {
       demos?.free?.();
       showError("err-pp-task", `${name}: ${messageOf(e)}`);
@@ -118,7 +121,7 @@ export class PickPlaceView {
     s.picks = PICK_OFFSETS.map((o) => start.map((v, i) => round3(v + o[i])));
     s.places = PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
     s.pair = [1, 1];
-    $("pp-info").textContent = `${demos.demos.length} demos mapped into the ${s.robot.toUpperCase()} workspace · K = ${fit.k} (BIC)`;
+    $("pp-info").textContent = `${demos.demos.length} demos mapped into the ${s.robot.toUpperCase()} workspace · K = ${fit.k}`;
     this.fillLocations();
     this.fillPairSelects();
     this.rebuildSession();
@@ -435,7 +438,6 @@ export class PickPlaceView {
       const t = w.t ?? w.time;
       items.push({ text: `t = ${fmt(t, 2)} s: ${w.message || w.kind}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(t - (s.path.t[0] || 0)); } });
     }
-    if (s.path && s.path.timeScale > 1.0001) items.push({ text: `Slowed down ×${fmt(s.path.timeScale, 2)} to stay within joint speed and acceleration limits.` });
     warningsList($("pp-warnings"), items, s.path ? "Reachable, within joint limits and speeds." : "");
   }
 

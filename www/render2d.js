@@ -317,7 +317,13 @@ export function drawInk(ctx, strokes, current) {
 export function drawCallout(ctx, px, py, text, colour = "#b42318") {
   ctx.save();
   ctx.font = "12px system-ui, sans-serif";
-  const w = Math.min(320, ctx.measureText(text).width + 12);
+  const maxW = Math.min(340, ctx.canvas.clientWidth - 16);
+  if (ctx.measureText(text).width + 12 > maxW) {
+    let body = text;
+    while (body.length > 4 && ctx.measureText(body + "…").width + 12 > maxW) body = body.slice(0, -1);
+    text = body.trimEnd() + "…";
+  }
+  const w = Math.min(maxW, ctx.measureText(text).width + 12);
   const x = Math.min(Math.max(4, px + 12), ctx.canvas.clientWidth - w - 4);
   const y = Math.max(4, py - 30);
   ctx.fillStyle = "rgba(255,255,255,0.95)";
@@ -326,6 +332,6 @@ export function drawCallout(ctx, px, py, text, colour = "#b42318") {
   ctx.fillRect(x, y, w, 20);
   ctx.strokeRect(x + 0.5, y + 0.5, w - 1, 19);
   ctx.fillStyle = colour;
-  ctx.fillText(text, x + 6, y + 14, w - 12);
+  ctx.fillText(text, x + 6, y + 14);
   ctx.restore();
 }

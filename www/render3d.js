@@ -19,7 +19,7 @@ const JOINT = "#3d6fb6";
 const JOINT_HI = "#7fa6dd";
 
 export class OrbitCamera {
-  constructor({ target = [-0.35, 0, 0.15], azimuth = -2.2, elevation = 0.5, distance = 1.9, fov = 0.8 } = {}) {
+  constructor({ target = [-0.3, -0.1, 0.2], azimuth = -2.35, elevation = 0.55, distance = 2.3, fov = 0.75 } = {}) {
     this.target = target;
     this.azimuth = azimuth;
     this.elevation = elevation;
@@ -270,12 +270,12 @@ function armItems(ctx, cam, arm, items) {
   // Base pedestal.
   seg(F[0].p, add(F[0].p, mul(F[0].z, 0.06)), 0.15, "#8d96a3", "#b7bec8");
   // Links between the joint frames.
-  for (let i = 0; i < 6; i++) seg(F[i].p, F[i + 1].p, i === 0 ? 0.1 : i < 3 ? 0.085 : 0.07, LINK, LINK_HI);
+  for (let i = 0; i < 6; i++) seg(F[i].p, F[i + 1].p, i === 0 ? 0.08 : i < 3 ? 0.065 : 0.055, LINK, LINK_HI);
   // Joint housings: joint i+1 turns about z_i at frame i's origin.
   for (let i = 0; i < 6; i++) {
-    const half = i < 3 ? 0.07 : 0.05;
+    const half = i < 3 ? 0.06 : 0.045;
     const c = F[i].p;
-    seg(add(c, mul(F[i].z, -half)), add(c, mul(F[i].z, half)), i < 3 ? 0.11 : 0.085, JOINT, JOINT_HI);
+    seg(add(c, mul(F[i].z, -half)), add(c, mul(F[i].z, half)), i < 3 ? 0.09 : 0.07, JOINT, JOINT_HI);
   }
   // Tool: along the flange's z, a body and two fingers.
   const fl = F[6];

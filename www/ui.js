@@ -159,6 +159,7 @@ function extent(values) {
 
 function shortNum(v) {
   const a = Math.abs(v);
+  if (a < 1e-9) return "0";
   if (a >= 1e4 || (a < 1e-2 && a !== 0)) return v.toExponential(0);
   if (a >= 100) return v.toFixed(0);
   if (a >= 10) return v.toFixed(1);
