@@ -9,6 +9,7 @@ use crate::gmm::FitError;
 use crate::import::ImportError;
 use crate::kinematics::KinematicsError;
 use crate::model::ModelError;
+use crate::transfer::TransferError;
 
 /// Any error of the MKT-GMM pipeline.
 #[derive(Debug, thiserror::Error)]
@@ -29,6 +30,9 @@ pub enum Error {
     /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// A transfer task that does not fit the model, or an empty segment.
+    #[error(transparent)]
+    Transfer(#[from] TransferError),
 }
 
 /// `Result` with the crate's [`Error`].
