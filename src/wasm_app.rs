@@ -374,3 +374,180 @@ impl AppJointPath {
         }
     }
 }
+
+// ----------------------------------------------------------------------------------- transfer
+
+use crate::gmr::TrajectoryJson;
+use crate::transfer::case2::junction_time;
+use crate::transfer::{transfer_with, InteractiveTransfer, Method, Task as TransferTask, TransferResult};
+
+#[wasm_bindgen(js_class = AppModel)]
+impl AppModel {
+    /// Junction times τ_k (Eq. 11) of each adjacent pair of components, K − 1 values in time
+    /// order (the core's fallback time where no root lies between the two means).
+    #[wasm_bindgen(js_name = junctionTimes)]
+    pub fn junction_times(&self) -> Vec<f64> {
+        let k = self.model.gmm.n_components();
+        let mut beta = vec![0.0; k];
+        (0..k.saturating_sub(1)).map(|j| junction_time(&self.model.gmm, &self.gmr, j, &mut beta).unwrap_or_else(|t| t)).collect()
+    }
+}
+
+fn task_from(value: JsValue) -> Result<TransferTask, JsError> {
+    serde_wasm_bindgen::from_value(value).map_err(|e| js_err(format!("transfer task: {e}")))
+}
+
+/// The interactive transfer: set target via-points one by one, read the trajectory per frame.
+#[wasm_bindgen(js_name = AppTransferSession)]
+#[derive(Debug)]
+pub struct AppTransferSession {
+    inner: InteractiveTransfer,
+    time_range: (f64, f64),
+    alignment: AlignParams,
+    out: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct ResultOut {
+    trajectory: ReproOut,
+    beta: Vec<f64>,
+    junction_times: Vec<f64>,
+    pseudo_via: crate::transfer::TimedPoints,
+    knowledge: Vec<crate::transfer::Knowledge>,
+    metrics: crate::transfer::metrics::Metrics,
+    warnings: Vec<WarningText>,
+}
+
+#[derive(Serialize)]
+struct ReproOut {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    covariance: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct WarningText {
+    message: String,
+}
+
+fn repro_out(r: &crate::gmr::Reproduction) -> ReproOut {
+    ReproOut { t: r.t.clone(), x: row_major(&r.mean), covariance: r.covariance.iter().flat_map(row_major).collect() }
+}
+
+fn warnings_out(r: &TransferResult) -> Vec<WarningText> {
+    r.warnings.iter().map(|w| WarningText { message: w.message() }).collect()
+}
+
+#[wasm_bindgen(js_class = AppTransferSession)]
+impl AppTransferSession {
+    /// `task`: the transfer task object (`{method, samples, source_via, source_via_times?,
+    /// target_via}`, as `mkt transfer`'s task.json).
+    #[wasm_bindgen(constructor)]
+    pub fn new(model: &AppModel, task: JsValue) -> Result<AppTransferSession, JsError> {
+        let task = task_from(task)?;
+        let inner = InteractiveTransfer::new(&model.model, &task).map_err(js_err)?;
+        let out = vec![0.0; inner.n_samples() * inner.dim()];
+        Ok(Self { inner, time_range: model.model.time_range, alignment: model.model.alignment, out })
+    }
+
+    /// Times of the real via-points.
+    #[wasm_bindgen(js_name = viaTimes)]
+    pub fn via_times(&self) -> Vec<f64> {
+        self.inner.via_times().to_vec()
+    }
+
+    /// The output time grid (n).
+    pub fn times(&self) -> Vec<f64> {
+        self.inner.times().to_vec()
+    }
+
+    /// Moves target via-point `index` to `position` (D values).
+    #[wasm_bindgen(js_name = setTarget)]
+    pub fn set_target(&mut self, index: usize, position: &[f64]) -> Result<(), JsError> {
+        self.inner.set_target(index, position).map_err(js_err)
+    }
+
+    /// The target GMR mean on the grid, n × D row-major (the per-frame read).
+    pub fn trajectory(&mut self) -> Result<Float64Array, JsError> {
+        self.inner.trajectory_into(&mut self.out).map_err(js_err)?;
+        Ok(Float64Array::from(self.out.as_slice()))
+    }
+
+    /// Everything for the panels: trajectory with covariance, β (n × K), junction times,
+    /// pseudo via-points, knowledge, metrics, warnings.
+    pub fn result(&self) -> Result<JsValue, JsError> {
+        let r = self.inner.result().map_err(js_err)?;
+        let gmr = Gmr::new(&r.target);
+        let k = r.target.n_components();
+        let mut beta = vec![0.0; k];
+        let junction_times = (0..k.saturating_sub(1)).map(|j| junction_time(&r.target, &gmr, j, &mut beta).unwrap_or_else(|t| t)).collect();
+        let out = ResultOut {
+            trajectory: repro_out(&r.target_trajectory),
+            beta: row_major(&r.target_trajectory.beta),
+            junction_times,
+            pseudo_via: r.target_pseudo_via.clone(),
+            knowledge: r.knowledge.clone(),
+            metrics: r.metrics,
+            warnings: warnings_out(&r),
+        };
+        serde_wasm_bindgen::to_value(&out).map_err(js_err)
+    }
+
+    /// The target model as model JSON.
+    #[wasm_bindgen(js_name = modelJson)]
+    pub fn model_json(&self) -> Result<String, JsError> {
+        let r = self.inner.result().map_err(js_err)?;
+        Ok(Model { gmm: r.target, time_range: self.time_range, alignment: self.alignment, fit: None }.to_json())
+    }
+}
+
+#[derive(Serialize)]
+struct CompareRow {
+    method: &'static str,
+    trajectory: ReproOut,
+    metrics: crate::transfer::metrics::Metrics,
+    warnings: Vec<WarningText>,
+}
+
+/// Every method on the same task: `[{method, trajectory: {t, x, covariance}, metrics, warnings}]`
+/// (`metrics.time_ms` measured here, around each core call).
+#[wasm_bindgen(js_name = appCompareMethods)]
+pub fn app_compare_methods(model: &AppModel, task: JsValue) -> Result<JsValue, JsError> {
+    let task = task_from(task)?;
+    let mut rows = Vec::with_capacity(Method::ALL.len());
+    for method in Method::ALL {
+        let start = js_sys::Date::now();
+        let r = transfer_with(&model.model, &task, method).map_err(js_err)?;
+        let mut metrics = r.metrics;
+        metrics.time_ms = js_sys::Date::now() - start;
+        rows.push(CompareRow { method: method.name(), trajectory: repro_out(&r.target_trajectory), metrics, warnings: warnings_out(&r) });
+    }
+    serde_wasm_bindgen::to_value(&rows).map_err(js_err)
+}
+
+fn trajectory_json(t: &[f64], x: &[f64], dim: usize, covariance: Option<Vec<f64>>) -> Result<TrajectoryJson, JsError> {
+    if dim == 0 || x.len() != t.len() * dim {
+        return Err(js_err(format!("trajectory: {} positions do not match {} times × {dim} axes", x.len(), t.len())));
+    }
+    let covariance = covariance.map(|c| c.chunks(dim * dim).map(|m| m.chunks(dim).map(<[f64]>::to_vec).collect()).collect());
+    Ok(TrajectoryJson { t: t.to_vec(), x: x.chunks(dim).map(<[f64]>::to_vec).collect(), covariance, beta: None })
+}
+
+/// A trajectory as the core's trajectory JSON (`{t, x, covariance?}`).
+#[wasm_bindgen(js_name = appTrajectoryJson)]
+pub fn app_trajectory_json(t: &[f64], x: &[f64], dim: usize, covariance: Option<Vec<f64>>) -> Result<String, JsError> {
+    serde_json::to_string_pretty(&trajectory_json(t, x, dim, covariance)?).map_err(js_err)
+}
+
+/// A trajectory as CSV, header `t,x,y[,z]`, one row per sample.
+#[wasm_bindgen(js_name = appTrajectoryCsv)]
+pub fn app_trajectory_csv(t: &[f64], x: &[f64], dim: usize) -> Result<String, JsError> {
+    let traj = trajectory_json(t, x, dim, None)?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let header: Vec<&str> = std::iter::once("t").chain(["x", "y", "z"].into_iter().take(dim)).collect();
+    w.write_record(&header).map_err(js_err)?;
+    for (ti, xi) in traj.t.iter().zip(&traj.x) {
+        w.write_record(std::iter::once(ti).chain(xi).map(|v| v.to_string())).map_err(js_err)?;
+    }
+    String::from_utf8(w.into_inner().map_err(js_err)?).map_err(js_err)
+}

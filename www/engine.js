@@ -34,7 +34,7 @@ function capabilities() {
   return {
     fit: has("fit") && has("importDemos"),
     junctions: typeof (W.Model || W.AppModel)?.prototype?.junctionTimes === "function",
-    transfer: typeof W.TransferSession === "function",
+    transfer: typeof (W.TransferSession || W.AppTransferSession) === "function",
     compare: has("compareMethods"),
     trajectoryExport: has("trajectoryCsv") && has("trajectoryJson"),
     ur5: has("ur5LinkFrames") && has("ur5PickPlacePath") && has("fitDemosToWorkspace"),
@@ -109,14 +109,11 @@ function makeEngine() {
 
     /** The interactive transfer for one method: cheap setTarget/trajectory per frame. */
     session(fit, { method, sourceVia, sourceViaTimes }) {
-      const Ctor = W.TransferSession;
+      const Ctor = W.TransferSession || W.AppTransferSession;
       if (typeof Ctor !== "function") need("TransferSession");
-      const h = new Ctor(fit.handle, {
-        method,
-        source_via: sourceVia,
-        source_via_times: sourceViaTimes || undefined,
-        samples: fit.repro.t.length,
-      });
+      const task = { method, samples: fit.repro.t.length, source_via: sourceVia, target_via: sourceVia };
+      if (sourceViaTimes) task.source_via_times = sourceViaTimes;
+      const h = new Ctor(fit.handle, task);
       const d = fit.dim;
       const scratch = new Float64Array(d);
       return {
@@ -131,12 +128,12 @@ function makeEngine() {
         result() {
           const r = h.result();
           return {
-            t: r.trajectory.t,
-            x: r.trajectory.x,
-            cov: r.trajectory.covariance,
-            beta: r.beta,
-            junctionTimes: r.junction_times,
-            pseudo: r.pseudo_via ? f64(r.pseudo_via.x.flat()) : null,
+            t: f64(r.trajectory.t),
+            x: f64(r.trajectory.x),
+            cov: f64(r.trajectory.covariance),
+            beta: f64(r.beta),
+            junctionTimes: Array.from(r.junction_times || []),
+            pseudo: r.pseudo_via && r.pseudo_via.x.length ? f64(r.pseudo_via.x.flat()) : null,
             knowledge: r.knowledge,
             metrics: r.metrics,
             warnings: r.warnings,
@@ -150,8 +147,10 @@ function makeEngine() {
 
     /** Every method on the same task: [{method, x, metrics}]. */
     compare(fit, { sourceVia, sourceViaTimes, targetVia }) {
-      const rows = need("compareMethods")(fit.handle, { source_via: sourceVia, source_via_times: sourceViaTimes, target_via: targetVia, samples: fit.repro.t.length });
-      return rows.map((r) => ({ method: r.method, x: r.trajectory ? f64(r.trajectory.x.flat ? r.trajectory.x.flat() : r.trajectory.x) : null, metrics: r.metrics }));
+      const task = { samples: fit.repro.t.length, source_via: sourceVia, target_via: targetVia };
+      if (sourceViaTimes) task.source_via_times = sourceViaTimes;
+      const rows = need("compareMethods")(fit.handle, task);
+      return rows.map((r) => ({ method: r.method, x: r.trajectory ? f64(r.trajectory.x) : null, metrics: r.metrics }));
     },
 
     trajectoryCsv(traj) {

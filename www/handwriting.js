@@ -640,10 +640,11 @@ export class HandwritingView {
     const kn = r && r.knowledge ? r.knowledge : [];
     fillTable(
       $("hw-knowledge"),
-      ["k", "η", "λ<sup>f</sup> x, y", "λ<sup>b</sup> x, y", "A<sub>k</sub> (γ x, y)"],
+      ["k", "seg.", "η", "λ<sup>f</sup> x, y", "λ<sup>b</sup> x, y", "A<sub>k</sub> diag"],
       kn.map((q, k) => [
-        { html: `${swatch(k)}${k + 1}` },
-        fmt(q.eta),
+        { html: `${swatch(q.component ?? k)}${(q.component ?? k) + 1}` },
+        q.segment !== undefined ? `${q.segment + 1}${q.case ? ` (${String(q.case).replace(/^Case/, "C")})` : ""}` : "–",
+        Array.isArray(q.eta) ? q.eta.map((v) => fmt(v, 2)).join(", ") : fmt(q.eta),
         pair(q.lambda_f),
         pair(q.lambda_b),
         q.a ? pair(diagOf(q.a)) : "–",
