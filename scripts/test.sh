@@ -5,3 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo test --all-targets
+# The browser app in headless Chromium (builds pkg/ first; tests/browser/).
+scripts/test-browser.sh

@@ -609,8 +609,15 @@ export class HandwritingView {
         points: bic.map((b) => ({ x: b.k, y: b.bic, colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
         xLabel: "K",
       });
-    } else {
-      linePlot($("hw-bic"), { xLabel: `K = ${fit.k} given: choose "auto" to see the BIC curve` });
+    }
+    if (bic.length < 2) {
+      const c = $("hw-bic");
+      const ctx = R.fitCanvas(c);
+      ctx.clearRect(0, 0, c.clientWidth, c.clientHeight);
+      ctx.fillStyle = "#6b7580";
+      ctx.font = "12px system-ui, sans-serif";
+      ctx.textAlign = "center";
+      ctx.fillText(`K = ${fit.k} is fixed: choose K = auto for the BIC curve`, c.clientWidth / 2, c.clientHeight / 2);
     }
     // β_k(t) with the junction times.
     const r = s.result;
@@ -629,13 +636,14 @@ export class HandwritingView {
     // Metrics for every method.
     const rows = (s.compare || (r ? [{ method: s.method, metrics: r.metrics }] : [])).map((c) => [
       c.method,
-      fmt(c.metrics?.via_error_mean),
-      fmt(c.metrics?.via_error_max),
-      fmt(c.metrics?.shape_distance),
-      fmt(c.metrics?.jerk),
+      sig(c.metrics?.via_error_mean),
+      sig(c.metrics?.via_error_max),
+      sig(c.metrics?.shape_distance),
+      sig(c.metrics?.jerk),
+      c.metrics?.time_ms !== undefined ? fmt(c.metrics.time_ms, 1) : "–",
     ]);
     const cur = rows.findIndex((row) => row[0] === s.method);
-    fillTable($("hw-metrics"), ["method", "via err<br>mean", "via err<br>max", "shape<br>dist.", "jerk"], rows, { currentRow: cur });
+    fillTable($("hw-metrics"), ["method", "via err<br>mean", "via err<br>max", "shape<br>dist.", "jerk", "ms"], rows, { currentRow: cur });
     // Motion knowledge (paper Tables 3–5).
     const kn = r && r.knowledge ? r.knowledge : [];
     fillTable(
@@ -643,7 +651,7 @@ export class HandwritingView {
       ["k", "seg.", "η", "λ<sup>f</sup> x, y", "λ<sup>b</sup> x, y", "A<sub>k</sub> diag"],
       kn.map((q, k) => [
         { html: `${swatch(q.component ?? k)}${(q.component ?? k) + 1}` },
-        q.segment !== undefined ? `${q.segment + 1}${q.case ? ` (${String(q.case).replace(/^Case/, "C")})` : ""}` : "–",
+        q.segment !== undefined ? `${q.segment + 1} · ${caseName(q.case)}` : "–",
         Array.isArray(q.eta) ? q.eta.map((v) => fmt(v, 2)).join(", ") : fmt(q.eta),
         pair(q.lambda_f),
         pair(q.lambda_b),
@@ -753,9 +761,23 @@ export class HandwritingView {
   }
 }
 
+/** The core's `Case` (serialised "One" / "Two") as the paper's "Case 1" / "Case 2". */
+function caseName(c) {
+  return { One: "C1", Two: "C2" }[c] || String(c ?? "");
+}
+
 function pair(v) {
   if (!v) return "–";
   return Array.from(v).map((x) => fmt(x, 2)).join(", ");
+}
+
+/** Two significant digits, compact (metrics span 1e-15 to 1e3). */
+function sig(v) {
+  if (v === null || v === undefined || !Number.isFinite(v)) return "–";
+  const a = Math.abs(v);
+  if (a < 5e-13) return "0";
+  if (a < 0.01 || a >= 1e4) return v.toExponential(1).replace("e-", "e−");
+  return v.toPrecision(2);
 }
 
 function diagOf(a) {

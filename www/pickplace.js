@@ -122,6 +122,11 @@ export class PickPlaceView {
     s.places = PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
     s.pair = [1, 1];
     $("pp-info").textContent = `${demos.demos.length} demos mapped into the ${s.robot.toUpperCase()} workspace · K = ${fit.k}`;
+    const all = [...s.picks, ...s.places];
+    this.cam.target = [0, 1, 2].map((j) => all.reduce((a, p) => a + p[j], 0) / all.length);
+    this.cam.target[2] = Math.max(0.1, this.cam.target[2]);
+    this.cam.distance = 1.7;
+    this.cam.update();
     this.fillLocations();
     this.fillPairSelects();
     this.rebuildSession();
@@ -244,7 +249,7 @@ export class PickPlaceView {
     const s = this.s;
     if (!s.playing) return;
     const now = performance.now();
-    const dt = (now - this.lastTick) / 1000;
+    const dt = ((now - this.lastTick) / 1000) * Number($("pp-speed").value || 1);
     this.lastTick = now;
     let t = s.time + dt;
     if (t >= this.duration()) {

@@ -52,6 +52,13 @@ async function canvasColours(id) {
   }, id);
 }
 
+/** Copies a screenshot to docs/ for the README when UPDATE_SCREENSHOTS=1. */
+async function updateDocs(path, name) {
+  if (process.env.UPDATE_SCREENSHOTS !== "1") return;
+  await mkdir(join(ROOT, "docs"), { recursive: true });
+  await copyFile(path, join(ROOT, "docs", name));
+}
+
 async function chooseLetter(letter) {
   await page.selectOption("#hw-letter", letter);
   await page.waitForFunction((l) => window.mktState.handwriting.source === `letter ${l}`, letter);
@@ -257,8 +264,7 @@ test("screenshots of the handwriting view are not blank (1280×800 and phone)", 
   const shot = await screenshotColours(page, "handwriting-1280x800.png", browser.context);
   console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
   assert.ok(shot.colours > 200, `screenshot has ${shot.colours} colours`);
-  await mkdir(join(ROOT, "docs"), { recursive: true });
-  await copyFile(shot.path, join(ROOT, "docs", "screenshot-handwriting.png"));
+  await updateDocs(shot.path, "screenshot-handwriting.png");
   const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
   try {
     const { page: p, problems: pr } = await openPage(phone.context, server.url);
@@ -302,8 +308,26 @@ test("the pick-and-place view animates the UR5 along its joint path", async (t) 
   const shot = await screenshotColours(page, "pickplace-1280x800.png", browser.context);
   console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
   assert.ok(shot.colours > 200);
-  await copyFile(shot.path, join(ROOT, "docs", "screenshot-pickplace.png"));
+  await updateDocs(shot.path, "screenshot-pickplace.png");
   await page.uncheck("#pp-all");
   assert.deepEqual(problems, []);
   await page.click("#tab-hw");
+});
+
+test("the pick-and-place view on a phone-sized screen is drawn and fits the width", async (t) => {
+  if (skipUnless(t, "ur5", "UR5")) return;
+  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  try {
+    const { page: p, problems: pr } = await openPage(phone.context, `${server.url}#pp`);
+    await waitReady(p);
+    await p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+    const s = await screenshotColours(p, "pickplace-phone.png", phone.context);
+    console.log(`# ${s.path}: ${s.colours} distinct colours`);
+    assert.ok(s.colours > 200);
+    const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(overflow <= 0, `no horizontal scrolling on a phone (overflow ${overflow}px)`);
+    assert.deepEqual(pr, []);
+  } finally {
+    await phone.close();
+  }
 });
