@@ -198,7 +198,9 @@ impl AppModel {
         let covariance: Vec<f64> = r.covariance.iter().flat_map(row_major).collect();
         let obj = js_sys::Object::new();
         let arr = |v: &[f64]| JsValue::from(Float64Array::from(v));
-        for (key, value) in [("t", arr(&r.t)), ("mean", arr(&row_major(&r.mean))), ("covariance", arr(&covariance)), ("beta", arr(&row_major(&r.beta)))] {
+        for (key, value) in
+            [("t", arr(&r.t)), ("mean", arr(&row_major(&r.mean))), ("covariance", arr(&covariance)), ("beta", arr(&row_major(&r.beta)))]
+        {
             js_sys::Reflect::set(&obj, &key.into(), &value).map_err(|_| js_err("reproduce: could not build the result"))?;
         }
         Ok(obj.into())
@@ -226,7 +228,9 @@ impl AppModel {
 use crate::demos::RawDemo;
 use crate::kinematics::export::{ros_json, urscript, RosOptions, UrScriptOptions};
 use crate::kinematics::task::fit_translation;
-use crate::kinematics::{link_frames, plan_path, AddApproach, JointPath, MotionParams, Phase, PickPlaceParams, Placement, Pose, Robot, Task, TaskParams};
+use crate::kinematics::{
+    link_frames, plan_path, AddApproach, JointPath, MotionParams, Phase, PickPlaceParams, Placement, Pose, Robot, Task, TaskParams,
+};
 
 fn robot_named(name: &str) -> Result<Robot, JsError> {
     Robot::by_name(name).ok_or_else(|| js_err(format!("unknown robot `{name}`; use `ur5` or `ur5e`")))
@@ -289,7 +293,13 @@ fn plan(t: &[f64], x: &[f64], options: JsValue, pick_place: bool) -> Result<AppJ
     }
     if pick_place {
         // The trajectory is already in the base frame (see appFitDemosToWorkspace).
-        let p = PickPlaceParams { placement: Placement::AsIs, pick: o.pick, place: o.place, add_approach: AddApproach::Auto, ..PickPlaceParams::default() };
+        let p = PickPlaceParams {
+            placement: Placement::AsIs,
+            pick: o.pick,
+            place: o.place,
+            add_approach: AddApproach::Auto,
+            ..PickPlaceParams::default()
+        };
         task.task = Task::PickPlace(p);
     }
     let path = plan_path(&robot, &task, &MotionParams::default(), t, x).map_err(js_err)?;
@@ -346,7 +356,12 @@ impl AppJointPath {
             .0
             .warnings
             .iter()
-            .map(|w| WarningOut { t: w.t_start, t_end: w.t_end, kind: w.singularity.map_or("path", |s| s.name()), message: w.message.clone() })
+            .map(|w| WarningOut {
+                t: w.t_start,
+                t_end: w.t_end,
+                kind: w.singularity.map_or("path", |s| s.name()),
+                message: w.message.clone(),
+            })
             .collect();
         serde_wasm_bindgen::to_value(&w).map_err(js_err)
     }

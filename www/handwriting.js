@@ -75,8 +75,10 @@ export class HandwritingView {
       s.dtw = e.target.checked;
       if (s.demos) this.refit();
     });
-    $("hw-k").addEventListener("change", (e) => {
+    $("hw-k").addEventListener("change", async (e) => {
       s.k = e.target.value === "auto" ? "auto" : Number(e.target.value);
+      $("hw-model-info").textContent = s.k === "auto" ? "fitting K = 2…15 and comparing BIC…" : `fitting K = ${s.k}…`;
+      await nextPaint();
       this.refit({ keepVia: true });
     });
     $("hw-method").addEventListener("change", (e) => {
@@ -283,7 +285,7 @@ export class HandwritingView {
   setViaError(e) {
     const text = messageOf(e);
     const s = this.s;
-    s.viaError = { text, index: viaIndexIn(text, s.via ? s.via.tgt.length : 0) };
+    s.viaError = { text, index: viaIndexIn(text, s.via ? s.via.tgt.length : 0, s.selected) };
     showError("err-via", `${text}\nThe last valid trajectory stays on screen; move, delete or undo the via-point.`);
     this.publish();
   }
@@ -766,6 +768,11 @@ function caseName(c) {
   return { One: "C1", Two: "C2" }[c] || String(c ?? "");
 }
 
+/** Resolves after the browser has painted (so a status line shows before a long WASM call). */
+function nextPaint() {
+  return new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));
+}
+
 function pair(v) {
   if (!v) return "–";
   return Array.from(v).map((x) => fmt(x, 2)).join(", ");
@@ -792,12 +799,14 @@ function firstLine(text) {
   return line.length > 90 ? line.slice(0, 87) + "…" : line;
 }
 
-/** The via-point an error message names ("via-point 3", "via-points 2 and 3"), 0-based, or −1. */
-function viaIndexIn(text, count) {
-  const m = /via-points?\s+#?(\d+)/i.exec(text);
-  if (!m) return -1;
-  const i = Number(m[1]) - 1;
-  return i >= 0 && i < count ? i : -1;
+/**
+ * The via-point an error names (the core counts from 0: "via-point 0 … and via-point 1"): the
+ * selected one if it is named, else the first named, else −1.
+ */
+function viaIndexIn(text, count, selected) {
+  const named = [...text.matchAll(/via-points?\s+#?(\d+)/gi)].map((m) => Number(m[1])).filter((i) => i >= 0 && i < count);
+  if (!named.length) return -1;
+  return named.includes(selected) ? selected : named[0];
 }
 
 function drawMethodKey(ctx, canvas, methods) {

@@ -124,22 +124,58 @@ test("a click on the trajectory adds a via-point; Delete removes the selected on
   const added = await hw();
   assert.equal(added.via.target.length, n + 1);
   assert.ok(added.selected >= 0);
+  // A quarter of the way into W's first stroke, the new segment [start, new] holds no component
+  // (component 1's time mean lies mid-stroke): the core refuses it, the page says so beside the
+  // via-point and keeps the last valid trajectory.
+  const err = await visibleError("err-via");
+  if (added.viaError) {
+    assert.ok(err && err.length > 10, "the error is shown in words");
+    assert.deepEqual(added.trajectory.x, s.trajectory.x, "the previous trajectory stays on screen");
+  }
+  t.diagnostic(`adding gave: ${added.viaError || "a valid task"}`);
   await page.keyboard.press("Delete");
-  assert.equal((await hw()).via.target.length, n);
+  const back = await hw();
+  assert.equal(back.via.target.length, n);
+  assert.equal(back.viaError, null, "deleting the via-point recovers");
+  assert.equal(await visibleError("err-via"), null);
+});
+
+test("a via-point in the middle of a component is accepted once it splits no segment empty", async (t) => {
+  if (skipUnless(t, "transfer", "TransferSession")) return;
+  await chooseLetter("C");
+  const s = await hw();
+  assert.equal(s.via.target.length, 2);
+  // C: one Case-2 segment of 3 components; a via-point at mid-time leaves components on both sides.
+  const j = Math.floor(s.trajectory.t.length / 2);
+  const [px, py] = s.trajectoryScreen[j];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.mouse.click(box.x + px, box.y + py);
+  const a = await hw();
+  assert.equal(a.via.target.length, 3);
+  assert.equal(a.viaError, null, a.viaError || "");
+  const d = nearestSampleDistance(a.trajectory.x, a.via.target[1]);
+  assert.ok(d < 0.02 * diagonal(a.trajectory.x), "the trajectory passes through the new via-point");
+  await page.click("#hw-undo");
+  assert.equal((await hw()).via.target.length, 2, "undo removes it");
+  await chooseLetter("W");
 });
 
 test("switching the method and K refits and redraws", async (t) => {
   await chooseLetter("W");
+  const fitted = () => page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
   await page.selectOption("#hw-k", "auto");
   await page.waitForFunction(() => window.mktState.handwriting.kSetting === "auto");
+  await fitted();
   let s = await hw();
   assert.ok(s.bic.length > 3, "auto K shows the BIC curve over several K");
   const best = s.bic.reduce((a, b) => (b.bic < a.bic ? b : a));
   assert.equal(s.k, best.k, "auto picks the K of least BIC");
   await page.selectOption("#hw-k", "6");
+  await fitted();
   s = await hw();
   assert.equal(s.k, 6);
   await page.selectOption("#hw-k", "4");
+  await fitted();
   if (!caps.transfer) {
     t.diagnostic("method switching needs the TransferSession binding; K switching checked");
     return;
