@@ -29,12 +29,9 @@ pub mod kinematics;
 pub mod linalg;
 pub mod model;
 pub mod transfer;
+pub mod wasm;
 
 pub use error::{Error, Result};
 
 /// Largest joint dimension 1 + D (D ≤ 3).
 pub const MAX_JOINT_DIM: usize = 4;
-
-/// Interim bindings for the browser app (`www/`), until `src/wasm.rs` (issue 4) provides them.
-#[cfg(target_arch = "wasm32")]
-mod wasm_app;

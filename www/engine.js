@@ -33,7 +33,7 @@ function capabilities() {
   const has = (name) => typeof W[name] === "function" || typeof W["app" + name[0].toUpperCase() + name.slice(1)] === "function";
   return {
     fit: has("fit") && has("importDemos"),
-    junctions: typeof (W.Model || W.AppModel)?.prototype?.junctionTimes === "function",
+    junctions: typeof W.Model?.prototype?.junctionTimes === "function" || typeof W.appJunctionTimes === "function",
     transfer: typeof (W.TransferSession || W.AppTransferSession) === "function",
     compare: has("compareMethods"),
     trajectoryExport: has("trajectoryCsv") && has("trajectoryJson"),
@@ -72,6 +72,7 @@ function makeEngine() {
         const repro = model.reproduceEvenly(samples);
         let junctionTimes = [];
         if (typeof model.junctionTimes === "function") junctionTimes = Array.from(model.junctionTimes());
+        else if (typeof W.appJunctionTimes === "function") junctionTimes = Array.from(W.appJunctionTimes(model));
         const info = model.fitReport() || {};
         return {
           handle: model,

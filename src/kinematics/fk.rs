@@ -94,7 +94,7 @@ mod tests {
     #[test]
     fn link_frames_start_at_the_base_and_place_the_shoulder_at_d1() {
         for robot in crate::kinematics::ROBOTS {
-            let q = [0.3, -1.2, 1.9, -2.2, -1.5707963, 0.4];
+            let q = [0.3, -1.2, 1.9, -2.2, -std::f64::consts::FRAC_PI_2, 0.4];
             let f = link_frames(&robot.dh, &q);
             assert!(f[0].max_abs_diff(&Pose::IDENTITY) < 1e-15);
             // Joint 2 sits on the base axis at height d1, whatever q1 is.

@@ -1,25 +1,25 @@
-//! Interim WASM bindings for the browser app (`www/`), written by the `www` branch so the page
-//! can run before the WASM package (issue 4, `src/wasm.rs`) lands. Conversion only: every call
-//! goes straight to the core. When `src/wasm.rs` provides the same calls, this file goes away
-//! (see `www/NEEDS.md`).
+//! Bindings the browser app (`www/`) needs that this package does not have yet, written by the
+//! `www` branch: transfer (interactive session, compare), junction times, trajectory CSV/JSON
+//! text, UR5 link frames, joint paths and their export. Conversion only, each a straight call
+//! into the core. Their JS names carry an `app` prefix so that they never clash with the
+//! package's own bindings; `www/engine.js` prefers an unprefixed binding when one exists, so a
+//! block here can be deleted as soon as the package provides it (`www/NEEDS.md`).
 //!
-//! Shapes: bulk arrays are row-major `Float64Array`s (`n × D` for positions, `n × D × D` for
-//! covariances, `n × K` for activations); small structured values are plain JS objects.
+//! Shapes: bulk arrays are row-major (`n × D` positions, `n × D × D` covariances, `n × K`
+//! activations, `n × 6` joints); small structured values are plain JS objects.
 
 use js_sys::Float64Array;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
+use super::demos::DemoSetHandle;
+use super::js_error as js_err;
+use super::model::ModelHandle;
 use crate::align::AlignParams;
 use crate::demos::DemoSet;
-use crate::gmm::{EmParams, KChoice};
-use crate::gmr::{linspace, Gmr};
-use crate::model::{FitParams, Model};
-
-fn js_err(e: impl std::fmt::Display) -> JsError {
-    JsError::new(&e.to_string())
-}
+use crate::gmr::Gmr;
+use crate::model::Model;
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     let mut out = Vec::with_capacity(m.len());
@@ -27,200 +27,6 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
         out.extend(r.iter().copied());
     }
     out
-}
-
-/// The crate version.
-#[wasm_bindgen(js_name = appVersion)]
-pub fn app_version() -> String {
-    env!("CARGO_PKG_VERSION").to_owned()
-}
-
-/// A validated set of demonstrations.
-#[wasm_bindgen(js_name = AppDemoSet)]
-#[derive(Debug)]
-pub struct AppDemoSet(DemoSet);
-
-#[wasm_bindgen(js_class = AppDemoSet)]
-impl AppDemoSet {
-    /// Spatial dimension D.
-    #[wasm_bindgen(getter)]
-    pub fn dim(&self) -> usize {
-        self.0.dim()
-    }
-
-    /// Number of demonstrations.
-    #[wasm_bindgen(getter, js_name = demoCount)]
-    pub fn demo_count(&self) -> usize {
-        self.0.len()
-    }
-
-    /// Time stamps of demo `index` (length n).
-    pub fn times(&self, index: usize) -> Result<Vec<f64>, JsError> {
-        Ok(self.demo(index)?.t.clone())
-    }
-
-    /// Points of demo `index`, row-major n × D.
-    pub fn points(&self, index: usize) -> Result<Vec<f64>, JsError> {
-        Ok(row_major(&self.demo(index)?.x))
-    }
-}
-
-impl AppDemoSet {
-    fn demo(&self, i: usize) -> Result<&crate::demos::Demo, JsError> {
-        self.0.demos().get(i).ok_or_else(|| js_err(format!("demo {i} does not exist; the set has {}", self.0.len())))
-    }
-}
-
-/// Reads demonstrations from the bytes of a file called `source` (JSON, CSV, `.mat`).
-#[wasm_bindgen(js_name = appImportDemos)]
-pub fn app_import_demos(source: &str, bytes: &[u8]) -> Result<AppDemoSet, JsError> {
-    crate::import::import_bytes(source, bytes).map(AppDemoSet).map_err(js_err)
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum KOption {
-    Fixed(f64),
-    Named(String),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FitOptions {
-    /// A number, or "auto".
-    k: KOption,
-    #[serde(default)]
-    dtw: bool,
-    #[serde(default)]
-    samples: Option<usize>,
-}
-
-/// A fitted model.
-#[wasm_bindgen(js_name = AppModel)]
-#[derive(Debug)]
-pub struct AppModel {
-    model: Model,
-    gmr: Gmr,
-}
-
-/// Fits a GMM to `demos`. `options`: `{k: number | "auto", dtw?: bool, samples?: number}`.
-#[wasm_bindgen(js_name = appFit)]
-pub fn app_fit(demos: &AppDemoSet, options: JsValue) -> Result<AppModel, JsError> {
-    let o: FitOptions = serde_wasm_bindgen::from_value(options).map_err(|e| js_err(format!("fit options: {e}")))?;
-    let k = match o.k {
-        KOption::Named(s) if s == "auto" => KChoice::AUTO,
-        KOption::Fixed(k) if k >= 1.0 && k.fract() == 0.0 && k <= 1e6 => KChoice::Fixed(k as usize),
-        KOption::Fixed(k) => return Err(js_err(format!("K must be a whole number ≥ 1 or \"auto\", got {k}"))),
-        KOption::Named(s) => return Err(js_err(format!("K must be a whole number ≥ 1 or \"auto\", got \"{s}\""))),
-    };
-    let align = AlignParams { samples: o.samples.unwrap_or(crate::align::DEFAULT_SAMPLES), dtw: o.dtw, reference: None };
-    let params = FitParams { align, k, em: EmParams::default() };
-    let (model, _aligned) = Model::fit(&demos.0, &params).map_err(js_err)?;
-    let gmr = Gmr::new(&model.gmm);
-    Ok(AppModel { model, gmr })
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct FitReport {
-    k: usize,
-    iterations: usize,
-    converged: bool,
-    log_likelihood: f64,
-    bic: Vec<KScore>,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct KScore {
-    k: usize,
-    bic: f64,
-    log_likelihood: f64,
-}
-
-#[wasm_bindgen(js_class = AppModel)]
-impl AppModel {
-    /// Spatial dimension D.
-    #[wasm_bindgen(getter)]
-    pub fn dim(&self) -> usize {
-        self.model.dim()
-    }
-
-    /// Number of components K.
-    #[wasm_bindgen(getter, js_name = componentCount)]
-    pub fn component_count(&self) -> usize {
-        self.model.gmm.n_components()
-    }
-
-    /// π_k (length K).
-    pub fn priors(&self) -> Vec<f64> {
-        self.model.gmm.priors().to_vec()
-    }
-
-    /// μ_k over (t, x…), row-major K × (1 + D).
-    pub fn means(&self) -> Vec<f64> {
-        self.model.gmm.means().iter().flat_map(|m| m.iter().copied().collect::<Vec<_>>()).collect()
-    }
-
-    /// Σ_k, row-major K × (1 + D) × (1 + D).
-    pub fn covariances(&self) -> Vec<f64> {
-        self.model.gmm.covariances().iter().flat_map(row_major).collect()
-    }
-
-    /// `{k, iterations, converged, logLikelihood, bic: [{k, bic, logLikelihood}]}`, or undefined.
-    #[wasm_bindgen(js_name = fitReport)]
-    pub fn fit_report(&self) -> Result<JsValue, JsError> {
-        let Some(f) = &self.model.fit else { return Ok(JsValue::UNDEFINED) };
-        let report = FitReport {
-            k: f.k,
-            iterations: f.iterations,
-            converged: f.converged,
-            log_likelihood: f.log_likelihood,
-            bic: f.bic.iter().map(|s| KScore { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood }).collect(),
-        };
-        serde_wasm_bindgen::to_value(&report).map_err(js_err)
-    }
-
-    /// `[t0, t1]`.
-    #[wasm_bindgen(js_name = timeRange)]
-    pub fn time_range(&self) -> Vec<f64> {
-        vec![self.model.time_range.0, self.model.time_range.1]
-    }
-
-    /// GMR at `samples` even times: `{t: [n], mean: [n × D], covariance: [n × D × D], beta: [n × K]}`
-    /// as Float64Arrays.
-    #[wasm_bindgen(js_name = reproduceEvenly)]
-    pub fn reproduce_evenly(&self, samples: usize) -> Result<JsValue, JsError> {
-        if !(2..=100_000).contains(&samples) {
-            return Err(js_err(format!("samples is {samples}; use 2..=100000")));
-        }
-        let r = self.gmr.predict(&linspace(self.model.time_range.0, self.model.time_range.1, samples));
-        let covariance: Vec<f64> = r.covariance.iter().flat_map(row_major).collect();
-        let obj = js_sys::Object::new();
-        let arr = |v: &[f64]| JsValue::from(Float64Array::from(v));
-        for (key, value) in
-            [("t", arr(&r.t)), ("mean", arr(&row_major(&r.mean))), ("covariance", arr(&covariance)), ("beta", arr(&row_major(&r.beta)))]
-        {
-            js_sys::Reflect::set(&obj, &key.into(), &value).map_err(|_| js_err("reproduce: could not build the result"))?;
-        }
-        Ok(obj.into())
-    }
-
-    /// GMR means at `times`: `n × D`, row-major.
-    pub fn mean(&self, times: &[f64]) -> Result<Vec<f64>, JsError> {
-        if let Some(t) = times.iter().find(|t| !t.is_finite()) {
-            return Err(js_err(format!("time {t} is not a finite number")));
-        }
-        let mut out = vec![0.0; times.len() * self.model.dim()];
-        self.gmr.means_into(times, &mut out);
-        Ok(out)
-    }
-
-    /// The model JSON document.
-    #[wasm_bindgen(js_name = toJson)]
-    pub fn to_json(&self) -> String {
-        self.model.to_json()
-    }
 }
 
 // ---------------------------------------------------------------------------------------- UR5
@@ -255,9 +61,9 @@ pub fn app_ur5_link_frames(robot: &str, q: &[f64]) -> Result<Vec<f64>, JsError> 
 /// The 3D demos translated into the robot's comfortable box (UR5.md §9.2, the core's fit
 /// translation over every demo point); times unchanged.
 #[wasm_bindgen(js_name = appFitDemosToWorkspace)]
-pub fn app_fit_demos_to_workspace(demos: &AppDemoSet, robot: &str) -> Result<AppDemoSet, JsError> {
+pub fn app_fit_demos_to_workspace(demos: &DemoSetHandle, robot: &str) -> Result<DemoSetHandle, JsError> {
     robot_named(robot)?;
-    let set = &demos.0;
+    let set = &demos.set;
     if set.dim() != 3 {
         return Err(js_err(format!("pick-and-place needs 3D demonstrations; these have {} axes", set.dim())));
     }
@@ -269,7 +75,7 @@ pub fn app_fit_demos_to_workspace(demos: &AppDemoSet, robot: &str) -> Result<App
         .iter()
         .map(|d| RawDemo { t: Some(d.t.clone()), x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect() })
         .collect();
-    DemoSet::new(set.name.clone(), set.dt, raw).map(AppDemoSet).map_err(js_err)
+    DemoSet::new(set.name.clone(), set.dt, raw).map(|set| DemoSetHandle { set }).map_err(js_err)
 }
 
 #[derive(Deserialize)]
@@ -396,16 +202,13 @@ use crate::gmr::TrajectoryJson;
 use crate::transfer::case2::junction_time;
 use crate::transfer::{transfer_with, InteractiveTransfer, Method, Task as TransferTask, TransferResult};
 
-#[wasm_bindgen(js_class = AppModel)]
-impl AppModel {
-    /// Junction times τ_k (Eq. 11) of each adjacent pair of components, K − 1 values in time
-    /// order (the core's fallback time where no root lies between the two means).
-    #[wasm_bindgen(js_name = junctionTimes)]
-    pub fn junction_times(&self) -> Vec<f64> {
-        let k = self.model.gmm.n_components();
-        let mut beta = vec![0.0; k];
-        (0..k.saturating_sub(1)).map(|j| junction_time(&self.model.gmm, &self.gmr, j, &mut beta).unwrap_or_else(|t| t)).collect()
-    }
+/// Junction times τ_k (Eq. 11) of each adjacent pair of `model`'s components, K − 1 values in
+/// time order (the core's fallback time where no root lies between the two means).
+#[wasm_bindgen(js_name = appJunctionTimes)]
+pub fn app_junction_times(model: &ModelHandle) -> Vec<f64> {
+    let k = model.model.gmm.n_components();
+    let mut beta = vec![0.0; k];
+    (0..k.saturating_sub(1)).map(|j| junction_time(&model.model.gmm, &model.gmr, j, &mut beta).unwrap_or_else(|t| t)).collect()
 }
 
 fn task_from(value: JsValue) -> Result<TransferTask, JsError> {
@@ -458,7 +261,7 @@ impl AppTransferSession {
     /// `task`: the transfer task object (`{method, samples, source_via, source_via_times?,
     /// target_via}`, as `mkt transfer`'s task.json).
     #[wasm_bindgen(constructor)]
-    pub fn new(model: &AppModel, task: JsValue) -> Result<AppTransferSession, JsError> {
+    pub fn new(model: &ModelHandle, task: JsValue) -> Result<AppTransferSession, JsError> {
         let task = task_from(task)?;
         let inner = InteractiveTransfer::new(&model.model, &task).map_err(js_err)?;
         let out = vec![0.0; inner.n_samples() * inner.dim()];
@@ -527,7 +330,7 @@ struct CompareRow {
 /// Every method on the same task: `[{method, trajectory: {t, x, covariance}, metrics, warnings}]`
 /// (`metrics.time_ms` measured here, around each core call).
 #[wasm_bindgen(js_name = appCompareMethods)]
-pub fn app_compare_methods(model: &AppModel, task: JsValue) -> Result<JsValue, JsError> {
+pub fn app_compare_methods(model: &ModelHandle, task: JsValue) -> Result<JsValue, JsError> {
     let task = task_from(task)?;
     let mut rows = Vec::with_capacity(Method::ALL.len());
     for method in Method::ALL {
