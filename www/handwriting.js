@@ -678,6 +678,7 @@ export class HandwritingView {
       if ($("show-demos").checked) R.drawDemos(ctx, v, s.demos.demos);
       if ($("show-ellipses").checked) R.drawEllipses(ctx, v, s.fit.gmm);
       if ($("show-source").checked) {
+        if ($("show-tube").checked) R.drawTube(ctx, v, s.fit.repro.x, s.fit.repro.cov, "rgba(31,111,235,0.10)");
         R.drawSource(ctx, v, s.fit.repro.x);
         if (s.via) R.drawSourceVia(ctx, v, s.via.src);
       }

@@ -346,6 +346,12 @@ test("the pick-and-place view animates the UR5 along its joint path", async (t) 
   assert.ok(shot.colours > 200);
   await updateDocs(shot.path, "screenshot-pickplace.png");
   await page.uncheck("#pp-all");
+  for (const [kind, check] of [["urscript", (x) => assert.match(x, /servoj|movej/)], ["ros-json", (x) => assert.ok(JSON.parse(x).points?.length || JSON.parse(x).joint_names)], ["traj-csv", (x) => assert.match(x, /^t,x,y,z/)], ["model-json", (x) => assert.equal(JSON.parse(x).dimension, 3)]]) {
+    const [dl] = await Promise.all([page.waitForEvent("download"), page.click(`#view-pp [data-export="${kind}"]`)]);
+    const text = await readFile(await dl.path(), "utf8");
+    assert.ok(text.length > 20, `${kind} is not empty`);
+    check(text);
+  }
   assert.deepEqual(problems, []);
   await page.click("#tab-hw");
 });
