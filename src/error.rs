@@ -27,12 +27,12 @@ pub enum Error {
     /// A model (JSON) that is malformed or not a valid mixture.
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
-    #[error(transparent)]
-    Kinematics(#[from] KinematicsError),
     /// A transfer task that does not fit the model, or an empty segment.
     #[error(transparent)]
     Transfer(#[from] TransferError),
+    /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
 }
 
 /// `Result` with the crate's [`Error`].

@@ -10,9 +10,9 @@
 //! 2. [`align`] (and [`dtw`]): every demo on one time axis;
 //! 3. [`gmm`]: EM over ξ = [t; x], K given or chosen by BIC; [`model`] saves and loads it;
 //! 4. [`gmr`]: the reproduction ξ̂(t), Σ̂(t) and activations β_k(t);
-//! 5. [`kinematics`]: UR5/UR5e FK and closed-form IK, continuous joint paths, URScript/ROS/CSV export.
-//! 6. [`transfer`]: motion knowledge transfer to new via-points (Cases 1 and 2, Eq. 10 priors,
+//! 5. [`transfer`]: motion knowledge transfer to new via-points (Cases 1 and 2, Eq. 10 priors,
 //!    baselines, metrics), one-shot or interactive.
+//! 6. [`kinematics`]: UR5/UR5e FK and closed-form IK, continuous joint paths, URScript/ROS/CSV export.
 //!
 //! The core knows nothing of files, printing or JavaScript: the `mkt` binary and the WASM
 //! bindings only convert.
