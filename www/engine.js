@@ -79,7 +79,7 @@ function makeEngine() {
           dim: D,
           k: K,
           gmm,
-          bic: info.bic || [],
+          bic: (info.bic || []).map((b) => ({ ...b })),
           converged: info.converged,
           iterations: info.iterations,
           repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },

@@ -163,7 +163,8 @@ export class HandwritingView {
       this.publish();
       return false;
     }
-    const ok = this.fitDemos(demos, { label, preset, dtw: fromFile ? this.s.dtw : this.s.dtw });
+    // Built-in letters are recorded evenly: plain time alignment. A file keeps the checkbox.
+    const ok = this.fitDemos(demos, { label, preset, dtw: fromFile ? $("hw-dtw").checked : false });
     if (ok) {
       clearError("err-demos");
       if (fromFile) $("hw-letter").value = "";
@@ -205,6 +206,8 @@ export class HandwritingView {
     s.result = null;
     this.rebuildSession();
     this.updateInfo();
+    this.loads = (this.loads || 0) + 1;
+    this.publish();
     return true;
   }
 
@@ -604,12 +607,17 @@ export class HandwritingView {
     const fit = s.fit;
     if (!fit) return;
     // BIC curve.
+    // `auto` minimises the BIC with the effective sample count (the core's select_k); plain
+    // BIC is drawn too, dashed, when the package reports both.
     const bic = fit.bic || [];
-    if (bic.length) {
+    const eff = (b) => b.effectiveBic ?? b.effective_bic;
+    const hasEff = bic.length > 0 && bic.every((b) => Number.isFinite(eff(b)));
+    if (bic.length >= 2) {
+      const crit = (b) => (hasEff ? eff(b) : b.bic);
       linePlot($("hw-bic"), {
-        series: [{ x: bic.map((b) => b.k), y: bic.map((b) => b.bic), colour: "#1f6feb" }],
-        points: bic.map((b) => ({ x: b.k, y: b.bic, colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
-        xLabel: "K",
+        series: [{ x: bic.map((b) => b.k), y: bic.map(crit), colour: "#1f6feb" }],
+        points: bic.map((b) => ({ x: b.k, y: crit(b), colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
+        xLabel: hasEff ? "K (effective-sample BIC; ● chosen)" : "K (plain BIC; ● chosen by the core)",
       });
     }
     if (bic.length < 2) {
@@ -712,12 +720,13 @@ export class HandwritingView {
     const via = s.via;
     return {
       source: s.sourceName,
+      loads: this.loads || 0,
       demoCount: s.demos ? s.demos.demos.length : 0,
       k: s.fit ? s.fit.k : null,
       kSetting: s.k,
       method: s.method,
       dtw: s.dtw,
-      bic: s.fit ? (s.fit.bic || []).map((b) => ({ k: b.k, bic: b.bic })) : [],
+      bic: s.fit ? (s.fit.bic || []).map((b) => ({ k: b.k, bic: b.bic, effectiveBic: b.effectiveBic ?? b.effective_bic ?? null })) : [],
       via: via ? { times: via.times ? [...via.times] : null, source: via.src.map((p) => [...p]), target: via.tgt.map((p) => [...p]) } : null,
       viaScreen: via && v ? via.tgt.map((p) => v.toScreen(p[0], p[1])) : [],
       selected: s.selected,

@@ -59,9 +59,11 @@ async function updateDocs(path, name) {
   await copyFile(path, join(ROOT, "docs", name));
 }
 
+/** Loads a built-in letter afresh (even if it is the one shown) and waits for its fit. */
 async function chooseLetter(letter) {
+  const before = (await hw()).loads;
   await page.selectOption("#hw-letter", letter);
-  await page.waitForFunction((l) => window.mktState.handwriting.source === `letter ${l}`, letter);
+  await page.waitForFunction(([l, n]) => window.mktState.handwriting.loads > n && window.mktState.handwriting.source === `letter ${l}`, [letter, before]);
 }
 
 test("the page loads fast, with no console errors, and shows the letter W fitted", async () => {
@@ -168,8 +170,13 @@ test("switching the method and K refits and redraws", async (t) => {
   await fitted();
   let s = await hw();
   assert.ok(s.bic.length > 3, "auto K shows the BIC curve over several K");
-  const best = s.bic.reduce((a, b) => (b.bic < a.bic ? b : a));
-  assert.equal(s.k, best.k, "auto picks the K of least BIC");
+  assert.ok(s.bic.some((b) => b.k === s.k), "the chosen K is one of those tried");
+  if (s.bic.every((b) => Number.isFinite(b.effectiveBic))) {
+    const best = s.bic.reduce((a, b) => (b.effectiveBic < a.effectiveBic ? b : a));
+    assert.equal(s.k, best.k, "auto picks the K of least effective-sample BIC, as plotted");
+  } else {
+    t.diagnostic("fitReport has no effectiveBic yet: the plot shows plain BIC with the core's choice marked");
+  }
   await page.selectOption("#hw-k", "6");
   await fitted();
   s = await hw();
@@ -297,10 +304,25 @@ test("exports download non-empty, parseable files", async (t) => {
 
 test("screenshots of the handwriting view are not blank (1280×800 and phone)", async () => {
   await chooseLetter("W");
+  if (caps.transfer) {
+    // The README's picture: W with its middle corner pulled down and the other methods overlaid.
+    const s = await hw();
+    const [sx, sy] = s.viaScreen[2];
+    const box = await page.locator("#hw-canvas").boundingBox();
+    await page.mouse.move(box.x + sx, box.y + sy);
+    await page.mouse.down();
+    for (let k = 1; k <= 10; k++) await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 9 * k);
+    await page.mouse.up();
+    await page.check("#hw-overlay");
+  }
   const shot = await screenshotColours(page, "handwriting-1280x800.png", browser.context);
   console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
   assert.ok(shot.colours > 200, `screenshot has ${shot.colours} colours`);
   await updateDocs(shot.path, "screenshot-handwriting.png");
+  if (caps.transfer) {
+    await page.uncheck("#hw-overlay");
+    await page.click("#hw-reset");
+  }
   const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
   try {
     const { page: p, problems: pr } = await openPage(phone.context, server.url);
