@@ -6,6 +6,7 @@
 //
 //   node scripts/serve.mjs            # http://localhost:8080
 //   PORT=9000 node scripts/serve.mjs  # another port; PORT=0 picks a free one
+//   HOST=0.0.0.0 node scripts/serve.mjs  # reachable from other devices (a phone); default loopback
 //
 // Prints `serving http://localhost:<port>/` on stdout once listening (tests wait for that line).
 import { createServer } from "node:http";
@@ -57,7 +58,7 @@ const server = createServer((req, res) => {
   notFound(res);
 });
 
-server.listen(port, "127.0.0.1", () => {
+server.listen(port, process.env.HOST || "127.0.0.1", () => {
   const { port: actual } = server.address();
   console.log(`serving http://localhost:${actual}/`);
 });
