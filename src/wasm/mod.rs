@@ -26,6 +26,9 @@ pub mod demos;
 pub mod model;
 pub mod transfer;
 
+/// Interim bindings for the browser app (www branch); see the module docs.
+pub mod app;
+
 use wasm_bindgen::prelude::*;
 
 /// Largest number of `f64` values a single result may hold (64 Mi values = 512 MiB).
