@@ -5,5 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo test --all-targets
+# The WASM package: wasm-pack test --node, the release build, node --test tests/js/.
+scripts/test-wasm.sh
 # The browser app in headless Chromium (builds pkg/ first; tests/browser/).
-scripts/test-browser.sh
+SKIP_WASM_BUILD=1 scripts/test-browser.sh
