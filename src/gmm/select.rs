@@ -67,6 +67,20 @@ pub enum KChoice {
 }
 
 impl KChoice {
+    /// The Ks to try, `min..=max`, with `max` capped at the number of samples.
+    ///
+    /// # Errors
+    /// [`FitError::InvalidParameter`] for an empty `auto` range.
+    fn range(self, n_samples: usize) -> Result<(usize, usize), FitError> {
+        match self {
+            Self::Fixed(k) => Ok((k, k)),
+            Self::Auto { min, max } if min == 0 || min > max => {
+                Err(FitError::InvalidParameter { name: "k", reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max") })
+            }
+            Self::Auto { min, max } => Ok((min, max.min(n_samples))),
+        }
+    }
+
     /// The default range of `auto`: 2 to 15 components.
     pub const AUTO: Self = Self::Auto { min: 2, max: 15 };
 }
@@ -100,18 +114,7 @@ pub fn bic(gmm: &Gmm, log_likelihood: f64, n_samples: usize) -> f64 {
 /// [`FitError`] from EM for a fixed K; for `auto`, only when no K of the range could be fitted
 /// (a K that fails, for instance with an empty time bin, is skipped).
 pub fn fit_auto_k(samples: &Samples, choice: KChoice, params: &EmParams) -> Result<(Gmm, EmReport, Vec<KScore>), FitError> {
-    let (min, max) = match choice {
-        KChoice::Fixed(k) => (k, k),
-        KChoice::Auto { min, max } => {
-            if min == 0 || min > max {
-                return Err(FitError::InvalidParameter {
-                    name: "k",
-                    reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max"),
-                });
-            }
-            (min, max.min(samples.len()))
-        }
-    };
+    let (min, max) = choice.range(samples.len())?;
     if let KChoice::Fixed(k) = choice {
         let (gmm, report) = em::fit(samples, k, params)?;
         let score = KScore {
@@ -212,18 +215,7 @@ pub fn select_k(
     params: &EmParams,
 ) -> Result<(Gmm, EmReport, Vec<KScore>), FitError> {
     let effective = effective_sample_count(samples, samples_per_demo)?;
-    let (min, max) = match choice {
-        KChoice::Fixed(k) => (k, k),
-        KChoice::Auto { min, max } => {
-            if min == 0 || min > max {
-                return Err(FitError::InvalidParameter {
-                    name: "k",
-                    reason: format!("auto range {min}..={max} is empty; use 1 ≤ min ≤ max"),
-                });
-            }
-            (min, max.min(samples.len()))
-        }
-    };
+    let (min, max) = choice.range(samples.len())?;
     let mut best: Option<(Gmm, EmReport, f64)> = None;
     let mut scores = Vec::new();
     let mut first_error = None;
