@@ -1,5 +1,7 @@
 //! `mkt ur5 fk|ik|path` run as the built binary: outputs, exit codes 0/2, and no partial
 //! output file (nor sidecar) when the command fails.
+// The CLI is native only: nothing to run under wasm32 (`wasm-pack test`).
+#![cfg(not(target_arch = "wasm32"))]
 
 use std::path::Path;
 use std::process::{Command, Output};
