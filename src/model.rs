@@ -163,6 +163,7 @@ impl Model {
     /// # Errors
     /// [`FitError`] from alignment or EM.
     pub fn fit(set: &DemoSet, params: &FitParams) -> Result<(Self, Aligned), FitError> {
+        check_motion(set)?;
         let aligned = align(set, &params.align)?;
         let samples = aligned.samples();
         let (gmm, report, bic) = select_k(&samples, aligned.time.len(), params.k, &params.em)?;
@@ -238,6 +239,18 @@ impl Model {
         }
         Ok(Self { gmm, time_range: (t0, t1), alignment: doc.alignment, fit: doc.fit })
     }
+}
+
+/// Refuses a set whose samples all sit at one position (within 1e-12 of its magnitude): EM
+/// would only fit its regulariser, and transfer would have no extent to scale.
+fn check_motion(set: &DemoSet) -> Result<(), FitError> {
+    let first = set.demos()[0].x.row(0).clone_owned();
+    let scale = first.amax().max(1.0);
+    let moves = set.demos().iter().any(|d| d.x.row_iter().any(|r| (r - &first).amax() > 1e-12 * scale));
+    if moves {
+        return Ok(());
+    }
+    Err(FitError::NoMotion { position: first.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ") })
 }
 
 /// Refuses numbers beyond ±[`MAX_MAGNITUDE`], naming where they are.

@@ -32,6 +32,12 @@ pub enum FitError {
         /// Available samples.
         samples: usize,
     },
+    /// Every sample of every demonstration is at the same position: there is no motion.
+    #[error("every sample of every demonstration is at ({position}); the demonstrations do not move, so there is no motion to learn; record demonstrations that move")]
+    NoMotion {
+        /// The one position, comma-separated.
+        position: String,
+    },
     /// A parameter is out of range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {

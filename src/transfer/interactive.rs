@@ -26,7 +26,7 @@ use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
 use super::similarity::similarity_map;
-use super::via::closest_approach_times;
+use super::via::{check_via_times, closest_approach_times};
 use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
 use crate::gmm::Gmm;
 use crate::gmr::{linspace, Gmr};
@@ -142,6 +142,7 @@ impl InteractiveTransfer {
             Some(t) => t.clone(),
             None => closest_approach_times(&gmr, model.time_range, &source_via)?,
         };
+        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
         let segmented = segment(&via_times, &source.time_means());
         let segmented = match (segmented, task.method.is_mkt()) {
             (Ok(s), _) => Some(s),

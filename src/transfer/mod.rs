@@ -138,6 +138,33 @@ pub enum TransferError {
         /// Its time.
         t_after: f64,
     },
+    /// A given via-point time outside the model's time range.
+    #[error(
+        "task: source_via_times[{index}] = {time} lies outside the model's time range [{start}, {end}]; give times within it, or omit \
+         source_via_times to find them along the motion"
+    )]
+    ViaTimeOutsideRange {
+        /// Index of the time.
+        index: usize,
+        /// The time given.
+        time: f64,
+        /// Start of the model's time range.
+        start: f64,
+        /// End of the model's time range.
+        end: f64,
+    },
+    /// Two source via-points that land on the same place of the source motion.
+    #[error(
+        "task: source via-points {first} and {} both lie closest to the source motion at t = {time:.4}, so the segment between them \
+         is empty; move one of them apart along the motion, or give source_via_times",
+        first + 1
+    )]
+    ViaPointsAtSameTime {
+        /// The first of the two.
+        first: usize,
+        /// Their time.
+        time: f64,
+    },
     /// A via-point index out of range (interactive API).
     #[error("via-point index {index} is out of range; the task has {count} via-points")]
     IndexOutOfRange {

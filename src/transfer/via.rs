@@ -87,6 +87,30 @@ pub fn closest_approach_times(gmr: &Gmr, time_range: (f64, f64), points: &[Vec3]
     Ok(times)
 }
 
+/// Checks the via-point times against the model's `time_range`: times given in the task must
+/// lie within it (up to 1e-9 of its length), and times found by closest approach must lie at
+/// least half a grid step apart: nearer, two via-points sit on the same place of the motion
+/// (coincident source via-points), which leaves an empty segment between them.
+///
+/// # Errors
+/// [`TransferError::ViaTimeOutsideRange`] or [`TransferError::ViaPointsAtSameTime`].
+pub fn check_via_times(times: &[f64], time_range: (f64, f64), given: bool) -> Result<(), TransferError> {
+    let (start, end) = time_range;
+    let length = end - start;
+    if given {
+        let slack = 1e-9 * length.abs().max(f64::MIN_POSITIVE);
+        if let Some((index, &time)) = times.iter().enumerate().find(|(_, &t)| t < start - slack || t > end + slack) {
+            return Err(TransferError::ViaTimeOutsideRange { index, time, start, end });
+        }
+        return Ok(());
+    }
+    let half_step = 0.5 * length / (VIA_GRID - 1) as f64;
+    match times.windows(2).position(|w| w[1] - w[0] < half_step) {
+        Some(first) => Err(TransferError::ViaPointsAtSameTime { first, time: times[first] }),
+        None => Ok(()),
+    }
+}
+
 /// Golden-section minimum of `f` on [lo, hi]; returns `fallback` if it is better than the result.
 fn golden_min(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, fallback: f64) -> f64 {
     const R: f64 = 0.618_033_988_749_894_9;

@@ -41,10 +41,13 @@ fn main() {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            // --help and --version exit 0; usage errors are bad input (2).
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            std::process::exit(code);
+            // --help and --version exit 0; usage errors are bad input (2), on one line.
+            if !e.use_stderr() {
+                let _ = e.print();
+                std::process::exit(0);
+            }
+            eprintln!("{}", usage_error_line(&e.render().to_string()));
+            std::process::exit(2);
         }
     };
     let result = match &cli.command {
@@ -58,4 +61,17 @@ fn main() {
         eprintln!("{e}");
         std::process::exit(e.exit_code());
     }
+}
+
+/// A clap usage error on one line: its message lines up to the usage block, joined, then a
+/// pointer to `--help` (clap's own rendering spreads it over several lines).
+#[cfg(not(target_arch = "wasm32"))]
+fn usage_error_line(rendered: &str) -> String {
+    let lines: Vec<&str> = rendered
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+        .collect();
+    format!("{}; see `mkt --help`", lines.join(" ").trim_end_matches(':'))
 }
