@@ -1,0 +1,193 @@
+//! Property tests over the whole pipeline (issue 8): random demonstrations → fit → GMR →
+//! transfer → result JSON, at scales from 1e-6 to 1e9, with flat axes, few samples and
+//! near-degenerate targets (coincident, tiny extents, huge offsets).
+//!
+//! Whatever the input, each step either fails with an error that has a message, or its output
+//! holds no NaN/Inf, every covariance (mixture, GMR, transferred mixture) is symmetric positive
+//! definite (a Cholesky factor exists), priors and activations sum to 1, and result.json holds
+//! no null (serde_json's NaN). For the MKT-GMM method on a non-degenerate task, the target
+//! reproduction also passes the target via-points (the transfer's defining invariant).
+
+use mkt_gmm::align::AlignParams;
+use mkt_gmm::demos::{DemoSet, RawDemo};
+use mkt_gmm::gmm::{EmParams, Gmm, KChoice};
+use mkt_gmm::gmr::Reproduction;
+use mkt_gmm::model::{FitParams, Model};
+use mkt_gmm::transfer::{transfer, Method, Task, TaskK};
+use nalgebra::DMatrix;
+use proptest::prelude::*;
+
+/// Symmetric to `rel` of its largest entry, and positive definite (Cholesky succeeds).
+fn check_spd(what: &str, c: &DMatrix<f64>, rel: f64) -> Result<(), TestCaseError> {
+    prop_assert!(c.iter().all(|v| v.is_finite()), "{what}: non-finite entry in {c}");
+    let asym = (c - c.transpose()).amax();
+    prop_assert!(asym <= rel * c.amax().max(f64::MIN_POSITIVE), "{what}: asymmetric by {asym:e} in {c}");
+    prop_assert!(c.clone().cholesky().is_some(), "{what}: not positive definite: {c}");
+    Ok(())
+}
+
+fn check_gmm(what: &str, g: &Gmm) -> Result<(), TestCaseError> {
+    let total: f64 = g.priors().iter().sum();
+    prop_assert!(g.priors().iter().all(|p| p.is_finite() && *p >= 0.0), "{what}: priors {:?}", g.priors());
+    prop_assert!((total - 1.0).abs() < 1e-9, "{what}: priors sum to {total}");
+    prop_assert!(g.means().iter().all(|m| m.iter().all(|v| v.is_finite())), "{what}: non-finite mean");
+    for (k, c) in g.covariances().iter().enumerate() {
+        check_spd(&format!("{what} covariance {k}"), c, 1e-12)?;
+    }
+    Ok(())
+}
+
+fn check_reproduction(what: &str, r: &Reproduction) -> Result<(), TestCaseError> {
+    prop_assert!(r.is_finite(), "{what}: non-finite reproduction");
+    for (i, c) in r.covariance.iter().enumerate() {
+        check_spd(&format!("{what} GMR covariance at sample {i}"), c, 1e-9)?;
+    }
+    for row in r.beta.row_iter() {
+        prop_assert!((row.sum() - 1.0).abs() < 1e-9, "{what}: activations sum to {}", row.sum());
+    }
+    Ok(())
+}
+
+/// `true` when some JSON array holds a null.
+fn null_in_array(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Array(a) => a.iter().any(|x| x.is_null() || null_in_array(x)),
+        serde_json::Value::Object(o) => o.values().any(null_in_array),
+        _ => false,
+    }
+}
+
+/// Random demonstrations: D = 2 or 3, 1–4 demos of 4–40 samples, a smooth path with noise at
+/// `10^exponent` units, optionally one axis flattened to 1e-9 of the scale.
+#[derive(Debug, Clone)]
+struct Demos {
+    set: DemoSet,
+    scale: f64,
+}
+
+fn demos() -> impl Strategy<Value = Demos> {
+    (2..=3usize, 1..=4usize, 4..=40usize, -6..=9i32, proptest::option::of(0..3usize), any::<u64>()).prop_map(
+        |(d, n_demos, n, exponent, flat, seed)| {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+            let scale = 10f64.powi(exponent);
+            let shape: Vec<(f64, f64, f64)> =
+                (0..d).map(|_| (rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0), rng.random_range(0.5..6.0))).collect();
+            let raw = (0..n_demos)
+                .map(|_| {
+                    let x = (0..n)
+                        .map(|i| {
+                            let s = i as f64 / (n - 1) as f64;
+                            (0..d)
+                                .map(|j| {
+                                    let (a, b, c) = shape[j];
+                                    let v = a * s + b * (c * s).sin() + 0.02 * rng.random_range(-1.0..1.0);
+                                    scale * if flat == Some(j) { 1e-9 * v } else { v }
+                                })
+                                .collect()
+                        })
+                        .collect();
+                    RawDemo { t: None, x }
+                })
+                .collect();
+            Demos { set: DemoSet::new("random", Some(0.01), raw).expect("valid random demos"), scale }
+        },
+    )
+}
+
+fn fit(d: &Demos, k: usize) -> Result<Model, String> {
+    let params = FitParams {
+        align: AlignParams { samples: 30, dtw: false, reference: None },
+        k: KChoice::Fixed(k),
+        em: EmParams::default().with_seed(1),
+    };
+    Model::fit(&d.set, &params).map(|(m, _)| m).map_err(|e| e.to_string())
+}
+
+/// Near-degenerate targets for the source ends `a`, `b`.
+#[derive(Debug, Clone, Copy)]
+enum Targets {
+    /// A plain move: shifted and scaled by O(1).
+    Plain(f64, f64),
+    /// Both targets at one point.
+    Coincident,
+    /// Targets 1e-9 of the scale apart.
+    Tiny,
+    /// Both moved 1e6× the scale away and stretched 1e3×.
+    Huge,
+}
+
+fn targets() -> impl Strategy<Value = Targets> {
+    prop_oneof![(0.3..3.0f64, -2.0..2.0f64).prop_map(|(s, o)| Targets::Plain(s, o)), Just(Targets::Coincident), Just(Targets::Tiny), Just(Targets::Huge)]
+}
+
+fn target_points(a: &[f64], b: &[f64], scale: f64, t: Targets) -> Vec<Vec<f64>> {
+    match t {
+        Targets::Plain(s, o) => vec![a.iter().map(|v| v + o * scale).collect(), b.iter().zip(a).map(|(v, a)| a + o * scale + s * (v - a)).collect()],
+        Targets::Coincident => vec![a.to_vec(), a.to_vec()],
+        Targets::Tiny => vec![a.to_vec(), a.iter().map(|v| v + 1e-9 * scale).collect()],
+        Targets::Huge => vec![a.iter().map(|v| v + 1e6 * scale).collect(), b.iter().zip(a).map(|(v, a)| a + 1e6 * scale + 1e3 * (v - a)).collect()],
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fit_and_gmr_outputs_are_finite_and_positive_definite(d in demos(), k in 1..=5usize) {
+        let model = match fit(&d, k) {
+            Ok(m) => m,
+            Err(message) => {
+                prop_assert!(!message.is_empty());
+                return Ok(());
+            }
+        };
+        check_gmm("fitted mixture", &model.gmm)?;
+        check_reproduction("reproduction", &model.reproduce(57))?;
+        let again = Model::from_json(&model.to_json()).map_err(|e| TestCaseError::fail(format!("model JSON does not load back: {e}")))?;
+        prop_assert_eq!(&again, &model);
+    }
+
+    #[test]
+    fn transfer_near_degenerate_cases_stays_finite_and_positive_definite(
+        d in demos(),
+        k in 1..=4usize,
+        t in targets(),
+        method in prop_oneof![Just(Method::Mkt), Just(Method::MktSimilarity), Just(Method::Affine), Just(Method::Direct)],
+        explicit_times in any::<bool>(),
+    ) {
+        let Ok(model) = fit(&d, k) else { return Ok(()) };
+        let ends = model.reproduce(2);
+        let a: Vec<f64> = ends.mean.row(0).iter().copied().collect();
+        let b: Vec<f64> = ends.mean.row(1).iter().copied().collect();
+        let task = Task {
+            k: TaskK::Fixed(k),
+            init: mkt_gmm::gmm::Init::Time,
+            seed: 0,
+            samples: 80,
+            method,
+            source_via: vec![a.clone(), b.clone()],
+            source_via_times: explicit_times.then(|| vec![model.time_range.0, model.time_range.1]),
+            target_via: target_points(&a, &b, d.scale, t),
+        };
+        let r = match transfer(&model, &task) {
+            Ok(r) => r,
+            Err(e) => {
+                prop_assert!(!e.to_string().is_empty());
+                return Ok(());
+            }
+        };
+        check_gmm("target mixture", &r.target)?;
+        check_reproduction("target reproduction", &r.target_trajectory)?;
+        check_reproduction("source reproduction", &r.source_trajectory)?;
+        let m = &r.metrics;
+        prop_assert!([m.via_error_mean, m.via_error_max, m.shape_distance, m.jerk].iter().all(|v| v.is_finite()), "metrics {m:?}");
+        let json = serde_json::to_value(r.to_json()).unwrap();
+        prop_assert!(!null_in_array(&json), "result.json holds a non-finite number");
+        if method == Method::Mkt && matches!(t, Targets::Plain(..)) && r.warnings.is_empty() {
+            // The target reproduction passes its via-points, to a tolerance of the motion's size.
+            let size = task.target_via.iter().flatten().chain(&a).chain(&b).fold(0.0f64, |s, v| s.max(v.abs())).max(d.scale);
+            prop_assert!(m.via_error_max <= 0.05 * size, "via error {} on a motion of size {size}", m.via_error_max);
+        }
+    }
+}
