@@ -9,3 +9,5 @@ cargo test --all-targets
 scripts/test-wasm.sh
 # The browser app in headless Chromium (builds pkg/ first; tests/browser/).
 SKIP_WASM_BUILD=1 scripts/test-browser.sh
+# A one-minute fuzz smoke run of every cargo-fuzz target (fuzz/; skipped without nightly).
+scripts/fuzz-smoke.sh
