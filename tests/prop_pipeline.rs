@@ -118,15 +118,24 @@ enum Targets {
 }
 
 fn targets() -> impl Strategy<Value = Targets> {
-    prop_oneof![(0.3..3.0f64, -2.0..2.0f64).prop_map(|(s, o)| Targets::Plain(s, o)), Just(Targets::Coincident), Just(Targets::Tiny), Just(Targets::Huge)]
+    prop_oneof![
+        (0.3..3.0f64, -2.0..2.0f64).prop_map(|(s, o)| Targets::Plain(s, o)),
+        Just(Targets::Coincident),
+        Just(Targets::Tiny),
+        Just(Targets::Huge)
+    ]
 }
 
 fn target_points(a: &[f64], b: &[f64], scale: f64, t: Targets) -> Vec<Vec<f64>> {
     match t {
-        Targets::Plain(s, o) => vec![a.iter().map(|v| v + o * scale).collect(), b.iter().zip(a).map(|(v, a)| a + o * scale + s * (v - a)).collect()],
+        Targets::Plain(s, o) => {
+            vec![a.iter().map(|v| v + o * scale).collect(), b.iter().zip(a).map(|(v, a)| a + o * scale + s * (v - a)).collect()]
+        }
         Targets::Coincident => vec![a.to_vec(), a.to_vec()],
         Targets::Tiny => vec![a.to_vec(), a.iter().map(|v| v + 1e-9 * scale).collect()],
-        Targets::Huge => vec![a.iter().map(|v| v + 1e6 * scale).collect(), b.iter().zip(a).map(|(v, a)| a + 1e6 * scale + 1e3 * (v - a)).collect()],
+        Targets::Huge => {
+            vec![a.iter().map(|v| v + 1e6 * scale).collect(), b.iter().zip(a).map(|(v, a)| a + 1e6 * scale + 1e3 * (v - a)).collect()]
+        }
     }
 }
 
