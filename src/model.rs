@@ -208,8 +208,11 @@ impl Model {
     /// # Errors
     /// [`ModelError`] naming the place or the invalid part.
     pub fn from_json(text: &str) -> Result<Self, ModelError> {
-        let doc: ModelJson =
-            serde_json::from_str(text).map_err(|e| ModelError::Json { line: e.line(), column: e.column(), reason: e.to_string() })?;
+        let doc: ModelJson = serde_json::from_str(text).map_err(|e| ModelError::Json {
+            line: e.line(),
+            column: e.column(),
+            reason: crate::error::json_reason(&e),
+        })?;
         if doc.schema_version != SCHEMA_VERSION {
             return Err(ModelError::Version(doc.schema_version));
         }

@@ -39,7 +39,10 @@ pub fn from_json(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
         file: source.to_owned(),
         line: e.line(),
         column: e.column(),
-        reason: format!("{e}; expected {{\"name\": ..., \"dt\": seconds or null, \"demos\": [{{\"t\": [...], \"x\": [[x, y], ...]}}]}}"),
+        reason: format!(
+            "{}; expected {{\"name\": ..., \"dt\": seconds or null, \"demos\": [{{\"t\": [...], \"x\": [[x, y], ...]}}]}}",
+            crate::error::json_reason(&e)
+        ),
     })?;
     let raw = set.demos.into_iter().map(|d| RawDemo { t: d.t, x: d.x }).collect();
     DemoSet::new(set.name.unwrap_or_else(|| stem(source)), set.dt, raw).map_err(demos_error(source))

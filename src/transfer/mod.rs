@@ -293,7 +293,11 @@ impl Task {
     /// # Errors
     /// [`TransferError::Json`] naming the place.
     pub fn from_json(text: &str) -> Result<Self, TransferError> {
-        serde_json::from_str(text).map_err(|e| TransferError::Json { line: e.line(), column: e.column(), reason: e.to_string() })
+        serde_json::from_str(text).map_err(|e| TransferError::Json {
+            line: e.line(),
+            column: e.column(),
+            reason: crate::error::json_reason(&e),
+        })
     }
 
     /// K as the fitting pipeline takes it.
