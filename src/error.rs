@@ -7,7 +7,9 @@
 use crate::demos::DemoError;
 use crate::gmm::FitError;
 use crate::import::ImportError;
+use crate::kinematics::KinematicsError;
 use crate::model::ModelError;
+use crate::transfer::TransferError;
 
 /// Any error of the MKT-GMM pipeline.
 #[derive(Debug, thiserror::Error)]
@@ -25,6 +27,12 @@ pub enum Error {
     /// A model (JSON) that is malformed or not a valid mixture.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A transfer task that does not fit the model, or an empty segment.
+    #[error(transparent)]
+    Transfer(#[from] TransferError),
+    /// UR kinematics, joint-path planning or export failed (unreachable, over a limit, bad parameter).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
 }
 
 /// `Result` with the crate's [`Error`].
