@@ -100,7 +100,10 @@ fn fails(args: &[&str], out: &Path, mention: &str) {
     // One error line (clap adds a blank line and "For more information, try '--help'." to
     // errors in the arguments themselves).
     let first = err.lines().next().unwrap_or_default();
-    assert!(first.starts_with("error: ") && err.lines().filter(|l| l.starts_with("error")).count() == 1, "{args:?}: one error line, got {err:?}");
+    assert!(
+        first.starts_with("error: ") && err.lines().filter(|l| l.starts_with("error")).count() == 1,
+        "{args:?}: one error line, got {err:?}"
+    );
     assert!(err.contains(mention), "{args:?}: `{err}` does not mention `{mention}`");
     assert!(!out.exists(), "{args:?}: {} was left behind", out.display());
     let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();

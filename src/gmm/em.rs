@@ -148,6 +148,19 @@ pub struct EmReport {
     pub regularizer: Vec<f64>,
 }
 
+/// Where a running fit is, reported to the callback of [`fit_with_progress`] after every E-step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EmProgress {
+    /// Iterations done so far (1 after the first E-step).
+    pub iteration: usize,
+    /// The iteration cap ([`EmParams::max_iterations`]).
+    pub max_iterations: usize,
+    /// Total log-likelihood of the mixture just scored.
+    pub log_likelihood: f64,
+    /// Relative change |ΔL| / |L| from the previous iteration (`None` at the first).
+    pub relative_change: Option<f64>,
+}
+
 /// Checks K against the data.
 pub(crate) fn check_k(k: usize, samples: &Samples) -> Result<(), FitError> {
     if k == 0 {
@@ -165,6 +178,20 @@ pub(crate) fn check_k(k: usize, samples: &Samples) -> Result<(), FitError> {
 /// [`FitError`] for bad K or parameters, or data that EM cannot fit (empty time bin,
 /// collapsed component, non-finite log-likelihood).
 pub fn fit(samples: &Samples, k: usize, params: &EmParams) -> Result<(Gmm, EmReport), FitError> {
+    fit_with_progress(samples, k, params, &mut |_| {})
+}
+
+/// [`fit`], calling `progress` after every E-step (for long fits: the caller prints or draws;
+/// the core never does).
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_with_progress(
+    samples: &Samples,
+    k: usize,
+    params: &EmParams,
+    progress: &mut dyn FnMut(EmProgress),
+) -> Result<(Gmm, EmReport), FitError> {
     params.validate()?;
     check_k(k, samples)?;
     let reg = params.regularizer(samples);
@@ -172,14 +199,28 @@ pub fn fit(samples: &Samples, k: usize, params: &EmParams) -> Result<(Gmm, EmRep
         Init::Time => init::time_bins(samples, k, &reg)?,
         Init::Kmeans => init::kmeans_plus_plus(samples, k, &reg, params.seed)?,
     };
-    run(samples, start, params, reg)
+    run_with_progress(samples, start, params, reg, progress)
 }
 
 /// EM iterations from a given mixture.
 ///
 /// # Errors
 /// As [`fit`].
-pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Result<(Gmm, EmReport), FitError> {
+pub fn run(samples: &Samples, gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Result<(Gmm, EmReport), FitError> {
+    run_with_progress(samples, gmm, params, reg, &mut |_| {})
+}
+
+/// [`run`] with a progress callback, as [`fit_with_progress`].
+///
+/// # Errors
+/// As [`fit`].
+pub fn run_with_progress(
+    samples: &Samples,
+    mut gmm: Gmm,
+    params: &EmParams,
+    reg: Vec<f64>,
+    progress: &mut dyn FnMut(EmProgress),
+) -> Result<(Gmm, EmReport), FitError> {
     let k = gmm.n_components();
     let mut resp = vec![0.0; samples.len() * k];
     let mut history = Vec::new();
@@ -193,6 +234,13 @@ pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) ->
         }
         history.push(ll);
         iterations = iteration + 1;
+        let change = (ll - previous).abs() / ll.abs().max(f64::MIN_POSITIVE);
+        progress(EmProgress {
+            iteration: iterations,
+            max_iterations: params.max_iterations,
+            log_likelihood: ll,
+            relative_change: (iteration > 0).then_some(change),
+        });
         if iteration > 0 && (ll - previous).abs() <= params.tolerance * ll.abs().max(f64::MIN_POSITIVE) {
             converged = true;
             break;
@@ -332,6 +380,21 @@ mod tests {
         for r in resp.chunks_exact(3) {
             assert!((r.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn progress_is_reported_once_per_iteration_with_the_history() {
+        let s = two_strokes();
+        let mut seen = Vec::new();
+        let (_, report) = fit_with_progress(&s, 3, &EmParams::default(), &mut |p| seen.push(p)).unwrap();
+        assert_eq!(seen.len(), report.iterations);
+        for (i, p) in seen.iter().enumerate() {
+            assert_eq!(p.iteration, i + 1);
+            assert_eq!(p.log_likelihood, report.history[i]);
+            assert_eq!(p.relative_change.is_some(), i > 0);
+        }
+        let (plain, _) = fit(&s, 3, &EmParams::default()).unwrap();
+        assert_eq!(plain, fit_with_progress(&s, 3, &EmParams::default(), &mut |_| {}).unwrap().0);
     }
 
     #[test]

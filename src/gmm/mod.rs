@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::linalg::{is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
 
-pub use em::{fit, EmParams, EmReport, Init, Regularization};
+pub use em::{fit, fit_with_progress, EmParams, EmProgress, EmReport, Init, Regularization};
 pub use select::{fit_auto_k, select_k, KChoice, KScore};
 
 /// Why EM could not fit a mixture, or why a mixture is invalid.

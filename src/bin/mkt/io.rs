@@ -105,14 +105,42 @@ pub fn write_output(path: Option<&Path>, contents: &str) -> CliResult<()> {
 
 /// Writes bytes to `path` through a temporary file in the same folder and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> CliResult<()> {
-    let shown = path.display();
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
-        CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display()))
-    })?;
-    tmp.write_all(bytes).and_then(|()| tmp.as_file().sync_all()).map_err(|e| CliError::Internal(format!("{shown}: write failed ({e})")))?;
-    tmp.persist(path).map_err(|e| CliError::BadInput(format!("{shown}: cannot replace it ({})", e.error)))?;
-    Ok(())
+    let mut file = AtomicFile::create(path)?;
+    file.write_all(bytes)?;
+    file.commit()
+}
+
+/// An output file written in pieces to a temporary file in the target's folder and renamed
+/// into place by [`AtomicFile::commit`]; dropped without a commit, it leaves nothing behind.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: std::io::BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> CliResult<Self> {
+        let shown = path.display();
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
+            CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display()))
+        })?;
+        Ok(Self { path: path.to_path_buf(), tmp: std::io::BufWriter::with_capacity(1 << 20, tmp) })
+    }
+
+    /// Appends bytes.
+    pub fn write_all(&mut self, bytes: &[u8]) -> CliResult<()> {
+        self.tmp.write_all(bytes).map_err(|e| CliError::Internal(format!("{}: write failed ({e})", self.path.display())))
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn commit(self) -> CliResult<()> {
+        let shown = self.path.display().to_string();
+        let tmp = self.tmp.into_inner().map_err(|e| CliError::Internal(format!("{shown}: write failed ({})", e.error())))?;
+        tmp.as_file().sync_all().map_err(|e| CliError::Internal(format!("{shown}: write failed ({e})")))?;
+        tmp.persist(&self.path).map_err(|e| CliError::BadInput(format!("{shown}: cannot replace it ({})", e.error)))?;
+        Ok(())
+    }
 }
 
 /// Serialises a value as pretty JSON, followed by a newline (small, human-read documents).

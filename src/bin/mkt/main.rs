@@ -2,6 +2,10 @@
 //! writes the result; nothing else. Exit codes: 0 success, 2 bad input, 1 internal failure.
 
 #[cfg(not(target_arch = "wasm32"))]
+mod batch;
+#[cfg(not(target_arch = "wasm32"))]
+mod bench;
+#[cfg(not(target_arch = "wasm32"))]
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
@@ -30,6 +34,10 @@ enum Command {
     Transfer(transfer::TransferArgs),
     /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
     Compare(transfer::CompareArgs),
+    /// Time the pipeline's stages (EM, GMR, transfer, interactive update, IK path) and print the medians.
+    Bench(bench::BenchArgs),
+    /// Run many transfer tasks (JSON lines) over one fitted model, in parallel; one result line per task.
+    Batch(batch::BatchArgs),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -49,6 +57,8 @@ fn main() {
         Command::Reproduce(a) => fit::reproduce(a),
         Command::Transfer(a) => transfer::transfer(a),
         Command::Compare(a) => transfer::compare(a),
+        Command::Bench(a) => bench::bench(a),
+        Command::Batch(a) => batch::batch(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");
