@@ -85,6 +85,11 @@ impl FactoredGaussian {
         Some(Self { mean: mean.clone(), chol, log_norm: -0.5 * (dim as f64 * LN_2PI + log_det) })
     }
 
+    /// The row-major lower Cholesky factor (`dim × dim`) and −½ (dim ln 2π + ln det Σ).
+    pub fn parts(&self) -> (&[f64], f64) {
+        (&self.chol, self.log_norm)
+    }
+
     /// ln N(x; μ, Σ) for a point given as a slice of length `dim`.
     #[inline]
     pub fn log_pdf(&self, x: &[f64]) -> f64 {

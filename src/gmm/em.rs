@@ -221,14 +221,14 @@ pub fn run_with_progress(
     reg: Vec<f64>,
     progress: &mut dyn FnMut(EmProgress),
 ) -> Result<(Gmm, EmReport), FitError> {
-    let k = gmm.n_components();
-    let mut resp = vec![0.0; samples.len() * k];
     let mut history = Vec::new();
     let mut converged = false;
     let mut previous = f64::NEG_INFINITY;
     let mut iterations = 0;
     for iteration in 0..params.max_iterations {
-        let ll = e_step(samples, &gmm, &mut resp, &reg)?;
+        // E-step and M-step statistics in one pass (src/gmm/pass.rs); the same mixture as
+        // `e_step` then `m_step`, without the n × K responsibilities.
+        let (ll, next) = super::pass::em_pass(samples, &gmm, &reg)?;
         if !ll.is_finite() {
             return Err(FitError::NonFinite { iteration });
         }
@@ -246,7 +246,7 @@ pub fn run_with_progress(
             break;
         }
         previous = ll;
-        gmm = m_step(samples, &resp, k, &reg)?;
+        gmm = next?;
     }
     if !converged {
         // The last M-step's mixture has not been scored yet.
@@ -261,6 +261,8 @@ pub fn run_with_progress(
 }
 
 /// E-step: fills `resp` (row-major `n × K`) and returns the total log-likelihood.
+/// (The reference form of the fused pass that [`run`] uses; kept for tests.)
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn e_step(samples: &Samples, gmm: &Gmm, resp: &mut [f64], reg: &[f64]) -> Result<f64, FitError> {
     let k = gmm.n_components();
     let factored: Vec<FactoredGaussian> = gmm
@@ -285,7 +287,8 @@ pub(crate) fn e_step(samples: &Samples, gmm: &Gmm, resp: &mut [f64], reg: &[f64]
     Ok(total)
 }
 
-/// M-step from responsibilities (row-major `n × K`).
+/// M-step from responsibilities (row-major `n × K`) (the reference form, as [`e_step`]).
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Result<Gmm, FitError> {
     let dim = samples.dim();
     let n = samples.len() as f64;
@@ -395,6 +398,35 @@ mod tests {
         }
         let (plain, _) = fit(&s, 3, &EmParams::default()).unwrap();
         assert_eq!(plain, fit_with_progress(&s, 3, &EmParams::default(), &mut |_| {}).unwrap().0);
+    }
+
+    #[test]
+    fn fused_pass_equals_e_step_then_m_step() {
+        // Long enough for several parallel chunks, in 2, 3 and 4 joint dimensions.
+        for dim in 2..=4 {
+            let n = 3 * super::super::pass::CHUNK + 17;
+            let data: Vec<f64> = (0..n)
+                .flat_map(|i| {
+                    let t = i as f64;
+                    (0..dim).map(move |d| if d == 0 { t } else { (t * 0.01 * d as f64).sin() * 10.0 + ((i * 31 + d) % 7) as f64 * 0.1 })
+                })
+                .collect();
+            let s = Samples::new(dim, data).unwrap();
+            let reg = EmParams::default().regularizer(&s);
+            let gmm = init::time_bins(&s, 5, &reg).unwrap();
+            let mut resp = vec![0.0; n * 5];
+            let ll = e_step(&s, &gmm, &mut resp, &reg).unwrap();
+            let reference = m_step(&s, &resp, 5, &reg).unwrap();
+            let (fused_ll, fused) = super::super::pass::em_pass(&s, &gmm, &reg).unwrap();
+            let fused = fused.unwrap();
+            assert!((ll - fused_ll).abs() <= 1e-10 * ll.abs(), "{ll} vs {fused_ll}");
+            for c in 0..5 {
+                assert!((reference.priors()[c] - fused.priors()[c]).abs() < 1e-12);
+                let scale = reference.covariances()[c].amax();
+                assert!((&reference.means()[c] - &fused.means()[c]).amax() < 1e-9 * reference.means()[c].amax());
+                assert!((&reference.covariances()[c] - &fused.covariances()[c]).amax() < 1e-9 * scale);
+            }
+        }
     }
 
     #[test]

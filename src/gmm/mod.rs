@@ -8,6 +8,7 @@
 
 pub mod em;
 pub mod init;
+mod pass;
 pub mod select;
 
 use nalgebra::{DMatrix, DVector};

@@ -4,6 +4,10 @@
 //!
 //! Each figure is the median over `--repeats` samples; a sample of a fast stage runs it enough
 //! times back to back to last about a millisecond, and reports the time per run.
+//!
+//! `--clock wall` (default) measures elapsed time; `--clock cpu` measures the CPU time of the
+//! whole process (all threads; `CLOCK_PROCESS_CPUTIME_ID`), which stays meaningful on a machine
+//! shared with other work, where elapsed time mostly measures the wait for a core.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -40,6 +44,9 @@ pub struct BenchArgs {
     /// Use only the first N demos (default: 7 of the built-in letter, all of `--demos`).
     #[arg(long)]
     pub demo_count: Option<usize>,
+    /// What is measured: elapsed time, or the process's CPU time (all threads).
+    #[arg(long, value_enum, default_value = "wall")]
+    pub clock: Clock,
     /// Timed samples per stage (the median is reported).
     #[arg(long, default_value_t = 11)]
     pub repeats: usize,
@@ -57,6 +64,37 @@ pub struct BenchArgs {
     /// (read by bench/peer_bench.py, so its peers get exactly the same data).
     #[arg(long, hide = true)]
     pub dump_samples: Option<PathBuf>,
+}
+
+/// The clock of `--clock`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Clock {
+    /// Elapsed (monotonic) time.
+    Wall,
+    /// CPU time of the process, summed over its threads.
+    Cpu,
+}
+
+impl Clock {
+    /// Seconds on this clock since an arbitrary origin.
+    fn now(self) -> f64 {
+        match self {
+            Self::Wall => {
+                static ORIGIN: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+                ORIGIN.get_or_init(Instant::now).elapsed().as_secs_f64()
+            }
+            Self::Cpu => {
+                let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+                // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant the
+                // kernel always supports for the calling process.
+                let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+                if rc != 0 {
+                    return f64::NAN;
+                }
+                ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+            }
+        }
+    }
 }
 
 /// The figures of one run (the `--json` document: exactly these keys).
@@ -88,19 +126,19 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Median time of `f` in ms over `repeats` samples of ≥ ~1 ms each.
-fn median_ms(repeats: usize, mut f: impl FnMut()) -> f64 {
-    let start = Instant::now();
+/// Median time of `f` in ms on `clock` over `repeats` samples of ≥ ~1 ms each.
+fn median_ms(clock: Clock, repeats: usize, mut f: impl FnMut()) -> f64 {
+    let start = clock.now();
     f();
-    let once = start.elapsed().as_secs_f64();
+    let once = clock.now() - start;
     let inner = ((1e-3 / once.max(1e-9)).ceil() as usize).clamp(1, 1_000_000);
     let samples = (0..repeats.max(1))
         .map(|_| {
-            let s = Instant::now();
+            let s = clock.now();
             for _ in 0..inner {
                 f();
             }
-            s.elapsed().as_secs_f64() * 1e3 / inner as f64
+            (clock.now() - s) * 1e3 / inner as f64
         })
         .collect();
     median(samples)
@@ -129,19 +167,20 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
     let start_gmm = init::time_bins(&samples, args.k, &reg).map_err(bad(&shown))?;
     if !args.json {
         eprintln!(
-            "mkt bench: {} demos of {} × {} samples (D = {}), K = {}, {} repeats per stage",
+            "mkt bench: {} demos of {} × {} samples (D = {}), K = {}, {} repeats per stage, {:?} clock",
             set.len(),
             set.name,
             args.samples,
             samples.dim() - 1,
             args.k,
-            args.repeats
+            args.repeats,
+            args.clock
         );
     }
 
     // One fit with progress: the iteration count, the fitted model, and its per-iteration clock.
-    let first = Instant::now();
-    let mut last = first;
+    let first = args.clock.now();
+    let mut last = Instant::now();
     let mut on_progress = |p: EmProgress| {
         if args.progress {
             let now = Instant::now();
@@ -157,7 +196,7 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
         }
     };
     let (gmm, report) = em::fit_with_progress(&samples, args.k, &params, &mut on_progress).map_err(bad(&shown))?;
-    let first_ms = first.elapsed().as_secs_f64() * 1e3;
+    let first_ms = (args.clock.now() - first) * 1e3;
     if let Some(path) = &args.dump_samples {
         write_atomic(path, dump(&samples, &start_gmm, &gmm, &report, &params, reg[0], args.samples)?.as_bytes())?;
     }
@@ -167,20 +206,20 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
         return write_output(None, &to_json_line(&figures)?);
     }
 
-    let em_fit_ms = median_ms(args.repeats, || {
+    let em_fit_ms = median_ms(args.clock, args.repeats, || {
         black_box(em::fit(black_box(&samples), args.k, &params).ok());
     });
 
     let model = workload::model(gmm, &aligned, args.samples);
     let times = linspace(model.time_range.0, model.time_range.1, args.samples);
-    let gmr_1000_ms = median_ms(args.repeats, || {
+    let gmr_1000_ms = median_ms(args.clock, args.repeats, || {
         black_box(Gmr::new(black_box(&model.gmm)).predict(black_box(&times)));
     });
 
     let case = if args.k >= 3 { TaskCase::Mixed } else { TaskCase::Two };
     let task = workload::task(&model, case, args.samples);
     transfer(&model, &task).map_err(|e| CliError::Internal(format!("benchmark task: {e}")))?;
-    let transfer_ms = median_ms(args.repeats, || {
+    let transfer_ms = median_ms(args.clock, args.repeats, || {
         black_box(transfer(black_box(&model), black_box(&task)).ok());
     });
 
@@ -188,7 +227,7 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
     let mut trajectory = vec![0.0; engine.n_samples() * engine.dim()];
     let moved = task.target_via[1].clone();
     let mut step = 0usize;
-    let interactive_update_ms = median_ms(args.repeats, || {
+    let interactive_update_ms = median_ms(args.clock, args.repeats, || {
         // A drag: the middle via-point on a small circle, a new position every update.
         step += 1;
         let a = step as f64 * 0.1;
@@ -202,7 +241,7 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
     let mut path = Vec::with_capacity(poses.len());
     workload::ik_path(&Robot::UR5, &poses, &mut path)
         .ok_or_else(|| CliError::Internal("benchmark IK path: a writing pose is unreachable on the UR5".into()))?;
-    let ik_path_1000_ms = median_ms(args.repeats, || {
+    let ik_path_1000_ms = median_ms(args.clock, args.repeats, || {
         black_box(workload::ik_path(&Robot::UR5, black_box(&poses), &mut path));
     });
 
