@@ -29,7 +29,14 @@ fn model(k: usize) -> Model {
 fn stages(c: &mut Criterion) {
     let m8 = model(8);
     let times = linspace(m8.time_range.0, m8.time_range.1, 1000);
-    c.bench_function("gmr_1000_k8", |b| b.iter(|| black_box(Gmr::new(black_box(&m8.gmm)).predict(black_box(&times)))));
+    c.bench_function("gmr_1000_k8_full", |b| b.iter(|| black_box(Gmr::new(black_box(&m8.gmm)).predict(black_box(&times)))));
+    let mut means = vec![0.0; 2000];
+    c.bench_function("gmr_1000_k8_means", |b| {
+        b.iter(|| {
+            Gmr::new(black_box(&m8.gmm)).means_into(black_box(&times), &mut means);
+            black_box(&means);
+        })
+    });
 
     let m6 = model(6);
     for case in [TaskCase::One, TaskCase::Two, TaskCase::Mixed] {

@@ -46,15 +46,7 @@ fn bench_json_has_exactly_the_documented_keys() {
     keys.sort_unstable();
     assert_eq!(
         keys,
-        [
-            "em_fit_ms",
-            "em_iterations",
-            "em_ms_per_iteration",
-            "gmr_1000_ms",
-            "ik_path_1000_ms",
-            "interactive_update_ms",
-            "transfer_ms"
-        ]
+        ["em_fit_ms", "em_iterations", "em_ms_per_iteration", "gmr_1000_ms", "ik_path_1000_ms", "interactive_update_ms", "transfer_ms"]
     );
     for (k, v) in obj {
         let v = v.as_f64().unwrap_or_else(|| panic!("{k} is not a number"));

@@ -14,6 +14,11 @@
 //! n × K array. The dimension is a const generic (1 + D = 2, 3 or 4: fixed-size arrays, no bounds
 //! checks), and natively the samples are split into fixed chunks of [`CHUNK`] whose statistics
 //! are added in chunk order, on rayon's threads: the result does not depend on the thread count.
+//! Components whose responsibility for a sample is below e^−50 of the largest are skipped for
+//! it (trajectory components are local in time, so most are): see `NEGLIGIBLE`.
+
+// Index loops over the fixed dimension read like the formulas above.
+#![allow(clippy::needless_range_loop)]
 
 use nalgebra::{DMatrix, DVector};
 
@@ -22,6 +27,10 @@ use crate::linalg::{symmetrize, FactoredGaussian};
 
 /// Samples per chunk (the unit of parallel work and of the ordered reduction).
 pub const CHUNK: usize = 4096;
+
+/// ln of the relative responsibility below which a component is skipped for a sample
+/// (e^−50 ≈ 2e-22, far below the rounding of the sums it would enter).
+const NEGLIGIBLE: f64 = 50.0;
 
 /// Most components the stack buffers hold; larger K uses a heap buffer per chunk.
 const STACK_K: usize = 32;
@@ -124,15 +133,21 @@ fn chunk_pass<const N: usize>(rows: &[f64], comps: &[Prepared<N>], stats: &mut [
             *rc = log_weighted_pdf(p, x);
             max = max.max(*rc);
         }
-        // Log-sum-exp; r becomes the responsibilities.
+        // Log-sum-exp; r becomes the responsibilities. A component more than NEGLIGIBLE below
+        // the largest has r < e^−NEGLIGIBLE relative to it: it is set to exactly 0 and skipped
+        // (no exp, no statistics), which changes no sum by more than ~1e-22 of its terms.
         let mut sum = 0.0;
         for rc in r.iter_mut() {
-            *rc = (*rc - max).exp();
+            let a = *rc - max;
+            *rc = if a < -NEGLIGIBLE { 0.0 } else { a.exp() };
             sum += *rc;
         }
         total += max + sum.ln();
         let inv = 1.0 / sum;
         for ((rc, p), s) in r.iter().zip(comps).zip(stats.iter_mut()) {
+            if *rc == 0.0 {
+                continue;
+            }
             let w = rc * inv;
             let mut d = [0.0; N];
             for i in 0..N {
@@ -193,8 +208,9 @@ fn next_mixture<const N: usize>(n: usize, comps: &[Prepared<N>], stats: &[Stats<
     let mut means = Vec::with_capacity(comps.len());
     let mut covs = Vec::with_capacity(comps.len());
     for (c, (p, s)) in comps.iter().zip(stats).enumerate() {
-        // A component with (almost) no responsibility left has collapsed (see em::m_step).
-        if !(s.weight > 1e-10 * n) {
+        // A component with (almost) no responsibility left has collapsed (see em::m_step);
+        // written so that a NaN weight fails too.
+        if s.weight.partial_cmp(&(1e-10 * n)) != Some(std::cmp::Ordering::Greater) {
             return Err(FitError::EmptyComponent { component: c });
         }
         let mut shift = [0.0; N];

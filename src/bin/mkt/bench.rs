@@ -22,7 +22,6 @@ use mkt_gmm::transfer::{transfer, InteractiveTransfer};
 
 use crate::io::{read_demos, to_json_line, write_atomic, write_output, CliError, CliResult};
 
-#[allow(dead_code)]
 #[path = "../../../benches/workload.rs"]
 mod workload;
 
@@ -106,7 +105,7 @@ pub struct BenchFigures {
     pub em_iterations: usize,
     /// `em_fit_ms / em_iterations`.
     pub em_ms_per_iteration: f64,
-    /// `Gmr::new` + `predict` (mean, covariance, β) at `--samples` times (ms).
+    /// `Gmr::new` + the means ξ̂(t) at `--samples` times, as gmr's `predict` (ms).
     pub gmr_1000_ms: f64,
     /// One full transfer (segmentation, μ, Σ, Eq. 10 π, both reproductions, metrics) (ms).
     pub transfer_ms: f64,
@@ -212,7 +211,14 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
 
     let model = workload::model(gmm, &aligned, args.samples);
     let times = linspace(model.time_range.0, model.time_range.1, args.samples);
+    // Like gmr's `predict`: the conditional means ξ̂(t) (what a redraw needs).
+    let mut means = vec![0.0; times.len() * model.dim()];
     let gmr_1000_ms = median_ms(args.clock, args.repeats, || {
+        Gmr::new(black_box(&model.gmm)).means_into(black_box(&times), &mut means);
+        black_box(&means);
+    });
+    // `mkt reproduce`: means, covariances Σ̂(t) and activations β(t).
+    let gmr_full_ms = median_ms(args.clock, args.repeats, || {
         black_box(Gmr::new(black_box(&model.gmm)).predict(black_box(&times)));
     });
 
@@ -262,7 +268,8 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
         "stage                                  median\n\
          EM fit ({} samples, K = {}, {} iterations{}) {:>10.3} ms\n\
          EM per iteration                       {:>10.4} ms\n\
-         GMR of {n} samples                     {:>10.4} ms\n\
+         GMR of {n} samples (means)             {:>10.4} ms\n\
+         GMR of {n} samples (means, Σ̂, β)       {:>10.4} ms\n\
          transfer ({}, {} via-points)           {:>10.4} ms\n\
          interactive update ({n} samples)       {:>10.4} ms\n\
          IK path of {n} poses (UR5)             {:>10.4} ms\n",
@@ -273,6 +280,7 @@ pub fn bench(args: &BenchArgs) -> CliResult<()> {
         figures.em_fit_ms,
         figures.em_ms_per_iteration,
         figures.gmr_1000_ms,
+        gmr_full_ms,
         case.name(),
         task.source_via.len(),
         figures.transfer_ms,
