@@ -5,7 +5,7 @@
 // Same data and settings as `mkt bench` (benches/workload.rs): the first 7 demos of the letter W
 // aligned to 1000 samples, K = 8, EM with a scalar regulariser ε = 1e-4 × the smallest
 // per-dimension variance (taken from `mkt bench --dump-samples`, so both sides use the same ε)
-// and the default tolerance; GMR (mean, covariance, β) at 1000 times; the mixed-case transfer
+// and the default tolerance; the GMR means at 1000 times (Model.meanInto); the mixed-case transfer
 // task; the interactive update (one target via-point moved on a small circle, then the GMR mean
 // at 1000 samples, copied out to a Float64Array as the page does). Medians over --repeats
 // samples of ≥ 1 ms each (performance.now()). The native figures come from `mkt bench --json`
@@ -69,7 +69,9 @@ const emFit = medianMs(() => wasm.fit(demos, options).free());
 
 const [t0, t1] = model.timeRange();
 const times = Float64Array.from({ length: N }, (_, i) => t0 + ((t1 - t0) * i) / (N - 1));
-const gmr = medianMs(() => model.reproduce(times));
+// Like `mkt bench`'s gmr_1000_ms: the means only, into a reused buffer.
+const meanBuf = new Float64Array(N * model.dim);
+const gmr = medianMs(() => model.meanInto(times, meanBuf));
 
 // The mixed task of benches/workload.rs: via-points at t0, between the first two time means, t1.
 const means = model.means();
@@ -111,7 +113,7 @@ const interactive = medianMs(() => {
 const rows = [
   ["EM to convergence", native.em_fit_ms, emFit, `${native.em_iterations} vs ${iterations} iterations`],
   ["EM per iteration", native.em_ms_per_iteration, emFit / iterations, ""],
-  [`GMR of ${N} samples`, native.gmr_1000_ms, gmr, "mean, covariance, beta"],
+  [`GMR of ${N} samples`, native.gmr_1000_ms, gmr, "means only"],
   ["transfer (mixed)", native.transfer_ms, transfer, "WASM: session + result()"],
   [`interactive update, K = ${K}`, native.interactive_update_ms, interactive, "target <= 0.5 ms in WASM"],
 ];
