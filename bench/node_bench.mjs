@@ -2,7 +2,7 @@
 //
 //   scripts/build-wasm.sh && cargo build --release && node bench/node_bench.mjs [--pkg DIR] [--mkt BIN]
 //
-// Same data and settings as `mkt bench` (benches/workload.rs): the first 7 demos of the letter W
+// Same data and settings as `mkt bench` (benches/workload/mod.rs): the first 7 demos of the letter W
 // aligned to 1000 samples, K = 8, EM with a scalar regulariser ε = 1e-4 × the smallest
 // per-dimension variance (taken from `mkt bench --dump-samples`, so both sides use the same ε)
 // and the default tolerance; the GMR means at 1000 times (Model.meanInto); the mixed-case transfer
@@ -73,7 +73,7 @@ const times = Float64Array.from({ length: N }, (_, i) => t0 + ((t1 - t0) * i) / 
 const meanBuf = new Float64Array(N * model.dim);
 const gmr = medianMs(() => model.meanInto(times, meanBuf));
 
-// The mixed task of benches/workload.rs: via-points at t0, between the first two time means, t1.
+// The mixed task of benches/workload/mod.rs: via-points at t0, between the first two time means, t1.
 const means = model.means();
 const dim = model.dim + 1;
 const mu = Array.from({ length: model.componentCount }, (_, k) => means[k * dim]);

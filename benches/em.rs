@@ -1,7 +1,7 @@
 //! EM on LASA-sized data (the first 7 demos of the letter W, aligned to 1000 samples each,
 //! D = 2) for K = 3, 6 and 10, from the time-bin initialisation to convergence. The throughput
 //! is set to the fit's iteration count, so criterion's "elem/s" is EM iterations per second
-//! (its inverse is the time per iteration). Data and settings: `benches/workload.rs`.
+//! (its inverse is the time per iteration). Data and settings: `benches/workload/mod.rs`.
 
 use std::hint::black_box;
 

@@ -2,7 +2,7 @@
 //! GMR of 1000 samples (K = 8), one full transfer for Case 1, Case 2 and mixed (K = 6:
 //! segmentation, μ, Σ, the Eq. 10 π optimisation, both reproductions and the metrics), the
 //! interactive update (one target via-point moved, then the GMR mean at 1000 samples, K = 8),
-//! and a UR5 IK path of 1000 writing poses. Data: `benches/workload.rs`.
+//! and a UR5 IK path of 1000 writing poses. Data: `benches/workload/mod.rs`.
 
 use std::hint::black_box;
 

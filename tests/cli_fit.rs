@@ -2,6 +2,8 @@
 //! W (fit, then reproduce; the reproduction follows the mean of the aligned demos), on a LASA
 //! shape from ../shared when present (K = 6), `--help` on every command, and exit codes for
 //! bad input (2) with one line on stderr naming the file, and no output file left behind.
+// The CLI is native only: nothing to run under wasm32 (`wasm-pack test`).
+#![cfg(not(target_arch = "wasm32"))]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -73,11 +75,15 @@ fn fit_then_reproduce_letter_w_follows_the_mean_demo() {
 
 #[test]
 fn fit_then_reproduce_a_lasa_shape_with_k_6() {
-    let shape = root().join("../shared/data/json/lasa/GShape.json");
-    if !shape.exists() {
-        println!("skipped: {} is absent (LASA is not redistributed)", shape.display());
+    // shared/ sits beside the clone in CI; /work/shared serves git worktrees here.
+    let Some(shape) = [root().join("../shared"), PathBuf::from("/work/shared")]
+        .into_iter()
+        .map(|p| p.join("data/json/lasa/GShape.json"))
+        .find(|p| p.exists())
+    else {
+        println!("skipped: ../shared/data/json/lasa/GShape.json is absent (LASA is not redistributed)");
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let rms = fit_and_reproduce(&shape, "6", dir.path());
     assert!(rms < 0.03, "RMS distance to the mean demo is {rms} of the shape's size");

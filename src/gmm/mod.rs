@@ -90,7 +90,7 @@ impl Samples {
     /// [`FitError::InvalidParameter`] if `dim` is 0, over [`crate::MAX_JOINT_DIM`], or does not
     /// divide the length, or if a value is not finite.
     pub fn new(dim: usize, data: Vec<f64>) -> Result<Self, FitError> {
-        if dim == 0 || dim > crate::MAX_JOINT_DIM || data.len() % dim != 0 {
+        if dim == 0 || dim > crate::MAX_JOINT_DIM || !data.len().is_multiple_of(dim) {
             return Err(FitError::InvalidParameter {
                 name: "samples",
                 reason: format!("{} values do not make rows of dimension {dim} (1 ≤ dim ≤ {})", data.len(), crate::MAX_JOINT_DIM),
@@ -344,6 +344,8 @@ impl Gmm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn new_sorts_by_time_and_checks_parts() {

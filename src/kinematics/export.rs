@@ -119,7 +119,7 @@ fn check_path(path: &JointPath) -> Result<(), KinematicsError> {
         .chain(path.qd.iter().flatten())
         .chain(path.tcp_position.iter().flatten())
         .all(|v| v.is_finite());
-    if !finite || !(path.dt.is_finite() && path.dt > 0.0) {
+    if !(finite && path.dt.is_finite() && path.dt > 0.0) {
         return Err(bad("path", "the joint path holds a value that is not a finite number".into()));
     }
     Ok(())
@@ -317,7 +317,10 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
                 s.snippet(phase, opts);
                 s.line(&format!("sleep({:.3})", (end + 1 - start) as f64 * path.dt));
             }
-            Phase::Approach | Phase::Retreat => s.line(&format!("movel({}, a={a}, v={:.4})", pose(end), peak)),
+            // An approach ends where the next phase starts (the sample grid need not hit it).
+            Phase::Approach | Phase::Retreat => {
+                s.line(&format!("movel({}, a={a}, v={:.4})", pose(if end + 1 < path.len() { end + 1 } else { end }), peak))
+            }
             Phase::Task => {
                 let length: f64 = (from..end).map(|i| dist(i, i + 1)).sum();
                 let v = (length / ((end - from).max(1) as f64 * path.dt)).max(0.001);
@@ -546,6 +549,8 @@ pub fn csv_columns(rtde: bool, velocities: bool) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn nine_decimals_without_negative_zero() {

@@ -1,6 +1,6 @@
 //! `mkt bench`: times the pipeline's stages on the built-in letter W (or given demos) and prints
 //! the medians. The stages and their data are those of the criterion benches
-//! (`benches/workload.rs`, included here); the clock lives here, never in the core.
+//! (`benches/workload/mod.rs`, included here); the clock lives here, never in the core.
 //!
 //! Each figure is the median over `--repeats` samples; a sample of a fast stage runs it enough
 //! times back to back to last about a millisecond, and reports the time per run.
@@ -22,7 +22,7 @@ use mkt_gmm::transfer::{transfer, InteractiveTransfer};
 
 use crate::io::{read_demos, to_json_line, write_atomic, write_output, CliError, CliResult};
 
-#[path = "../../../benches/workload.rs"]
+#[path = "../../../benches/workload/mod.rs"]
 mod workload;
 
 use workload::TaskCase;

@@ -11,6 +11,8 @@ mod fit;
 mod io;
 #[cfg(not(target_arch = "wasm32"))]
 mod transfer;
+#[cfg(not(target_arch = "wasm32"))]
+mod ur5;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -38,6 +40,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Run many transfer tasks (JSON lines) over one fitted model, in parallel; one result line per task.
     Batch(batch::BatchArgs),
+    /// UR5/UR5e kinematics and joint-path export (fk, ik, path).
+    Ur5(ur5::Ur5Args),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -59,6 +63,7 @@ fn main() {
         Command::Compare(a) => transfer::compare(a),
         Command::Bench(a) => bench::bench(a),
         Command::Batch(a) => batch::batch(a),
+        Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");
