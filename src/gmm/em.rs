@@ -155,6 +155,19 @@ pub struct EmReport {
     pub regularizer: Vec<f64>,
 }
 
+/// Where a running fit is, reported to the callback of [`fit_with_progress`] after every E-step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EmProgress {
+    /// Iterations done so far (1 after the first E-step).
+    pub iteration: usize,
+    /// The iteration cap ([`EmParams::max_iterations`]).
+    pub max_iterations: usize,
+    /// Total log-likelihood of the mixture just scored.
+    pub log_likelihood: f64,
+    /// Relative change |ΔL| / |L| from the previous iteration (`None` at the first).
+    pub relative_change: Option<f64>,
+}
+
 /// Checks K against the data.
 pub(crate) fn check_k(k: usize, samples: &Samples) -> Result<(), FitError> {
     if k == 0 {
@@ -172,6 +185,20 @@ pub(crate) fn check_k(k: usize, samples: &Samples) -> Result<(), FitError> {
 /// [`FitError`] for bad K or parameters, or data that EM cannot fit (empty time bin,
 /// collapsed component, non-finite log-likelihood).
 pub fn fit(samples: &Samples, k: usize, params: &EmParams) -> Result<(Gmm, EmReport), FitError> {
+    fit_with_progress(samples, k, params, &mut |_| {})
+}
+
+/// [`fit`], calling `progress` after every E-step (for long fits: the caller prints or draws;
+/// the core never does).
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_with_progress(
+    samples: &Samples,
+    k: usize,
+    params: &EmParams,
+    progress: &mut dyn FnMut(EmProgress),
+) -> Result<(Gmm, EmReport), FitError> {
     params.validate()?;
     check_k(k, samples)?;
     let reg = params.regularizer(samples);
@@ -179,33 +206,54 @@ pub fn fit(samples: &Samples, k: usize, params: &EmParams) -> Result<(Gmm, EmRep
         Init::Time => init::time_bins(samples, k, &reg)?,
         Init::Kmeans => init::kmeans_plus_plus(samples, k, &reg, params.seed)?,
     };
-    run(samples, start, params, reg)
+    run_with_progress(samples, start, params, reg, progress)
 }
 
 /// EM iterations from a given mixture.
 ///
 /// # Errors
 /// As [`fit`].
-pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Result<(Gmm, EmReport), FitError> {
-    let k = gmm.n_components();
-    let mut resp = vec![0.0; samples.len() * k];
+pub fn run(samples: &Samples, gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Result<(Gmm, EmReport), FitError> {
+    run_with_progress(samples, gmm, params, reg, &mut |_| {})
+}
+
+/// [`run`] with a progress callback, as [`fit_with_progress`].
+///
+/// # Errors
+/// As [`fit`].
+pub fn run_with_progress(
+    samples: &Samples,
+    mut gmm: Gmm,
+    params: &EmParams,
+    reg: Vec<f64>,
+    progress: &mut dyn FnMut(EmProgress),
+) -> Result<(Gmm, EmReport), FitError> {
     let mut history = Vec::new();
     let mut converged = false;
     let mut previous = f64::NEG_INFINITY;
     let mut iterations = 0;
     for iteration in 0..params.max_iterations {
-        let ll = e_step(samples, &gmm, &mut resp, &reg)?;
+        // E-step and M-step statistics in one pass (src/gmm/pass.rs); the same mixture as
+        // `e_step` then `m_step`, without the n × K responsibilities.
+        let (ll, next) = super::pass::em_pass(samples, &gmm, &reg)?;
         if !ll.is_finite() {
             return Err(FitError::NonFinite { iteration });
         }
         history.push(ll);
         iterations = iteration + 1;
+        let change = (ll - previous).abs() / ll.abs().max(f64::MIN_POSITIVE);
+        progress(EmProgress {
+            iteration: iterations,
+            max_iterations: params.max_iterations,
+            log_likelihood: ll,
+            relative_change: (iteration > 0).then_some(change),
+        });
         if iteration > 0 && (ll - previous).abs() <= params.tolerance * ll.abs().max(f64::MIN_POSITIVE) {
             converged = true;
             break;
         }
         previous = ll;
-        gmm = m_step(samples, &resp, k, &reg)?;
+        gmm = next?;
     }
     if !converged {
         // The last M-step's mixture has not been scored yet.
@@ -220,6 +268,8 @@ pub fn run(samples: &Samples, mut gmm: Gmm, params: &EmParams, reg: Vec<f64>) ->
 }
 
 /// E-step: fills `resp` (row-major `n × K`) and returns the total log-likelihood.
+/// (The reference form of the fused pass that [`run`] uses; kept for tests.)
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn e_step(samples: &Samples, gmm: &Gmm, resp: &mut [f64], reg: &[f64]) -> Result<f64, FitError> {
     let k = gmm.n_components();
     let factored: Vec<FactoredGaussian> = gmm
@@ -244,7 +294,8 @@ pub(crate) fn e_step(samples: &Samples, gmm: &Gmm, resp: &mut [f64], reg: &[f64]
     Ok(total)
 }
 
-/// M-step from responsibilities (row-major `n × K`).
+/// M-step from responsibilities (row-major `n × K`) (the reference form, as [`e_step`]).
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> Result<Gmm, FitError> {
     let dim = samples.dim();
     let n = samples.len() as f64;
@@ -340,6 +391,50 @@ mod tests {
         e_step(&s, &gmm, &mut resp, &reg).unwrap();
         for r in resp.chunks_exact(3) {
             assert!((r.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn progress_is_reported_once_per_iteration_with_the_history() {
+        let s = two_strokes();
+        let mut seen = Vec::new();
+        let (_, report) = fit_with_progress(&s, 3, &EmParams::default(), &mut |p| seen.push(p)).unwrap();
+        assert_eq!(seen.len(), report.iterations);
+        for (i, p) in seen.iter().enumerate() {
+            assert_eq!(p.iteration, i + 1);
+            assert_eq!(p.log_likelihood, report.history[i]);
+            assert_eq!(p.relative_change.is_some(), i > 0);
+        }
+        let (plain, _) = fit(&s, 3, &EmParams::default()).unwrap();
+        assert_eq!(plain, fit_with_progress(&s, 3, &EmParams::default(), &mut |_| {}).unwrap().0);
+    }
+
+    #[test]
+    fn fused_pass_equals_e_step_then_m_step() {
+        // Long enough for several parallel chunks, in 2, 3 and 4 joint dimensions.
+        for dim in 2..=4 {
+            let n = 3 * super::super::pass::CHUNK + 17;
+            let data: Vec<f64> = (0..n)
+                .flat_map(|i| {
+                    let t = i as f64;
+                    (0..dim).map(move |d| if d == 0 { t } else { (t * 0.01 * d as f64).sin() * 10.0 + ((i * 31 + d) % 7) as f64 * 0.1 })
+                })
+                .collect();
+            let s = Samples::new(dim, data).unwrap();
+            let reg = EmParams::default().regularizer(&s);
+            let gmm = init::time_bins(&s, 5, &reg).unwrap();
+            let mut resp = vec![0.0; n * 5];
+            let ll = e_step(&s, &gmm, &mut resp, &reg).unwrap();
+            let reference = m_step(&s, &resp, 5, &reg).unwrap();
+            let (fused_ll, fused) = super::super::pass::em_pass(&s, &gmm, &reg).unwrap();
+            let fused = fused.unwrap();
+            assert!((ll - fused_ll).abs() <= 1e-10 * ll.abs(), "{ll} vs {fused_ll}");
+            for c in 0..5 {
+                assert!((reference.priors()[c] - fused.priors()[c]).abs() < 1e-12);
+                let scale = reference.covariances()[c].amax();
+                assert!((&reference.means()[c] - &fused.means()[c]).amax() < 1e-9 * reference.means()[c].amax());
+                assert!((&reference.covariances()[c] - &fused.covariances()[c]).amax() < 1e-9 * scale);
+            }
         }
     }
 
