@@ -5,7 +5,7 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use mkt_gmm::kinematics::singularity::jacobian_determinant;
-use mkt_gmm::kinematics::{fk, ik, proximity, Pose, Robot, SingularityKind, SingularityThresholds, HOME};
+use mkt_gmm::kinematics::{fk, ik, ik_branch, proximity, Pose, Robot, SingularityKind, SingularityThresholds, HOME};
 use proptest::prelude::*;
 
 /// The test vectors: the shared copy when `../shared` is beside the repository (so a change
@@ -111,6 +111,35 @@ fn ik_gives_the_listed_count_and_branch_and_every_solution_round_trips() {
     }
 }
 
+/// `ik_branch(b)` is bit for bit branch b of the full solve (solution or failure), for every
+/// branch, at `q6_if_singular` values that matter only at wrist-singular poses.
+fn assert_single_branch_is_the_full_solve(dh: &mkt_gmm::kinematics::DhParams, target: &Pose, what: &str) {
+    for q6 in [0.0, 1.25, -2.5] {
+        let all = ik(dh, target, q6);
+        for b in 0..8u8 {
+            let one = ik_branch(dh, target, b, q6);
+            let same = match (one, all.branch(b)) {
+                (Ok(a), Ok(c)) => a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()),
+                (a, c) => a == c,
+            };
+            assert!(same, "{what}, branch {b}, q6 {q6}: ik_branch {one:?} but ik {:?}", all.branch(b));
+        }
+    }
+}
+
+#[test]
+fn the_single_branch_solve_equals_the_full_solve_on_the_public_vectors() {
+    let v = vectors();
+    for vec in v["vectors"].as_array().unwrap() {
+        let r = robot(vec["robot"].as_str().unwrap());
+        assert_single_branch_is_the_full_solve(&r.dh, &pose_of(&vec["T"]), vec["id"].as_str().unwrap());
+    }
+    // Out of reach and inside the shoulder cylinder.
+    for target in [Pose::from_translation(2.0, 0.0, 0.3), Pose::from_translation(0.0, 0.0, 0.5)] {
+        assert_single_branch_is_the_full_solve(&Robot::UR5.dh, &target, "unreachable pose");
+    }
+}
+
 #[test]
 fn singularity_kinds_of_the_public_vectors() {
     let v = vectors();
@@ -209,6 +238,16 @@ proptest! {
         if p.sin_q3.abs() > 1e-4 && p.sin_q5.abs() > 1e-4 && p.shoulder_margin > 1e-6 {
             prop_assert!(sols.iter().any(|s| same_angles(&s.q, &q, 1e-7)), "the generating q is among the solutions");
         }
+    }
+
+    #[test]
+    fn the_single_branch_solve_equals_the_full_solve(q in joint_vector(), which in 0usize..2, wrist_singular in 0usize..4) {
+        let r = [Robot::UR5, Robot::UR5E][which];
+        let mut q = q;
+        if wrist_singular == 0 {
+            q[4] = 0.0; // an exact wrist singularity: q6 comes from the caller
+        }
+        assert_single_branch_is_the_full_solve(&r.dh, &fk(&r.dh, &q), &format!("{q:?}"));
     }
 
     #[test]

@@ -339,3 +339,85 @@ fn the_default_plane_is_fine_over_the_whole_suggested_square() {
         assert!(p.warnings.iter().all(|w| w.singularity.is_none()));
     }
 }
+
+/// The continuity rule of UR5.md §6 with the full 8-solution solve at every sample, written out
+/// independently of the planner: the planner solves only the locked branch's closed form where
+/// the rule allows it (`ik_branch`), and must still choose exactly these solutions, bit for bit.
+fn full_solve_selection(p: &JointPath, motion: &MotionParams) -> Vec<(u8, [f64; 6])> {
+    use std::f64::consts::TAU;
+    let (limits, weights) = (&p.robot.limits, p.robot.limits.velocity.map(|v| 1.0 / v));
+    let tcp_inv = p.tcp.inverse();
+    let mut prev = motion.seed;
+    let mut locked = None;
+    let mut out = Vec::new();
+    for i in 0..p.len() {
+        let flange = Pose {
+            rotation: p.tcp_rotation * tcp_inv.rotation,
+            translation: Vector3::from(p.tcp_position[i]) + p.tcp_rotation * tcp_inv.translation,
+        };
+        let wanted = if i == 0 { motion.branch } else { locked.filter(|_| motion.branch_policy == BranchPolicy::Locked) };
+        let mut best: Option<(f64, f64, u8, [f64; 6])> = None;
+        for s in ik(&p.robot.dh, &flange, prev[5]).iter().filter(|s| wanted.is_none_or(|b| b == s.branch)) {
+            let mut q = s.q;
+            let mut inside = true;
+            for j in 0..6 {
+                q[j] += TAU * ((prev[j] - q[j]) / TAU).round();
+                if q[j] > limits.upper[j] {
+                    q[j] -= TAU;
+                }
+                if q[j] < limits.lower[j] {
+                    q[j] += TAU;
+                }
+                inside &= q[j] >= limits.lower[j] && q[j] <= limits.upper[j];
+            }
+            if !inside {
+                continue;
+            }
+            let worst = (0..6).map(|j| (q[j] - prev[j]).abs() * weights[j]).fold(0.0, f64::max);
+            let sum: f64 = (0..6).map(|j| (q[j] - prev[j]).powi(2)).sum();
+            if best.is_none_or(|(w, ss, _, _)| worst < w - 1e-12 || (worst <= w + 1e-12 && sum < ss)) {
+                best = Some((worst, sum, s.branch, q));
+            }
+        }
+        let (_, _, b, q) = best.expect("a planned path has a solution at every sample");
+        if i == 0 {
+            locked = Some(b);
+        }
+        out.push((b, q));
+        prev = q;
+    }
+    out
+}
+
+#[test]
+fn the_locked_branch_fast_path_chooses_what_the_full_solve_chooses() {
+    let (w_t, w_x) = demo("letters/W.json", 0);
+    let (a_t, a_x) = arc();
+    let (c_t, c_x) = demo("pick-place/3D-cube-pick.json", 0);
+    let locked = MotionParams::default();
+    let branch0 = MotionParams { branch: Some(0), ..MotionParams::default() };
+    let free = MotionParams { branch_policy: BranchPolicy::Free, ..MotionParams::default() };
+    let mut planned = 0;
+    for robot in [Robot::UR5, Robot::UR5E] {
+        for (task, t, x) in
+            [(TaskParams::writing(), &w_t, &w_x), (TaskParams::pick_place(), &a_t, &a_x), (TaskParams::pick_place(), &c_t, &c_x)]
+        {
+            for motion in [locked, branch0, free] {
+                // The glitchy cube demo may be refused (a jump); the others must plan.
+                let Ok(p) = plan_path(&robot, &task, &motion, t, x) else { continue };
+                planned += 1;
+                let expected = full_solve_selection(&p, &motion);
+                for (i, (b, q)) in expected.iter().enumerate() {
+                    assert_eq!(p.branch[i], *b, "{} sample {i}: branch", robot.label);
+                    assert!(
+                        p.q[i].iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "{} sample {i}: {:?} vs {q:?}",
+                        robot.label,
+                        p.q[i]
+                    );
+                }
+            }
+        }
+    }
+    assert!(planned >= 12, "only {planned} paths planned");
+}

@@ -19,7 +19,7 @@ use mkt_gmm::demos::{DemoSet, RawDemo};
 use mkt_gmm::gmm::{EmParams, FitError, Gmm, Regularization, Samples};
 use mkt_gmm::gmr::{linspace, Gmr};
 use mkt_gmm::kinematics::ik::wrap_angle;
-use mkt_gmm::kinematics::{ik, Pose, Robot, HOME};
+use mkt_gmm::kinematics::{ik, ik_branch, Pose, Robot, HOME};
 use mkt_gmm::model::Model;
 use mkt_gmm::transfer::{Method, Task, TaskK};
 use nalgebra::{Matrix3, Vector3};
@@ -165,9 +165,10 @@ pub fn writing_poses(model: &Model, n: usize) -> Vec<Pose> {
         .collect()
 }
 
-/// The joint path through `poses` on `robot`: all IK branches of every pose, the branch of the
-/// first pose nearest the tool-down home, kept for every pose (the locked branch policy of
-/// [`mkt_gmm::kinematics::plan_path`]), each joint unwrapped to the previous sample.
+/// The joint path through `poses` on `robot`: all IK branches of the first pose, the branch
+/// nearest the tool-down home, kept for every pose (the locked branch policy of
+/// [`mkt_gmm::kinematics::plan_path`]: only that branch's closed form is solved, `ik_branch`),
+/// each joint unwrapped to the previous sample.
 /// `None` if a pose has no solution on that branch.
 pub fn ik_path(robot: &Robot, poses: &[Pose], out: &mut Vec<[f64; 6]>) -> Option<()> {
     out.clear();
@@ -175,7 +176,7 @@ pub fn ik_path(robot: &Robot, poses: &[Pose], out: &mut Vec<[f64; 6]>) -> Option
     let branch = first.iter().min_by(|a, b| distance(&a.q, &HOME).total_cmp(&distance(&b.q, &HOME))).map(|s| s.branch)?;
     let mut previous = first.branch(branch).ok()?;
     for pose in poses {
-        let mut q = ik(&robot.dh, pose, previous[5]).branch(branch).ok()?;
+        let mut q = ik_branch(&robot.dh, pose, branch, previous[5]).ok()?;
         for (a, p) in q.iter_mut().zip(&previous) {
             *a = p + wrap_angle(*a - p);
         }

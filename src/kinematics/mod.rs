@@ -23,7 +23,7 @@ pub mod singularity;
 pub mod task;
 
 pub use fk::{fk, link_frames};
-pub use ik::{ik, BranchFailure, IkSolution, IkSolutions};
+pub use ik::{ik, ik_branch, BranchFailure, IkSolution, IkSolutions};
 pub use path::{plan_path, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
 pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};

@@ -27,7 +27,7 @@ use std::fmt::Write as _;
 
 use nalgebra::Vector3;
 
-use super::ik::{ik, BranchFailure};
+use super::ik::{ik, ik_branch, BranchFailure};
 use super::robot::{Pose, Robot, HOME};
 use super::singularity::{proximity, SingularityKind, SingularityThresholds};
 use super::task::{build_plan, check_trajectory, CartesianPlan, TaskParams, TaskSummary};
@@ -526,15 +526,19 @@ fn sample_and_solve(
         let segment = &plan.segments[seg];
         let (tip, source_t) = segment.at((tau - seg_start).min(segment.duration));
         let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };
-        let sols = ik(&robot.dh, &flange, prev[5]);
         let wanted = if i == 0 { motion.branch } else { locked.filter(|_| motion.branch_policy == BranchPolicy::Locked) };
+        // With one wanted branch (locked, or the user's at the first sample) only its closed
+        // form is solved; all eight only when the choice needs them or a failure is explained.
+        let fast = wanted.and_then(|b| ik_branch(&robot.dh, &flange, b, prev[5]).ok().map(|q| (b, q)));
+        let sols = if fast.is_some() { None } else { Some(ik(&robot.dh, &flange, prev[5])) };
+        let candidates = fast.into_iter().chain(sols.iter().flat_map(|s| s.iter().map(|s| (s.branch, s.q))));
         let mut best: Option<(f64, f64, u8, [f64; 6])> = None;
         let mut limit_hit = None;
-        for s in sols.iter() {
-            if wanted.is_some_and(|b| b != s.branch) {
+        for (branch, q) in candidates {
+            if wanted.is_some_and(|b| b != branch) {
                 continue;
             }
-            match lift(&s.q, &prev, robot) {
+            match lift(&q, &prev, robot) {
                 Ok(q) => {
                     let (mut worst, mut sum) = (0.0f64, 0.0);
                     for j in 0..6 {
@@ -543,7 +547,7 @@ fn sample_and_solve(
                         sum += d * d;
                     }
                     if best.is_none_or(|(w, ss, _, _)| worst < w - 1e-12 || (worst <= w + 1e-12 && sum < ss)) {
-                        best = Some((worst, sum, s.branch, q));
+                        best = Some((worst, sum, branch, q));
                     }
                 }
                 Err((joint, value)) => limit_hit = Some(SampleProblem::JointLimit { joint, value }),
@@ -552,6 +556,8 @@ fn sample_and_solve(
         let chosen = match best {
             Some((_, _, b, q)) => Some((b, q)),
             None => {
+                // No candidate: the fast path found none, so `sols` holds the full solve.
+                let sols = sols.unwrap_or_else(|| ik(&robot.dh, &flange, prev[5]));
                 let problem = match (wanted, limit_hit) {
                     (_, Some(p)) => p,
                     (Some(b), None) if !sols.is_empty() => {
