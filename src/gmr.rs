@@ -12,12 +12,13 @@
 //!
 //! β is computed in log space (log-sum-exp): far from every component the plain form
 //! underflows to 0/0. [`Gmr`] precomputes everything that does not depend on t, so one query
-//! costs O(K D²) with no allocation.
+//! costs O(K D²) with no allocation. The exponentials of β use [`crate::linalg::exp_inline`]
+//! (within 1e-15 relative of libm's; inlined, so the loop over components vectorises).
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::gmm::Gmm;
-use crate::linalg::LN_2PI;
+use crate::linalg::{exp_inline, LN_2PI};
 
 /// One component conditioned on time.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +40,14 @@ struct Conditional {
 pub struct Gmr {
     parts: Vec<Conditional>,
     spatial_dim: usize,
+    /// The per-query fields of `parts` again, laid out by field (struct of arrays) so that
+    /// the loops over components in [`Gmr::mean_into`] vectorise: μ_t,k, 1 / s_k, ln π_k − ½ ln(2π s_k),
+    /// and row-major K × D μ_s,k and Σ_st,k / s_k.
+    mu_t: Vec<f64>,
+    inv_s: Vec<f64>,
+    log_weight: Vec<f64>,
+    mu_s: Vec<f64>,
+    slope: Vec<f64>,
 }
 
 /// A reproduction sampled at given times.
@@ -77,8 +86,16 @@ impl Gmr {
                     covariance,
                 }
             })
-            .collect();
-        Self { parts, spatial_dim: d }
+            .collect::<Vec<Conditional>>();
+        Self {
+            mu_t: parts.iter().map(|p| p.mu_t).collect(),
+            inv_s: parts.iter().map(|p| p.inv_s).collect(),
+            log_weight: parts.iter().map(|p| p.log_weight).collect(),
+            mu_s: parts.iter().flat_map(|p| p.mu_s.iter().copied()).collect(),
+            slope: parts.iter().flat_map(|p| p.slope.iter().copied()).collect(),
+            parts,
+            spatial_dim: d,
+        }
     }
 
     /// Number of components K.
@@ -94,9 +111,9 @@ impl Gmr {
     /// ln(π_k N(t; μ_t,k, s_k)) for every k, written into `out` (length K).
     #[inline]
     pub fn log_activations_into(&self, t: f64, out: &mut [f64]) {
-        for (o, p) in out.iter_mut().zip(&self.parts) {
-            let dt = t - p.mu_t;
-            *o = p.log_weight - 0.5 * dt * dt * p.inv_s;
+        for (((o, &mu_t), &inv_s), &log_weight) in out.iter_mut().zip(&self.mu_t).zip(&self.inv_s).zip(&self.log_weight) {
+            let dt = t - mu_t;
+            *o = log_weight - 0.5 * dt * dt * inv_s;
         }
     }
 
@@ -116,13 +133,13 @@ impl Gmr {
             out.iter_mut().enumerate().for_each(|(k, v)| *v = if k == nearest { 1.0 } else { 0.0 });
             return;
         }
-        let mut sum = 0.0;
+        // Separate loops so that the exponentials (inlined, branch-free) vectorise.
         for v in out.iter_mut() {
-            *v = (*v - m).exp();
-            sum += *v;
+            *v = exp_inline(*v - m);
         }
+        let inv_sum = 1.0 / out.iter().sum::<f64>();
         for v in out.iter_mut() {
-            *v /= sum;
+            *v *= inv_sum;
         }
     }
 
@@ -147,10 +164,11 @@ impl Gmr {
     pub fn mean_into(&self, t: f64, beta: &mut [f64], out: &mut [f64]) {
         self.beta_into(t, beta);
         out.iter_mut().for_each(|o| *o = 0.0);
-        for (p, &b) in self.parts.iter().zip(beta.iter()) {
-            let dt = t - p.mu_t;
-            for (d, o) in out.iter_mut().enumerate() {
-                *o += b * (p.mu_s[d] + p.slope[d] * dt);
+        let d = self.spatial_dim;
+        for (((&b, &mu_t), mu_s), slope) in beta.iter().zip(&self.mu_t).zip(self.mu_s.chunks_exact(d)).zip(self.slope.chunks_exact(d)) {
+            let dt = t - mu_t;
+            for ((o, &m), &sl) in out.iter_mut().zip(mu_s).zip(slope) {
+                *o += b * (m + sl * dt);
             }
         }
     }

@@ -15,7 +15,9 @@
 //! checks), and natively the samples are split into fixed chunks of [`CHUNK`] whose statistics
 //! are added in chunk order, on rayon's threads: the result does not depend on the thread count.
 //! Components whose responsibility for a sample is below e^−50 of the largest are skipped for
-//! it (trajectory components are local in time, so most are): see `NEGLIGIBLE`.
+//! it (trajectory components are local in time, so most are): see `NEGLIGIBLE`. The
+//! exponentials use [`crate::linalg::exp_inline`] (within 1e-15 relative of libm's), which the
+//! compiler inlines and vectorises over the components.
 
 // Index loops over the fixed dimension read like the formulas above.
 #![allow(clippy::needless_range_loop)]
@@ -23,7 +25,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{FitError, Gmm, Samples};
-use crate::linalg::{symmetrize, FactoredGaussian};
+use crate::linalg::{exp_inline, symmetrize, FactoredGaussian};
 
 /// Samples per chunk (the unit of parallel work and of the ordered reduction).
 pub const CHUNK: usize = 4096;
@@ -99,25 +101,90 @@ fn prepare<const N: usize>(gmm: &Gmm, reg: &[f64]) -> Result<Vec<Prepared<N>>, F
         .collect()
 }
 
-/// ln π_k N(x; μ_k, Σ_k): forward substitution L z = x − μ (Eq. (2) of ALGORITHM.md §2 in log form).
-#[inline(always)]
-fn log_weighted_pdf<const N: usize>(p: &Prepared<N>, x: &[f64; N]) -> f64 {
-    let mut z = [0.0; N];
-    let mut maha = 0.0;
-    for i in 0..N {
-        let mut s = x[i] - p.mean[i];
-        for j in 0..i {
-            s -= p.chol[i][j] * z[j];
+/// The prepared components again, field by field (struct of arrays: K values per field), so
+/// that the loop over components in [`log_weighted_pdfs`] vectorises. Fields: the mean
+/// entries i, the factor entries (i, j) (N + N i + j, lower triangle used), the inverse
+/// diagonal entries (N + N² + i) and ln π_k + ln of the normalising constant (2N + N²).
+struct ByField<const N: usize> {
+    k: usize,
+    values: Vec<f64>,
+}
+
+impl<const N: usize> ByField<N> {
+    const FIELDS: usize = 2 * N + N * N + 1;
+
+    fn new(comps: &[Prepared<N>]) -> Self {
+        let k = comps.len();
+        let mut values = vec![0.0; Self::FIELDS * k];
+        for (c, p) in comps.iter().enumerate() {
+            for i in 0..N {
+                values[i * k + c] = p.mean[i];
+                for j in 0..N {
+                    values[(N + N * i + j) * k + c] = p.chol[i][j];
+                }
+                values[(N + N * N + i) * k + c] = p.inv_diag[i];
+            }
+            values[(2 * N + N * N) * k + c] = p.log_weight;
         }
-        z[i] = s * p.inv_diag[i];
-        maha += z[i] * z[i];
+        Self { k, values }
     }
-    p.log_weight - 0.5 * maha
+
+    /// Field `f`: K values.
+    fn field(&self, f: usize) -> &[f64] {
+        &self.values[f * self.k..][..self.k]
+    }
+}
+
+/// The fields of a [`ByField`] as slices of length K, made once per chunk.
+struct Fields<'a, const N: usize> {
+    mean: [&'a [f64]; N],
+    chol: [[&'a [f64]; N]; N],
+    inv_diag: [&'a [f64]; N],
+    log_weight: &'a [f64],
+}
+
+impl<'a, const N: usize> Fields<'a, N> {
+    fn new(b: &'a ByField<N>) -> Self {
+        Self {
+            mean: std::array::from_fn(|i| b.field(i)),
+            chol: std::array::from_fn(|i| std::array::from_fn(|j| b.field(N + N * i + j))),
+            inv_diag: std::array::from_fn(|i| b.field(N + N * N + i)),
+            log_weight: b.field(2 * N + N * N),
+        }
+    }
+}
+
+/// ln π_k N(x; μ_k, Σ_k) for every k into `out` (length K): forward substitution L z = x − μ
+/// (Eq. (2) of ALGORITHM.md §2 in log form), component by component in the same order of
+/// operations as a per-component solve.
+#[inline(always)]
+fn log_weighted_pdfs<const N: usize>(f: &Fields<'_, N>, x: &[f64; N], out: &mut [f64]) {
+    let out = &mut out[..f.log_weight.len()];
+    for (c, o) in out.iter_mut().enumerate() {
+        let mut z = [0.0; N];
+        let mut maha = 0.0;
+        for i in 0..N {
+            let mut s = x[i] - f.mean[i][c];
+            for j in 0..i {
+                s -= f.chol[i][j][c] * z[j];
+            }
+            z[i] = s * f.inv_diag[i][c];
+            maha += z[i] * z[i];
+        }
+        *o = f.log_weight[c] - 0.5 * maha;
+    }
 }
 
 /// The pass over one chunk: its log-likelihood, and its statistics added into `stats`.
-fn chunk_pass<const N: usize>(rows: &[f64], comps: &[Prepared<N>], stats: &mut [Stats<N>], heap: &mut Vec<f64>) -> f64 {
+fn chunk_pass<const N: usize>(
+    rows: &[f64],
+    comps: &[Prepared<N>],
+    by_field: &ByField<N>,
+    stats: &mut [Stats<N>],
+    heap: &mut Vec<f64>,
+) -> f64 {
     let k = comps.len();
+    let fields = Fields::new(by_field);
     let mut stack = [0.0f64; STACK_K];
     let r: &mut [f64] = if k <= STACK_K {
         &mut stack[..k]
@@ -128,20 +195,17 @@ fn chunk_pass<const N: usize>(rows: &[f64], comps: &[Prepared<N>], stats: &mut [
     let mut total = 0.0;
     for row in rows.chunks_exact(N) {
         let x: &[f64; N] = row.try_into().expect("rows of N values");
-        let mut max = f64::NEG_INFINITY;
-        for (rc, p) in r.iter_mut().zip(comps) {
-            *rc = log_weighted_pdf(p, x);
-            max = max.max(*rc);
-        }
+        log_weighted_pdfs(&fields, x, r);
+        let max = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         // Log-sum-exp; r becomes the responsibilities. A component more than NEGLIGIBLE below
         // the largest has r < e^−NEGLIGIBLE relative to it: it is set to exactly 0 and skipped
         // (no exp, no statistics), which changes no sum by more than ~1e-22 of its terms.
-        let mut sum = 0.0;
+        // Two loops: the first (branch-free, inlined exp) vectorises; the sum keeps its order.
         for rc in r.iter_mut() {
             let a = *rc - max;
-            *rc = if a < -NEGLIGIBLE { 0.0 } else { a.exp() };
-            sum += *rc;
+            *rc = if a < -NEGLIGIBLE { 0.0 } else { exp_inline(a) };
         }
+        let sum: f64 = r.iter().sum();
         total += max + sum.ln();
         let inv = 1.0 / sum;
         for ((rc, p), s) in r.iter().zip(comps).zip(stats.iter_mut()) {
@@ -168,13 +232,14 @@ fn chunk_pass<const N: usize>(rows: &[f64], comps: &[Prepared<N>], stats: &mut [
 
 fn em_pass_n<const N: usize>(samples: &Samples, gmm: &Gmm, reg: &[f64]) -> Result<(f64, Result<Gmm, FitError>), FitError> {
     let comps = prepare::<N>(gmm, reg)?;
+    let by_field = ByField::new(&comps);
     let k = comps.len();
     let data = samples.as_slice();
     let chunks: Vec<&[f64]> = data.chunks(CHUNK * N).collect();
     let run = |rows: &&[f64]| {
         let mut stats = vec![Stats::<N>::ZERO; k];
         let mut heap = Vec::new();
-        let ll = chunk_pass(rows, &comps, &mut stats, &mut heap);
+        let ll = chunk_pass(rows, &comps, &by_field, &mut stats, &mut heap);
         (ll, stats)
     };
     #[cfg(not(target_arch = "wasm32"))]
