@@ -24,8 +24,8 @@ pub const EXP_MAX_RELATIVE_ERROR: f64 = 1e-15;
 #[inline(always)]
 pub fn exp_inline(x: f64) -> f64 {
     // ln 2 split so that n · LN2_HI is exact for |n| < 2^11 (fdlibm's constants).
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     // Adding 1.5 · 2^52 rounds to an integer, which then sits in the low mantissa bits.
     const SHIFT: f64 = 6_755_399_441_055_744.0;
     let xc = x.clamp(-708.0, 709.0);
