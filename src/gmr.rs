@@ -252,6 +252,33 @@ pub struct TrajectoryJson {
     pub beta: Option<Vec<Vec<f64>>>,
 }
 
+impl TrajectoryJson {
+    /// The trajectory as CSV text: header `t,x,y[,z]` (axes beyond z are `x4`, `x5`, ...), one
+    /// row per time, every number in Rust's shortest round-trip form, so that the demonstration
+    /// CSV importer reads it back bit-exact. The covariance and β are not written.
+    pub fn to_csv(&self) -> String {
+        let dim = self.x.first().map_or(0, Vec::len);
+        let mut out = String::from("t");
+        for d in 0..dim {
+            out.push(',');
+            match ["x", "y", "z"].get(d) {
+                Some(name) => out.push_str(name),
+                None => out.push_str(&format!("x{}", d + 1)),
+            }
+        }
+        out.push('\n');
+        for (t, x) in self.t.iter().zip(&self.x) {
+            out.push_str(&t.to_string());
+            for v in x {
+                out.push(',');
+                out.push_str(&v.to_string());
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
@@ -278,6 +305,24 @@ mod tests {
     use approx::assert_relative_eq;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn trajectory_csv_reads_back_bit_exact_through_the_csv_importer() {
+        let t: Vec<f64> = (0..5).map(|i| 0.1 * i as f64 + 1e-17).collect();
+        let x: Vec<Vec<f64>> = t.iter().map(|&ti| vec![(3.0 * ti).sin() / 7.0, -ti * 1e-9, 1e5 * ti]).collect();
+        let traj = TrajectoryJson { t: t.clone(), x: x.clone(), covariance: None, beta: None };
+        let text = traj.to_csv();
+        assert!(text.starts_with("t,x,y,z\n"), "{text}");
+        assert_eq!(text.lines().count(), 6);
+        let set = crate::import::import_bytes("back.csv", text.as_bytes()).unwrap();
+        let demo = &set.demos()[0];
+        assert_eq!(demo.t, t);
+        for (i, row) in x.iter().enumerate() {
+            for (d, v) in row.iter().enumerate() {
+                assert_eq!(demo.x[(i, d)].to_bits(), v.to_bits(), "sample {i}, axis {d}");
+            }
+        }
+    }
 
     #[test]
     fn one_component_gmr_is_the_regression_line_of_its_samples() {

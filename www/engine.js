@@ -1,8 +1,7 @@
 // The page's one door to the WASM package (pkg/mkt_gmm.js, built with wasm-pack --target web).
 // Everything the core computes — import, alignment, EM, BIC, GMR, transfer, knowledge, metrics,
 // IK, joint paths, exports — is a call into WASM made here; this file only converts between the
-// bindings' shapes and the plain objects the views draw. A binding that is missing is reported by
-// name (see www/NEEDS.md), never replaced by JS maths.
+// bindings' shapes and the plain objects the views draw; it never replaces a binding by JS maths.
 
 let W = null;
 
@@ -12,44 +11,34 @@ export async function initEngine(url = "/pkg/mkt_gmm.js") {
   return makeEngine();
 }
 
-// Each binding by its name in src/wasm.rs, or by its interim name in src/wasm_app.rs ("app…").
-function need(name) {
-  const interim = "app" + name[0].toUpperCase() + name.slice(1);
-  const f = typeof W[name] === "function" ? W[name] : W[interim];
-  if (typeof f !== "function") {
-    throw new Error(`This build's WASM package has no \`${name}\` binding yet (see www/NEEDS.md); rebuild with scripts/build-wasm.sh after merging the bindings.`);
-  }
-  return f;
-}
-
 function f64(a) {
   return a instanceof Float64Array ? a : Float64Array.from(a);
 }
 
 const enc = new TextEncoder();
 
-/** Which groups of bindings this build has (tests skip, with a note, what is not built yet). */
+/** Which groups of bindings this build has (the browser tests print it; all are in the package). */
 function capabilities() {
-  const has = (name) => typeof W[name] === "function" || typeof W["app" + name[0].toUpperCase() + name.slice(1)] === "function";
+  const fn = (name) => typeof W[name] === "function";
   return {
-    fit: has("fit") && has("importDemos"),
-    junctions: typeof W.Model?.prototype?.junctionTimes === "function" || typeof W.appJunctionTimes === "function",
-    transfer: typeof (W.TransferSession || W.AppTransferSession) === "function",
-    compare: has("compareMethods"),
-    trajectoryExport: has("trajectoryCsv") && has("trajectoryJson"),
-    ur5: has("ur5LinkFrames") && has("ur5PickPlacePath") && has("fitDemosToWorkspace"),
-    ur5Writing: has("ur5WritingPath"),
+    fit: fn("fit") && fn("importDemos"),
+    junctions: typeof W.Model?.prototype?.junctionTimes === "function",
+    transfer: typeof W.Transfer === "function",
+    compare: fn("compareMethods"),
+    trajectoryExport: fn("trajectoryCsv") && fn("trajectoryJson"),
+    ur5: fn("ur5LinkFrames") && fn("ur5Path") && fn("fitDemosToWorkspace"),
+    ur5Writing: fn("ur5Path"),
   };
 }
 
 function makeEngine() {
   return {
     caps: capabilities(),
-    version: typeof W.version === "function" ? W.version() : typeof W.appVersion === "function" ? W.appVersion() : "?",
+    version: W.version(),
 
     /** bytes → DemoSet handle plus a JS view {dim, demos: [{t, x}]} for drawing. */
     importDemos(name, bytes) {
-      const set = need("importDemos")(name, bytes);
+      const set = W.importDemos(name, bytes);
       return demoView(set);
     },
 
@@ -64,15 +53,13 @@ function makeEngine() {
 
     /** DemoSet → fitted model (EM, K or BIC) plus everything the view draws. */
     fit(demos, { k = "auto", dtw = false, samples = 200 } = {}) {
-      const model = need("fit")(demos.handle, { k, dtw, samples });
+      const model = W.fit(demos.handle, { k, dtw, samples });
       try {
         const K = prop(model, "componentCount");
         const D = prop(model, "dim");
         const gmm = gmmView(model.priors(), model.means(), model.covariances(), K, D);
         const repro = model.reproduceEvenly(samples);
-        let junctionTimes = [];
-        if (typeof model.junctionTimes === "function") junctionTimes = Array.from(model.junctionTimes());
-        else if (typeof W.appJunctionTimes === "function") junctionTimes = Array.from(W.appJunctionTimes(model));
+        const junctionTimes = Array.from(model.junctionTimes());
         const info = model.fitReport() || {};
         return {
           handle: model,
@@ -110,11 +97,9 @@ function makeEngine() {
 
     /** The interactive transfer for one method: cheap setTarget/trajectory per frame. */
     session(fit, { method, sourceVia, sourceViaTimes }) {
-      const Ctor = W.TransferSession || W.AppTransferSession;
-      if (typeof Ctor !== "function") need("TransferSession");
-      const task = { method, samples: fit.repro.t.length, source_via: sourceVia, target_via: sourceVia };
-      if (sourceViaTimes) task.source_via_times = sourceViaTimes;
-      const h = new Ctor(fit.handle, task);
+      const task = { method, samples: fit.repro.t.length, sourceVia, targetVia: sourceVia };
+      if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
+      const h = new W.Transfer(fit.handle, task);
       const d = fit.dim;
       const scratch = new Float64Array(d);
       return {
@@ -125,63 +110,74 @@ function makeEngine() {
           for (let j = 0; j < d; j++) scratch[j] = p[j];
           h.setTarget(i, scratch);
         },
+        /** The target mean, row-major n × D (a fresh array per call). */
         trajectory: () => h.trajectory(),
         result() {
           const r = h.result();
+          const traj = h.targetTrajectory();
+          const pseudo = r.target.pseudo_via.x;
           return {
-            t: f64(r.trajectory.t),
-            x: f64(r.trajectory.x),
-            cov: f64(r.trajectory.covariance),
-            beta: f64(r.beta),
-            junctionTimes: Array.from(r.junction_times || []),
-            pseudo: r.pseudo_via && r.pseudo_via.x.length ? f64(r.pseudo_via.x.flat()) : null,
-            knowledge: r.knowledge,
+            t: traj.t,
+            x: traj.mean,
+            cov: traj.covariance,
+            beta: traj.beta,
+            junctionTimes: Array.from(h.junctionTimes()),
+            pseudo: pseudo.length ? f64(pseudo.flat()) : null,
+            knowledge: r.target.knowledge,
             metrics: r.metrics,
             warnings: r.warnings,
-            gmm: r.gmm,
+            gmm: r.target.gmm,
           };
         },
-        modelJson: () => h.modelJson(),
+        modelJson() {
+          const m = h.targetModel();
+          try {
+            return m.toJson();
+          } finally {
+            m.free();
+          }
+        },
         free: () => h.free(),
       };
     },
 
     /** Every method on the same task: [{method, x, metrics}]. */
     compare(fit, { sourceVia, sourceViaTimes, targetVia }) {
-      const task = { samples: fit.repro.t.length, source_via: sourceVia, target_via: targetVia };
-      if (sourceViaTimes) task.source_via_times = sourceViaTimes;
-      const rows = need("compareMethods")(fit.handle, task);
-      return rows.map((r) => ({ method: r.method, x: r.trajectory ? f64(r.trajectory.x) : null, metrics: r.metrics }));
+      const task = { samples: fit.repro.t.length, sourceVia, targetVia };
+      if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
+      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: r.metrics }));
     },
 
     trajectoryCsv(traj) {
-      return need("trajectoryCsv")(f64(traj.t), f64(traj.x), traj.dim);
+      return W.trajectoryCsv(f64(traj.t), f64(traj.x), traj.dim);
     },
 
     trajectoryJson(traj) {
-      return need("trajectoryJson")(f64(traj.t), f64(traj.x), traj.dim, traj.cov ? f64(traj.cov) : undefined);
+      return W.trajectoryJson(f64(traj.t), f64(traj.x), traj.dim, traj.cov ? f64(traj.cov) : undefined);
     },
 
     // ------------------------------------------------------------------ UR5
-    /** Link frames of the arm at joint angles q: 7 row-major 4×4 matrices (base, joints 1–6 = flange). */
+    /** Link frames of the arm at joint angles q: 7 row-major 4×4 matrices (base, joints 1–5, flange). */
     linkFrames(robot, q) {
-      return need("ur5LinkFrames")(robot, f64(q));
+      return W.ur5LinkFrames(robot, f64(q));
     },
 
-    /** Handwriting trajectory → UR5 joint path on the default writing plane. */
+    /**
+     * Handwriting trajectory → UR5 joint path on the default writing plane. `options` are the
+     * package's `PathOptions` (the `mkt ur5 path` flags in camelCase).
+     */
     writingPath(traj, options) {
-      return pathView(need("ur5WritingPath")(f64(traj.t), f64(traj.x), options));
+      return pathView(W.ur5Path(f64(traj.t), f64(traj.x), "writing", options));
     },
 
-    /** 3D trajectory already in the base frame → pick-and-place joint path. */
+    /** 3D trajectory already in the base frame → pick-and-place joint path (`taskPose: "as-is"`). */
     pickPlacePath(traj, options) {
-      return pathView(need("ur5PickPlacePath")(f64(traj.t), f64(traj.x), options));
+      return pathView(W.ur5Path(f64(traj.t), f64(traj.x), "pick-place", { taskPose: "as-is", ...options }));
     },
 
     /** A 3D demonstration set translated into the robot's comfortable box (UR5.md §9.2 "fit"). */
-    fitToWorkspace(demos, robot) {
-      const set = need("fitDemosToWorkspace")(demos.handle, robot);
-      return demoView(set);
+    fitToWorkspace(demos) {
+      return demoView(W.fitDemosToWorkspace(demos.handle));
     },
 
     exportPath(path, format) {
@@ -219,9 +215,10 @@ function pathView(p) {
     handle: p,
     t: p.times(),
     q: p.joints(),
-    warnings: p.warnings(),
-    timeScale: p.timeScale ? p.timeScale() : 1,
-    events: typeof p.events === "function" ? p.events() : null,
+    // {t, t_end, kind, message}: kind is the singularity ("shoulder" | "elbow" | "wrist") or "path".
+    warnings: p.warnings().map((w) => ({ t: w.t, t_end: w.tEnd, kind: w.singularity ?? "path", message: w.message })),
+    timeScale: p.timeScale,
+    events: p.events(),
     free: () => p.free(),
   };
 }

@@ -98,7 +98,7 @@ export class PickPlaceView {
       const res = await fetch(`/data/pick-place/${name}.json`);
       if (!res.ok) throw new Error(`/data/pick-place/${name}.json: HTTP ${res.status}`);
       const raw = this.engine.importDemos(`${name}.json`, new Uint8Array(await res.arrayBuffer()));
-      demos = this.engine.fitToWorkspace(raw, s.robot);
+      demos = this.engine.fitToWorkspace(raw);
       raw.free?.();
       fit = this.engine.fit(demos, { k: PP_K, dtw: false, samples: SAMPLES });
     } catch (e) {
@@ -206,7 +206,7 @@ export class PickPlaceView {
     s.path = null;
     try {
       const ends = s.session ? { pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] } : {};
-      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tool_length: TOOL_LENGTH, ...ends });
+      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tcp: [0, 0, TOOL_LENGTH], ...ends });
       if (s.session) clearError("err-pp-task");
     } catch (e) {
       showError("err-pp-task", `Joint path: ${messageOf(e)}`);

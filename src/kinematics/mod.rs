@@ -10,6 +10,8 @@
 //! - [`path`]: [`plan_path`] turns it into one continuous joint path sampled at the control rate,
 //!   within position, speed and acceleration limits, time-scaled when needed (UR5.md §6–8).
 //! - [`export`]: URScript, ROS `JointTrajectory` (JSON/YAML) and CSV text (UR5.md §10).
+//! - [`options`]: the options of `mkt ur5 path` as one serde document ([`PathOptions`]), read
+//!   by the CLI and the WASM package alike.
 //!
 //! Units: metres, radians, seconds. Nothing here reads files or prints; exporters return
 //! `String`s. The kinematics never allocates per sample (fixed-size arrays).
@@ -17,6 +19,7 @@
 pub mod export;
 pub mod fk;
 pub mod ik;
+pub mod options;
 pub mod path;
 pub mod robot;
 pub mod singularity;
@@ -27,7 +30,8 @@ pub use ik::{ik, BranchFailure, IkSolution, IkSolutions};
 pub use path::{plan_path, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
 pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};
-pub use task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
+pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
+pub use task::{fit_demos_to_workspace, AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
 
 /// Errors of the kinematics, path planning and export.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

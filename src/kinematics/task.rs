@@ -643,6 +643,32 @@ pub(crate) fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) 
     (best.2, best.0)
 }
 
+/// A 3D demonstration set moved into the comfortable box of UR5.md §9.2 by one translation
+/// ([`fit_translation`] over every point of every demo; no scaling, times unchanged), for a
+/// pick-and-place model fitted directly in the base frame. Returns the moved set and the
+/// translation (m).
+///
+/// # Errors
+/// [`KinematicsError::InvalidTrajectory`] when the set is not 3D.
+pub fn fit_demos_to_workspace(set: &crate::demos::DemoSet) -> Result<(crate::demos::DemoSet, [f64; 3]), KinematicsError> {
+    if set.dim() != 3 {
+        return Err(KinematicsError::InvalidTrajectory {
+            reason: format!("pick-and-place needs 3D demonstrations (x, y, z); `{}` has {} axes", set.name, set.dim()),
+        });
+    }
+    let points: Vec<Vector3<f64>> =
+        set.demos().iter().flat_map(|d| d.x.row_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect::<Vec<_>>()).collect();
+    let (shift, _outside) = fit_translation(&points);
+    let raw = set
+        .demos()
+        .iter()
+        .map(|d| crate::demos::RawDemo { t: Some(d.t.clone()), x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect() })
+        .collect();
+    let moved = crate::demos::DemoSet::new(set.name.clone(), set.dt, raw)
+        .map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("the demonstrations moved into the workspace: {e}") })?;
+    Ok((moved, [shift.x, shift.y, shift.z]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

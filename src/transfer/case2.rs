@@ -105,6 +105,15 @@ pub fn junction_time(gmm: &Gmm, gmr: &Gmr, k: usize, beta: &mut [f64]) -> Result
     Err(best.1)
 }
 
+/// The junction times τ_1 … τ_{K−1} of every adjacent pair of components, in time order
+/// (Eq. 11 via [`junction_time`]; its fallback time where no root lies between two means).
+/// For a Case-1 letter, start, these and end are the default via-points (W, K = 4: its corners).
+pub fn junction_times(gmm: &Gmm, gmr: &Gmr) -> Vec<f64> {
+    let k = gmm.n_components();
+    let mut beta = vec![0.0; k];
+    (0..k.saturating_sub(1)).map(|j| junction_time(gmm, gmr, j, &mut beta).unwrap_or_else(|t| t)).collect()
+}
+
 /// Real roots of a x² + b x + c = 0, numerically stable; linear when a is negligible.
 fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
     let scale = a.abs().max(b.abs()).max(c.abs());

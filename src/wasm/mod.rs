@@ -17,17 +17,18 @@
 //!   keep their data in WASM memory; JS calls `.free()` when it drops or replaces one (a
 //!   `FinalizationRegistry` frees forgotten ones eventually).
 //!
-//! Layout, one file per concept, so the transfer and UR5 bindings slot in beside them:
-//! [`demos`] (import, demo sets), [`model`] (fit, GMR, model JSON), [`transfer`] (the
-//! interactive transfer handle).
+//! Layout, one file per concept: [`demos`] (import, demo sets), [`model`] (fit, GMR, junction
+//! times, model JSON), [`transfer`] (the interactive transfer handle, every method compared),
+//! [`trajectory`] (trajectory CSV / JSON text), [`ur5`] (UR5 / UR5e FK, IK, singularities, link
+//! frames), [`path`] (joint paths and their export).
 #![cfg(target_arch = "wasm32")]
 
 pub mod demos;
 pub mod model;
+pub mod path;
+pub mod trajectory;
 pub mod transfer;
-
-/// Interim bindings for the browser app (www branch); see the module docs.
-pub mod app;
+pub mod ur5;
 
 use wasm_bindgen::prelude::*;
 
@@ -165,6 +166,11 @@ export interface KScore {
   /** −2 ln L + P ln N (lower is better). */
   bic: number;
   logLikelihood: number;
+  /**
+   * The BIC with the effective sample count (N over the demos' autocorrelation), the criterion
+   * `k: "auto"` minimises: the chosen K has the least `effectiveBic`, not always the least `bic`.
+   */
+  effectiveBic: number;
 }
 
 /** How a model was fitted. */

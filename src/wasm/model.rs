@@ -11,6 +11,7 @@ use crate::align::AlignParams;
 use crate::gmm::{EmParams, Init, KChoice, KScore, Regularization};
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::{FitParams, Model};
+use crate::transfer::case2::junction_times;
 
 /// Largest K the bindings accept (fixed or as the top of an `auto` range).
 pub const MAX_COMPONENTS: usize = 100;
@@ -96,11 +97,12 @@ struct KScoreJs {
     k: usize,
     bic: f64,
     log_likelihood: f64,
+    effective_bic: f64,
 }
 
 impl From<&KScore> for KScoreJs {
     fn from(s: &KScore) -> Self {
-        Self { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood }
+        Self { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood, effective_bic: s.effective_bic }
     }
 }
 
@@ -219,6 +221,15 @@ impl ModelHandle {
         let bic = f.bic.iter().map(KScoreJs::from).collect();
         let report = FitReport { k: f.k, iterations: f.iterations, converged: f.converged, log_likelihood: f.log_likelihood, bic };
         Ok(to_js(&report)?.into())
+    }
+
+    /// The junction times τ_1 … τ_{K−1} (Eq. 11): where the activations of adjacent components
+    /// are equal, β_k(τ_k) = β_{k+1}(τ_k), in time order, length K − 1 (the time where the weaker
+    /// of the two is strongest when no root lies between their time means). Start, these and
+    /// end are the natural via-points of a letter (the five corners of W with K = 4).
+    #[wasm_bindgen(js_name = junctionTimes)]
+    pub fn junction_times(&self) -> Vec<f64> {
+        junction_times(&self.model.gmm, &self.gmr)
     }
 
     /// Priors π_k, length K (they sum to 1; components sorted by time mean).

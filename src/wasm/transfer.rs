@@ -1,13 +1,16 @@
 //! Motion knowledge transfer from JS: the interactive `Transfer` handle over the core's
-//! [`InteractiveTransfer`] (one code path with `mkt transfer`).
+//! [`InteractiveTransfer`] (one code path with `mkt transfer`), and [`compare_methods`], every
+//! method on one task.
 
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
-use super::model::ModelHandle;
-use super::{check_output_size, js_error, options_from, to_js, TransferResultJs, TransferTaskJs, TransferWarningsJs};
+use super::model::{trajectory_object, ModelHandle};
+use super::{check_output_size, js_error, options_from, to_js, TrajectoryJs, TransferResultJs, TransferTaskJs, TransferWarningsJs};
+use crate::gmr::Gmr;
 use crate::model::Model;
-use crate::transfer::{InteractiveTransfer, Method, Task, TaskK};
+use crate::transfer::case2::junction_times;
+use crate::transfer::{transfer_with, InteractiveTransfer, Method, Task, TaskK};
 
 /// The JS `TransferTask` (see the `.d.ts`).
 #[derive(Debug, Default, Deserialize)]
@@ -176,6 +179,22 @@ impl TransferHandle {
         Ok(to_js(&self.engine.result()?.to_json())?.into())
     }
 
+    /// The target reproduction for the current targets at the output times `times()`: the
+    /// mean (n × D), covariance (n × D × D) and activations β (n × K), row-major, as
+    /// `Model.reproduce` gives them (see `Trajectory`).
+    #[wasm_bindgen(js_name = targetTrajectory)]
+    pub fn target_trajectory(&self) -> Result<TrajectoryJs, JsError> {
+        trajectory_object(&self.engine.result()?.target_trajectory)
+    }
+
+    /// The junction times of the target model for the current targets (Eq. 11), K − 1
+    /// values in time order (see `Model.junctionTimes`).
+    #[wasm_bindgen(js_name = junctionTimes)]
+    pub fn junction_times(&self) -> Result<Vec<f64>, JsError> {
+        let target = self.engine.result()?.target;
+        Ok(junction_times(&target, &Gmr::new(&target)))
+    }
+
     /// The target model for the current targets, as a `Model` (to reproduce with covariance
     /// and β, or to save as JSON).
     #[wasm_bindgen(js_name = targetModel)]
@@ -185,3 +204,47 @@ impl TransferHandle {
         Ok(ModelHandle::new(model))
     }
 }
+
+/// Runs every method (`"mkt"`, `"mkt-similarity"`, `"affine"`, `"direct"`) on the same task
+/// (the task's own `method` is ignored), for an overlay and a metrics table.
+///
+/// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
+/// typed arrays, row-major), metrics (with `time_ms`, the wall time of that method's call
+/// measured here), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
+#[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MethodComparison[]")]
+pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsValue, JsError> {
+    let task: TransferTask = options_from("compareMethods task", task.into(), TransferTask::FIELDS)?;
+    let task = task.task();
+    check_task_size(&model.model, &task)?;
+    let rows = js_sys::Array::new();
+    for method in Method::ALL {
+        let start = js_sys::Date::now();
+        let result = transfer_with(&model.model, &task, method)?;
+        let mut metrics = result.metrics;
+        metrics.time_ms = js_sys::Date::now() - start;
+        let trajectory: JsValue = trajectory_object(&result.target_trajectory)?.into();
+        let (metrics, warnings) = (to_js(&metrics)?, to_js(&result.warnings)?);
+        let row = js_sys::Object::new();
+        let set = |key: &str, value: &JsValue| js_sys::Reflect::set(&row, &key.into(), value).map(drop);
+        set("method", &method.name().into())
+            .and_then(|_| set("trajectory", &trajectory))
+            .and_then(|_| set("metrics", &metrics))
+            .and_then(|_| set("warnings", &warnings))
+            .map_err(|_| js_error("compareMethods: could not build the result object"))?;
+        rows.push(&row);
+    }
+    Ok(rows.into())
+}
+
+#[wasm_bindgen(typescript_custom_section)]
+const COMPARE_TYPES: &'static str = r#"
+/** One method's result in {@link compareMethods}. */
+export interface MethodComparison {
+  method: "mkt" | "mkt-similarity" | "affine" | "direct";
+  /** The target reproduction at the task's samples. */
+  trajectory: Trajectory;
+  /** Via-point error, shape distance, jerk; `time_ms` measured around the method's call. */
+  metrics: TransferMetrics;
+  warnings: TransferWarning[];
+}
+"#;

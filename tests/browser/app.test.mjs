@@ -3,7 +3,7 @@
 //
 //   node --test tests/browser/     (needs pkg/ built: scripts/build-wasm.sh)
 //
-// Parts of the app that wait for bindings not yet in the WASM package (see www/NEEDS.md) are
+// Parts of the app whose bindings are missing from a WASM build (www/engine.js reports `caps`) are
 // skipped with a note saying which binding is missing; they run as soon as it is built.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
@@ -31,7 +31,7 @@ const hw = async () => (await state(page)).handwriting;
 const pp = async () => (await state(page)).pickPlace;
 const skipUnless = (t, cap, what) => {
   if (caps[cap]) return false;
-  t.skip(`needs the ${what} bindings (www/NEEDS.md), not in this WASM build`);
+  t.skip(`needs the ${what} bindings, not in this WASM build`);
   return true;
 };
 const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);

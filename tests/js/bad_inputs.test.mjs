@@ -92,7 +92,7 @@ function call(c) {
       return free(mkt.ur5Path(t, x, w.task, w.options));
     }
     case "ur5Ik":
-      return mkt.ur5Ik("ur5", Float64Array.from(w.pose), 0);
+      return mkt.ur5Ik("ur5", Float64Array.from(w.pose));
     default:
       throw new Error(`unknown call ${w.call}`);
   }

@@ -6,11 +6,8 @@ use std::str::FromStr;
 
 use clap::{Args, Subcommand, ValueEnum};
 use mkt_gmm::gmr::TrajectoryJson;
-use mkt_gmm::kinematics::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
-use mkt_gmm::kinematics::{
-    fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, MotionParams, PickPlaceParams, Placement, Pose, Robot, Scale, Task,
-    TaskParams, WritingParams, HOME,
-};
+use mkt_gmm::kinematics::options::{self, ExportFormat, PathOptions, TaskKind};
+use mkt_gmm::kinematics::{fk, ik, JointPath, Placement, Pose, Robot};
 
 use crate::io::{read_text, to_json_line, write_atomic, write_output, CliError, CliResult};
 
@@ -372,92 +369,72 @@ fn find_trajectory(file: &Path, text: &str) -> CliResult<TrajectoryJson> {
     })
 }
 
-fn task_params(a: &PathArgs) -> TaskParams {
-    let tcp = Pose::from_ur_pose(&a.tcp.0);
-    let task = match a.task {
-        TaskArg::Writing => {
-            let d = WritingParams::default();
-            Task::Writing(WritingParams {
-                plane: Pose::from_ur_pose(&a.plane.0),
-                scale: a.scale.map_or(Scale::Fit { height: a.letter_height, width: a.letter_width }, Scale::Fixed),
-                pen_yaw: a.pen_yaw,
-                hover: a.hover,
-                press: a.press,
-                approach_speed: a.approach_speed.unwrap_or(d.approach_speed),
-                speed: a.speed.unwrap_or(d.speed),
-                duration: a.duration,
-            })
-        }
-        TaskArg::PickPlace => {
-            let d = PickPlaceParams::default();
-            Task::PickPlace(PickPlaceParams {
-                placement: a.task_pose.0,
-                pick: a.pick.map(|p| p.0),
-                place: a.place.map(|p| p.0),
-                tool_yaw: a.tool_yaw,
-                approach_height: a.approach_height,
-                approach_speed: a.approach_speed.unwrap_or(d.approach_speed),
-                dwell: a.dwell,
-                add_approach: match a.add_approach {
-                    AddApproachArg::Auto => AddApproach::Auto,
-                    AddApproachArg::On => AddApproach::On,
-                    AddApproachArg::Off => AddApproach::Off,
-                },
-                speed: a.speed.unwrap_or(d.speed),
-                duration: a.duration,
-            })
-        }
-    };
-    TaskParams { task, tcp }
-}
-
-fn motion_params(a: &PathArgs) -> MotionParams {
-    MotionParams {
-        rate_hz: a.rate.0,
-        speed_fraction: a.vmax_scale,
-        a_max: a.amax,
+/// The flags of `mkt ur5 path` as the core's option document, the one the WASM package reads
+/// from JS: the CLI only parses, the core plans and exports.
+fn path_options(a: &PathArgs) -> PathOptions {
+    PathOptions {
+        robot: a.robot.0.name.to_owned(),
+        rate: options::AutoOr(a.rate.0),
+        tcp: options::TcpOffset(a.tcp.0),
+        speed: a.speed,
+        duration: a.duration,
+        approach_speed: a.approach_speed,
+        plane: a.plane.0,
+        letter_height: a.letter_height,
+        letter_width: a.letter_width,
+        scale: a.scale,
+        hover: a.hover,
+        press: a.press,
+        pen_yaw: a.pen_yaw,
+        task_pose: options::PlacementOption(a.task_pose.0),
+        pick: a.pick.map(|p| p.0),
+        place: a.place.map(|p| p.0),
+        approach_height: a.approach_height,
+        add_approach: match a.add_approach {
+            AddApproachArg::Auto => options::AddApproachOption::Auto,
+            AddApproachArg::On => options::AddApproachOption::On,
+            AddApproachArg::Off => options::AddApproachOption::Off,
+        },
+        dwell: a.dwell,
+        tool_yaw: a.tool_yaw,
+        branch: options::AutoOr(a.branch.0),
+        free_branch: a.free_branch,
+        seed: a.seed.map(|s| s.0),
+        vmax_scale: a.vmax_scale,
+        amax: a.amax,
         force: a.force,
-        branch: a.branch.0,
-        branch_policy: if a.free_branch { BranchPolicy::Free } else { BranchPolicy::Locked },
-        seed: a.seed.map_or(HOME, |s| s.0),
         max_time_scale: a.max_time_scale,
-    }
-}
-
-/// The export text of `path` in the chosen format.
-fn export_text(a: &PathArgs, path: &JointPath) -> Result<String, mkt_gmm::kinematics::KinematicsError> {
-    let script = UrScriptOptions {
-        program_name: a.program_name.clone(),
+        servo_lookahead: a.servo_lookahead,
+        servo_gain: a.servo_gain,
         body_only: a.body_only,
-        lookahead_time: a.servo_lookahead,
-        gain: a.servo_gain,
+        program_name: a.program_name.clone(),
         grasp_script: a.grasp_script.clone(),
         release_script: a.release_script.clone(),
-        ..UrScriptOptions::default()
-    };
-    let ros = RosOptions { ros1: a.ros1, rate_hz: a.ros_rate, start_time: a.ros_start, frame_id: a.frame_id.clone() };
-    match a.format {
-        FormatArg::Urscript => export::urscript(path, &script),
-        FormatArg::UrscriptCartesian => export::urscript_cartesian(
-            path,
-            &script,
-            &CartesianOptions { spacing: a.spacing, blend: a.blend, ..CartesianOptions::default() },
-        ),
-        FormatArg::RosJson => export::ros_json(path, &ros),
-        FormatArg::RosYaml => export::ros_yaml(path, &ros),
-        FormatArg::Csv => export::csv_plain(path, a.velocities),
-        FormatArg::CsvRtde => export::csv_rtde(path, a.velocities),
+        spacing: a.spacing,
+        blend: a.blend,
+        ros1: a.ros1,
+        ros_rate: a.ros_rate,
+        ros_start: a.ros_start,
+        frame_id: a.frame_id.clone(),
+        velocities: a.velocities,
     }
 }
 
-fn format_name(f: FormatArg) -> &'static str {
+fn task_kind(t: TaskArg) -> TaskKind {
+    match t {
+        TaskArg::Writing => TaskKind::Writing,
+        TaskArg::PickPlace => TaskKind::PickPlace,
+    }
+}
+
+fn export_format(f: FormatArg) -> ExportFormat {
     match f {
-        FormatArg::Urscript => "urscript",
-        FormatArg::UrscriptCartesian => "urscript-cartesian",
-        FormatArg::RosJson => "ros-json",
-        FormatArg::RosYaml => "ros-yaml",
-        FormatArg::Csv => "csv",
-        FormatArg::CsvRtde => "csv-rtde",
+        FormatArg::Urscript => ExportFormat::UrScript,
+        FormatArg::UrscriptCartesian => ExportFormat::UrScriptCartesian,
+        FormatArg::RosJson => ExportFormat::RosJson,
+        FormatArg::RosYaml => ExportFormat::RosYaml,
+        FormatArg::Csv => ExportFormat::Csv,
+        FormatArg::CsvRtde => ExportFormat::CsvRtde,
     }
 }
 
@@ -466,30 +443,16 @@ fn format_name(f: FormatArg) -> &'static str {
 fn path(a: &PathArgs) -> CliResult<()> {
     let shown = a.trajectory.display();
     let traj = find_trajectory(&a.trajectory, &read_text(&a.trajectory)?)?;
-    let task = task_params(a);
-    let dim = task.task.dim();
-    if let Some((i, row)) = traj.x.iter().enumerate().find(|(_, r)| r.len() != dim) {
-        return Err(CliError::BadInput(format!(
-            "{shown}: x[{i}] has {} values; the {} task takes {dim}D positions ({}); use --task {}",
-            row.len(),
-            task.task.name(),
-            if dim == 2 { "x, y" } else { "x, y, z" },
-            if row.len() == 3 { "pick-place" } else { "writing" }
-        )));
-    }
-    let positions: Vec<f64> = traj.x.iter().flatten().copied().collect();
-    let robot = a.robot.0;
-    let planned =
-        plan_path(&robot, &task, &motion_params(a), &traj.t, &positions).map_err(|e| CliError::BadInput(format!("{shown}: {e}")))?;
-    let text = export_text(a, &planned).map_err(CliError::bad)?;
-    let is_csv = matches!(a.format, FormatArg::Csv | FormatArg::CsvRtde);
-    let meta_path =
-        a.meta.clone().or_else(|| if is_csv { a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display()))) } else { None });
+    let options = path_options(a);
+    let format = export_format(a.format);
+    let planned = options.plan(task_kind(a.task), &traj.t, &traj.x).map_err(|e| CliError::BadInput(format!("{shown}: {e}")))?;
+    let text = options.export(&planned, format).map_err(CliError::bad)?;
+    let meta_path = a
+        .meta
+        .clone()
+        .or_else(|| if format.is_csv() { a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display()))) } else { None });
     let meta = match &meta_path {
-        Some(_) => Some(
-            export::meta_json(&planned, format_name(a.format), &export::csv_columns(a.format == FormatArg::CsvRtde, a.velocities))
-                .map_err(CliError::bad)?,
-        ),
+        Some(_) => Some(options.export_meta(&planned, format).map_err(CliError::bad)?),
         None => None,
     };
     write_output(a.out.as_deref(), &text)?;
@@ -524,5 +487,26 @@ fn report(p: &JointPath) {
     );
     for w in &p.warnings {
         eprintln!("warning: {}", w.message);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        path: PathArgs,
+    }
+
+    #[test]
+    fn the_flag_defaults_are_the_option_document_defaults() {
+        // The CLI's clap defaults and the core's `PathOptions::default()` (what JS gets for `{}`)
+        // must agree, or the two front ends would plan differently.
+        let cli = Cli::try_parse_from(["path", "--trajectory", "t.json", "--task", "writing"]).unwrap();
+        assert_eq!(path_options(&cli.path), PathOptions::default());
     }
 }

@@ -1,0 +1,362 @@
+//! UR5 joint paths from JS: [`ur5_path`] maps a trajectory onto the robot (writing on a plane,
+//! or pick-and-place) and plans one continuous joint path within the joint, speed and
+//! acceleration limits (the core's `PathOptions::plan`, the code path of `mkt ur5 path`); the
+//! `JointPath` handle reads it back and exports it in every format the CLI writes.
+//!
+//! The options object is the CLI's flags in camelCase (`--letter-height` → `letterHeight`,
+//! `--task-pose` → `taskPose`), with the same defaults; see `PathOptions` in the `.d.ts`.
+
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+use super::{check_output_size, js_error, options_from, to_js};
+use crate::kinematics::{ExportFormat, JointPath, PathOptions, Phase, TaskKind};
+
+/// A planned joint path (JS class `JointPath`), with the options it was planned with (they
+/// also hold the export options). Call `.free()` when done.
+#[wasm_bindgen(js_name = JointPath)]
+#[derive(Debug)]
+pub struct JointPathHandle {
+    path: JointPath,
+    options: PathOptions,
+}
+
+/// Plans the UR5 / UR5e joint path of a trajectory.
+///
+/// - `t`: n ≥ 2 strictly increasing times (the trajectory's own units; the duration comes from
+///   `speed` or `duration`);
+/// - `x`: row-major n × 2 (`"writing"`: a letter in its own units, scaled onto the plane) or
+///   n × 3 (`"pick-place"`: metres, placed by `taskPose`);
+/// - `task`: `"writing"` or `"pick-place"`;
+/// - `options` (optional): `PathOptions`, the flags of `mkt ur5 path` in camelCase.
+///
+/// Throws an `Error` with the core's text on bad options or a bad trajectory, and when samples
+/// are unreachable, singular or over a joint limit: the message lists their times (s), phase
+/// and TCP position, and how to fix it.
+#[wasm_bindgen(js_name = ur5Path)]
+pub fn ur5_path(t: &[f64], x: &[f64], task: &str, options: Option<PathOptionsJs>) -> Result<JointPathHandle, JsError> {
+    let kind: TaskKind = task.parse()?;
+    let options: PathOptions = options_from("ur5Path options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let n = t.len();
+    let cols = if n == 0 { kind.dim() } else { x.len() / n };
+    if n > 0 && x.len() != n * cols {
+        return Err(js_error(format!(
+            "ur5Path: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {} for the {} task",
+            x.len(),
+            kind.dim(),
+            kind.name()
+        )));
+    }
+    let rows: Vec<Vec<f64>> = x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect();
+    let path = options.plan(kind, t, &rows)?;
+    Ok(JointPathHandle { path, options })
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct WarningJs {
+    t: f64,
+    t_end: f64,
+    samples: usize,
+    singularity: Option<&'static str>,
+    message: String,
+}
+
+#[derive(Serialize)]
+struct EventsJs {
+    grasp: Option<f64>,
+    release: Option<f64>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct SummaryJs<'a> {
+    kind: &'static str,
+    scale: f64,
+    plane: Option<[f64; 6]>,
+    translation: Option<[f64; 3]>,
+    yaw: Option<f64>,
+    pick: Option<[f64; 3]>,
+    place: Option<[f64; 3]>,
+    path_length: f64,
+    source_time: [f64; 2],
+    warnings: &'a [String],
+}
+
+fn flat<const N: usize>(rows: &[[f64; N]]) -> Vec<f64> {
+    rows.iter().flatten().copied().collect()
+}
+
+#[wasm_bindgen(js_class = JointPath)]
+impl JointPathHandle {
+    /// Number of samples n (at the controller rate, or `rate`).
+    #[wasm_bindgen(getter, js_name = sampleCount)]
+    pub fn sample_count(&self) -> usize {
+        self.path.len()
+    }
+
+    /// The robot's name (`"ur5"` or `"ur5e"`).
+    #[wasm_bindgen(getter)]
+    pub fn robot(&self) -> String {
+        self.path.robot.name.to_owned()
+    }
+
+    /// Sample period (s).
+    #[wasm_bindgen(getter)]
+    pub fn dt(&self) -> f64 {
+        self.path.dt
+    }
+
+    /// Duration (s), from the first sample to the last.
+    #[wasm_bindgen(getter)]
+    pub fn duration(&self) -> f64 {
+        self.path.duration()
+    }
+
+    /// The uniform slow-down applied to meet the speed and acceleration limits (≥ 1).
+    #[wasm_bindgen(getter, js_name = timeScale)]
+    pub fn time_scale(&self) -> f64 {
+        self.path.time_scale
+    }
+
+    /// The IK branch of the first sample (0..7; constant along the path unless `freeBranch`).
+    #[wasm_bindgen(getter, js_name = firstBranch)]
+    pub fn first_branch(&self) -> u8 {
+        self.path.first_branch()
+    }
+
+    /// Sample times (s), length n, from 0.
+    pub fn times(&self) -> Vec<f64> {
+        self.path.t.clone()
+    }
+
+    /// Joint angles q1..q6 (rad), row-major n × 6.
+    pub fn joints(&self) -> Vec<f64> {
+        flat(&self.path.q)
+    }
+
+    /// Joint velocities (rad/s), row-major n × 6.
+    pub fn velocities(&self) -> Vec<f64> {
+        flat(&self.path.qd)
+    }
+
+    /// Joint accelerations (rad/s²), row-major n × 6.
+    pub fn accelerations(&self) -> Vec<f64> {
+        flat(&self.path.qdd)
+    }
+
+    /// TCP positions in the base frame (m), row-major n × 3.
+    #[wasm_bindgen(js_name = tcpPositions)]
+    pub fn tcp_positions(&self) -> Vec<f64> {
+        flat(&self.path.tcp_position)
+    }
+
+    /// The phase of each sample: `"approach"`, `"task"`, `"retreat"`, `"grasp"` or `"release"`.
+    #[wasm_bindgen(unchecked_return_type = "(\"approach\" | \"task\" | \"retreat\" | \"grasp\" | \"release\")[]")]
+    pub fn phases(&self) -> Vec<String> {
+        self.path.phase.iter().map(|p| p.name().to_owned()).collect()
+    }
+
+    /// The IK branch of each sample, length n.
+    pub fn branches(&self) -> Vec<u8> {
+        self.path.branch.clone()
+    }
+
+    /// Peak |joint velocity| per joint (rad/s), 6 values.
+    #[wasm_bindgen(js_name = peakVelocity)]
+    pub fn peak_velocity(&self) -> Vec<f64> {
+        self.path.peak_velocity.to_vec()
+    }
+
+    /// Peak |joint acceleration| per joint (rad/s²), 6 values.
+    #[wasm_bindgen(js_name = peakAcceleration)]
+    pub fn peak_acceleration(&self) -> Vec<f64> {
+        self.path.peak_acceleration.to_vec()
+    }
+
+    /// The planning joint speed limits (rad/s), 6 values.
+    #[wasm_bindgen(js_name = velocityLimit)]
+    pub fn velocity_limit(&self) -> Vec<f64> {
+        self.path.velocity_limit.to_vec()
+    }
+
+    /// What the path passed near and what was adjusted, at the times it happens:
+    /// `[{t, tEnd (s), samples, singularity: "shoulder" | "elbow" | "wrist" | null, message}]`.
+    #[wasm_bindgen(unchecked_return_type = "PathWarning[]")]
+    pub fn warnings(&self) -> Result<JsValue, JsError> {
+        let w: Vec<WarningJs> = self
+            .path
+            .warnings
+            .iter()
+            .map(|w| WarningJs {
+                t: w.t_start,
+                t_end: w.t_end,
+                samples: w.samples,
+                singularity: w.singularity.map(|s| s.name()),
+                message: w.message.clone(),
+            })
+            .collect();
+        to_js(&w)
+    }
+
+    /// Gripper events of a pick-and-place path (s): `{grasp, release}`, the end of the grasp
+    /// wait and the start of the release wait (`undefined` on a writing path).
+    #[wasm_bindgen(unchecked_return_type = "{ grasp?: number; release?: number }")]
+    pub fn events(&self) -> Result<JsValue, JsError> {
+        let p = &self.path;
+        let grasp = p.phase.iter().rposition(|ph| *ph == Phase::Grasp).map(|i| p.t[i]);
+        let release = p.phase.iter().position(|ph| *ph == Phase::Release).map(|i| p.t[i]);
+        to_js(&EventsJs { grasp, release })
+    }
+
+    /// What the task mapping did: `{kind, scale (m per trajectory unit), plane?, translation?,
+    /// yaw?, pick?, place? (m), pathLength (m), sourceTime: [t0, t1], warnings: string[]}`.
+    #[wasm_bindgen(unchecked_return_type = "TaskSummary")]
+    pub fn summary(&self) -> Result<JsValue, JsError> {
+        let s = &self.path.task;
+        to_js(&SummaryJs {
+            kind: s.kind,
+            scale: s.scale,
+            plane: s.plane,
+            translation: s.translation,
+            yaw: s.yaw,
+            pick: s.pick,
+            place: s.place,
+            path_length: s.path_length,
+            source_time: s.source_time,
+            warnings: &s.warnings,
+        })
+    }
+
+    /// The path as text in `format`, as `mkt ur5 path --format` writes it, with the export
+    /// options given to `ur5Path` (`servoLookahead`, `ros1`, `velocities`, ...):
+    /// `"urscript"` (servoj stream), `"urscript-cartesian"` (movel/movep), `"ros-json"`,
+    /// `"ros-yaml"` (JointTrajectory), `"csv"` (t + six joints) or `"csv-rtde"`.
+    pub fn export(&self, format: &str) -> Result<String, JsError> {
+        let format: ExportFormat = format.parse()?;
+        check_output_size("JointPath.export", self.path.len().checked_mul(64))?;
+        Ok(self.options.export(&self.path, format)?)
+    }
+
+    /// The `.meta.json` sidecar of an export in `format` (robot, rate, joint names, columns,
+    /// limits), written beside the CSV formats by the CLI.
+    #[wasm_bindgen(js_name = exportMeta)]
+    pub fn export_meta(&self, format: &str) -> Result<String, JsError> {
+        let format: ExportFormat = format.parse()?;
+        Ok(self.options.export_meta(&self.path, format)?)
+    }
+}
+
+#[wasm_bindgen]
+extern "C" {
+    /// `PathOptions` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "PathOptions")]
+    pub type PathOptionsJs;
+}
+
+#[wasm_bindgen(typescript_custom_section)]
+const PATH_TYPES: &'static str = r#"
+/**
+ * Options of {@link ur5Path}: the flags of `mkt ur5 path` in camelCase, with the same defaults
+ * (metres, radians, seconds). Poses are UR pose vectors `[x, y, z, rx, ry, rz]`.
+ */
+export interface PathOptions {
+  /** `"ur5"` (default) or `"ur5e"`. */
+  robot?: "ur5" | "ur5e";
+  /** Sample rate (Hz), at most the controller's; `"auto"` (default) = 125 Hz UR5, 500 Hz UR5e. */
+  rate?: number | "auto";
+  /** Flange → TCP offset `[x, y, z]` or `[x, y, z, rx, ry, rz]`; default `[0, 0, 0.15]`. */
+  tcp?: number[];
+  /** Mean TCP speed along the trajectory (m/s); default 0.05 writing, 0.15 pick-place. */
+  speed?: number;
+  /** Duration of the trajectory part (s), instead of `speed`. */
+  duration?: number;
+  /** Peak speed of pen down/up and approach/retreat moves (m/s); default 0.02 / 0.05. */
+  approachSpeed?: number;
+  /** Writing: plane pose in the base frame; default `[-0.45, -0.10, 0, 0, 0, 0]`. */
+  plane?: number[];
+  /** Writing: letter height when fitting (m); default 0.10. */
+  letterHeight?: number;
+  /** Writing: largest letter width when fitting (m). */
+  letterWidth?: number;
+  /** Writing: fixed scale (m per trajectory unit) instead of fitting. */
+  scale?: number;
+  /** Writing: pen-up hover height (m); default 0.020. */
+  hover?: number;
+  /** Writing: extra pen depth (m); default 0. */
+  press?: number;
+  /** Writing: pen yaw (rad); default −π/2. */
+  penYaw?: number;
+  /** Pick-place: `"fit"` (default, into the comfortable box), `"as-is"` or `[x, y, z(, yaw)]`. */
+  taskPose?: "fit" | "as-is" | number[];
+  /** Pick-place: grasp point in the trajectory's frame; default its first point. */
+  pick?: number[];
+  /** Pick-place: release point in the trajectory's frame; default its last point. */
+  place?: number[];
+  /** Pick-place: approach/retreat height above pick and place (m); default 0.10. */
+  approachHeight?: number;
+  /** Pick-place: approach and retreat moves; default `"auto"`. */
+  addApproach?: "auto" | "on" | "off";
+  /** Pick-place: gripper wait at grasp and release (s); default 0.5. */
+  dwell?: number;
+  /** Pick-place: gripper yaw (rad); default −π/2. */
+  toolYaw?: number;
+  /** IK branch of the first sample (0..7) or `"auto"` (default: nearest `seed`). */
+  branch?: number | "auto";
+  /** Allow branch changes along the path (default false). */
+  freeBranch?: boolean;
+  /** Joint vector (rad) the first sample is chosen near; default the tool-down home. */
+  seed?: number[];
+  /** Fraction of the π rad/s joint speed limit to plan with; default 0.5. */
+  vmaxScale?: number;
+  /** Planning joint acceleration limit (rad/s²); default 1.4; above 5 needs `force`. */
+  amax?: number;
+  force?: boolean;
+  /** Largest uniform slow-down before giving up; default 20. */
+  maxTimeScale?: number;
+  /** URScript servoj lookahead (s, 0.03–0.2; default 0.1) and gain (100–2000; default 300). */
+  servoLookahead?: number;
+  servoGain?: number;
+  /** URScript without `def …():`/`end`, for a PolyScope Script node. */
+  bodyOnly?: boolean;
+  /** URScript program name; default `mktgmm_path`. */
+  programName?: string;
+  /** URScript lines for the grasp and the release. */
+  graspScript?: string;
+  releaseScript?: string;
+  /** Cartesian URScript: waypoint spacing (m, default 0.003) and movep blend (m, default 0.001). */
+  spacing?: number;
+  blend?: number;
+  /** ROS 1 time fields instead of ROS 2; point rate (Hz, default 50); first point time (s, default 3); frame_id. */
+  ros1?: boolean;
+  rosRate?: number;
+  rosStart?: number;
+  frameId?: string;
+  /** CSV: add joint velocity columns. */
+  velocities?: boolean;
+}
+
+/** A path warning, at the time it happens. */
+export interface PathWarning {
+  /** Start and end (s) on the path's clock. */
+  t: number;
+  tEnd: number;
+  samples: number;
+  singularity: "shoulder" | "elbow" | "wrist" | null;
+  message: string;
+}
+
+/** What the task mapping did. */
+export interface TaskSummary {
+  kind: "writing" | "pick-place";
+  scale: number;
+  plane?: number[];
+  translation?: number[];
+  yaw?: number;
+  pick?: number[];
+  place?: number[];
+  pathLength: number;
+  sourceTime: number[];
+  warnings: string[];
+}
+"#;
