@@ -131,3 +131,48 @@ fn errors_carry_the_message_and_the_next_call_works() {
     model.mean_into(&[0.0, 1.0], &mut out).unwrap();
     assert_eq!(out.to_vec(), model.mean(&[0.0, 1.0]).unwrap());
 }
+
+fn object(pairs: &[(&str, JsValue)]) -> JsValue {
+    let o = Object::new();
+    for (k, v) in pairs {
+        Reflect::set(&o, &(*k).into(), v).unwrap();
+    }
+    o.into()
+}
+
+fn numbers(values: &[f64]) -> JsValue {
+    Float64Array::from(values).into()
+}
+
+#[test]
+fn ur5_bindings_convert_poses_and_path_options_as_the_core_takes_them() {
+    use mkt_gmm::kinematics::{fk, plan_path, PathOptions, Robot, TaskKind, HOME};
+    use mkt_gmm::wasm::path::ur5_path;
+    use mkt_gmm::wasm::ur5::{ur5_fk, ur5_ik};
+    // FK: the core's pose, row-major.
+    let t = ur5_fk("ur5e", &HOME, None).unwrap();
+    let rows = fk(&Robot::UR5E.dh, &HOME).to_rows();
+    assert_eq!(t, rows.iter().flatten().copied().collect::<Vec<_>>());
+    // IK of it: 8 solutions, one of them HOME on branch 2.
+    let ik: JsValue = ur5_ik("ur5e", &t, None).unwrap().into();
+    let solutions = get(&ik, "solutions").unchecked_into::<Array>();
+    assert_eq!(solutions.length(), 8);
+    let home = solutions.iter().find(|s| get(s, "branch").as_f64() == Some(2.0)).unwrap();
+    let q: Vec<f64> = get(&home, "q").unchecked_into::<Array>().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!(q.iter().zip(HOME).all(|(a, b)| (a - b).abs() < 1e-9), "{q:?}");
+    // A path from camelCase options equals the core's plan with the same option document.
+    let times: Vec<f64> = (0..30).map(f64::from).collect();
+    let xy: Vec<f64> = (0..30).flat_map(|i| [f64::from(i).sin(), f64::from(i) * 0.1]).collect();
+    let opts = object(&[("robot", "ur5e".into()), ("letterHeight", 0.08.into()), ("plane", numbers(&[-0.4, -0.1, 0.0, 0.0, 0.0, 0.0]))]);
+    let path = ur5_path(&times, &xy, "writing", Some(opts.unchecked_into())).unwrap();
+    let doc: PathOptions = serde_json::from_str(r#"{"robot": "ur5e", "letterHeight": 0.08, "plane": [-0.4, -0.1, 0, 0, 0, 0]}"#).unwrap();
+    let core = plan_path(&Robot::UR5E, &doc.task_params(TaskKind::Writing), &doc.motion_params(), &times, &xy).unwrap();
+    assert_eq!(path.joints(), core.q.iter().flatten().copied().collect::<Vec<_>>());
+    assert_eq!(path.export("ros-yaml").unwrap(), doc.export(&core, "ros-yaml".parse().unwrap()).unwrap());
+    // Errors carry the core's text, and the next call works.
+    let bad = object(&[("rate", 1000.into())]);
+    let e = message(ur5_path(&times, &xy, "writing", Some(bad.unchecked_into())).unwrap_err());
+    assert!(e.contains("invalid parameter `rate`: 1000 Hz; use 1 to 500 Hz"), "{e}");
+    assert!(message(ur5_ik("ur5", &[1.0; 12], None).unwrap_err()).contains("invalid pose"));
+    assert_eq!(ur5_fk("ur5e", &HOME, None).unwrap(), t);
+}

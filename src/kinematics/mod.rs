@@ -27,10 +27,10 @@ pub mod task;
 
 pub use fk::{fk, link_frames};
 pub use ik::{ik, BranchFailure, IkSolution, IkSolutions};
+pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
 pub use path::{plan_path, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
 pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};
-pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
 pub use task::{fit_demos_to_workspace, AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
 
 /// Errors of the kinematics, path planning and export.

@@ -76,8 +76,7 @@ pub enum ExportFormat {
 
 impl ExportFormat {
     /// Every format, in the order of the CLI's `--format` list.
-    pub const ALL: [ExportFormat; 6] =
-        [Self::UrScript, Self::UrScriptCartesian, Self::RosJson, Self::RosYaml, Self::Csv, Self::CsvRtde];
+    pub const ALL: [ExportFormat; 6] = [Self::UrScript, Self::UrScriptCartesian, Self::RosJson, Self::RosYaml, Self::Csv, Self::CsvRtde];
 
     /// The name as `--format` takes it (`urscript`, `urscript-cartesian`, `ros-json`, `ros-yaml`,
     /// `csv`, `csv-rtde`).

@@ -108,6 +108,10 @@ impl Default for MotionParams {
     }
 }
 
+/// Most samples a path may have (2.2 h at 125 Hz, 33 min at 500 Hz): a longer one is refused
+/// before anything is allocated.
+pub const MAX_PATH_SAMPLES: usize = 1_000_000;
+
 /// Planning acceleration (rad/s²), the URScript `movej` default (UR5.md §7).
 pub const DEFAULT_ACCELERATION: f64 = 1.4;
 /// Acceleration above which a path is rejected unless forced (rad/s², UR ROS 2 MoveIt default).
@@ -379,7 +383,18 @@ pub fn plan_path(
     let mut attempt = 0;
     loop {
         // Uniform grid: round the scaled duration up to whole samples.
-        let steps = ((nominal * scale / dt) - 1e-9).ceil().max(1.0) as usize;
+        let wanted = nominal * scale / dt;
+        if wanted.is_nan() || wanted > MAX_PATH_SAMPLES as f64 {
+            return Err(KinematicsError::InvalidParam {
+                name: "duration",
+                reason: format!(
+                    "the path would last {:.0} s, {wanted:.0} samples at {:.0} Hz, over the limit of {MAX_PATH_SAMPLES} samples; give a shorter --duration or a higher --speed",
+                    nominal * scale,
+                    1.0 / dt
+                ),
+            });
+        }
+        let steps = (wanted - 1e-9).ceil().max(1.0) as usize;
         let actual_scale = steps as f64 * dt / nominal;
         let mut path = sample_and_solve(robot, task, motion, &plan, dt, steps, actual_scale)?;
         differentiate(&mut path);

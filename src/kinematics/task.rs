@@ -662,7 +662,10 @@ pub fn fit_demos_to_workspace(set: &crate::demos::DemoSet) -> Result<(crate::dem
     let raw = set
         .demos()
         .iter()
-        .map(|d| crate::demos::RawDemo { t: Some(d.t.clone()), x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect() })
+        .map(|d| crate::demos::RawDemo {
+            t: Some(d.t.clone()),
+            x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect(),
+        })
         .collect();
     let moved = crate::demos::DemoSet::new(set.name.clone(), set.dt, raw)
         .map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("the demonstrations moved into the workspace: {e}") })?;

@@ -426,4 +426,27 @@ mod tests {
         let t = junction_time(&gmm, &gmr, 0, &mut [0.0; 2]).unwrap_err();
         assert!((0.0..=1.0).contains(&t));
     }
+
+    #[test]
+    fn junction_times_lie_between_adjacent_means_where_the_two_activations_meet() {
+        let cov = |s: f64| DMatrix::from_row_slice(3, 3, &[s, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let gmm = Gmm::new(
+            vec![0.2, 0.5, 0.3],
+            vec![DVector::from_vec(vec![0.0, 0.0, 0.0]), DVector::from_vec(vec![5.0, 1.0, 0.0]), DVector::from_vec(vec![9.0, 0.0, 1.0])],
+            vec![cov(2.0), cov(3.0), cov(1.0)],
+        )
+        .unwrap();
+        let gmr = Gmr::new(&gmm);
+        let taus = junction_times(&gmm, &gmr);
+        assert_eq!(taus.len(), 2);
+        let mut beta = [0.0; 3];
+        for (k, tau) in taus.iter().enumerate() {
+            let (lo, hi) = (gmm.means()[k][0], gmm.means()[k + 1][0]);
+            assert!(lo < *tau && *tau < hi, "τ_{k} = {tau} outside [{lo}, {hi}]");
+            gmr.beta_into(*tau, &mut beta);
+            assert_relative_eq!(beta[k], beta[k + 1], epsilon = 1e-9);
+        }
+        let one = Gmm::new(vec![1.0], vec![DVector::from_vec(vec![0.0, 0.0, 0.0])], vec![cov(1.0)]).unwrap();
+        assert!(junction_times(&one, &Gmr::new(&one)).is_empty());
+    }
 }

@@ -38,7 +38,7 @@ pub fn ur5_path(t: &[f64], x: &[f64], task: &str, options: Option<PathOptionsJs>
     let kind: TaskKind = task.parse()?;
     let options: PathOptions = options_from("ur5Path options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
     let n = t.len();
-    let cols = if n == 0 { kind.dim() } else { x.len() / n };
+    let cols = x.len().checked_div(n).unwrap_or(kind.dim());
     if n > 0 && x.len() != n * cols {
         return Err(js_error(format!(
             "ur5Path: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {} for the {} task",

@@ -37,8 +37,8 @@ fn pose_rows(p: &Pose) -> Vec<f64> {
 /// A pose from 12 (top 3 rows) or 16 (4×4, last row 0 0 0 1) row-major values.
 fn pose_from(what: &str, values: &[f64]) -> Result<Pose, JsError> {
     check_finite(&format!("{what}: pose"), values, 4)?;
-    let top: [f64; 12] = match values.len() {
-        12 => values.try_into().expect("12 values"),
+    match values.len() {
+        12 => {}
         16 => {
             let last = &values[12..];
             if last != [0.0, 0.0, 0.0, 1.0] {
@@ -46,14 +46,15 @@ fn pose_from(what: &str, values: &[f64]) -> Result<Pose, JsError> {
                     "{what}: the last row of the 4×4 pose is {last:?}; a rigid transform ends with [0, 0, 0, 1]"
                 )));
             }
-            values[..12].try_into().expect("12 values")
         }
         n => {
             return Err(js_error(format!(
                 "{what}: pose has {n} values; give the 4×4 matrix row-major (16) or its top 3 rows (12: r00,r01,r02,x,r10,…,z)"
             )))
         }
-    };
+    }
+    let mut top = [0.0; 12];
+    top.copy_from_slice(&values[..12]);
     Ok(Pose::from_row_major_3x4(&top)?)
 }
 
@@ -135,8 +136,7 @@ pub fn ur5_ik(robot_name: &str, pose: &[f64], options: Option<Ur5OptionsJs>) -> 
     let flange = o.tcp().map_or(target, |tcp| target.then(&tcp.inverse()));
     let sols = ik(&robot.dh, &flange, q6);
     let solutions = sols.iter().map(|s| SolutionJs { branch: s.branch, q: s.q }).collect();
-    let unsolved =
-        (0..8u8).filter_map(|b| sols.branch(b).err().map(|reason| FailureJs { branch: b, reason: reason.describe() })).collect();
+    let unsolved = (0..8u8).filter_map(|b| sols.branch(b).err().map(|reason| FailureJs { branch: b, reason: reason.describe() })).collect();
     Ok(to_js(&IkJs { solutions, unsolved })?.into())
 }
 
@@ -170,11 +170,8 @@ struct SingularityJs {
 pub fn ur5_singularities(robot_name: &str, q: &[f64], thresholds: Option<SingularityThresholdsJs>) -> Result<SingularityReportJs, JsError> {
     let robot = robot(robot_name)?;
     let q = joints("ur5Singularities", q)?;
-    let t: ThresholdOptions = options_from(
-        "ur5Singularities thresholds",
-        thresholds.map_or(JsValue::UNDEFINED, Into::into),
-        &["wrist", "elbow", "shoulder"],
-    )?;
+    let t: ThresholdOptions =
+        options_from("ur5Singularities thresholds", thresholds.map_or(JsValue::UNDEFINED, Into::into), &["wrist", "elbow", "shoulder"])?;
     let d = SingularityThresholds::default();
     let th = SingularityThresholds {
         wrist: t.wrist.unwrap_or(d.wrist),

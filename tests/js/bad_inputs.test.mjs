@@ -2,8 +2,8 @@
 // the WASM package: each case's input goes through the JS API named by its `wasm` field and
 // must throw a plain `Error` whose message holds the case's `expect` text (or `wasm_expect`),
 // never a `WebAssembly.RuntimeError`; a valid fit + reproduction right after each case must
-// succeed, proving the module did not trap. Cases whose API is not in this build yet are
-// skipped with a note naming the missing binding.
+// succeed, proving the module did not trap. No case is skipped: a binding missing from the
+// build fails its cases.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -31,7 +31,7 @@ function fileBytes(spec) {
 const bytesOf = (c, name) => fileBytes(c.files[name]);
 const textOf = (c, name) => new TextDecoder().decode(bytesOf(c, name));
 
-/** Which binding a call needs (to skip cases whose binding is not in this build). */
+/** Which binding a call needs (a case fails when its binding is not in this build). */
 const needs = {
   importDemos: () => mkt.importDemos,
   concat: () => mkt.DemoSet?.prototype.concat,
@@ -116,8 +116,8 @@ test("the catalogue has a WASM call for every case that is not CLI-only", () => 
 });
 
 for (const c of cases) {
-  const missing = !needs[c.wasm.call]?.();
-  test(`${c.id}: ${c.what}`, { skip: missing && `the binding for ${c.wasm.call} is not in this build` }, () => {
+  test(`${c.id}: ${c.what}`, () => {
+    assert.equal(typeof needs[c.wasm.call]?.(), "function", `the binding for ${c.wasm.call} is not in this build`);
     if (c.outcome === "ok") {
       call(c);
       validCall();

@@ -447,10 +447,13 @@ fn path(a: &PathArgs) -> CliResult<()> {
     let format = export_format(a.format);
     let planned = options.plan(task_kind(a.task), &traj.t, &traj.x).map_err(|e| CliError::BadInput(format!("{shown}: {e}")))?;
     let text = options.export(&planned, format).map_err(CliError::bad)?;
-    let meta_path = a
-        .meta
-        .clone()
-        .or_else(|| if format.is_csv() { a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display()))) } else { None });
+    let meta_path = a.meta.clone().or_else(|| {
+        if format.is_csv() {
+            a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display())))
+        } else {
+            None
+        }
+    });
     let meta = match &meta_path {
         Some(_) => Some(options.export_meta(&planned, format).map_err(CliError::bad)?),
         None => None,
