@@ -34,7 +34,12 @@ pub struct JointPathHandle {
 /// are unreachable, singular or over a joint limit: the message lists their times (s), phase
 /// and TCP position, and how to fix it.
 #[wasm_bindgen(js_name = ur5Path)]
-pub fn ur5_path(t: &[f64], x: &[f64], task: &str, options: Option<PathOptionsJs>) -> Result<JointPathHandle, JsError> {
+pub fn ur5_path(
+    t: &[f64],
+    x: &[f64],
+    #[wasm_bindgen(unchecked_param_type = "\"writing\" | \"pick-place\"")] task: &str,
+    options: Option<PathOptionsJs>,
+) -> Result<JointPathHandle, JsError> {
     let kind: TaskKind = task.parse()?;
     let options: PathOptions = options_from("ur5Path options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
     let n = t.len();
@@ -232,7 +237,7 @@ impl JointPathHandle {
     /// options given to `ur5Path` (`servoLookahead`, `ros1`, `velocities`, ...):
     /// `"urscript"` (servoj stream), `"urscript-cartesian"` (movel/movep), `"ros-json"`,
     /// `"ros-yaml"` (JointTrajectory), `"csv"` (t + six joints) or `"csv-rtde"`.
-    pub fn export(&self, format: &str) -> Result<String, JsError> {
+    pub fn export(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
         check_output_size("JointPath.export", self.path.len().checked_mul(64))?;
         Ok(self.options.export(&self.path, format)?)
@@ -241,7 +246,7 @@ impl JointPathHandle {
     /// The `.meta.json` sidecar of an export in `format` (robot, rate, joint names, columns,
     /// limits), written beside the CSV formats by the CLI.
     #[wasm_bindgen(js_name = exportMeta)]
-    pub fn export_meta(&self, format: &str) -> Result<String, JsError> {
+    pub fn export_meta(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
         Ok(self.options.export_meta(&self.path, format)?)
     }
@@ -335,6 +340,9 @@ export interface PathOptions {
   /** CSV: add joint velocity columns. */
   velocities?: boolean;
 }
+
+/** An export format of {@link JointPath.export}, as `mkt ur5 path --format` takes it. */
+export type ExportFormat = "urscript" | "urscript-cartesian" | "ros-json" | "ros-yaml" | "csv" | "csv-rtde";
 
 /** A path warning, at the time it happens. */
 export interface PathWarning {

@@ -26,7 +26,7 @@ pub(crate) fn joints(what: &str, q: &[f64]) -> Result<[f64; 6], JsError> {
     Ok(q6)
 }
 
-fn robot(name: &str) -> Result<Robot, JsError> {
+fn robot_named(name: &str) -> Result<Robot, JsError> {
     Ok(robot_by_name(name)?)
 }
 
@@ -86,8 +86,8 @@ impl KinematicsOptions {
 ///
 /// Throws on an unknown robot, a `q` that is not 6 finite numbers, or a bad option.
 #[wasm_bindgen(js_name = ur5Fk)]
-pub fn ur5_fk(robot_name: &str, q: &[f64], options: Option<Ur5OptionsJs>) -> Result<Vec<f64>, JsError> {
-    let robot = robot(robot_name)?;
+pub fn ur5_fk(robot: &str, q: &[f64], options: Option<Ur5OptionsJs>) -> Result<Vec<f64>, JsError> {
+    let robot = robot_named(robot)?;
     let q = joints("ur5Fk", q)?;
     let o = KinematicsOptions::read("ur5Fk options", options, &["tcp"])?;
     let flange = fk(&robot.dh, &q);
@@ -125,8 +125,8 @@ struct IkJs {
 /// an unreachable pose gives no solutions (not an error). Throws on a pose that is not a
 /// rigid transform (the message says what is wrong with it).
 #[wasm_bindgen(js_name = ur5Ik)]
-pub fn ur5_ik(robot_name: &str, pose: &[f64], options: Option<Ur5OptionsJs>) -> Result<IkResultJs, JsError> {
-    let robot = robot(robot_name)?;
+pub fn ur5_ik(robot: &str, pose: &[f64], options: Option<Ur5OptionsJs>) -> Result<IkResultJs, JsError> {
+    let robot = robot_named(robot)?;
     let target = pose_from("ur5Ik", pose)?;
     let o = KinematicsOptions::read("ur5Ik options", options, &["q6", "tcp"])?;
     let q6 = o.q6.unwrap_or(0.0);
@@ -167,8 +167,8 @@ struct SingularityJs {
 ///
 /// `thresholds` (optional): `{wrist, elbow, shoulder}`, default 0.10, 0.10 and 0.05 m.
 #[wasm_bindgen(js_name = ur5Singularities)]
-pub fn ur5_singularities(robot_name: &str, q: &[f64], thresholds: Option<SingularityThresholdsJs>) -> Result<SingularityReportJs, JsError> {
-    let robot = robot(robot_name)?;
+pub fn ur5_singularities(robot: &str, q: &[f64], thresholds: Option<SingularityThresholdsJs>) -> Result<SingularityReportJs, JsError> {
+    let robot = robot_named(robot)?;
     let q = joints("ur5Singularities", q)?;
     let t: ThresholdOptions =
         options_from("ur5Singularities thresholds", thresholds.map_or(JsValue::UNDEFINED, Into::into), &["wrist", "elbow", "shoulder"])?;
@@ -195,8 +195,8 @@ pub fn ur5_singularities(robot_name: &str, q: &[f64], thresholds: Option<Singula
 /// 7 row-major 4×4 matrices one after another (`Float64Array(112)`): the base, then the frame
 /// whose z axis is joint i+1's axis for i = 1..5, and last the flange (equal to `ur5Fk`).
 #[wasm_bindgen(js_name = ur5LinkFrames)]
-pub fn ur5_link_frames(robot_name: &str, q: &[f64]) -> Result<Vec<f64>, JsError> {
-    let robot = robot(robot_name)?;
+pub fn ur5_link_frames(robot: &str, q: &[f64]) -> Result<Vec<f64>, JsError> {
+    let robot = robot_named(robot)?;
     let q = joints("ur5LinkFrames", q)?;
     Ok(link_frames(&robot.dh, &q).iter().flat_map(pose_rows).collect())
 }
@@ -231,8 +231,8 @@ struct DhJs {
 /// upper (joint limits, rad), velocity (rad/s), stepTime (s), rateHz, jointNames,
 /// rosJointNames, home (the tool-down home posture, rad)}`.
 #[wasm_bindgen(js_name = ur5Robot)]
-pub fn ur5_robot(robot_name: &str) -> Result<RobotInfoJs, JsError> {
-    let r = robot(robot_name)?;
+pub fn ur5_robot(robot: &str) -> Result<RobotInfoJs, JsError> {
+    let r = robot_named(robot)?;
     let dh = DhJs { d1: r.dh.d1, a2: r.dh.a2, a3: r.dh.a3, d4: r.dh.d4, d5: r.dh.d5, d6: r.dh.d6 };
     let out = RobotJs {
         name: r.name,

@@ -61,14 +61,19 @@ test("ur5Ik with a TCP inverts ur5Fk with the same TCP; q6 picks the free angle 
   const { solutions } = mkt.ur5Ik("ur5", T, { tcp });
   assert.equal(solutions.length, 8);
   assert.ok(solutions.some((s) => s.branch === v.branch && sameAngles(s.q, v.q, 1e-9)));
-  // The upright pose is wrist-singular (sin q5 = 0): every solution takes the q6 given.
-  const up = fixture.vectors[1];
-  const sols = mkt.ur5Ik("ur5", Float64Array.from(up.T.flat()), { q6: 0.7 }).solutions;
-  assert.ok(sols.length > 0);
+  // q5 = 0 is an exact wrist singularity (UR5.md §13): every solution there takes the q6 given.
+  const singular = mkt.ur5Fk("ur5", Float64Array.of(0.4, -1.2, 1.3, -0.7, 0, 0.9));
+  const sols = mkt.ur5Ik("ur5", singular, { q6: 0.7 }).solutions;
+  assert.equal(sols.length, 8);
+  let free = 0;
   for (const s of sols) {
-    assert.ok(maxAbsDiff(mkt.ur5Fk("ur5", Float64Array.from(s.q)), up.T.flat()) < TOL);
-    if (Math.abs(Math.sin(s.q[4])) < 1e-9) assert.ok(Math.abs(s.q[5] - 0.7) < 1e-12, `branch ${s.branch}: q6 = ${s.q[5]}`);
+    assert.ok(maxAbsDiff(mkt.ur5Fk("ur5", Float64Array.from(s.q)), singular) < TOL);
+    if (Math.abs(Math.sin(s.q[4])) < 1e-12) {
+      free++;
+      assert.ok(Math.abs(s.q[5] - 0.7) < 1e-12, `branch ${s.branch}: q6 = ${s.q[5]}`);
+    }
   }
+  assert.ok(free > 0, "some solutions sit at the singularity");
   // Out of reach: no solution, each branch says why.
   const far = Float64Array.of(1, 0, 0, 3, 0, 1, 0, 0, 0, 0, 1, 0);
   const r = mkt.ur5Ik("ur5", far);
@@ -159,7 +164,7 @@ test("a writing joint path for the letter W: times, joints, phases, and every ex
   assert.equal(phases[0], "approach");
   assert.ok(phases.includes("task") && phases.at(-1) === "retreat");
   assert.equal(path.summary().kind, "writing");
-  assert.deepEqual(path.events(), {});
+  assert.deepEqual(Object.values(path.events()).filter((v) => v !== undefined), [], "no gripper events on a writing path");
   checkExports(path);
   // ROS 1 on request, a body-only script, a named program: the options given to ur5Path.
   const ros1 = mkt.ur5Path(r.t, r.mean, "writing", { ros1: true, bodyOnly: true, programName: "w_letter" });
@@ -214,7 +219,6 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   const home = Float64Array.from(fixture.vectors[2].q);
   const line = (n, d) => [Float64Array.from({ length: n }, (_, i) => i), Float64Array.from({ length: n * d }, (_, i) => 0.01 * (i % d) + 0.001 * i)];
   const [t2, x2] = line(20, 2);
-  const [t3] = line(20, 3);
   rejects(() => mkt.ur5Fk("ur10", home), /unknown robot `ur10`; use one of ur5, ur5e/);
   rejects(() => mkt.ur5Fk("ur5", Float64Array.of(0, 0, 0)), /q has 3 values; give the 6 joint angles/);
   rejects(() => mkt.ur5Fk("ur5", Float64Array.of(0, 0, NaN, 0, 0, 0)), /value NaN at index 2/);
@@ -230,7 +234,7 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   rejects(() => mkt.ur5Robot("abb"), /unknown robot `abb`/);
   rejects(() => mkt.ur5Path(t2, x2, "drawing"), /invalid parameter `task`: `drawing`; use `writing` or `pick-place`/);
   rejects(() => mkt.ur5Path(t2, x2, "pick-place"), /x\[0\] has 2 values; the pick-place task takes 3D positions/);
-  rejects(() => mkt.ur5Path(t3, x2, "writing"), /x holds 40 numbers/);
+  rejects(() => mkt.ur5Path(t2.subarray(0, 15), x2, "writing"), /x holds 40 numbers, which is not a whole row per time for 15 times/);
   rejects(() => mkt.ur5Path(Float64Array.of(0), Float64Array.of(0, 0), "writing"), /1 samples; a path needs at least 2/);
   rejects(() => mkt.ur5Path(Float64Array.of(1, 0), Float64Array.of(0, 0, 1, 1), "writing"), /times must increase strictly/);
   rejects(() => mkt.ur5Path(t2, x2.map((v, i) => (i === 7 ? NaN : v)), "writing"), /not a finite number/);
