@@ -15,7 +15,7 @@ test("importDemos reads the letter W as a 2D set of 200-sample demos", () => {
   set.free();
 });
 
-test("fit with auto K chooses the K of least BIC and reports every K tried", () => {
+test("fit with auto K chooses the K of least effective BIC and reports every K tried", () => {
   const set = loadSet("data/letters/W.json");
   const model = mkt.fit(set, { k: "auto" });
   const report = model.fitReport();
@@ -23,8 +23,11 @@ test("fit with auto K chooses the K of least BIC and reports every K tried", () 
     report.bic.map((s) => s.k),
     Array.from({ length: 14 }, (_, i) => i + 2),
   );
-  const best = report.bic.reduce((a, b) => (b.bic < a.bic ? b : a));
+  // `auto` minimises the BIC with the effective sample count (the core's select_k), reported
+  // as effectiveBic (the plain BIC's minimum may be another K).
+  const best = report.bic.reduce((a, b) => (b.effectiveBic < a.effectiveBic ? b : a));
   assert.equal(report.k, best.k);
+  assert.ok(report.bic.every((s) => Number.isFinite(s.effectiveBic)));
   assert.equal(model.componentCount, best.k);
   assert.ok(report.bic.every((s) => Number.isFinite(s.bic) && Number.isFinite(s.logLikelihood)));
   const priors = model.priors();
