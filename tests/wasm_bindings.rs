@@ -141,7 +141,7 @@ fn object(pairs: &[(&str, JsValue)]) -> JsValue {
 }
 
 fn numbers(values: &[f64]) -> JsValue {
-    Float64Array::from(values).into()
+    values.iter().map(|&v| JsValue::from(v)).collect::<Array>().into()
 }
 
 #[test]
