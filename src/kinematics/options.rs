@@ -559,7 +559,8 @@ mod tests {
         let e = |t: &str| parse(t).unwrap_err().to_string();
         assert!(e(r#"{"tcp": [0, 0]}"#).contains("2 values given; expected [x, y, z]"));
         assert!(e(r#"{"taskPose": "nowhere"}"#).contains("`nowhere`; expected \"fit\""));
-        assert!(e(r#"{"rate": "fast"}"#).contains("expected \"auto\" or a number"));
+        assert!(e(r#"{"rate": "fast"}"#).contains("`fast` is neither \"auto\" nor a number"));
+        assert!(e(r#"{"rate": true}"#).contains("expected \"auto\" or a number"));
         assert!(e(r#"{"lettrHeight": 1}"#).contains("unknown field `lettrHeight`"));
         let o = parse(r#"{"robot": "ur10"}"#).unwrap();
         assert!(o.robot().unwrap_err().to_string().contains("unknown robot `ur10`; use one of ur5, ur5e"));
