@@ -4,6 +4,7 @@
 //! the output folder (the `--out` target, also the working directory) still empty afterwards:
 //! no partial file, no leftover temporary file. For the few `"outcome": "ok"` cases (huge but
 //! finite inputs the pipeline handles): exit code 0 and no non-finite number in the output.
+#![cfg(not(target_arch = "wasm32"))] // runs the native `mkt` binary (wasm-pack test builds every test for wasm32)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

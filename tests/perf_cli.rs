@@ -7,6 +7,7 @@
 //!   error line naming the problem while the others go on, each result equal to what
 //!   `mkt transfer` gives for the same task (apart from the measured run time), the same output
 //!   on one thread and on many, and no output file when the input is bad.
+#![cfg(not(target_arch = "wasm32"))] // runs the native `mkt` binary (wasm-pack test builds every test for wasm32)
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
