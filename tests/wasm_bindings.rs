@@ -172,7 +172,7 @@ fn ur5_bindings_convert_poses_and_path_options_as_the_core_takes_them() {
     // Errors carry the core's text, and the next call works.
     let bad = object(&[("rate", 1000.into())]);
     let e = message(ur5_path(&times, &xy, "writing", Some(bad.unchecked_into())).unwrap_err());
-    assert!(e.contains("invalid parameter `rate`: 1000 Hz; use 1 to 500 Hz"), "{e}");
+    assert!(e.contains("invalid parameter `rate`: 1000 Hz; use 1 to 125 Hz (the UR5 (CB3) controller rate)"), "{e}");
     assert!(message(ur5_ik("ur5", &[1.0; 12], None).err().expect("a bad pose is refused")).contains("invalid pose"));
     assert_eq!(ur5_fk("ur5e", &HOME, None).unwrap(), t);
 }
