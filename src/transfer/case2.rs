@@ -105,6 +105,15 @@ pub fn junction_time(gmm: &Gmm, gmr: &Gmr, k: usize, beta: &mut [f64]) -> Result
     Err(best.1)
 }
 
+/// The junction times τ_1 … τ_{K−1} of every adjacent pair of components, in time order
+/// (Eq. 11 via [`junction_time`]; its fallback time where no root lies between two means).
+/// For a Case-1 letter, start, these and end are the default via-points (W, K = 4: its corners).
+pub fn junction_times(gmm: &Gmm, gmr: &Gmr) -> Vec<f64> {
+    let k = gmm.n_components();
+    let mut beta = vec![0.0; k];
+    (0..k.saturating_sub(1)).map(|j| junction_time(gmm, gmr, j, &mut beta).unwrap_or_else(|t| t)).collect()
+}
+
 /// Real roots of a x² + b x + c = 0, numerically stable; linear when a is negligible.
 fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
     let scale = a.abs().max(b.abs()).max(c.abs());
@@ -416,5 +425,28 @@ mod tests {
         let gmr = Gmr::new(&gmm);
         let t = junction_time(&gmm, &gmr, 0, &mut [0.0; 2]).unwrap_err();
         assert!((0.0..=1.0).contains(&t));
+    }
+
+    #[test]
+    fn junction_times_lie_between_adjacent_means_where_the_two_activations_meet() {
+        let cov = |s: f64| DMatrix::from_row_slice(3, 3, &[s, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let gmm = Gmm::new(
+            vec![0.2, 0.5, 0.3],
+            vec![DVector::from_vec(vec![0.0, 0.0, 0.0]), DVector::from_vec(vec![5.0, 1.0, 0.0]), DVector::from_vec(vec![9.0, 0.0, 1.0])],
+            vec![cov(2.0), cov(3.0), cov(1.0)],
+        )
+        .unwrap();
+        let gmr = Gmr::new(&gmm);
+        let taus = junction_times(&gmm, &gmr);
+        assert_eq!(taus.len(), 2);
+        let mut beta = [0.0; 3];
+        for (k, tau) in taus.iter().enumerate() {
+            let (lo, hi) = (gmm.means()[k][0], gmm.means()[k + 1][0]);
+            assert!(lo < *tau && *tau < hi, "τ_{k} = {tau} outside [{lo}, {hi}]");
+            gmr.beta_into(*tau, &mut beta);
+            assert_relative_eq!(beta[k], beta[k + 1], epsilon = 1e-9);
+        }
+        let one = Gmm::new(vec![1.0], vec![DVector::from_vec(vec![0.0, 0.0, 0.0])], vec![cov(1.0)]).unwrap();
+        assert!(junction_times(&one, &Gmr::new(&one)).is_empty());
     }
 }
