@@ -7,7 +7,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { mkt, root, loadSet, allFinite } from "./helpers.mjs";
+import { mkt, root, loadSet, allFinite, assertRejects } from "./helpers.mjs";
 
 const catalogue = JSON.parse(readFileSync(new URL("tests/bad_inputs/catalogue.json", root), "utf8"));
 const enc = (s) => new TextEncoder().encode(s);
@@ -123,18 +123,7 @@ for (const c of cases) {
       validCall();
       return;
     }
-    const expect = c.wasm_expect ?? c.expect;
-    let error;
-    try {
-      call(c);
-    } catch (e) {
-      error = e;
-    }
-    assert.ok(error, `expected an error holding: ${expect}`);
-    assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
-    assert.ok(error instanceof Error, `not an Error: ${error}`);
-    assert.ok(error.message.includes(expect), `message ${JSON.stringify(error.message)} lacks ${JSON.stringify(expect)}`);
+    const error = assertRejects(() => call(c), c.wasm_expect ?? c.expect, validCall);
     assert.ok(!error.message.includes("\n"), "the message is one line");
-    validCall();
   });
 }

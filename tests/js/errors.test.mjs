@@ -3,7 +3,7 @@
 // A trapped module would instead throw `WebAssembly.RuntimeError` (checked explicitly).
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { mkt, loadSet, allFinite } from "./helpers.mjs";
+import { mkt, loadSet, allFinite, assertRejects } from "./helpers.mjs";
 
 const letter = loadSet("data/letters/C.json");
 
@@ -18,17 +18,7 @@ function validCall() {
 
 /** `call` must throw a plain `Error` (not a trap) whose message matches `pattern`. */
 function rejects(call, pattern) {
-  let error;
-  try {
-    call();
-  } catch (e) {
-    error = e;
-  }
-  assert.ok(error, `expected an error matching ${pattern}`);
-  assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
-  assert.ok(error instanceof Error, `not an Error: ${error}`);
-  assert.match(error.message, pattern);
-  validCall();
+  assertRejects(call, pattern, validCall);
 }
 
 const enc = (s) => new TextEncoder().encode(s);

@@ -1,6 +1,7 @@
 // Shared set-up of the JS tests: loads the built package pkg/ (run scripts/build-wasm.sh
 // first) synchronously, as a Node 20 user would, and reads the built-in data files.
 import { readFileSync, existsSync, readdirSync } from "node:fs";
+import assert from "node:assert/strict";
 
 export const root = new URL("../../", import.meta.url);
 const pkgUrl = new URL("pkg/", root);
@@ -36,4 +37,28 @@ export function allFinite(values) {
     if (!Number.isFinite(values[i])) return false;
   }
   return true;
+}
+
+/**
+ * Asserts that `call` throws a plain JS `Error` (not a `WebAssembly.RuntimeError`: the module
+ * did not trap) whose message matches `pattern` (a RegExp, or a string it must contain), then
+ * runs `validCall` to show that the module still works after the error. Returns the error.
+ */
+export function assertRejects(call, pattern, validCall) {
+  let error;
+  try {
+    call();
+  } catch (e) {
+    error = e;
+  }
+  assert.ok(error, `expected an error matching ${pattern}`);
+  assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
+  assert.ok(error instanceof Error, `not an Error: ${error}`);
+  if (typeof pattern === "string") {
+    assert.ok(error.message.includes(pattern), `message ${JSON.stringify(error.message)} lacks ${JSON.stringify(pattern)}`);
+  } else {
+    assert.match(error.message, pattern);
+  }
+  validCall();
+  return error;
 }

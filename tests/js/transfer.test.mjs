@@ -3,7 +3,7 @@
 // model, and every error path followed by a valid call.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { mkt, loadSet, allFinite } from "./helpers.mjs";
+import { mkt, loadSet, allFinite, assertRejects } from "./helpers.mjs";
 
 const set = loadSet("data/letters/W.json");
 const model = mkt.fit(set, { k: 10 });
@@ -86,18 +86,11 @@ test("the four methods; direct is the source; the target model reproduces the ta
 
 /** `call` must throw an Error (not a trap) matching `pattern`; a valid transfer then works. */
 function rejects(call, pattern) {
-  let error;
-  try {
-    call();
-  } catch (e) {
-    error = e;
-  }
-  assert.ok(error, `expected an error matching ${pattern}`);
-  assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
-  assert.match(error.message, pattern);
-  const t = new mkt.Transfer(model, { sourceVia, targetVia: moved, samples: 50 });
-  assert.ok(allFinite(t.trajectory()));
-  t.free();
+  assertRejects(call, pattern, () => {
+    const t = new mkt.Transfer(model, { sourceVia, targetVia: moved, samples: 50 });
+    assert.ok(allFinite(t.trajectory()));
+    t.free();
+  });
 }
 
 test("Transfer: every error path, each followed by a valid call", () => {

@@ -6,7 +6,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { mkt, root, loadSet, allFinite } from "./helpers.mjs";
+import { mkt, root, loadSet, allFinite, assertRejects } from "./helpers.mjs";
 
 const fixture = JSON.parse(readFileSync(new URL("tests/fixtures/ur5_fk_examples.json", root), "utf8"));
 const TOL = fixture.suggested_tolerance.T_abs; // 1e-9
@@ -201,18 +201,10 @@ test("a pick-and-place joint path on the UR5e: grasp and release events, and eve
 
 /** `call` throws a plain Error matching `pattern`; a valid UR5 call right after works. */
 function rejects(call, pattern) {
-  let error;
-  try {
-    call();
-  } catch (e) {
-    error = e;
-  }
-  assert.ok(error, `expected an error matching ${pattern}`);
-  assert.ok(!(error instanceof WebAssembly.RuntimeError), `the module trapped: ${error}`);
-  assert.ok(error instanceof Error, `not an Error: ${error}`);
-  assert.match(error.message, pattern);
-  const T = mkt.ur5Fk("ur5", Float64Array.from(fixture.vectors[2].q));
-  assert.ok(maxAbsDiff(T, fixture.vectors[2].T.flat()) < TOL, "the next valid call works");
+  assertRejects(call, pattern, () => {
+    const T = mkt.ur5Fk("ur5", Float64Array.from(fixture.vectors[2].q));
+    assert.ok(maxAbsDiff(T, fixture.vectors[2].T.flat()) < TOL, "the next valid call works");
+  });
 }
 
 test("every UR5 error path throws the core's text, and the next call works", () => {
