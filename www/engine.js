@@ -2,14 +2,62 @@
 // Everything the core computes — import, alignment, EM, BIC, GMR, transfer, knowledge, metrics,
 // IK, joint paths, exports — is a call into WASM made here; this file only converts between the
 // bindings' shapes and the plain objects the views draw; it never replaces a binding by JS maths.
+// Long fits (K = auto) go to fit-worker.js, which runs the same package's `fit` off the main thread.
 
 let W = null;
+let pkgUrl = null;
 
 export async function initEngine(url = "/pkg/mkt_gmm.js") {
-  W = await import(url);
+  pkgUrl = new URL(url, location.href).href;
+  W = await import(pkgUrl);
   await W.default();
   return makeEngine();
 }
+
+/**
+ * The fit worker (fit-worker.js), started on first use. `run` resolves to the fitted model's
+ * JSON or rejects with the core's message; if the worker cannot start (no module workers, a
+ * failed load), it rejects every pending request with `WorkerUnavailable` and is not used again.
+ */
+class WorkerUnavailable extends Error {}
+
+const fitWorker = {
+  worker: null,
+  broken: false,
+  nextId: 1,
+  pending: new Map(),
+
+  run(demosJson, options) {
+    if (this.broken || typeof Worker !== "function") return Promise.reject(new WorkerUnavailable("no fit worker"));
+    if (!this.worker) {
+      try {
+        this.worker = new Worker(new URL("./fit-worker.js", import.meta.url), { type: "module" });
+      } catch {
+        this.broken = true;
+        return Promise.reject(new WorkerUnavailable("the fit worker could not start"));
+      }
+      this.worker.onmessage = ({ data }) => {
+        const request = this.pending.get(data.id);
+        if (!request) return;
+        this.pending.delete(data.id);
+        if (data.error !== undefined) request.reject(new Error(data.error));
+        else request.resolve(data.modelJson);
+      };
+      this.worker.onerror = (event) => {
+        event.preventDefault();
+        this.broken = true;
+        this.worker.terminate();
+        for (const request of this.pending.values()) request.reject(new WorkerUnavailable(event.message || "the fit worker failed"));
+        this.pending.clear();
+      };
+    }
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ id, pkgUrl, demosJson, options });
+    });
+  },
+};
 
 function f64(a) {
   return a instanceof Float64Array ? a : Float64Array.from(a);
@@ -53,32 +101,24 @@ function makeEngine() {
 
     /** DemoSet → fitted model (EM, K or BIC) plus everything the view draws. */
     fit(demos, { k = "auto", dtw = false, samples = 200 } = {}) {
-      const model = W.fit(demos.handle, { k, dtw, samples });
+      return fitView(W.fit(demos.handle, { k, dtw, samples }), samples);
+    },
+
+    /**
+     * The same fit in the fit worker, so the page stays live while it runs (for K = auto):
+     * resolves to what `fit` gives, or rejects with the core's message. The model comes back
+     * as its JSON (`Model.toJson`, which keeps the fit report) and is read by `Model.fromJson`.
+     * Where no worker can run, it fits here on the main thread instead.
+     */
+    async fitInBackground(demos, { k = "auto", dtw = false, samples = 200 } = {}) {
+      let modelJson;
       try {
-        const K = prop(model, "componentCount");
-        const D = prop(model, "dim");
-        const gmm = gmmView(model.priors(), model.means(), model.covariances(), K, D);
-        const repro = model.reproduceEvenly(samples);
-        const junctionTimes = Array.from(model.junctionTimes());
-        const info = model.fitReport() || {};
-        return {
-          handle: model,
-          dim: D,
-          k: K,
-          gmm,
-          bic: (info.bic || []).map((b) => ({ ...b })),
-          converged: info.converged,
-          iterations: info.iterations,
-          repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },
-          junctionTimes,
-          timeRange: Array.from(model.timeRange()),
-          toJson: () => model.toJson(),
-          free: () => model.free(),
-        };
+        modelJson = await fitWorker.run(demos.handle.toJson(), { k, dtw, samples });
       } catch (e) {
-        model.free();
+        if (e instanceof WorkerUnavailable) return this.fit(demos, { k, dtw, samples });
         throw e;
       }
+      return fitView(W.Model.fromJson(modelJson), samples);
     },
 
     /** Times of the default via-points: start and end, plus the component junctions. */
@@ -198,6 +238,35 @@ function demoView(set) {
   const n = prop(set, "demoCount");
   for (let i = 0; i < n; i++) demos.push({ t: f64(set.times(i)), x: f64(set.points(i)) });
   return { handle: set, dim, demos, free: () => set.free() };
+}
+
+/** A fitted Model handle → the view's fit object (owns the handle; frees it if reading fails). */
+function fitView(model, samples) {
+  try {
+    const K = prop(model, "componentCount");
+    const D = prop(model, "dim");
+    const gmm = gmmView(model.priors(), model.means(), model.covariances(), K, D);
+    const repro = model.reproduceEvenly(samples);
+    const junctionTimes = Array.from(model.junctionTimes());
+    const info = model.fitReport() || {};
+    return {
+      handle: model,
+      dim: D,
+      k: K,
+      gmm,
+      bic: (info.bic || []).map((b) => ({ ...b })),
+      converged: info.converged,
+      iterations: info.iterations,
+      repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },
+      junctionTimes,
+      timeRange: Array.from(model.timeRange()),
+      toJson: () => model.toJson(),
+      free: () => model.free(),
+    };
+  } catch (e) {
+    model.free();
+    throw e;
+  }
 }
 
 /** Flat K, K×(1+D), K×(1+D)×(1+D) arrays → {priors, means[k][j], covariances[k][r][c]}. */

@@ -147,7 +147,7 @@ export class HandwritingView {
   }
 
   /** Imports `bytes` and fits them; on any error the previous demos, model and edits stay. */
-  useBytes(name, bytes, { label, preset, fromFile = false }) {
+  async useBytes(name, bytes, { label, preset, fromFile = false }) {
     let demos;
     try {
       demos = this.engine.importDemos(name, bytes);
@@ -164,7 +164,7 @@ export class HandwritingView {
       return false;
     }
     // Built-in letters are recorded evenly: plain time alignment. A file keeps the checkbox.
-    const ok = this.fitDemos(demos, { label, preset, dtw: fromFile ? $("hw-dtw").checked : false });
+    const ok = await this.fitDemos(demos, { label, preset, dtw: fromFile ? $("hw-dtw").checked : false });
     if (ok) {
       clearError("err-demos");
       if (fromFile) $("hw-letter").value = "";
@@ -172,17 +172,43 @@ export class HandwritingView {
     return ok;
   }
 
-  /** Fits new demos; commits them only if the fit and transfer set-up succeed. */
-  fitDemos(demos, { label, preset, dtw }) {
-    const s = this.s;
-    const k = preset ? preset.k : s.k;
+  /**
+   * Fits `demos` with K (a number: here, at once; `auto`: in the fit worker, the page live
+   * meanwhile). Resolves to the fit, or to null when a newer fit was started in the meantime
+   * (this one, or its error, is then dropped); rejects with the core's error.
+   */
+  async fitModel(demos, options) {
+    const generation = (this.fitGeneration = (this.fitGeneration || 0) + 1);
+    const current = () => generation === this.fitGeneration;
     let fit;
     try {
-      fit = this.engine.fit(demos, { k, dtw, samples: SAMPLES });
+      fit = options.k === "auto" ? await this.engine.fitInBackground(demos, options) : this.engine.fit(demos, options);
+    } catch (e) {
+      if (current()) throw e;
+      return null;
+    }
+    if (current()) return fit;
+    fit.free();
+    return null;
+  }
+
+  /** Fits new demos; commits them only if the fit and transfer set-up succeed. */
+  async fitDemos(demos, { label, preset, dtw }) {
+    const s = this.s;
+    const k = preset ? preset.k : s.k;
+    if (k === "auto") $("hw-model-info").textContent = `${label}: fitting K = 2…15 and comparing BIC…`;
+    let fit;
+    try {
+      fit = await this.fitModel(demos, { k, dtw, samples: SAMPLES });
     } catch (e) {
       demos.free?.();
       showError("err-demos", `${label}: ${messageOf(e)}`);
+      this.updateInfo();
       this.publish();
+      return false;
+    }
+    if (!fit) {
+      demos.free?.();
       return false;
     }
     this.s.demos?.free?.();
@@ -212,17 +238,19 @@ export class HandwritingView {
   }
 
   /** Refits the current demos with the current K and DTW setting; keeps the user's via-points. */
-  refit({ keepVia = true } = {}) {
+  async refit({ keepVia = true } = {}) {
     const s = this.s;
     if (!s.demos) return;
     let fit;
     try {
-      fit = this.engine.fit(s.demos, { k: s.k, dtw: s.dtw, samples: SAMPLES });
+      fit = await this.fitModel(s.demos, { k: s.k, dtw: s.dtw, samples: SAMPLES });
     } catch (e) {
       showError("err-model", `K = ${s.k}: ${messageOf(e)}`);
+      this.updateInfo();
       this.publish();
       return;
     }
+    if (!fit) return;
     clearError("err-model");
     s.fit?.free?.();
     s.fit = fit;
@@ -563,7 +591,7 @@ export class HandwritingView {
   }
 
   /** Turns the drawn strokes into a demonstration set (through the WASM importer) and fits it. */
-  fitDrawn() {
+  async fitDrawn() {
     const s = this.s;
     if (!s.strokes.length) return;
     let demos;
@@ -575,7 +603,7 @@ export class HandwritingView {
       return false;
     }
     const n = s.strokes.length;
-    const ok = this.fitDemos(demos, { label: `${n} drawn demo${n > 1 ? "s" : ""}`, preset: { k: s.k, via: "ends" }, dtw: true });
+    const ok = await this.fitDemos(demos, { label: `${n} drawn demo${n > 1 ? "s" : ""}`, preset: { k: s.k, via: "ends" }, dtw: true });
     if (ok) {
       clearError("err-demos");
       $("hw-letter").value = "";

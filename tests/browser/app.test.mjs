@@ -261,6 +261,34 @@ test("drawing three demonstrations with the mouse and fitting them (DTW)", async
   await chooseLetter("W");
 });
 
+test("K = auto fits in the worker: the current letter can be dragged while it runs", async () => {
+  await chooseLetter("W");
+  const before = await hw();
+  const [sx, sy] = before.viaScreen[1];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.selectOption("#hw-k", "auto");
+  await page.waitForFunction(() => /fitting/.test(document.getElementById("hw-model-info").textContent));
+  // A short drag of via-point 1 while EM runs for K = 2..15 in the worker (seconds of work):
+  // on a blocked main thread these events would only be handled once the fit was over.
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; k++) await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 2 * k);
+  await page.mouse.up();
+  const during = await page.evaluate(() => ({
+    info: document.getElementById("hw-model-info").textContent,
+    state: window.mktState.handwriting,
+  }));
+  assert.match(during.info, /fitting/, "the fit is still running");
+  assert.equal(during.state.k, before.k, "the old model stays in use meanwhile");
+  assert.ok(during.state.dragTimesMs.length > before.dragTimesMs.length, "the drag was handled during the fit");
+  await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  const after = await hw();
+  assert.ok(after.bic.length > 3 && after.bic.some((b) => b.k === after.k), "the worker's model arrived with its BIC report");
+  await page.selectOption("#hw-k", "4");
+  await page.waitForFunction(() => window.mktState.handwriting.k === 4);
+  await chooseLetter("W");
+});
+
 test("the drag update time (median over many drags) is measured and printed", async (t) => {
   if (skipUnless(t, "transfer", "TransferSession")) return;
   await chooseLetter("W");
