@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${SKIP_WASM_BUILD:-0}" != 1 ] || [ ! -f pkg/mkt_gmm.js ]; then
-  scripts/wasm-pkg.sh
+  scripts/build-wasm.sh
 fi
 mkdir -p test-artifacts
 node --test --test-reporter=spec tests/browser/ 2>&1 | tee test-artifacts/browser-tests.log
