@@ -140,21 +140,7 @@ fn batch_keeps_order_records_errors_and_matches_transfer() {
     let tasks = write(dir.path(), "tasks.jsonl", &(lines.join("\n") + "\n"));
     let run = |threads: &str, out: &str| {
         let out = dir.path().join(out);
-        let o = mkt(&[
-            "batch",
-            "--demos",
-            &letter("C.json"),
-            "--k",
-            "3",
-            "--samples",
-            "100",
-            "--tasks",
-            tasks.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            threads,
-        ]);
+        let o = batch_on_letter_c(&tasks, &out, &["--threads", threads]);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(stderr(&o).contains("2 failed"), "{}", stderr(&o));
         std::fs::read_to_string(out).unwrap()
@@ -194,26 +180,22 @@ fn batch_keeps_order_records_errors_and_matches_transfer() {
     assert_eq!(strip(&one), strip(&text));
 }
 
+/// `mkt batch` over the letter C fitted with K = 3 at 100 samples, plus `extra` arguments.
+fn batch_on_letter_c(tasks: &Path, out: &Path, extra: &[&str]) -> Output {
+    let letter_c = letter("C.json");
+    let mut args = vec!["batch", "--demos", &letter_c, "--k", "3", "--samples", "100"];
+    args.extend(["--tasks", tasks.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    args.extend_from_slice(extra);
+    mkt(&args)
+}
+
 #[test]
 fn batch_metrics_only_and_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let via = via_points(dir.path());
     let tasks = write(dir.path(), "tasks.jsonl", &format!("{}\n", task(&via, 1.0)));
     let out = dir.path().join("m.jsonl");
-    let o = mkt(&[
-        "batch",
-        "--demos",
-        &letter("C.json"),
-        "--k",
-        "3",
-        "--samples",
-        "100",
-        "--tasks",
-        tasks.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--metrics-only",
-    ]);
+    let o = batch_on_letter_c(&tasks, &out, &["--metrics-only"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let row: Value = serde_json::from_str(std::fs::read_to_string(&out).unwrap().trim()).unwrap();
     let keys: Vec<&String> = row["result"].as_object().unwrap().keys().collect();
