@@ -59,6 +59,28 @@ async function updateDocs(path, name) {
   await copyFile(path, join(ROOT, "docs", name));
 }
 
+/**
+ * Opens `url` in a fresh phone-sized browser (390×844, touch), waits for the app (and for
+ * `ready(page)` if given), and checks the screenshot `name` is not blank, the page does not
+ * scroll sideways, and nothing went to the console.
+ */
+async function checkOnPhone(url, name, ready = async () => {}) {
+  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  try {
+    const { page: p, problems: pr } = await openPage(phone.context, url);
+    await waitReady(p);
+    await ready(p);
+    const s = await screenshotColours(p, name, phone.context);
+    console.log(`# ${s.path}: ${s.colours} distinct colours`);
+    assert.ok(s.colours > 200);
+    const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(overflow <= 0, `no horizontal scrolling on a phone (overflow ${overflow}px)`);
+    assert.deepEqual(pr, []);
+  } finally {
+    await phone.close();
+  }
+}
+
 /** Loads a built-in letter afresh (even if it is the one shown) and waits for its fit. */
 async function chooseLetter(letter) {
   const before = (await hw()).loads;
@@ -351,19 +373,7 @@ test("screenshots of the handwriting view are not blank (1280×800 and phone)", 
     await page.uncheck("#hw-overlay");
     await page.click("#hw-reset");
   }
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
-  try {
-    const { page: p, problems: pr } = await openPage(phone.context, server.url);
-    await waitReady(p);
-    const s = await screenshotColours(p, "handwriting-phone.png", phone.context);
-    console.log(`# ${s.path}: ${s.colours} distinct colours`);
-    assert.ok(s.colours > 200);
-    const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
-    assert.ok(overflow <= 0, `no horizontal scrolling on a phone (overflow ${overflow}px)`);
-    assert.deepEqual(pr, []);
-  } finally {
-    await phone.close();
-  }
+  await checkOnPhone(server.url, "handwriting-phone.png");
 });
 
 test("the pick-and-place view animates the UR5 along its joint path", async (t) => {
@@ -408,18 +418,6 @@ test("the pick-and-place view animates the UR5 along its joint path", async (t) 
 
 test("the pick-and-place view on a phone-sized screen is drawn and fits the width", async (t) => {
   if (skipUnless(t, "ur5", "UR5")) return;
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
-  try {
-    const { page: p, problems: pr } = await openPage(phone.context, `${server.url}#pp`);
-    await waitReady(p);
-    await p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
-    const s = await screenshotColours(p, "pickplace-phone.png", phone.context);
-    console.log(`# ${s.path}: ${s.colours} distinct colours`);
-    assert.ok(s.colours > 200);
-    const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
-    assert.ok(overflow <= 0, `no horizontal scrolling on a phone (overflow ${overflow}px)`);
-    assert.deepEqual(pr, []);
-  } finally {
-    await phone.close();
-  }
+  await checkOnPhone(`${server.url}#pp`, "pickplace-phone.png", (p) =>
+    p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 }));
 });
