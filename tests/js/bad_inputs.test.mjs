@@ -7,7 +7,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { mkt, root, loadSet, allFinite, assertRejects } from "./helpers.mjs";
+import { mkt, root, loadSet, allFinite, assertRejects, validCall } from "./helpers.mjs";
 
 const catalogue = JSON.parse(readFileSync(new URL("tests/bad_inputs/catalogue.json", root), "utf8"));
 const enc = (s) => new TextEncoder().encode(s);
@@ -96,15 +96,6 @@ function call(c) {
     default:
       throw new Error(`unknown call ${w.call}`);
   }
-}
-
-/** A valid call after each case: fit, reproduce, check the result. */
-function validCall() {
-  const m = mkt.fit(letter, { k: 3, samples: 40 });
-  const r = m.reproduceEvenly(20);
-  assert.equal(r.mean.length, 40);
-  assert.ok(allFinite(r.mean) && allFinite(r.covariance) && allFinite(r.beta));
-  m.free();
 }
 
 const cases = catalogue.cases.filter((c) => c.wasm);

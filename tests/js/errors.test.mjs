@@ -3,18 +3,9 @@
 // A trapped module would instead throw `WebAssembly.RuntimeError` (checked explicitly).
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { mkt, loadSet, allFinite, assertRejects } from "./helpers.mjs";
+import { mkt, loadSet, allFinite, assertRejects, validCall } from "./helpers.mjs";
 
 const letter = loadSet("data/letters/C.json");
-
-/** A valid call after an error: fit, reproduce, check the result. */
-function validCall() {
-  const model = mkt.fit(letter, { k: 3, samples: 40 });
-  const r = model.reproduceEvenly(20);
-  assert.equal(r.mean.length, 40);
-  assert.ok(allFinite(r.mean) && allFinite(r.covariance) && allFinite(r.beta));
-  model.free();
-}
 
 /** `call` must throw a plain `Error` (not a trap) whose message matches `pattern`. */
 function rejects(call, pattern) {

@@ -62,3 +62,14 @@ export function assertRejects(call, pattern, validCall) {
   validCall();
   return error;
 }
+
+const letterC = loadSet("data/letters/C.json");
+
+/** A valid call to make after an error: fit the letter C (K = 3), reproduce it, check the result. */
+export function validCall() {
+  const model = mkt.fit(letterC, { k: 3, samples: 40 });
+  const r = model.reproduceEvenly(20);
+  assert.equal(r.mean.length, 40);
+  assert.ok(allFinite(r.mean) && allFinite(r.covariance) && allFinite(r.beta));
+  model.free();
+}
