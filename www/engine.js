@@ -96,7 +96,9 @@ function makeEngine() {
      */
     demosFromStrokes(strokes) {
       const doc = { name: "drawn", dt: null, demos: strokes.map((s) => ({ t: s.t, x: s.xy })) };
-      return this.importDemos("drawn demos", enc.encode(JSON.stringify(doc)));
+      const bytes = enc.encode(JSON.stringify(doc));
+      // The JSON bytes come along, so the page can keep them as a file (a reload restores them).
+      return { ...this.importDemos("drawn demos", bytes), bytes };
     },
 
     /** DemoSet → fitted model (EM, K or BIC) plus everything the view draws. */
@@ -164,7 +166,7 @@ function makeEngine() {
             junctionTimes: Array.from(h.junctionTimes()),
             pseudo: pseudo.length ? f64(pseudo.flat()) : null,
             knowledge: r.target.knowledge,
-            metrics: r.metrics,
+            metrics: metricsView(r.metrics),
             warnings: r.warnings,
             gmm: r.target.gmm,
           };
@@ -185,7 +187,31 @@ function makeEngine() {
     compare(fit, { sourceVia, sourceViaTimes, targetVia }) {
       const task = { samples: fit.repro.t.length, sourceVia, targetVia };
       if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
-      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: r.metrics }));
+      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: metricsView(r.metrics) }));
+    },
+
+    /**
+     * Microseconds one transfer by `method` takes here (a new Transfer, its targets, its
+     * trajectory), by performance.now() over repeats until 2 ms have passed (the browser's clock
+     * is coarse, 0.1 ms or worse). Throws the core's error if the method refuses the task.
+     */
+    timeTransfer(fit, { method, sourceVia, sourceViaTimes, targetVia }) {
+      const task = { method, samples: fit.repro.t.length, sourceVia, targetVia };
+      if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
+      let runs = 0;
+      const t0 = performance.now();
+      let elapsed = 0;
+      do {
+        const h = new W.Transfer(fit.handle, task);
+        try {
+          h.trajectory();
+        } finally {
+          h.free();
+        }
+        runs++;
+        elapsed = performance.now() - t0;
+      } while (elapsed < 2 && runs < 200);
+      return (1000 * elapsed) / runs;
     },
 
     trajectoryCsv(traj) {
@@ -223,6 +249,26 @@ function makeEngine() {
     exportPath(path, format) {
       return path.handle.export(format);
     },
+  };
+}
+
+/**
+ * The metrics of one transfer under the names the views use: the one place that reads the
+ * package's metric fields (either spelling, snake_case or camelCase, is accepted).
+ */
+function metricsView(m) {
+  if (!m) return null;
+  const pick = (...names) => {
+    for (const n of names) if (m[n] !== undefined) return m[n];
+    return undefined;
+  };
+  return {
+    viaErrorMean: pick("viaErrorMean", "via_error_mean"),
+    viaErrorMax: pick("viaErrorMax", "via_error_max"),
+    viaErrors: pick("viaErrors", "via_errors", "viaError", "via_error"),
+    shapeDistance: pick("shapeDistance", "shape_distance"),
+    jerk: pick("jerk"),
+    timeMs: pick("timeMs", "time_ms"),
   };
 }
 

@@ -3,6 +3,7 @@
 // drawing calls only.
 
 import { History } from "./history.js";
+import { loadFile, saveFile } from "./persist.js";
 import * as R from "./render2d.js";
 import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, swatch, warningsList } from "./ui.js";
 
@@ -19,7 +20,18 @@ const DEFAULT_PRESET = { k: "auto", via: "ends" };
 const SAMPLES = 200;
 const HIT_VIA_PX = 13;
 const HIT_LINE_PX = 9;
-const METHODS = ["mkt", "mkt-similarity", "direct", "affine"];
+const HIT_VIA_TOUCH_PX = 22; // a 44 px target under a finger
+const DRAWN_FILE = "drawn-demos.json"; // drawn strokes are kept (IndexedDB) under this name
+const KEY_STEP_PX = 4; // an arrow key moves the selected via-point this far on screen
+const KEY_STEP_LARGE_PX = 40; // with Shift
+const METRIC_HEADS = [
+  "method",
+  '<abbr title="Mean distance from each target via-point to the trajectory">via err<br>mean</abbr>',
+  '<abbr title="Largest distance from a target via-point to the trajectory">via err<br>max</abbr>',
+  '<abbr title="How far the shape moved from the source reproduction, after aligning them">shape<br>dist.</abbr>',
+  '<abbr title="Mean squared third derivative: lower is smoother">jerk</abbr>',
+  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats">µs</abbr>',
+];
 
 export class HandwritingView {
   constructor(engine, { onState } = {}) {
@@ -50,6 +62,7 @@ export class HandwritingView {
       ink: null, // the stroke being drawn, screen + world
       drag: null,
       dragTimes: [],
+      frameTimes: [],
       lastDragMs: null,
       busy: false,
     };
@@ -111,7 +124,23 @@ export class HandwritingView {
   }
 
   onKey(e) {
-    if (e.key === "Delete" || e.key === "Backspace") {
+    const s = this.s;
+    const n = s.via && !s.drawing ? s.via.tgt.length : 0;
+    const arrows = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
+    if (e.key === "Tab" && n && !e.ctrlKey && !e.altKey && !e.metaKey) {
+      // Tab / Shift+Tab walk through the via-points; past the last (or first) one, focus leaves.
+      const j = s.selected < 0 ? (e.shiftKey ? n - 1 : 0) : s.selected + (e.shiftKey ? -1 : 1);
+      if (j < 0 || j >= n) {
+        this.select(-1);
+        return;
+      }
+      e.preventDefault();
+      this.select(j);
+    } else if (arrows[e.key] && n && !e.ctrlKey && !e.metaKey && !e.altKey) {
+      e.preventDefault();
+      if (s.selected < 0) this.select(0);
+      else this.nudgeSelected(arrows[e.key], e.shiftKey ? KEY_STEP_LARGE_PX : KEY_STEP_PX);
+    } else if (e.key === "Delete" || e.key === "Backspace") {
       e.preventDefault();
       this.deleteSelected();
     } else if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === "z") {
@@ -126,9 +155,53 @@ export class HandwritingView {
     }
   }
 
+  /** Selects via-point `i` (−1: none) and says which one it is to a screen reader. */
+  select(i) {
+    const s = this.s;
+    s.selected = i;
+    this.updateButtons();
+    this.redraw();
+    this.announce();
+  }
+
+  /** Moves the selected via-point's target by `px` screen pixels in direction `dir` (y up). */
+  nudgeSelected(dir, px) {
+    const s = this.s;
+    const i = s.selected;
+    if (i < 0 || !this.view) return;
+    const d = px / this.view.scale;
+    const p = s.via.tgt[i];
+    s.via.tgt[i] = [p[0] + dir[0] * d, p[1] + dir[1] * d];
+    this.history.push(this.snapshot());
+    if (!s.session) this.rebuildSession();
+    else {
+      try {
+        s.session.setTarget(i, s.via.tgt[i]);
+      } catch (e) {
+        this.setViaError(e);
+      }
+      this.commitResult();
+    }
+    this.updateButtons();
+    this.announce();
+  }
+
+  announce() {
+    const s = this.s;
+    const i = s.selected;
+    const el = $("hw-announce");
+    if (i < 0 || !s.via) {
+      el.textContent = "";
+      return;
+    }
+    const p = s.via.tgt[i];
+    el.textContent = `via-point ${i + 1} of ${s.via.tgt.length} at x ${fmt(p[0], 2)}, y ${fmt(p[1], 2)}${s.viaError ? `: ${firstLine(s.viaError.text)}` : ""}`;
+  }
+
   // ------------------------------------------------------------------ loading
-  async loadLetter(letter) {
-    const preset = PRESETS[letter] || DEFAULT_PRESET;
+  /** Loads a built-in letter with its preset (or the given K, for a restored state). */
+  async loadLetter(letter, { k } = {}) {
+    const preset = { ...(PRESETS[letter] || DEFAULT_PRESET), ...(k !== undefined ? { k } : {}) };
     let bytes;
     try {
       const res = await fetch(`/data/letters/${letter}.json`);
@@ -138,12 +211,61 @@ export class HandwritingView {
       showError("err-demos", `Could not load letter ${letter}: ${messageOf(e)}`);
       return false;
     }
-    return this.useBytes(`${letter}.json`, bytes, { label: `letter ${letter}`, preset });
+    const ok = await this.useBytes(`${letter}.json`, bytes, { label: `letter ${letter}`, preset });
+    if (ok) this.s.origin = { letter };
+    return ok;
   }
 
+  /** A user's file: fitted, and kept (persist.js, IndexedDB) so a reload can open it again. */
   async loadFile(file) {
     const bytes = new Uint8Array(await file.arrayBuffer());
-    return this.useBytes(file.name, bytes, { label: file.name, preset: DEFAULT_PRESET, fromFile: true });
+    const ok = await this.loadFileBytes(file.name, bytes);
+    if (ok) await saveFile(file.name, bytes);
+    return ok;
+  }
+
+  /** A file's bytes (opened, dropped or kept from an earlier visit), with K and DTW if restored. */
+  async loadFileBytes(name, bytes, { k, dtw } = {}) {
+    if (dtw !== undefined) $("hw-dtw").checked = dtw;
+    const preset = { ...DEFAULT_PRESET, ...(k !== undefined ? { k } : {}) };
+    const ok = await this.useBytes(name, bytes, { label: name, preset, fromFile: true });
+    if (ok) this.s.origin = { file: name };
+    return ok;
+  }
+
+  /** Opens the file kept under `name` (IndexedDB); false if it is not kept. */
+  async loadKeptFile(name, options) {
+    const bytes = await loadFile(name);
+    return bytes ? this.loadFileBytes(name, bytes, options) : false;
+  }
+
+  /** Chooses the transfer method (a value of the #hw-method list); unknown names are ignored. */
+  setMethod(method) {
+    const select = $("hw-method");
+    if (![...select.options].some((o) => o.value === method) || method === this.s.method) return;
+    select.value = method;
+    this.s.method = method;
+    if (this.s.fit) this.rebuildSession();
+  }
+
+  /** Puts the via-points at the given times and targets (a restored state); sources from the model. */
+  setViaPoints({ times, target }) {
+    const s = this.s;
+    if (!s.fit || times.length !== target.length || times.length < 2) return false;
+    s.via = { times: [...times], src: this.engine.sourceAt(s.fit, times), tgt: target.map((p) => [...p]) };
+    s.selected = -1;
+    this.history.push(this.snapshot());
+    this.rebuildSession();
+    this.updateButtons();
+    return true;
+  }
+
+  /** What a link or a reload needs to come back here (persist.js encodes it). */
+  persistState() {
+    const s = this.s;
+    if (!s.fit || !s.origin) return null;
+    const via = s.via && s.via.times ? { times: [...s.via.times], target: s.via.tgt.map((p) => [...p]) } : null;
+    return { ...s.origin, k: s.k, method: s.method, dtw: s.dtw, via, dragging: !!s.drag };
   }
 
   /** Imports `bytes` and fits them; on any error the previous demos, model and edits stay. */
@@ -222,6 +344,8 @@ export class HandwritingView {
       $("hw-k").value = String(preset.k);
     }
     s.dtw = dtw;
+    this.goodK = s.k;
+    s.modelWarning = modelWarningFor(k, demos, fit);
     $("hw-dtw").checked = dtw;
     clearError("err-model");
     s.bounds = R.boundsOf([...demos.demos.map((d) => d.x), fit.repro.x]);
@@ -237,35 +361,78 @@ export class HandwritingView {
     return true;
   }
 
-  /** Refits the current demos with the current K and DTW setting; keeps the user's via-points. */
+  /**
+   * Refits the current demos with the current K and DTW setting; keeps the user's via-points.
+   * All or nothing: the new model is used only if its fit and its transfer both succeed; on
+   * any error every panel (curve, β plot, tables, K list) stays on the last good model.
+   */
   async refit({ keepVia = true } = {}) {
     const s = this.s;
     if (!s.demos) return;
+    const goodK = s.fit ? s.fit.k : null;
+    const goodSetting = this.goodK ?? s.k;
+    const refuse = (e) => {
+      const stays = goodK !== null ? `\nThe model stays at K = ${goodK}${goodSetting === "auto" ? " (auto)" : ""}; choose another K.` : "";
+      showError("err-model", `K = ${s.k}: ${messageOf(e)}${stays}`);
+      if (goodK !== null) {
+        s.k = goodSetting;
+        $("hw-k").value = String(goodSetting);
+      }
+      this.updateInfo();
+      this.publish();
+    };
     let fit;
     try {
       fit = await this.fitModel(s.demos, { k: s.k, dtw: s.dtw, samples: SAMPLES });
     } catch (e) {
-      showError("err-model", `K = ${s.k}: ${messageOf(e)}`);
-      this.updateInfo();
-      this.publish();
+      refuse(e);
       return;
     }
     if (!fit) return;
+    const edited = s.via && s.via.tgt.some((p, i) => p[0] !== s.via.src[i][0] || p[1] !== s.via.src[i][1]);
+    // The user's via-points stay (positions, not times): their times are found again on the
+    // new source reproduction.
+    const via = !keepVia || !edited ? this.defaultVia(fit, s.viaStyle) : { times: null, src: s.via.src.map((p) => [...p]), tgt: s.via.tgt.map((p) => [...p]) };
+    let opened;
+    try {
+      opened = this.openSession(fit, via, s.method);
+    } catch (e) {
+      fit.free();
+      refuse(e);
+      return;
+    }
     clearError("err-model");
     s.fit?.free?.();
     s.fit = fit;
-    const edited = s.via && s.via.tgt.some((p, i) => p[0] !== s.via.src[i][0] || p[1] !== s.via.src[i][1]);
-    if (!keepVia || !edited) {
-      s.via = this.defaultVia(fit, s.viaStyle);
-      s.selected = -1;
-      this.history.push(this.snapshot());
-    } else {
-      // The user's via-points stay (positions, not times): their times are found again on the
-      // new source reproduction.
-      s.via = { times: null, src: s.via.src.map((p) => [...p]), tgt: s.via.tgt.map((p) => [...p]) };
-    }
-    this.rebuildSession();
+    this.goodK = s.k;
+    s.modelWarning = modelWarningFor(s.k, s.demos, fit);
+    s.via = via;
+    if (!keepVia || !edited) s.selected = -1;
+    s.selected = Math.min(s.selected, via.tgt.length - 1);
+    this.history.push(this.snapshot());
+    s.session?.free?.();
+    s.session = opened.session;
+    this.takeResult(opened.result);
     this.updateInfo();
+  }
+
+  /**
+   * A transfer session for (fit, via-points, method) with its targets set and its full result
+   * read. Throws the core's error (and frees the session) if the task is refused. Fills in
+   * `via.times` when they were not given.
+   */
+  openSession(fit, via, method) {
+    const session = this.engine.session(fit, { method, sourceVia: via.src, sourceViaTimes: via.times });
+    try {
+      const times = via.times || [...session.viaTimes()];
+      via.tgt.forEach((p, i) => session.setTarget(i, p));
+      const result = session.result();
+      if (!via.times) via.times = times;
+      return { session, result };
+    } catch (e) {
+      session.free();
+      throw e;
+    }
   }
 
   defaultVia(fit, style) {
@@ -298,17 +465,30 @@ export class HandwritingView {
   commitResult() {
     const s = this.s;
     if (!s.session) return;
+    let result = null;
     try {
-      const result = s.session.result();
-      s.result = result;
-      s.traj = { t: result.t, x: result.x, cov: result.cov };
-      s.viaError = null;
-      clearError("err-via");
-      clearError("err-canvas");
+      result = s.session.result();
     } catch (e) {
       this.setViaError(e);
     }
-    this.computeOthers();
+    if (result) this.takeResult(result);
+    else {
+      this.computeOthers();
+      this.updatePanels();
+      this.redraw();
+    }
+  }
+
+  /** Shows a new valid result: the curve, the overlay, every panel. */
+  takeResult(result) {
+    const s = this.s;
+    s.result = result;
+    s.resultK = s.fit.k;
+    s.traj = { t: result.t, x: result.x, cov: result.cov };
+    s.viaError = null;
+    clearError("err-via");
+    clearError("err-canvas");
+    this.computeOthers({ timed: true });
     this.updatePanels();
     this.redraw();
   }
@@ -321,16 +501,31 @@ export class HandwritingView {
     this.publish();
   }
 
-  computeOthers() {
+  /**
+   * Every method on the current task (the overlay and the metrics table). `timed`: also time
+   * each method's transfer with the browser's clock (engine.timeTransfer; after an edit, not
+   * on every drag frame).
+   */
+  computeOthers({ timed = false } = {}) {
     const s = this.s;
     s.others = [];
     s.compare = null;
     if (!s.fit || !s.via || !s.via.times || s.viaError) return;
+    const task = { sourceVia: s.via.src, sourceViaTimes: s.via.times, targetVia: s.via.tgt };
     try {
-      s.compare = this.engine.compare(s.fit, { sourceVia: s.via.src, sourceViaTimes: s.via.times, targetVia: s.via.tgt });
+      s.compare = this.engine.compare(s.fit, task);
       s.others = s.compare.filter((c) => c.method !== s.method && c.x);
     } catch (e) {
       s.compare = null;
+    }
+    if (!timed) return;
+    s.timesUs = {};
+    for (const c of s.compare || [{ method: s.method }]) {
+      try {
+        s.timesUs[c.method] = this.engine.timeTransfer(s.fit, { method: c.method, ...task });
+      } catch {
+        s.timesUs[c.method] = NaN;
+      }
     }
   }
 
@@ -416,10 +611,10 @@ export class HandwritingView {
     return [e.clientX - r.left, e.clientY - r.top];
   }
 
-  hitVia(px, py) {
+  hitVia(px, py, radius = HIT_VIA_PX) {
     const s = this.s;
     if (!s.via || !this.view) return -1;
-    let best = -1, bd = HIT_VIA_PX;
+    let best = -1, bd = radius;
     s.via.tgt.forEach((p, i) => {
       const [qx, qy] = this.view.toScreen(p[0], p[1]);
       const d = Math.hypot(qx - px, qy - py);
@@ -451,13 +646,14 @@ export class HandwritingView {
       this.redraw();
       return;
     }
-    const i = this.hitVia(px, py);
+    const i = this.hitVia(px, py, e.pointerType === "touch" ? HIT_VIA_TOUCH_PX : HIT_VIA_PX);
     if (i >= 0) {
       this.canvas.setPointerCapture(e.pointerId);
       s.selected = i;
       s.drag = { index: i, start: [...s.via.tgt[i]] };
       this.updateButtons();
       this.redraw();
+      this.announce();
       return;
     }
     const j = this.hitLine(px, py);
@@ -532,8 +728,15 @@ export class HandwritingView {
     if (this.frame) return;
     this.frame = requestAnimationFrame(() => {
       this.frame = 0;
-      if (this.s.drag && this.pending) this.applyDrag();
+      const t0 = performance.now();
+      const dragging = this.s.drag && this.pending;
+      if (dragging) this.applyDrag();
       this.redraw();
+      if (dragging) {
+        // The whole frame's work (WASM updates, panels, canvas) for the fps the tests report.
+        this.s.frameTimes.push(performance.now() - t0);
+        if (this.s.frameTimes.length > 2000) this.s.frameTimes.shift();
+      }
     });
   }
 
@@ -549,10 +752,14 @@ export class HandwritingView {
     const i = s.drag.index;
     s.via.tgt[i] = p;
     const t0 = performance.now();
+    // Live: the full result (curve, tube, pseudo via-points, knowledge, metrics) and every
+    // method of the overlay are recomputed on each frame of the drag, not only on release.
     try {
       s.session.setTarget(i, p);
-      const x = s.session.trajectory();
-      s.traj = { t: s.traj ? s.traj.t : s.session.times(), x, cov: null };
+      const result = s.session.result();
+      s.result = result;
+      s.resultK = s.fit.k;
+      s.traj = { t: result.t, x: result.x, cov: result.cov };
       if (s.viaError) {
         s.viaError = null;
         clearError("err-via");
@@ -560,6 +767,8 @@ export class HandwritingView {
     } catch (e) {
       this.setViaError(e);
     }
+    this.computeOthers();
+    this.updatePanels();
     const dt = performance.now() - t0;
     s.lastDragMs = dt;
     s.dragTimes.push(dt);
@@ -607,6 +816,8 @@ export class HandwritingView {
     if (ok) {
       clearError("err-demos");
       $("hw-letter").value = "";
+      s.origin = { file: DRAWN_FILE };
+      await saveFile(DRAWN_FILE, demos.bytes);
       s.strokes = [];
       this.setDrawing(false);
     }
@@ -646,6 +857,7 @@ export class HandwritingView {
         series: [{ x: bic.map((b) => b.k), y: bic.map(crit), colour: "#1f6feb" }],
         points: bic.map((b) => ({ x: b.k, y: crit(b), colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
         xLabel: hasEff ? "K (effective-sample BIC; ● chosen)" : "K (plain BIC; ● chosen by the core)",
+        xInteger: true,
       });
     }
     if (bic.length < 2) {
@@ -674,14 +886,14 @@ export class HandwritingView {
     // Metrics for every method.
     const rows = (s.compare || (r ? [{ method: s.method, metrics: r.metrics }] : [])).map((c) => [
       c.method,
-      sig(c.metrics?.via_error_mean),
-      sig(c.metrics?.via_error_max),
-      sig(c.metrics?.shape_distance),
+      sig(c.metrics?.viaErrorMean),
+      sig(c.metrics?.viaErrorMax),
+      sig(c.metrics?.shapeDistance),
       sig(c.metrics?.jerk),
-      c.metrics?.time_ms !== undefined ? fmt(c.metrics.time_ms, 1) : "–",
+      s.timesUs && Number.isFinite(s.timesUs[c.method]) ? fmt(s.timesUs[c.method], 0) : "–",
     ]);
     const cur = rows.findIndex((row) => row[0] === s.method);
-    fillTable($("hw-metrics"), ["method", "via err<br>mean", "via err<br>max", "shape<br>dist.", "jerk", "ms"], rows, { currentRow: cur });
+    fillTable($("hw-metrics"), METRIC_HEADS, rows, { currentRow: cur });
     // Motion knowledge (paper Tables 3–5).
     const kn = r && r.knowledge ? r.knowledge : [];
     fillTable(
@@ -697,7 +909,25 @@ export class HandwritingView {
       ]),
     );
     const warns = (r && r.warnings) || [];
-    warningsList($("hw-warnings"), warns.map((w) => (typeof w === "string" ? w : w.message || JSON.stringify(w))));
+    const texts = warns.map((w) => (typeof w === "string" ? w : w.message || JSON.stringify(w)));
+    if (s.modelWarning) texts.unshift(s.modelWarning);
+    warningsList($("hw-warnings"), texts);
+    // What each panel was drawn from (window.mktState.handwriting.panels): the browser tests
+    // check they all describe the same model.
+    this.drawn = {
+      fitK: fit.k,
+      betaComponents: K,
+      betaTimeEnd: t.length ? t[t.length - 1] : null,
+      knowledgeRows: kn.length,
+      resultK: r ? s.resultK : null,
+      trajectoryTimeEnd: s.traj && s.traj.t.length ? s.traj.t[s.traj.t.length - 1] : null,
+      metricsMethods: rows.map((row) => row[0]),
+    };
+    $("hw-beta").setAttribute("aria-label", `Activations β of the ${K} components over time t (${fmt(t[0], 1)} to ${fmt(t[t.length - 1], 1)}); dashed lines at the junction times, red lines at the via-point times`);
+    $("hw-bic").setAttribute(
+      "aria-label",
+      bic.length >= 2 ? `BIC over K = ${bic[0].k} to ${bic[bic.length - 1].k}; K = ${fit.k} chosen (least BIC)` : `BIC: K = ${fit.k} is fixed; choose K = auto for the BIC curve`,
+    );
     this.publish();
   }
 
@@ -710,6 +940,12 @@ export class HandwritingView {
     this.view = R.makeView(c, s.bounds);
     const v = this.view;
     R.drawGrid(ctx, c, v);
+    // While drawing new demos, only the ink is shown (the current letter would be in the way).
+    if (s.drawing) {
+      R.drawInk(ctx, s.strokes.map((st) => st.xy.map(([x, y]) => v.toScreen(x, y))), s.ink ? s.ink.screen : null);
+      this.publish();
+      return;
+    }
     if (s.fit && s.demos) {
       if ($("show-demos").checked) R.drawDemos(ctx, v, s.demos.demos);
       if ($("show-ellipses").checked) R.drawEllipses(ctx, v, s.fit.gmm);
@@ -721,11 +957,11 @@ export class HandwritingView {
     }
     if (s.traj) {
       if ($("show-tube").checked && s.traj.cov) R.drawTube(ctx, v, s.traj.x, s.traj.cov);
-      else if ($("show-tube").checked && s.result && s.result.cov && !s.drag) R.drawTube(ctx, v, s.result.x, s.result.cov);
+      else if ($("show-tube").checked && s.result && s.result.cov) R.drawTube(ctx, v, s.result.x, s.result.cov);
       if (s.overlay) for (const o of s.others) R.drawTrajectory(ctx, v, o.x, R.METHOD_COLOURS[o.method] || "#888", 1.5, [2, 3]);
       R.drawTrajectory(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20", 3);
       R.drawStartArrow(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20");
-      if (s.result && s.result.pseudo && !s.drag) R.drawPseudo(ctx, v, s.result.pseudo);
+      if (s.result && s.result.pseudo) R.drawPseudo(ctx, v, s.result.pseudo);
     }
     if (s.via) {
       R.drawVia(ctx, v, s.via.tgt, { selected: s.selected, hover: s.hover, errorIndex: s.viaError ? s.viaError.index : -1 });
@@ -737,7 +973,6 @@ export class HandwritingView {
       }
     }
     if (s.overlay && s.others.length) drawMethodKey(ctx, c, [s.method, ...s.others.map((o) => o.method)]);
-    if (s.drawing) R.drawInk(ctx, s.strokes.map((st) => st.xy.map(([x, y]) => v.toScreen(x, y))), s.ink ? s.ink.screen : null);
     this.publish();
   }
 
@@ -771,6 +1006,9 @@ export class HandwritingView {
       canUndo: this.history.canUndo,
       canRedo: this.history.canRedo,
       dragTimesMs: [...s.dragTimes],
+      frameTimesMs: [...s.frameTimes],
+      panels: this.drawn ? { ...this.drawn } : null,
+      modelWarning: s.modelWarning || null,
     };
   }
 
@@ -799,6 +1037,15 @@ export class HandwritingView {
       showError("err-export-hw", messageOf(e));
     }
   }
+}
+
+/**
+ * A warning about the chosen K, or null. BIC over one demonstration has no spread between
+ * demos to weigh K by: it keeps adding components (K = 12 on one drawn stroke).
+ */
+function modelWarningFor(kSetting, demos, fit) {
+  if (kSetting !== "auto" || demos.demos.length !== 1) return null;
+  return `K = ${fit.k} was chosen by BIC from a single demonstration, which tends to pick too many components. Draw or load a few more demos, or choose K by hand.`;
 }
 
 /** The core's `Case` (serialised "One" / "Two") as the paper's "Case 1" / "Case 2". */
@@ -866,4 +1113,3 @@ function drawMethodKey(ctx, canvas, methods) {
   ctx.restore();
 }
 
-export { METHODS };

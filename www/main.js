@@ -3,6 +3,7 @@
 
 import { initEngine } from "./engine.js";
 import { HandwritingView } from "./handwriting.js";
+import { decodeState, encodeState, loadLocal, saveLocal } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
 import { $, messageOf, setStatus, showError } from "./ui.js";
 
@@ -24,15 +25,78 @@ Object.defineProperty(window, "mktState", {
   },
 });
 
-function selectView(view) {
+/**
+ * Shows `view`. `push`: a new history entry (a tab click), so Back returns to the previous
+ * view; otherwise the current entry is rewritten (start-up, Back/Forward, a typed hash).
+ */
+function selectView(view, { push = false } = {}) {
+  const changed = app.view !== view;
   app.view = view;
   for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.setAttribute("aria-selected", String(tab.dataset.view === view));
   for (const sec of document.querySelectorAll("main > .view")) sec.hidden = sec.dataset.view !== view;
-  if (location.hash !== `#${view}`) history.replaceState(null, "", `#${view}`);
+  const hash = currentHash();
+  if (push && changed) history.pushState(null, "", `#${hash}`);
+  else saveState();
   if (view === "pp") startPickPlace();
   else app.hw?.redraw();
   if (view === "pp") app.pp?.redraw();
 }
+
+/** The state as a hash (persist.js): the view, the handwriting task, the robot settings. */
+function currentHash() {
+  const hw = app.hw ? app.hw.persistState() : null;
+  const pp = app.pp ? app.pp.persistState() : null;
+  return encodeState({ view: app.view, hw, pp });
+}
+
+/**
+ * Writes the state to the URL (replacing the entry) and to localStorage, when it changed.
+ * Not during a drag (a via-point moves every frame; browsers limit history writes).
+ */
+function saveState() {
+  if (!app.ready || !app.hw) return;
+  const hw = app.hw.persistState();
+  if (hw && hw.dragging) return;
+  const hash = currentHash();
+  if (location.hash.slice(1) !== hash) history.replaceState(null, "", `#${hash}`);
+  saveLocal(hash);
+}
+
+/** Back, Forward or a typed hash: switch to the view it names. */
+function onHashChange() {
+  if (!app.ready) return;
+  const { view } = decodeState(location.hash);
+  selectView(view || "hw");
+}
+
+/** Copies a link to this state (the URL) to the clipboard; says where it is if that fails. */
+async function copyLink() {
+  saveState();
+  const url = location.href;
+  try {
+    await navigator.clipboard.writeText(url);
+    setStatus("link copied");
+  } catch {
+    setStatus(`link: ${url}`);
+  }
+  app.copiedLink = url;
+}
+
+/** Restores a saved state: the letter or file with its K, the method, the via-points, the robot. */
+async function restore(saved) {
+  const hw = saved.hw || {};
+  if (hw.method) app.hw.setMethod(hw.method);
+  let loaded = false;
+  if (hw.file) loaded = await app.hw.loadKeptFile(hw.file, { k: hw.k, dtw: hw.dtw });
+  if (!loaded && hw.letter && LETTER_RE.test(hw.letter)) loaded = await app.hw.loadLetter(hw.letter, { k: hw.k });
+  if (loaded) {
+    if (hw.letter || hw.file) $("hw-letter").value = hw.letter || "";
+  } else await app.hw.loadLetter("W");
+  if (loaded && hw.via) app.hw.setViaPoints(hw.via);
+  if (saved.pp) app.pp.setSettings(saved.pp);
+}
+
+const LETTER_RE = /^[A-Z]$/;
 
 function startPickPlace() {
   if (!app.pp || app.ppStarted) return app.ppStarted;
@@ -71,7 +135,10 @@ function wireExports() {
 
 async function start() {
   const t0 = performance.now();
-  for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.addEventListener("click", () => selectView(tab.dataset.view));
+  for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.addEventListener("click", () => selectView(tab.dataset.view, { push: true }));
+  window.addEventListener("hashchange", onHashChange);
+  window.addEventListener("popstate", onHashChange);
+  $("copy-link").addEventListener("click", copyLink);
   try {
     app.engine = await initEngine();
   } catch (e) {
@@ -80,8 +147,8 @@ async function start() {
     showError("err-canvas", app.error);
     return;
   }
-  app.hw = new HandwritingView(app.engine);
-  app.pp = new PickPlaceView(app.engine);
+  app.hw = new HandwritingView(app.engine, { onState: saveState });
+  app.pp = new PickPlaceView(app.engine, { onState: saveState });
   wireDrop();
   wireExports();
   let resizeFrame = 0;
@@ -97,12 +164,17 @@ async function start() {
       }
     });
   });
-  const initial = location.hash === "#pp" ? "pp" : "hw";
-  await app.hw.loadLetter("W");
+  // The URL's state if it has one, else the last visit's (localStorage), else letter W.
+  const fromUrl = decodeState(location.hash);
+  const saved = fromUrl.hw || fromUrl.pp ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
+  const initial = fromUrl.view || saved.view || "hw";
+  await restore(saved);
+  app.view = initial;
   selectView(initial);
   if (initial === "pp") await app.ppStarted;
   app.loadMs = performance.now() - t0;
   app.ready = true;
+  saveState();
   setStatus(`WASM ${app.engine.version} · ready in ${Math.round(app.loadMs)} ms`);
 }
 

@@ -59,6 +59,7 @@ export class PickPlaceView {
     $("pp-dataset").addEventListener("change", (e) => this.load(e.target.value));
     $("pp-robot").addEventListener("change", (e) => {
       s.robot = e.target.value;
+      this.updateInfo();
       this.updatePath();
     });
     $("pp-method").addEventListener("change", (e) => {
@@ -121,7 +122,7 @@ export class PickPlaceView {
     s.picks = PICK_OFFSETS.map((o) => start.map((v, i) => round3(v + o[i])));
     s.places = PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
     s.pair = [1, 1];
-    $("pp-info").textContent = `${demos.demos.length} demos mapped into the ${s.robot.toUpperCase()} workspace · K = ${fit.k}`;
+    this.updateInfo();
     const all = [...s.picks, ...s.places];
     this.cam.target = [0, 1, 2].map((j) => all.reduce((a, p) => a + p[j], 0) / all.length);
     this.cam.target[2] = Math.max(0.1, this.cam.target[2]);
@@ -431,7 +432,7 @@ export class PickPlaceView {
   }
 
   fillMetrics() {
-    const rows = (this.s.metrics || []).map((c) => [c.method, fmt(c.metrics?.via_error_mean), fmt(c.metrics?.shape_distance), fmt(c.metrics?.jerk)]);
+    const rows = (this.s.metrics || []).map((c) => [c.method, fmt(c.metrics?.viaErrorMean), fmt(c.metrics?.shapeDistance), fmt(c.metrics?.jerk)]);
     fillTable($("pp-metrics"), ["method", "via err (m)", "shape dist.", "jerk"], rows, { currentRow: rows.findIndex((r) => r[0] === this.s.method) });
   }
 
@@ -538,6 +539,34 @@ export class PickPlaceView {
 
   publish() {
     this.onState();
+  }
+
+  /** The info line: the demos, the selected robot (its name as in the robot list), K. */
+  updateInfo() {
+    const s = this.s;
+    if (!s.demos || !s.fit) return;
+    const robot = $("pp-robot").selectedOptions[0]?.textContent || s.robot;
+    $("pp-info").textContent = `${s.demos.demos.length} demos mapped into the ${robot} workspace · K = ${s.fit.k}`;
+  }
+
+  /** What a link or a reload keeps of this view: robot, demonstration set, method. */
+  persistState() {
+    const s = this.s;
+    return { robot: s.robot, dataset: s.dataset, method: s.method };
+  }
+
+  /** Restores saved settings (values not in the page's lists are ignored); before the first load. */
+  setSettings({ robot, dataset, method }) {
+    const s = this.s;
+    const pick = (id, v) => {
+      const select = $(id);
+      if (!v || ![...select.options].some((o) => o.value === v)) return null;
+      select.value = v;
+      return v;
+    };
+    s.robot = pick("pp-robot", robot) || s.robot;
+    s.method = pick("pp-method", method) || s.method;
+    s.dataset = pick("pp-dataset", dataset) || s.dataset;
   }
 
   exportAs(kind) {

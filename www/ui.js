@@ -43,7 +43,34 @@ export function fmt(v, digits = 3) {
   if (!Number.isFinite(v)) return "–";
   const a = Math.abs(v);
   if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(2);
-  return v.toFixed(digits);
+  const text = v.toFixed(digits);
+  // A value that rounds to zero is shown as 0.00, never −0.00.
+  return Number(text) === 0 ? text.replace("-", "") : text;
+}
+
+/**
+ * About `count` round tick values covering [lo, hi]: steps of 1, 2 or 5 × 10^n, the ticks
+ * inside the range (Heckbert's "nice numbers" for graph labels). `integer`: steps of at least 1.
+ */
+export function niceTicks(lo, hi, count = 4, { integer = false } = {}) {
+  if (!(hi > lo) || !Number.isFinite(lo) || !Number.isFinite(hi)) return [lo];
+  const raw = (hi - lo) / Math.max(1, count);
+  const mag = 10 ** Math.floor(Math.log10(raw));
+  const f = raw / mag;
+  let step = (f <= 1 ? 1 : f <= 2 ? 2 : f <= 5 ? 5 : 10) * mag;
+  if (integer) step = Math.max(1, Math.round(step));
+  const first = Math.ceil(lo / step - 1e-9) * step;
+  const ticks = [];
+  for (let v = first; v <= hi + step * 1e-9; v += step) ticks.push(Math.abs(v) < step * 1e-9 ? 0 : v);
+  return ticks;
+}
+
+/** A tick label: as many decimals as the step needs, no more (0.5, 1, 1.5; 2, 4, 6). */
+function tickLabel(v, step) {
+  const decimals = Math.max(0, Math.min(6, -Math.floor(Math.log10(step) + 1e-9)));
+  if (Math.abs(v) >= 1e5 || (v !== 0 && Math.abs(v) < 1e-4)) return v.toExponential(1).replace("e-", "e−");
+  const text = v.toFixed(decimals);
+  return Number(text) === 0 ? text.replace("-", "") : text.replace("-", "−");
 }
 
 /** Fills `table` with a header row and body rows; cells are strings or {html} or {text, cls}. */
@@ -77,7 +104,7 @@ export function swatch(k) {
  * `marks`: vertical lines [{x, colour, dash?, label?}]; `points`: [{x, y, colour, r}].
  * Returns the plot's x-mapping (for hit-testing).
  */
-export function linePlot(canvas, { series = [], marks = [], points = [], bands = [], xRange, yRange, xLabel = "", yTicks = true, cursor = null }) {
+export function linePlot(canvas, { series = [], marks = [], points = [], bands = [], xRange, yRange, xLabel = "", yTicks = true, cursor = null, xInteger = false }) {
   const ctx = fitCanvas(canvas);
   const w = canvas.clientWidth, h = canvas.clientHeight;
   ctx.clearRect(0, 0, w, h);
@@ -95,12 +122,22 @@ export function linePlot(canvas, { series = [], marks = [], points = [], bands =
   ctx.fillStyle = "#6b7580";
   if (yTicks) {
     ctx.textAlign = "right";
-    for (const v of [y0, (y0 + y1) / 2, y1]) ctx.fillText(shortNum(v), L - 3, Y(v) + 3);
+    const yt = niceTicks(y0, y1, 3);
+    const ys = yt.length > 1 ? yt[1] - yt[0] : 1;
+    for (const v of yt) ctx.fillText(tickLabel(v, ys), L - 3, Y(v) + 3);
   }
   ctx.textAlign = "center";
-  ctx.fillText(shortNum(x0), X(x0) + 6, h - 3);
-  ctx.fillText(shortNum(x1), X(x1) - 8, h - 3);
-  if (xLabel) ctx.fillText(xLabel, (L + w - R) / 2, h - 3);
+  // x ticks at round values; the axis name sits in the middle, so ticks near it are skipped.
+  const xt = niceTicks(x0, x1, 4, { integer: xInteger });
+  const xs = xt.length > 1 ? xt[1] - xt[0] : 1;
+  const nameHalf = xLabel ? ctx.measureText(xLabel).width / 2 + 10 : 0;
+  const mid = (L + w - R) / 2;
+  for (const v of xt) {
+    const px = X(v);
+    if (xLabel && Math.abs(px - mid) < nameHalf) continue;
+    ctx.fillText(tickLabel(v, xs), Math.min(w - 8, Math.max(L + 4, px)), h - 3);
+  }
+  if (xLabel) ctx.fillText(xLabel, mid, h - 3);
   ctx.textAlign = "left";
   for (const b of bands) {
     ctx.fillStyle = b.colour;
@@ -155,15 +192,6 @@ function extent(values) {
     if (v > hi) hi = v;
   }
   return Number.isFinite(lo) ? [lo, hi] : [0, 1];
-}
-
-function shortNum(v) {
-  const a = Math.abs(v);
-  if (a < 1e-9) return "0";
-  if (a >= 1e4 || (a < 1e-2 && a !== 0)) return v.toExponential(0);
-  if (a >= 100) return v.toFixed(0);
-  if (a >= 10) return v.toFixed(1);
-  return v.toFixed(2);
 }
 
 /** Saves `text` as a file: an <a download> click on a Blob URL. */

@@ -1,0 +1,132 @@
+// The app's state outside the page: the URL hash, localStorage and IndexedDB.
+//
+// The hash holds the view first, then the handwriting state as query parameters, e.g.
+//   #hw?letter=W&k=4&method=mkt&via=0:12.3:-4.5,1:...&pp=ur5,3D-pick-box,mkt
+// (`letter=W` or `file=my-demos.json`; `via` lists t:x:y of each via-point, targets only: the
+// sources are the source reproduction at those times). The same string is kept in localStorage,
+// so a page opened without a hash starts where the user left it. A dropped or opened file is kept
+// in IndexedDB under its name, so a reload can read its bytes again.
+
+const STORAGE_KEY = "mkt-gmm.state";
+const DB_NAME = "mkt-gmm";
+const DB_STORE = "files";
+const VIEWS = ["hw", "pp"];
+
+/** Six significant digits: exact enough for a via-point, short enough for a link. */
+function num(v) {
+  return Number(Number(v).toPrecision(6)).toString();
+}
+
+/** The app state → the hash string (without the leading "#"). */
+export function encodeState({ view, hw, pp }) {
+  const q = new URLSearchParams();
+  if (hw) {
+    if (hw.letter) q.set("letter", hw.letter);
+    else if (hw.file) q.set("file", hw.file);
+    if (hw.k !== undefined && hw.k !== null) q.set("k", String(hw.k));
+    if (hw.method) q.set("method", hw.method);
+    if (hw.dtw) q.set("dtw", "1");
+    if (hw.via && hw.via.times) q.set("via", hw.via.times.map((t, i) => [t, ...hw.via.target[i]].map(num).join(":")).join(","));
+  }
+  if (pp) q.set("pp", [pp.robot, pp.dataset, pp.method].join(","));
+  const query = q.toString().replace(/%3A/gi, ":").replace(/%2C/gi, ",");
+  return query ? `${view}?${query}` : view;
+}
+
+/** The hash string (with or without "#") → {view, hw, pp}; anything unreadable is left out. */
+export function decodeState(hash) {
+  const text = (hash || "").replace(/^#/, "");
+  const [head, query = ""] = text.split("?");
+  const view = VIEWS.includes(head) ? head : null;
+  const q = new URLSearchParams(query);
+  const out = { view, hw: null, pp: null };
+  const hw = {};
+  if (q.get("letter")) hw.letter = q.get("letter");
+  else if (q.get("file")) hw.file = q.get("file");
+  const k = q.get("k");
+  if (k === "auto") hw.k = "auto";
+  else if (k && /^\d+$/.test(k)) hw.k = Number(k);
+  if (q.get("method")) hw.method = q.get("method");
+  if (q.get("dtw") === "1") hw.dtw = true;
+  const via = q.get("via");
+  if (via) {
+    const rows = via.split(",").map((r) => r.split(":").map(Number));
+    if (rows.length >= 2 && rows.every((r) => r.length === 3 && r.every(Number.isFinite))) {
+      hw.via = { times: rows.map((r) => r[0]), target: rows.map((r) => [r[1], r[2]]) };
+    }
+  }
+  if (Object.keys(hw).length) out.hw = hw;
+  const pp = q.get("pp");
+  if (pp) {
+    const [robot, dataset, method] = pp.split(",");
+    out.pp = { robot, dataset, method };
+  }
+  return out;
+}
+
+export function saveLocal(hash) {
+  try {
+    localStorage.setItem(STORAGE_KEY, hash);
+  } catch {
+    // Private mode or a full quota: the URL still holds the state.
+  }
+}
+
+export function loadLocal() {
+  try {
+    return localStorage.getItem(STORAGE_KEY);
+  } catch {
+    return null;
+  }
+}
+
+function openDb() {
+  return new Promise((resolve, reject) => {
+    if (typeof indexedDB === "undefined") return reject(new Error("no IndexedDB"));
+    const req = indexedDB.open(DB_NAME, 1);
+    req.onupgradeneeded = () => req.result.createObjectStore(DB_STORE);
+    req.onsuccess = () => resolve(req.result);
+    req.onerror = () => reject(req.error);
+  });
+}
+
+function inStore(mode, run) {
+  return openDb().then(
+    (db) =>
+      new Promise((resolve, reject) => {
+        const tx = db.transaction(DB_STORE, mode);
+        const req = run(tx.objectStore(DB_STORE));
+        tx.oncomplete = () => {
+          db.close();
+          resolve(req.result);
+        };
+        tx.onerror = tx.onabort = () => {
+          db.close();
+          reject(tx.error);
+        };
+      }),
+  );
+}
+
+/** Keeps a user's file (its name and bytes) for the next visit; the newest file only. */
+export async function saveFile(name, bytes) {
+  try {
+    await inStore("readwrite", (store) => {
+      store.clear();
+      return store.put({ name, bytes: bytes.slice() }, "last");
+    });
+    return true;
+  } catch {
+    return false;
+  }
+}
+
+/** The kept file if its name is `name`: Uint8Array, or null. */
+export async function loadFile(name) {
+  try {
+    const rec = await inStore("readonly", (store) => store.get("last"));
+    return rec && rec.name === name ? new Uint8Array(rec.bytes) : null;
+  } catch {
+    return null;
+  }
+}
