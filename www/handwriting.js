@@ -212,24 +212,32 @@ export class HandwritingView {
       return false;
     }
     const ok = await this.useBytes(`${letter}.json`, bytes, { label: `letter ${letter}`, preset });
-    if (ok) this.s.origin = { letter };
+    if (ok) {
+      this.s.origin = { letter };
+      this.publish();
+    }
     return ok;
   }
 
   /** A user's file: fitted, and kept (persist.js, IndexedDB) so a reload can open it again. */
   async loadFile(file) {
     const bytes = new Uint8Array(await file.arrayBuffer());
-    const ok = await this.loadFileBytes(file.name, bytes);
-    if (ok) await saveFile(file.name, bytes);
-    return ok;
+    return this.loadFileBytes(file.name, bytes, { keep: true });
   }
 
-  /** A file's bytes (opened, dropped or kept from an earlier visit), with K and DTW if restored. */
-  async loadFileBytes(name, bytes, { k, dtw } = {}) {
+  /**
+   * A file's bytes (opened, dropped or kept from an earlier visit), with K and DTW if restored.
+   * `keep`: once fitted, the file is kept (IndexedDB) before the URL names it.
+   */
+  async loadFileBytes(name, bytes, { k, dtw, keep = false } = {}) {
     if (dtw !== undefined) $("hw-dtw").checked = dtw;
     const preset = { ...DEFAULT_PRESET, ...(k !== undefined ? { k } : {}) };
     const ok = await this.useBytes(name, bytes, { label: name, preset, fromFile: true });
-    if (ok) this.s.origin = { file: name };
+    if (ok) {
+      if (keep) await saveFile(name, bytes);
+      this.s.origin = { file: name };
+      this.publish();
+    }
     return ok;
   }
 
@@ -818,6 +826,7 @@ export class HandwritingView {
       $("hw-letter").value = "";
       s.origin = { file: DRAWN_FILE };
       await saveFile(DRAWN_FILE, demos.bytes);
+      this.publish();
       s.strokes = [];
       this.setDrawing(false);
     }
@@ -996,6 +1005,7 @@ export class HandwritingView {
       trajectory: s.traj ? { t: Array.from(s.traj.t), x: Array.from(s.traj.x) } : null,
       trajectoryScreen: s.traj && v ? Array.from({ length: s.traj.x.length / 2 }, (_, i) => v.toScreen(s.traj.x[2 * i], s.traj.x[2 * i + 1])) : [],
       knowledgeRows: s.result && s.result.knowledge ? s.result.knowledge.length : 0,
+      knowledge: s.result && s.result.knowledge ? JSON.parse(JSON.stringify(s.result.knowledge)) : [],
       metrics: s.compare ? s.compare.map((c) => ({ method: c.method, ...c.metrics })) : [],
       overlay: s.others.map((o) => o.method),
       pseudoCount: s.result && s.result.pseudo ? s.result.pseudo.length / 2 : 0,

@@ -162,3 +162,44 @@ export function diagonal(x, dim = 2) {
   }
   return Math.hypot(...lo.map((l, j) => hi[j] - l));
 }
+
+/** Loads a built-in letter afresh (even if it is the one shown) and waits for its fit. */
+export async function chooseLetter(page, letter) {
+  const before = await page.evaluate(() => window.mktState.handwriting.loads);
+  await page.selectOption("#hw-letter", letter);
+  await page.waitForFunction(([l, n]) => window.mktState.handwriting.loads > n && window.mktState.handwriting.source === `letter ${l}`, [letter, before]);
+}
+
+/**
+ * Chooses K in the list and waits until the fit is over: used (the model line reads "K = …")
+ * or refused (the model's error box shows). Resolves to the error text or null.
+ */
+export async function chooseK(page, k) {
+  await page.selectOption("#hw-k", String(k));
+  await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  return page.evaluate(() => { const e = document.getElementById("err-model"); return e.hidden ? null : e.textContent; });
+}
+
+/** A seeded pseudo-random generator (mulberry32): the same places on every run. */
+export function seeded(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+/** Runs axe-core (npm devDependency) in the page; resolves to its violations of `tags`. */
+export async function axeViolations(page, { tags = ["wcag2a", "wcag2aa"], include } = {}) {
+  await page.addScriptTag({ path: join(ROOT, "node_modules", "axe-core", "axe.min.js") });
+  return page.evaluate(
+    async ([t, inc]) => {
+      const r = await window.axe.run(inc ? { include: [inc] } : document, { runOnly: { type: "tag", values: t }, resultTypes: ["violations"] });
+      return r.violations.map((v) => ({ id: v.id, help: v.help, nodes: v.nodes.map((n) => `${n.target.join(" ")}: ${n.failureSummary.split("\n").slice(1).join(" ").trim()}`) }));
+    },
+    [tags, include || null],
+  );
+}

@@ -1,0 +1,338 @@
+// Browser app 2.0 (issue 14) in real headless Chromium: state kept across reloads and links,
+// Back/Forward, consistent panels after a refused K, the live overlay while dragging, keyboard
+// editing, contrast (axe-core), phone touch targets, and via-points added anywhere on the line.
+//
+//   node --test tests/browser/     (needs pkg/ built: scripts/build-wasm.sh)
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import { readFile } from "node:fs/promises";
+import { join } from "node:path";
+import { startServer, launch, openPage, waitReady, state, median, nearestSampleDistance, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
+
+let server, browser, page, problems;
+
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+  ({ page, problems } = await openPage(browser.context, server.url));
+  await waitReady(page);
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+const hw = async () => (await state(page)).handwriting;
+const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
+const canvasBox = () => page.locator("#hw-canvas").boundingBox();
+
+/** Drags via-point `i` by (dx, dy) CSS pixels in `steps` mouse moves; `during` runs before release. */
+async function dragVia(i, dx, dy, { steps = 10, during } = {}) {
+  const s = await hw();
+  const [sx, sy] = s.viaScreen[i];
+  const box = await canvasBox();
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= steps; k++) {
+    await page.mouse.move(box.x + sx + (dx * k) / steps, box.y + sy + (dy * k) / steps);
+  }
+  await page.evaluate(() => new Promise(requestAnimationFrame));
+  const result = during ? await during() : undefined;
+  await page.mouse.up();
+  return result;
+}
+
+/** Every panel describes the model in use: K, β, knowledge, curve and K list agree. */
+function assertPanelsConsistent(s, kValue, label) {
+  const p = s.panels;
+  assert.ok(p, `${label}: panels drawn`);
+  assert.equal(p.fitK, s.k, `${label}: panels drawn from the model in use`);
+  assert.equal(p.betaComponents, s.k, `${label}: β plot has one curve per component`);
+  assert.equal(p.knowledgeRows, s.k, `${label}: one knowledge row per component`);
+  assert.equal(p.resultK, s.k, `${label}: the shown result comes from this model`);
+  assert.ok(Math.abs(p.betaTimeEnd - p.trajectoryTimeEnd) < 1e-9, `${label}: β plot spans the trajectory's time (${p.betaTimeEnd} vs ${p.trajectoryTimeEnd})`);
+  assert.equal(s.knowledgeRows, s.k);
+  assert.equal(kValue, String(s.kSetting), `${label}: the K list shows the K in use`);
+}
+
+test("a reload restores the letter, K, method and edited via-points (URL and localStorage)", async () => {
+  await chooseLetter(page, "C");
+  assert.equal(await chooseK(page, 5), null);
+  await page.selectOption("#hw-method", "direct");
+  await dragVia(1, -30, 25);
+  await page.waitForFunction(() => /via=/.test(location.hash) && /method=direct/.test(location.hash));
+  const before_ = await hw();
+  const hash = await page.evaluate(() => location.hash);
+  assert.match(hash, /letter=C/);
+  assert.match(hash, /k=5/);
+  await page.reload();
+  await waitReady(page);
+  let s = await hw();
+  assert.equal(s.source, "letter C");
+  assert.equal(s.kSetting, 5);
+  assert.equal(s.k, 5);
+  assert.equal(s.method, "direct");
+  assert.equal(await page.inputValue("#hw-method"), "direct");
+  assert.equal(s.via.target.length, before_.via.target.length);
+  const scale = diagonal(before_.trajectory.x);
+  s.via.target.forEach((p, i) => assert.ok(Math.hypot(p[0] - before_.via.target[i][0], p[1] - before_.via.target[i][1]) < 1e-4 * scale, `via-point ${i} restored`));
+  // Without a hash, the last visit's state comes back from localStorage.
+  await page.goto(server.url);
+  await waitReady(page);
+  s = await hw();
+  assert.equal(s.source, "letter C");
+  assert.equal(s.method, "direct");
+  assert.equal(s.k, 5);
+  await page.selectOption("#hw-method", "mkt");
+  await chooseLetter(page, "W");
+  assert.deepEqual(problems, []);
+});
+
+test("an opened file is kept (IndexedDB): a reload opens it again", async () => {
+  const letter = JSON.parse(await readFile(join(ROOT, "data", "letters", "Z.json"), "utf8"));
+  const doc = { name: "my-z", dt: null, demos: letter.demos.slice(0, 5) };
+  await page.setInputFiles("#hw-file", { name: "my-z.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
+  await page.waitForFunction(() => window.mktState.handwriting.source === "my-z.json" && /file=my-z\.json/.test(location.hash));
+  await page.reload();
+  await waitReady(page);
+  const s = await hw();
+  assert.equal(s.source, "my-z.json");
+  assert.equal(s.demoCount, 5);
+  await chooseLetter(page, "W");
+});
+
+test("the copy-link button gives a link that opens the same state in a fresh browser", async () => {
+  await chooseLetter(page, "V");
+  await dragVia(1, 20, -20);
+  await page.click("#copy-link");
+  const url = await page.evaluate(() => location.href);
+  const status = await page.textContent("#status");
+  assert.ok(/link copied/.test(status) || status.includes(url), `status says where the link is: ${status}`);
+  const want = await hw();
+  const fresh = await launch();
+  try {
+    const { page: p, problems: pr } = await openPage(fresh.context, url);
+    await waitReady(p);
+    const s = (await state(p)).handwriting;
+    assert.equal(s.source, "letter V");
+    const scale = diagonal(want.trajectory.x);
+    s.via.target.forEach((q, i) => assert.ok(Math.hypot(q[0] - want.via.target[i][0], q[1] - want.via.target[i][1]) < 1e-4 * scale));
+    assert.deepEqual(pr, []);
+  } finally {
+    await fresh.close();
+  }
+  await chooseLetter(page, "W");
+});
+
+test("Back and Forward move between the views; a typed hash switches the view", async () => {
+  await page.click("#tab-pp");
+  assert.equal((await state(page)).view, "pp");
+  await page.goBack();
+  await page.waitForFunction(() => window.mktState.view === "hw");
+  assert.equal(await page.isVisible("#view-hw"), true);
+  await page.goForward();
+  await page.waitForFunction(() => window.mktState.view === "pp");
+  assert.equal(await page.isVisible("#view-pp"), true);
+  await page.evaluate(() => (location.hash = "#hw"));
+  await page.waitForFunction(() => window.mktState.view === "hw");
+  assert.equal(await page.isVisible("#view-pp"), false);
+  assert.equal((await hw()).source, "letter W", "switching views keeps the handwriting state");
+});
+
+test("a K change leaves every panel consistent (used, or refused with the last good model kept)", async (t) => {
+  await chooseLetter(page, "W");
+  for (const k of [2, 3, 6, 8, 12, 4]) {
+    const err = await chooseK(page, k);
+    const s = await hw();
+    t.diagnostic(`K = ${k}: ${err ? `refused (${err.split("\n")[0]}); K = ${s.k} kept` : "used"}`);
+    if (!err) assert.equal(s.k, k);
+    assertPanelsConsistent(s, await page.inputValue("#hw-k"), `after K = ${k}`);
+  }
+});
+
+test("the method overlay, metrics and knowledge update live during a drag (all methods on)", async () => {
+  await chooseLetter(page, "W");
+  await page.check("#hw-overlay");
+  const before_ = await hw();
+  assert.equal(before_.overlay.length, before_.metrics.length - 1, "every other method is overlaid");
+  const start = before_.frameTimesMs.length;
+  const t0 = Date.now();
+  const during = await dragVia(2, 30, 60, {
+    steps: 60,
+    during: async () => ({ s: await hw(), info: await page.evaluate(() => document.getElementById("hw-metrics").textContent) }),
+  });
+  const wall = Date.now() - t0;
+  const s = during.s;
+  const metricsOf = (st) => JSON.stringify(st.metrics);
+  assert.notEqual(metricsOf(s), metricsOf(before_), "metrics of every method changed before the release");
+  assert.notDeepEqual(s.knowledge, before_.knowledge, "the knowledge table changed before the release");
+  assert.notDeepEqual(s.trajectory.x, before_.trajectory.x);
+  assert.equal(s.overlay.length, before_.overlay.length, "the overlay stays on during the drag");
+  assert.deepEqual([...s.panels.metricsMethods].sort(), before_.metrics.map((m) => m.method).sort(), "the metrics table lists every method mid-drag");
+  // Each frame's work (WASM result + compare of every method + panels + canvas), measured in the page.
+  const frames = s.frameTimesMs.slice(start);
+  assert.ok(frames.length >= 10, `got ${frames.length} drag frames`);
+  const med = median(frames);
+  console.log(`# live drag with every method overlaid: frame work median ${med.toFixed(2)} ms (≈ ${(1000 / med).toFixed(0)} fps possible), max ${Math.max(...frames).toFixed(2)} ms over ${frames.length} frames; ${frames.length} frames in ${wall} ms of test time`);
+  await page.uncheck("#hw-overlay");
+  await page.click("#hw-reset");
+});
+
+test("keyboard: Tab selects via-points, arrows move them, Delete, Ctrl+Z / Ctrl+Shift+Z, a focus ring", async () => {
+  await chooseLetter(page, "W");
+  const s0 = await hw();
+  const n = s0.via.target.length;
+  await page.focus("#hw-letter");
+  await page.keyboard.press("Shift");
+  await page.evaluate(() => document.getElementById("hw-canvas").focus());
+  const ring = await page.evaluate(() => {
+    const c = document.getElementById("hw-canvas");
+    const st = getComputedStyle(c);
+    return { visible: c.matches(":focus-visible"), style: st.outlineStyle, width: parseFloat(st.outlineWidth) };
+  });
+  assert.ok(ring.visible && ring.style !== "none" && ring.width >= 2, `the focused canvas shows a focus ring: ${JSON.stringify(ring)}`);
+  await page.keyboard.press("Tab");
+  assert.equal((await hw()).selected, 0, "Tab selects the first via-point");
+  await page.keyboard.press("Tab");
+  assert.equal((await hw()).selected, 1, "Tab selects the next one");
+  assert.match(await page.textContent("#hw-announce"), /via-point 2 of/, "the selection is announced");
+  const scale = await page.evaluate(() => {
+    const s = window.mktState.handwriting;
+    return (s.viaScreen[1][0] - s.viaScreen[0][0]) / (s.via.target[1][0] - s.via.target[0][0]);
+  });
+  await page.keyboard.press("ArrowRight");
+  let s = await hw();
+  assert.ok(Math.abs(s.via.target[1][0] - s0.via.target[1][0] - 4 / scale) < 1e-6 * Math.abs(4 / scale) + 1e-9, "an arrow moves it 4 px");
+  await page.keyboard.press("Shift+ArrowUp");
+  s = await hw();
+  assert.ok(Math.abs(s.via.target[1][1] - s0.via.target[1][1] - 40 / scale) < 1e-6 * Math.abs(40 / scale) + 1e-9, "Shift+arrow moves it 40 px (y up)");
+  assert.equal(s.viaError, null, s.viaError || "");
+  assert.ok(nearestSampleDistance(s.trajectory.x, s.via.target[1]) < 0.02 * diagonal(s.trajectory.x), "the trajectory follows the moved via-point");
+  await page.keyboard.press("Delete");
+  assert.equal((await hw()).via.target.length, n - 1, "Delete removes it");
+  await page.keyboard.press("Control+z");
+  s = await hw();
+  assert.equal(s.via.target.length, n, "Ctrl+Z brings it back");
+  await page.keyboard.press("Control+Shift+z");
+  assert.equal((await hw()).via.target.length, n - 1, "Ctrl+Shift+Z deletes it again");
+  await page.keyboard.press("Control+z");
+  for (let k = 0; k < 2; k++) await page.keyboard.press("Control+z");
+  s = await hw();
+  assert.deepEqual(s.via.target, s0.via.target, "undoing every step restores the start");
+  await page.keyboard.press("Escape");
+  await page.click("#hw-reset");
+});
+
+test("contrast and names: axe-core finds no WCAG 2 A/AA violation (hovered tab, disabled buttons, both views)", async () => {
+  await chooseLetter(page, "W");
+  assert.equal(await page.isDisabled("#hw-redo"), true, "a disabled button is on the page");
+  await page.hover("#tab-pp");
+  let v = await axeViolations(page);
+  assert.deepEqual(v, [], JSON.stringify(v, null, 1));
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  await page.hover("#tab-hw");
+  v = await axeViolations(page);
+  assert.deepEqual(v, [], JSON.stringify(v, null, 1));
+  await page.click("#tab-hw");
+});
+
+test("on a phone: touch targets of at least 44 px, a finger picks a via-point, no stuck hover colour", async () => {
+  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  try {
+    const { page: p, problems: pr } = await openPage(phone.context, server.url);
+    await waitReady(p);
+    const small = await p.evaluate(() =>
+      [...document.querySelectorAll("#view-hw button, #view-hw select, #view-hw label.check, .top button")]
+        .filter((el) => el.offsetParent !== null)
+        .map((el) => ({ el: el.id || el.textContent.trim().slice(0, 20), r: el.getBoundingClientRect() }))
+        .filter(({ r }) => r.width < 44 || r.height < 44)
+        .map(({ el, r }) => `${el}: ${r.width.toFixed(0)}×${r.height.toFixed(0)}`),
+    );
+    assert.deepEqual(small, [], "every control is at least 44×44 px");
+    const s = (await state(p)).handwriting;
+    const box = await p.locator("#hw-canvas").boundingBox();
+    const [vx, vy] = s.viaScreen[1];
+    await p.touchscreen.tap(box.x + vx + 14, box.y + vy + 12);
+    assert.equal((await state(p)).handwriting.selected, 1, "a tap 18 px from a via-point selects it");
+    await p.tap("#tab-pp");
+    await p.tap("#tab-hw");
+    const v = await axeViolations(p);
+    assert.deepEqual(v, [], JSON.stringify(v, null, 1));
+    assert.deepEqual(pr, []);
+  } finally {
+    await phone.close();
+  }
+});
+
+test("small things: nice axis ticks are drawn, no −0.00 in the tables, one drawn stroke with K = auto warns", async () => {
+  await chooseLetter(page, "W");
+  const tables = await page.evaluate(() => document.getElementById("hw-knowledge").textContent + document.getElementById("hw-metrics").textContent);
+  assert.doesNotMatch(tables, /[-−]0\.0+(?!\d*[1-9])/, "no negative zero");
+  const ms = await page.evaluate(() => [...document.querySelectorAll("#hw-metrics tbody tr")].map((r) => r.lastElementChild.textContent));
+  assert.ok(ms.length >= 1 && ms.every((x) => /^\d+$/.test(x)), `µs column: ${ms}`);
+  assert.ok(new Set(ms).size > 1 || Number(ms[0]) > 0, `timings are measured in µs: ${ms}`);
+  // One stroke, K = auto.
+  await page.selectOption("#hw-k", "auto");
+  await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  await page.click("#hw-draw");
+  assert.equal((await hw()).drawing, true);
+  const box = await canvasBox();
+  await page.mouse.move(box.x + 100, box.y + 100);
+  await page.mouse.down();
+  for (let k = 1; k <= 40; k++) await page.mouse.move(box.x + 100 + 8 * k, box.y + 100 + 150 * Math.sin(k / 6));
+  await page.mouse.up();
+  await page.click("#hw-fit-drawn");
+  await page.waitForFunction(() => /drawn/.test(window.mktState.handwriting.source || ""), null, { timeout: 60_000 });
+  const s = await hw();
+  assert.equal(s.demoCount, 1);
+  assert.match(s.modelWarning || "", /single demonstration/);
+  assert.match(await page.textContent("#hw-warnings"), /single demonstration/);
+  await chooseK(page, 4);
+  await chooseLetter(page, "W");
+});
+
+test("a via-point can be added at 20 random places on the red line, for 5 letters and K = 4, 8, 12", async (t) => {
+  // Needs exact via-points allowed anywhere (the core's `exact` transfer, default method `auto`).
+  const random = seeded(14);
+  const failures = [];
+  let tried = 0;
+  for (const letter of ["W", "C", "G", "M", "Z"]) {
+    await chooseLetter(page, letter);
+    for (const k of [4, 8, 12]) {
+      const err = await chooseK(page, k);
+      if (err) {
+        failures.push(`${letter}, K = ${k}: the model was refused: ${err.split("\n")[0]}`);
+        continue;
+      }
+      for (let r = 0; r < 20; r++) {
+        const s = await hw();
+        const n = s.via.target.length;
+        const m = s.trajectory.t.length;
+        // A random sample of the line, not within 15 px of a via-point (a click there drags it).
+        let j = -1;
+        for (let a = 0; a < 50 && j < 0; a++) {
+          const c = 1 + Math.floor(random() * (m - 2));
+          const [px, py] = s.trajectoryScreen[c];
+          if (s.viaScreen.every(([vx, vy]) => Math.hypot(vx - px, vy - py) > 15)) j = c;
+        }
+        if (j < 0) continue;
+        const box = await canvasBox();
+        await page.mouse.click(box.x + s.trajectoryScreen[j][0], box.y + s.trajectoryScreen[j][1]);
+        const a = await hw();
+        tried++;
+        if (a.via.target.length !== n + 1) failures.push(`${letter}, K = ${k}, sample ${j}: no via-point added`);
+        else if (a.viaError) failures.push(`${letter}, K = ${k}, t = ${s.trajectory.t[j].toFixed(2)}: ${a.viaError.split("\n")[0]}`);
+        if (a.via.target.length === n + 1) {
+          await page.keyboard.press("Delete");
+          await page.waitForFunction((c) => window.mktState.handwriting.via.target.length === c, n);
+        }
+      }
+    }
+  }
+  t.diagnostic(`${tried} via-points added, ${failures.length} refused`);
+  await chooseK(page, 4);
+  await chooseLetter(page, "W");
+  assert.equal(failures.length, 0, `${failures.length} of ${tried} via-points refused, e.g.:\n${failures.slice(0, 3).join("\n")}`);
+});
