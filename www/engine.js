@@ -171,6 +171,19 @@ function makeEngine() {
             gmm: r.target.gmm,
           };
         },
+        /**
+         * Each via-point's own error: ‖target − ξ̂^tar(t_m)‖, the target model's GMR mean
+         * evaluated (in WASM) at the via-point's time.
+         */
+        viaErrors(times, targets) {
+          const m = h.targetModel();
+          try {
+            const x = m.mean(f64(times));
+            return targets.map((p, i) => Math.hypot(...p.map((v, j) => v - x[i * d + j])));
+          } finally {
+            m.free();
+          }
+        },
         modelJson() {
           const m = h.targetModel();
           try {

@@ -24,6 +24,15 @@ const HIT_VIA_TOUCH_PX = 22; // a 44 px target under a finger
 const DRAWN_FILE = "drawn-demos.json"; // drawn strokes are kept (IndexedDB) under this name
 const KEY_STEP_PX = 4; // an arrow key moves the selected via-point this far on screen
 const KEY_STEP_LARGE_PX = 40; // with Shift
+// The motion-knowledge table's headers, each with its meaning (paper §3, Tables 3–5).
+const KNOWLEDGE_HEADS = [
+  '<abbr title="Gaussian component k (its colour on the canvas and in the β plot)">k</abbr>',
+  '<abbr title="Segment between two via-points that holds this component, and its case. C1 (Case 1): a via-point at each end of the component, which is scaled straight onto them. C2 (Case 2): several components between two via-points; pseudo via-points (◇) are placed at the junctions first, which turns it into Case 1.">seg.</abbr>',
+  '<abbr title="η: correlation of x and y inside the component (Pearson, −1…1). Positive: x and y grow together; negative: one grows as the other falls. Kept by the transfer.">η</abbr>',
+  '<abbr title="λ^f (forward): where the via-point at the component\'s start lies, in standard deviations of the component along x and y. |λ| ≤ 1: inside its 1σ ellipse. Kept by the transfer, it fixes the curve\'s shape at the via-point.">λ<sup>f</sup> x, y</abbr>',
+  '<abbr title="λ^b (backward): the same for the via-point at the component\'s end.">λ<sup>b</sup> x, y</abbr>',
+  '<abbr title="A_k: the affine map taking the source component to the target one (paper Table 5); its diagonal is the scaling along x and y (1: unchanged).">A<sub>k</sub> diag</abbr>',
+];
 const METRIC_HEADS = [
   "method",
   '<abbr title="Mean distance from each target via-point to the trajectory">via err<br>mean</abbr>',
@@ -69,6 +78,8 @@ export class HandwritingView {
     this.pending = null;
     this.frame = 0;
     this.view = null;
+    this.zoom = { z: 1, px: 0, py: 0 }; // the user's zoom and pan (R.zoomView)
+    this.pan = null;
     this.bindControls();
   }
 
@@ -116,6 +127,19 @@ export class HandwritingView {
       this.redraw();
     });
     this.canvas.addEventListener("keydown", (e) => this.onKey(e));
+    this.canvas.addEventListener(
+      "wheel",
+      (e) => {
+        e.preventDefault();
+        const [px, py] = this.pointerPos(e);
+        this.zoomBy(Math.exp(-e.deltaY * 0.0015), px, py);
+      },
+      { passive: false },
+    );
+    $("hw-fit-view").addEventListener("click", () => this.fitView());
+    $("hw-zoom-in").addEventListener("click", () => this.zoomBy(1.25));
+    $("hw-zoom-out").addEventListener("click", () => this.zoomBy(0.8));
+    $("show-target-ellipses").addEventListener("change", () => this.redraw());
     this.canvas.addEventListener("pointerdown", (e) => this.onPointerDown(e));
     this.canvas.addEventListener("pointermove", (e) => this.onPointerMove(e));
     this.canvas.addEventListener("pointerup", (e) => this.onPointerUp(e));
@@ -153,6 +177,25 @@ export class HandwritingView {
     } else if (e.key === "Escape" && this.s.drawing) {
       this.setDrawing(false);
     }
+  }
+
+  /** Zooms by `factor` about canvas point (px, py) (default: the centre). */
+  zoomBy(factor, px = this.canvas.clientWidth / 2, py = this.canvas.clientHeight / 2) {
+    this.zoom = R.zoomAbout(this.canvas, this.zoom, factor, px, py);
+    this.redraw();
+  }
+
+  /** Fit to view: no zoom, and bounds that hold the demos, both curves and every via-point. */
+  fitView() {
+    const s = this.s;
+    this.zoom = { z: 1, px: 0, py: 0 };
+    if (s.fit && s.demos) {
+      const arrays = [...s.demos.demos.map((d) => d.x), s.fit.repro.x];
+      if (s.traj) arrays.push(s.traj.x);
+      if (s.via) arrays.push(s.via.tgt.flat(), s.via.src.flat());
+      s.bounds = R.boundsOf(arrays);
+    }
+    this.redraw();
   }
 
   /** Selects via-point `i` (−1: none) and says which one it is to a screen reader. */
@@ -199,9 +242,9 @@ export class HandwritingView {
   }
 
   // ------------------------------------------------------------------ loading
-  /** Loads a built-in letter with its preset (or the given K, for a restored state). */
-  async loadLetter(letter, { k } = {}) {
-    const preset = { ...(PRESETS[letter] || DEFAULT_PRESET), ...(k !== undefined ? { k } : {}) };
+  /** Loads a built-in letter with its preset (or the given K and via-point style: a restored state, a paper figure). */
+  async loadLetter(letter, { k, via } = {}) {
+    const preset = { ...(PRESETS[letter] || DEFAULT_PRESET), ...(k !== undefined ? { k } : {}), ...(via ? { via } : {}) };
     let bytes;
     try {
       const res = await fetch(`/data/letters/${letter}.json`);
@@ -487,6 +530,16 @@ export class HandwritingView {
     }
   }
 
+  /** Each via-point's distance to the transferred curve at its time (engine, target model). */
+  measureViaErrors() {
+    const s = this.s;
+    try {
+      s.viaErrors = s.session && s.via && s.via.times ? s.session.viaErrors(s.via.times, s.via.tgt) : null;
+    } catch {
+      s.viaErrors = null;
+    }
+  }
+
   /** Shows a new valid result: the curve, the overlay, every panel. */
   takeResult(result) {
     const s = this.s;
@@ -496,6 +549,7 @@ export class HandwritingView {
     s.viaError = null;
     clearError("err-via");
     clearError("err-canvas");
+    this.measureViaErrors();
     this.computeOthers({ timed: true });
     this.updatePanels();
     this.redraw();
@@ -669,14 +723,23 @@ export class HandwritingView {
       this.addViaAt(j);
       return;
     }
-    s.selected = -1;
-    this.updateButtons();
-    this.redraw();
+    // Empty canvas: a drag pans the view; a click without movement clears the selection.
+    this.canvas.setPointerCapture(e.pointerId);
+    this.pan = { x: px, y: py, zoom: { ...this.zoom }, moved: false };
   }
 
   onPointerMove(e) {
     const s = this.s;
     const [px, py] = this.pointerPos(e);
+    if (this.pan) {
+      const dx = px - this.pan.x, dy = py - this.pan.y;
+      if (Math.hypot(dx, dy) > 3) this.pan.moved = true;
+      if (this.pan.moved) {
+        this.zoom = { ...this.pan.zoom, px: this.pan.zoom.px + dx, py: this.pan.zoom.py + dy };
+        this.requestFrame();
+      }
+      return;
+    }
     if (s.drawing && s.ink) {
       const evs = e.getCoalescedEvents ? e.getCoalescedEvents() : [e];
       for (const ev of evs.length ? evs : [e]) {
@@ -689,7 +752,9 @@ export class HandwritingView {
       return;
     }
     if (s.drag) {
-      this.pending = this.view.toWorld(px, py);
+      // Kept on the canvas: a via-point dragged past the edge stops at it (never lost).
+      const w = this.canvas.clientWidth, h = this.canvas.clientHeight;
+      this.pending = this.view.toWorld(Math.min(w - 2, Math.max(2, px)), Math.min(h - 2, Math.max(2, py)));
       this.requestFrame();
       return;
     }
@@ -704,6 +769,12 @@ export class HandwritingView {
 
   onPointerUp(e) {
     const s = this.s;
+    if (this.pan) {
+      const moved = this.pan.moved;
+      this.pan = null;
+      if (!moved) this.select(-1);
+      return;
+    }
     if (s.drawing && s.ink) {
       const ink = s.ink;
       s.ink = null;
@@ -768,6 +839,7 @@ export class HandwritingView {
       s.result = result;
       s.resultK = s.fit.k;
       s.traj = { t: result.t, x: result.x, cov: result.cov };
+      this.measureViaErrors();
       if (s.viaError) {
         s.viaError = null;
         clearError("err-via");
@@ -907,7 +979,7 @@ export class HandwritingView {
     const kn = r && r.knowledge ? r.knowledge : [];
     fillTable(
       $("hw-knowledge"),
-      ["k", "seg.", "η", "λ<sup>f</sup> x, y", "λ<sup>b</sup> x, y", "A<sub>k</sub> diag"],
+      KNOWLEDGE_HEADS,
       kn.map((q, k) => [
         { html: `${swatch(q.component ?? k)}${(q.component ?? k) + 1}` },
         q.segment !== undefined ? `${q.segment + 1} · ${caseName(q.case)}` : "–",
@@ -916,6 +988,14 @@ export class HandwritingView {
         pair(q.lambda_b),
         q.a ? pair(diagOf(q.a)) : "–",
       ]),
+    );
+    // Via-points, numbered as on the canvas, each with its own error.
+    const via = s.via && s.via.times ? s.via : null;
+    fillTable(
+      $("hw-via"),
+      ["#", "t", "x, y", '<abbr title="Distance from the via-point to the transferred curve at its time">error</abbr>'],
+      via ? via.tgt.map((p, i) => [String(i + 1), fmt(via.times[i], 1), pair(p), s.viaErrors && !s.viaError ? sig(s.viaErrors[i]) : "–"]) : [],
+      { currentRow: s.selected },
     );
     const warns = (r && r.warnings) || [];
     const texts = warns.map((w) => (typeof w === "string" ? w : w.message || JSON.stringify(w)));
@@ -946,7 +1026,7 @@ export class HandwritingView {
     const c = this.canvas;
     const ctx = R.fitCanvas(c);
     R.clear(ctx, c);
-    this.view = R.makeView(c, s.bounds);
+    this.view = R.zoomView(c, R.makeView(c, s.bounds), this.zoom);
     const v = this.view;
     R.drawGrid(ctx, c, v);
     // While drawing new demos, only the ink is shown (the current letter would be in the way).
@@ -958,6 +1038,7 @@ export class HandwritingView {
     if (s.fit && s.demos) {
       if ($("show-demos").checked) R.drawDemos(ctx, v, s.demos.demos);
       if ($("show-ellipses").checked) R.drawEllipses(ctx, v, s.fit.gmm);
+      if ($("show-target-ellipses").checked && s.result && s.result.gmm) R.drawEllipses(ctx, v, s.result.gmm, { target: true });
       if ($("show-source").checked) {
         if ($("show-tube").checked) R.drawTube(ctx, v, s.fit.repro.x, s.fit.repro.cov, "rgba(31,111,235,0.10)");
         R.drawSource(ctx, v, s.fit.repro.x);
@@ -1002,6 +1083,8 @@ export class HandwritingView {
       via: via ? { times: via.times ? [...via.times] : null, source: via.src.map((p) => [...p]), target: via.tgt.map((p) => [...p]) } : null,
       viaScreen: via && v ? via.tgt.map((p) => v.toScreen(p[0], p[1])) : [],
       selected: s.selected,
+      zoom: { ...this.zoom },
+      viaErrors: s.viaErrors ? [...s.viaErrors] : null,
       trajectory: s.traj ? { t: Array.from(s.traj.t), x: Array.from(s.traj.x) } : null,
       trajectoryScreen: s.traj && v ? Array.from({ length: s.traj.x.length / 2 }, (_, i) => v.toScreen(s.traj.x[2 * i], s.traj.x[2 * i + 1])) : [],
       knowledgeRows: s.result && s.result.knowledge ? s.result.knowledge.length : 0,

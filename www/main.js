@@ -2,6 +2,7 @@
 // read-only `window.mktState` that tests (and curious users) can read.
 
 import { initEngine } from "./engine.js";
+import { FIGURES, figureById } from "./figures.js";
 import { HandwritingView } from "./handwriting.js";
 import { decodeState, encodeState, loadLocal, saveLocal } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
@@ -17,6 +18,8 @@ Object.defineProperty(window, "mktState", {
       error: app.error,
       view: app.view,
       loadMs: app.loadMs,
+      figure: app.figure || null,
+      figureReady: app.figureReady || 0,
       engineVersion: app.engine ? app.engine.version : null,
       caps: app.engine ? { ...app.engine.caps } : null,
       handwriting: app.hw ? app.hw.state() : null,
@@ -98,6 +101,42 @@ async function restore(saved) {
 
 const LETTER_RE = /^[A-Z]$/;
 
+/** Sets up one of the paper's experiments (figures.js) and says what its figure shows. */
+async function applyFigure(id) {
+  const f = figureById(id);
+  app.figure = f ? f.id : null;
+  $("hw-figure-info").textContent = f ? f.text : "";
+  if (!f) return;
+  if (f.view === "pp") {
+    selectView("pp", { push: true });
+    await app.ppStarted;
+    const all = $("pp-all");
+    if (!all.checked) {
+      all.checked = true;
+      all.dispatchEvent(new Event("change"));
+    }
+    return;
+  }
+  if (app.view !== "hw") selectView("hw", { push: true });
+  app.hw.setMethod(f.method);
+  $("hw-letter").value = f.letter;
+  if (!(await app.hw.loadLetter(f.letter, { k: f.k, via: f.via }))) return;
+  const start = app.hw.persistState();
+  if (start && start.via) app.hw.setViaPoints({ times: start.via.times, target: f.targets(start.via.target) });
+  app.figureReady = (app.figureReady || 0) + 1;
+}
+
+function wireFigures() {
+  const select = $("hw-figure");
+  for (const f of FIGURES) {
+    const o = document.createElement("option");
+    o.value = f.id;
+    o.textContent = f.label;
+    select.appendChild(o);
+  }
+  select.addEventListener("change", () => applyFigure(select.value));
+}
+
 function startPickPlace() {
   if (!app.pp || app.ppStarted) return app.ppStarted;
   app.ppStarted = app.pp.load($("pp-dataset").value).then(() => app.pp.redraw());
@@ -151,6 +190,7 @@ async function start() {
   app.pp = new PickPlaceView(app.engine, { onState: saveState });
   wireDrop();
   wireExports();
+  wireFigures();
   let resizeFrame = 0;
   window.addEventListener("resize", () => {
     cancelAnimationFrame(resizeFrame);

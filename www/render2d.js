@@ -55,6 +55,31 @@ export function makeView(canvas, bounds, margin = 0.12) {
   };
 }
 
+/**
+ * `view` zoomed by `zoom.z` about the canvas centre and shifted by (zoom.px, zoom.py) CSS
+ * pixels: the user's zoom and pan on top of the fitted view.
+ */
+export function zoomView(canvas, view, zoom) {
+  const cx = canvas.clientWidth / 2, cy = canvas.clientHeight / 2;
+  const { z, px, py } = zoom;
+  return {
+    scale: view.scale * z,
+    toScreen: (x, y) => {
+      const [a, b] = view.toScreen(x, y);
+      return [cx + (a - cx) * z + px, cy + (b - cy) * z + py];
+    },
+    toWorld: (sx, sy) => view.toWorld(cx + (sx - px - cx) / z, cy + (sy - py - cy) / z),
+  };
+}
+
+/** The zoom that scales by `factor` keeping screen point (sx, sy) fixed. */
+export function zoomAbout(canvas, zoom, factor, sx, sy) {
+  const cx = canvas.clientWidth / 2, cy = canvas.clientHeight / 2;
+  const z = Math.min(40, Math.max(0.1, zoom.z * factor));
+  const f = z / zoom.z;
+  return { z, px: sx - cx - (sx - cx - zoom.px) * f, py: sy - cy - (sy - cy - zoom.py) * f };
+}
+
 /** [xmin, ymin, xmax, ymax] of interleaved 2D points in any number of arrays. */
 export function boundsOf(arrays) {
   let b = [Infinity, Infinity, -Infinity, -Infinity];
@@ -144,12 +169,24 @@ function ellipsePath(ctx, view, cx, cy, a, b, c, n) {
  * GMM components' 1σ and 2σ ellipses in (x, y). `gmm.means[k]` is [t, x, y], `gmm.covariances[k]`
  * the 3×3 rows over (t, x, y).
  */
-export function drawEllipses(ctx, view, gmm) {
+/**
+ * The 1σ (filled) and 2σ (dashed) ellipses of each component's spatial block. `target`: the
+ * transferred model's ellipses instead, 1σ only, thick and long-dashed (paper Figs. 12 and 18).
+ */
+export function drawEllipses(ctx, view, gmm, { target = false } = {}) {
   ctx.save();
   for (let k = 0; k < gmm.means.length; k++) {
     const m = gmm.means[k], S = gmm.covariances[k];
     const col = componentColour(k);
     ctx.strokeStyle = col;
+    if (target) {
+      ctx.lineWidth = 2.2;
+      ctx.setLineDash([7, 4]);
+      ellipsePath(ctx, view, m[1], m[2], S[1][1], S[1][2], S[2][2], 1);
+      ctx.stroke();
+      ctx.setLineDash([]);
+      continue;
+    }
     ctx.fillStyle = col + "1c";
     ctx.lineWidth = 1.4;
     ellipsePath(ctx, view, m[1], m[2], S[1][1], S[1][2], S[2][2], 1);
@@ -235,11 +272,18 @@ export function drawStartArrow(ctx, view, x, colour) {
 }
 
 /** Real via-points: filled discs; the selected one ringed; one in error drawn with a cross. */
+/** The target via-points, numbered from 1 (the numbers of the via-point table). */
 export function drawVia(ctx, view, points, { selected = -1, hover = -1, errorIndex = -1, colour = "#d62d20" } = {}) {
   ctx.save();
   for (let i = 0; i < points.length; i++) {
     const [px, py] = view.toScreen(points[i][0], points[i][1]);
     const r = i === hover || i === selected ? 8 : 6.5;
+    ctx.font = "bold 12px system-ui, sans-serif";
+    ctx.lineWidth = 3;
+    ctx.strokeStyle = "#fff";
+    ctx.strokeText(String(i + 1), px + r + 3, py - r);
+    ctx.fillStyle = "#7a1a12";
+    ctx.fillText(String(i + 1), px + r + 3, py - r);
     ctx.beginPath();
     ctx.arc(px, py, r, 0, 2 * Math.PI);
     ctx.fillStyle = i === errorIndex ? "#b42318" : colour;

@@ -227,6 +227,23 @@ test("keyboard: Tab selects via-points, arrows move them, Delete, Ctrl+Z / Ctrl+
 test("contrast and names: axe-core finds no WCAG 2 A/AA violation (hovered tab, disabled buttons, both views)", async () => {
   await chooseLetter(page, "W");
   assert.equal(await page.isDisabled("#hw-redo"), true, "a disabled button is on the page");
+  // axe-core skips disabled controls; their text is checked here with the same WCAG formula.
+  const disabled = await page.evaluate(() => {
+    const lum = (css) => {
+      const [r, g, b] = css.match(/[\d.]+/g).slice(0, 3).map((v) => {
+        const c = Number(v) / 255;
+        return c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4;
+      });
+      return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+    };
+    return [...document.querySelectorAll("button:disabled")].filter((b) => b.offsetParent !== null).map((b) => {
+      const st = getComputedStyle(b);
+      const [l1, l2] = [lum(st.color), lum(st.backgroundColor)].sort((a, b2) => b2 - a);
+      return { id: b.id || b.textContent, ratio: (l1 + 0.05) / (l2 + 0.05) };
+    });
+  });
+  assert.ok(disabled.length >= 1);
+  for (const d of disabled) assert.ok(d.ratio >= 4.5, `disabled ${d.id}: contrast ${d.ratio.toFixed(2)}:1`);
   await page.hover("#tab-pp");
   let v = await axeViolations(page);
   assert.deepEqual(v, [], JSON.stringify(v, null, 1));
