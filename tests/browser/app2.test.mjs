@@ -310,6 +310,111 @@ test("small things: nice axis ticks are drawn, no −0.00 in the tables, one dra
   await chooseLetter(page, "W");
 });
 
+/** A digest of a canvas's pixels (changes when anything drawn changes). */
+const canvasDigest = (id) => page.evaluate((i) => {
+  const src = document.getElementById(i);
+  const c = document.createElement("canvas");
+  c.width = src.width;
+  c.height = src.height;
+  const ctx = c.getContext("2d", { willReadFrequently: true });
+  ctx.drawImage(src, 0, 0);
+  const d = ctx.getImageData(0, 0, c.width, c.height).data;
+  let h = 0;
+  for (let k = 0; k < d.length; k += 7) h = (Math.imul(h, 31) + d[k]) | 0;
+  return h;
+}, id);
+
+test("the paper-figures menu sets up each experiment in one click and says what it shows", async (t) => {
+  const figures = await page.evaluate(() => [...document.querySelectorAll("#hw-figure option")].filter((o) => o.value).map((o) => o.value));
+  assert.ok(figures.length >= 7, `${figures.length} figures`);
+  for (const id of figures) {
+    const n = (await state(page)).figureReady;
+    await page.selectOption("#hw-figure", id);
+    const info = await page.textContent("#hw-figure-info");
+    assert.match(info, /Fig/, `${id}: a line says what the figure shows`);
+    if (id.startsWith("fig19")) {
+      await page.waitForFunction(() => window.mktState.view === "pp" && window.mktState.pickPlace.allPairs > 0, null, { timeout: 30_000 });
+      t.diagnostic(`${id}: ${(await state(page)).pickPlace.allPairs} pick → place pairs shown`);
+      await page.click("#tab-hw");
+      continue;
+    }
+    await page.waitForFunction((m) => window.mktState.figureReady > m, n);
+    const s = await hw();
+    assert.equal(s.method, "mkt", `${id}: the paper's method`);
+    const moved = s.via.target.some((p, i) => Math.hypot(p[0] - s.via.source[i][0], p[1] - s.via.source[i][1]) > 1e-6);
+    assert.ok(moved, `${id}: the target task differs from the source`);
+    if (s.viaError) t.diagnostic(`${id}: ${s.viaError.split("\n")[0]}`);
+    else {
+      const diag = diagonal(s.trajectory.x);
+      for (const [i, e] of s.viaErrors.entries()) assert.ok(e < 0.05 * diag, `${id}: via-point ${i + 1} reached (${e.toFixed(3)})`);
+    }
+    t.diagnostic(`${id}: letter ${s.source}, K = ${s.k}, ${s.via.target.length} via-points, ${s.viaError ? "refused" : "reached"}`);
+  }
+  await page.selectOption("#hw-figure", "");
+  await chooseLetter(page, "W");
+});
+
+test("zoom, pan and fit to view; a via-point dragged off the canvas stays on it", async () => {
+  await chooseLetter(page, "W");
+  const box = await canvasBox();
+  const s0 = await hw();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel(0, -400);
+  await page.waitForFunction(() => window.mktState.handwriting.zoom.z > 1.2);
+  const s1 = await hw();
+  const spread = (s) => Math.hypot(s.viaScreen[0][0] - s.viaScreen[4][0], s.viaScreen[0][1] - s.viaScreen[4][1]);
+  assert.ok(spread(s1) > 1.2 * spread(s0), "zooming in spreads the via-points on screen");
+  // Pan: drag an empty corner of the canvas.
+  await page.click("#hw-fit-view");
+  const s2 = await hw();
+  await page.mouse.move(box.x + 12, box.y + box.height - 12);
+  await page.mouse.down();
+  for (let k = 1; k <= 5; k++) await page.mouse.move(box.x + 12 + 10 * k, box.y + box.height - 12 - 6 * k);
+  await page.mouse.up();
+  const s3 = await hw();
+  assert.ok(Math.abs(s3.viaScreen[0][0] - s2.viaScreen[0][0] - 50) < 1 && Math.abs(s3.viaScreen[0][1] - s2.viaScreen[0][1] + 30) < 1, "panning moves everything with the pointer");
+  assert.deepEqual(s3.via.target, s2.via.target, "panning moves no via-point");
+  // Drag via-point 5 far past the right edge: it stops at the edge.
+  await page.click("#hw-fit-view");
+  await dragVia(4, box.width + 400, 0, { steps: 12 });
+  const s4 = await hw();
+  const [vx, vy] = s4.viaScreen[4];
+  assert.ok(vx >= 0 && vx <= box.width && vy >= 0 && vy <= box.height, `the via-point is still on the canvas (${vx.toFixed(0)}, ${vy.toFixed(0)})`);
+  await page.click("#hw-fit-view");
+  const s5 = await hw();
+  for (const [x, y] of s5.viaScreen) assert.ok(x >= 0 && x <= box.width && y >= 0 && y <= box.height, "fit to view shows every via-point");
+  await page.click("#hw-reset");
+  await page.click("#hw-fit-view");
+});
+
+test("the target GMM's ellipses, numbered via-points with their own errors, explained headers", async () => {
+  await chooseLetter(page, "W");
+  await dragVia(2, 20, 40);
+  const s = await hw();
+  const rows = await page.evaluate(() => [...document.querySelectorAll("#hw-via tbody tr")].map((r) => [...r.cells].map((c) => c.textContent)));
+  assert.equal(rows.length, s.via.target.length, "one row per via-point");
+  rows.forEach((r, i) => assert.equal(r[0], String(i + 1), "numbered from 1, as on the canvas"));
+  assert.equal(s.viaErrors.length, s.via.target.length);
+  const diag = diagonal(s.trajectory.x);
+  s.viaErrors.forEach((e, i) => {
+    assert.ok(Number.isFinite(e) && e >= 0 && e < 0.05 * diag, `via-point ${i + 1}: error ${e}`);
+    assert.ok(Math.abs(e - nearestSampleDistance(s.trajectory.x, s.via.target[i])) < 0.05 * diag, "its error is its distance to the curve");
+  });
+  const before_ = await canvasDigest("hw-canvas");
+  await page.uncheck("#show-target-ellipses");
+  const without = await canvasDigest("hw-canvas");
+  await page.check("#show-target-ellipses");
+  assert.notEqual(before_, without, "the target GMM's ellipses are drawn");
+  assert.equal(await canvasDigest("hw-canvas"), before_);
+  const titles = await page.evaluate(() => [...document.querySelectorAll("#hw-knowledge thead abbr")].map((a) => a.title).join("\n"));
+  for (const want of [/Case 1/, /Case 2/, /η/, /λ\^f/, /λ\^b/, /A_k/]) assert.match(titles, want);
+  await page.click("#hw-explain summary");
+  assert.equal(await page.evaluate(() => document.getElementById("hw-explain").open), true);
+  assert.match(await page.textContent("#hw-explain"), /Case 1.*Case 2/s);
+  await page.click("#hw-explain summary");
+  await page.click("#hw-reset");
+});
+
 test("a via-point can be added at 20 random places on the red line, for 5 letters and K = 4, 8, 12", async (t) => {
   // Needs exact via-points allowed anywhere (the core's `exact` transfer, default method `auto`).
   const random = seeded(14);
