@@ -43,9 +43,11 @@ const METRIC_HEADS = [
 ];
 
 export class HandwritingView {
-  constructor(engine, { onState } = {}) {
+  constructor(engine, { onState, onThreeD } = {}) {
     this.engine = engine;
     this.onState = onState || (() => {});
+    // Where a 3D file goes (the pick-and-place view); it resolves to whether it was opened there.
+    this.onThreeD = onThreeD || null;
     this.canvas = $("hw-canvas");
     this.history = new History();
     this.s = {
@@ -332,7 +334,11 @@ export class HandwritingView {
     if (demos.dim !== 2) {
       const dim = demos.dim;
       demos.free?.();
-      showError("err-demos", `${name}: the handwriting view needs 2D demonstrations (x, y); this file has ${dim} spatial axes. Open 3D demos in the pick-and-place view.`);
+      if (dim === 3 && this.onThreeD && (await this.onThreeD(name, bytes))) {
+        clearError("err-demos");
+        return false;
+      }
+      showError("err-demos", `${name}: the handwriting view needs 2D demonstrations (x, y); this file has ${dim} spatial axes.${dim === 3 ? " Open it with “Open 3D demos…” in the pick-and-place view." : ""}`);
       this.publish();
       return false;
     }

@@ -101,6 +101,15 @@ async function restore(saved) {
 
 const LETTER_RE = /^[A-Z]$/;
 
+/** A 3D file opened or dropped in the handwriting view: opened in the pick-and-place view. */
+async function openThreeD(name, bytes) {
+  selectView("pp", { push: true });
+  await app.ppStarted;
+  const ok = await app.pp.openUserBytes(name, bytes);
+  if (ok) setStatus(`${name}: 3D demonstrations, opened in the pick-and-place view`);
+  return ok;
+}
+
 /** Sets up one of the paper's experiments (figures.js) and says what its figure shows. */
 async function applyFigure(id) {
   const f = figureById(id);
@@ -162,8 +171,9 @@ function wireDrop() {
     overlay.hidden = true;
     const file = e.dataTransfer && e.dataTransfer.files[0];
     if (!file) return;
-    if (app.view !== "hw") selectView("hw");
-    await app.hw.loadFile(file);
+    // Into the view on screen: the handwriting view hands 3D files on to pick and place.
+    if (app.view === "pp") await app.pp.loadFile(file);
+    else await app.hw.loadFile(file);
   });
 }
 
@@ -186,7 +196,7 @@ async function start() {
     showError("err-canvas", app.error);
     return;
   }
-  app.hw = new HandwritingView(app.engine, { onState: saveState });
+  app.hw = new HandwritingView(app.engine, { onState: saveState, onThreeD: openThreeD });
   app.pp = new PickPlaceView(app.engine, { onState: saveState });
   wireDrop();
   wireExports();

@@ -1,7 +1,7 @@
 // The pick-and-place view: a 3D demonstration mapped into the UR5 workspace, transferred to each
 // pick→place pair, and run as a UR5 joint path (IK, limits and speeds checked in WASM).
 
-import { OrbitCamera, drawScene, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
+import { OrbitCamera, drawScene, OBJECT_DROP, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
 import { fitCanvas } from "./render2d.js";
 import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, warningsList } from "./ui.js";
 
@@ -74,6 +74,21 @@ export class PickPlaceView {
       this.redraw();
     });
     $("pp-play").addEventListener("click", () => this.setPlaying(!s.playing));
+    $("pp-open").addEventListener("click", () => $("pp-file").click());
+    $("pp-file").addEventListener("change", async (e) => {
+      const f = e.target.files[0];
+      e.target.value = "";
+      if (f) await this.loadFile(f);
+    });
+    for (const id of ["pp-branch", "pp-timing", "pp-timing-value", "pp-dwell", "pp-tool"]) {
+      $(id).addEventListener("change", () => {
+        if (id === "pp-timing") $("pp-timing-value").value = $("pp-timing").value === "duration" ? "4" : "0.15";
+        this.updatePath();
+        this.redraw();
+      });
+    }
+    $("pp-up").addEventListener("click", () => this.raiseActive(0.01));
+    $("pp-down").addEventListener("click", () => this.raiseActive(-0.01));
     $("pp-scrub").addEventListener("input", (e) => {
       this.setPlaying(false);
       if (s.path) this.seek((Number(e.target.value) / 1000) * this.duration());
@@ -91,20 +106,64 @@ export class PickPlaceView {
   }
 
   // ------------------------------------------------------------------ loading
+  /** A built-in demonstration set (data/pick-place/NAME.json). */
   async load(name) {
+    let bytes;
+    try {
+      const res = await fetch(`/data/pick-place/${name}.json`);
+      if (!res.ok) throw new Error(`/data/pick-place/${name}.json: HTTP ${res.status}`);
+      bytes = new Uint8Array(await res.arrayBuffer());
+    } catch (e) {
+      showError("err-pp-task", `${name}: ${messageOf(e)}`);
+      $("pp-dataset").value = this.s.dataset;
+      this.publish();
+      return false;
+    }
+    return this.loadBytes(name, `${name}.json`, bytes);
+  }
+
+  /** A user's 3D demonstrations (JSON, CSV, .mat: any format the importer reads). */
+  async loadFile(file) {
+    return this.openUserBytes(file.name, new Uint8Array(await file.arrayBuffer()));
+  }
+
+  /** A user's file by name and bytes (opened here, or handed over by the handwriting view). */
+  async openUserBytes(fileName, bytes) {
+    const file = { name: fileName };
+    const ok = await this.loadBytes(file.name, file.name, bytes);
+    if (ok) {
+      const select = $("pp-dataset");
+      let o = [...select.options].find((x) => x.dataset.file);
+      if (!o) {
+        o = document.createElement("option");
+        o.dataset.file = "1";
+        select.appendChild(o);
+      }
+      o.value = file.name;
+      o.textContent = `${file.name} (${this.s.demos.demos.length} demos)`;
+      select.value = file.name;
+    }
+    return ok;
+  }
+
+  /** Imports `bytes` (file `fileName`), maps them into the workspace and fits them; on error the previous task stays. */
+  async loadBytes(name, fileName, bytes) {
     const s = this.s;
     clearError("err-pp-task");
     let demos, fit;
     try {
-      const res = await fetch(`/data/pick-place/${name}.json`);
-      if (!res.ok) throw new Error(`/data/pick-place/${name}.json: HTTP ${res.status}`);
-      const raw = this.engine.importDemos(`${name}.json`, new Uint8Array(await res.arrayBuffer()));
+      const raw = this.engine.importDemos(fileName, bytes);
+      if (raw.dim !== 3) {
+        const dim = raw.dim;
+        raw.free?.();
+        throw new Error(`${fileName} has ${dim} spatial axes; pick and place needs 3D demonstrations (x, y, z). Open 2D demos in the handwriting view.`);
+      }
       demos = this.engine.fitToWorkspace(raw);
       raw.free?.();
       fit = this.engine.fit(demos, { k: PP_K, dtw: false, samples: SAMPLES });
     } catch (e) {
       demos?.free?.();
-      showError("err-pp-task", `${name}: ${messageOf(e)}`);
+      showError("err-pp-task", `${fileName}: ${messageOf(e)}`);
       $("pp-dataset").value = s.dataset;
       this.publish();
       return false;
@@ -207,7 +266,8 @@ export class PickPlaceView {
     s.path = null;
     try {
       const ends = s.session ? { pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] } : {};
-      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tcp: [0, 0, TOOL_LENGTH], ...ends });
+      s.lastPathOptions = this.pathOptions();
+      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { ...s.lastPathOptions, ...ends });
       if (s.session) clearError("err-pp-task");
     } catch (e) {
       showError("err-pp-task", `Joint path: ${messageOf(e)}`);
@@ -321,6 +381,8 @@ export class PickPlaceView {
     if (h) {
       const list = h.kind === "pick" ? this.s.picks : this.s.places;
       this.s.drag = { ...h, vertical: e.shiftKey, start: [...list[h.index]] };
+      this.s.active = { ...h };
+      $("pp-active").textContent = `${h.kind === "pick" ? "P" : "L"}${h.index + 1}`;
       if (h.kind === "pick") this.s.pair[0] = h.index;
       else this.s.pair[1] = h.index;
       $("pp-pick").value = String(this.s.pair[0]);
@@ -479,9 +541,9 @@ export class PickPlaceView {
     if (s.traj) trajectories.push({ x: s.traj, colour: "#d62d20", width: 3 });
     let arm = null, carry = null, objectAt = null, warnAt = [];
     if (s.frames) {
-      arm = { frames: s.frames, tool: TOOL_LENGTH, gripperOpen: !this.carrying() };
+      arm = { frames: s.frames, tool: s.toolLength ?? TOOL_LENGTH, gripperOpen: !this.carrying() };
       const f = s.frames, o = 96;
-      const tip = [f[o + 3] + f[o + 2] * TOOL_LENGTH, f[o + 7] + f[o + 6] * TOOL_LENGTH, f[o + 11] + f[o + 10] * TOOL_LENGTH];
+      const tip = [f[o + 3] + f[o + 2] * (s.toolLength ?? TOOL_LENGTH), f[o + 7] + f[o + 6] * (s.toolLength ?? TOOL_LENGTH), f[o + 11] + f[o + 10] * (s.toolLength ?? TOOL_LENGTH)];
       if (this.carrying()) carry = [tip[0], tip[1], tip[2] - 0.03];
       else if (s.path) {
         const done = s.time >= this.releaseTime();
@@ -489,7 +551,7 @@ export class PickPlaceView {
         objectAt = [p[0], p[1], p[2] - 0.03];
       }
     }
-    drawScene(ctx, this.cam, { table: TABLE, picks: s.picks, places: s.places, pair: s.pair, trajectories, arm, carry, objectAt, hover: s.hover, warnAt });
+    drawScene(ctx, this.cam, { table: TABLE, picks: s.picks, places: s.places, pair: s.pair, trajectories, arm, carry, objectAt, hover: s.hover, warnAt, stands: this.stands() });
     this.publish();
   }
 
@@ -519,6 +581,11 @@ export class PickPlaceView {
       picks: s.picks.map((p) => [...p]),
       places: s.places.map((p) => [...p]),
       pair: [...s.pair],
+      stands: this.stands(),
+      demoCount: s.demos ? s.demos.demos.length : 0,
+      active: s.active ? { ...s.active } : null,
+      info: $("pp-info").textContent,
+      pathOptions: s.lastPathOptions || null,
       showAll: s.all,
       allPairs: s.allTraj.length,
       trajectory: s.traj ? Array.from(s.traj) : null,
@@ -539,6 +606,53 @@ export class PickPlaceView {
 
   publish() {
     this.onState();
+  }
+
+  /**
+   * The joint-path options from the controls, named as the package's `PathOptions`
+   * (src/kinematics/options.rs): robot, IK branch, speed or duration, gripper dwell and length.
+   * A control that does not hold a valid number is named in the path error box and left out.
+   */
+  pathOptions() {
+    const opts = { robot: this.s.robot, tcp: [0, 0, TOOL_LENGTH] };
+    const bad = [];
+    const num = (id, what, { min = 0, positive = false } = {}) => {
+      const el = $(id);
+      const v = Number(el.value);
+      const ok = el.value.trim() !== "" && Number.isFinite(v) && (positive ? v > min : v >= min);
+      el.classList.toggle("bad", !ok);
+      if (!ok) bad.push(`${what}: "${el.value}" is not ${positive ? "a number above" : "a number of at least"} ${min}`);
+      return ok ? v : null;
+    };
+    const branch = $("pp-branch").value;
+    opts.branch = branch === "auto" ? "auto" : Number(branch);
+    const timing = $("pp-timing").value;
+    const t = num("pp-timing-value", timing === "duration" ? "Duration (s)" : "Speed (m/s)", { positive: true });
+    if (t !== null) opts[timing] = t;
+    const dwell = num("pp-dwell", "Gripper wait (s)");
+    if (dwell !== null) opts.dwell = dwell;
+    const tool = num("pp-tool", "Gripper length (m)");
+    if (tool !== null) opts.tcp = [0, 0, tool];
+    this.s.toolLength = opts.tcp[2];
+    if (bad.length) showError("err-pp-path", `${bad.join("\n")}; the default is used until then.`);
+    else clearError("err-pp-path");
+    return opts;
+  }
+
+  /** Moves the active marker (the last one touched) up or down by `dz` metres (not below the table). */
+  raiseActive(dz) {
+    const s = this.s;
+    const a = s.active || { kind: "place", index: s.pair[1] };
+    const list = a.kind === "pick" ? s.picks : s.places;
+    if (!list[a.index]) return;
+    list[a.index] = [list[a.index][0], list[a.index][1], round3(Math.max(0, list[a.index][2] + dz))];
+    this.afterLocationChange();
+    this.redraw();
+  }
+
+  /** The table tops the objects stand on: under every pick and place location, at its height. */
+  stands() {
+    return [...this.s.picks, ...this.s.places].map((p) => ({ x: p[0], y: p[1], z: Math.max(0, p[2] - OBJECT_DROP) }));
   }
 
   /** The info line: the demos, the selected robot (its name as in the robot list), K. */

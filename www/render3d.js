@@ -98,12 +98,18 @@ function frameAt(frames, i) {
 /**
  * Draws the whole scene. `scene`: {table: {x0,x1,y0,y1}, picks: [[x,y,z]], places: [[x,y,z]],
  * pair: [i, j], trajectories: [{x: Float64Array n×3, colour, width, alpha}], arm: {frames, tool}
- * or null, carry: [x,y,z] or null, hover: {kind, index} or null, warnAt: [x,y,z][]}.
+ * or null, carry: [x,y,z] or null, hover: {kind, index} or null, warnAt: [x,y,z][],
+ * stands: [{x, y, z}] (the table tops under the objects)}.
  */
+/** From a pick or place marker (the grasp point) down to the surface the object stands on (m). */
+export const OBJECT_DROP = 0.055;
+
 export function drawScene(ctx, cam, scene) {
   const { w, h } = cam;
   ctx.clearRect(0, 0, w, h);
   drawTable(ctx, cam, scene.table);
+  // The small tables the objects stand on (at each pick and place height), under the rest.
+  for (const st of scene.stands || []) drawStand(ctx, cam, st);
   // Shadows and trajectories lie under everything else.
   for (const tr of scene.trajectories) drawPath(ctx, cam, tr);
   const items = [];
@@ -112,7 +118,7 @@ export function drawScene(ctx, cam, scene) {
     items.push({
       z,
       draw: () => {
-        const [sx, sy] = cam.project([p[0], p[1], 0]);
+        const [sx, sy] = cam.project([p[0], p[1], Math.max(0, p[2] - OBJECT_DROP)]);
         ctx.save();
         ctx.strokeStyle = "rgba(40,50,60,.35)";
         ctx.setLineDash([3, 3]);
@@ -159,6 +165,37 @@ export function drawScene(ctx, cam, scene) {
   }
   items.sort((a, b) => b.z - a.z);
   for (const it of items) it.draw();
+}
+
+/** A square table top of side `size` at height `z` centred on (x, y), with four legs to the floor. */
+function drawStand(ctx, cam, { x, y, z, size = 0.14 }) {
+  if (z < 0.005) return;
+  const h = size / 2;
+  const corners = [[x - h, y - h], [x + h, y - h], [x + h, y + h], [x - h, y + h]];
+  ctx.save();
+  ctx.strokeStyle = "#8a7453";
+  ctx.lineWidth = 2;
+  ctx.beginPath();
+  for (const [cx, cy] of corners) {
+    const [ax, ay] = cam.project([cx * 0.85 + x * 0.15, cy * 0.85 + y * 0.15, z]);
+    const [bx, by] = cam.project([cx * 0.85 + x * 0.15, cy * 0.85 + y * 0.15, 0]);
+    ctx.moveTo(ax, ay);
+    ctx.lineTo(bx, by);
+  }
+  ctx.stroke();
+  ctx.fillStyle = "rgba(201,180,143,.92)";
+  ctx.strokeStyle = "#8a7453";
+  ctx.lineWidth = 1;
+  ctx.beginPath();
+  corners.forEach(([cx, cy], i) => {
+    const [px, py] = cam.project([cx, cy, z]);
+    if (i) ctx.lineTo(px, py);
+    else ctx.moveTo(px, py);
+  });
+  ctx.closePath();
+  ctx.fill();
+  ctx.stroke();
+  ctx.restore();
 }
 
 function ring(ctx, px, py, r, colour) {

@@ -415,6 +415,85 @@ test("the target GMM's ellipses, numbered via-points with their own errors, expl
   await page.click("#hw-reset");
 });
 
+test("pick and place: the info line names the robot, tables stand under the locations, path controls, up/down buttons", async () => {
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  const pp = async () => (await state(page)).pickPlace;
+  await page.selectOption("#pp-robot", "ur5e");
+  let s = await pp();
+  assert.equal(s.robot, "ur5e");
+  assert.match(s.info, /UR5e/, `the info line names the UR5e: ${s.info}`);
+  await page.selectOption("#pp-robot", "ur5");
+  assert.match((await pp()).info, /UR5 \(CB3\)/);
+  // A table top under every pick and place location, at the height the object stands on.
+  s = await pp();
+  const spots = [...s.picks, ...s.places];
+  assert.equal(s.stands.length, spots.length);
+  s.stands.forEach((st, i) => {
+    assert.deepEqual([st.x, st.y], spots[i].slice(0, 2), "under the location");
+    assert.ok(st.z < spots[i][2] && spots[i][2] - st.z < 0.1, `just below it (${st.z} under ${spots[i][2]})`);
+  });
+  // Path controls are passed to the joint path (PathOptions names).
+  const d0 = s.duration;
+  await page.selectOption("#pp-timing", "duration");
+  await page.fill("#pp-timing-value", "9");
+  await page.dispatchEvent("#pp-timing-value", "change");
+  s = await pp();
+  assert.equal(s.pathOptions.duration, 9);
+  assert.ok(Math.abs(s.duration - d0) > 0.1 && s.duration >= 9, `a 9 s trajectory part changes the path's duration (${d0.toFixed(2)} → ${s.duration.toFixed(2)} s)`);
+  await page.fill("#pp-dwell", "1.5");
+  await page.dispatchEvent("#pp-dwell", "change");
+  await page.fill("#pp-tool", "0.2");
+  await page.dispatchEvent("#pp-tool", "change");
+  s = await pp();
+  assert.equal(s.pathOptions.dwell, 1.5);
+  assert.deepEqual(s.pathOptions.tcp, [0, 0, 0.2]);
+  await page.selectOption("#pp-branch", "auto");
+  assert.equal((await pp()).pathOptions.branch, "auto");
+  await page.fill("#pp-dwell", "-1");
+  await page.dispatchEvent("#pp-dwell", "change");
+  assert.match(await visibleError("err-pp-path"), /Gripper wait/, "a bad value is named");
+  await page.fill("#pp-dwell", "0.5");
+  await page.dispatchEvent("#pp-dwell", "change");
+  assert.equal(await visibleError("err-pp-path"), null);
+  await page.selectOption("#pp-timing", "speed");
+  await page.fill("#pp-tool", "0.15");
+  await page.dispatchEvent("#pp-tool", "change");
+  // Up/down without Shift: the buttons move the selected place marker by 1 cm.
+  const z0 = (await pp()).places[1][2];
+  await page.click("#pp-up");
+  await page.click("#pp-up");
+  await page.click("#pp-down");
+  const z1 = (await pp()).places[1][2];
+  assert.ok(Math.abs(z1 - z0 - 0.01) < 1e-9, `up, up, down: +1 cm (${z0} → ${z1})`);
+  await page.click("#pp-down");
+  await page.click("#tab-hw");
+});
+
+test("pick and place: a file input for one's own 3D demos; a 3D file opened in the handwriting view goes there", async () => {
+  const box = JSON.parse(await readFile(join(ROOT, "data", "pick-place", "3D-pick-box.json"), "utf8"));
+  const doc = { ...box, name: "my-boxes", demos: box.demos.slice(0, 3) };
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  await page.setInputFiles("#pp-file", { name: "my-boxes.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "my-boxes.json");
+  let s = (await state(page)).pickPlace;
+  assert.equal(s.demoCount, 3);
+  assert.ok(s.pathSamples > 0 || (await visibleError("err-pp-task")), "a joint path, or the planner's reason in words");
+  if (!s.pathSamples) console.log(`# my-boxes.json (3 of the 4 box demos): ${await visibleError("err-pp-task")}`);
+  await page.click("#tab-hw");
+  const doc2 = { ...doc, name: "mine-2", demos: box.demos.slice(1, 3) };
+  await page.setInputFiles("#hw-file", { name: "mine-2.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc2)) });
+  await page.waitForFunction(() => window.mktState.view === "pp" && window.mktState.pickPlace.dataset === "mine-2.json", null, { timeout: 30_000 });
+  s = (await state(page)).pickPlace;
+  assert.equal(s.demoCount, 2);
+  assert.equal((await hw()).source, "letter W", "the handwriting view keeps its letter");
+  await page.selectOption("#pp-dataset", "3D-pick-box");
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "3D-pick-box");
+  await page.click("#tab-hw");
+  assert.deepEqual(problems, []);
+});
+
 test("a via-point can be added at 20 random places on the red line, for 5 letters and K = 4, 8, 12", async (t) => {
   // Needs exact via-points allowed anywhere (the core's `exact` transfer, default method `auto`).
   const random = seeded(14);
