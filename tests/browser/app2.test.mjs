@@ -283,13 +283,37 @@ test("on a phone: touch targets of at least 44 px, a finger picks a via-point, n
   }
 });
 
-test("small things: nice axis ticks are drawn, no −0.00 in the tables, one drawn stroke with K = auto warns", async () => {
+test("small things: µs timings, nice axis ticks, no −0.00, drawing clears the letter, one drawn stroke with K = auto warns", async () => {
   await chooseLetter(page, "W");
   const tables = await page.evaluate(() => document.getElementById("hw-knowledge").textContent + document.getElementById("hw-metrics").textContent);
   assert.doesNotMatch(tables, /[-−]0\.0+(?!\d*[1-9])/, "no negative zero");
   const ms = await page.evaluate(() => [...document.querySelectorAll("#hw-metrics tbody tr")].map((r) => r.lastElementChild.textContent));
   assert.ok(ms.length >= 1 && ms.every((x) => /^\d+$/.test(x)), `µs column: ${ms}`);
   assert.ok(new Set(ms).size > 1 || Number(ms[0]) > 0, `timings are measured in µs: ${ms}`);
+  // Axis ticks at round steps (1, 2 or 5 × 10^n) inside the range; the BIC axis in whole K.
+  const ticks = await page.evaluate(async () => {
+    const ui = await import("/ui.js");
+    return { bic: ui.niceTicks(2, 15, 4, { integer: true }), beta: ui.niceTicks(0, 1.02, 3), small: ui.niceTicks(-0.013, 0.021, 4), zero: [ui.fmt(-0.002, 2), ui.fmt(-0.004, 2), ui.fmt(-0.006, 2)] };
+  });
+  for (const [name, lo, hi, tk] of [["bic", 2, 15, ticks.bic], ["beta", 0, 1.02, ticks.beta], ["small", -0.013, 0.021, ticks.small]]) {
+    assert.ok(tk.length >= 2 && tk.length <= 9, `${name}: ${tk}`);
+    const step = tk[1] - tk[0];
+    const mant = step / 10 ** Math.floor(Math.log10(step) + 1e-9);
+    assert.ok([1, 2, 5].some((m) => Math.abs(mant - m) < 1e-6), `${name}: step ${step} is 1, 2 or 5 × 10^n`);
+    for (const v of tk) {
+      assert.ok(v >= lo - 1e-12 && v <= hi + 1e-12, `${name}: ${v} inside [${lo}, ${hi}]`);
+      assert.ok(Math.abs(v / step - Math.round(v / step)) < 1e-6, `${name}: ${v} is a multiple of the step`);
+    }
+  }
+  assert.ok(ticks.bic.every(Number.isInteger), "whole K on the BIC axis");
+  assert.deepEqual(ticks.beta, [0, 0.5, 1], "β axis: 0, 0.5, 1");
+  assert.deepEqual(ticks.zero, ["0.00", "0.00", "-0.01"], "a value that rounds to zero has no sign");
+  // Drawing hides the current letter: only the grid is left (few colours) until ink is drawn.
+  const full = await canvasColours("hw-canvas");
+  await page.click("#hw-draw");
+  const drawingColours = await canvasColours("hw-canvas");
+  assert.ok(drawingColours < full / 3, `the letter is cleared while drawing (${full} → ${drawingColours} colours)`);
+  await page.click("#hw-draw");
   // One stroke, K = auto.
   await page.selectOption("#hw-k", "auto");
   await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
@@ -309,6 +333,20 @@ test("small things: nice axis ticks are drawn, no −0.00 in the tables, one dra
   await chooseK(page, 4);
   await chooseLetter(page, "W");
 });
+
+/** The number of distinct colours on a canvas. */
+const canvasColours = (id) => page.evaluate((i) => {
+  const src = document.getElementById(i);
+  const c = document.createElement("canvas");
+  c.width = src.width;
+  c.height = src.height;
+  const ctx = c.getContext("2d", { willReadFrequently: true });
+  ctx.drawImage(src, 0, 0);
+  const d = ctx.getImageData(0, 0, c.width, c.height).data;
+  const seen = new Set();
+  for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
+  return seen.size;
+}, id);
 
 /** A digest of a canvas's pixels (changes when anything drawn changes). */
 const canvasDigest = (id) => page.evaluate((i) => {
