@@ -15,9 +15,24 @@ const scaledAbout = (points, [ox, oy], sx, sy = sx) => points.map(([x, y]) => [o
 
 /**
  * Each figure: `view` ("hw" or "pp"), for "hw" the letter, K, method and via-point style
- * (junctions: paper Case 1; ends: Case 2), and `targets(src)` → the target via-points.
+ * (junctions: paper Case 1; ends: Case 2), optionally `keep(n)` → the indices of the default
+ * via-points to keep, and `targets(src)` → the target via-points.
  */
 export const FIGURES = [
+  {
+    id: "fig3-v",
+    label: "Fig. 3 · V, Case 1",
+    text: "Fig. 3, Case 1: V with K = 2 and a via-point at each corner: exactly one component between two via-points. Here the bottom corner is moved right.",
+    view: "hw", letter: "V", k: 2, method: "mkt", via: "junctions",
+    targets: (src) => { const b = box(src); return src.map(([x, y], i) => (i === 1 ? [x + 0.25 * b.w, y] : [x, y])); },
+  },
+  {
+    id: "fig3-d",
+    label: "Fig. 3 · D, Cases 1 and 2 mixed",
+    text: "Fig. 3, mixed: D with K = 4 and via-points at its start, its first junction and its end: the first segment holds one component (Case 1), the second three (Case 2, pseudo via-points ◇). Here the D is made 30 % wider.",
+    view: "hw", letter: "D", k: 4, method: "mkt", via: "junctions", keep: (n) => [0, 1, n - 1],
+    targets: (src) => { const b = box(src); return scaledAbout(src, [src[0][0], b.cy], 1.3, 1); },
+  },
   {
     id: "fig12-1",
     label: "Fig. 12 · W, target 1 (wider)",

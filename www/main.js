@@ -131,7 +131,11 @@ async function applyFigure(id) {
   $("hw-letter").value = f.letter;
   if (!(await app.hw.loadLetter(f.letter, { k: f.k, via: f.via }))) return;
   const start = app.hw.persistState();
-  if (start && start.via) app.hw.setViaPoints({ times: start.via.times, target: f.targets(start.via.target) });
+  if (start && start.via) {
+    const keep = f.keep ? f.keep(start.via.times.length) : start.via.times.map((_, i) => i);
+    const times = keep.map((i) => start.via.times[i]);
+    app.hw.setViaPoints({ times, target: f.targets(keep.map((i) => start.via.target[i])) });
+  }
   app.figureReady = (app.figureReady || 0) + 1;
 }
 

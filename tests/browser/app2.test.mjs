@@ -364,7 +364,7 @@ const canvasDigest = (id) => page.evaluate((i) => {
 
 test("the paper-figures menu sets up each experiment in one click and says what it shows", async (t) => {
   const figures = await page.evaluate(() => [...document.querySelectorAll("#hw-figure option")].filter((o) => o.value).map((o) => o.value));
-  assert.ok(figures.length >= 7, `${figures.length} figures`);
+  assert.ok(figures.length >= 9, `${figures.length} figures`);
   for (const id of figures) {
     const n = (await state(page)).figureReady;
     await page.selectOption("#hw-figure", id);
