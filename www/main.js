@@ -39,7 +39,7 @@ function selectView(view, { push = false } = {}) {
   for (const sec of document.querySelectorAll("main > .view")) sec.hidden = sec.dataset.view !== view;
   const hash = currentHash();
   if (push && changed) history.pushState(null, "", `#${hash}`);
-  else saveState();
+  else saveStateNow();
   if (view === "pp") startPickPlace();
   else app.hw?.redraw();
   if (view === "pp") app.pp?.redraw();
@@ -53,10 +53,22 @@ function currentHash() {
 }
 
 /**
- * Writes the state to the URL (replacing the entry) and to localStorage, when it changed.
- * Not during a drag (a via-point moves every frame; browsers limit history writes).
+ * Writes the state to the URL and localStorage soon (coalesced: many edits in a burst make one
+ * write, as browsers throttle history writes).
  */
 function saveState() {
+  if (app.saveTimer) return;
+  app.saveTimer = setTimeout(() => {
+    app.saveTimer = 0;
+    saveStateNow();
+  }, 150);
+}
+
+/**
+ * Writes the state to the URL (replacing the entry) and to localStorage, when it changed.
+ * Not during a drag (a via-point moves every frame; the release writes it).
+ */
+function saveStateNow() {
   if (!app.ready || !app.hw) return;
   const hw = app.hw.persistState();
   if (hw && hw.dragging) return;
@@ -74,7 +86,7 @@ function onHashChange() {
 
 /** Copies a link to this state (the URL) to the clipboard; says where it is if that fails. */
 async function copyLink() {
-  saveState();
+  saveStateNow();
   const url = location.href;
   try {
     await navigator.clipboard.writeText(url);
@@ -191,6 +203,7 @@ async function start() {
   for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.addEventListener("click", () => selectView(tab.dataset.view, { push: true }));
   window.addEventListener("hashchange", onHashChange);
   window.addEventListener("popstate", onHashChange);
+  window.addEventListener("pagehide", saveStateNow);
   $("copy-link").addEventListener("click", copyLink);
   try {
     app.engine = await initEngine();
@@ -228,7 +241,7 @@ async function start() {
   if (initial === "pp") await app.ppStarted;
   app.loadMs = performance.now() - t0;
   app.ready = true;
-  saveState();
+  saveStateNow();
   setStatus(`WASM ${app.engine.version} · ready in ${Math.round(app.loadMs)} ms`);
 }
 

@@ -13,6 +13,7 @@ const SAMPLES = 200;
 const PICK_OFFSETS = [[0, 0, 0], [0.08, 0.16, 0], [-0.1, -0.12, 0]];
 const PLACE_OFFSETS = [[0, 0, 0], [0.1, -0.14, 0], [-0.08, 0.12, 0.05]];
 const HIT_PX = 14;
+const HIT_TOUCH_PX = 22; // a 44 px target under a finger
 // Components for the 3D demos: enough for the lift, carry and descent (Case 2 between pick and
 // place); BIC over 2..15 in the browser takes seconds for little gain here.
 const PP_K = 6;
@@ -361,9 +362,9 @@ export class PickPlaceView {
     return [e.clientX - r.left, e.clientY - r.top];
   }
 
-  hit(px, py) {
+  hit(px, py, radius = HIT_PX) {
     const s = this.s;
-    let best = null, bd = HIT_PX;
+    let best = null, bd = radius;
     const test = (kind, list) => list.forEach((p, index) => {
       const [qx, qy] = this.cam.project(p);
       const d = Math.hypot(qx - px, qy - py);
@@ -377,7 +378,7 @@ export class PickPlaceView {
   onDown(e) {
     const [px, py] = this.pos(e);
     this.canvas.setPointerCapture(e.pointerId);
-    const h = this.hit(px, py);
+    const h = this.hit(px, py, e.pointerType === "touch" ? HIT_TOUCH_PX : HIT_PX);
     if (h) {
       const list = h.kind === "pick" ? this.s.picks : this.s.places;
       this.s.drag = { ...h, vertical: e.shiftKey, start: [...list[h.index]] };

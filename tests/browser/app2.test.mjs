@@ -125,6 +125,28 @@ test("the copy-link button gives a link that opens the same state in a fresh bro
   await chooseLetter(page, "W");
 });
 
+test("a reload restores the pick-and-place view with its robot and demonstrations", async () => {
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  await page.selectOption("#pp-robot", "ur5e");
+  await page.selectOption("#pp-dataset", "3D-cube-pick");
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "3D-cube-pick" && /^#pp\?.*pp=ur5e,3D-cube-pick/.test(location.hash));
+  await page.reload();
+  await waitReady(page);
+  let s = await state(page);
+  assert.equal(s.view, "pp");
+  assert.equal(s.pickPlace.robot, "ur5e");
+  assert.equal(s.pickPlace.dataset, "3D-cube-pick");
+  assert.equal(await page.inputValue("#pp-robot"), "ur5e");
+  assert.match(s.pickPlace.info, /UR5e/);
+  await page.selectOption("#pp-robot", "ur5");
+  await page.selectOption("#pp-dataset", "3D-pick-box");
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "3D-pick-box");
+  await page.click("#tab-hw");
+  s = await state(page);
+  assert.equal(s.handwriting.source, "letter W", "the handwriting state came back too");
+});
+
 test("Back and Forward move between the views; a typed hash switches the view", async () => {
   await page.click("#tab-pp");
   assert.equal((await state(page)).view, "pp");
@@ -274,6 +296,18 @@ test("on a phone: touch targets of at least 44 px, a finger picks a via-point, n
     await p.touchscreen.tap(box.x + vx + 14, box.y + vy + 12);
     assert.equal((await state(p)).handwriting.selected, 1, "a tap 18 px from a via-point selects it");
     await p.tap("#tab-pp");
+    await p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+    const smallPp = await p.evaluate(() =>
+      [...document.querySelectorAll("#view-pp button, #view-pp select, #view-pp input, #view-pp label.check")]
+        .filter((el) => el.offsetParent !== null && el.type !== "checkbox")
+        .map((el) => ({ el: el.id || el.getAttribute("aria-label") || el.textContent.trim().slice(0, 20), r: el.getBoundingClientRect() }))
+        .filter(({ r }) => r.height < 44 || (r.width < 44))
+        .map(({ el, r }) => `${el}: ${r.width.toFixed(0)}×${r.height.toFixed(0)}`),
+    );
+    assert.deepEqual(smallPp, [], "pick and place: every control is at least 44 px");
+    await p.tap("#pp-up");
+    const pps = (await state(p)).pickPlace;
+    assert.ok(pps.places[1][2] > 0, "the ▲ button moves a marker up without Shift");
     await p.tap("#tab-hw");
     const v = await axeViolations(p);
     assert.deepEqual(v, [], JSON.stringify(v, null, 1));
@@ -574,4 +608,8 @@ test("a via-point can be added at 20 random places on the red line, for 5 letter
   await chooseK(page, 4);
   await chooseLetter(page, "W");
   assert.equal(failures.length, 0, `${failures.length} of ${tried} via-points refused, e.g.:\n${failures.slice(0, 3).join("\n")}`);
+});
+
+test("no console errors or warnings over the whole run (history writes are coalesced)", () => {
+  assert.deepEqual(problems, []);
 });
