@@ -316,7 +316,8 @@ export class HandwritingView {
   /** What a link or a reload needs to come back here (persist.js encodes it). */
   persistState() {
     const s = this.s;
-    if (!s.fit || !s.origin) return null;
+    if (!s.fit) return null;
+    if (!s.origin) return { busy: true }; // demos being kept: nothing to write yet
     const via = s.via && s.via.times ? { times: [...s.via.times], target: s.via.tgt.map((p) => [...p]) } : null;
     return { ...s.origin, k: s.k, method: s.method, dtw: s.dtw, via, dragging: !!s.drag };
   }
@@ -395,6 +396,7 @@ export class HandwritingView {
     s.demos = demos;
     s.fit = fit;
     s.sourceName = label;
+    s.origin = null; // set by the caller once the source can be named in a link (letter, kept file)
     if (preset) {
       s.k = preset.k;
       s.viaStyle = preset.via;
@@ -402,6 +404,7 @@ export class HandwritingView {
     }
     s.dtw = dtw;
     this.goodK = s.k;
+    this.goodDtw = dtw;
     s.modelWarning = modelWarningFor(k, demos, fit);
     $("hw-dtw").checked = dtw;
     clearError("err-model");
@@ -434,6 +437,8 @@ export class HandwritingView {
       if (goodK !== null) {
         s.k = goodSetting;
         $("hw-k").value = String(goodSetting);
+        s.dtw = this.goodDtw ?? s.dtw;
+        $("hw-dtw").checked = s.dtw;
       }
       this.updateInfo();
       this.publish();
@@ -462,6 +467,7 @@ export class HandwritingView {
     s.fit?.free?.();
     s.fit = fit;
     this.goodK = s.k;
+    this.goodDtw = s.dtw;
     s.modelWarning = modelWarningFor(s.k, s.demos, fit);
     s.via = via;
     if (!keepVia || !edited) s.selected = -1;
@@ -902,11 +908,13 @@ export class HandwritingView {
     if (ok) {
       clearError("err-demos");
       $("hw-letter").value = "";
-      s.origin = { file: DRAWN_FILE };
-      await saveFile(DRAWN_FILE, demos.bytes);
-      this.publish();
+      // Not saved in the URL until the drawn demos are kept (IndexedDB) under their file name.
+      s.origin = null;
       s.strokes = [];
       this.setDrawing(false);
+      await saveFile(DRAWN_FILE, demos.bytes);
+      if (s.demos === demos) s.origin = { file: DRAWN_FILE };
+      this.publish();
     }
     return ok;
   }

@@ -71,7 +71,7 @@ function saveState() {
 function saveStateNow() {
   if (!app.ready || !app.hw) return;
   const hw = app.hw.persistState();
-  if (hw && hw.dragging) return;
+  if (hw && (hw.dragging || hw.busy)) return;
   const hash = currentHash();
   if (location.hash.slice(1) !== hash) history.replaceState(null, "", `#${hash}`);
   saveLocal(hash);
@@ -160,6 +160,13 @@ function wireFigures() {
     select.appendChild(o);
   }
   select.addEventListener("change", () => applyFigure(select.value));
+  // Another letter or file: the figure's set-up is left, so its line goes.
+  const leave = () => {
+    select.value = "";
+    applyFigure("");
+  };
+  $("hw-letter").addEventListener("change", leave);
+  $("hw-file").addEventListener("change", leave);
 }
 
 function startPickPlace() {

@@ -327,7 +327,7 @@ test("the drag update time (median over many drags) is measured and printed", as
   await page.mouse.up();
   const times = (await hw()).dragTimesMs.slice(start);
   assert.ok(times.length >= 20, `got ${times.length} drag updates`);
-  console.log(`# drag update (setTarget + trajectory in WASM): median ${median(times).toFixed(3)} ms over ${times.length} updates, max ${Math.max(...times).toFixed(3)} ms`);
+  console.log(`# drag update (setTarget, full result, every method compared, via-point errors, panels): median ${median(times).toFixed(3)} ms over ${times.length} updates, max ${Math.max(...times).toFixed(3)} ms`);
   await page.click("#hw-reset");
 });
 
