@@ -290,6 +290,8 @@ test("on a phone: touch targets of at least 44 px, a finger picks a via-point, n
         .map(({ el, r }) => `${el}: ${r.width.toFixed(0)}×${r.height.toFixed(0)}`),
     );
     assert.deepEqual(small, [], "every control is at least 44×44 px");
+    const clipped = await p.evaluate(() => [...document.querySelectorAll(".top button")].filter((b) => b.getBoundingClientRect().right > innerWidth).map((b) => b.id));
+    assert.deepEqual(clipped, [], "the header's buttons fit the phone's width");
     const s = (await state(p)).handwriting;
     const box = await p.locator("#hw-canvas").boundingBox();
     const [vx, vy] = s.viaScreen[1];
