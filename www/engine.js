@@ -165,7 +165,7 @@ function makeEngine() {
             beta: traj.beta,
             junctionTimes: Array.from(h.junctionTimes()),
             pseudo: pseudo.length ? f64(pseudo.flat()) : null,
-            knowledge: r.target.knowledge,
+            knowledge: (r.target.knowledge || []).map(knowledgeView),
             metrics: metricsView(r.metrics),
             warnings: r.warnings,
             gmm: r.target.gmm,
@@ -285,6 +285,26 @@ function metricsView(m) {
   };
 }
 
+/**
+ * One component's motion knowledge under the names the views use (either spelling of the
+ * package's fields is accepted): {component, segment, case, eta, lambdaF, lambdaB, a}.
+ */
+function knowledgeView(q) {
+  const pick = (...names) => {
+    for (const n of names) if (q[n] !== undefined) return q[n];
+    return undefined;
+  };
+  return {
+    component: pick("component"),
+    segment: pick("segment"),
+    case: pick("case"),
+    eta: pick("eta"),
+    lambdaF: pick("lambdaF", "lambda_f"),
+    lambdaB: pick("lambdaB", "lambda_b"),
+    a: pick("a", "A"),
+  };
+}
+
 /** A getter or a method of a wasm-bindgen class, read either way. */
 function prop(obj, name) {
   const v = obj[name];
@@ -313,7 +333,8 @@ function fitView(model, samples) {
       dim: D,
       k: K,
       gmm,
-      bic: (info.bic || []).map((b) => ({ ...b })),
+      // {k, bic, effectiveBic}: effectiveBic is null when the package does not report it.
+      bic: (info.bic || []).map((b) => ({ k: b.k, bic: b.bic, effectiveBic: b.effectiveBic ?? b.effective_bic ?? null })),
       converged: info.converged,
       iterations: info.iterations,
       repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },

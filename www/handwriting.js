@@ -944,7 +944,7 @@ export class HandwritingView {
     // `auto` minimises the BIC with the effective sample count (the core's select_k); plain
     // BIC is drawn too, dashed, when the package reports both.
     const bic = fit.bic || [];
-    const eff = (b) => b.effectiveBic ?? b.effective_bic;
+    const eff = (b) => b.effectiveBic;
     const hasEff = bic.length > 0 && bic.every((b) => Number.isFinite(eff(b)));
     if (bic.length >= 2) {
       const crit = (b) => (hasEff ? eff(b) : b.bic);
@@ -998,8 +998,8 @@ export class HandwritingView {
         { html: `${swatch(q.component ?? k)}${(q.component ?? k) + 1}` },
         q.segment !== undefined ? `${q.segment + 1} · ${caseName(q.case)}` : "–",
         Array.isArray(q.eta) ? q.eta.map((v) => fmt(v, 2)).join(", ") : fmt(q.eta),
-        pair(q.lambda_f),
-        pair(q.lambda_b),
+        pair(q.lambdaF),
+        pair(q.lambdaB),
         q.a ? pair(diagOf(q.a)) : "–",
       ]),
     );
@@ -1093,7 +1093,7 @@ export class HandwritingView {
       kSetting: s.k,
       method: s.method,
       dtw: s.dtw,
-      bic: s.fit ? (s.fit.bic || []).map((b) => ({ k: b.k, bic: b.bic, effectiveBic: b.effectiveBic ?? b.effective_bic ?? null })) : [],
+      bic: s.fit ? (s.fit.bic || []).map((b) => ({ ...b })) : [],
       via: via ? { times: via.times ? [...via.times] : null, source: via.src.map((p) => [...p]), target: via.tgt.map((p) => [...p]) } : null,
       viaScreen: via && v ? via.tgt.map((p) => v.toScreen(p[0], p[1])) : [],
       selected: s.selected,
@@ -1155,9 +1155,9 @@ function modelWarningFor(kSetting, demos, fit) {
   return `K = ${fit.k} was chosen by BIC from a single demonstration, which tends to pick too many components. Draw or load a few more demos, or choose K by hand.`;
 }
 
-/** The core's `Case` (serialised "One" / "Two") as the paper's "Case 1" / "Case 2". */
+/** The core's `Case` (serialised as 1 / 2; "One" / "Two" also read) as the paper's Case 1 / Case 2: "C1" / "C2". */
 function caseName(c) {
-  return { One: "C1", Two: "C2" }[c] || String(c ?? "");
+  return { One: "C1", Two: "C2", 1: "C1", 2: "C2" }[c] || String(c ?? "");
 }
 
 /** Resolves after the browser has painted (so a status line shows before a long WASM call). */

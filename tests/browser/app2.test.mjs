@@ -480,6 +480,12 @@ test("the target GMM's ellipses, numbered via-points with their own errors, expl
   await page.check("#show-target-ellipses");
   assert.notEqual(before_, without, "the target GMM's ellipses are drawn");
   assert.equal(await canvasDigest("hw-canvas"), before_);
+  const cells = await page.evaluate(() => [...document.querySelectorAll("#hw-knowledge tbody tr")].map((r) => [...r.cells].slice(1).map((c) => c.textContent)));
+  assert.equal(cells.length, s.k);
+  for (const row of cells) {
+    assert.match(row[0], /^\d+ · C[12]$/, `segment and case: ${row[0]}`);
+    for (const c of row.slice(1)) assert.match(c, /^-?\d/, `every knowledge cell holds numbers: ${row.join(" | ")}`);
+  }
   const titles = await page.evaluate(() => [...document.querySelectorAll("#hw-knowledge thead abbr")].map((a) => a.title).join("\n"));
   for (const want of [/Case 1/, /Case 2/, /η/, /λ\^f/, /λ\^b/, /A_k/]) assert.match(titles, want);
   await page.click("#hw-explain summary");
