@@ -96,7 +96,9 @@ function makeEngine() {
      */
     demosFromStrokes(strokes) {
       const doc = { name: "drawn", dt: null, demos: strokes.map((s) => ({ t: s.t, x: s.xy })) };
-      return this.importDemos("drawn demos", enc.encode(JSON.stringify(doc)));
+      const bytes = enc.encode(JSON.stringify(doc));
+      // The JSON bytes come along, so the page can keep them as a file (a reload restores them).
+      return { ...this.importDemos("drawn demos", bytes), bytes };
     },
 
     /** DemoSet → fitted model (EM, K or BIC) plus everything the view draws. */
@@ -163,11 +165,24 @@ function makeEngine() {
             beta: traj.beta,
             junctionTimes: Array.from(h.junctionTimes()),
             pseudo: pseudo.length ? f64(pseudo.flat()) : null,
-            knowledge: r.target.knowledge,
-            metrics: r.metrics,
+            knowledge: (r.target.knowledge || []).map(knowledgeView),
+            metrics: metricsView(r.metrics),
             warnings: r.warnings,
             gmm: r.target.gmm,
           };
+        },
+        /**
+         * Each via-point's own error: ‖target − ξ̂^tar(t_m)‖, the target model's GMR mean
+         * evaluated (in WASM) at the via-point's time.
+         */
+        viaErrors(times, targets) {
+          const m = h.targetModel();
+          try {
+            const x = m.mean(f64(times));
+            return targets.map((p, i) => Math.hypot(...p.map((v, j) => v - x[i * d + j])));
+          } finally {
+            m.free();
+          }
         },
         modelJson() {
           const m = h.targetModel();
@@ -185,7 +200,31 @@ function makeEngine() {
     compare(fit, { sourceVia, sourceViaTimes, targetVia }) {
       const task = { samples: fit.repro.t.length, sourceVia, targetVia };
       if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
-      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: r.metrics }));
+      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: metricsView(r.metrics) }));
+    },
+
+    /**
+     * Microseconds one transfer by `method` takes here (a new Transfer, its targets, its
+     * trajectory), by performance.now() over repeats until 2 ms have passed (the browser's clock
+     * is coarse, 0.1 ms or worse). Throws the core's error if the method refuses the task.
+     */
+    timeTransfer(fit, { method, sourceVia, sourceViaTimes, targetVia }) {
+      const task = { method, samples: fit.repro.t.length, sourceVia, targetVia };
+      if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
+      let runs = 0;
+      const t0 = performance.now();
+      let elapsed = 0;
+      do {
+        const h = new W.Transfer(fit.handle, task);
+        try {
+          h.trajectory();
+        } finally {
+          h.free();
+        }
+        runs++;
+        elapsed = performance.now() - t0;
+      } while (elapsed < 2 && runs < 200);
+      return (1000 * elapsed) / runs;
     },
 
     trajectoryCsv(traj) {
@@ -226,6 +265,46 @@ function makeEngine() {
   };
 }
 
+/**
+ * The metrics of one transfer under the names the views use: the one place that reads the
+ * package's metric fields (either spelling, snake_case or camelCase, is accepted).
+ */
+function metricsView(m) {
+  if (!m) return null;
+  const pick = (...names) => {
+    for (const n of names) if (m[n] !== undefined) return m[n];
+    return undefined;
+  };
+  return {
+    viaErrorMean: pick("viaErrorMean", "via_error_mean"),
+    viaErrorMax: pick("viaErrorMax", "via_error_max"),
+    viaErrors: pick("viaErrors", "via_errors", "viaError", "via_error"),
+    shapeDistance: pick("shapeDistance", "shape_distance"),
+    jerk: pick("jerk"),
+    timeMs: pick("timeMs", "time_ms"),
+  };
+}
+
+/**
+ * One component's motion knowledge under the names the views use (either spelling of the
+ * package's fields is accepted): {component, segment, case, eta, lambdaF, lambdaB, a}.
+ */
+function knowledgeView(q) {
+  const pick = (...names) => {
+    for (const n of names) if (q[n] !== undefined) return q[n];
+    return undefined;
+  };
+  return {
+    component: pick("component"),
+    segment: pick("segment"),
+    case: pick("case"),
+    eta: pick("eta"),
+    lambdaF: pick("lambdaF", "lambda_f"),
+    lambdaB: pick("lambdaB", "lambda_b"),
+    a: pick("a", "A"),
+  };
+}
+
 /** A getter or a method of a wasm-bindgen class, read either way. */
 function prop(obj, name) {
   const v = obj[name];
@@ -254,7 +333,8 @@ function fitView(model, samples) {
       dim: D,
       k: K,
       gmm,
-      bic: (info.bic || []).map((b) => ({ ...b })),
+      // {k, bic, effectiveBic}: effectiveBic is null when the package does not report it.
+      bic: (info.bic || []).map((b) => ({ k: b.k, bic: b.bic, effectiveBic: b.effectiveBic ?? b.effective_bic ?? null })),
       converged: info.converged,
       iterations: info.iterations,
       repro: { t: repro.t, x: repro.mean, cov: repro.covariance, beta: repro.beta },

@@ -2,7 +2,9 @@
 // read-only `window.mktState` that tests (and curious users) can read.
 
 import { initEngine } from "./engine.js";
+import { FIGURES, figureById } from "./figures.js";
 import { HandwritingView } from "./handwriting.js";
+import { decodeState, encodeState, loadLocal, saveLocal } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
 import { $, messageOf, setStatus, showError } from "./ui.js";
 
@@ -16,6 +18,8 @@ Object.defineProperty(window, "mktState", {
       error: app.error,
       view: app.view,
       loadMs: app.loadMs,
+      figure: app.figure || null,
+      figureReady: app.figureReady || 0,
       engineVersion: app.engine ? app.engine.version : null,
       caps: app.engine ? { ...app.engine.caps } : null,
       handwriting: app.hw ? app.hw.state() : null,
@@ -24,14 +28,145 @@ Object.defineProperty(window, "mktState", {
   },
 });
 
-function selectView(view) {
+/**
+ * Shows `view`. `push`: a new history entry (a tab click), so Back returns to the previous
+ * view; otherwise the current entry is rewritten (start-up, Back/Forward, a typed hash).
+ */
+function selectView(view, { push = false } = {}) {
+  const changed = app.view !== view;
   app.view = view;
   for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.setAttribute("aria-selected", String(tab.dataset.view === view));
   for (const sec of document.querySelectorAll("main > .view")) sec.hidden = sec.dataset.view !== view;
-  if (location.hash !== `#${view}`) history.replaceState(null, "", `#${view}`);
+  const hash = currentHash();
+  if (push && changed) history.pushState(null, "", `#${hash}`);
+  else saveStateNow();
   if (view === "pp") startPickPlace();
   else app.hw?.redraw();
   if (view === "pp") app.pp?.redraw();
+}
+
+/** The state as a hash (persist.js): the view, the handwriting task, the robot settings. */
+function currentHash() {
+  const hw = app.hw ? app.hw.persistState() : null;
+  const pp = app.pp ? app.pp.persistState() : null;
+  return encodeState({ view: app.view, hw, pp });
+}
+
+/**
+ * Writes the state to the URL and localStorage soon (coalesced: many edits in a burst make one
+ * write, as browsers throttle history writes).
+ */
+function saveState() {
+  if (app.saveTimer) return;
+  app.saveTimer = setTimeout(() => {
+    app.saveTimer = 0;
+    saveStateNow();
+  }, 150);
+}
+
+/**
+ * Writes the state to the URL (replacing the entry) and to localStorage, when it changed.
+ * Not during a drag (a via-point moves every frame; the release writes it).
+ */
+function saveStateNow() {
+  if (!app.ready || !app.hw) return;
+  const hw = app.hw.persistState();
+  if (hw && (hw.dragging || hw.busy)) return;
+  const hash = currentHash();
+  if (location.hash.slice(1) !== hash) history.replaceState(null, "", `#${hash}`);
+  saveLocal(hash);
+}
+
+/** Back, Forward or a typed hash: switch to the view it names. */
+function onHashChange() {
+  if (!app.ready) return;
+  const { view } = decodeState(location.hash);
+  selectView(view || "hw");
+}
+
+/** Copies a link to this state (the URL) to the clipboard; says where it is if that fails. */
+async function copyLink() {
+  saveStateNow();
+  const url = location.href;
+  try {
+    await navigator.clipboard.writeText(url);
+    setStatus("link copied");
+  } catch {
+    setStatus(`link: ${url}`);
+  }
+  app.copiedLink = url;
+}
+
+/** Restores a saved state: the letter or file with its K, the method, the via-points, the robot. */
+async function restore(saved) {
+  const hw = saved.hw || {};
+  if (hw.method) app.hw.setMethod(hw.method);
+  let loaded = false;
+  if (hw.file) loaded = await app.hw.loadKeptFile(hw.file, { k: hw.k, dtw: hw.dtw });
+  if (!loaded && hw.letter && LETTER_RE.test(hw.letter)) loaded = await app.hw.loadLetter(hw.letter, { k: hw.k });
+  if (loaded) {
+    if (hw.letter || hw.file) $("hw-letter").value = hw.letter || "";
+  } else await app.hw.loadLetter("W");
+  if (loaded && hw.via) app.hw.setViaPoints(hw.via);
+  if (saved.pp) app.pp.setSettings(saved.pp);
+}
+
+const LETTER_RE = /^[A-Z]$/;
+
+/** A 3D file opened or dropped in the handwriting view: opened in the pick-and-place view. */
+async function openThreeD(name, bytes) {
+  selectView("pp", { push: true });
+  await app.ppStarted;
+  const ok = await app.pp.openUserBytes(name, bytes);
+  if (ok) setStatus(`${name}: 3D demonstrations, opened in the pick-and-place view`);
+  return ok;
+}
+
+/** Sets up one of the paper's experiments (figures.js) and says what its figure shows. */
+async function applyFigure(id) {
+  const f = figureById(id);
+  app.figure = f ? f.id : null;
+  $("hw-figure-info").textContent = f ? f.text : "";
+  if (!f) return;
+  if (f.view === "pp") {
+    selectView("pp", { push: true });
+    await app.ppStarted;
+    const all = $("pp-all");
+    if (!all.checked) {
+      all.checked = true;
+      all.dispatchEvent(new Event("change"));
+    }
+    return;
+  }
+  if (app.view !== "hw") selectView("hw", { push: true });
+  app.hw.setMethod(f.method);
+  $("hw-letter").value = f.letter;
+  if (!(await app.hw.loadLetter(f.letter, { k: f.k, via: f.via }))) return;
+  const start = app.hw.persistState();
+  if (start && start.via) {
+    const keep = f.keep ? f.keep(start.via.times.length) : start.via.times.map((_, i) => i);
+    const times = keep.map((i) => start.via.times[i]);
+    app.hw.setViaPoints({ times, target: f.targets(keep.map((i) => start.via.target[i])) });
+  }
+  app.figureReady = (app.figureReady || 0) + 1;
+}
+
+function wireFigures() {
+  const select = $("hw-figure");
+  for (const f of FIGURES) {
+    const o = document.createElement("option");
+    o.value = f.id;
+    o.textContent = f.label;
+    select.appendChild(o);
+  }
+  select.addEventListener("change", () => applyFigure(select.value));
+  // Another letter or file: the figure's set-up is left, so its line goes.
+  const leave = () => {
+    select.value = "";
+    applyFigure("");
+  };
+  $("hw-letter").addEventListener("change", leave);
+  $("hw-file").addEventListener("change", leave);
 }
 
 function startPickPlace() {
@@ -59,8 +194,9 @@ function wireDrop() {
     overlay.hidden = true;
     const file = e.dataTransfer && e.dataTransfer.files[0];
     if (!file) return;
-    if (app.view !== "hw") selectView("hw");
-    await app.hw.loadFile(file);
+    // Into the view on screen: the handwriting view hands 3D files on to pick and place.
+    if (app.view === "pp") await app.pp.loadFile(file);
+    else await app.hw.loadFile(file);
   });
 }
 
@@ -71,7 +207,11 @@ function wireExports() {
 
 async function start() {
   const t0 = performance.now();
-  for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.addEventListener("click", () => selectView(tab.dataset.view));
+  for (const tab of document.querySelectorAll(".tabs [role=tab]")) tab.addEventListener("click", () => selectView(tab.dataset.view, { push: true }));
+  window.addEventListener("hashchange", onHashChange);
+  window.addEventListener("popstate", onHashChange);
+  window.addEventListener("pagehide", saveStateNow);
+  $("copy-link").addEventListener("click", copyLink);
   try {
     app.engine = await initEngine();
   } catch (e) {
@@ -80,10 +220,11 @@ async function start() {
     showError("err-canvas", app.error);
     return;
   }
-  app.hw = new HandwritingView(app.engine);
-  app.pp = new PickPlaceView(app.engine);
+  app.hw = new HandwritingView(app.engine, { onState: saveState, onThreeD: openThreeD });
+  app.pp = new PickPlaceView(app.engine, { onState: saveState });
   wireDrop();
   wireExports();
+  wireFigures();
   let resizeFrame = 0;
   window.addEventListener("resize", () => {
     cancelAnimationFrame(resizeFrame);
@@ -97,12 +238,17 @@ async function start() {
       }
     });
   });
-  const initial = location.hash === "#pp" ? "pp" : "hw";
-  await app.hw.loadLetter("W");
+  // The URL's state if it has one, else the last visit's (localStorage), else letter W.
+  const fromUrl = decodeState(location.hash);
+  const saved = fromUrl.hw || fromUrl.pp ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
+  const initial = fromUrl.view || saved.view || "hw";
+  await restore(saved);
+  app.view = initial;
   selectView(initial);
   if (initial === "pp") await app.ppStarted;
   app.loadMs = performance.now() - t0;
   app.ready = true;
+  saveStateNow();
   setStatus(`WASM ${app.engine.version} · ready in ${Math.round(app.loadMs)} ms`);
 }
 
