@@ -163,12 +163,15 @@ fn failures_exit_2_and_leave_no_output_file() {
     let traj = write_w(dir.path(), false);
     let out_file = dir.path().join("out.csv");
     let out_s = out_file.to_str().unwrap();
-    let cases: [(Vec<&str>, &str); 5] = [
+    let cases: [(Vec<&str>, &str); 8] = [
         (vec!["--task", "writing", "--plane=-0.85,-0.10,0,0,0,0"], "cannot be reached"),
         (vec!["--task", "pick-place"], "3D positions"),
         (vec!["--task", "writing", "--amax", "8"], "--force"),
         (vec!["--task", "writing", "--rate", "1000"], "controller rate"),
         (vec!["--task", "writing", "--servo-gain", "5000", "--format", "urscript"], "servo-gain"),
+        (vec!["--task", "writing", "--rate", "1"], "use a rate of at least"),
+        (vec!["--task", "writing", "--ros-rate", "0.001", "--format", "ros-json"], "use at least"),
+        (vec!["--task", "writing", "--ros-start", "0", "--format", "ros-yaml"], "the joint move from the start configuration"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["ur5", "path", "--trajectory", &traj, "--out", out_s];

@@ -224,7 +224,11 @@ fn check_ros_points(points: &[(Vec<f64>, Vec<f64>, f64)], path: &JointPath, opts
     assert_eq!(points.len(), expected.len());
     for (k, (&i, (q, qd, t))) in expected.iter().zip(points).enumerate() {
         assert_joints(q, &path.q[i], &format!("point {k} positions"));
-        assert_joints(qd, &path.qd[i], &format!("point {k} velocities"));
+        if k + 1 < points.len() {
+            assert_joints(qd, &path.qd[i], &format!("point {k} velocities"));
+        } else {
+            assert_eq!(qd, &[0.0; 6], "the last point is at rest, exactly");
+        }
         assert!((t - (opts.start_time + path.t[i])).abs() < 1e-9, "point {k} time {t}");
         if k > 0 {
             assert!(*t > points[k - 1].2, "time_from_start strictly increasing");
@@ -254,8 +258,10 @@ fn check_csv(text: &str, path: &JointPath, delimiter: u8, velocities: bool) {
         let row: Vec<f64> = row.unwrap().iter().map(|v| v.parse().unwrap()).collect();
         assert!((row[0] - path.t[i]).abs() < 1e-6);
         assert_joints(&row[1..7], &path.q[i], &format!("row {i}"));
-        if velocities {
+        if velocities && i + 1 < path.len() {
             assert_joints(&row[7..13], &path.qd[i], &format!("row {i} velocities"));
+        } else if velocities {
+            assert_eq!(&row[7..13], &[0.0; 6], "the last row is at rest, exactly");
         }
         n += 1;
     }
@@ -352,4 +358,88 @@ fn golden_files_match_and_agree_with_the_ur5_md_examples() {
     }
     // The golden servoj program also passes the structural check.
     check_servoj_script(&std::fs::read_to_string(format!("{dir}/ur5e_stroke.script")).unwrap(), &path, false);
+}
+
+/// ROS 2 Jazzy's joint_trajectory_controller refuses a last point whose velocity exceeds
+/// f32::EPSILON (1.19e-7) unless `allow_nonzero_velocity_at_trajectory_end` is set.
+const JAZZY_LAST_VELOCITY: f64 = f32::EPSILON as f64;
+
+#[test]
+fn the_last_point_is_exactly_at_rest_in_every_export_with_velocities() {
+    for path in [letter_w(&Robot::UR5), letter_w(&Robot::UR5E), pick_place(), golden_stroke()] {
+        // The premise: the planner's own last velocity (a backward difference) is not 0.
+        let residual = path.qd[path.len() - 1].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(residual < 1e-3, "the path ends nearly at rest ({residual} rad/s)");
+        let opts = RosOptions::default();
+        for points in
+            [json_points(&export::ros_json(&path, &opts).unwrap(), false), yaml_points(&export::ros_yaml(&path, &opts).unwrap(), false)]
+        {
+            let (_, qd, _) = points.last().unwrap();
+            assert!(qd.iter().all(|&v| v == 0.0 && v.abs() <= JAZZY_LAST_VELOCITY), "{qd:?}");
+        }
+        // JSON: no accelerations are carried (an empty list), so none can be non-zero.
+        let v: serde_json::Value = serde_json::from_str(&export::ros_json(&path, &opts).unwrap()).unwrap();
+        assert!(v["points"].as_array().unwrap().iter().all(|p| p["accelerations"].as_array().unwrap().is_empty()));
+        for (text, delimiter) in [(export::csv_plain(&path, true).unwrap(), b','), (export::csv_rtde(&path, true).unwrap(), b' ')] {
+            let mut reader = csv::ReaderBuilder::new().delimiter(delimiter).from_reader(text.as_bytes());
+            let last: Vec<f64> = reader.records().last().unwrap().unwrap().iter().map(|v| v.parse().unwrap()).collect();
+            assert_eq!(&last[7..13], &[0.0; 6]);
+        }
+    }
+}
+
+#[test]
+fn ros_start_must_cover_the_joint_move_from_the_start_configuration() {
+    let path = letter_w(&Robot::UR5);
+    let need = export::joint_move_time(&mkt_gmm::kinematics::HOME, &path.q[0], &path.velocity_limit, path.acceleration_limit);
+    // Hand check of the trapezoid on the slowest joint.
+    let (v, a) = (path.velocity_limit[0], path.acceleration_limit);
+    let d = (0..6).map(|j| (path.q[0][j] - mkt_gmm::kinematics::HOME[j]).abs()).fold(0.0, f64::max);
+    let by_hand = if d * a >= v * v { d / v + v / a } else { 2.0 * (d / a).sqrt() };
+    assert!((need - by_hand).abs() < 1e-12 && need > 0.5, "{need} vs {by_hand}");
+    let e = export::ros_json(&path, &RosOptions { start_time: 0.0, ..RosOptions::default() }).unwrap_err().to_string();
+    assert!(e.contains("ros-start") && e.contains(&format!("{need:.3} s")), "{e}");
+    assert!(export::ros_yaml(&path, &RosOptions { start_time: need * 0.99, ..RosOptions::default() }).is_err());
+    assert!(export::ros_yaml(&path, &RosOptions { start_time: need, ..RosOptions::default() }).is_ok());
+    // Already at the first point: nothing to travel, 0 is fine.
+    assert!(export::ros_json(&path, &RosOptions { start_time: 0.0, start_from: Some(path.q[0]), ..RosOptions::default() }).is_ok());
+}
+
+#[test]
+fn ros_rates_too_coarse_for_the_chord_tolerance_are_refused_naming_the_smallest() {
+    let path = letter_w(&Robot::UR5);
+    let e = export::ros_json(&path, &RosOptions { rate_hz: 0.001, ..RosOptions::default() }).unwrap_err().to_string();
+    assert!(e.contains("ros-rate") && e.contains("tolerance 0.5 mm"), "{e}");
+    let min: f64 = e.rsplit("use at least ").next().unwrap().trim_end_matches(" Hz").parse().unwrap();
+    assert!(min > 0.001 && min < 50.0, "{min}");
+    // The named rate passes, and every exported point pair keeps within the tolerance.
+    let ok = RosOptions { rate_hz: min, ..RosOptions::default() };
+    let points = json_points(&export::ros_json(&path, &ok).unwrap(), false);
+    assert!(points.len() > 2);
+    // The default 50 Hz is well within it.
+    assert!(export::ros_json(&path, &RosOptions::default()).is_ok());
+}
+
+#[test]
+fn sample_rates_too_coarse_for_the_chord_tolerance_are_refused_naming_the_smallest() {
+    use mkt_gmm::kinematics::{PathOptions, TaskKind};
+    let text = std::fs::read_to_string(format!("{}/data/letters/W.json", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let t: Vec<f64> = v["demos"][0]["t"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let x: Vec<Vec<f64>> = v["demos"][0]["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .collect();
+    let at = |rate: f64| {
+        PathOptions { rate: mkt_gmm::kinematics::options::AutoOr(Some(rate)), ..PathOptions::default() }.plan(TaskKind::Writing, &t, &x)
+    };
+    let e = at(1.0).unwrap_err().to_string();
+    assert!(e.contains("`rate`") && e.contains("tolerance 0.5 mm"), "{e}");
+    let min: f64 = e.split("at least ").nth(1).unwrap().split(" Hz").next().unwrap().parse().unwrap();
+    let path = at(min).unwrap();
+    assert!(export::sample_chord_error(&path) <= export::CHORD_TOLERANCE);
+    // The default (controller) rate is far within the tolerance.
+    assert!(export::sample_chord_error(&letter_w(&Robot::UR5)) < 0.01 * export::CHORD_TOLERANCE);
 }

@@ -22,8 +22,13 @@
 use std::fmt::Write as _;
 
 use super::path::{JointPath, Phase};
-use super::robot::{JOINT_NAMES, ROS_JOINT_NAMES};
+use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
 use super::KinematicsError;
+
+/// Largest chord error allowed between consecutive exported samples or points (m): how far the
+/// TCP path may stray from the straight line joining two consecutive targets (see
+/// `docs/ur5-export.md`).
+pub const CHORD_TOLERANCE: f64 = 0.5e-3;
 
 /// The generator name and version written into every export.
 pub const GENERATOR: &str = concat!("mkt-gmm ", env!("CARGO_PKG_VERSION"));
@@ -93,11 +98,15 @@ pub struct RosOptions {
     pub start_time: f64,
     /// `header.frame_id`; default empty.
     pub frame_id: String,
+    /// The joint configuration the robot is in when the trajectory starts (default the
+    /// tool-down [`HOME`]); `start_time` must be at least the joint move from it to the first
+    /// point at the path's limits ([`joint_move_time`]). `None` skips the check.
+    pub start_from: Option<[f64; 6]>,
 }
 
 impl Default for RosOptions {
     fn default() -> Self {
-        Self { ros1: false, rate_hz: 50.0, start_time: 3.0, frame_id: String::new() }
+        Self { ros1: false, rate_hz: 50.0, start_time: 3.0, frame_id: String::new(), start_from: Some(HOME) }
     }
 }
 
@@ -123,6 +132,63 @@ fn check_path(path: &JointPath) -> Result<(), KinematicsError> {
         return Err(bad("path", "the joint path holds a value that is not a finite number".into()));
     }
     Ok(())
+}
+
+/// The velocity written for sample `i`: the planned one, except exactly 0 at the last sample.
+/// The path ends at rest; the planner's backward difference there is only the residual of the
+/// last step (up to ~1e-5 rad/s), and ROS 2 Jazzy's `joint_trajectory_controller` refuses a
+/// last point whose velocity exceeds 1.19e-7 (f32 epsilon).
+fn export_velocity(path: &JointPath, i: usize) -> [f64; 6] {
+    if i + 1 == path.len() {
+        [0.0; 6]
+    } else {
+        path.qd[i]
+    }
+}
+
+/// Shortest time (s) of a joint move from `from` to `to` with every joint within its speed
+/// limit `v` (rad/s) and the acceleration limit `a` (rad/s²): per joint a trapezoidal profile,
+/// t = d/v + v/a when d ≥ v²/a, else the triangle 2·√(d/a); the slowest joint sets the time.
+pub fn joint_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> f64 {
+    (0..6)
+        .map(|j| {
+            let d = (to[j] - from[j]).abs();
+            if d * a >= v[j] * v[j] {
+                d / v[j] + v[j] / a
+            } else {
+                2.0 * (d / a).sqrt()
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+fn distance(p: &[f64; 3], q: &[f64; 3]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
+/// Distance of `p` from the segment `a`–`b`.
+fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let s = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    distance(p, &[a[0] + s * ab[0], a[1] + s * ab[1], a[2] + s * ab[2]])
+}
+
+/// Chord error of a subsequence of samples: the largest distance of a TCP sample between two
+/// consecutive indices of `idx` from the segment joining them (m).
+fn chord_error(path: &JointPath, idx: &[usize]) -> f64 {
+    let p = &path.tcp_position;
+    idx.windows(2).map(|w| (w[0] + 1..w[1]).map(|i| segment_distance(&p[i], &p[w[0]], &p[w[1]])).fold(0.0, f64::max)).fold(0.0, f64::max)
+}
+
+/// Estimated chord error between consecutive samples of the path itself (m): for a curve of
+/// curvature κ sampled every L metres the one-step sagitta is κL²/8, and the distance of a
+/// sample from the chord of its two neighbours is the two-step sagitta, 4× that; so the
+/// estimate is a quarter of the largest such distance. It scales with 1/rate².
+pub fn sample_chord_error(path: &JointPath) -> f64 {
+    let p = &path.tcp_position;
+    (1..p.len().saturating_sub(1)).map(|i| segment_distance(&p[i], &p[i - 1], &p[i + 1]) / 4.0).fold(0.0, f64::max)
 }
 
 /// A number with 9 decimals, never `-0.000000000`.
@@ -343,6 +409,17 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
 }
 
 /// Indices of the ROS points: every `stride` samples, plus the last.
+fn strided(path: &JointPath, stride: usize) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..path.len()).step_by(stride.max(1)).collect();
+    if idx.last() != Some(&(path.len() - 1)) {
+        idx.push(path.len() - 1);
+    }
+    idx
+}
+
+/// Indices of the ROS points: every `stride` samples (≈ `rate_hz`), plus the last; refuses a
+/// rate whose chord error exceeds [`CHORD_TOLERANCE`] and a start time shorter than the joint
+/// move from `start_from` to the first point.
 fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, KinematicsError> {
     if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
         return Err(bad("ros-rate", format!("{} Hz must be positive", opts.rate_hz)));
@@ -350,10 +427,46 @@ fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, Kinemat
     if !(opts.start_time.is_finite() && opts.start_time >= 0.0 && opts.start_time < 3600.0) {
         return Err(bad("ros-start", format!("{} s; use 0 to 3600 s", opts.start_time)));
     }
-    let stride = ((1.0 / opts.rate_hz) / path.dt).round().max(1.0) as usize;
-    let mut idx: Vec<usize> = (0..path.len()).step_by(stride).collect();
-    if idx.last() != Some(&(path.len() - 1)) {
-        idx.push(path.len() - 1);
+    if let Some(from) = &opts.start_from {
+        let need = joint_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
+        if opts.start_time + 1e-9 < need {
+            return Err(bad(
+                "ros-start",
+                format!(
+                    "{} s is shorter than the {need:.3} s the joint move from the start configuration to the first point needs at the planning limits ({:.3} rad/s, {} rad/s²); use at least {:.2} s",
+                    opts.start_time,
+                    path.velocity_limit.iter().cloned().fold(f64::INFINITY, f64::min),
+                    path.acceleration_limit,
+                    (need * 100.0).ceil() / 100.0
+                ),
+            ));
+        }
+    }
+    let stride = ((1.0 / opts.rate_hz) / path.dt).round().clamp(1.0, path.len() as f64) as usize;
+    let idx = strided(path, stride);
+    let err = chord_error(path, &idx);
+    if err > CHORD_TOLERANCE {
+        // The largest stride within the tolerance (the error grows with the stride).
+        let (mut ok, mut over) = (1, stride);
+        while over - ok > 1 {
+            let mid = (ok + over) / 2;
+            if chord_error(path, &strided(path, mid)) <= CHORD_TOLERANCE {
+                ok = mid;
+            } else {
+                over = mid;
+            }
+        }
+        let min_rate = 1.0 / (ok as f64 * path.dt);
+        return Err(bad(
+            "ros-rate",
+            format!(
+                "{} Hz: the TCP path strays up to {:.2} mm from the straight line between consecutive points (tolerance {} mm); use at least {} Hz",
+                opts.rate_hz,
+                err * 1e3,
+                CHORD_TOLERANCE * 1e3,
+                (min_rate * 1000.0).ceil() / 1000.0
+            ),
+        ));
     }
     Ok(idx)
 }
@@ -393,7 +506,7 @@ pub fn ros_json(path: &JointPath, opts: &RosOptions) -> Result<String, Kinematic
             out,
             "  {{\"positions\": [{}], \"velocities\": [{}], \"accelerations\": [], \"effort\": [], \"time_from_start\": {{\"{s_key}\": {sec}, \"{ns_key}\": {nsec}}}}}",
             list9(&path.q[i]),
-            list9(&path.qd[i])
+            list9(&export_velocity(path, i))
         );
         out.push_str(if k + 1 < idx.len() { ",\n" } else { "\n" });
     }
@@ -422,7 +535,7 @@ pub fn ros_yaml(path: &JointPath, opts: &RosOptions) -> Result<String, Kinematic
     for &i in &idx {
         let (sec, nsec) = sec_nsec(opts.start_time + path.t[i]);
         let _ = writeln!(out, "- positions: [{}]", list9(&path.q[i]));
-        let _ = writeln!(out, "  velocities: [{}]", list9(&path.qd[i]));
+        let _ = writeln!(out, "  velocities: [{}]", list9(&export_velocity(path, i)));
         let _ = writeln!(out, "  time_from_start: {{{s_key}: {sec}, {ns_key}: {nsec}}}");
     }
     Ok(out)
@@ -447,7 +560,8 @@ pub fn csv_plain(path: &JointPath, velocities: bool) -> Result<String, Kinematic
     out.push('\n');
     for i in 0..path.len() {
         let _ = write!(out, "{:.6}", path.t[i]);
-        for v in path.q[i].iter().chain(if velocities { path.qd[i].iter() } else { [].iter() }) {
+        let qd = export_velocity(path, i);
+        for v in path.q[i].iter().chain(if velocities { qd.iter() } else { [].iter() }) {
             let _ = write!(out, ",{}", f9(*v));
         }
         out.push('\n');
@@ -470,7 +584,8 @@ pub fn csv_rtde(path: &JointPath, velocities: bool) -> Result<String, Kinematics
     let mut out = cols.join(" ") + "\n";
     for i in 0..path.len() {
         let _ = write!(out, "{:.6}", path.t[i]);
-        for v in path.q[i].iter().chain(if velocities { path.qd[i].iter() } else { [].iter() }) {
+        let qd = export_velocity(path, i);
+        for v in path.q[i].iter().chain(if velocities { qd.iter() } else { [].iter() }) {
             let _ = write!(out, " {}", f9(*v));
         }
         out.push('\n');

@@ -463,7 +463,46 @@ impl PathOptions {
             });
         }
         let positions: Vec<f64> = rows.iter().flatten().copied().collect();
-        plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)
+        let path = plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)?;
+        self.check_sample_rate(&robot, kind, times, &positions, &path)?;
+        Ok(path)
+    }
+
+    /// Refuses a sample rate at which the TCP strays more than [`export::CHORD_TOLERANCE`]
+    /// from the straight line between consecutive samples ([`export::sample_chord_error`]),
+    /// naming the smallest rate that keeps within it. That rate comes from a plan at the
+    /// controller rate, where the estimate resolves the curvature: the error scales with
+    /// 1/rate², so r_min = r_controller·√(e_controller / tolerance).
+    fn check_sample_rate(
+        &self,
+        robot: &Robot,
+        kind: TaskKind,
+        times: &[f64],
+        positions: &[f64],
+        path: &JointPath,
+    ) -> Result<(), KinematicsError> {
+        let err = export::sample_chord_error(path);
+        if err <= export::CHORD_TOLERANCE {
+            return Ok(());
+        }
+        let rate = 1.0 / path.dt;
+        let dense = MotionParams { rate_hz: None, ..self.motion_params() };
+        let fix = match plan_path(robot, &self.task_params(kind), &dense, times, positions) {
+            Ok(d) if export::sample_chord_error(&d) <= export::CHORD_TOLERANCE => {
+                let min = (1.0 / d.dt) * (export::sample_chord_error(&d) / export::CHORD_TOLERANCE).sqrt();
+                format!("use a rate of at least {} Hz (or `auto`, {} Hz)", min.ceil().max(1.0), robot.rate_hz())
+            }
+            _ => "even the controller rate is not enough: lower the speed or make the path longer".to_string(),
+        };
+        Err(KinematicsError::InvalidParam {
+            name: "rate",
+            reason: format!(
+                "{} Hz: the TCP path strays about {:.2} mm from the straight line between consecutive samples (tolerance {} mm); {fix}",
+                (rate * 1000.0).round() / 1000.0,
+                err * 1e3,
+                export::CHORD_TOLERANCE * 1e3
+            ),
+        })
     }
 
     /// The export text of `path` in `format`, with this document's export options.
@@ -481,7 +520,13 @@ impl PathOptions {
             release_script: self.release_script.clone(),
             ..UrScriptOptions::default()
         };
-        let ros = RosOptions { ros1: self.ros1, rate_hz: self.ros_rate, start_time: self.ros_start, frame_id: self.frame_id.clone() };
+        let ros = RosOptions {
+            ros1: self.ros1,
+            rate_hz: self.ros_rate,
+            start_time: self.ros_start,
+            frame_id: self.frame_id.clone(),
+            start_from: Some(self.seed.unwrap_or(HOME)),
+        };
         match format {
             ExportFormat::UrScript => export::urscript(path, &script),
             ExportFormat::UrScriptCartesian => export::urscript_cartesian(
