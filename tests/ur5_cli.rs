@@ -163,7 +163,7 @@ fn failures_exit_2_and_leave_no_output_file() {
     let traj = write_w(dir.path(), false);
     let out_file = dir.path().join("out.csv");
     let out_s = out_file.to_str().unwrap();
-    let cases: [(Vec<&str>, &str); 8] = [
+    let cases: [(Vec<&str>, &str); 14] = [
         (vec!["--task", "writing", "--plane=-0.85,-0.10,0,0,0,0"], "cannot be reached"),
         (vec!["--task", "pick-place"], "3D positions"),
         (vec!["--task", "writing", "--amax", "8"], "--force"),
@@ -172,6 +172,12 @@ fn failures_exit_2_and_leave_no_output_file() {
         (vec!["--task", "writing", "--rate", "1"], "use a rate of at least"),
         (vec!["--task", "writing", "--ros-rate", "0.001", "--format", "ros-json"], "use at least"),
         (vec!["--task", "writing", "--ros-start", "0", "--format", "ros-yaml"], "the joint move from the start configuration"),
+        (vec!["--task", "writing", "--program-name", "end", "--format", "urscript"], "reserved URScript word"),
+        (vec!["--task", "writing", "--payload", "-0.5", "--format", "urscript"], "invalid parameter `payload`"),
+        (vec!["--task", "writing", "--payload", "nan", "--format", "urscript-cartesian"], "invalid parameter `payload`"),
+        (vec!["--task", "writing", "--gripper", "vacuum:1", "--format", "urscript"], "digital-out:N"),
+        (vec!["--task", "writing", "--waypoints", "1", "--format", "urscript"], "needs at least"),
+        (vec!["--task", "writing", "--tolerance", "0", "--format", "urscript"], "use 0.01 to 100 mm"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["ur5", "path", "--trajectory", &traj, "--out", out_s];
@@ -195,4 +201,62 @@ fn failures_exit_2_and_leave_no_output_file() {
     let out = mkt(&["ur5", "path", "--trajectory", junk.to_str().unwrap(), "--task", "writing"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("target.trajectory"));
+}
+
+#[cfg(unix)]
+#[test]
+fn every_output_file_is_readable_by_all() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let traj = write_w(dir.path(), false);
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    for format in ["urscript", "urscript-cartesian", "ros-json", "ros-yaml", "csv", "csv-rtde"] {
+        let out_file = dir.path().join(format!("out.{format}"));
+        let out =
+            mkt(&["ur5", "path", "--trajectory", &traj, "--task", "writing", "--format", format, "--out", out_file.to_str().unwrap()]);
+        assert!(out.status.success(), "{format}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(mode(&out_file), 0o644, "{format}");
+        if format.starts_with("csv") {
+            assert_eq!(mode(&dir.path().join(format!("out.{format}.meta.json"))), 0o644, "{format} sidecar");
+        }
+    }
+    // The other subcommands' outputs go through the same writer.
+    let model = dir.path().join("model.json");
+    let letters = format!("{}/data/letters/W.json", env!("CARGO_MANIFEST_DIR"));
+    let out = mkt(&["fit", "--demos", &letters, "--k", "3", "--out", model.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(mode(&model), 0o644, "fit");
+}
+
+#[test]
+fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = dir.path().join("arc.json");
+    let (t, x): (Vec<f64>, Vec<[f64; 3]>) = (0..100)
+        .map(|i| {
+            let s = i as f64 / 99.0;
+            (2.0 * s, [-0.5 + 0.1 * s, -0.3 + 0.6 * s, 0.4 + 0.15 * (std::f64::consts::PI * s).sin()])
+        })
+        .unzip();
+    std::fs::write(&traj, serde_json::json!({"t": t, "x": x}).to_string()).unwrap();
+    let traj = traj.to_str().unwrap();
+    let base = ["ur5", "path", "--trajectory", traj, "--task", "pick-place", "--robot", "ur5e", "--format", "urscript"];
+    let out = mkt(&base);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).lines().count() > 2000);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("over 2000; controllers are reported to refuse"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut args = base.to_vec();
+    args.extend(["--tolerance", "0.5", "--gripper", "digital-out:0", "--payload", "0.3", "--tool-payload", "1.0"]);
+    let out = mkt(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let script = String::from_utf8_lossy(&out.stdout);
+    assert!(script.lines().count() < 200 && !String::from_utf8_lossy(&out.stderr).contains("over 2000"));
+    assert!(
+        script.contains("set_standard_digital_out(0, True)") && script.contains("set_payload(1.3)") && script.contains("set_payload(1)")
+    );
+    assert!(script.lines().filter(|l| l.trim_start().starts_with("movel([")).count() > 3);
 }

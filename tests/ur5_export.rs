@@ -443,3 +443,199 @@ fn sample_rates_too_coarse_for_the_chord_tolerance_are_refused_naming_the_smalle
     // The default (controller) rate is far within the tolerance.
     assert!(export::sample_chord_error(&letter_w(&Robot::UR5)) < 0.01 * export::CHORD_TOLERANCE);
 }
+
+/// The pick-and-place arc on the UR5e (500 Hz), planned through the option document as the CLI
+/// and the WASM package do.
+fn pick_place_ur5e(extra: &str) -> (mkt_gmm::kinematics::PathOptions, JointPath) {
+    use mkt_gmm::kinematics::{PathOptions, TaskKind};
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    for i in 0..100 {
+        let s = i as f64 / 99.0;
+        t.push(2.0 * s);
+        x.push(vec![-0.5 + 0.1 * s, -0.3 + 0.6 * s, 0.4 + 0.15 * (std::f64::consts::PI * s).sin()]);
+    }
+    let opts: PathOptions = serde_json::from_str(&format!("{{\"robot\": \"ur5e\"{extra}}}")).unwrap();
+    let path = opts.plan(TaskKind::PickPlace, &t, &x).unwrap();
+    (opts, path)
+}
+
+fn dist3(a: &[f64], b: &[f64]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn seg_dist(p: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    let ab: Vec<f64> = (0..3).map(|k| b[k] - a[k]).collect();
+    let len2: f64 = ab.iter().map(|v| v * v).sum();
+    let s = if len2 > 0.0 { ((0..3).map(|k| (p[k] - a[k]) * ab[k]).sum::<f64>() / len2).clamp(0.0, 1.0) } else { 0.0 };
+    dist3(p, &[a[0] + s * ab[0], a[1] + s * ab[1], a[2] + s * ab[2]])
+}
+
+/// The `movel([joints], …, r=R)` targets of a decimated program: joints and blend radius.
+fn movel_joint_targets(script: &str) -> Vec<([f64; 6], f64)> {
+    script
+        .lines()
+        .filter_map(|l| call_args(l, "movel"))
+        .map(|args| {
+            let (joints, tail) = args.strip_prefix('[').unwrap().split_once(']').unwrap();
+            let q: [f64; 6] = numbers(joints).try_into().unwrap();
+            (q, tail.rsplit("r=").next().unwrap().parse().unwrap())
+        })
+        .collect()
+}
+
+/// Checks a decimated program against the planned path by FK of its targets: every target is
+/// a path point, every planned TCP sample lies within `tol`/2 of the polyline of the targets
+/// (from the `movej` start), and every blend is at most `tol`/2 and half the distance to
+/// either neighbour (so the blended path stays within `tol`).
+fn check_decimated(script: &str, path: &JointPath, tol: f64) -> usize {
+    let tcp = |q: &[f64; 6]| {
+        let p = mkt_gmm::kinematics::fk(&path.robot.dh, q).then(&path.tcp).translation;
+        vec![p[0], p[1], p[2]]
+    };
+    let movej = script.lines().find_map(|l| call_args(l, "movej")).unwrap();
+    let q0: [f64; 6] = numbers(movej.strip_prefix('[').unwrap().split_once(']').unwrap().0).try_into().unwrap();
+    assert_joints(&q0, &path.q[0], "movej");
+    let targets = movel_joint_targets(script);
+    let mut points = vec![tcp(&q0)];
+    points.extend(targets.iter().map(|(q, _)| tcp(q)));
+    for (k, p) in points.iter().enumerate().skip(1) {
+        let on = path.tcp_position.iter().map(|s| dist3(s, p)).fold(f64::INFINITY, f64::min);
+        assert!(on < 1e-8, "target {k} is {on} m off the path");
+        let r = targets[k - 1].1;
+        assert!(r <= 0.5 * tol + 1e-12, "blend {r} over half the tolerance");
+        assert!(r <= 0.5 * dist3(&points[k - 1], p) + 1e-9, "blend {k} over half the distance to the previous target");
+        if let Some(next) = points.get(k + 1) {
+            assert!(r <= 0.5 * dist3(p, next) + 1e-9, "blend {k} over half the distance to the next target");
+        }
+    }
+    for (i, s) in path.tcp_position.iter().enumerate() {
+        let d = points.windows(2).map(|w| seg_dist(s, &w[0], &w[1])).fold(f64::INFINITY, f64::min);
+        assert!(d <= 0.5 * tol + 1e-9, "sample {i} is {d} m from the decimated path (tolerance {tol})");
+    }
+    targets.len()
+}
+
+#[test]
+fn long_programs_warn_and_tolerance_or_waypoints_decimate_within_the_tolerance() {
+    use mkt_gmm::kinematics::ExportFormat;
+    let (opts, path) = pick_place_ur5e("");
+    let full = opts.export(&path, ExportFormat::UrScript).unwrap();
+    assert!(full.lines().count() > export::URSCRIPT_LINE_WARNING, "{} lines", full.lines().count());
+    let warnings = opts.export_warnings(ExportFormat::UrScript, &full);
+    assert!(warnings.iter().any(|w| w.contains("over 2000") && w.contains("--waypoints")), "{warnings:?}");
+    // --tolerance 0.5 (mm).
+    let (opts, path) = pick_place_ur5e(", \"tolerance\": 0.5");
+    let script = opts.export(&path, ExportFormat::UrScript).unwrap();
+    let n = check_decimated(&script, &path, 0.5e-3);
+    assert!(n > 3 && script.lines().count() < 200, "{n} targets, {} lines", script.lines().count());
+    assert!(opts.export_warnings(ExportFormat::UrScript, &script).is_empty());
+    assert!(script.contains("within 0.500 mm"));
+    // --waypoints 12: at most 12 targets, within the tolerance the header states.
+    let (opts, path) = pick_place_ur5e(", \"waypoints\": 12");
+    let script = opts.export(&path, ExportFormat::UrScript).unwrap();
+    let stated: f64 = script.split("within ").nth(1).unwrap().split(" mm").next().unwrap().parse().unwrap();
+    let n = check_decimated(&script, &path, (stated + 0.001) * 1e-3);
+    assert!((4..=12).contains(&n), "{n} targets");
+    // Too few waypoints, both options, or decimation of a non-URScript format: refused.
+    let (opts, path) = pick_place_ur5e(", \"waypoints\": 2");
+    assert!(opts.export(&path, ExportFormat::UrScript).unwrap_err().to_string().contains("needs at least"));
+    let (opts, path) = pick_place_ur5e(", \"waypoints\": 20, \"tolerance\": 1");
+    assert!(opts.export(&path, ExportFormat::UrScript).unwrap_err().to_string().contains("not both"));
+    let (opts, path) = pick_place_ur5e(", \"tolerance\": 1");
+    assert!(opts.export(&path, ExportFormat::RosJson).unwrap_err().to_string().contains("URScript formats"));
+}
+
+#[test]
+fn cartesian_blends_never_exceed_half_the_distance_to_their_neighbours() {
+    for path in [letter_w(&Robot::UR5E), letter_w(&Robot::UR5), golden_stroke()] {
+        for spacing in [0.002, 0.003, 0.005] {
+            let cart = CartesianOptions { spacing, blend: 0.5 * spacing, ..CartesianOptions::default() };
+            let script = export::urscript_cartesian(&path, &UrScriptOptions::default(), &cart).unwrap();
+            // (name, position, blend) of every Cartesian move, in order.
+            let moves: Vec<(&str, Vec<f64>, f64)> = script
+                .lines()
+                .map(str::trim)
+                .filter_map(|c| {
+                    let (name, args) = c.split_once("(p[")?;
+                    let (pose, tail) = args.split_once(']')?;
+                    let r = tail.split("r=").nth(1).map_or(0.0, |r| r.trim_end_matches(')').parse().unwrap());
+                    Some((name, numbers(pose)[..3].to_vec(), r))
+                })
+                .collect();
+            let start = path.tcp_position[0].to_vec();
+            for (k, (name, p, r)) in moves.iter().enumerate() {
+                if *name != "movep" {
+                    continue;
+                }
+                let prev = if k == 0 { &start } else { &moves[k - 1].1 };
+                let next = &moves[k + 1].1;
+                assert!(*r <= 0.5 * dist3(prev, p) + 1e-9 && *r <= 0.5 * dist3(p, next) + 1e-9, "movep {k}: r = {r}");
+            }
+        }
+    }
+}
+
+#[test]
+fn reserved_urscript_words_are_refused_as_program_names() {
+    let path = golden_stroke();
+    for word in export::URSCRIPT_RESERVED {
+        let opts = UrScriptOptions { program_name: word.to_string(), ..UrScriptOptions::default() };
+        let e = export::urscript(&path, &opts).unwrap_err().to_string();
+        assert!(e.contains("reserved URScript word"), "{word}: {e}");
+        assert!(export::urscript_cartesian(&path, &opts, &CartesianOptions::default()).is_err());
+    }
+    for ok in ["end_path", "ending", "Def", "my_def"] {
+        assert!(export::urscript(&path, &UrScriptOptions { program_name: ok.into(), ..UrScriptOptions::default() }).is_ok(), "{ok}");
+    }
+}
+
+/// Line numbers of the first line equal to each needle (trimmed).
+fn line_of(script: &str, needle: &str) -> usize {
+    script.lines().position(|l| l.trim() == needle).unwrap_or_else(|| panic!("no `{needle}` in the script"))
+}
+
+#[test]
+fn gripper_and_payload_lines_come_at_the_grasp_and_the_release_in_order() {
+    use mkt_gmm::kinematics::ExportFormat;
+    let extra = ", \"gripper\": \"digital-out:3\", \"payload\": 0.4, \"toolPayload\": 1.1, \"robot\": \"ur5\"";
+    let (opts, path) = pick_place_ur5e(&extra.replace(", \"robot\": \"ur5\"", ""));
+    for (format, decimated) in [(ExportFormat::UrScript, false), (ExportFormat::UrScriptCartesian, false), (ExportFormat::UrScript, true)] {
+        let opts = if decimated { mkt_gmm::kinematics::PathOptions { tolerance: Some(1.0), ..opts.clone() } } else { opts.clone() };
+        let script = opts.export(&path, format).unwrap();
+        let close = line_of(&script, "set_standard_digital_out(3, True)");
+        let loaded = line_of(&script, "set_payload(1.5)");
+        let open = line_of(&script, "set_standard_digital_out(3, False)");
+        let unloaded = line_of(&script, "set_payload(1.1)");
+        assert!(close < loaded && loaded < open && open < unloaded, "{format:?}: {close} {loaded} {open} {unloaded}");
+        assert_eq!(script.matches("set_payload(").count(), 2);
+        // The free-text hooks' placeholder comments are replaced by the digital output.
+        assert!(!script.contains("insert your gripper's"));
+        if format == ExportFormat::UrScript && !decimated {
+            // The output is set where the grasp wait begins, the payload once it is over: between
+            // them, exactly the grasp samples (the wait).
+            let lines: Vec<&str> = script.lines().collect();
+            let servos = lines[close..loaded].iter().filter(|l| l.trim_start().starts_with("servoj(")).count();
+            assert_eq!(servos, path.phase.iter().filter(|&&p| p == Phase::Grasp).count());
+        } else {
+            let lines: Vec<&str> = script.lines().map(str::trim).collect();
+            assert!(lines[close + 1].starts_with("sleep(") && lines[close + 2] == "set_payload(1.5)", "{:?}", &lines[close..close + 3]);
+        }
+    }
+}
+
+#[test]
+fn bad_payloads_and_unknown_gripper_forms_are_refused() {
+    let path = pick_place();
+    for (payload, tool, needle) in
+        [(-0.1, 0.0, "payload"), (f64::NAN, 0.0, "payload"), (0.5, -1.0, "tool-payload"), (4.5, 1.0, "rated payload")]
+    {
+        let opts = UrScriptOptions { payload: Some(payload), tool_payload: tool, ..UrScriptOptions::default() };
+        let e = export::urscript(&path, &opts).unwrap_err().to_string();
+        assert!(e.contains(needle), "{payload} {tool}: {e}");
+    }
+    for form in ["vacuum", "digital-out:8", "digital-out:", "digital-out:-1", "tool-out:0"] {
+        let e = form.parse::<export::Gripper>().unwrap_err().to_string();
+        assert!(e.contains("`digital-out:N`"), "{form}: {e}");
+    }
+    assert_eq!("digital-out:7".parse::<export::Gripper>().unwrap(), export::Gripper::DigitalOut(7));
+}

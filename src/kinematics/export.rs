@@ -52,6 +52,86 @@ pub struct UrScriptOptions {
     pub grasp_script: Option<String>,
     /// URScript lines run when the release dwell begins.
     pub release_script: Option<String>,
+    /// A gripper driven by a standard digital output: `set_standard_digital_out(N, True)`
+    /// when the grasp dwell begins, `False` when the release dwell begins (the dwell is the
+    /// wait); beside the free-text lines, which follow it.
+    pub gripper: Option<Gripper>,
+    /// Mass of the carried object (kg): `set_payload(tool_payload + payload)` once the grasp
+    /// dwell is over, `set_payload(tool_payload)` once the release dwell is over.
+    pub payload: Option<f64>,
+    /// Mass of the tool alone (kg), as set in the robot's installation; default 0.
+    pub tool_payload: f64,
+}
+
+/// A gripper form of [`UrScriptOptions::gripper`], as `--gripper` takes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gripper {
+    /// `digital-out:N`: standard digital output N (0..7), True closes.
+    DigitalOut(u8),
+}
+
+impl std::str::FromStr for Gripper {
+    type Err = KinematicsError;
+    fn from_str(s: &str) -> Result<Self, KinematicsError> {
+        let n = s.strip_prefix("digital-out:").and_then(|n| n.parse::<u8>().ok()).filter(|&n| n <= 7);
+        n.map(Self::DigitalOut).ok_or_else(|| {
+            bad(
+                "gripper",
+                format!(
+                    "`{s}`; the accepted form is `digital-out:N` (N = 0..7, a standard digital output); for any other gripper use --grasp-script and --release-script"
+                ),
+            )
+        })
+    }
+}
+
+/// The rated payload of the UR5 and the UR5e (kg, UR5.md §1).
+pub const MAX_PAYLOAD: f64 = 5.0;
+
+/// Words a URScript program may not be named (they are the language's own): the keywords of
+/// the URScript manual (CB3 3.5 and e-Series 5.8, "The URScript Programming Language" §1.3
+/// types, §1.4 flow of control and its special keywords, §1.5 functions, §1.7 scoping,
+/// §1.8 threads), plus Python's `pass`, `in` and `for` that the manual's examples use.
+pub const URSCRIPT_RESERVED: &[&str] = &[
+    "def",
+    "end",
+    "if",
+    "elif",
+    "else",
+    "while",
+    "for",
+    "in",
+    "return",
+    "break",
+    "continue",
+    "pass",
+    "thread",
+    "run",
+    "join",
+    "kill",
+    "global",
+    "local",
+    "True",
+    "False",
+    "and",
+    "or",
+    "not",
+    "xor",
+    "halt",
+    "enter_critical",
+    "exit_critical",
+];
+
+/// Programs longer than this many lines get a warning ([`long_program_warning`]).
+pub const URSCRIPT_LINE_WARNING: usize = 2000;
+
+/// A decimated URScript program ([`urscript_decimated`]): a tolerance or a target count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Decimation {
+    /// The TCP stays within this distance (m) of the planned path.
+    Tolerance(f64),
+    /// At most this many `movel` targets, with the smallest tolerance that allows it.
+    Waypoints(usize),
 }
 
 impl Default for UrScriptOptions {
@@ -65,6 +145,9 @@ impl Default for UrScriptOptions {
             movej_v: 0.5,
             grasp_script: None,
             release_script: None,
+            gripper: None,
+            payload: None,
+            tool_payload: 0.0,
         }
     }
 }
@@ -233,10 +316,12 @@ fn fmt_rate(hz: f64) -> String {
 fn check_program_name(name: &str) -> Result<(), KinematicsError> {
     let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if ok {
-        Ok(())
-    } else {
+    if !ok {
         Err(bad("program-name", format!("`{name}`: use letters, digits and `_`, not starting with a digit")))
+    } else if URSCRIPT_RESERVED.contains(&name) {
+        Err(bad("program-name", format!("`{name}` is a reserved URScript word; choose another name (e.g. `{name}_path`)")))
+    } else {
+        Ok(())
     }
 }
 
@@ -260,14 +345,31 @@ impl Script {
         let _ = writeln!(self.out, "{}{l}", self.indent);
     }
 
+    /// The gripper lines where a grasp or release dwell begins: the digital output (if any),
+    /// then the free-text lines (or a comment asking for them).
     fn snippet(&mut self, phase: Phase, opts: &UrScriptOptions) {
-        let (text, default) = match phase {
-            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (--grasp-script)"),
-            _ => (&opts.release_script, "# release: insert your gripper's open command here (--release-script)"),
+        let (text, default, close) = match phase {
+            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (--grasp-script)", true),
+            _ => (&opts.release_script, "# release: insert your gripper's open command here (--release-script)", false),
         };
+        if let Some(Gripper::DigitalOut(n)) = opts.gripper {
+            self.line(&format!("set_standard_digital_out({n}, {})", if close { "True" } else { "False" }));
+        }
         match text {
             Some(t) => t.lines().for_each(|l| self.line(l.trim_end())),
-            None => self.line(default),
+            None if opts.gripper.is_none() => self.line(default),
+            None => {}
+        }
+    }
+
+    /// `set_payload` once a grasp (object carried) or release (tool alone) dwell is over.
+    fn payload_after(&mut self, phase: Phase, opts: &UrScriptOptions) {
+        if let Some(m) = opts.payload {
+            match phase {
+                Phase::Grasp => self.line(&format!("set_payload({})", opts.tool_payload + m)),
+                Phase::Release => self.line(&format!("set_payload({})", opts.tool_payload)),
+                _ => {}
+            }
         }
     }
 
@@ -303,6 +405,20 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
     if !(opts.movej_a.is_finite() && opts.movej_a > 0.0 && opts.movej_v.is_finite() && opts.movej_v > 0.0) {
         return Err(bad("movej", "acceleration and speed must be positive".into()));
     }
+    for (name, m) in [("payload", opts.payload.unwrap_or(0.0)), ("tool-payload", opts.tool_payload)] {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(bad(name, format!("{m} kg; give a mass of 0 kg or more")));
+        }
+    }
+    if opts.payload.unwrap_or(0.0) + opts.tool_payload > MAX_PAYLOAD {
+        return Err(bad(
+            "payload",
+            format!(
+                "{} kg with the tool is over the {MAX_PAYLOAD} kg rated payload of the UR5 and UR5e",
+                opts.payload.unwrap_or(0.0) + opts.tool_payload
+            ),
+        ));
+    }
     Ok(())
 }
 
@@ -326,6 +442,9 @@ pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, Kine
     let mut last_phase = None;
     for (q, &phase) in path.q.iter().zip(&path.phase) {
         if last_phase != Some(phase) {
+            if let Some(done) = last_phase {
+                s.payload_after(done, opts);
+            }
             s.line(phase_comment(phase));
             if matches!(phase, Phase::Grasp | Phase::Release) {
                 s.snippet(phase, opts);
@@ -333,6 +452,9 @@ pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, Kine
             last_phase = Some(phase);
         }
         s.line(&format!("servoj([{}], {servo_tail}", list9(q)));
+    }
+    if let Some(done) = last_phase {
+        s.payload_after(done, opts);
     }
     s.line("stopj(2.0)");
     Ok(s.finish(opts))
@@ -382,6 +504,7 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
             Phase::Grasp | Phase::Release => {
                 s.snippet(phase, opts);
                 s.line(&format!("sleep({:.3})", (end + 1 - start) as f64 * path.dt));
+                s.payload_after(phase, opts);
             }
             // An approach ends where the next phase starts (the sample grid need not hit it).
             Phase::Approach | Phase::Retreat => {
@@ -392,18 +515,202 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
                 let v = (length / ((end - from).max(1) as f64 * path.dt)).max(0.001);
                 let mut last = from;
                 let mut along = 0.0;
+                let mut waypoints = Vec::new();
                 for i in start..end {
                     along += dist(i.max(1) - 1, i);
                     if along >= cart.spacing && dist(last, i) > 0.5 * cart.spacing {
-                        s.line(&format!("movep({}, a={a}, v={v:.4}, r={})", pose(i), cart.blend));
+                        waypoints.push(i);
                         last = i;
                         along = 0.0;
                     }
+                }
+                // A blend never exceeds half the distance to either neighbour (the previous
+                // waypoint, or the run's start; the next one, or the final target).
+                for (k, &i) in waypoints.iter().enumerate() {
+                    let prev = if k == 0 { from } else { waypoints[k - 1] };
+                    let next = waypoints.get(k + 1).copied().unwrap_or(end);
+                    let r = cart.blend.min(0.5 * dist(prev, i)).min(0.5 * dist(i, next));
+                    s.line(&format!("movep({}, a={a}, v={v:.4}, r={})", pose(i), f9(r).trim_end_matches('0').trim_end_matches('.')));
                 }
                 s.line(&format!("movel({}, a={a}, v={v:.4})", pose(end)));
             }
         }
         start = end + 1;
+    }
+    Ok(s.finish(opts))
+}
+
+/// The warning for a URScript program over [`URSCRIPT_LINE_WARNING`] lines: controllers are
+/// reported to refuse programs of a few thousand targets.
+pub fn long_program_warning(text: &str) -> Option<String> {
+    let lines = text.lines().count();
+    (lines > URSCRIPT_LINE_WARNING).then(|| {
+        format!(
+            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write a decimated movel program with --waypoints N or --tolerance MM"
+        )
+    })
+}
+
+/// Ramer–Douglas–Peucker on a polyline: the indices kept (the first, the last, and every
+/// point farther than `eps` from the chord of its kept neighbours), so every point lies within
+/// `eps` of the polyline of the kept ones.
+fn rdp(points: &[[f64; 3]], eps: f64) -> Vec<usize> {
+    let n = points.len();
+    if n < 3 {
+        return (0..n).collect();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let far =
+            (a + 1..b)
+                .map(|i| (i, segment_distance(&points[i], &points[a], &points[b])))
+                .fold((a, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        if far.1 > eps {
+            keep[far.0] = true;
+            stack.push((a, far.0));
+            stack.push((far.0, b));
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// The moving runs of a path (between the gripper dwells), as (start, end) sample indices;
+/// `start` is where the arm already is (sample 0, or the last sample of a dwell).
+fn moving_runs(path: &JointPath) -> Vec<(usize, usize)> {
+    let dwell = |i: usize| matches!(path.phase[i], Phase::Grasp | Phase::Release);
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < path.len() {
+        if dwell(i) {
+            i += 1;
+            continue;
+        }
+        let start = i.saturating_sub(1);
+        while i + 1 < path.len() && !dwell(i + 1) {
+            i += 1;
+        }
+        runs.push((start, i));
+        i += 1;
+    }
+    runs
+}
+
+/// The kept sample indices of every moving run for the RDP threshold `eps` (without each
+/// run's start, where the arm already is).
+fn decimate(path: &JointPath, eps: f64) -> Vec<Vec<usize>> {
+    moving_runs(path).into_iter().map(|(a, b)| rdp(&path.tcp_position[a..=b], eps).into_iter().skip(1).map(|k| a + k).collect()).collect()
+}
+
+/// The decimated, blended URScript program: `set_tcp`, `movej` to sample 0, then per moving
+/// run the `movel` targets (joint vectors, so the controller keeps the planned branch and
+/// moves the TCP in straight lines) kept by Ramer–Douglas–Peucker on the TCP path with
+/// threshold ε = tolerance/2, each blended with r = min(ε, half the distance to either
+/// neighbour), r = 0 at the end of a run; the gripper lines, a `sleep` and `set_payload` at
+/// each dwell. Every straight piece stays within ε of the path and every blend within r of
+/// its target (a path point), so the TCP stays within the tolerance of the planned path.
+/// With [`Decimation::Waypoints`] the smallest ε giving at most N targets is found by
+/// bisection. Speeds per target: the planned mean TCP speed over the segment; timing is
+/// approximate.
+///
+/// # Errors
+/// As [`urscript`]; also for a tolerance outside 0.01–100 mm or fewer waypoints than a
+/// 100 mm tolerance needs.
+pub fn urscript_decimated(
+    path: &JointPath,
+    opts: &UrScriptOptions,
+    target: Decimation,
+    acceleration: f64,
+) -> Result<String, KinematicsError> {
+    check_path(path)?;
+    check_script_options(opts)?;
+    if !(acceleration.is_finite() && acceleration > 0.0) {
+        return Err(bad("acceleration", format!("{acceleration} m/s² must be positive")));
+    }
+    let count = |eps: f64| decimate(path, eps).iter().map(Vec::len).sum::<usize>();
+    let eps = match target {
+        Decimation::Tolerance(tol) => {
+            if !(tol.is_finite() && (1e-5..=0.1).contains(&tol)) {
+                return Err(bad("tolerance", format!("{} mm; use 0.01 to 100 mm", tol * 1e3)));
+            }
+            0.5 * tol
+        }
+        Decimation::Waypoints(n) => {
+            // The coarsest decimation allowed is the largest tolerance, 100 mm (ε = 50 mm).
+            let fewest = count(0.05);
+            if n < fewest {
+                return Err(bad(
+                    "waypoints",
+                    format!("{n}; this path needs at least {fewest} to stay within 100 mm of the planned path (and 2 per move between the gripper waits)"),
+                ));
+            }
+            // log-space bisection: count(eps) falls as eps grows.
+            let (mut lo, mut hi) = (1e-7f64, 1.0f64);
+            if count(lo) <= n {
+                hi = lo;
+            } else {
+                for _ in 0..60 {
+                    let mid = (lo * hi).sqrt();
+                    if count(mid) <= n {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+            }
+            hi
+        }
+    };
+    let runs = decimate(path, eps);
+    let total: usize = runs.iter().map(Vec::len).sum();
+    let mut s = Script::new(opts)?;
+    s.line(&format!("# {}", header_comment(path, "decimated movel program; the controller does the IK, timing is approximate")));
+    s.line(&format!(
+        "# {total} movel targets (Ramer-Douglas-Peucker on the TCP path, blends at most half the distance to a neighbour): the TCP stays within {:.3} mm of the planned path",
+        2.0 * eps * 1e3
+    ));
+    s.line(&format!("set_tcp({})", ur_pose(&path.tcp.to_ur_pose())));
+    s.line("# joint move to the first sample: this fixes the arm configuration (branch)");
+    s.line(&movej_target(path, opts));
+    let p = &path.tcp_position;
+    let mut run_iter = moving_runs(path).into_iter().zip(runs).peekable();
+    let mut i = 0;
+    while i < path.len() {
+        let phase = path.phase[i];
+        if matches!(phase, Phase::Grasp | Phase::Release) {
+            let mut end = i;
+            while end + 1 < path.len() && path.phase[end + 1] == phase {
+                end += 1;
+            }
+            s.line(phase_comment(phase));
+            s.snippet(phase, opts);
+            s.line(&format!("sleep({:.3})", (end + 1 - i) as f64 * path.dt));
+            s.payload_after(phase, opts);
+            i = end + 1;
+            continue;
+        }
+        let Some(((start, end), kept)) = run_iter.next() else { break };
+        let mut last_phase = None;
+        for (k, &j) in kept.iter().enumerate() {
+            if last_phase != Some(path.phase[j]) {
+                s.line(phase_comment(path.phase[j]));
+                last_phase = Some(path.phase[j]);
+            }
+            let prev = if k == 0 { start } else { kept[k - 1] };
+            let r = match kept.get(k + 1) {
+                Some(&next) => eps.min(0.5 * distance(&p[prev], &p[j])).min(0.5 * distance(&p[j], &p[next])),
+                None => 0.0,
+            };
+            let v = (distance(&p[prev], &p[j]) / (path.t[j] - path.t[prev]).max(path.dt)).max(0.001);
+            s.line(&format!(
+                "movel([{}], a={acceleration}, v={v:.4}, r={})",
+                list9(&path.q[j]),
+                f9(r).trim_end_matches('0').trim_end_matches('.')
+            ));
+        }
+        i = end + 1;
     }
     Ok(s.finish(opts))
 }

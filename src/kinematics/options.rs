@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer};
 
-use super::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
+use super::export::{self, CartesianOptions, Decimation, Gripper, RosOptions, UrScriptOptions};
 use super::path::{plan_path, BranchPolicy, JointPath, MotionParams};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
@@ -281,6 +281,18 @@ pub struct PathOptions {
     pub frame_id: String,
     /// CSV: add joint velocity columns.
     pub velocities: bool,
+
+    /// URScript gripper form: `digital-out:N` (standard digital output N, True at the grasp,
+    /// False at the release), beside `graspScript` / `releaseScript`.
+    pub gripper: Option<String>,
+    /// URScript: mass of the carried object (kg); `set_payload` after the grasp and the release.
+    pub payload: Option<f64>,
+    /// URScript: mass of the tool alone (kg), as in the installation; default 0.
+    pub tool_payload: f64,
+    /// URScript: write a decimated, blended `movel` program of at most this many targets.
+    pub waypoints: Option<usize>,
+    /// URScript: write a decimated, blended `movel` program within this tolerance (mm).
+    pub tolerance: Option<f64>,
 }
 
 impl Default for PathOptions {
@@ -334,6 +346,11 @@ impl Default for PathOptions {
             ros_start: ros.start_time,
             frame_id: ros.frame_id,
             velocities: false,
+            gripper: None,
+            payload: script.payload,
+            tool_payload: script.tool_payload,
+            waypoints: None,
+            tolerance: None,
         }
     }
 }
@@ -381,6 +398,11 @@ impl PathOptions {
         "rosStart",
         "frameId",
         "velocities",
+        "gripper",
+        "payload",
+        "toolPayload",
+        "waypoints",
+        "tolerance",
     ];
 
     /// The robot named by `robot`.
@@ -518,8 +540,30 @@ impl PathOptions {
             gain: self.servo_gain,
             grasp_script: self.grasp_script.clone(),
             release_script: self.release_script.clone(),
+            gripper: self.gripper.as_deref().map(str::parse::<Gripper>).transpose()?,
+            payload: self.payload,
+            tool_payload: self.tool_payload,
             ..UrScriptOptions::default()
         };
+        let decimation = match (self.waypoints, self.tolerance) {
+            (Some(_), Some(_)) => {
+                return Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give --waypoints or --tolerance, not both".into() })
+            }
+            (Some(n), None) => Some(Decimation::Waypoints(n)),
+            (None, Some(mm)) => Some(Decimation::Tolerance(mm * 1e-3)),
+            (None, None) => None,
+        };
+        if let Some(d) = decimation {
+            return match format {
+                ExportFormat::UrScript | ExportFormat::UrScriptCartesian => {
+                    export::urscript_decimated(path, &script, d, CartesianOptions::default().acceleration)
+                }
+                _ => Err(KinematicsError::InvalidParam {
+                    name: if self.waypoints.is_some() { "waypoints" } else { "tolerance" },
+                    reason: format!("decimation is for the URScript formats, not {}", format.name()),
+                }),
+            };
+        }
         let ros = RosOptions {
             ros1: self.ros1,
             rate_hz: self.ros_rate,
@@ -539,6 +583,19 @@ impl PathOptions {
             ExportFormat::Csv => export::csv_plain(path, self.velocities),
             ExportFormat::CsvRtde => export::csv_rtde(path, self.velocities),
         }
+    }
+
+    /// Warnings about an export `text` of `path` in `format`: a URScript program over
+    /// [`export::URSCRIPT_LINE_WARNING`] lines, and a payload given without the tool's own mass.
+    pub fn export_warnings(&self, format: ExportFormat, text: &str) -> Vec<String> {
+        let mut w = Vec::new();
+        if matches!(format, ExportFormat::UrScript | ExportFormat::UrScriptCartesian) {
+            w.extend(export::long_program_warning(text));
+            if self.payload.is_some() && self.tool_payload == 0.0 {
+                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with --tool-payload".into());
+            }
+        }
+        w
     }
 
     /// The `.meta.json` sidecar text of an export of `path` in `format` (robot, rates, limits,

@@ -3,7 +3,9 @@
 //! - Inputs are read whole, after a size check against [`mkt_gmm::import::MAX_INPUT_BYTES`],
 //!   so an oversized file is refused before anything is read.
 //! - Outputs are written to a temporary file in the target's folder and renamed into place, so
-//!   a failure never leaves a partial output file.
+//!   a failure never leaves a partial output file. The temporary file is made readable by all
+//!   (0644, [`OUTPUT_MODE`]) before the rename: `tempfile` creates it 0600, which would leave
+//!   every export private to its writer.
 //! - Exit codes: 0 success, 2 bad input (one line on stderr naming the file, the place and a
 //!   fix), 1 internal failure.
 
@@ -14,6 +16,9 @@ use std::path::{Path, PathBuf};
 use mkt_gmm::demos::DemoSet;
 use mkt_gmm::import::{import_bytes, MAX_INPUT_BYTES};
 use mkt_gmm::model::Model;
+
+/// Unix permissions of every output file: read-write for the owner, readable by all.
+pub const OUTPUT_MODE: u32 = 0o644;
 
 /// A failed command: what to print and which exit code to use.
 #[derive(Debug)]
@@ -125,6 +130,13 @@ impl AtomicFile {
         let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| {
             CliError::BadInput(format!("{shown}: cannot write in {} ({e}); check the folder exists and is writable", dir.display()))
         })?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            tmp.as_file()
+                .set_permissions(std::fs::Permissions::from_mode(OUTPUT_MODE))
+                .map_err(|e| CliError::Internal(format!("{shown}: cannot set its permissions ({e})")))?;
+        }
         Ok(Self { path: path.to_path_buf(), tmp: std::io::BufWriter::with_capacity(1 << 20, tmp) })
     }
 

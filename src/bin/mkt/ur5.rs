@@ -319,6 +319,22 @@ pub struct PathArgs {
     /// CSV: add joint velocity columns.
     #[arg(long)]
     pub velocities: bool,
+
+    /// URScript gripper: `digital-out:N` sets standard digital output N True at the grasp and False at the release.
+    #[arg(long)]
+    pub gripper: Option<String>,
+    /// URScript: mass of the carried object (kg); set_payload after the grasp and after the release.
+    #[arg(long, allow_hyphen_values = true)]
+    pub payload: Option<f64>,
+    /// URScript: mass of the tool alone (kg), as in the robot's installation.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub tool_payload: f64,
+    /// URScript: write a decimated, blended movel program of at most N targets.
+    #[arg(long)]
+    pub waypoints: Option<usize>,
+    /// URScript: write a decimated, blended movel program within this TCP tolerance (mm).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
 }
 
 /// Runs `mkt ur5 ...`.
@@ -417,6 +433,11 @@ fn path_options(a: &PathArgs) -> PathOptions {
         ros_start: a.ros_start,
         frame_id: a.frame_id.clone(),
         velocities: a.velocities,
+        gripper: a.gripper.clone(),
+        payload: a.payload,
+        tool_payload: a.tool_payload,
+        waypoints: a.waypoints,
+        tolerance: a.tolerance,
     }
 }
 
@@ -458,6 +479,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
         Some(_) => Some(options.export_meta(&planned, format).map_err(CliError::bad)?),
         None => None,
     };
+    let export_warnings = options.export_warnings(format, &text);
     write_output(a.out.as_deref(), &text)?;
     if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
         if let Err(e) = write_atomic(mp, meta.as_bytes()) {
@@ -468,6 +490,9 @@ fn path(a: &PathArgs) -> CliResult<()> {
         }
     }
     report(&planned);
+    for w in export_warnings {
+        eprintln!("warning: {w}");
+    }
     Ok(())
 }
 
