@@ -18,6 +18,18 @@
 //! - [`csv_plain`] (`t,shoulder_pan,…`, comma-separated) and [`csv_rtde`] (RTDE recorder style:
 //!   space-separated `timestamp target_q_0 … target_q_5`), one row per sample; [`meta_json`] is
 //!   the `.meta.json` sidecar (robot, rate, TCP, plane, branch, generator, limits, warnings).
+//! - [`urscript_decimated`]: `movel` through joint targets kept by Ramer–Douglas–Peucker on the
+//!   TCP path (ε = tolerance/2), blends r_k = min(ε, ½|p_k − p_{k−1}|, ½|p_{k+1} − p_k|), so the
+//!   TCP stays within the tolerance; [`long_program_warning`] over 2 000 lines.
+//! - The last point of every export with velocities is exactly at rest (q̇ = 0; ROS 2 Jazzy
+//!   refuses more than 1.19e-7); the ROS start time must cover [`joint_move_time`] from the
+//!   start configuration; ROS point rates whose chord error exceeds [`CHORD_TOLERANCE`]
+//!   (0.5 mm) are refused, and [`sample_chord_error`] estimates it for the sample rate.
+//! - Gripper ([`Gripper::DigitalOut`]: `set_standard_digital_out`) and `set_payload` lines at
+//!   the grasp and the release; program names that are URScript keywords
+//!   ([`URSCRIPT_RESERVED`]) are refused.
+//!
+//! The equations are in `docs/ur5-export.md`.
 
 use std::fmt::Write as _;
 

@@ -243,6 +243,17 @@ impl JointPathHandle {
         Ok(self.options.export(&self.path, format)?)
     }
 
+    /// Warnings about the export in `format`, as `mkt ur5 path` prints them: a URScript
+    /// program over 2 000 lines (use `waypoints` or `tolerance`), a `payload` without
+    /// `toolPayload`.
+    #[wasm_bindgen(js_name = exportWarnings)]
+    pub fn export_warnings(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<Vec<String>, JsError> {
+        let format: ExportFormat = format.parse()?;
+        check_output_size("JointPath.exportWarnings", self.path.len().checked_mul(64))?;
+        let text = self.options.export(&self.path, format)?;
+        Ok(self.options.export_warnings(format, &text))
+    }
+
     /// The `.meta.json` sidecar of an export in `format` (robot, rate, joint names, columns,
     /// limits), written beside the CSV formats by the CLI.
     #[wasm_bindgen(js_name = exportMeta)]
@@ -339,6 +350,16 @@ export interface PathOptions {
   frameId?: string;
   /** CSV: add joint velocity columns. */
   velocities?: boolean;
+  /** URScript gripper form: `"digital-out:N"` (standard digital output N, 0..7: True at the grasp, False at the release). */
+  gripper?: string;
+  /** URScript: mass of the carried object (kg), 0 or more; `set_payload` after the grasp and after the release. */
+  payload?: number;
+  /** URScript: mass of the tool alone (kg), as in the installation; default 0. */
+  toolPayload?: number;
+  /** URScript: a decimated, blended `movel` program of at most this many targets. */
+  waypoints?: number;
+  /** URScript: a decimated, blended `movel` program within this TCP tolerance (mm, 0.01–100). */
+  tolerance?: number;
 }
 
 /** An export format of {@link JointPath.export}, as `mkt ur5 path --format` takes it. */
