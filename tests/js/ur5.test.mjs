@@ -131,6 +131,7 @@ function checkExports(path) {
   assert.ok(Array.isArray(points) && points.length >= 2, "ROS points");
   assert.equal(points[0].positions.length, 6);
   assert.ok("sec" in points[0].time_from_start, "ROS 2 time fields by default");
+  assert.ok(points.at(-1).velocities.every((v) => v === 0), "the last point is exactly at rest (ROS 2 Jazzy)");
   assert.match(path.export("ros-yaml"), /positions:/);
   const csv = path.export("csv").trim().split("\n");
   assert.equal(csv.length, n + 1, "header + one row per sample");
@@ -197,6 +198,35 @@ test("a pick-and-place joint path on the UR5e: grasp and release events, and eve
   }
   checkExports(path);
   for (const h of [path, model, moved, set]) h.free();
+});
+
+test("pick-and-place exports: the gripper output and payload lines in order, a decimated program, export warnings", () => {
+  const set = loadSet("data/pick-place/3D-pick-box.json");
+  const moved = mkt.fitDemosToWorkspace(set);
+  const model = mkt.fit(moved, { k: 5, samples: 100 });
+  const r = model.reproduceEvenly(100);
+  const base = { robot: "ur5e", taskPose: "as-is", gripper: "digital-out:1", payload: 0.5, toolPayload: 1 };
+  const full = mkt.ur5Path(r.t, r.mean, "pick-place", base);
+  const stream = full.export("urscript");
+  assert.ok(stream.split("\n").length > 2000);
+  assert.ok(full.exportWarnings("urscript").some((w) => /over 2000/.test(w)));
+  const short = mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, tolerance: 0.5 });
+  const script = short.export("urscript");
+  assert.deepEqual(short.exportWarnings("urscript"), []);
+  assert.ok(script.split("\n").length < 300 && /movel\(\[/.test(script));
+  const at = (needle) => script.indexOf(needle);
+  const order = ["set_standard_digital_out(1, True)", "set_payload(1.5)", "set_standard_digital_out(1, False)", "set_payload(1)"].map(at);
+  assert.ok(order.every((i, k) => i >= 0 && (k === 0 || i > order[k - 1])), JSON.stringify(order));
+  for (const [extra, pattern] of [
+    [{ payload: -1 }, /invalid parameter `payload`/],
+    [{ gripper: "vacuum" }, /digital-out:N/],
+    [{ programName: "end" }, /reserved URScript word/],
+  ]) {
+    const bad = mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, ...extra });
+    rejects(() => bad.export("urscript"), pattern);
+    bad.free();
+  }
+  for (const h of [full, short, model, moved, set]) h.free();
 });
 
 /** `call` throws a plain Error matching `pattern`; a valid UR5 call right after works. */
