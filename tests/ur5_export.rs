@@ -521,14 +521,14 @@ fn long_programs_warn_and_tolerance_or_waypoints_decimate_within_the_tolerance()
     let (opts, path) = pick_place_ur5e("");
     let full = opts.export(&path, ExportFormat::UrScript).unwrap();
     assert!(full.lines().count() > export::URSCRIPT_LINE_WARNING, "{} lines", full.lines().count());
-    let warnings = opts.export_warnings(ExportFormat::UrScript, &full);
+    let warnings = opts.export_warnings(&path, ExportFormat::UrScript, &full);
     assert!(warnings.iter().any(|w| w.contains("over 2000") && w.contains("--waypoints")), "{warnings:?}");
     // --tolerance 0.5 (mm).
     let (opts, path) = pick_place_ur5e(", \"tolerance\": 0.5");
     let script = opts.export(&path, ExportFormat::UrScript).unwrap();
     let n = check_decimated(&script, &path, 0.5e-3);
     assert!(n > 3 && script.lines().count() < 200, "{n} targets, {} lines", script.lines().count());
-    assert!(opts.export_warnings(ExportFormat::UrScript, &script).is_empty());
+    assert!(opts.export_warnings(&path, ExportFormat::UrScript, &script).is_empty());
     assert!(script.contains("within 0.500 mm"));
     // --waypoints 12: at most 12 targets, within the tolerance the header states.
     let (opts, path) = pick_place_ur5e(", \"waypoints\": 12");
@@ -638,4 +638,12 @@ fn bad_payloads_and_unknown_gripper_forms_are_refused() {
         assert!(e.contains("`digital-out:N`"), "{form}: {e}");
     }
     assert_eq!("digital-out:7".parse::<export::Gripper>().unwrap(), export::Gripper::DigitalOut(7));
+    // On a writing path (no grasp) the gripper options do nothing, and say so.
+    use mkt_gmm::kinematics::{ExportFormat, PathOptions};
+    let opts = PathOptions { gripper: Some("digital-out:0".into()), payload: Some(0.2), tool_payload: 1.0, ..PathOptions::default() };
+    let path = letter_w(&Robot::UR5);
+    let script = opts.export(&path, ExportFormat::UrScript).unwrap();
+    assert!(!script.contains("set_standard_digital_out") && !script.contains("set_payload"));
+    let w = opts.export_warnings(&path, ExportFormat::UrScript, &script);
+    assert!(w.iter().any(|w| w.contains("this path has none")), "{w:?}");
 }

@@ -586,11 +586,15 @@ impl PathOptions {
     }
 
     /// Warnings about an export `text` of `path` in `format`: a URScript program over
-    /// [`export::URSCRIPT_LINE_WARNING`] lines, and a payload given without the tool's own mass.
-    pub fn export_warnings(&self, format: ExportFormat, text: &str) -> Vec<String> {
+    /// [`export::URSCRIPT_LINE_WARNING`] lines, a payload given without the tool's own mass,
+    /// and gripper or payload options on a path without a grasp (writing).
+    pub fn export_warnings(&self, path: &JointPath, format: ExportFormat, text: &str) -> Vec<String> {
         let mut w = Vec::new();
         if matches!(format, ExportFormat::UrScript | ExportFormat::UrScriptCartesian) {
             w.extend(export::long_program_warning(text));
+            if (self.gripper.is_some() || self.payload.is_some()) && !path.phase.contains(&super::path::Phase::Grasp) {
+                w.push("--gripper and --payload act at the grasp and the release, and this path has none (use --task pick-place)".into());
+            }
             if self.payload.is_some() && self.tool_payload == 0.0 {
                 w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with --tool-payload".into());
             }

@@ -251,7 +251,7 @@ impl JointPathHandle {
         let format: ExportFormat = format.parse()?;
         check_output_size("JointPath.exportWarnings", self.path.len().checked_mul(64))?;
         let text = self.options.export(&self.path, format)?;
-        Ok(self.options.export_warnings(format, &text))
+        Ok(self.options.export_warnings(&self.path, format, &text))
     }
 
     /// The `.meta.json` sidecar of an export in `format` (robot, rate, joint names, columns,

@@ -479,7 +479,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
         Some(_) => Some(options.export_meta(&planned, format).map_err(CliError::bad)?),
         None => None,
     };
-    let export_warnings = options.export_warnings(format, &text);
+    let export_warnings = options.export_warnings(&planned, format, &text);
     write_output(a.out.as_deref(), &text)?;
     if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
         if let Err(e) = write_atomic(mp, meta.as_bytes()) {
