@@ -18,12 +18,29 @@
 //! - [`csv_plain`] (`t,shoulder_pan,…`, comma-separated) and [`csv_rtde`] (RTDE recorder style:
 //!   space-separated `timestamp target_q_0 … target_q_5`), one row per sample; [`meta_json`] is
 //!   the `.meta.json` sidecar (robot, rate, TCP, plane, branch, generator, limits, warnings).
+//! - [`urscript_decimated`]: `movel` through joint targets kept by Ramer–Douglas–Peucker on the
+//!   TCP path (ε = tolerance/2), blends r_k = min(ε, ½|p_k − p_{k−1}|, ½|p_{k+1} − p_k|), so the
+//!   TCP stays within the tolerance; [`long_program_warning`] over 2 000 lines.
+//! - The last point of every export with velocities is exactly at rest (q̇ = 0; ROS 2 Jazzy
+//!   refuses more than 1.19e-7); the ROS start time must cover [`joint_move_time`] from the
+//!   start configuration; ROS point rates whose chord error exceeds [`CHORD_TOLERANCE`]
+//!   (0.5 mm) are refused, and [`sample_chord_error`] estimates it for the sample rate.
+//! - Gripper ([`Gripper::DigitalOut`]: `set_standard_digital_out`) and `set_payload` lines at
+//!   the grasp and the release; program names that are URScript keywords
+//!   ([`URSCRIPT_RESERVED`]) are refused.
+//!
+//! The equations are in `docs/ur5-export.md`.
 
 use std::fmt::Write as _;
 
 use super::path::{JointPath, Phase};
-use super::robot::{JOINT_NAMES, ROS_JOINT_NAMES};
+use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
 use super::KinematicsError;
+
+/// Largest chord error allowed between consecutive exported samples or points (m): how far the
+/// TCP path may stray from the straight line joining two consecutive targets (see
+/// `docs/ur5-export.md`).
+pub const CHORD_TOLERANCE: f64 = 0.5e-3;
 
 /// The generator name and version written into every export.
 pub const GENERATOR: &str = concat!("mkt-gmm ", env!("CARGO_PKG_VERSION"));
@@ -47,6 +64,86 @@ pub struct UrScriptOptions {
     pub grasp_script: Option<String>,
     /// URScript lines run when the release dwell begins.
     pub release_script: Option<String>,
+    /// A gripper driven by a standard digital output: `set_standard_digital_out(N, True)`
+    /// when the grasp dwell begins, `False` when the release dwell begins (the dwell is the
+    /// wait); beside the free-text lines, which follow it.
+    pub gripper: Option<Gripper>,
+    /// Mass of the carried object (kg): `set_payload(tool_payload + payload)` once the grasp
+    /// dwell is over, `set_payload(tool_payload)` once the release dwell is over.
+    pub payload: Option<f64>,
+    /// Mass of the tool alone (kg), as set in the robot's installation; default 0.
+    pub tool_payload: f64,
+}
+
+/// A gripper form of [`UrScriptOptions::gripper`], as `--gripper` takes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gripper {
+    /// `digital-out:N`: standard digital output N (0..7), True closes.
+    DigitalOut(u8),
+}
+
+impl std::str::FromStr for Gripper {
+    type Err = KinematicsError;
+    fn from_str(s: &str) -> Result<Self, KinematicsError> {
+        let n = s.strip_prefix("digital-out:").and_then(|n| n.parse::<u8>().ok()).filter(|&n| n <= 7);
+        n.map(Self::DigitalOut).ok_or_else(|| {
+            bad(
+                "gripper",
+                format!(
+                    "`{s}`; the accepted form is `digital-out:N` (N = 0..7, a standard digital output); for any other gripper use --grasp-script and --release-script"
+                ),
+            )
+        })
+    }
+}
+
+/// The rated payload of the UR5 and the UR5e (kg, UR5.md §1).
+pub const MAX_PAYLOAD: f64 = 5.0;
+
+/// Words a URScript program may not be named (they are the language's own): the keywords of
+/// the URScript manual (CB3 3.5 and e-Series 5.8, "The URScript Programming Language" §1.3
+/// types, §1.4 flow of control and its special keywords, §1.5 functions, §1.7 scoping,
+/// §1.8 threads), plus Python's `pass`, `in` and `for` that the manual's examples use.
+pub const URSCRIPT_RESERVED: &[&str] = &[
+    "def",
+    "end",
+    "if",
+    "elif",
+    "else",
+    "while",
+    "for",
+    "in",
+    "return",
+    "break",
+    "continue",
+    "pass",
+    "thread",
+    "run",
+    "join",
+    "kill",
+    "global",
+    "local",
+    "True",
+    "False",
+    "and",
+    "or",
+    "not",
+    "xor",
+    "halt",
+    "enter_critical",
+    "exit_critical",
+];
+
+/// Programs longer than this many lines get a warning ([`long_program_warning`]).
+pub const URSCRIPT_LINE_WARNING: usize = 2000;
+
+/// A decimated URScript program ([`urscript_decimated`]): a tolerance or a target count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Decimation {
+    /// The TCP stays within this distance (m) of the planned path.
+    Tolerance(f64),
+    /// At most this many `movel` targets, with the smallest tolerance that allows it.
+    Waypoints(usize),
 }
 
 impl Default for UrScriptOptions {
@@ -60,6 +157,9 @@ impl Default for UrScriptOptions {
             movej_v: 0.5,
             grasp_script: None,
             release_script: None,
+            gripper: None,
+            payload: None,
+            tool_payload: 0.0,
         }
     }
 }
@@ -93,11 +193,15 @@ pub struct RosOptions {
     pub start_time: f64,
     /// `header.frame_id`; default empty.
     pub frame_id: String,
+    /// The joint configuration the robot is in when the trajectory starts (default the
+    /// tool-down [`HOME`]); `start_time` must be at least the joint move from it to the first
+    /// point at the path's limits ([`joint_move_time`]). `None` skips the check.
+    pub start_from: Option<[f64; 6]>,
 }
 
 impl Default for RosOptions {
     fn default() -> Self {
-        Self { ros1: false, rate_hz: 50.0, start_time: 3.0, frame_id: String::new() }
+        Self { ros1: false, rate_hz: 50.0, start_time: 3.0, frame_id: String::new(), start_from: Some(HOME) }
     }
 }
 
@@ -123,6 +227,63 @@ fn check_path(path: &JointPath) -> Result<(), KinematicsError> {
         return Err(bad("path", "the joint path holds a value that is not a finite number".into()));
     }
     Ok(())
+}
+
+/// The velocity written for sample `i`: the planned one, except exactly 0 at the last sample.
+/// The path ends at rest; the planner's backward difference there is only the residual of the
+/// last step (up to ~1e-5 rad/s), and ROS 2 Jazzy's `joint_trajectory_controller` refuses a
+/// last point whose velocity exceeds 1.19e-7 (f32 epsilon).
+fn export_velocity(path: &JointPath, i: usize) -> [f64; 6] {
+    if i + 1 == path.len() {
+        [0.0; 6]
+    } else {
+        path.qd[i]
+    }
+}
+
+/// Shortest time (s) of a joint move from `from` to `to` with every joint within its speed
+/// limit `v` (rad/s) and the acceleration limit `a` (rad/s²): per joint a trapezoidal profile,
+/// t = d/v + v/a when d ≥ v²/a, else the triangle 2·√(d/a); the slowest joint sets the time.
+pub fn joint_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> f64 {
+    (0..6)
+        .map(|j| {
+            let d = (to[j] - from[j]).abs();
+            if d * a >= v[j] * v[j] {
+                d / v[j] + v[j] / a
+            } else {
+                2.0 * (d / a).sqrt()
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+fn distance(p: &[f64; 3], q: &[f64; 3]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
+/// Distance of `p` from the segment `a`–`b`.
+fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let s = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    distance(p, &[a[0] + s * ab[0], a[1] + s * ab[1], a[2] + s * ab[2]])
+}
+
+/// Chord error of a subsequence of samples: the largest distance of a TCP sample between two
+/// consecutive indices of `idx` from the segment joining them (m).
+fn chord_error(path: &JointPath, idx: &[usize]) -> f64 {
+    let p = &path.tcp_position;
+    idx.windows(2).map(|w| (w[0] + 1..w[1]).map(|i| segment_distance(&p[i], &p[w[0]], &p[w[1]])).fold(0.0, f64::max)).fold(0.0, f64::max)
+}
+
+/// Estimated chord error between consecutive samples of the path itself (m): for a curve of
+/// curvature κ sampled every L metres the one-step sagitta is κL²/8, and the distance of a
+/// sample from the chord of its two neighbours is the two-step sagitta, 4× that; so the
+/// estimate is a quarter of the largest such distance. It scales with 1/rate².
+pub fn sample_chord_error(path: &JointPath) -> f64 {
+    let p = &path.tcp_position;
+    (1..p.len().saturating_sub(1)).map(|i| segment_distance(&p[i], &p[i - 1], &p[i + 1]) / 4.0).fold(0.0, f64::max)
 }
 
 /// A number with 9 decimals, never `-0.000000000`.
@@ -167,10 +328,12 @@ fn fmt_rate(hz: f64) -> String {
 fn check_program_name(name: &str) -> Result<(), KinematicsError> {
     let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if ok {
-        Ok(())
-    } else {
+    if !ok {
         Err(bad("program-name", format!("`{name}`: use letters, digits and `_`, not starting with a digit")))
+    } else if URSCRIPT_RESERVED.contains(&name) {
+        Err(bad("program-name", format!("`{name}` is a reserved URScript word; choose another name (e.g. `{name}_path`)")))
+    } else {
+        Ok(())
     }
 }
 
@@ -194,14 +357,31 @@ impl Script {
         let _ = writeln!(self.out, "{}{l}", self.indent);
     }
 
+    /// The gripper lines where a grasp or release dwell begins: the digital output (if any),
+    /// then the free-text lines (or a comment asking for them).
     fn snippet(&mut self, phase: Phase, opts: &UrScriptOptions) {
-        let (text, default) = match phase {
-            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (--grasp-script)"),
-            _ => (&opts.release_script, "# release: insert your gripper's open command here (--release-script)"),
+        let (text, default, close) = match phase {
+            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (--grasp-script)", true),
+            _ => (&opts.release_script, "# release: insert your gripper's open command here (--release-script)", false),
         };
+        if let Some(Gripper::DigitalOut(n)) = opts.gripper {
+            self.line(&format!("set_standard_digital_out({n}, {})", if close { "True" } else { "False" }));
+        }
         match text {
             Some(t) => t.lines().for_each(|l| self.line(l.trim_end())),
-            None => self.line(default),
+            None if opts.gripper.is_none() => self.line(default),
+            None => {}
+        }
+    }
+
+    /// `set_payload` once a grasp (object carried) or release (tool alone) dwell is over.
+    fn payload_after(&mut self, phase: Phase, opts: &UrScriptOptions) {
+        if let Some(m) = opts.payload {
+            match phase {
+                Phase::Grasp => self.line(&format!("set_payload({})", opts.tool_payload + m)),
+                Phase::Release => self.line(&format!("set_payload({})", opts.tool_payload)),
+                _ => {}
+            }
         }
     }
 
@@ -237,6 +417,20 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
     if !(opts.movej_a.is_finite() && opts.movej_a > 0.0 && opts.movej_v.is_finite() && opts.movej_v > 0.0) {
         return Err(bad("movej", "acceleration and speed must be positive".into()));
     }
+    for (name, m) in [("payload", opts.payload.unwrap_or(0.0)), ("tool-payload", opts.tool_payload)] {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(bad(name, format!("{m} kg; give a mass of 0 kg or more")));
+        }
+    }
+    if opts.payload.unwrap_or(0.0) + opts.tool_payload > MAX_PAYLOAD {
+        return Err(bad(
+            "payload",
+            format!(
+                "{} kg with the tool is over the {MAX_PAYLOAD} kg rated payload of the UR5 and UR5e",
+                opts.payload.unwrap_or(0.0) + opts.tool_payload
+            ),
+        ));
+    }
     Ok(())
 }
 
@@ -260,6 +454,9 @@ pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, Kine
     let mut last_phase = None;
     for (q, &phase) in path.q.iter().zip(&path.phase) {
         if last_phase != Some(phase) {
+            if let Some(done) = last_phase {
+                s.payload_after(done, opts);
+            }
             s.line(phase_comment(phase));
             if matches!(phase, Phase::Grasp | Phase::Release) {
                 s.snippet(phase, opts);
@@ -267,6 +464,9 @@ pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, Kine
             last_phase = Some(phase);
         }
         s.line(&format!("servoj([{}], {servo_tail}", list9(q)));
+    }
+    if let Some(done) = last_phase {
+        s.payload_after(done, opts);
     }
     s.line("stopj(2.0)");
     Ok(s.finish(opts))
@@ -316,6 +516,7 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
             Phase::Grasp | Phase::Release => {
                 s.snippet(phase, opts);
                 s.line(&format!("sleep({:.3})", (end + 1 - start) as f64 * path.dt));
+                s.payload_after(phase, opts);
             }
             // An approach ends where the next phase starts (the sample grid need not hit it).
             Phase::Approach | Phase::Retreat => {
@@ -326,13 +527,22 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
                 let v = (length / ((end - from).max(1) as f64 * path.dt)).max(0.001);
                 let mut last = from;
                 let mut along = 0.0;
+                let mut waypoints = Vec::new();
                 for i in start..end {
                     along += dist(i.max(1) - 1, i);
                     if along >= cart.spacing && dist(last, i) > 0.5 * cart.spacing {
-                        s.line(&format!("movep({}, a={a}, v={v:.4}, r={})", pose(i), cart.blend));
+                        waypoints.push(i);
                         last = i;
                         along = 0.0;
                     }
+                }
+                // A blend never exceeds half the distance to either neighbour (the previous
+                // waypoint, or the run's start; the next one, or the final target).
+                for (k, &i) in waypoints.iter().enumerate() {
+                    let prev = if k == 0 { from } else { waypoints[k - 1] };
+                    let next = waypoints.get(k + 1).copied().unwrap_or(end);
+                    let r = cart.blend.min(0.5 * dist(prev, i)).min(0.5 * dist(i, next));
+                    s.line(&format!("movep({}, a={a}, v={v:.4}, r={})", pose(i), f9(r).trim_end_matches('0').trim_end_matches('.')));
                 }
                 s.line(&format!("movel({}, a={a}, v={v:.4})", pose(end)));
             }
@@ -342,7 +552,193 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
     Ok(s.finish(opts))
 }
 
+/// The warning for a URScript program over [`URSCRIPT_LINE_WARNING`] lines: controllers are
+/// reported to refuse programs of a few thousand targets.
+pub fn long_program_warning(text: &str) -> Option<String> {
+    let lines = text.lines().count();
+    (lines > URSCRIPT_LINE_WARNING).then(|| {
+        format!(
+            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write a decimated movel program with --waypoints N or --tolerance MM"
+        )
+    })
+}
+
+/// Ramer–Douglas–Peucker on a polyline: the indices kept (the first, the last, and every
+/// point farther than `eps` from the chord of its kept neighbours), so every point lies within
+/// `eps` of the polyline of the kept ones.
+fn rdp(points: &[[f64; 3]], eps: f64) -> Vec<usize> {
+    let n = points.len();
+    if n < 3 {
+        return (0..n).collect();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let far =
+            (a + 1..b)
+                .map(|i| (i, segment_distance(&points[i], &points[a], &points[b])))
+                .fold((a, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        if far.1 > eps {
+            keep[far.0] = true;
+            stack.push((a, far.0));
+            stack.push((far.0, b));
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// The moving runs of a path (between the gripper dwells), as (start, end) sample indices;
+/// `start` is where the arm already is (sample 0, or the last sample of a dwell).
+fn moving_runs(path: &JointPath) -> Vec<(usize, usize)> {
+    let dwell = |i: usize| matches!(path.phase[i], Phase::Grasp | Phase::Release);
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < path.len() {
+        if dwell(i) {
+            i += 1;
+            continue;
+        }
+        let start = i.saturating_sub(1);
+        while i + 1 < path.len() && !dwell(i + 1) {
+            i += 1;
+        }
+        runs.push((start, i));
+        i += 1;
+    }
+    runs
+}
+
+/// The kept sample indices of every moving run for the RDP threshold `eps` (without each
+/// run's start, where the arm already is).
+fn decimate(path: &JointPath, eps: f64) -> Vec<Vec<usize>> {
+    moving_runs(path).into_iter().map(|(a, b)| rdp(&path.tcp_position[a..=b], eps).into_iter().skip(1).map(|k| a + k).collect()).collect()
+}
+
+/// The decimated, blended URScript program: `set_tcp`, `movej` to sample 0, then per moving
+/// run the `movel` targets (joint vectors, so the controller keeps the planned branch and
+/// moves the TCP in straight lines) kept by Ramer–Douglas–Peucker on the TCP path with
+/// threshold ε = tolerance/2, each blended with r = min(ε, half the distance to either
+/// neighbour), r = 0 at the end of a run; the gripper lines, a `sleep` and `set_payload` at
+/// each dwell. Every straight piece stays within ε of the path and every blend within r of
+/// its target (a path point), so the TCP stays within the tolerance of the planned path.
+/// With [`Decimation::Waypoints`] the smallest ε giving at most N targets is found by
+/// bisection. Speeds per target: the planned mean TCP speed over the segment; timing is
+/// approximate.
+///
+/// # Errors
+/// As [`urscript`]; also for a tolerance outside 0.01–100 mm or fewer waypoints than a
+/// 100 mm tolerance needs.
+pub fn urscript_decimated(
+    path: &JointPath,
+    opts: &UrScriptOptions,
+    target: Decimation,
+    acceleration: f64,
+) -> Result<String, KinematicsError> {
+    check_path(path)?;
+    check_script_options(opts)?;
+    if !(acceleration.is_finite() && acceleration > 0.0) {
+        return Err(bad("acceleration", format!("{acceleration} m/s² must be positive")));
+    }
+    let count = |eps: f64| decimate(path, eps).iter().map(Vec::len).sum::<usize>();
+    let eps = match target {
+        Decimation::Tolerance(tol) => {
+            if !(tol.is_finite() && (1e-5..=0.1).contains(&tol)) {
+                return Err(bad("tolerance", format!("{} mm; use 0.01 to 100 mm", tol * 1e3)));
+            }
+            0.5 * tol
+        }
+        Decimation::Waypoints(n) => {
+            // The coarsest decimation allowed is the largest tolerance, 100 mm (ε = 50 mm).
+            let fewest = count(0.05);
+            if n < fewest {
+                return Err(bad(
+                    "waypoints",
+                    format!("{n}; this path needs at least {fewest} to stay within 100 mm of the planned path (and 2 per move between the gripper waits)"),
+                ));
+            }
+            // log-space bisection: count(eps) falls as eps grows.
+            let (mut lo, mut hi) = (1e-7f64, 1.0f64);
+            if count(lo) <= n {
+                hi = lo;
+            } else {
+                for _ in 0..60 {
+                    let mid = (lo * hi).sqrt();
+                    if count(mid) <= n {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+            }
+            hi
+        }
+    };
+    let runs = decimate(path, eps);
+    let total: usize = runs.iter().map(Vec::len).sum();
+    let mut s = Script::new(opts)?;
+    s.line(&format!("# {}", header_comment(path, "decimated movel program; the controller does the IK, timing is approximate")));
+    s.line(&format!(
+        "# {total} movel targets (Ramer-Douglas-Peucker on the TCP path, blends at most half the distance to a neighbour): the TCP stays within {:.3} mm of the planned path",
+        2.0 * eps * 1e3
+    ));
+    s.line(&format!("set_tcp({})", ur_pose(&path.tcp.to_ur_pose())));
+    s.line("# joint move to the first sample: this fixes the arm configuration (branch)");
+    s.line(&movej_target(path, opts));
+    let p = &path.tcp_position;
+    let mut run_iter = moving_runs(path).into_iter().zip(runs).peekable();
+    let mut i = 0;
+    while i < path.len() {
+        let phase = path.phase[i];
+        if matches!(phase, Phase::Grasp | Phase::Release) {
+            let mut end = i;
+            while end + 1 < path.len() && path.phase[end + 1] == phase {
+                end += 1;
+            }
+            s.line(phase_comment(phase));
+            s.snippet(phase, opts);
+            s.line(&format!("sleep({:.3})", (end + 1 - i) as f64 * path.dt));
+            s.payload_after(phase, opts);
+            i = end + 1;
+            continue;
+        }
+        let Some(((start, end), kept)) = run_iter.next() else { break };
+        let mut last_phase = None;
+        for (k, &j) in kept.iter().enumerate() {
+            if last_phase != Some(path.phase[j]) {
+                s.line(phase_comment(path.phase[j]));
+                last_phase = Some(path.phase[j]);
+            }
+            let prev = if k == 0 { start } else { kept[k - 1] };
+            let r = match kept.get(k + 1) {
+                Some(&next) => eps.min(0.5 * distance(&p[prev], &p[j])).min(0.5 * distance(&p[j], &p[next])),
+                None => 0.0,
+            };
+            let v = (distance(&p[prev], &p[j]) / (path.t[j] - path.t[prev]).max(path.dt)).max(0.001);
+            s.line(&format!(
+                "movel([{}], a={acceleration}, v={v:.4}, r={})",
+                list9(&path.q[j]),
+                f9(r).trim_end_matches('0').trim_end_matches('.')
+            ));
+        }
+        i = end + 1;
+    }
+    Ok(s.finish(opts))
+}
+
 /// Indices of the ROS points: every `stride` samples, plus the last.
+fn strided(path: &JointPath, stride: usize) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..path.len()).step_by(stride.max(1)).collect();
+    if idx.last() != Some(&(path.len() - 1)) {
+        idx.push(path.len() - 1);
+    }
+    idx
+}
+
+/// Indices of the ROS points: every `stride` samples (≈ `rate_hz`), plus the last; refuses a
+/// rate whose chord error exceeds [`CHORD_TOLERANCE`] and a start time shorter than the joint
+/// move from `start_from` to the first point.
 fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, KinematicsError> {
     if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
         return Err(bad("ros-rate", format!("{} Hz must be positive", opts.rate_hz)));
@@ -350,10 +746,46 @@ fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, Kinemat
     if !(opts.start_time.is_finite() && opts.start_time >= 0.0 && opts.start_time < 3600.0) {
         return Err(bad("ros-start", format!("{} s; use 0 to 3600 s", opts.start_time)));
     }
-    let stride = ((1.0 / opts.rate_hz) / path.dt).round().max(1.0) as usize;
-    let mut idx: Vec<usize> = (0..path.len()).step_by(stride).collect();
-    if idx.last() != Some(&(path.len() - 1)) {
-        idx.push(path.len() - 1);
+    if let Some(from) = &opts.start_from {
+        let need = joint_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
+        if opts.start_time + 1e-9 < need {
+            return Err(bad(
+                "ros-start",
+                format!(
+                    "{} s is shorter than the {need:.3} s the joint move from the start configuration to the first point needs at the planning limits ({:.3} rad/s, {} rad/s²); use at least {:.2} s",
+                    opts.start_time,
+                    path.velocity_limit.iter().cloned().fold(f64::INFINITY, f64::min),
+                    path.acceleration_limit,
+                    (need * 100.0).ceil() / 100.0
+                ),
+            ));
+        }
+    }
+    let stride = ((1.0 / opts.rate_hz) / path.dt).round().clamp(1.0, path.len() as f64) as usize;
+    let idx = strided(path, stride);
+    let err = chord_error(path, &idx);
+    if err > CHORD_TOLERANCE {
+        // The largest stride within the tolerance (the error grows with the stride).
+        let (mut ok, mut over) = (1, stride);
+        while over - ok > 1 {
+            let mid = (ok + over) / 2;
+            if chord_error(path, &strided(path, mid)) <= CHORD_TOLERANCE {
+                ok = mid;
+            } else {
+                over = mid;
+            }
+        }
+        let min_rate = 1.0 / (ok as f64 * path.dt);
+        return Err(bad(
+            "ros-rate",
+            format!(
+                "{} Hz: the TCP path strays up to {:.2} mm from the straight line between consecutive points (tolerance {} mm); use at least {} Hz",
+                opts.rate_hz,
+                err * 1e3,
+                CHORD_TOLERANCE * 1e3,
+                (min_rate * 1000.0).ceil() / 1000.0
+            ),
+        ));
     }
     Ok(idx)
 }
@@ -393,7 +825,7 @@ pub fn ros_json(path: &JointPath, opts: &RosOptions) -> Result<String, Kinematic
             out,
             "  {{\"positions\": [{}], \"velocities\": [{}], \"accelerations\": [], \"effort\": [], \"time_from_start\": {{\"{s_key}\": {sec}, \"{ns_key}\": {nsec}}}}}",
             list9(&path.q[i]),
-            list9(&path.qd[i])
+            list9(&export_velocity(path, i))
         );
         out.push_str(if k + 1 < idx.len() { ",\n" } else { "\n" });
     }
@@ -422,7 +854,7 @@ pub fn ros_yaml(path: &JointPath, opts: &RosOptions) -> Result<String, Kinematic
     for &i in &idx {
         let (sec, nsec) = sec_nsec(opts.start_time + path.t[i]);
         let _ = writeln!(out, "- positions: [{}]", list9(&path.q[i]));
-        let _ = writeln!(out, "  velocities: [{}]", list9(&path.qd[i]));
+        let _ = writeln!(out, "  velocities: [{}]", list9(&export_velocity(path, i)));
         let _ = writeln!(out, "  time_from_start: {{{s_key}: {sec}, {ns_key}: {nsec}}}");
     }
     Ok(out)
@@ -447,7 +879,8 @@ pub fn csv_plain(path: &JointPath, velocities: bool) -> Result<String, Kinematic
     out.push('\n');
     for i in 0..path.len() {
         let _ = write!(out, "{:.6}", path.t[i]);
-        for v in path.q[i].iter().chain(if velocities { path.qd[i].iter() } else { [].iter() }) {
+        let qd = export_velocity(path, i);
+        for v in path.q[i].iter().chain(if velocities { qd.iter() } else { [].iter() }) {
             let _ = write!(out, ",{}", f9(*v));
         }
         out.push('\n');
@@ -470,7 +903,8 @@ pub fn csv_rtde(path: &JointPath, velocities: bool) -> Result<String, Kinematics
     let mut out = cols.join(" ") + "\n";
     for i in 0..path.len() {
         let _ = write!(out, "{:.6}", path.t[i]);
-        for v in path.q[i].iter().chain(if velocities { path.qd[i].iter() } else { [].iter() }) {
+        let qd = export_velocity(path, i);
+        for v in path.q[i].iter().chain(if velocities { qd.iter() } else { [].iter() }) {
             let _ = write!(out, " {}", f9(*v));
         }
         out.push('\n');

@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer};
 
-use super::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
+use super::export::{self, CartesianOptions, Decimation, Gripper, RosOptions, UrScriptOptions};
 use super::path::{plan_path, BranchPolicy, JointPath, MotionParams};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
@@ -281,6 +281,18 @@ pub struct PathOptions {
     pub frame_id: String,
     /// CSV: add joint velocity columns.
     pub velocities: bool,
+
+    /// URScript gripper form: `digital-out:N` (standard digital output N, True at the grasp,
+    /// False at the release), beside `graspScript` / `releaseScript`.
+    pub gripper: Option<String>,
+    /// URScript: mass of the carried object (kg); `set_payload` after the grasp and the release.
+    pub payload: Option<f64>,
+    /// URScript: mass of the tool alone (kg), as in the installation; default 0.
+    pub tool_payload: f64,
+    /// URScript: write a decimated, blended `movel` program of at most this many targets.
+    pub waypoints: Option<usize>,
+    /// URScript: write a decimated, blended `movel` program within this tolerance (mm).
+    pub tolerance: Option<f64>,
 }
 
 impl Default for PathOptions {
@@ -334,6 +346,11 @@ impl Default for PathOptions {
             ros_start: ros.start_time,
             frame_id: ros.frame_id,
             velocities: false,
+            gripper: None,
+            payload: script.payload,
+            tool_payload: script.tool_payload,
+            waypoints: None,
+            tolerance: None,
         }
     }
 }
@@ -381,6 +398,11 @@ impl PathOptions {
         "rosStart",
         "frameId",
         "velocities",
+        "gripper",
+        "payload",
+        "toolPayload",
+        "waypoints",
+        "tolerance",
     ];
 
     /// The robot named by `robot`.
@@ -463,7 +485,46 @@ impl PathOptions {
             });
         }
         let positions: Vec<f64> = rows.iter().flatten().copied().collect();
-        plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)
+        let path = plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)?;
+        self.check_sample_rate(&robot, kind, times, &positions, &path)?;
+        Ok(path)
+    }
+
+    /// Refuses a sample rate at which the TCP strays more than [`export::CHORD_TOLERANCE`]
+    /// from the straight line between consecutive samples ([`export::sample_chord_error`]),
+    /// naming the smallest rate that keeps within it. That rate comes from a plan at the
+    /// controller rate, where the estimate resolves the curvature: the error scales with
+    /// 1/rate², so r_min = r_controller·√(e_controller / tolerance).
+    fn check_sample_rate(
+        &self,
+        robot: &Robot,
+        kind: TaskKind,
+        times: &[f64],
+        positions: &[f64],
+        path: &JointPath,
+    ) -> Result<(), KinematicsError> {
+        let err = export::sample_chord_error(path);
+        if err <= export::CHORD_TOLERANCE {
+            return Ok(());
+        }
+        let rate = 1.0 / path.dt;
+        let dense = MotionParams { rate_hz: None, ..self.motion_params() };
+        let fix = match plan_path(robot, &self.task_params(kind), &dense, times, positions) {
+            Ok(d) if export::sample_chord_error(&d) <= export::CHORD_TOLERANCE => {
+                let min = (1.0 / d.dt) * (export::sample_chord_error(&d) / export::CHORD_TOLERANCE).sqrt();
+                format!("use a rate of at least {} Hz (or `auto`, {} Hz)", min.ceil().max(1.0), robot.rate_hz())
+            }
+            _ => "even the controller rate is not enough: lower the speed or make the path longer".to_string(),
+        };
+        Err(KinematicsError::InvalidParam {
+            name: "rate",
+            reason: format!(
+                "{} Hz: the TCP path strays about {:.2} mm from the straight line between consecutive samples (tolerance {} mm); {fix}",
+                (rate * 1000.0).round() / 1000.0,
+                err * 1e3,
+                export::CHORD_TOLERANCE * 1e3
+            ),
+        })
     }
 
     /// The export text of `path` in `format`, with this document's export options.
@@ -479,9 +540,37 @@ impl PathOptions {
             gain: self.servo_gain,
             grasp_script: self.grasp_script.clone(),
             release_script: self.release_script.clone(),
+            gripper: self.gripper.as_deref().map(str::parse::<Gripper>).transpose()?,
+            payload: self.payload,
+            tool_payload: self.tool_payload,
             ..UrScriptOptions::default()
         };
-        let ros = RosOptions { ros1: self.ros1, rate_hz: self.ros_rate, start_time: self.ros_start, frame_id: self.frame_id.clone() };
+        let decimation = match (self.waypoints, self.tolerance) {
+            (Some(_), Some(_)) => {
+                return Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give --waypoints or --tolerance, not both".into() })
+            }
+            (Some(n), None) => Some(Decimation::Waypoints(n)),
+            (None, Some(mm)) => Some(Decimation::Tolerance(mm * 1e-3)),
+            (None, None) => None,
+        };
+        if let Some(d) = decimation {
+            return match format {
+                ExportFormat::UrScript | ExportFormat::UrScriptCartesian => {
+                    export::urscript_decimated(path, &script, d, CartesianOptions::default().acceleration)
+                }
+                _ => Err(KinematicsError::InvalidParam {
+                    name: if self.waypoints.is_some() { "waypoints" } else { "tolerance" },
+                    reason: format!("decimation is for the URScript formats, not {}", format.name()),
+                }),
+            };
+        }
+        let ros = RosOptions {
+            ros1: self.ros1,
+            rate_hz: self.ros_rate,
+            start_time: self.ros_start,
+            frame_id: self.frame_id.clone(),
+            start_from: Some(self.seed.unwrap_or(HOME)),
+        };
         match format {
             ExportFormat::UrScript => export::urscript(path, &script),
             ExportFormat::UrScriptCartesian => export::urscript_cartesian(
@@ -494,6 +583,23 @@ impl PathOptions {
             ExportFormat::Csv => export::csv_plain(path, self.velocities),
             ExportFormat::CsvRtde => export::csv_rtde(path, self.velocities),
         }
+    }
+
+    /// Warnings about an export `text` of `path` in `format`: a URScript program over
+    /// [`export::URSCRIPT_LINE_WARNING`] lines, a payload given without the tool's own mass,
+    /// and gripper or payload options on a path without a grasp (writing).
+    pub fn export_warnings(&self, path: &JointPath, format: ExportFormat, text: &str) -> Vec<String> {
+        let mut w = Vec::new();
+        if matches!(format, ExportFormat::UrScript | ExportFormat::UrScriptCartesian) {
+            w.extend(export::long_program_warning(text));
+            if (self.gripper.is_some() || self.payload.is_some()) && !path.phase.contains(&super::path::Phase::Grasp) {
+                w.push("--gripper and --payload act at the grasp and the release, and this path has none (use --task pick-place)".into());
+            }
+            if self.payload.is_some() && self.tool_payload == 0.0 {
+                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with --tool-payload".into());
+            }
+        }
+        w
     }
 
     /// The `.meta.json` sidecar text of an export of `path` in `format` (robot, rates, limits,
