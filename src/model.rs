@@ -208,10 +208,15 @@ impl Model {
     /// # Errors
     /// [`ModelError`] naming the place or the invalid part.
     pub fn from_json(text: &str) -> Result<Self, ModelError> {
-        let doc: ModelJson = serde_json::from_str(text).map_err(|e| ModelError::Json {
-            line: e.line(),
-            column: e.column(),
-            reason: crate::error::json_reason(&e),
+        let doc: ModelJson = serde_json::from_str(text).map_err(|e| {
+            if looks_like_transfer_result(text) {
+                return ModelError::Invalid(
+                    "this is a transfer result (result.json, with `method`, `source` and `target`), not a model; write the target model \
+                     with `mkt transfer --model-out FILE` and give that file"
+                        .into(),
+                );
+            }
+            ModelError::Json { line: e.line(), column: e.column(), reason: crate::error::json_reason(&e) }
         })?;
         if doc.schema_version != SCHEMA_VERSION {
             return Err(ModelError::Version(doc.schema_version));
@@ -242,6 +247,14 @@ impl Model {
         }
         Ok(Self { gmm, time_range: (t0, t1), alignment: doc.alignment, fit: doc.fit })
     }
+}
+
+/// `true` for a `mkt transfer` result.json document (an object with `method` and `target`).
+fn looks_like_transfer_result(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .and_then(|v| v.as_object().map(|o| o.contains_key("method") && o.contains_key("target")))
+        .unwrap_or(false)
 }
 
 /// Refuses a set whose samples all sit at one position (within 1e-12 of its magnitude): EM

@@ -49,7 +49,28 @@ pub fn affine_map(d: usize, src: &[Vec3], tar: &[Vec3]) -> ComponentMap {
         }
         return map;
     }
-    // Under-determined: least-squares similarity in the plane (about z in 3D) …
+    least_squares_similarity(d, src, tar)
+}
+
+/// The least-squares similarity from `src` to `tar` via-points, as a [`ComponentMap`]: in 2D a
+/// rotation and uniform scale ([`fit_similarity_2d`]); in 3D a rotation about z with a uniform
+/// scale in (x, y) and a separate least-squares scale and offset on z (1 when the source has no
+/// spread on z). It maps the centroid of `src` onto the centroid of `tar`. Used by [`affine_map`]
+/// when the affine map is under-determined, and by the `promp` baseline.
+pub fn least_squares_similarity(d: usize, src: &[Vec3], tar: &[Vec3]) -> ComponentMap {
+    let n = src.len().max(1) as f64;
+    let mut ps = [0.0; 3];
+    let mut pt = [0.0; 3];
+    for (p, q) in src.iter().zip(tar) {
+        for i in 0..d {
+            ps[i] += p[i] / n;
+            pt[i] += q[i] / n;
+        }
+    }
+    let mut map = ComponentMap::identity();
+    map.anchor_src = ps;
+    map.anchor_tar = pt;
+    // Least-squares similarity in the plane (about z in 3D) …
     let (g, _, _) = fit_similarity_2d(src, tar);
     for i in 0..2 {
         for j in 0..2 {
@@ -58,7 +79,13 @@ pub fn affine_map(d: usize, src: &[Vec3], tar: &[Vec3]) -> ComponentMap {
     }
     // … and z scaled alone.
     if d == 3 {
-        map.g[2][2] = if s[2][2] > 0.0 && s[2][2] > RANK_TOLERANCE * (s[0][0] + s[1][1]) { c[2][2] / s[2][2] } else { 1.0 };
+        let (mut szz, mut czz, mut sxy) = (0.0, 0.0, 0.0);
+        for (p, q) in src.iter().zip(tar) {
+            szz += (p[2] - ps[2]) * (p[2] - ps[2]);
+            czz += (q[2] - pt[2]) * (p[2] - ps[2]);
+            sxy += (p[0] - ps[0]).powi(2) + (p[1] - ps[1]).powi(2);
+        }
+        map.g[2][2] = if szz > 0.0 && szz > RANK_TOLERANCE * sxy { czz / szz } else { 1.0 };
     }
     map
 }

@@ -104,6 +104,9 @@ impl InteractiveTransfer {
     pub fn new(model: &Model, task: &Task) -> Result<Self, TransferError> {
         let d = model.dim();
         task.validate(d)?;
+        if Method::NEEDS_DEMOS.contains(&task.method) {
+            return Err(TransferError::NeedsDemos { method: task.method.name() });
+        }
         let source = model.gmm.clone();
         let k = source.n_components();
         let gmr = Gmr::new(&source);
@@ -365,7 +368,7 @@ impl InteractiveTransfer {
             }
         }
         match self.method {
-            Method::Direct => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
+            Method::Direct | Method::Promp => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
             Method::Affine => {
                 let map = affine_map(d, &self.source_via, &self.target_via);
                 self.maps.iter_mut().for_each(|m| *m = map);

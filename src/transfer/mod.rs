@@ -37,7 +37,9 @@ pub mod interactive;
 pub mod knowledge;
 pub mod map;
 pub mod metrics;
+pub mod outcome;
 pub mod priors;
+pub mod promp;
 pub mod segments;
 pub mod similarity;
 pub mod via;
@@ -187,6 +189,15 @@ pub enum TransferError {
         /// What the buffer is for.
         what: &'static str,
     },
+    /// A method that learns from the demos, run on a model alone.
+    #[error(
+        "method \"{method}\" learns from the demonstrations, which a model JSON does not hold; give the demos (`mkt transfer --demos`, \
+         `mkt compare --demos`, or the demo set in compareMethods), or pick another method"
+    )]
+    NeedsDemos {
+        /// The method's name.
+        method: &'static str,
+    },
     /// The target mixture came out invalid (a bug; please report the task).
     #[error("the transferred mixture is invalid ({0}); please report this task")]
     InvalidTarget(String),
@@ -208,6 +219,9 @@ pub enum Method {
     /// One least-squares affine map of all components.
     #[serde(rename = "affine")]
     Affine,
+    /// The ProMP baseline ([`promp`]): learned from the demos, similarity, exact conditioning.
+    #[serde(rename = "promp")]
+    Promp,
 }
 
 impl Method {
@@ -221,8 +235,13 @@ impl Method {
             Self::MktSimilarity => "mkt-similarity",
             Self::Direct => "direct",
             Self::Affine => "affine",
+            Self::Promp => "promp",
         }
     }
+
+    /// The methods that need the demonstrations, not only a model ([`promp::promp_transfer`]);
+    /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
+    pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
     pub fn is_mkt(self) -> bool {

@@ -4,8 +4,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
+use mkt_gmm::align::Aligned;
 use mkt_gmm::model::Model;
-use mkt_gmm::transfer::{transfer_with, Knowledge, Method, Task, TransferError, TransferResult};
+use mkt_gmm::transfer::outcome::{run_method, Outcome};
+use mkt_gmm::transfer::{Knowledge, Method, Task, TransferError};
 
 use crate::io::{read_demos, read_model, read_text, to_json_line, write_output, CliError, CliResult};
 
@@ -32,6 +34,10 @@ pub struct TransferArgs {
     /// Where to write result.json (stdout when absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the target model in the model JSON schema of `mkt fit`, for `mkt reproduce --model`
+    /// (mixture methods only; `promp` has no mixture).
+    #[arg(long, value_name = "FILE")]
+    pub model_out: Option<PathBuf>,
     /// Print the motion knowledge per component (the paper's Tables 3–5: η, λ^f, λ^b, κ, A_k) to stderr.
     #[arg(long)]
     pub knowledge: bool,
@@ -42,7 +48,7 @@ pub struct TransferArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub source: SourceArgs,
-    /// The task JSON (its `method` is ignored: every method is run).
+    /// The task JSON (its `method` is ignored: every method is run; `promp` only with --demos).
     #[arg(long)]
     pub task: PathBuf,
     /// Print JSON (one object per method) instead of a table.
@@ -54,51 +60,78 @@ fn read_task(path: &Path) -> CliResult<Task> {
     Task::from_json(&read_text(path)?).map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))
 }
 
-fn load_source(source: &SourceArgs, task: &Task, task_path: &Path) -> CliResult<Model> {
+/// The source model, and the aligned demos when they were given (`promp` learns from them).
+pub fn load_source(source: &SourceArgs, task: &Task, task_path: &Path) -> CliResult<(Model, Option<Aligned>)> {
     if let Some(path) = &source.model {
-        return read_model(path);
+        return Ok((read_model(path)?, None));
     }
     let params = task.fit_params().map_err(|e| CliError::BadInput(format!("{}: {e}", task_path.display())))?;
     let set = read_demos(&source.demos)?;
-    let (model, _) = Model::fit(&set, &params).map_err(|e| CliError::BadInput(format!("{}: {e}", source.demos[0].display())))?;
-    Ok(model)
+    let (model, aligned) = Model::fit(&set, &params).map_err(|e| CliError::BadInput(format!("{}: {e}", source.demos[0].display())))?;
+    Ok((model, Some(aligned)))
 }
 
-fn run(model: &Model, task: &Task, method: Method, task_path: &Path) -> CliResult<TransferResult> {
+fn run(model: &Model, aligned: Option<&Aligned>, task: &Task, method: Method, task_path: &Path) -> CliResult<Outcome> {
     let start = Instant::now();
-    let mut result = transfer_with(model, task, method).map_err(|e| match e {
+    let mut result = run_method(model, aligned, task, method).map_err(|e| match e {
         TransferError::InvalidTarget(_) => CliError::Internal(e.to_string()),
         e => CliError::BadInput(format!("{}: {e}", task_path.display())),
     })?;
-    result.metrics.time_ms = start.elapsed().as_secs_f64() * 1e3;
+    result.metrics_mut().time_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(result)
 }
 
 /// Runs `mkt transfer`.
 pub fn transfer(args: &TransferArgs) -> CliResult<()> {
     let task = read_task(&args.task)?;
-    let model = load_source(&args.source, &task, &args.task)?;
-    let result = run(&model, &task, task.method, &args.task)?;
+    let (model, aligned) = load_source(&args.source, &task, &args.task)?;
+    let outcome = run(&model, aligned.as_ref(), &task, task.method, &args.task)?;
+    let result = match outcome {
+        Outcome::Mixture(r) => r,
+        Outcome::Promp(r) => {
+            if args.model_out.is_some() {
+                return Err(CliError::BadInput(format!(
+                    "{}: --model-out writes a target mixture, and method \"promp\" has none; drop --model-out or pick a mixture method",
+                    args.task.display()
+                )));
+            }
+            return write_output(args.out.as_deref(), &to_json_line(&r.to_json())?);
+        }
+    };
     if args.knowledge {
         eprint!("{}", knowledge_table(&result.knowledge, model.dim()));
     }
     for w in &result.warnings {
         eprintln!("warning: {}", w.message());
     }
-    write_output(args.out.as_deref(), &to_json_line(&result.to_json())?)
+    let doc = to_json_line(&result.to_json())?;
+    if let Some(path) = &args.model_out {
+        let target = Model { gmm: result.target.clone(), time_range: model.time_range, alignment: model.alignment, fit: None };
+        write_output(Some(path), &(target.to_json() + "\n"))?;
+    }
+    write_output(args.out.as_deref(), &doc)
 }
 
 /// Runs `mkt compare`.
 pub fn compare(args: &CompareArgs) -> CliResult<()> {
     let task = read_task(&args.task)?;
-    let model = load_source(&args.source, &task, &args.task)?;
+    let (model, aligned) = load_source(&args.source, &task, &args.task)?;
     let mut rows = Vec::new();
     for method in Method::ALL {
-        rows.push(run(&model, &task, method, &args.task)?);
+        rows.push(run(&model, aligned.as_ref(), &task, method, &args.task)?);
+    }
+    for method in Method::NEEDS_DEMOS {
+        if aligned.is_some() {
+            rows.push(run(&model, aligned.as_ref(), &task, method, &args.task)?);
+        } else {
+            eprintln!("note: {} skipped: it learns from the demonstrations, which a model JSON does not hold; give --demos", method.name());
+        }
     }
     if args.json {
-        let doc: Vec<_> =
-            rows.iter().map(|r| serde_json::json!({"method": r.method.name(), "metrics": r.metrics, "warnings": r.warnings})).collect();
+        let doc: Vec<_> = rows
+            .iter()
+            .map(|r| serde_json::json!({"method": r.method().name(), "metrics": r.metrics(), "warnings": r.warnings()}))
+            .collect();
         return write_output(None, &to_json_line(&doc)?);
     }
     let mut out = format!(
@@ -106,16 +139,16 @@ pub fn compare(args: &CompareArgs) -> CliResult<()> {
         "method", "via_err_mean", "via_err_max", "shape_dist", "jerk", "time_ms", "warnings"
     );
     for r in &rows {
-        let m = &r.metrics;
+        let m = r.metrics();
         out += &format!(
             "{:<16} {:>14.6} {:>14.6} {:>14.6} {:>12.2} {:>10.3} {:>8}\n",
-            r.method.name(),
+            r.method().name(),
             m.via_error_mean,
             m.via_error_max,
             m.shape_distance,
             m.jerk,
             m.time_ms,
-            r.warnings.len()
+            r.warnings().len()
         );
     }
     write_output(None, &out)
