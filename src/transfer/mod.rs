@@ -40,6 +40,7 @@ pub mod metrics;
 pub mod outcome;
 pub mod priors;
 pub mod promp;
+pub mod retime;
 pub mod segments;
 pub mod similarity;
 pub mod via;
@@ -300,6 +301,12 @@ pub struct Task {
     pub source_via_times: Option<Vec<f64>>,
     /// Target via-points, one per source via-point.
     pub target_via: Vec<Vec<f64>>,
+    /// New times of the target via-points ([`retime`]), one per via-point, strictly increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_via_times: Option<Vec<f64>>,
+    /// Re-timing kind ([`retime`]): `"none"` (default) or `"arc-length"`.
+    #[serde(default)]
+    pub retime: retime::Retime,
 }
 
 fn default_init() -> Init {
@@ -604,7 +611,7 @@ impl TransferResult {
 /// [`TransferError`] for a task that does not fit the model (see [`Task::validate`]) or an
 /// empty segment.
 pub fn transfer(model: &Model, task: &Task) -> Result<TransferResult, TransferError> {
-    InteractiveTransfer::new(model, task)?.result()
+    retime::retime_result(model, task, InteractiveTransfer::new(model, task)?.result()?)
 }
 
 /// Runs `method` instead of the task's.

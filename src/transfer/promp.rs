@@ -26,6 +26,9 @@
 //!    μ⁺ = μ_w + Σ_w Hᵀ S⁻¹ (y − H μ_w), by a Cholesky factorisation of S (a tiny diagonal
 //!    jitter, 1e-12 of its largest diagonal entry, is added only if S is numerically singular).
 //!
+//! Re-timing (`target_via_times`, `"retime"`, [`super::retime`]) reads the conditioned
+//! trajectory at w⁻¹(τ) over the warped range (exact: ProMP has no mixture to warp).
+//!
 //! The via times t_j are those of the GMM methods (closest approach along the source GMR
 //! mean, or `source_via_times`), so every method is conditioned at the same times. The model
 //! JSON holds no demos: [`promp_transfer`] takes the aligned demos, and [`super::transfer`]
@@ -36,6 +39,7 @@ use nalgebra::{DMatrix, DVector};
 use super::baselines::least_squares_similarity;
 use super::map::{vec3, Vec3};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
+use super::retime::{target_times, Warp};
 use super::via::{check_via_times, closest_approach_times};
 use super::{Method, Task, TransferError};
 use crate::align::Aligned;
@@ -249,7 +253,7 @@ pub fn positions(basis: &Basis, dim: usize, w: &DVector<f64>, times: &[f64]) -> 
 /// What the ProMP baseline produces.
 #[derive(Debug, Clone)]
 pub struct PrompResult {
-    /// Times of the via-points.
+    /// Times of the via-points (the new ones when re-timed).
     pub via_times: Vec<f64>,
     /// The source GMR reproduction at the output times (the reference of the shape distance,
     /// as for the other methods).
@@ -359,10 +363,22 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let y = DVector::from_iterator(via_times.len() * d, target_via.iter().flat_map(|q| q[..d].to_vec()));
     let noise = (params.observation_noise * size).powi(2);
     let weights = condition(&prior_mean, &prior_covariance, &h, &y, noise)?;
-    let trajectory = positions(&dist.basis, d, &weights, &grid);
+    // Re-timing (src/transfer/retime.rs): the conditioned trajectory read at w⁻¹(τ), exact.
+    let mean_at = |t: f64| DVector::from_iterator(d, positions(&dist.basis, d, &weights, &[t]).iter().copied());
+    let (grid, via_out) = match target_times(model, task, &via_times, &mean_at)? {
+        None => (grid, via_times.clone()),
+        Some(new) => {
+            let warp = Warp::new(via_times.clone(), new.clone());
+            let warped = linspace(warp.apply(model.time_range.0), warp.apply(model.time_range.1), task.samples);
+            (warped, new)
+        }
+    };
+    let unwarp = Warp::new(via_out.clone(), via_times.clone());
+    let read_at: Vec<f64> = grid.iter().map(|&t| unwarp.apply(t)).collect();
+    let trajectory = positions(&dist.basis, d, &weights, &read_at);
     let m = via_times.len();
     let targets = DMatrix::from_fn(m, d, |i, j| target_via[i][j]);
-    let predicted = positions(&dist.basis, d, &weights, &via_times);
+    let predicted = positions(&dist.basis, d, &weights, &via_out.iter().map(|&t| unwarp.apply(t)).collect::<Vec<_>>());
     let (via_error_mean, via_error_max) = via_error(&targets, &predicted);
     let metrics = Metrics {
         via_error_mean,
@@ -374,7 +390,7 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     if !trajectory.iter().all(|v| v.is_finite()) {
         return Err(TransferError::InvalidTarget("a non-finite value in the ProMP trajectory".into()));
     }
-    Ok(PrompResult { via_times, source_trajectory, times: grid, trajectory, prior_mean, prior_covariance, weights, metrics })
+    Ok(PrompResult { via_times: via_out, source_trajectory, times: grid, trajectory, prior_mean, prior_covariance, weights, metrics })
 }
 
 /// The diagonal of the bounding box of the rows of `x`.

@@ -36,6 +36,8 @@ impl TransferTask {
             source_via: self.source_via,
             source_via_times: self.source_via_times,
             target_via: self.target_via,
+            target_via_times: None,
+            retime: Default::default(),
         }
     }
 }
