@@ -13,6 +13,7 @@
 //! 5. [`transfer`]: motion knowledge transfer to new via-points (Cases 1 and 2, Eq. 10 priors,
 //!    baselines, metrics), one-shot or interactive.
 //! 6. [`kinematics`]: UR5/UR5e FK and closed-form IK, continuous joint paths, URScript/ROS/CSV export.
+//! 7. [`eval`]: every method on seeded perturbed tasks over demo sets (`mkt eval`).
 //!
 //! The core knows nothing of files, printing or JavaScript: the `mkt` binary and the WASM
 //! bindings only convert.
@@ -22,6 +23,7 @@ pub mod align;
 pub mod demos;
 pub mod dtw;
 pub mod error;
+pub mod eval;
 pub mod gmm;
 pub mod gmr;
 pub mod import;

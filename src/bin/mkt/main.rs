@@ -6,6 +6,8 @@ mod batch;
 #[cfg(not(target_arch = "wasm32"))]
 mod bench;
 #[cfg(not(target_arch = "wasm32"))]
+mod eval;
+#[cfg(not(target_arch = "wasm32"))]
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
@@ -36,6 +38,8 @@ enum Command {
     Transfer(transfer::TransferArgs),
     /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
     Compare(transfer::CompareArgs),
+    /// Evaluate every method on perturbed tasks over the shipped letters and 3D sets; print a markdown table.
+    Eval(eval::EvalArgs),
     /// Time the pipeline's stages (EM, GMR, transfer, interactive update, IK path) and print the medians.
     Bench(bench::BenchArgs),
     /// Run many transfer tasks (JSON lines) over one fitted model, in parallel; one result line per task.
@@ -64,6 +68,7 @@ fn main() {
         Command::Reproduce(a) => fit::reproduce(a),
         Command::Transfer(a) => transfer::transfer(a),
         Command::Compare(a) => transfer::compare(a),
+        Command::Eval(a) => eval::eval(a),
         Command::Bench(a) => bench::bench(a),
         Command::Batch(a) => batch::batch(a),
         Command::Ur5(a) => ur5::run(a),

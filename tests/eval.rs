@@ -1,0 +1,57 @@
+//! `mkt eval`'s core (src/eval.rs) on a small subset (letters W and C, one trial per random
+//! perturbation), checking real properties:
+//! - `direct` has a non-zero via error on every moved target (it ignores the targets);
+//! - `promp` hits every via-point to 1e-6 of the size on every task;
+//! - success is counted right: successes + listed failures = tasks, and a task that errors
+//!   is a failure with its message;
+//! - the records follow the seeded perturbations (same seed, same report).
+
+use mkt_gmm::eval::{evaluate, EvalParams, Perturbation};
+use mkt_gmm::import::import_bytes;
+
+fn sets() -> Vec<mkt_gmm::demos::DemoSet> {
+    ["W", "C"]
+        .iter()
+        .map(|n| {
+            let rel = format!("data/letters/{n}.json");
+            let bytes = std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(&rel)).unwrap();
+            let mut s = import_bytes(&rel, &bytes).unwrap();
+            s.name = n.to_string();
+            s
+        })
+        .collect()
+}
+
+#[test]
+fn eval_on_a_subset_measures_what_it_says() {
+    let params = EvalParams { trials: 1, seed: 7, ..EvalParams::default() };
+    let report = evaluate(&sets(), &params).expect("eval");
+    let per_set_tasks = params.perturbations.iter().map(|p| if p.is_random() { params.trials } else { 1 }).sum::<usize>();
+    assert_eq!(report.records.len(), 2 * per_set_tasks * params.methods.len());
+    for r in &report.records {
+        match (r.method, &r.outcome) {
+            ("direct", Ok(m)) if r.perturbation.starts_with("move") => assert!(m.via_error > 1e-6, "direct met moved targets: {r:?}"),
+            ("promp", Ok(m)) => assert!(m.via_error <= 1e-6, "promp missed a via-point: {r:?}"),
+            ("promp", Err(e)) => panic!("promp failed: {e}"),
+            (_, Err(e)) => assert!(!e.is_empty()),
+            _ => {}
+        }
+    }
+    for s in &report.overall {
+        let failures = report.records.iter().filter(|r| r.method == s.method && r.outcome.is_err()).count();
+        assert_eq!(s.successes + failures, s.tasks, "{}", s.method);
+        assert_eq!(s.tasks, 2 * per_set_tasks);
+    }
+    let direct = report.overall.iter().find(|s| s.method == "direct").unwrap();
+    assert_eq!(direct.successes, direct.tasks, "direct never fails");
+    assert!(direct.shape_distance[1] < 1e-9, "direct keeps the shape");
+    // Seeded: the same report again.
+    let again = evaluate(&sets(), &params).unwrap();
+    assert_eq!(report, again);
+    let mut other = params.clone();
+    other.seed = 8;
+    other.perturbations = vec![Perturbation::Move(0.1)];
+    let b = evaluate(&sets(), &other).unwrap();
+    let first_direct = |r: &mkt_gmm::eval::Report| r.records.iter().find(|x| x.method == "direct").unwrap().outcome.clone();
+    assert_ne!(first_direct(&b), first_direct(&report), "another seed moves the targets elsewhere");
+}
