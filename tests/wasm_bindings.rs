@@ -176,3 +176,32 @@ fn ur5_bindings_convert_poses_and_path_options_as_the_core_takes_them() {
     assert!(message(ur5_ik("ur5", &[1.0; 12], None).err().expect("a bad pose is refused")).contains("invalid pose"));
     assert_eq!(ur5_fk("ur5e", &HOME, None).unwrap(), t);
 }
+
+#[test]
+fn compare_with_demos_adds_promp_and_transfer_re_times() {
+    use mkt_gmm::wasm::transfer::{compare_methods, compare_methods_with_demos, TransferHandle};
+    let set = wave_set();
+    let model = fit(&set, options(&[("k", 3.into())])).unwrap();
+    let ends = model.mean(&[0.0, 5.9]).unwrap();
+    let task = |extra: &[(&str, JsValue)]| {
+        let src = Array::of2(&numbers(&ends[0..2]), &numbers(&ends[2..4]));
+        let tar = Array::of2(&numbers(&[ends[0] + 0.3, ends[1]]), &numbers(&[ends[2], ends[3] - 0.2]));
+        let mut pairs = vec![("sourceVia", JsValue::from(src)), ("targetVia", JsValue::from(tar))];
+        pairs.extend(extra.iter().cloned());
+        object(&pairs).unchecked_into::<mkt_gmm::wasm::TransferTaskJs>()
+    };
+    let rows: Array = compare_methods(&model, task(&[])).unwrap().unchecked_into();
+    let names: Vec<String> = rows.iter().map(|r| get(&r, "method").as_string().unwrap()).collect();
+    assert!(!names.contains(&"promp".to_string()));
+    let rows: Array = compare_methods_with_demos(&model, task(&[]), &set).unwrap().unchecked_into();
+    let promp = rows.iter().find(|r| get(r, "method").as_string().as_deref() == Some("promp")).expect("a promp row");
+    assert!(get(&get(&promp, "metrics"), "via_error_max").as_f64().unwrap() < 1e-9);
+    assert_eq!(get(&get(&promp, "trajectory"), "mean").unchecked_into::<Float64Array>().length(), 400);
+    // Re-timing: the output times span the warped range [0, 11.8].
+    let h = TransferHandle::new(&model, task(&[("targetViaTimes", numbers(&[0.0, 11.8]))])).unwrap();
+    let times = h.times().unwrap();
+    assert!((times[times.len() - 1] - 11.8).abs() < 1e-9);
+    assert_eq!(h.trajectory().unwrap().len(), 400);
+    let e = TransferHandle::new(&model, task(&[("targetViaTimes", numbers(&[0.0]))])).unwrap_err();
+    assert!(message(e).contains("one new time per via-point"));
+}

@@ -193,7 +193,7 @@ pub enum TransferError {
     /// A method that learns from the demos, run on a model alone.
     #[error(
         "method \"{method}\" learns from the demonstrations, which a model JSON does not hold; give the demos (`mkt transfer --demos`, \
-         `mkt compare --demos`, or the demo set in compareMethods), or pick another method"
+         `mkt compare --demos`, or compareMethodsWithDemos in WASM), or pick another method"
     )]
     NeedsDemos {
         /// The method's name.

@@ -217,6 +217,10 @@ export interface TransferTask {
   method?: "mkt" | "mkt-similarity" | "direct" | "affine";
   /** Output samples over the model's time range (default 200). */
   samples?: number;
+  /** New times for the target via-points (M, strictly increasing): re-times the target piecewise linearly. */
+  targetViaTimes?: number[];
+  /** `"none"` (default) or `"arc-length"`: each segment's duration scaled by its target/source path-length ratio. */
+  retime?: "none" | "arc-length";
 }
 
 /** A degenerate case met and handled by a transfer. */

@@ -5,12 +5,15 @@
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
+use super::demos::DemoSetHandle;
 use super::model::{trajectory_object, ModelHandle};
 use super::{check_output_size, js_error, options_from, to_js, TrajectoryJs, TransferResultJs, TransferTaskJs, TransferWarningsJs};
 use crate::gmr::Gmr;
 use crate::model::Model;
 use crate::transfer::case2::junction_times;
-use crate::transfer::{transfer_with, InteractiveTransfer, Method, Task, TaskK};
+use crate::transfer::outcome::{run_method, Outcome};
+use crate::transfer::retime::{retime_result, Retime};
+use crate::transfer::{InteractiveTransfer, Method, Task, TaskK, TransferError, TransferResult};
 
 /// The JS `TransferTask` (see the `.d.ts`).
 #[derive(Debug, Default, Deserialize)]
@@ -21,10 +24,12 @@ struct TransferTask {
     source_via_times: Option<Vec<f64>>,
     method: Option<Method>,
     samples: Option<usize>,
+    target_via_times: Option<Vec<f64>>,
+    retime: Option<Retime>,
 }
 
 impl TransferTask {
-    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples"];
+    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "targetViaTimes", "retime"];
 
     fn task(self) -> Task {
         Task {
@@ -36,8 +41,8 @@ impl TransferTask {
             source_via: self.source_via,
             source_via_times: self.source_via_times,
             target_via: self.target_via,
-            target_via_times: None,
-            retime: Default::default(),
+            target_via_times: self.target_via_times,
+            retime: self.retime.unwrap_or_default(),
         }
     }
 }
@@ -50,8 +55,9 @@ impl TransferTask {
 #[derive(Debug)]
 pub struct TransferHandle {
     engine: InteractiveTransfer,
-    time_range: (f64, f64),
-    alignment: crate::align::AlignParams,
+    /// The source model and the task, for the re-timing step ([`retime_result`]).
+    model: Model,
+    task: Task,
 }
 
 /// Refuses output grids that could not be allocated (n samples × (K + D) values).
@@ -63,7 +69,21 @@ fn check_task_size(model: &Model, task: &Task) -> Result<(), JsError> {
 fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
     check_task_size(&model.model, &task)?;
     let engine = InteractiveTransfer::new(&model.model, &task)?;
-    Ok(TransferHandle { engine, time_range: model.model.time_range, alignment: model.model.alignment })
+    let handle = TransferHandle { engine, model: model.model.clone(), task };
+    handle.result_checked()?; // a bad re-timing throws here, as a bad task does
+    Ok(handle)
+}
+
+impl TransferHandle {
+    /// `true` when the task re-times the target (`targetViaTimes` or `retime`).
+    fn retimed(&self) -> bool {
+        self.task.target_via_times.is_some() || self.task.retime != Retime::None
+    }
+
+    /// The full result for the current targets, re-timed as the task asks.
+    fn result_checked(&self) -> Result<TransferResult, TransferError> {
+        retime_result(&self.model, &self.task, self.engine.result()?)
+    }
 }
 
 #[wasm_bindgen(js_class = Transfer)]
@@ -102,15 +122,29 @@ impl TransferHandle {
     /// The target GMR mean at the output times `times()`: row-major n × D.
     pub fn trajectory(&self) -> Result<Vec<f64>, JsError> {
         let mut out = vec![0.0; self.engine.n_samples() * self.engine.dim()];
-        self.engine.trajectory_into(&mut out)?;
+        self.trajectory_into(&mut out)?;
         Ok(out)
     }
 
     /// The target GMR mean written into `out` (row-major n × D, `out.length` =
-    /// `sampleCount · dim`): no allocation, for a drag loop.
+    /// `sampleCount · dim`): no allocation, for a drag loop (with re-timing, the re-timed
+    /// reproduction, which is computed in full).
     #[wasm_bindgen(js_name = trajectoryInto)]
     pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), JsError> {
-        Ok(self.engine.trajectory_into(out)?)
+        if !self.retimed() {
+            return Ok(self.engine.trajectory_into(out)?);
+        }
+        let r = self.result_checked()?;
+        let mean = &r.target_trajectory.mean;
+        if out.len() != mean.len() {
+            return Err(TransferError::BufferLength { expected: mean.len(), got: out.len(), what: "trajectory, n × D" }.into());
+        }
+        for (i, row) in mean.row_iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                out[i * mean.ncols() + j] = *v;
+            }
+        }
+        Ok(())
     }
 
     /// Spatial dimension D.
@@ -137,9 +171,13 @@ impl TransferHandle {
         self.engine.method().name().to_owned()
     }
 
-    /// The output times, length n (evenly over the model's time range).
-    pub fn times(&self) -> Vec<f64> {
-        self.engine.times().to_vec()
+    /// The output times, length n (evenly over the model's time range, or over the warped
+    /// range with re-timing).
+    pub fn times(&self) -> Result<Vec<f64>, JsError> {
+        if !self.retimed() {
+            return Ok(self.engine.times().to_vec());
+        }
+        Ok(self.result_checked()?.target_trajectory.t)
     }
 
     /// The via-point times t_m, length M.
@@ -171,14 +209,14 @@ impl TransferHandle {
     /// `time_ms` 0, warnings).
     #[wasm_bindgen(js_name = resultJson)]
     pub fn result_json(&self) -> Result<String, JsError> {
-        let result = self.engine.result()?;
+        let result = self.result_checked()?;
         serde_json::to_string(&result.to_json()).map_err(js_error)
     }
 
     /// The full result as a plain object with the fields of `resultJson()` (snake_case, as in
     /// result.json).
     pub fn result(&self) -> Result<TransferResultJs, JsError> {
-        Ok(to_js(&self.engine.result()?.to_json())?.into())
+        Ok(to_js(&self.result_checked()?.to_json())?.into())
     }
 
     /// The target reproduction for the current targets at the output times `times()`: the
@@ -186,14 +224,14 @@ impl TransferHandle {
     /// `Model.reproduce` gives them (see `Trajectory`).
     #[wasm_bindgen(js_name = targetTrajectory)]
     pub fn target_trajectory(&self) -> Result<TrajectoryJs, JsError> {
-        trajectory_object(&self.engine.result()?.target_trajectory)
+        trajectory_object(&self.result_checked()?.target_trajectory)
     }
 
     /// The junction times of the target model for the current targets (Eq. 11), K − 1
     /// values in time order (see `Model.junctionTimes`).
     #[wasm_bindgen(js_name = junctionTimes)]
     pub fn junction_times(&self) -> Result<Vec<f64>, JsError> {
-        let target = self.engine.result()?.target;
+        let target = self.result_checked()?.target;
         Ok(junction_times(&target, &Gmr::new(&target)))
     }
 
@@ -201,31 +239,67 @@ impl TransferHandle {
     /// and β, or to save as JSON).
     #[wasm_bindgen(js_name = targetModel)]
     pub fn target_model(&self) -> Result<ModelHandle, JsError> {
-        let result = self.engine.result()?;
-        let model = Model { gmm: result.target, time_range: self.time_range, alignment: self.alignment, fit: None };
+        let result = self.result_checked()?;
+        let model = Model { gmm: result.target, time_range: self.model.time_range, alignment: self.model.alignment, fit: None };
         Ok(ModelHandle::new(model))
     }
 }
 
 /// Runs every method (`"mkt"`, `"mkt-similarity"`, `"affine"`, `"direct"`) on the same task
-/// (the task's own `method` is ignored), for an overlay and a metrics table.
+/// (the task's own `method` is ignored), for an overlay and a metrics table. `"promp"` learns
+/// from the demos, which a model does not hold: use [`compare_methods_with_demos`] for it.
 ///
 /// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
 /// typed arrays, row-major), metrics (with `time_ms`, the wall time of that method's call
 /// measured here), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
 #[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MethodComparison[]")]
 pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsValue, JsError> {
+    compare(model, task, None)
+}
+
+/// As [`compare_methods`], plus `"promp"` (the ProMP baseline) learned from `demos`, the demo
+/// set the model was fitted on (aligned with the model's own alignment settings).
+#[wasm_bindgen(js_name = compareMethodsWithDemos, unchecked_return_type = "MethodComparison[]")]
+pub fn compare_methods_with_demos(model: &ModelHandle, task: TransferTaskJs, demos: &DemoSetHandle) -> Result<JsValue, JsError> {
+    let aligned = crate::align::align(&demos.set, &model.model.alignment)?;
+    if aligned.dim() != model.model.dim() {
+        return Err(js_error(format!(
+            "compareMethodsWithDemos: the demos are {}D but the model is {}D; give the demos the model was fitted on",
+            aligned.dim(),
+            model.model.dim()
+        )));
+    }
+    compare(model, task, Some(&aligned))
+}
+
+fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::align::Aligned>) -> Result<JsValue, JsError> {
     let task: TransferTask = options_from("compareMethods task", task.into(), TransferTask::FIELDS)?;
     let task = task.task();
     check_task_size(&model.model, &task)?;
+    let methods: Vec<Method> =
+        Method::ALL.iter().copied().chain(Method::NEEDS_DEMOS.iter().copied().filter(|_| aligned.is_some())).collect();
     let rows = js_sys::Array::new();
-    for method in Method::ALL {
+    for method in methods {
         let start = js_sys::Date::now();
-        let result = transfer_with(&model.model, &task, method)?;
-        let mut metrics = result.metrics;
+        let outcome = run_method(&model.model, aligned, &task, method)?;
+        let mut metrics = *outcome.metrics();
         metrics.time_ms = js_sys::Date::now() - start;
-        let trajectory: JsValue = trajectory_object(&result.target_trajectory)?.into();
-        let (metrics, warnings) = (to_js(&metrics)?, to_js(&result.warnings)?);
+        let trajectory: JsValue = match &outcome {
+            Outcome::Mixture(r) => trajectory_object(&r.target_trajectory)?.into(),
+            Outcome::Promp(r) => {
+                let d = r.trajectory.ncols();
+                let mean: Vec<f64> = r.trajectory.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
+                let obj = js_sys::Object::new();
+                let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
+                put("t", &js_sys::Float64Array::from(&r.times[..]).into())
+                    .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
+                    .and_then(|_| put("n", &JsValue::from(r.times.len() as u32)))
+                    .and_then(|_| put("dim", &JsValue::from(d as u32)))
+                    .map_err(|_| js_error("compareMethods: could not build the ProMP trajectory"))?;
+                obj.into()
+            }
+        };
+        let (metrics, warnings) = (to_js(&metrics)?, to_js(&outcome.warnings())?);
         let row = js_sys::Object::new();
         let set = |key: &str, value: &JsValue| js_sys::Reflect::set(&row, &key.into(), value).map(drop);
         set("method", &method.name().into())
@@ -242,8 +316,8 @@ pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsVa
 const COMPARE_TYPES: &'static str = r#"
 /** One method's result in {@link compareMethods}. */
 export interface MethodComparison {
-  method: "mkt" | "mkt-similarity" | "affine" | "direct";
-  /** The target reproduction at the task's samples. */
+  method: "mkt" | "mkt-similarity" | "affine" | "direct" | "promp";
+  /** The target reproduction at the task's samples (for `"promp"`: only `t`, `mean`, `n`, `dim`). */
   trajectory: Trajectory;
   /** Via-point error, shape distance, jerk; `time_ms` measured around the method's call. */
   metrics: TransferMetrics;
