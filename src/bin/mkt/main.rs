@@ -36,7 +36,7 @@ enum Command {
     Reproduce(fit::ReproduceArgs),
     /// Transfer the motion to new via-points (MKT-GMM, or a baseline) and write result.json.
     Transfer(transfer::TransferArgs),
-    /// Run every method (mkt, mkt-similarity, affine, direct) on one task and print their metrics.
+    /// Run every method (mkt, mkt-similarity, affine, direct; promp with --demos) on one task and print their metrics.
     Compare(transfer::CompareArgs),
     /// Evaluate every method on perturbed tasks over the shipped letters and 3D sets; print a markdown table.
     Eval(eval::EvalArgs),
