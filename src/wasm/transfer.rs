@@ -70,7 +70,9 @@ fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
     check_task_size(&model.model, &task)?;
     let engine = InteractiveTransfer::new(&model.model, &task)?;
     let handle = TransferHandle { engine, model: model.model.clone(), task };
-    handle.result_checked()?; // a bad re-timing throws here, as a bad task does
+    if handle.retimed() {
+        handle.result_checked()?; // a bad re-timing throws here, as a bad task does
+    }
     Ok(handle)
 }
 
