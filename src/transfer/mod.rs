@@ -37,7 +37,10 @@ pub mod interactive;
 pub mod knowledge;
 pub mod map;
 pub mod metrics;
+pub mod outcome;
 pub mod priors;
+pub mod promp;
+pub mod retime;
 pub mod segments;
 pub mod similarity;
 pub mod via;
@@ -187,6 +190,15 @@ pub enum TransferError {
         /// What the buffer is for.
         what: &'static str,
     },
+    /// A method that learns from the demos, run on a model alone.
+    #[error(
+        "method \"{method}\" learns from the demonstrations, which a model JSON does not hold; give the demos (`mkt transfer --demos`, \
+         `mkt compare --demos`, or compareMethodsWithDemos in WASM), or pick another method"
+    )]
+    NeedsDemos {
+        /// The method's name.
+        method: &'static str,
+    },
     /// The target mixture came out invalid (a bug; please report the task).
     #[error("the transferred mixture is invalid ({0}); please report this task")]
     InvalidTarget(String),
@@ -208,6 +220,9 @@ pub enum Method {
     /// One least-squares affine map of all components.
     #[serde(rename = "affine")]
     Affine,
+    /// The ProMP baseline ([`promp`]): learned from the demos, similarity, exact conditioning.
+    #[serde(rename = "promp")]
+    Promp,
 }
 
 impl Method {
@@ -221,8 +236,13 @@ impl Method {
             Self::MktSimilarity => "mkt-similarity",
             Self::Direct => "direct",
             Self::Affine => "affine",
+            Self::Promp => "promp",
         }
     }
+
+    /// The methods that need the demonstrations, not only a model ([`promp::promp_transfer`]);
+    /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
+    pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
     pub fn is_mkt(self) -> bool {
@@ -281,6 +301,12 @@ pub struct Task {
     pub source_via_times: Option<Vec<f64>>,
     /// Target via-points, one per source via-point.
     pub target_via: Vec<Vec<f64>>,
+    /// New times of the target via-points ([`retime`]), one per via-point, strictly increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_via_times: Option<Vec<f64>>,
+    /// Re-timing kind ([`retime`]): `"none"` (default) or `"arc-length"`.
+    #[serde(default)]
+    pub retime: retime::Retime,
 }
 
 fn default_init() -> Init {
@@ -585,7 +611,7 @@ impl TransferResult {
 /// [`TransferError`] for a task that does not fit the model (see [`Task::validate`]) or an
 /// empty segment.
 pub fn transfer(model: &Model, task: &Task) -> Result<TransferResult, TransferError> {
-    InteractiveTransfer::new(model, task)?.result()
+    retime::retime_result(model, task, InteractiveTransfer::new(model, task)?.result()?)
 }
 
 /// Runs `method` instead of the task's.
