@@ -178,6 +178,7 @@ proptest! {
             source_via: vec![a.clone(), b.clone()],
             source_via_times: explicit_times.then(|| vec![model.time_range.0, model.time_range.1]),
             target_via: target_points(&a, &b, d.scale, t),
+            exact: None,
         };
         let r = match transfer(&model, &task) {
             Ok(r) => r,

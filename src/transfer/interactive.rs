@@ -21,6 +21,7 @@ use nalgebra::DMatrix;
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
 use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy, AxisPlan};
+use super::exact::ExactRefinement;
 use super::knowledge::knowledge;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
@@ -64,12 +65,16 @@ struct SegmentPlan {
 #[derive(Debug, Clone)]
 pub struct InteractiveTransfer {
     method: Method,
+    /// The exact via-point refinement, when the task asks for it.
+    exact: Option<ExactRefinement>,
     d: usize,
     source: Gmm,
     grid: Vec<f64>,
     size: f64,
     tol: Vec3,
     comps: Vec<Component>,
+    /// μ_t,k (the same for source and target).
+    mu_t: Vec<f64>,
     via_times: Vec<f64>,
     source_via: Vec<Vec3>,
     target_via: Vec<Vec3>,
@@ -196,8 +201,13 @@ impl InteractiveTransfer {
             let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             row.iter_mut().for_each(|v| *v = (*v - mx).exp()); // scaled in log space, so never all 0
         }
+        let exact = task.is_exact().then(|| {
+            let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
+            ExactRefinement::new(&via_times, &source.time_means(), &var_t)
+        });
         let mut this = Self {
             method: task.method,
+            exact,
             d,
             grid,
             size,
@@ -210,6 +220,7 @@ impl InteractiveTransfer {
             maps: vec![ComponentMap::identity(); k],
             tar_mu_s: comps.iter().map(|c| c.mu_s).collect(),
             tar_slope: comps.iter().map(|c| c.slope).collect(),
+            mu_t: comps.iter().map(|c| c.mu_t).collect(),
             comps,
             priors: source.priors().to_vec(),
             z: z0,
@@ -383,6 +394,29 @@ impl InteractiveTransfer {
             self.priors.copy_from_slice(self.source.priors());
             for (z, p) in self.z.iter_mut().zip(&self.priors) {
                 *z = p.ln();
+            }
+        }
+        self.refine_exact();
+    }
+
+    /// The exact via-point refinement ([`super::exact`]): at the final priors, shift each
+    /// component's mean by δ_k and its slope by ε_k, folded into its map as a translation and
+    /// a time-shear about μ_t,k.
+    fn refine_exact(&mut self) {
+        let d = self.d;
+        let Some(exact) = self.exact.as_mut() else { return };
+        let mu_t: &[f64] = &self.mu_t;
+        if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, mu_t, &self.via_times, &self.target_via) {
+            return;
+        }
+        for c in 0..self.comps.len() {
+            let (delta, eps) = (exact.shift[c], exact.slope_shift[c]);
+            let map = &mut self.maps[c];
+            for i in 0..d {
+                map.anchor_tar[i] += delta[i] - eps[i] * (mu_t[c] - map.t0);
+                map.h[i] += eps[i];
+                self.tar_mu_s[c][i] += delta[i];
+                self.tar_slope[c][i] += eps[i];
             }
         }
     }
@@ -565,6 +599,8 @@ impl InteractiveTransfer {
             via_error_max,
             shape_distance: procrustes_disparity(&source_trajectory.mean, &target_trajectory.mean),
             jerk: normalised_jerk(&self.grid, &target_trajectory.mean),
+            correction: self.exact.as_ref().map_or(0.0, |e| e.max_shift(d) / self.size),
+            correction_slope: self.exact.as_ref().map_or(0.0, |e| e.max_slope_shift(d) / self.size),
             time_ms: 0.0,
         };
         let rows = |f: &dyn Fn(&Pseudo) -> Vec3| self.pseudo.iter().map(|p| f(p)[..d].to_vec()).collect::<Vec<_>>();

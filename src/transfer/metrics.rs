@@ -12,6 +12,9 @@
 //!   shapes of any size and speed (720 for a minimum-jerk straight line, whatever its
 //!   length and duration; 0 for a point). The third derivative is the third finite
 //!   difference of the uniformly sampled trajectory and the integral the rectangle rule.
+//! - **Correction** (with `exact`): max_k ‖Δμ_k‖ / size of the exact refinement's mean
+//!   shifts, and `correction_slope`, max_k σ_t,k ‖Δb_k‖ / size of its slope shifts
+//!   (size = the bounding-box diagonal of the source reproduction).
 //! - **Run time** in milliseconds, measured by the caller (CLI, bindings): the core reads no
 //!   clock (`std::time::Instant` panics on wasm32-unknown-unknown).
 
@@ -29,6 +32,10 @@ pub struct Metrics {
     pub shape_distance: f64,
     /// Normalised integrated squared jerk.
     pub jerk: f64,
+    /// Size of the exact via-point refinement: max_k ‖Δμ_k‖ / size (0 without `exact`).
+    pub correction: f64,
+    /// Its slope part: max_k σ_t,k ‖Δb_k‖ / size (0 without `exact`).
+    pub correction_slope: f64,
     /// Run time in milliseconds (0 until the caller fills it in).
     pub time_ms: f64,
 }

@@ -33,6 +33,7 @@
 pub mod baselines;
 pub mod case1;
 pub mod case2;
+pub mod exact;
 pub mod interactive;
 pub mod knowledge;
 pub mod map;
@@ -40,6 +41,7 @@ pub mod metrics;
 pub mod priors;
 pub mod segments;
 pub mod similarity;
+pub mod split;
 pub mod via;
 
 use serde::{Deserialize, Serialize};
@@ -281,6 +283,11 @@ pub struct Task {
     pub source_via_times: Option<Vec<f64>>,
     /// Target via-points, one per source via-point.
     pub target_via: Vec<Vec<f64>>,
+    /// Exact via-points ([`exact`]): after the method's transfer, shift the target components
+    /// by the least amount that makes the GMR mean pass through every target via-point.
+    /// Absent: `true` for every method except `direct`; `false` runs each method as published.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact: Option<bool>,
 }
 
 fn default_init() -> Init {
@@ -298,6 +305,11 @@ impl Task {
             column: e.column(),
             reason: crate::error::json_reason(&e),
         })
+    }
+
+    /// Whether the exact via-point refinement runs (the `exact` field or its default).
+    pub fn is_exact(&self) -> bool {
+        self.exact.unwrap_or(self.method != Method::Direct)
     }
 
     /// K as the fitting pipeline takes it.
@@ -407,6 +419,13 @@ pub enum WarningKind {
         /// Axis.
         axis: usize,
     },
+    /// A component split in two so that a segment without one can be adapted ([`split`]).
+    ComponentSplit {
+        /// The source component split (index before the split).
+        component: usize,
+        /// The segment that held no component.
+        segment: usize,
+    },
     /// No root of the junction quadratic between two time means: the fallback time is used.
     NoJunctionRoot {
         /// The earlier component of the pair.
@@ -449,6 +468,11 @@ impl TransferWarning {
                 "segment {segment}: the source is monotone on {} but the target asks for no rise, which no scaling can give; used γ = 1 \
                  with a time-shear",
                 AXES[axis]
+            ),
+            WarningKind::ComponentSplit { component, segment } => format!(
+                "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split in two \
+                 along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
+                segment + 1
             ),
             WarningKind::NoJunctionRoot { component, time } => format!(
                 "components {component} and {}: β_k = β_{{k+1}} has no root between their time means; used t = {time:.4}, where \

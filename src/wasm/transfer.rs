@@ -21,10 +21,11 @@ struct TransferTask {
     source_via_times: Option<Vec<f64>>,
     method: Option<Method>,
     samples: Option<usize>,
+    exact: Option<bool>,
 }
 
 impl TransferTask {
-    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples"];
+    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "exact"];
 
     fn task(self) -> Task {
         Task {
@@ -36,6 +37,7 @@ impl TransferTask {
             source_via: self.source_via,
             source_via_times: self.source_via_times,
             target_via: self.target_via,
+            exact: self.exact,
         }
     }
 }

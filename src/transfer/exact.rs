@@ -1,0 +1,261 @@
+//! Exact via-points: a minimum-norm refinement of the target components after any method's
+//! transfer (beyond the paper; the mathematics is in `docs/exact-transfer.md`).
+//!
+//! At fixed priors and time marginals the activations β_k(t) are fixed, and the GMR mean
+//!
+//! ```text
+//! m(t) = Σ_k β_k(t) (μ_x,k + b_k (t − μ_t,k)),      b_k = Σ_xt,k / Σ_tt,k      (Eq. 15 of the paper)
+//! ```
+//!
+//! is linear in the spatial means μ_x,k and the slopes b_k. The refinement shifts them by
+//! δ_k and ε_k (per axis, independently) with the smallest weighted norm
+//! Σ_k ‖δ_k‖² + ‖σ_t,k ε_k‖² (σ_t,k ε_k is the slope shift's displacement one time standard
+//! deviation away from μ_t,k, so both terms are lengths) such that m(t_j) = p^tar_j at every
+//! real via-point j:
+//!
+//! ```text
+//! C_j,k = β_k(t_j),   C_j,K+k = β_k(t_j) τ_jk,   τ_jk = (t_j − μ_t,k) / σ_t,k       (M × 2K)
+//! r_j   = p^tar_j − m(t_j)                                                          (per axis)
+//! y     = (C Cᵀ)⁻¹ r,      (δ_k, σ_t,k ε_k) = (Cᵀ y)_(k, K+k)                          (minimum norm)
+//! ```
+//!
+//! C Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
+//! ridge of [`RIDGE`] × its largest diagonal entry, followed by [`POLISH_STEPS`] steps of
+//! iterative refinement against the unregularised matrix, so the residual is ≈ 1e-15 of the
+//! size whenever C has full row rank. A slope shift is a time-shear of the component,
+//! Σ'_xt = Σ_xt + ε Σ_tt, Σ'_xx = Σ_xx + ε Σ_txᵀ + Σ_xt εᵀ + ε εᵀ Σ_tt, which keeps the
+//! conditional covariance Σ_xx − Σ_xt Σ_tt⁻¹ Σ_tx, so every covariance stays positive definite.
+//! Pseudo via-points are not constraints. All buffers are allocated once, so the interactive
+//! update does not allocate.
+
+use super::map::{Vec3, MAX_D};
+
+/// Ridge of the Gram matrix C Cᵀ, relative to its largest diagonal entry.
+pub const RIDGE: f64 = 1e-12;
+/// Iterative-refinement steps after the regularised solve.
+pub const POLISH_STEPS: usize = 3;
+
+/// The refinement's fixed inputs and buffers for one (model, via times).
+#[derive(Debug, Clone)]
+pub struct ExactRefinement {
+    m: usize,
+    k: usize,
+    /// N(t_j; μ_t,k, s_k) / max_c N(t_j; μ_t,c, s_c), `M × K`.
+    activation: Vec<f64>,
+    /// τ_jk, `M × K`.
+    tau: Vec<f64>,
+    /// σ_t,k.
+    sigma_t: Vec<f64>,
+    c: Vec<f64>,
+    gram: Vec<f64>,
+    factor: Vec<f64>,
+    rhs: Vec<f64>,
+    y: Vec<f64>,
+    dy: Vec<f64>,
+    /// Shifts δ_k of the spatial means.
+    pub shift: Vec<Vec3>,
+    /// Shifts ε_k of the slopes (position per unit time).
+    pub slope_shift: Vec<Vec3>,
+}
+
+impl ExactRefinement {
+    /// Prepares the refinement for via-points at `via_times` and components with time means
+    /// `mu_t` and time variances `var_t`.
+    pub fn new(via_times: &[f64], mu_t: &[f64], var_t: &[f64]) -> Self {
+        let (m, k) = (via_times.len(), mu_t.len());
+        let mut activation = vec![0.0; m * k];
+        let mut tau = vec![0.0; m * k];
+        for (j, &t) in via_times.iter().enumerate() {
+            let row = &mut activation[j * k..(j + 1) * k];
+            for c in 0..k {
+                row[c] = -0.5 * var_t[c].ln() - 0.5 * (t - mu_t[c]).powi(2) / var_t[c];
+                tau[j * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
+            }
+            let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            row.iter_mut().for_each(|v| *v = (*v - mx).exp());
+        }
+        Self {
+            m,
+            k,
+            activation,
+            tau,
+            sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
+            c: vec![0.0; m * 2 * k],
+            gram: vec![0.0; m * m],
+            factor: vec![0.0; m * m],
+            rhs: vec![0.0; m],
+            y: vec![0.0; m],
+            dy: vec![0.0; m],
+            shift: vec![[0.0; MAX_D]; k],
+            slope_shift: vec![[0.0; MAX_D]; k],
+        }
+    }
+
+    /// Computes [`Self::shift`] and [`Self::slope_shift`] so that the GMR mean of components
+    /// with priors `priors`, spatial means `mu` and slopes `slope` passes through `targets` at
+    /// the via times. Returns `false` (and zero shifts) if C Cᵀ cannot be factored.
+    pub fn solve(
+        &mut self,
+        d: usize,
+        priors: &[f64],
+        mu: &[Vec3],
+        slope: &[Vec3],
+        mu_t: &[f64],
+        via_times: &[f64],
+        targets: &[Vec3],
+    ) -> bool {
+        let (m, k) = (self.m, self.k);
+        let k2 = 2 * k;
+        for j in 0..m {
+            let a = &self.activation[j * k..(j + 1) * k];
+            let sum: f64 = (0..k).map(|c| priors[c] * a[c]).sum();
+            for c in 0..k {
+                let beta = priors[c] * a[c] / sum;
+                self.c[j * k2 + c] = beta;
+                self.c[j * k2 + k + c] = beta * self.tau[j * k + c];
+            }
+        }
+        // Gram C Cᵀ (symmetric, M × M).
+        let mut top = 0.0f64;
+        for i in 0..m {
+            for j in 0..=i {
+                let v: f64 = (0..k2).map(|q| self.c[i * k2 + q] * self.c[j * k2 + q]).sum();
+                self.gram[i * m + j] = v;
+                self.gram[j * m + i] = v;
+            }
+            top = top.max(self.gram[i * m + i]);
+        }
+        self.factor.copy_from_slice(&self.gram);
+        for i in 0..m {
+            self.factor[i * m + i] += RIDGE * top;
+        }
+        let ok = cholesky_in_place(&mut self.factor, m);
+        for c in 0..k {
+            self.shift[c] = [0.0; MAX_D];
+            self.slope_shift[c] = [0.0; MAX_D];
+        }
+        if !ok {
+            return false;
+        }
+        for axis in 0..d {
+            for j in 0..m {
+                let t = via_times[j];
+                let mean: f64 = (0..k).map(|c| self.c[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - mu_t[c]))).sum();
+                self.rhs[j] = targets[j][axis] - mean;
+            }
+            self.y.copy_from_slice(&self.rhs);
+            cholesky_solve(&self.factor, m, &mut self.y);
+            for _ in 0..POLISH_STEPS {
+                for i in 0..m {
+                    let gy: f64 = (0..m).map(|j| self.gram[i * m + j] * self.y[j]).sum();
+                    self.dy[i] = self.rhs[i] - gy;
+                }
+                cholesky_solve(&self.factor, m, &mut self.dy);
+                for i in 0..m {
+                    self.y[i] += self.dy[i];
+                }
+            }
+            for c in 0..k {
+                let (mut dm, mut ds) = (0.0, 0.0);
+                for j in 0..m {
+                    dm += self.c[j * k2 + c] * self.y[j];
+                    ds += self.c[j * k2 + k + c] * self.y[j];
+                }
+                self.shift[c][axis] = dm;
+                self.slope_shift[c][axis] = ds / self.sigma_t[c];
+            }
+        }
+        true
+    }
+
+    /// max_k ‖δ_k‖ (the largest mean shift).
+    pub fn max_shift(&self, d: usize) -> f64 {
+        self.shift.iter().map(|s| s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+    }
+
+    /// max_k σ_t,k ‖ε_k‖ (the largest slope shift, as a displacement one time σ away).
+    pub fn max_slope_shift(&self, d: usize) -> f64 {
+        self.slope_shift.iter().zip(&self.sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+    }
+}
+
+/// Lower Cholesky factor of the row-major `n × n` SPD matrix `a`, in place (upper part left
+/// as is). `false` if a pivot is not positive.
+fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut s = a[j * n + j];
+        for p in 0..j {
+            s -= a[j * n + p] * a[j * n + p];
+        }
+        if !(s > 0.0) || !s.is_finite() {
+            return false;
+        }
+        let l = s.sqrt();
+        a[j * n + j] = l;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for p in 0..j {
+                v -= a[i * n + p] * a[j * n + p];
+            }
+            a[i * n + j] = v / l;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place with the factor of [`cholesky_in_place`].
+fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut v = b[i];
+        for p in 0..i {
+            v -= l[i * n + p] * b[p];
+        }
+        b[i] = v / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for p in i + 1..n {
+            v -= l[p * n + i] * b[p];
+        }
+        b[i] = v / l[i * n + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn cholesky_solves_a_small_spd_system() {
+        let a = [4.0, 2.0, 0.4, 2.0, 3.0, 0.5, 0.4, 0.5, 2.0];
+        let mut l = a;
+        assert!(cholesky_in_place(&mut l, 3));
+        let mut x = [1.0, 2.0, 3.0];
+        cholesky_solve(&l, 3, &mut x);
+        for i in 0..3 {
+            let ax: f64 = (0..3).map(|j| a[i * 3 + j] * x[j]).sum();
+            assert!((ax - [1.0, 2.0, 3.0][i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_shifted_mixture_passes_through_the_targets() {
+        // Three components along t, 1D positions; four via-points.
+        let (mu_t, var_t) = ([0.0, 5.0, 10.0], [4.0, 4.0, 4.0]);
+        let times = [0.0, 3.0, 7.0, 10.0];
+        let mut r = ExactRefinement::new(&times, &mu_t, &var_t);
+        let priors = [0.3, 0.4, 0.3];
+        let mu = [[0.0; 3], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
+        let slope = [[0.1, 0.0, 0.0]; 3];
+        let targets = [[0.2, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.9, 0.0, 0.0]];
+        assert!(r.solve(1, &priors, &mu, &slope, &mu_t, &times, &targets));
+        for (j, &t) in times.iter().enumerate() {
+            let a: Vec<f64> = (0..3).map(|c| priors[c] * (-(t - mu_t[c]).powi(2) / 8.0).exp()).collect();
+            let s: f64 = a.iter().sum();
+            let m: f64 = (0..3).map(|c| a[c] / s * (mu[c][0] + r.shift[c][0] + (slope[c][0] + r.slope_shift[c][0]) * (t - mu_t[c]))).sum();
+            assert!((m - targets[j][0]).abs() < 1e-12, "via {j}: {m} vs {}", targets[j][0]);
+        }
+    }
+}
