@@ -7,7 +7,9 @@ mod common;
 
 use common::*;
 use mkt_gmm::model::Model;
-use mkt_gmm::transfer::{transfer, InteractiveTransfer, Task, TransferError, TransferResult};
+use mkt_gmm::transfer::split::SPLIT_TOLERANCE;
+use mkt_gmm::transfer::{transfer, InteractiveTransfer, Task, TransferError, TransferResult, WarningKind};
+use rand::Rng;
 
 /// Exactness tolerance, relative to the size (the source reproduction's bounding-box diagonal).
 const EXACT: f64 = 1e-9;
@@ -118,4 +120,115 @@ fn dragging_one_via_point_leaves_the_others_in_place() {
             .unwrap();
         assert!((out[row * 2] - r.target_trajectory.mean[(row, 0)]).abs() <= 1e-9 * size);
     }
+}
+
+/// max_t |ξ̂_split(t) − ξ̂_model(t)| / size over 1000 times: what splitting changed in the source.
+fn split_change(model: &Model, r: &TransferResult) -> f64 {
+    let (_, size) = extent(&reproduction(model, 200));
+    let times = mkt_gmm::gmr::linspace(model.time_range.0, model.time_range.1, 1000);
+    let (a, b) = (mkt_gmm::gmr::Gmr::new(&model.gmm), mkt_gmm::gmr::Gmr::new(&r.source));
+    times.iter().map(|&t| (a.mean_at(t) - b.mean_at(t)).norm()).fold(0.0, f64::max) / size
+}
+
+/// W with `k` components, the five corners plus one more via-point at a random place of the
+/// source reproduction (as the app's click on the red line), targets moved by ±10 %.
+fn sixth_via_point(k: usize, tries: usize, seed: u64) -> (usize, f64) {
+    let w = fit("data/letters/W.json", k);
+    let path = reproduction(&w, 200);
+    let corners = w_corners(&w);
+    let corner_rows: Vec<usize> = corners.iter().map(|p| path.iter().position(|q| q == p).unwrap()).collect();
+    let (ext, _) = extent(&path);
+    let mut rng = rng(seed);
+    let (mut splits, mut worst_change) = (0, 0.0f64);
+    for _ in 0..tries {
+        let row = loop {
+            let r = rng.random_range(2..198usize);
+            if corner_rows.iter().all(|&c| c.abs_diff(r) > 2) {
+                break r;
+            }
+        };
+        let mut via = corners.clone();
+        let at = via.iter().position(|p| path.iter().position(|q| q == p).unwrap() > row).unwrap();
+        via.insert(at, path[row].clone());
+        let target = perturb(&via, &ext, 0.1, &[], &mut rng);
+        let r = transfer(&w, &task_with(&via, &target, None, "mkt", true)).unwrap_or_else(|e| panic!("K = {k}, row {row}: {e}"));
+        let miss = worst_miss(&w, &r, &target);
+        assert!(miss <= EXACT, "K = {k}, row {row}: miss {miss:e}");
+        assert!(r.target_trajectory.mean.iter().all(|v| v.is_finite()));
+        let n_split = r.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ComponentSplit { .. })).count();
+        assert_eq!(r.source.n_components(), k + n_split);
+        splits += n_split;
+        worst_change = worst_change.max(split_change(&w, &r));
+    }
+    (splits, worst_change)
+}
+
+#[test]
+fn w_k4_takes_a_sixth_via_point_anywhere() {
+    // Before splitting, 35 of 35 such tries failed with "segment … holds no Gaussian component".
+    let (splits, change) = sixth_via_point(4, 20, 31);
+    println!("W K = 4: {splits} splits over 20 tries, worst source change {change:.3e} of the size");
+    assert!(splits >= 20, "every try needs a split at K = 4");
+    assert!(change <= SPLIT_TOLERANCE, "splitting changed the source GMR by {change:e} of the size");
+}
+
+#[test]
+fn w_k8_takes_a_sixth_via_point_anywhere() {
+    let (splits, change) = sixth_via_point(8, 12, 32);
+    println!("W K = 8: {splits} splits over 12 tries, worst source change {change:.3e} of the size");
+    assert!(change <= SPLIT_TOLERANCE);
+}
+
+#[test]
+fn w_k12_with_the_five_corners_works() {
+    let w = fit("data/letters/W.json", 12);
+    let via = w_corners(&w);
+    let (ext, _) = extent(&reproduction(&w, 200));
+    let target = perturb(&via, &ext, 0.1, &[], &mut rng(33));
+    for exact in [false, true] {
+        let r = transfer(&w, &task_with(&via, &target, None, "mkt", exact)).expect("K = 12 with the five corners");
+        assert!(split_change(&w, &r) <= SPLIT_TOLERANCE);
+        if exact {
+            assert!(worst_miss(&w, &r, &target) <= EXACT);
+        }
+    }
+}
+
+#[test]
+fn via_points_crowded_into_one_segment_are_hit_exactly() {
+    // Five via-points within the first fifth of C (K = 3) plus the end: splits make room,
+    // the refinement makes the hits.
+    let c = fit("data/letters/C.json", 3);
+    let path = reproduction(&c, 200);
+    let (ext, _) = extent(&path);
+    let rows = [0usize, 8, 16, 24, 32, 199];
+    let via: Vec<Vec<f64>> = rows.iter().map(|&i| path[i].clone()).collect();
+    let times: Vec<f64> = rows.iter().map(|&i| c.time_range.1 * i as f64 / 199.0).collect();
+    let mut rng = rng(34);
+    for trial in 0..6 {
+        let target = perturb(&via, &ext, 0.05, &[], &mut rng);
+        for explicit in [false, true] {
+            let r = transfer(&c, &task_with(&via, &target, explicit.then_some(&times[..]), "mkt", true)).expect("crowded");
+            let miss = worst_miss(&c, &r, &target);
+            assert!(miss <= EXACT, "trial {trial}: miss {miss:e}");
+        }
+    }
+}
+
+#[test]
+fn impossible_via_points_name_the_fix() {
+    let c = fit("data/letters/C.json", 3);
+    let path = reproduction(&c, 200);
+    let via = vec![path[0].clone(), path[100].clone(), path[199].clone()];
+    let t1 = c.time_range.1;
+    let same = transfer(&c, &task_with(&via, &via, Some(&[0.0, 0.5 * t1, 0.5 * t1]), "mkt", true)).unwrap_err();
+    assert!(matches!(same, TransferError::TimesNotIncreasing { .. }), "{same}");
+    assert!(same.to_string().contains("must increase strictly"));
+    let outside = transfer(&c, &task_with(&via, &via, Some(&[0.0, 0.5 * t1, 1.5 * t1]), "mkt", true)).unwrap_err();
+    assert!(matches!(outside, TransferError::ViaTimeOutsideRange { .. }), "{outside}");
+    assert!(outside.to_string().contains("give times within it"));
+    let doubled = vec![path[0].clone(), path[100].clone(), path[100].clone(), path[199].clone()];
+    let same_place = transfer(&c, &task_with(&doubled, &doubled, None, "mkt", true)).unwrap_err();
+    assert!(matches!(same_place, TransferError::ViaPointsAtSameTime { .. }), "{same_place}");
+    assert!(same_place.to_string().contains("move one of them apart"));
 }

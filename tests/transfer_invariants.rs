@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use common::*;
 use mkt_gmm::gmr::Gmr;
 use mkt_gmm::model::Model;
-use mkt_gmm::transfer::{transfer, InteractiveTransfer, Method, TransferError, WarningKind};
+use mkt_gmm::transfer::{transfer, InteractiveTransfer, Method, WarningKind};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 
@@ -75,7 +75,7 @@ fn close(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64) -> bool {
 fn identical_targets_leave_every_mean_and_covariance_unchanged() {
     for l in letters() {
         for method in ["mkt", "mkt-similarity"] {
-            let r = transfer(&l.model, &task(l.via.clone(), l.via.clone(), method)).unwrap();
+            let r = transfer(&l.model, &paper_task(l.via.clone(), l.via.clone(), method)).unwrap();
             for k in 0..r.source.n_components() {
                 assert!((&r.target.means()[k] - &r.source.means()[k]).amax() < 1e-9 * l.diag);
                 assert!(close(&r.target.covariances()[k], &r.source.covariances()[k], 1e-9 * l.diag * l.diag));
@@ -96,7 +96,7 @@ fn identical_targets_leave_every_mean_and_covariance_unchanged() {
 fn direct_returns_the_source_model() {
     let l = w();
     let mut rng = rng(7);
-    let r = transfer(&l.model, &task(l.via.clone(), perturb(&l.via, &l.ext, 0.2, &[], &mut rng), "direct")).unwrap();
+    let r = transfer(&l.model, &paper_task(l.via.clone(), perturb(&l.via, &l.ext, 0.2, &[], &mut rng), "direct")).unwrap();
     assert_eq!(r.target, r.source);
 }
 
@@ -108,8 +108,8 @@ proptest! {
         let l = letters()[which];
         let method = if sim { "mkt-similarity" } else { "mkt" };
         let v = [vx, vy];
-        let base = transfer(&l.model, &task(l.via.clone(), l.via.clone(), method)).unwrap();
-        let r = transfer(&l.model, &task(l.via.clone(), map_points(&l.via, |j, x| x + v[j]), method)).unwrap();
+        let base = transfer(&l.model, &paper_task(l.via.clone(), l.via.clone(), method)).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), map_points(&l.via, |j, x| x + v[j]), method)).unwrap();
         let tol = 1e-8 * (l.diag + 40.0);
         for k in 0..r.source.n_components() {
             for j in 0..2 {
@@ -126,7 +126,7 @@ proptest! {
         // W: every segment is Case 1, so μ^tar_s = S μ^src_s and Σ^tar = diag(1,S) Σ diag(1,S); mirrorings (S < 0) included.
         let l = w();
         let s = [sx, sy];
-        let r = transfer(&l.model, &task(l.via.clone(), map_points(&l.via, |j, x| s[j] * x), "mkt")).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), map_points(&l.via, |j, x| s[j] * x), "mkt")).unwrap();
         let a = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, sx, sy]));
         for k in 0..r.source.n_components() {
             for j in 0..2 {
@@ -144,7 +144,7 @@ proptest! {
         // C: y is monotone over the one Case-2 segment, so S = diag(±1, −1) gives κ_y = −1, γ_y = 1.
         let l = c();
         let s = [if flip_x { -1.0 } else { 1.0 }, -1.0];
-        let r = transfer(&l.model, &task(l.via.clone(), map_points(&l.via, |j, x| s[j] * x), "mkt")).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), map_points(&l.via, |j, x| s[j] * x), "mkt")).unwrap();
         for k in 0..r.source.n_components() {
             prop_assert!((r.target.means()[k][2] + r.source.means()[k][2]).abs() < 1e-8 * l.diag);
         }
@@ -155,7 +155,7 @@ proptest! {
         let l = letters()[which];
         let (c, s) = (angle.cos() * scale, angle.sin() * scale);
         let target: Vec<Vec<f64>> = l.via.iter().map(|p| vec![c * p[0] - s * p[1], s * p[0] + c * p[1]]).collect();
-        let r = transfer(&l.model, &task(l.via.clone(), target, "mkt-similarity")).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), target, "mkt-similarity")).unwrap();
         for k in 0..r.source.n_components() {
             let m = &r.source.means()[k];
             prop_assert!((r.target.means()[k][1] - (c * m[1] - s * m[2])).abs() < 1e-8 * l.diag * scale);
@@ -168,7 +168,7 @@ proptest! {
         let l = w();
         let mut g = rng(seed);
         let target = perturb(&l.via, &l.ext, 0.3, &[], &mut g);
-        let r = transfer(&l.model, &task(l.via.clone(), target.clone(), "mkt")).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), target.clone(), "mkt")).unwrap();
         for kn in &r.knowledge {
             let (k, m) = (kn.component, kn.segment);
             for j in 0..2 {
@@ -186,7 +186,7 @@ proptest! {
         let l = letters()[which];
         let mut g = rng(seed);
         let target = perturb(&l.via, &l.ext, 0.3, &[], &mut g);
-        let r = transfer(&l.model, &task(l.via.clone(), target.clone(), "mkt")).unwrap();
+        let r = transfer(&l.model, &paper_task(l.via.clone(), target.clone(), "mkt")).unwrap();
         let gmr = Gmr::new(&r.source);
         let mut beta = vec![0.0; r.source.n_components()];
         // The Case-2 components, and the pseudo via-points between them, in time order.
@@ -224,7 +224,7 @@ proptest! {
         let mut g = rng(seed);
         let target = perturb(&l.via, &l.ext, spread.max(1e-12), &[], &mut g);
         for method in Method::ALL {
-            let mut t = task(l.via.clone(), target.clone(), method.name());
+            let mut t = paper_task(l.via.clone(), target.clone(), method.name());
             t.method = method;
             let r = transfer(&l.model, &t).unwrap();
             prop_assert!(r.target.means().iter().all(|m| m.iter().all(|v| v.is_finite())));
@@ -240,7 +240,7 @@ fn collapsed_targets_are_reported_and_stay_finite() {
     let l = w();
     let p = l.via[0].clone();
     let target = vec![p.clone(); l.via.len()];
-    let r = transfer(&l.model, &task(l.via.clone(), target, "mkt")).unwrap();
+    let r = transfer(&l.model, &paper_task(l.via.clone(), target, "mkt")).unwrap();
     assert!(r.warnings.iter().any(|w| matches!(w.kind, WarningKind::CoincidentViaPoints { source: false, .. })));
     assert!(r.target_trajectory.mean.iter().all(|v| v.is_finite()));
 }
@@ -250,12 +250,12 @@ fn a_flat_source_axis_falls_back_to_the_time_shear_with_a_warning() {
     // W's first corner given at the start's height (times kept explicitly): segment 0 then has
     // no source rise in y.
     let l = w();
-    let times = transfer(&l.model, &task(l.via.clone(), l.via.clone(), "mkt")).unwrap().via_times;
+    let times = transfer(&l.model, &paper_task(l.via.clone(), l.via.clone(), "mkt")).unwrap().via_times;
     let mut via = l.via.clone();
     via[1][1] = via[0][1];
     let mut target = via.clone();
     target[1][1] += 3.0;
-    let mut t = task(via, target, "mkt");
+    let mut t = paper_task(via, target, "mkt");
     t.source_via_times = Some(times);
     let r = transfer(&l.model, &t).unwrap();
     assert!(r.warnings.iter().any(|w| w.kind == WarningKind::DegenerateAxis { segment: 0, axis: 1 }), "{:?}", r.warnings);
@@ -265,16 +265,18 @@ fn a_flat_source_axis_falls_back_to_the_time_shear_with_a_warning() {
 }
 
 #[test]
-fn an_empty_segment_is_an_error_naming_its_via_points() {
-    // Two via-points of W at nearly the same time: no component's time mean lies between them.
+fn an_empty_segment_gets_a_split_component() {
+    // Two via-points of W at nearly the same time: no component's time mean lies between them,
+    // so a component is split (transfer::split) and the segment is adapted like any other.
     let l = w();
     let mut via = l.via.clone();
     let times = vec![0.0, 60.0, 60.5, 140.0, 199.0];
     via.truncate(5);
-    let mut t = task(via.clone(), via, "mkt");
+    let mut t = paper_task(via.clone(), via, "mkt");
     t.source_via_times = Some(times);
-    let e = transfer(&l.model, &t).unwrap_err();
-    assert!(matches!(e, TransferError::EmptySegment { via_before: 1, via_after: 2, .. }), "{e}");
+    let r = transfer(&l.model, &t).unwrap();
+    assert!(r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ComponentSplit { segment: 1, .. })), "{:?}", r.warnings);
+    assert_eq!(r.source.n_components(), l.model.gmm.n_components() + 1);
     // The baselines need no segmentation.
     t.method = Method::Affine;
     assert!(transfer(&l.model, &t).is_ok());
@@ -284,7 +286,7 @@ fn an_empty_segment_is_an_error_naming_its_via_points() {
 fn the_interactive_path_matches_the_one_shot_transfer() {
     for l in letters() {
         for method in ["mkt", "mkt-similarity", "affine"] {
-            let t = task(l.via.clone(), l.via.clone(), method);
+            let t = paper_task(l.via.clone(), l.via.clone(), method);
             let mut it = InteractiveTransfer::new(&l.model, &t).unwrap();
             let mut g = rng(11);
             let target = perturb(&l.via, &l.ext, 0.2, &[], &mut g);
@@ -293,7 +295,7 @@ fn the_interactive_path_matches_the_one_shot_transfer() {
             }
             let mut out = vec![0.0; it.n_samples() * 2];
             it.trajectory_into(&mut out).unwrap();
-            let r = transfer(&l.model, &task(l.via.clone(), target.clone(), method)).unwrap();
+            let r = transfer(&l.model, &paper_task(l.via.clone(), target.clone(), method)).unwrap();
             for i in 0..it.n_samples() {
                 for j in 0..2 {
                     assert!((out[i * 2 + j] - r.target_trajectory.mean[(i, j)]).abs() < 1e-9 * l.diag);

@@ -46,6 +46,10 @@ pub struct ExactRefinement {
     tau: Vec<f64>,
     /// σ_t,k.
     sigma_t: Vec<f64>,
+    /// μ_t,k.
+    mu_t: Vec<f64>,
+    /// t_j.
+    via_times: Vec<f64>,
     c: Vec<f64>,
     gram: Vec<f64>,
     factor: Vec<f64>,
@@ -80,6 +84,8 @@ impl ExactRefinement {
             activation,
             tau,
             sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
+            mu_t: mu_t.to_vec(),
+            via_times: via_times.to_vec(),
             c: vec![0.0; m * 2 * k],
             gram: vec![0.0; m * m],
             factor: vec![0.0; m * m],
@@ -92,18 +98,9 @@ impl ExactRefinement {
     }
 
     /// Computes [`Self::shift`] and [`Self::slope_shift`] so that the GMR mean of components
-    /// with priors `priors`, spatial means `mu` and slopes `slope` passes through `targets` at
-    /// the via times. Returns `false` (and zero shifts) if C Cᵀ cannot be factored.
-    pub fn solve(
-        &mut self,
-        d: usize,
-        priors: &[f64],
-        mu: &[Vec3],
-        slope: &[Vec3],
-        mu_t: &[f64],
-        via_times: &[f64],
-        targets: &[Vec3],
-    ) -> bool {
+    /// with priors `priors`, spatial means `mu` and slopes `slope` (D axes) passes through
+    /// `targets` at the via times. Returns `false` (and zero shifts) if C Cᵀ cannot be factored.
+    pub fn solve(&mut self, d: usize, priors: &[f64], mu: &[Vec3], slope: &[Vec3], targets: &[Vec3]) -> bool {
         let (m, k) = (self.m, self.k);
         let k2 = 2 * k;
         for j in 0..m {
@@ -139,8 +136,8 @@ impl ExactRefinement {
         }
         for axis in 0..d {
             for j in 0..m {
-                let t = via_times[j];
-                let mean: f64 = (0..k).map(|c| self.c[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - mu_t[c]))).sum();
+                let t = self.via_times[j];
+                let mean: f64 = (0..k).map(|c| self.c[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - self.mu_t[c]))).sum();
                 self.rhs[j] = targets[j][axis] - mean;
             }
             self.y.copy_from_slice(&self.rhs);
@@ -187,7 +184,7 @@ fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
         for p in 0..j {
             s -= a[j * n + p] * a[j * n + p];
         }
-        if !(s > 0.0) || !s.is_finite() {
+        if s.is_nan() || s <= 0.0 || !s.is_finite() {
             return false;
         }
         let l = s.sqrt();
@@ -250,7 +247,7 @@ mod tests {
         let mu = [[0.0; 3], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
         let slope = [[0.1, 0.0, 0.0]; 3];
         let targets = [[0.2, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.9, 0.0, 0.0]];
-        assert!(r.solve(1, &priors, &mu, &slope, &mu_t, &times, &targets));
+        assert!(r.solve(1, &priors, &mu, &slope, &targets));
         for (j, &t) in times.iter().enumerate() {
             let a: Vec<f64> = (0..3).map(|c| priors[c] * (-(t - mu_t[c]).powi(2) / 8.0).exp()).collect();
             let s: f64 = a.iter().sum();

@@ -28,6 +28,7 @@ use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
 use super::similarity::similarity_map;
+use super::split::split_for_segments;
 use super::via::{check_via_times, closest_approach_times};
 use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
 use crate::gmm::Gmm;
@@ -109,9 +110,8 @@ impl InteractiveTransfer {
     pub fn new(model: &Model, task: &Task) -> Result<Self, TransferError> {
         let d = model.dim();
         task.validate(d)?;
-        let source = model.gmm.clone();
-        let k = source.n_components();
-        let gmr = Gmr::new(&source);
+        let mut source = model.gmm.clone();
+        let mut gmr = Gmr::new(&source);
         let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
         let mut xs = vec![0.0; grid.len() * d];
         gmr.means_into(&grid, &mut xs);
@@ -128,6 +128,31 @@ impl InteractiveTransfer {
         for i in 0..d {
             tol[i] = DEGENERATE_FRACTION * (hi[i] - lo[i]).max(1e-3 * size);
         }
+        let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
+        let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
+        let via_times = match &task.source_via_times {
+            Some(t) => t.clone(),
+            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
+        };
+        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
+        let mut static_warnings = Vec::new();
+        let segmented = match (segment(&via_times, &source.time_means()), task.method.is_mkt()) {
+            (Ok(s), _) => Some(s),
+            (Err(TransferError::EmptySegment { .. }), true) => {
+                // Via-points anywhere: split components until every segment holds one.
+                let (split, splits) = split_for_segments(&source, &via_times)?;
+                for sp in splits {
+                    static_warnings
+                        .push(TransferWarning { kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment } });
+                }
+                source = split;
+                gmr = Gmr::new(&source);
+                Some(segment(&via_times, &source.time_means())?)
+            }
+            (Err(e), true) => return Err(e),
+            (Err(_), false) => None,
+        };
+        let k = source.n_components();
         let comps: Vec<Component> = source
             .means()
             .iter()
@@ -143,21 +168,7 @@ impl InteractiveTransfer {
                 Component { mu_t: m[0], mu_s, slope }
             })
             .collect();
-        let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
-        let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
-        let via_times = match &task.source_via_times {
-            Some(t) => t.clone(),
-            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
-        };
-        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
-        let segmented = segment(&via_times, &source.time_means());
-        let segmented = match (segmented, task.method.is_mkt()) {
-            (Ok(s), _) => Some(s),
-            (Err(e), true) => return Err(e),
-            (Err(_), false) => None,
-        };
         // Case 2: junction times (Eq. 11) and source pseudo via-points.
-        let mut static_warnings = Vec::new();
         let mut pseudo = Vec::new();
         let mut beta = vec![0.0; k];
         let segments = segmented.map(|segs| {
@@ -406,7 +417,7 @@ impl InteractiveTransfer {
         let d = self.d;
         let Some(exact) = self.exact.as_mut() else { return };
         let mu_t: &[f64] = &self.mu_t;
-        if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, mu_t, &self.via_times, &self.target_via) {
+        if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, &self.target_via) {
             return;
         }
         for c in 0..self.comps.len() {

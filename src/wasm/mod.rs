@@ -217,11 +217,13 @@ export interface TransferTask {
   method?: "mkt" | "mkt-similarity" | "direct" | "affine";
   /** Output samples over the model's time range (default 200). */
   samples?: number;
+  /** Exact via-points: the target passes through every via-point (default: true except for `"direct"`). */
+  exact?: boolean;
 }
 
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
-  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root";
+  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split";
   /** What happened and what was done. */
   message: string;
   segment?: number;
@@ -252,6 +254,10 @@ export interface TransferMetrics {
   via_error_max: number;
   shape_distance: number;
   jerk: number;
+  /** Exact refinement: max ‖Δμ_k‖ / size (0 without `exact`). */
+  correction: number;
+  /** Exact refinement: max σ_t,k ‖Δb_k‖ / size (0 without `exact`). */
+  correction_slope: number;
   time_ms: number;
 }
 

@@ -73,10 +73,11 @@ impl TransferHandle {
     /// `task`: `{ sourceVia: [[x, y(, z)], ...] (M ≥ 2 points on the source motion),
     /// targetVia: [[x, y(, z)], ...] (M), sourceViaTimes?: [t, ...] (M, increasing; default:
     /// by closest approach along the source reproduction), method?: "mkt" | "mkt-similarity" |
-    /// "direct" | "affine" (default "mkt"), samples?: number (output samples, default 200) }`.
+    /// "direct" | "affine" (default "mkt"), samples?: number (output samples, default 200),
+    /// exact?: boolean (exact via-points; default true except for "direct") }`.
     ///
-    /// Throws on a bad task (counts, dimensions, NaN, times) or a segment between two
-    /// via-points that holds no component (the message names the via-points and the fix).
+    /// Throws on a bad task (counts, dimensions, NaN, times; the message names the fix). A
+    /// segment between two via-points that holds no component gets a split component.
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
         let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;

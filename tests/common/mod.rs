@@ -71,6 +71,13 @@ pub fn task(source_via: Vec<Vec<f64>>, target_via: Vec<Vec<f64>>, method: &str) 
     Task::from_json(&doc.to_string()).expect("task")
 }
 
+/// [`task`] with `"exact": false`: the method as published (the paper's invariants).
+pub fn paper_task(source_via: Vec<Vec<f64>>, target_via: Vec<Vec<f64>>, method: &str) -> Task {
+    let mut t = task(source_via, target_via, method);
+    t.exact = Some(false);
+    t
+}
+
 /// A model with a given mixture over a time range (for synthetic tests).
 pub fn samples(dim: usize, data: Vec<f64>) -> Samples {
     Samples::new(dim, data).unwrap()

@@ -101,7 +101,8 @@ test("Transfer: every error path, each followed by a valid call", () => {
   rejects(() => T({ sourceVia, targetVia: [at(0), [1, 2, 3], at(199)] }), /target_via\[1\] has 3 coordinates but the model is 2D/);
   rejects(() => T({ sourceVia, targetVia: [at(0), [NaN, 1], at(199)] }), /target_via\[1\] holds NaN/);
   rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 100, 50] }), /source_via_times\[2\] = 50 does not come after 100/);
-  rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 0.01, 199] }), /segment 0 between via-point 0 .* holds no Gaussian component/);
+  rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 99, 5000] }), /source_via_times\[2\] = 5000 lies outside the model's time range/);
+  T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 0.01, 199] }); // an empty segment: a component is split (no error)
   rejects(() => T({ sourceVia, targetVia: moved, method: "magic" }), /unknown variant `magic`/);
   rejects(() => T({ sourceVia, targetVia: moved, samples: 1 }), /`samples` is 1/);
   rejects(() => T({ sourceVia, targetVia: moved, samples: 1e8 }), /more than 67108864 numbers/);
