@@ -76,15 +76,16 @@ fn transfer_writes_the_result_schema_and_compare_prints_every_method() {
     let o = mkt(&["compare", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap()]);
     assert!(o.status.success());
     let table = String::from_utf8_lossy(&o.stdout);
-    for m in ["mkt ", "mkt-similarity", "affine", "direct"] {
+    for m in ["auto ", "mkt ", "mkt-similarity", "affine", "direct"] {
         assert!(table.contains(m), "{table}");
     }
     let o = mkt(&["compare", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap(), "--json"]);
     let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = rows.as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 5);
     let err = |name: &str| rows.iter().find(|r| r["method"] == name).unwrap()["metrics"]["via_error_mean"].as_f64().unwrap();
     assert!(err("mkt") < err("direct"));
+    assert!(err("auto") < 1e-9, "auto is exact by default");
 }
 
 #[test]
@@ -97,8 +98,8 @@ fn bad_tasks_exit_2_with_one_clear_line_and_no_output() {
         (serde_json::json!({"source_via": [a], "target_via": [a]}), "at least two"),
         (serde_json::json!({"source_via": [a, b], "target_via": [a, b], "source_via_times": [0.0, 50.0, 60.0, 199.0]}), "source_via_times"),
         (
-            serde_json::json!({"source_via": [a, b, a, b], "target_via": [a, b, a, b], "source_via_times": [0.0, 50.0, 50.1, 199.0]}),
-            "holds no",
+            serde_json::json!({"source_via": [a, b, a, b], "target_via": [a, b, a, b], "source_via_times": [0.0, 50.0, 50.1, 5000.0]}),
+            "lies outside the model's time range",
         ),
         (serde_json::json!({"source_via": [a, b], "target_via": [a, b], "method": "magic"}), "unknown variant `magic`"),
     ];

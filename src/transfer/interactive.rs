@@ -18,6 +18,7 @@
 
 use nalgebra::DMatrix;
 
+use super::auto::{choose, orientation, SegmentMode};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
 use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy, AxisPlan};
@@ -80,6 +81,8 @@ pub struct InteractiveTransfer {
     source_via: Vec<Vec3>,
     target_via: Vec<Vec3>,
     segments: Option<Vec<SegmentPlan>>,
+    /// Each segment's mode (set by `auto`; the similarity mode maps every segment so).
+    modes: Vec<SegmentMode>,
     pseudo: Vec<Pseudo>,
     maps: Vec<ComponentMap>,
     tar_mu_s: Vec<Vec3>,
@@ -226,6 +229,7 @@ impl InteractiveTransfer {
             via_times,
             source_via,
             target_via,
+            modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             segments,
             pseudo,
             maps: vec![ComponentMap::identity(); k],
@@ -392,7 +396,7 @@ impl InteractiveTransfer {
                 let map = affine_map(d, &self.source_via, &self.target_via);
                 self.maps.iter_mut().for_each(|m| *m = map);
             }
-            Method::Mkt | Method::MktSimilarity => self.segment_maps(),
+            Method::Auto | Method::Mkt | Method::MktSimilarity => self.segment_maps(),
         }
         for c in 0..self.comps.len() {
             let comp = self.comps[c];
@@ -435,12 +439,25 @@ impl InteractiveTransfer {
     fn segment_maps(&mut self) {
         let d = self.d;
         let Some(segments) = self.segments.take() else { return };
+        let orient = orientation(d, &self.source_via, &self.target_via);
+        let tol_plane = self.tol[0].hypot(self.tol[1]);
         for plan in &segments {
             let s = plan.seg.index;
             let (pa, pb) = (self.source_via[s], self.source_via[s + 1]);
             let (qa, qb) = (self.target_via[s], self.target_via[s + 1]);
             let (ta, tb) = (self.via_times[s], self.via_times[s + 1]);
-            let similarity = self.method == Method::MktSimilarity;
+            let similarity = match self.method {
+                Method::MktSimilarity => true,
+                Method::Auto => match choose(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) {
+                    Some(reason) => {
+                        self.warn(WarningKind::ModeSwitched { segment: s, reason });
+                        true
+                    }
+                    None => false,
+                },
+                _ => false,
+            };
+            self.modes[s] = if similarity { SegmentMode::Similarity } else { SegmentMode::Diagonal };
             if similarity || plan.seg.case() == Case::One {
                 let (map, degenerate) = if similarity {
                     let tol_plane = self.tol[0].hypot(self.tol[1]);
@@ -660,7 +677,10 @@ impl InteractiveTransfer {
                     }
                 };
                 let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
-                out.push(knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]));
+                let mut kn =
+                    knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]);
+                kn.mode = self.modes[s];
+                out.push(kn);
             }
         }
         out

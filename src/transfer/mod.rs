@@ -30,6 +30,7 @@
 // over three parallel fixed-size arrays would hide them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod auto;
 pub mod baselines;
 pub mod case1;
 pub mod case2;
@@ -197,8 +198,12 @@ pub enum TransferError {
 /// Adaptation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Method {
-    /// MKT-GMM with the paper's diagonal A_k (default).
+    /// MKT-GMM, per segment the paper's diagonal A_k or, where that is ill-conditioned, the
+    /// similarity ([`auto`]; default).
     #[default]
+    #[serde(rename = "auto")]
+    Auto,
+    /// MKT-GMM with the paper's diagonal A_k.
     #[serde(rename = "mkt")]
     Mkt,
     /// MKT-GMM with a rotation plus uniform scale per segment.
@@ -214,11 +219,12 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order `mkt compare` prints them.
-    pub const ALL: [Method; 4] = [Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
+    pub const ALL: [Method; 5] = [Method::Auto, Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
 
     /// The name used in task and result JSON.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Auto => "auto",
             Self::Mkt => "mkt",
             Self::MktSimilarity => "mkt-similarity",
             Self::Direct => "direct",
@@ -228,7 +234,7 @@ impl Method {
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
     pub fn is_mkt(self) -> bool {
-        matches!(self, Self::Mkt | Self::MktSimilarity)
+        matches!(self, Self::Auto | Self::Mkt | Self::MktSimilarity)
     }
 }
 
@@ -256,8 +262,8 @@ fn default_samples() -> usize {
 /// `{"k": 4 | "auto", "init": "time" | "kmeans", "samples": 200, "method": "mkt", "source_via": [[x, y], ...],
 ///   "source_via_times": [t, ...] (optional), "target_via": [[x, y], ...]}`.
 ///
-/// `k`, `init`, `samples` (samples per demo when fitting, and samples of the output trajectories)
-/// and `method` may be omitted (`auto`, `time`, 200, `mkt`); `seed` seeds k-means++ (default 0).
+/// `k`, `init`, `samples` (samples per demo when fitting, and samples of the output trajectories),
+/// `method` and `exact` may be omitted (`auto`, `time`, 200, `auto`, true except for `direct`); `seed` seeds k-means++ (default 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Task {
@@ -419,6 +425,13 @@ pub enum WarningKind {
         /// Axis.
         axis: usize,
     },
+    /// `auto` mapped a segment by the similarity instead of the diagonal A_k.
+    ModeSwitched {
+        /// Segment index.
+        segment: usize,
+        /// Why.
+        reason: auto::SwitchReason,
+    },
     /// A component split in two so that a segment without one can be adapted ([`split`]).
     ComponentSplit {
         /// The source component split (index before the split).
@@ -468,6 +481,12 @@ impl TransferWarning {
                 "segment {segment}: the source is monotone on {} but the target asks for no rise, which no scaling can give; used γ = 1 \
                  with a time-shear",
                 AXES[axis]
+            ),
+            WarningKind::ModeSwitched { segment, reason } => format!(
+                "segment {segment} (via-points {segment}–{}): mapped by a rotation and uniform scale instead of the diagonal A_k, \
+                 because {}",
+                segment + 1,
+                reason.describe()
             ),
             WarningKind::ComponentSplit { component, segment } => format!(
                 "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split in two \

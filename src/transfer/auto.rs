@@ -1,0 +1,162 @@
+//! The `auto` method (beyond the paper): per segment, the paper's diagonal A_k where it is well
+//! conditioned, the similarity map ([`super::similarity`]) where it is not.
+//!
+//! The per-axis scale of Eq. 5, γ_d = Δ^tar_d / Δ^src_d, is ill-conditioned when the source
+//! segment is nearly aligned with an axis (Δ^src_d small against the chord) and it hooks the
+//! stroke when it flips the axis against the rest of the motion. Reported case: letter N's
+//! stem, Δx = −0.93 on a 13.4 extent, its top moved 3 units right: γ_x = −2.2, a hooked stem.
+//! With the planar chord Δ^src = (Δ^src_x, Δ^src_y) and the motion's orientation per axis
+//!
+//! ```text
+//! o_d = sign Σ_m Δ^src_m,d Δ^tar_m,d        (over all segments m; +1 when 0; a mirror gives −1)
+//! ```
+//!
+//! a segment switches to the similarity when, on the planar axes (x, y; z is scaled alone in
+//! both modes), in this order:
+//!
+//! 1. **axis-aligned**: |Δ^src_d| < [`ALIGNED_FRACTION`] · ‖Δ^src‖ for an axis d;
+//! 2. **sign flip**: sign γ_d ≠ o_d for an axis d (a mirror of the whole motion keeps the
+//!    diagonal; a flip of one segment against the others does not);
+//! 3. **scale ratio**: max_d |γ_d| / min_d |γ_d| > [`RATIO_BOUND`].
+//!
+//! A segment whose planar chord is below the degenerate threshold keeps the diagonal (and its
+//! time-shear fallback). Each segment's mode goes into the knowledge output, and each switch
+//! into a `mode_switched` warning naming the segment and the reason.
+
+use serde::Serialize;
+
+use super::map::Vec3;
+use super::segments::Case;
+
+/// An axis whose source step is below this fraction of the planar chord counts as aligned.
+pub const ALIGNED_FRACTION: f64 = 0.15;
+/// An aligned axis switches only if its γ differs from the other axis's by more than this
+/// fraction (an unchanged or uniformly scaled segment keeps the diagonal).
+pub const ALIGNED_GAMMA_SPREAD: f64 = 0.25;
+/// Largest ratio of the per-axis scales |γ_x| / |γ_y| (either way) kept diagonal.
+pub const RATIO_BOUND: f64 = 4.0;
+
+/// How a segment is mapped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentMode {
+    /// The paper's diagonal A_k (Eqs. 5–9, or 11–14 for Case 2).
+    #[default]
+    Diagonal,
+    /// Rotation plus uniform scale of the segment (`mkt-similarity`).
+    Similarity,
+}
+
+/// Why `auto` chose the similarity for a segment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SwitchReason {
+    /// The source segment is nearly aligned with an axis.
+    AxisAligned {
+        /// The axis with (almost) no source step.
+        axis: usize,
+        /// |Δ^src_axis| / ‖Δ^src‖.
+        fraction: f64,
+    },
+    /// γ on an axis has the opposite sign of the motion's orientation there.
+    SignFlip {
+        /// The axis.
+        axis: usize,
+        /// Its γ.
+        gamma: f64,
+    },
+    /// The per-axis scales differ by more than [`RATIO_BOUND`].
+    ScaleRatio {
+        /// max |γ| / min |γ|.
+        ratio: f64,
+    },
+}
+
+impl SwitchReason {
+    /// A short description.
+    pub fn describe(&self) -> String {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        match *self {
+            Self::AxisAligned { axis, fraction } => {
+                format!("the source segment is nearly aligned with an axis (|Δ{}| is {:.1} % of its chord)", AXES[axis], 100.0 * fraction)
+            }
+            Self::SignFlip { axis, gamma } => {
+                format!("Eq. 5 would flip {} against the rest of the motion (γ_{} = {gamma:.3})", AXES[axis], AXES[axis])
+            }
+            Self::ScaleRatio { ratio } => format!("the per-axis scales of Eq. 5 differ by a factor {ratio:.2} (bound {RATIO_BOUND})"),
+        }
+    }
+}
+
+/// The motion's orientation o_d per axis from the source and target via-points.
+pub fn orientation(d: usize, source: &[Vec3], target: &[Vec3]) -> Vec3 {
+    let mut o = [1.0; 3];
+    for axis in 0..d {
+        let s: f64 = source.windows(2).zip(target.windows(2)).map(|(p, q)| (p[1][axis] - p[0][axis]) * (q[1][axis] - q[0][axis])).sum();
+        if s < 0.0 {
+            o[axis] = -1.0;
+        }
+    }
+    o
+}
+
+/// `None` to keep the diagonal, or the reason to switch a segment (p_a, p_b) → (q_a, q_b) of
+/// `case` to the similarity; `tol_plane` is the degenerate threshold of the planar chord.
+pub fn choose(case: Case, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, orientation: &Vec3, tol_plane: f64) -> Option<SwitchReason> {
+    let ds = [pb[0] - pa[0], pb[1] - pa[1]];
+    let dq = [qb[0] - qa[0], qb[1] - qa[1]];
+    let chord = ds[0].hypot(ds[1]);
+    if chord <= tol_plane {
+        return None;
+    }
+    let gamma = [dq[0] / ds[0], dq[1] / ds[1]];
+    for axis in 0..2 {
+        let fraction = ds[axis].abs() / chord;
+        if fraction < ALIGNED_FRACTION {
+            if case == Case::Two {
+                return None;
+            }
+            let other = gamma[1 - axis];
+            if (gamma[axis] - other).abs() > ALIGNED_GAMMA_SPREAD * other.abs() {
+                return Some(SwitchReason::AxisAligned { axis, fraction });
+            }
+            return None;
+        }
+    }
+    for axis in 0..2 {
+        if gamma[axis] * orientation[axis] < 0.0 {
+            return Some(SwitchReason::SignFlip { axis, gamma: gamma[axis] });
+        }
+    }
+    let (a, b) = (gamma[0].abs(), gamma[1].abs());
+    let ratio = a.max(b) / a.min(b).max(f64::MIN_POSITIVE);
+    (ratio > RATIO_BOUND).then_some(SwitchReason::ScaleRatio { ratio })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn the_n_stem_switches_and_a_plain_stretch_does_not() {
+        let o = [1.0, 1.0, 1.0];
+        // N's stem: Δx = −0.93, Δy = 13.4, top moved 3 units right.
+        let r = choose(Case::One, &[0.0, 0.0, 0.0], &[-0.93, 13.4, 0.0], &[0.0, 0.0, 0.0], &[2.07, 13.4, 0.0], &o, 1e-3);
+        assert!(matches!(r, Some(SwitchReason::AxisAligned { axis: 0, .. })), "{r:?}");
+        // A diagonal stroke stretched by 1.5 × 1.2 stays diagonal.
+        assert_eq!(choose(Case::One, &[0.0; 3], &[4.0, 3.0, 0.0], &[0.0; 3], &[6.0, 3.6, 0.0], &o, 1e-3), None);
+        // Flipping one stroke's x against the motion switches; the same flip in a mirrored motion does not.
+        assert!(matches!(
+            choose(Case::One, &[0.0; 3], &[4.0, 3.0, 0.0], &[0.0; 3], &[-4.0, 3.0, 0.0], &o, 1e-3),
+            Some(SwitchReason::SignFlip { axis: 0, .. })
+        ));
+        assert_eq!(choose(Case::One, &[0.0; 3], &[4.0, 3.0, 0.0], &[0.0; 3], &[-4.0, 3.0, 0.0], &[-1.0, 1.0, 1.0], 1e-3), None);
+        // Scale ratio.
+        assert!(matches!(
+            choose(Case::One, &[0.0; 3], &[4.0, 3.0, 0.0], &[0.0; 3], &[20.0, 3.0, 0.0], &o, 1e-3),
+            Some(SwitchReason::ScaleRatio { .. })
+        ));
+    }
+}

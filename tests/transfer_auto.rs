@@ -1,0 +1,123 @@
+//! `"method": "auto"` (transfer::auto): the reported N-stem case, where the paper's per-axis
+//! γ hooks the stem without a warning, and what `auto` keeps of the other methods.
+
+mod common;
+
+use common::*;
+use mkt_gmm::import::import_bytes;
+use mkt_gmm::model::{FitParams, Model};
+use mkt_gmm::transfer::auto::SegmentMode;
+use mkt_gmm::transfer::{transfer, Task, WarningKind};
+
+/// A synthetic N (no N ships with the data): stem (0, 0) → (−0.93, 13.4), diagonal down to
+/// (7, 0), stem up to (7.5, 13.4); five demos of 200 samples with small seeded wobbles, K = 3.
+fn letter_n() -> Model {
+    let corners = [[0.0, 0.0], [-0.93, 13.4], [7.0, 0.0], [7.5, 13.4]];
+    let demos: Vec<serde_json::Value> = (0..5)
+        .map(|dm| {
+            let (t, x): (Vec<f64>, Vec<Vec<f64>>) = (0..200)
+                .map(|i| {
+                    let u = i as f64 / 199.0 * 3.0;
+                    let seg = (u.floor() as usize).min(2);
+                    let f = u - seg as f64;
+                    let (a, b) = (corners[seg], corners[seg + 1]);
+                    let w = 0.05 * ((dm as f64 + 1.0) * (i as f64) * 0.05).sin();
+                    (i as f64, vec![a[0] + f * (b[0] - a[0]) + w, a[1] + f * (b[1] - a[1]) - w])
+                })
+                .unzip();
+            serde_json::json!({"t": t, "x": x})
+        })
+        .collect();
+    let doc = serde_json::json!({"name": "N", "demos": demos});
+    let set = import_bytes("N.json", doc.to_string().as_bytes()).expect("synthetic N");
+    let params = FitParams { k: mkt_gmm::gmm::KChoice::Fixed(3), ..FitParams::default() };
+    Model::fit(&set, &params).expect("fit N").0
+}
+
+fn n_task(model: &Model, method: &str, exact: bool) -> (Task, Vec<Vec<f64>>) {
+    let path = reproduction(model, 200);
+    let mut via = vec![path[0].clone()];
+    via.extend(interior_extrema(&path, 1).iter().map(|&i| path[i].clone()));
+    via.push(path[199].clone());
+    assert_eq!(via.len(), 4, "N: start, two corners, end");
+    let mut target = via.clone();
+    target[1][0] += 3.0; // the top of the stem, 3 units right
+    let doc = serde_json::json!({"samples": 200, "method": method, "exact": exact, "source_via": via, "target_via": target});
+    (Task::from_json(&doc.to_string()).unwrap(), target)
+}
+
+/// How far the first stroke's x goes outside the interval between its ends (the hook), over the size.
+fn hook(model: &Model, r: &mkt_gmm::transfer::TransferResult, target: &[Vec<f64>]) -> f64 {
+    let (_, size) = extent(&reproduction(model, 200));
+    let (lo, hi) = (target[0][0].min(target[1][0]), target[0][0].max(target[1][0]));
+    let t1 = r.via_times[1];
+    (0..r.target_trajectory.mean.nrows())
+        .filter(|&i| r.target_trajectory.t[i] <= t1)
+        .map(|i| {
+            let x = r.target_trajectory.mean[(i, 0)];
+            (lo - x).max(x - hi).max(0.0)
+        })
+        .fold(0.0, f64::max)
+        / size
+}
+
+#[test]
+fn auto_maps_the_n_stem_by_a_similarity_and_says_so() {
+    let model = letter_n();
+    let (paper, target) = n_task(&model, "mkt", false);
+    let p = transfer(&model, &paper).unwrap();
+    // The reported failure: γ_x < 0 on the stem (κ = −1), and no warning at all.
+    assert_eq!(p.knowledge[0].kappa[0], -1.0, "{:?}", p.knowledge[0]);
+    assert!(p.knowledge[0].a[1][1] < -1.0, "γ_x = {}", p.knowledge[0].a[1][1]);
+    assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    let (auto, _) = n_task(&model, "auto", true);
+    let a = transfer(&model, &auto).unwrap();
+    assert_eq!(a.knowledge[0].mode, SegmentMode::Similarity);
+    assert!(a.knowledge[1..].iter().all(|k| k.mode == SegmentMode::Diagonal), "{:?}", a.knowledge);
+    let switched: Vec<_> = a.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ModeSwitched { segment: 0, .. })).collect();
+    assert_eq!(switched.len(), 1, "{:?}", a.warnings);
+    assert!(switched[0].message().contains("segment 0") && switched[0].message().contains("aligned"));
+    let json = serde_json::to_string(&a.to_json()).unwrap();
+    assert!(json.contains("\"kind\":\"mode_switched\"") && json.contains("\"mode\":\"similarity\""));
+    let (_, size) = extent(&reproduction(&model, 200));
+    assert!(a.metrics.via_error_max <= 1e-9 * size);
+    let (hp, ha) = (hook(&model, &p, &target), hook(&model, &a, &target));
+    println!(
+        "N stem: hook / size: mkt {hp:.3e}, auto {ha:.3e}; via error max / size: mkt {:.3e}, auto {:.3e}",
+        p.metrics.via_error_max / size,
+        a.metrics.via_error_max / size
+    );
+    assert!(ha < hp, "auto's stem hooks {ha:e}, the paper's {hp:e}");
+}
+
+#[test]
+fn auto_keeps_the_diagonal_on_well_conditioned_letters() {
+    // C (Case 2, K = 3) scaled by 1.3 × 0.9 about its start: diagonal everywhere, no switch.
+    let c = fit("data/letters/C.json", 3);
+    let path = reproduction(&c, 200);
+    let via = vec![path[0].clone(), path[199].clone()];
+    let target: Vec<Vec<f64>> =
+        via.iter().map(|p| vec![path[0][0] + 1.3 * (p[0] - path[0][0]), path[0][1] + 0.9 * (p[1] - path[0][1])]).collect();
+    let r = transfer(&c, &task(via, target, "auto")).unwrap();
+    assert!(r.knowledge.iter().all(|k| k.mode == SegmentMode::Diagonal), "{:?}", r.warnings);
+    assert!(!r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ModeSwitched { .. })));
+}
+
+#[test]
+fn a_mirrored_letter_keeps_the_diagonal_under_auto() {
+    // Mirroring the whole W (x → −x) flips every γ_x: the motion's orientation flips with it.
+    let w = fit("data/letters/W.json", 4);
+    let path = reproduction(&w, 200);
+    let mut via = vec![path[0].clone()];
+    via.extend(interior_extrema(&path, 1).iter().map(|&i| path[i].clone()));
+    via.push(path[199].clone());
+    let target: Vec<Vec<f64>> = via.iter().map(|p| vec![-p[0], p[1]]).collect();
+    let r = transfer(&w, &task(via, target, "auto")).unwrap();
+    assert!(
+        !r.warnings
+            .iter()
+            .any(|w| matches!(w.kind, WarningKind::ModeSwitched { reason: mkt_gmm::transfer::auto::SwitchReason::SignFlip { .. }, .. })),
+        "{:?}",
+        r.warnings
+    );
+}
