@@ -179,6 +179,7 @@ proptest! {
             source_via_times: explicit_times.then(|| vec![model.time_range.0, model.time_range.1]),
             target_via: target_points(&a, &b, d.scale, t),
             exact: None,
+            scale_energy: None,
         };
         let r = match transfer(&model, &task) {
             Ok(r) => r,

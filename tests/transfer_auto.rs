@@ -121,3 +121,97 @@ fn a_mirrored_letter_keeps_the_diagonal_under_auto() {
         r.warnings
     );
 }
+
+/// Median of a list.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The measurement behind `auto`'s Case-2 scale energy: on the Case-2 letters C, G, O, U and
+/// 3D-pick-box (start and end only), targets moved by ±10 % and ±25 % (seeded) and scaled
+/// × 3, `auto` (exact) with each energy; the median shape distance and median jerk ratio to
+/// the source are printed, and the energy `auto` uses must have the lower median shape distance.
+#[test]
+fn autos_scale_energy_is_the_better_of_the_two_on_case2_letters() {
+    use mkt_gmm::transfer::auto::AUTO_SCALE_ENERGY;
+    use mkt_gmm::transfer::case2::ScaleEnergy;
+    use mkt_gmm::transfer::metrics::normalised_jerk;
+    let sets =
+        ["data/letters/C.json", "data/letters/G.json", "data/letters/O.json", "data/letters/U.json", "data/pick-place/3D-pick-box.json"];
+    let mut shape = [Vec::new(), Vec::new()];
+    let mut jerk = [Vec::new(), Vec::new()];
+    let energies = [ScaleEnergy::LnCosh, ScaleEnergy::LogSquare];
+    for (si, file) in sets.iter().enumerate() {
+        let model = fit(file, 4);
+        let path = reproduction(&model, 200);
+        let via = vec![path[0].clone(), path[199].clone()];
+        let (ext, _) = extent(&path);
+        let src = model.reproduce(200);
+        let j0 = normalised_jerk(&src.t, &src.mean);
+        let mut rng = rng(40 + si as u64);
+        let mut targets = Vec::new();
+        for fraction in [0.1, 0.25] {
+            for _ in 0..6 {
+                targets.push(perturb(&via, &ext, fraction, &[], &mut rng));
+            }
+        }
+        targets.push(via.iter().map(|p| p.iter().zip(&via[0]).map(|(v, o)| o + 3.0 * (v - o)).collect()).collect());
+        for target in targets {
+            for (e, energy) in energies.iter().enumerate() {
+                let mut t = task(via.clone(), target.clone(), "auto");
+                t.scale_energy = Some(*energy);
+                let Ok(r) = transfer(&model, &t) else { continue };
+                shape[e].push(r.metrics.shape_distance);
+                jerk[e].push(r.metrics.jerk / j0);
+            }
+        }
+    }
+    let s: Vec<f64> = shape.iter().map(|v| median(v.clone())).collect();
+    let p90 = |v: &Vec<f64>| {
+        let mut v = v.clone();
+        v.sort_by(f64::total_cmp);
+        v[v.len() * 9 / 10]
+    };
+    println!("p90 shape distance: lncosh {:.4e}, log-square {:.4e}", p90(&shape[0]), p90(&shape[1]));
+    let j: Vec<f64> = jerk.iter().map(|v| median(v.clone())).collect();
+    println!(
+        "auto, Case 2 ({} tasks): median shape distance lncosh {:.4e}, log-square {:.4e}; median jerk ratio lncosh {:.3}, log-square {:.3}",
+        shape[0].len(),
+        s[0],
+        s[1],
+        j[0],
+        j[1]
+    );
+    let chosen = energies.iter().position(|&e| e == AUTO_SCALE_ENERGY).unwrap();
+    assert!(s[chosen] <= s[1 - chosen], "auto uses {AUTO_SCALE_ENERGY:?} but the other energy has the lower median shape distance");
+}
+
+/// What case2.rs's doc says: from the uniform start the solver returns a KKT point of
+/// Σ f(γ_k) s.t. Σ γ_k Δ_k = rise, which is not uniform for unequal steps; the largest step
+/// takes the largest γ. Letter C × 3 about its start, K = 3, paper mode.
+#[test]
+fn case2_c_times_3_spreads_the_stretch_by_the_kkt_condition() {
+    use mkt_gmm::transfer::case2::scale_energy_derivative;
+    let c = fit("data/letters/C.json", 3);
+    let path = reproduction(&c, 200);
+    let via = vec![path[0].clone(), path[199].clone()];
+    let target: Vec<Vec<f64>> = via.iter().map(|p| p.iter().zip(&via[0]).map(|(v, o)| o + 3.0 * (v - o)).collect()).collect();
+    let r = transfer(&c, &paper_task(via.clone(), target, "mkt")).unwrap();
+    let chain: Vec<f64> =
+        std::iter::once(via[0][1]).chain(r.source_pseudo_via.x.iter().map(|p| p[1])).chain(std::iter::once(via[1][1])).collect();
+    let steps: Vec<f64> = chain.windows(2).map(|w| w[1] - w[0]).collect();
+    let gamma: Vec<f64> = r.knowledge.iter().map(|k| k.a[2][2]).collect();
+    println!("C × 3: steps Δ_y = {steps:?}, γ_y = {gamma:?}");
+    assert_eq!(gamma.len(), 3);
+    // The constraint: Σ γ_k Δ_k = 3 Σ Δ_k.
+    let rise: f64 = steps.iter().sum();
+    assert!((gamma.iter().zip(&steps).map(|(g, d)| g * d).sum::<f64>() - 3.0 * rise).abs() < 1e-9 * rise.abs());
+    // Not uniform, and ordered like the steps.
+    assert!(gamma.iter().fold(0.0f64, |m, g| m.max((g - 3.0).abs())) > 0.5, "{gamma:?}");
+    let largest = (0..3).max_by(|&a, &b| steps[a].abs().total_cmp(&steps[b].abs())).unwrap();
+    assert!((0..3).all(|k| gamma[k] <= gamma[largest]));
+    // KKT: f'(γ_k) / Δ_k is the same multiplier ν for every component.
+    let nu: Vec<f64> = (0..3).map(|k| scale_energy_derivative(gamma[k]) / steps[k]).collect();
+    assert!(nu.iter().all(|v| (v - nu[0]).abs() < 1e-6 * nu[0].abs()), "{nu:?}");
+}

@@ -114,6 +114,7 @@ pub fn task(model: &Model, case: TaskCase, samples: usize) -> Task {
         source_via_times: Some(times),
         target_via: target,
         exact: None,
+        scale_energy: None,
     }
 }
 

@@ -36,6 +36,11 @@ pub const ALIGNED_GAMMA_SPREAD: f64 = 0.25;
 /// Largest ratio of the per-axis scales |γ_x| / |γ_y| (either way) kept diagonal.
 pub const RATIO_BOUND: f64 = 4.0;
 
+/// The Case-2 scale energy of `auto`: measured by
+/// `tests/transfer_auto.rs::autos_scale_energy_is_the_better_of_the_two_on_case2_letters`
+/// (median shape distance over 65 Case-2 tasks: log-square 4.383e-3, lncosh 4.387e-3).
+pub const AUTO_SCALE_ENERGY: super::case2::ScaleEnergy = super::case2::ScaleEnergy::LogSquare;
+
 /// How a segment is mapped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "snake_case")]

@@ -21,9 +21,14 @@
 //!    constraint exactly; a fraction-to-boundary rule keeps g > 0 (the signs κ fixed) and an
 //!    Armijo backtracking search makes the energy decrease. It stops when the KKT residual
 //!    max_k |f'(g_k) − ν a_k| is below [`KKT_TOLERANCE`]. f is convex only for |γ| < 1.688, so for
-//!    large stretches the problem has several local minima; the iteration returns the KKT point
-//!    reached from the start, which is the uniform scaling when the source is monotone on d
-//!    (ALGORITHM.md's start) — the shape-preserving choice.
+//!    large stretches the problem has several local minima; the iteration starts from the
+//!    uniform scaling when the source is monotone on d (ALGORITHM.md's start) and returns the KKT
+//!    point reached from there. That point is **not** the uniform scaling unless the steps are
+//!    equal: f'(γ_k) = ν a_k makes the larger steps take more of the stretch (f' is increasing
+//!    near 1). Letter C × 3 about its start (K = 3) gives γ_y = (1.05, 3.89, 1.02), its middle
+//!    step being the largest (tested in `tests/transfer_auto.rs`). The uniform scale of a
+//!    segment is what `mkt-similarity` gives. [`ScaleEnergy::LogSquare`] (the default of
+//!    `auto`) has the same KKT structure; it grows where ln cosh flattens out.
 //!
 //!    **Signs.** κ = +1 (orientation kept) unless the axis is monotone in the source and the
 //!    target reverses it (κ = −1). A monotone source axis with (almost) no target rise is
@@ -206,12 +211,67 @@ pub struct ScaleSolution {
     pub converged: bool,
 }
 
+/// The scale energy f of Eqs. 12–14 (task field `scale_energy`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum ScaleEnergy {
+    /// The paper's f(γ) = ln(½(γ² + γ⁻²)) = ln cosh(2 ln γ) (Eq. 12).
+    #[default]
+    #[serde(rename = "lncosh")]
+    LnCosh,
+    /// f(γ) = 2 (ln γ)², convex in ln γ, equal to the paper's to second order at γ = 1; it
+    /// grows without bound where ln cosh flattens out, so large stretches are spread more evenly.
+    #[serde(rename = "log-square")]
+    LogSquare,
+}
+
+impl ScaleEnergy {
+    /// f(γ).
+    #[inline]
+    pub fn value(self, g: f64) -> f64 {
+        match self {
+            Self::LnCosh => scale_energy(g),
+            Self::LogSquare => 2.0 * g.ln().powi(2),
+        }
+    }
+
+    /// f'(γ).
+    #[inline]
+    pub fn derivative(self, g: f64) -> f64 {
+        match self {
+            Self::LnCosh => scale_energy_derivative(g),
+            Self::LogSquare => 4.0 * g.ln() / g,
+        }
+    }
+
+    /// f''(γ).
+    #[inline]
+    pub fn second_derivative(self, g: f64) -> f64 {
+        match self {
+            Self::LnCosh => scale_energy_second_derivative(g),
+            Self::LogSquare => 4.0 * (1.0 - g.ln()) / (g * g),
+        }
+    }
+
+    /// The name used in task JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::LnCosh => "lncosh",
+            Self::LogSquare => "log-square",
+        }
+    }
+}
+
 /// Minimises Σ f(g_k) s.t. Σ a_k g_k = `target`, g > 0, by damped Newton on the KKT system
 /// (Eqs. 12–14; see the module docs), from the feasible `g` given (updated in place).
 /// `work` is scratch space of the same length. Allocation-free.
 pub fn solve_scale_energy(a: &[f64], target: f64, g: &mut [f64], work: &mut [f64]) -> ScaleSolution {
+    solve_scale_energy_with(ScaleEnergy::LnCosh, a, target, g, work)
+}
+
+/// [`solve_scale_energy`] with a chosen energy f (the same damped Newton iteration).
+pub fn solve_scale_energy_with(f: ScaleEnergy, a: &[f64], target: f64, g: &mut [f64], work: &mut [f64]) -> ScaleSolution {
     let n = a.len();
-    let energy = |g: &[f64]| g.iter().map(|&v| scale_energy(v)).sum::<f64>();
+    let energy = |g: &[f64]| g.iter().map(|&v| f.value(v)).sum::<f64>();
     let mut nu = 0.0;
     let mut converged = false;
     let mut iterations = 0;
@@ -225,7 +285,7 @@ pub fn solve_scale_energy(a: &[f64], target: f64, g: &mut [f64], work: &mut [f64
         let (mut residual, mut slope) = (0.0f64, 0.0);
         for attempt in 0..2 {
             let curvature = |g: f64| {
-                let c = scale_energy_second_derivative(g);
+                let c = f.second_derivative(g);
                 if attempt == 0 {
                     c
                 } else {
@@ -235,14 +295,14 @@ pub fn solve_scale_energy(a: &[f64], target: f64, g: &mut [f64], work: &mut [f64
             let (mut num, mut den) = (0.0, 0.0);
             for k in 0..n {
                 let hk = curvature(g[k]);
-                num += a[k] * scale_energy_derivative(g[k]) / hk;
+                num += a[k] * f.derivative(g[k]) / hk;
                 den += a[k] * a[k] / hk;
             }
             nu = if den != 0.0 && den.is_finite() { num / den } else { 0.0 };
             residual = 0.0;
             slope = 0.0;
             for k in 0..n {
-                let r = scale_energy_derivative(g[k]) - nu * a[k];
+                let r = f.derivative(g[k]) - nu * a[k];
                 residual = residual.max(r.abs());
                 work[k] = -r / curvature(g[k]);
                 // ∇fᵀδ = (∇f − ν a)ᵀδ since aᵀδ = 0; this form has no cancellation near the solution.
@@ -256,7 +316,7 @@ pub fn solve_scale_energy(a: &[f64], target: f64, g: &mut [f64], work: &mut [f64
         }
         if exact {
             // ν from the exact system is the KKT multiplier at a solution; report that residual.
-            residual = (0..n).map(|k| (scale_energy_derivative(g[k]) - nu * a[k]).abs()).fold(0.0, f64::max);
+            residual = (0..n).map(|k| (f.derivative(g[k]) - nu * a[k]).abs()).fold(0.0, f64::max);
         }
         let mut alpha_max = 1.0f64;
         for k in 0..n {
@@ -281,7 +341,7 @@ pub fn solve_scale_energy(a: &[f64], target: f64, g: &mut [f64], work: &mut [f64
         let mut alpha = alpha_max;
         let mut accepted = false;
         for _ in 0..60 {
-            let trial: f64 = (0..n).map(|k| scale_energy(g[k] + alpha * work[k])).sum();
+            let trial: f64 = (0..n).map(|k| f.value(g[k] + alpha * work[k])).sum();
             if trial <= e + 1e-4 * alpha * slope {
                 for k in 0..n {
                     g[k] += alpha * work[k];
@@ -315,6 +375,16 @@ mod tests {
     use proptest::prelude::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn log_square_derivatives_match_finite_differences() {
+        let f = ScaleEnergy::LogSquare;
+        for g in [0.3, 0.9, 1.0, 1.5, 2.5, 4.0] {
+            let h = 1e-6;
+            assert_relative_eq!(f.derivative(g), (f.value(g + h) - f.value(g - h)) / (2.0 * h), epsilon = 1e-6);
+            assert_relative_eq!(f.second_derivative(g), (f.derivative(g + h) - f.derivative(g - h)) / (2.0 * h), epsilon = 1e-5);
+        }
+    }
 
     #[test]
     fn energy_derivatives_match_finite_differences() {

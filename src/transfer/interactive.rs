@@ -21,7 +21,7 @@ use nalgebra::DMatrix;
 use super::auto::{choose, orientation, SegmentMode};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
-use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy, AxisPlan};
+use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
 use super::exact::ExactRefinement;
 use super::knowledge::knowledge;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
@@ -67,6 +67,8 @@ struct SegmentPlan {
 #[derive(Debug, Clone)]
 pub struct InteractiveTransfer {
     method: Method,
+    /// The Case-2 scale energy.
+    energy: ScaleEnergy,
     /// The exact via-point refinement, when the task asks for it.
     exact: Option<ExactRefinement>,
     d: usize,
@@ -221,6 +223,7 @@ impl InteractiveTransfer {
         });
         let mut this = Self {
             method: task.method,
+            energy: task.scale_energy(),
             exact,
             d,
             grid,
@@ -544,7 +547,7 @@ impl InteractiveTransfer {
             };
             match kappa {
                 Some(kappa) => {
-                    solve_scale_energy(&self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
+                    solve_scale_energy_with(self.energy, &self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
                     for (j, c) in comps.clone().enumerate() {
                         self.gammas[c][axis] = kappa * self.buf_g[j];
                     }

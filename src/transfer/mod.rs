@@ -294,6 +294,10 @@ pub struct Task {
     /// Absent: `true` for every method except `direct`; `false` runs each method as published.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exact: Option<bool>,
+    /// The Case-2 scale energy ([`case2::ScaleEnergy`]): `"lncosh"` (the paper's) or
+    /// `"log-square"`. Absent: [`auto::AUTO_SCALE_ENERGY`] for `auto`, `"lncosh"` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_energy: Option<case2::ScaleEnergy>,
 }
 
 fn default_init() -> Init {
@@ -316,6 +320,11 @@ impl Task {
     /// Whether the exact via-point refinement runs (the `exact` field or its default).
     pub fn is_exact(&self) -> bool {
         self.exact.unwrap_or(self.method != Method::Direct)
+    }
+
+    /// The Case-2 scale energy (the `scale_energy` field or its default).
+    pub fn scale_energy(&self) -> case2::ScaleEnergy {
+        self.scale_energy.unwrap_or(if self.method == Method::Auto { auto::AUTO_SCALE_ENERGY } else { case2::ScaleEnergy::LnCosh })
     }
 
     /// K as the fitting pipeline takes it.

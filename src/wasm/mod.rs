@@ -213,17 +213,19 @@ export interface TransferTask {
   targetVia: number[][];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: number[];
-  /** `"mkt"` (default), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
-  method?: "mkt" | "mkt-similarity" | "direct" | "affine";
+  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
+  method?: "auto" | "mkt" | "mkt-similarity" | "direct" | "affine";
   /** Output samples over the model's time range (default 200). */
   samples?: number;
   /** Exact via-points: the target passes through every via-point (default: true except for `"direct"`). */
   exact?: boolean;
+  /** Case-2 scale energy: `"lncosh"` (the paper's) or `"log-square"` (default: auto's choice for `"auto"`, else `"lncosh"`). */
+  scaleEnergy?: "lncosh" | "log-square";
 }
 
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
-  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split";
+  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split" | "mode_switched";
   /** What happened and what was done. */
   message: string;
   segment?: number;
@@ -246,6 +248,8 @@ export interface Knowledge {
   kappa: number[];
   /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
   a: number[][];
+  /** How its segment was mapped (`auto` chooses per segment). */
+  mode: "diagonal" | "similarity";
 }
 
 /** Metrics of a transfer (`time_ms` is 0: measure it in JS). */

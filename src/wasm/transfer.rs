@@ -22,10 +22,11 @@ struct TransferTask {
     method: Option<Method>,
     samples: Option<usize>,
     exact: Option<bool>,
+    scale_energy: Option<crate::transfer::case2::ScaleEnergy>,
 }
 
 impl TransferTask {
-    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "exact"];
+    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "exact", "scaleEnergy"];
 
     fn task(self) -> Task {
         Task {
@@ -38,6 +39,7 @@ impl TransferTask {
             source_via_times: self.source_via_times,
             target_via: self.target_via,
             exact: self.exact,
+            scale_energy: self.scale_energy,
         }
     }
 }
@@ -72,9 +74,11 @@ impl TransferHandle {
     ///
     /// `task`: `{ sourceVia: [[x, y(, z)], ...] (M ≥ 2 points on the source motion),
     /// targetVia: [[x, y(, z)], ...] (M), sourceViaTimes?: [t, ...] (M, increasing; default:
-    /// by closest approach along the source reproduction), method?: "mkt" | "mkt-similarity" |
-    /// "direct" | "affine" (default "mkt"), samples?: number (output samples, default 200),
-    /// exact?: boolean (exact via-points; default true except for "direct") }`.
+    /// by closest approach along the source reproduction), method?: "auto" | "mkt" |
+    /// "mkt-similarity" | "direct" | "affine" (default "auto"), samples?: number (output samples, default 200),
+    /// exact?: boolean (exact via-points; default true except for "direct"), scaleEnergy?:
+    /// "lncosh" | "log-square" (Case-2 scale energy) }`; method "auto" (the default) chooses
+    /// per segment between the diagonal A_k and the similarity.
     ///
     /// Throws on a bad task (counts, dimensions, NaN, times; the message names the fix). A
     /// segment between two via-points that holds no component gets a split component.
