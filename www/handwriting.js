@@ -19,7 +19,7 @@ const DEFAULT_PRESET = { k: "auto", via: "ends" };
 const SAMPLES = 200;
 const HIT_VIA_PX = 13;
 const HIT_LINE_PX = 9;
-const METHODS = ["mkt", "mkt-similarity", "direct", "affine"];
+const METHODS = ["auto", "mkt", "mkt-similarity", "direct", "affine"];
 
 export class HandwritingView {
   constructor(engine, { onState } = {}) {
@@ -34,7 +34,7 @@ export class HandwritingView {
       k: "auto",
       viaStyle: "junctions",
       dtw: false,
-      method: "mkt",
+      method: "auto",
       overlay: false,
       via: null, // {times: number[], src: [x,y][], tgt: [x,y][]}
       selected: -1,

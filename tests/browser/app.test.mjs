@@ -209,7 +209,7 @@ test("switching the method and K refits and redraws", async (t) => {
     t.diagnostic("method switching needs the TransferSession binding; K switching checked");
     return;
   }
-  for (const m of ["mkt-similarity", "direct", "affine", "mkt"]) {
+  for (const m of ["mkt-similarity", "direct", "affine", "mkt", "auto"]) {
     await page.selectOption("#hw-method", m);
     s = await hw();
     assert.equal(s.method, m);

@@ -113,7 +113,7 @@ function leaves(value, path = "", out = []) {
 }
 
 for (const relative of ["data/letters/W.json", "data/pick-place/3D-pick-box.json"]) {
-  for (const method of ["mkt", "mkt-similarity", "direct", "affine"]) {
+  for (const method of ["auto", "mkt", "mkt-similarity", "direct", "affine"]) {
     test(`native CLI and WASM transfers agree on ${relative}, method ${method}`, () => {
       const stem = relative.split("/").pop().replace(/\.json$/, "");
       const modelPath = join(dir, `${stem}-k6.model.json`);

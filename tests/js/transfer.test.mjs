@@ -27,7 +27,7 @@ test("fit W, move one via-point, read back a trajectory through it", () => {
   const transfer = new mkt.Transfer(model, { sourceVia, targetVia: sourceVia });
   assert.equal(transfer.viaCount, 3);
   assert.equal(transfer.sampleCount, 200);
-  assert.equal(transfer.method, "mkt");
+  assert.equal(transfer.method, "auto");
   const out = new Float64Array(transfer.sampleCount * D);
   transfer.setTarget(1, Float64Array.from(moved[1]));
   transfer.trajectoryInto(out);
@@ -61,7 +61,7 @@ test("an interactive update gives exactly the one-shot transfer of the same targ
 
 test("the four methods; direct is the source; the target model reproduces the target", () => {
   const results = {};
-  for (const method of ["mkt", "mkt-similarity", "direct", "affine"]) {
+  for (const method of ["auto", "mkt", "mkt-similarity", "direct", "affine"]) {
     const t = new mkt.Transfer(model, { sourceVia, targetVia: moved, method, samples: 120 });
     assert.equal(t.method, method);
     const traj = t.trajectory();
