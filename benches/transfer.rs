@@ -38,13 +38,19 @@ fn main() {
         }
         let per_traj = start.elapsed().as_secs_f64() * 1e6 / moves as f64;
         let start = Instant::now();
+        for i in 0..moves {
+            let a = i as f64 * 0.01;
+            it.set_target(2, &[via[2][0] + a.sin(), via[2][1] + a.cos()]).expect("move");
+        }
+        let per_set = start.elapsed().as_secs_f64() * 1e6 / moves as f64;
+        let start = Instant::now();
         let runs = 20;
         for _ in 0..runs {
             std::hint::black_box(transfer(&model, &task).expect("transfer"));
         }
         let one_shot = start.elapsed().as_secs_f64() * 1e3 / runs as f64;
         println!(
-            "W, K = {k}, exact {exact}, {} via-points, {} pseudo, 1000 samples: move + trajectory {per_move:.1} µs, trajectory alone {per_traj:.1} µs, one-shot transfer {one_shot:.2} ms",
+            "W, K = {k}, exact {exact}, {} via-points, {} pseudo, 1000 samples: move + trajectory {per_move:.1} µs, set_target alone {per_set:.1} µs, trajectory alone {per_traj:.1} µs, one-shot transfer {one_shot:.2} ms",
             via.len(),
             it.n_pseudo()
         );

@@ -232,3 +232,46 @@ fn impossible_via_points_name_the_fix() {
     assert!(matches!(same_place, TransferError::ViaPointsAtSameTime { .. }), "{same_place}");
     assert!(same_place.to_string().contains("move one of them apart"));
 }
+
+fn w4() -> &'static (Model, Vec<Vec<f64>>, Vec<f64>) {
+    static W: std::sync::OnceLock<(Model, Vec<Vec<f64>>, Vec<f64>)> = std::sync::OnceLock::new();
+    W.get_or_init(|| {
+        let w = fit("data/letters/W.json", 4);
+        let path = reproduction(&w, 200);
+        let rows: Vec<usize> = std::iter::once(0).chain(interior_extrema(&path, 1)).chain(std::iter::once(199)).collect();
+        let times = rows.iter().map(|&i| w.time_range.1 * i as f64 / 199.0).collect();
+        let via = rows.iter().map(|&i| path[i].clone()).collect();
+        (w, via, times)
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..proptest::prelude::ProptestConfig::default() })]
+
+    /// W, K = 4: a sixth via-point at any explicit time (at least 0.5 % of the range from the
+    /// others), every target moved by up to ±25 % of the size: the transfer succeeds and hits
+    /// all six via-points to 1e-9 of the size.
+    #[test]
+    fn a_sixth_via_point_at_any_time_is_hit_exactly(u in 0.0..1.0f64, dx in -0.25..0.25f64, dy in -0.25..0.25f64, method in 0..3usize) {
+        let (w, via, times) = w4();
+        let t_end = w.time_range.1;
+        let t = u * t_end;
+        proptest::prop_assume!(times.iter().all(|&s| (s - t).abs() > 0.005 * t_end));
+        let at = times.iter().position(|&s| s > t).unwrap();
+        let gmr = mkt_gmm::gmr::Gmr::new(&w.gmm);
+        let mut v = via.clone();
+        v.insert(at, gmr.mean_at(t).iter().copied().collect());
+        let mut ts = times.clone();
+        ts.insert(at, t);
+        let (ext, _) = extent(&reproduction(w, 200));
+        let target: Vec<Vec<f64>> = v.iter().enumerate().map(|(i, p)| {
+            let s = if i == at { 1.0 } else { 0.3 };
+            vec![p[0] + s * dx * ext[0], p[1] + s * dy * ext[1]]
+        }).collect();
+        let name = ["auto", "mkt", "mkt-similarity"][method];
+        let r = transfer(w, &task_with(&v, &target, Some(&ts), name, true)).unwrap();
+        let miss = worst_miss(w, &r, &target);
+        proptest::prop_assert!(miss <= EXACT, "{name}, t = {t}: miss {miss:e}");
+        proptest::prop_assert!(r.target_trajectory.mean.iter().all(|x| x.is_finite()));
+    }
+}
