@@ -75,7 +75,7 @@ fn exact_hits_every_via_point_on_w_c_d_and_3d() {
         let top = (0..200).max_by(|&a, &b| path[a][1].total_cmp(&path[b][1])).unwrap();
         vec![path[0].clone(), path[top].clone(), path[199].clone()]
     };
-    for method in ["mkt", "mkt-similarity", "affine"] {
+    for method in ["auto", "mkt", "mkt-similarity", "affine"] {
         check_random_targets(&w, &w_corners(&w), method, 21);
         check_random_targets(&c, &ends(&c), method, 22);
         check_random_targets(&d, &d_via, method, 23);

@@ -102,20 +102,21 @@ pub fn compare(args: &CompareArgs) -> CliResult<()> {
         return write_output(None, &to_json_line(&doc)?);
     }
     let mut out = format!(
-        "{:<16} {:>14} {:>14} {:>14} {:>12} {:>10} {:>8}\n",
-        "method", "via_err_mean", "via_err_max", "shape_dist", "jerk", "time_ms", "warnings"
+        "{:<16} {:>14} {:>14} {:>14} {:>12} {:>10} {:>8} {:>11}\n",
+        "method", "via_err_mean", "via_err_max", "shape_dist", "jerk", "time_ms", "warnings", "correction"
     );
     for r in &rows {
         let m = &r.metrics;
         out += &format!(
-            "{:<16} {:>14.6} {:>14.6} {:>14.6} {:>12.2} {:>10.3} {:>8}\n",
+            "{:<16} {:>14.6} {:>14.6} {:>14.6} {:>12.2} {:>10.3} {:>8} {:>11.3e}\n",
             r.method.name(),
             m.via_error_mean,
             m.via_error_max,
             m.shape_distance,
             m.jerk,
             m.time_ms,
-            r.warnings.len()
+            r.warnings.len(),
+            m.correction
         );
     }
     write_output(None, &out)
@@ -137,6 +138,7 @@ fn knowledge_table(knowledge: &[Knowledge], d: usize) -> String {
     for a in &axes[..d] {
         head += &format!(" {:>7}", format!("kappa_{a}"));
     }
+    head += &format!(" {:>10}", "mode");
     head += "  A_k (rows over t, x, y[, z])\n";
     let mut out = String::from("motion knowledge (paper Tables 3-5):\n") + &head;
     for k in knowledge {
@@ -151,6 +153,7 @@ fn knowledge_table(knowledge: &[Knowledge], d: usize) -> String {
         for v in &k.kappa {
             out += &format!(" {v:>7}");
         }
+        out += &format!(" {:>10}", if k.mode == mkt_gmm::transfer::auto::SegmentMode::Similarity { "similarity" } else { "diagonal" });
         let rows: Vec<String> = k.a.iter().map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(" ")).collect();
         out += &format!("  [{}]\n", rows.join("; "));
     }
