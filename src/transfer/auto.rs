@@ -1,4 +1,4 @@
-//! The `auto` method (beyond the paper): per segment, the paper's diagonal A_k where it is well
+//! The `auto` method (beyond the paper; docs/auto-method.md): per segment, the paper's diagonal A_k where it is well
 //! conditioned, the similarity map ([`super::similarity`]) where it is not.
 //!
 //! The per-axis scale of Eq. 5, γ_d = Δ^tar_d / Δ^src_d, is ill-conditioned when the source

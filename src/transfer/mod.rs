@@ -16,6 +16,13 @@
 //! 6. [`priors`]: π^tar by Eq. 10, π = softmax(z), analytic gradient.
 //! 7. [`baselines`] (`direct`, global `affine`), [`metrics`], [`knowledge`] (Tables 3–5).
 //!
+//! Beyond the paper, each its own step (docs/exact-transfer.md, docs/auto-method.md):
+//! [`split`] (a segment without a component gets one by splitting, so via-points may lie
+//! anywhere), [`auto`] (the default method: per segment the diagonal A_k or the similarity),
+//! [`exact`] (`"exact": true`, the default except for `direct`: a minimum-norm shift of the
+//! component means and slopes at fixed β so that the GMR passes through every via-point).
+//! `"method": "mkt", "exact": false` is the paper bit for bit (tests/transfer_golden.rs).
+//!
 //! [`InteractiveTransfer`] holds everything that does not depend on the target positions, so
 //! moving one target via-point and re-reading the trajectory is cheap and allocation-free;
 //! [`transfer`] is the one-shot form built on it (one code path for the CLI, the browser and
