@@ -275,3 +275,38 @@ proptest::proptest! {
         proptest::prop_assert!(r.target_trajectory.mean.iter().all(|x| x.is_finite()));
     }
 }
+
+/// The app's click-to-add on the red line: for letters of every kind and K = 1, 2, 12, the
+/// start, three points of the source reproduction at random places and the end, moved by ±10 %:
+/// every transfer succeeds and hits all five via-points to 1e-9 of the size.
+#[test]
+fn click_to_add_works_for_any_letter_and_k() {
+    let mut rng = rng(35);
+    for name in ["A", "C", "G", "M", "O", "Z"] {
+        for k in [1usize, 2, 12] {
+            let model = fit(&format!("data/letters/{name}.json"), k);
+            let path = reproduction(&model, 200);
+            let (ext, _) = extent(&path);
+            let mut rows: Vec<usize> = (0..3).map(|_| rng.random_range(5..195usize)).collect();
+            rows.sort();
+            rows.dedup();
+            if rows.windows(2).any(|w| w[1] - w[0] < 3) {
+                continue;
+            }
+            let via: Vec<Vec<f64>> =
+                std::iter::once(0).chain(rows.iter().copied()).chain(std::iter::once(199)).map(|i| path[i].clone()).collect();
+            let target = perturb(&via, &ext, 0.1, &[], &mut rng);
+            let times: Vec<f64> = std::iter::once(0)
+                .chain(rows.iter().copied())
+                .chain(std::iter::once(199))
+                .map(|i| model.time_range.1 * i as f64 / 199.0)
+                .collect();
+            for method in ["auto", "mkt"] {
+                let r = transfer(&model, &task_with(&via, &target, Some(&times), method, true))
+                    .unwrap_or_else(|e| panic!("{name}, K = {k}, {method}: {e}"));
+                let miss = worst_miss(&model, &r, &target);
+                assert!(miss <= EXACT, "{name}, K = {k}, {method}: miss {miss:e}");
+            }
+        }
+    }
+}

@@ -145,7 +145,7 @@ impl InteractiveTransfer {
             (Ok(s), _) => Some(s),
             (Err(TransferError::EmptySegment { .. }), true) => {
                 // Via-points anywhere: split components until every segment holds one.
-                let (split, splits) = split_for_segments(&source, &via_times)?;
+                let (split, splits) = split_for_segments(&source, &via_times, &grid, size)?;
                 for sp in splits {
                     static_warnings
                         .push(TransferWarning { kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment } });

@@ -12,7 +12,8 @@
 //! s'  = s − (w_1 a_1² + w_2 a_2²)  (≥ (1 − ρ) s),     Σ_xt,i = b s',     Σ_xx,i = Σ_x|t + b bᵀ s'
 //! ```
 //!
-//! with s = Σ_tt and ρ = [`VARIANCE_SHARE`]. The pair's time marginal keeps the mean and the
+//! with s = Σ_tt and ρ the first of [`VARIANCE_SHARES`] (0.9 down to 0.05) whose mixture keeps
+//! max_t ‖ξ̂_split(t) − ξ̂(t)‖ ≤ ½ [`SPLIT_TOLERANCE`] × size on the output grid. The pair's time marginal keeps the mean and the
 //! variance of the original (w_1 a_1 + w_2 a_2 = 0, s' + Σ w_i a_i² = s), and wherever the
 //! pair dominates the GMR it gives exactly the original conditional mean and covariance (both
 //! halves predict the same line with the same spread). Only where the pair overlaps another
@@ -28,8 +29,11 @@ use super::TransferError;
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;
 
-/// The share ρ of the time variance that a split may move into the halves' separation.
-pub const VARIANCE_SHARE: f64 = 0.1;
+/// The shares ρ of the time variance that a split may move into the halves' separation, tried
+/// in this order: the first whose mixture keeps the source GMR mean within [`SPLIT_TOLERANCE`]
+/// is taken (a large ρ localises the halves, which the exact refinement needs; a small ρ keeps
+/// the source closest), else the last.
+pub const VARIANCE_SHARES: [f64; 6] = [0.9, 0.6, 0.4, 0.25, 0.1, 0.05];
 /// Bound on max_t |Δ GMR mean| / size of the source after the splits (tested).
 pub const SPLIT_TOLERANCE: f64 = 0.005;
 /// Most splits per task, relative to the number of via-points.
@@ -45,12 +49,25 @@ pub struct Split {
 }
 
 /// `gmm` with components split until every segment of `via_times` holds a component, and
-/// the splits made (empty when none was needed: then the mixture is `gmm` itself).
+/// the splits made (empty when none was needed: then the mixture is `gmm` itself). `grid` are
+/// the times where the change of the GMR mean is measured, `size` the source's size.
 ///
 /// # Errors
 /// [`TransferError::EmptySegment`] if a segment is still empty after [`MAX_SPLITS`] × M splits
 /// (not expected for increasing via times).
-pub fn split_for_segments(gmm: &Gmm, via_times: &[f64]) -> Result<(Gmm, Vec<Split>), TransferError> {
+pub fn split_for_segments(gmm: &Gmm, via_times: &[f64], grid: &[f64], size: f64) -> Result<(Gmm, Vec<Split>), TransferError> {
+    let d = gmm.spatial_dim();
+    let mut original = vec![0.0; grid.len() * d];
+    Gmr::new(gmm).means_into(grid, &mut original);
+    let mut trial = vec![0.0; grid.len() * d];
+    let mut change = |g: &Gmm| {
+        Gmr::new(g).means_into(grid, &mut trial);
+        trial
+            .chunks_exact(d)
+            .zip(original.chunks_exact(d))
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt())
+            .fold(0.0, f64::max)
+    };
     let mut current = gmm.clone();
     let mut splits = Vec::new();
     loop {
@@ -66,24 +83,33 @@ pub fn split_for_segments(gmm: &Gmm, via_times: &[f64]) -> Result<(Gmm, Vec<Spli
         let mut beta = vec![0.0; current.n_components()];
         Gmr::new(&current).beta_into(centre, &mut beta);
         let c = (0..beta.len()).max_by(|&a, &b| beta[a].total_cmp(&beta[b])).unwrap_or(0);
-        current = split_component(&current, c, centre).map_err(|_| err)?;
+        let mut next = None;
+        for &rho in &VARIANCE_SHARES {
+            let candidate = split_component(&current, c, centre, rho).map_err(|_| err.clone())?;
+            let ok = change(&candidate) <= 0.5 * SPLIT_TOLERANCE * size; // half: a margin for times between the grid points
+            next = Some(candidate);
+            if ok {
+                break;
+            }
+        }
+        current = next.ok_or(err)?;
         splits.push(Split { component: c, segment: seg });
     }
 }
 
-/// `gmm` with component `c` split into two halves, one with its time mean at `at` (see the
-/// module docs), components kept in time order.
+/// `gmm` with component `c` split into two halves, one with its time mean at `at`, with
+/// variance share `rho` (see the module docs), components kept in time order.
 ///
 /// # Errors
 /// The mixture error if the result is not a valid mixture (not expected).
-pub fn split_component(gmm: &Gmm, c: usize, at: f64) -> Result<Gmm, crate::gmm::FitError> {
+pub fn split_component(gmm: &Gmm, c: usize, at: f64, rho: f64) -> Result<Gmm, crate::gmm::FitError> {
     let (mean, sigma, prior) = (&gmm.means()[c], &gmm.covariances()[c], gmm.priors()[c]);
     let n = mean.len();
     let s = sigma[(0, 0)];
     let b = DVector::from_fn(n - 1, |i, _| sigma[(i + 1, 0)] / s);
     let conditional = sigma.view((1, 1), (n - 1, n - 1)) - &b * b.transpose() * s;
     let a2 = at - mean[0];
-    let w2 = (0.5f64).min(VARIANCE_SHARE * s / (VARIANCE_SHARE * s + a2 * a2));
+    let w2 = (0.5f64).min(rho * s / (rho * s + a2 * a2));
     let w1 = 1.0 - w2;
     let a1 = -w2 * a2 / w1;
     let s_half = s - (w1 * a1 * a1 + w2 * a2 * a2);
@@ -142,7 +168,7 @@ mod tests {
     fn a_lone_component_split_keeps_its_gmr_exactly_and_its_time_moments() {
         let g = one_component();
         for at in [5.5, 7.0, 12.0] {
-            let s = split_component(&g, 0, at).unwrap();
+            let s = split_component(&g, 0, at, 0.5).unwrap();
             assert_eq!(s.n_components(), 2);
             let (p, m) = (s.priors(), s.time_means());
             let mean: f64 = p[0] * m[0] + p[1] * m[1];
@@ -161,7 +187,8 @@ mod tests {
     #[test]
     fn every_segment_gets_a_component() {
         let g = one_component();
-        let (s, splits) = split_for_segments(&g, &[0.0, 3.0, 4.0, 9.0, 10.0]).unwrap();
+        let grid: Vec<f64> = (0..=100).map(|i| i as f64 * 0.1).collect();
+        let (s, splits) = split_for_segments(&g, &[0.0, 3.0, 4.0, 9.0, 10.0], &grid, 5.0).unwrap();
         assert!(segment(&[0.0, 3.0, 4.0, 9.0, 10.0], &s.time_means()).is_ok());
         assert_eq!(s.n_components(), 1 + splits.len());
     }
