@@ -104,6 +104,17 @@ fn dragging_one_via_point_leaves_the_others_in_place() {
     let via = w_corners(&w);
     let (ext, size) = extent(&reproduction(&w, 200));
     let target = perturb(&via, &ext, 0.1, &[], &mut rng(7));
+    // The reported bug, in paper mode: dragging via-point 2 moves the reproduction at an
+    // untouched via-point (Eq. 10's priors are shared by all components).
+    let at = |r: &TransferResult, j: usize| mkt_gmm::gmr::Gmr::new(&r.target).mean_at(r.via_times[j]);
+    let mut paper = InteractiveTransfer::new(&w, &task_with(&via, &target, None, "mkt", false)).unwrap();
+    let before = paper.result().unwrap();
+    let p: Vec<f64> = target[2].iter().enumerate().map(|(a, v)| v + 0.3 * ext[a]).collect();
+    paper.set_target(2, &p).unwrap();
+    let after = paper.result().unwrap();
+    let drift = (0..via.len()).filter(|&j| j != 2).map(|j| (at(&after, j) - at(&before, j)).norm()).fold(0.0, f64::max);
+    println!("paper mode: dragging via-point 2 moves an untouched one by {:.3e} of the size", drift / size);
+    assert!(drift > 1e-6 * size, "paper mode drift {drift:e}");
     let mut engine = InteractiveTransfer::new(&w, &task_with(&via, &target, None, "mkt", true)).unwrap();
     let mut moved = target.clone();
     for step in 0..10 {
