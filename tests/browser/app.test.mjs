@@ -218,7 +218,7 @@ test("switching the method and K refits and redraws", async (t) => {
   if (caps.compare) {
     await page.check("#hw-overlay");
     s = await hw();
-    assert.equal(s.overlay.length, 3, "the other three methods are overlaid");
+    assert.equal(s.overlay.length, 4, "the other four methods are overlaid");
     assert.equal(s.metrics.length, 5, "metrics for each method");
     await page.uncheck("#hw-overlay");
   }
