@@ -234,6 +234,8 @@ export interface TransferWarning {
   source?: boolean;
   component?: number;
   time?: number;
+  /** `mode_switched`: why `auto` used the similarity for the segment. */
+  reason?: { kind: "axis_aligned" | "sign_flip" | "scale_ratio"; axis?: number; fraction?: number; gamma?: number; ratio?: number };
 }
 
 /** The motion knowledge of one component (the paper's Tables 3–5). */
