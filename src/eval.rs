@@ -33,9 +33,9 @@ use crate::align::Aligned;
 use crate::demos::DemoSet;
 use crate::gmm::FitError;
 use crate::model::{FitParams, Model};
+use crate::transfer::metrics::bounding_diagonal;
 use crate::transfer::metrics::normalised_jerk;
 use crate::transfer::outcome::run_method;
-use crate::transfer::promp::bounding_diagonal;
 use crate::transfer::{Method, Task};
 
 /// Most interior extrema taken as via-points.

@@ -180,6 +180,8 @@ proptest! {
             target_via: target_points(&a, &b, d.scale, t),
             target_via_times: None,
             retime: Default::default(),
+            exact: None,
+            scale_energy: None,
         };
         let r = match transfer(&model, &task) {
             Ok(r) => r,

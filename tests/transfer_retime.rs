@@ -146,3 +146,39 @@ fn promp_is_re_timed_exactly() {
     assert!(r.metrics.via_error_max <= 1e-9 * size, "{}", r.metrics.via_error_max);
     assert!((r.times[0] - new[0]).abs() < 1e-9 && (r.times[r.times.len() - 1] - new[new.len() - 1]).abs() < 1e-9);
 }
+
+/// An exact task stays exact under re-timing: the warped mixture is refined again at the new
+/// via times (src/transfer/exact.rs, `refine_gmm`), so the one-slope approximation of
+/// straddling components (above: up to 5.5e-3 of the size) no longer shows at the via-points.
+#[test]
+fn exact_via_points_survive_re_timing() {
+    let model = fit("data/letters/W.json", 4);
+    let (plain, _) = w_task(&model, serde_json::json!({}), 1.2);
+    let t = transfer(&model, &plain).unwrap().via_times;
+    let slopes = [2.0, 0.5, 1.0, 1.5];
+    let mut new = vec![t[0]];
+    for j in 0..4 {
+        new.push(new[j] + slopes[j] * (t[j + 1] - t[j]));
+    }
+    let (_, size) = extent(&reproduction(&model, 200));
+    for method in ["auto", "mkt", "mkt-similarity", "affine"] {
+        for extra in
+            [serde_json::json!({"target_via_times": new, "method": method}), serde_json::json!({"retime": "arc-length", "method": method})]
+        {
+            let (task, _) = w_task(&model, extra.clone(), 1.2);
+            let r = transfer(&model, &task).unwrap();
+            assert!(r.metrics.via_error_max <= 1e-9 * size, "{extra}: via error {:.3e} of the size", r.metrics.via_error_max / size);
+            if extra.get("target_via_times").is_some() {
+                let g = Gmr::new(&r.target);
+                for (j, &tj) in new.iter().enumerate() {
+                    let e = (g.mean_at(tj) - nalgebra::DVector::from_vec(task.target_via[j].clone())).norm();
+                    assert!(e <= 1e-9 * size, "{extra}: via-point {j} missed by {:.3e} of the size", e / size);
+                }
+            }
+        }
+    }
+    // The paper's mode is left as the warp makes it (no refinement): it misses by more.
+    let (task, _) = w_task(&model, serde_json::json!({"target_via_times": new, "method": "mkt", "exact": false}), 1.2);
+    let r = transfer(&model, &task).unwrap();
+    assert!(r.metrics.via_error_max > 1e-6 * size, "paper mode under re-timing: {:.3e}", r.metrics.via_error_max / size);
+}

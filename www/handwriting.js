@@ -57,7 +57,7 @@ export class HandwritingView {
       k: "auto",
       viaStyle: "junctions",
       dtw: false,
-      method: "mkt",
+      method: "auto",
       overlay: false,
       via: null, // {times: number[], src: [x,y][], tgt: [x,y][]}
       selected: -1,

@@ -115,6 +115,8 @@ pub fn task(model: &Model, case: TaskCase, samples: usize) -> Task {
         target_via: target,
         target_via_times: None,
         retime: Default::default(),
+        exact: None,
+        scale_energy: None,
     }
 }
 

@@ -18,15 +18,18 @@
 
 use nalgebra::DMatrix;
 
+use super::auto::{choose, orientation, SegmentMode};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
-use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy, AxisPlan};
+use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
+use super::exact::ExactRefinement;
 use super::knowledge::knowledge;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
 use super::similarity::similarity_map;
+use super::split::split_for_segments;
 use super::via::{check_via_times, closest_approach_times};
 use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
 use crate::gmm::Gmm;
@@ -64,16 +67,24 @@ struct SegmentPlan {
 #[derive(Debug, Clone)]
 pub struct InteractiveTransfer {
     method: Method,
+    /// The Case-2 scale energy.
+    energy: ScaleEnergy,
+    /// The exact via-point refinement, when the task asks for it.
+    exact: Option<ExactRefinement>,
     d: usize,
     source: Gmm,
     grid: Vec<f64>,
     size: f64,
     tol: Vec3,
     comps: Vec<Component>,
+    /// μ_t,k (the same for source and target).
+    mu_t: Vec<f64>,
     via_times: Vec<f64>,
     source_via: Vec<Vec3>,
     target_via: Vec<Vec3>,
     segments: Option<Vec<SegmentPlan>>,
+    /// Each segment's mode (set by `auto`; the similarity mode maps every segment so).
+    modes: Vec<SegmentMode>,
     pseudo: Vec<Pseudo>,
     maps: Vec<ComponentMap>,
     tar_mu_s: Vec<Vec3>,
@@ -107,9 +118,8 @@ impl InteractiveTransfer {
         if Method::NEEDS_DEMOS.contains(&task.method) {
             return Err(TransferError::NeedsDemos { method: task.method.name() });
         }
-        let source = model.gmm.clone();
-        let k = source.n_components();
-        let gmr = Gmr::new(&source);
+        let mut source = model.gmm.clone();
+        let mut gmr = Gmr::new(&source);
         let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
         let mut xs = vec![0.0; grid.len() * d];
         gmr.means_into(&grid, &mut xs);
@@ -126,6 +136,31 @@ impl InteractiveTransfer {
         for i in 0..d {
             tol[i] = DEGENERATE_FRACTION * (hi[i] - lo[i]).max(1e-3 * size);
         }
+        let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
+        let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
+        let via_times = match &task.source_via_times {
+            Some(t) => t.clone(),
+            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
+        };
+        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
+        let mut static_warnings = Vec::new();
+        let segmented = match (segment(&via_times, &source.time_means()), task.method.is_mkt()) {
+            (Ok(s), _) => Some(s),
+            (Err(TransferError::EmptySegment { .. }), true) => {
+                // Via-points anywhere: split components until every segment holds one.
+                let (split, splits) = split_for_segments(&source, &via_times, &grid, size)?;
+                for sp in splits {
+                    static_warnings
+                        .push(TransferWarning { kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment } });
+                }
+                source = split;
+                gmr = Gmr::new(&source);
+                Some(segment(&via_times, &source.time_means())?)
+            }
+            (Err(e), true) => return Err(e),
+            (Err(_), false) => None,
+        };
+        let k = source.n_components();
         let comps: Vec<Component> = source
             .means()
             .iter()
@@ -141,21 +176,7 @@ impl InteractiveTransfer {
                 Component { mu_t: m[0], mu_s, slope }
             })
             .collect();
-        let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
-        let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
-        let via_times = match &task.source_via_times {
-            Some(t) => t.clone(),
-            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
-        };
-        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
-        let segmented = segment(&via_times, &source.time_means());
-        let segmented = match (segmented, task.method.is_mkt()) {
-            (Ok(s), _) => Some(s),
-            (Err(e), true) => return Err(e),
-            (Err(_), false) => None,
-        };
         // Case 2: junction times (Eq. 11) and source pseudo via-points.
-        let mut static_warnings = Vec::new();
         let mut pseudo = Vec::new();
         let mut beta = vec![0.0; k];
         let segments = segmented.map(|segs| {
@@ -199,8 +220,14 @@ impl InteractiveTransfer {
             let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             row.iter_mut().for_each(|v| *v = (*v - mx).exp()); // scaled in log space, so never all 0
         }
+        let exact = task.is_exact().then(|| {
+            let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
+            ExactRefinement::new(&via_times, &source.time_means(), &var_t)
+        });
         let mut this = Self {
             method: task.method,
+            energy: task.scale_energy(),
+            exact,
             d,
             grid,
             size,
@@ -208,11 +235,13 @@ impl InteractiveTransfer {
             via_times,
             source_via,
             target_via,
+            modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             segments,
             pseudo,
             maps: vec![ComponentMap::identity(); k],
             tar_mu_s: comps.iter().map(|c| c.mu_s).collect(),
             tar_slope: comps.iter().map(|c| c.slope).collect(),
+            mu_t: comps.iter().map(|c| c.mu_t).collect(),
             comps,
             priors: source.priors().to_vec(),
             z: z0,
@@ -373,7 +402,7 @@ impl InteractiveTransfer {
                 let map = affine_map(d, &self.source_via, &self.target_via);
                 self.maps.iter_mut().for_each(|m| *m = map);
             }
-            Method::Mkt | Method::MktSimilarity => self.segment_maps(),
+            Method::Auto | Method::Mkt | Method::MktSimilarity => self.segment_maps(),
         }
         for c in 0..self.comps.len() {
             let comp = self.comps[c];
@@ -388,17 +417,53 @@ impl InteractiveTransfer {
                 *z = p.ln();
             }
         }
+        self.refine_exact();
+    }
+
+    /// The exact via-point refinement ([`super::exact`]): at the final priors, shift each
+    /// component's mean by δ_k and its slope by ε_k, folded into its map as a translation and
+    /// a time-shear about μ_t,k.
+    fn refine_exact(&mut self) {
+        let d = self.d;
+        let Some(exact) = self.exact.as_mut() else { return };
+        let mu_t: &[f64] = &self.mu_t;
+        if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, &self.target_via) {
+            return;
+        }
+        for c in 0..self.comps.len() {
+            let (delta, eps) = (exact.shift[c], exact.slope_shift[c]);
+            let map = &mut self.maps[c];
+            for i in 0..d {
+                map.anchor_tar[i] += delta[i] - eps[i] * (mu_t[c] - map.t0);
+                map.h[i] += eps[i];
+                self.tar_mu_s[c][i] += delta[i];
+                self.tar_slope[c][i] += eps[i];
+            }
+        }
     }
 
     fn segment_maps(&mut self) {
         let d = self.d;
         let Some(segments) = self.segments.take() else { return };
+        let orient = orientation(d, &self.source_via, &self.target_via);
+        let tol_plane = self.tol[0].hypot(self.tol[1]);
         for plan in &segments {
             let s = plan.seg.index;
             let (pa, pb) = (self.source_via[s], self.source_via[s + 1]);
             let (qa, qb) = (self.target_via[s], self.target_via[s + 1]);
             let (ta, tb) = (self.via_times[s], self.via_times[s + 1]);
-            let similarity = self.method == Method::MktSimilarity;
+            let similarity = match self.method {
+                Method::MktSimilarity => true,
+                Method::Auto => match choose(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) {
+                    Some(reason) => {
+                        self.warn(WarningKind::ModeSwitched { segment: s, reason });
+                        true
+                    }
+                    None => false,
+                },
+                _ => false,
+            };
+            self.modes[s] = if similarity { SegmentMode::Similarity } else { SegmentMode::Diagonal };
             if similarity || plan.seg.case() == Case::One {
                 let (map, degenerate) = if similarity {
                     let tol_plane = self.tol[0].hypot(self.tol[1]);
@@ -485,7 +550,7 @@ impl InteractiveTransfer {
             };
             match kappa {
                 Some(kappa) => {
-                    solve_scale_energy(&self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
+                    solve_scale_energy_with(self.energy, &self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
                     for (j, c) in comps.clone().enumerate() {
                         self.gammas[c][axis] = kappa * self.buf_g[j];
                     }
@@ -568,6 +633,8 @@ impl InteractiveTransfer {
             via_error_max,
             shape_distance: procrustes_disparity(&source_trajectory.mean, &target_trajectory.mean),
             jerk: normalised_jerk(&self.grid, &target_trajectory.mean),
+            correction: self.exact.as_ref().map_or(0.0, |e| e.max_shift(d) / self.size),
+            correction_slope: self.exact.as_ref().map_or(0.0, |e| e.max_slope_shift(d) / self.size),
             time_ms: 0.0,
         };
         let rows = |f: &dyn Fn(&Pseudo) -> Vec3| self.pseudo.iter().map(|p| f(p)[..d].to_vec()).collect::<Vec<_>>();
@@ -616,7 +683,10 @@ impl InteractiveTransfer {
                     }
                 };
                 let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
-                out.push(knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]));
+                let mut kn =
+                    knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]);
+                kn.mode = self.modes[s];
+                out.push(kn);
             }
         }
         out

@@ -16,6 +16,13 @@
 //! 6. [`priors`]: π^tar by Eq. 10, π = softmax(z), analytic gradient.
 //! 7. [`baselines`] (`direct`, global `affine`), [`metrics`], [`knowledge`] (Tables 3–5).
 //!
+//! Beyond the paper, each its own step (docs/exact-transfer.md, docs/auto-method.md):
+//! [`split`] (a segment without a component gets one by splitting, so via-points may lie
+//! anywhere), [`auto`] (the default method: per segment the diagonal A_k or the similarity),
+//! [`exact`] (`"exact": true`, the default except for `direct`: a minimum-norm shift of the
+//! component means and slopes at fixed β so that the GMR passes through every via-point).
+//! `"method": "mkt", "exact": false` is the paper bit for bit (tests/transfer_golden.rs).
+//!
 //! [`InteractiveTransfer`] holds everything that does not depend on the target positions, so
 //! moving one target via-point and re-reading the trajectory is cheap and allocation-free;
 //! [`transfer`] is the one-shot form built on it (one code path for the CLI, the browser and
@@ -30,9 +37,11 @@
 // over three parallel fixed-size arrays would hide them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod auto;
 pub mod baselines;
 pub mod case1;
 pub mod case2;
+pub mod exact;
 pub mod interactive;
 pub mod knowledge;
 pub mod map;
@@ -43,6 +52,7 @@ pub mod promp;
 pub mod retime;
 pub mod segments;
 pub mod similarity;
+pub mod split;
 pub mod via;
 
 use serde::{Deserialize, Serialize};
@@ -207,8 +217,12 @@ pub enum TransferError {
 /// Adaptation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Method {
-    /// MKT-GMM with the paper's diagonal A_k (default).
+    /// MKT-GMM, per segment the paper's diagonal A_k or, where that is ill-conditioned, the
+    /// similarity ([`auto`]; default).
     #[default]
+    #[serde(rename = "auto")]
+    Auto,
+    /// MKT-GMM with the paper's diagonal A_k.
     #[serde(rename = "mkt")]
     Mkt,
     /// MKT-GMM with a rotation plus uniform scale per segment.
@@ -227,11 +241,12 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order `mkt compare` prints them.
-    pub const ALL: [Method; 4] = [Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
+    pub const ALL: [Method; 5] = [Method::Auto, Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
 
     /// The name used in task and result JSON.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Auto => "auto",
             Self::Mkt => "mkt",
             Self::MktSimilarity => "mkt-similarity",
             Self::Direct => "direct",
@@ -246,7 +261,7 @@ impl Method {
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
     pub fn is_mkt(self) -> bool {
-        matches!(self, Self::Mkt | Self::MktSimilarity)
+        matches!(self, Self::Auto | Self::Mkt | Self::MktSimilarity)
     }
 }
 
@@ -274,8 +289,8 @@ fn default_samples() -> usize {
 /// `{"k": 4 | "auto", "init": "time" | "kmeans", "samples": 200, "method": "mkt", "source_via": [[x, y], ...],
 ///   "source_via_times": [t, ...] (optional), "target_via": [[x, y], ...]}`.
 ///
-/// `k`, `init`, `samples` (samples per demo when fitting, and samples of the output trajectories)
-/// and `method` may be omitted (`auto`, `time`, 200, `mkt`); `seed` seeds k-means++ (default 0).
+/// `k`, `init`, `samples` (samples per demo when fitting, and samples of the output trajectories),
+/// `method` and `exact` may be omitted (`auto`, `time`, 200, `auto`, true except for `direct`); `seed` seeds k-means++ (default 0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Task {
@@ -307,6 +322,15 @@ pub struct Task {
     /// Re-timing kind ([`retime`]): `"none"` (default) or `"arc-length"`.
     #[serde(default)]
     pub retime: retime::Retime,
+    /// Exact via-points ([`exact`]): after the method's transfer, shift the target components
+    /// by the least amount that makes the GMR mean pass through every target via-point.
+    /// Absent: `true` for every method except `direct`; `false` runs each method as published.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact: Option<bool>,
+    /// The Case-2 scale energy ([`case2::ScaleEnergy`]): `"lncosh"` (the paper's) or
+    /// `"log-square"`. Absent: [`auto::AUTO_SCALE_ENERGY`] for `auto`, `"lncosh"` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_energy: Option<case2::ScaleEnergy>,
 }
 
 fn default_init() -> Init {
@@ -324,6 +348,16 @@ impl Task {
             column: e.column(),
             reason: crate::error::json_reason(&e),
         })
+    }
+
+    /// Whether the exact via-point refinement runs (the `exact` field or its default).
+    pub fn is_exact(&self) -> bool {
+        self.exact.unwrap_or(self.method != Method::Direct)
+    }
+
+    /// The Case-2 scale energy (the `scale_energy` field or its default).
+    pub fn scale_energy(&self) -> case2::ScaleEnergy {
+        self.scale_energy.unwrap_or(if self.method == Method::Auto { auto::AUTO_SCALE_ENERGY } else { case2::ScaleEnergy::LnCosh })
     }
 
     /// K as the fitting pipeline takes it.
@@ -433,6 +467,20 @@ pub enum WarningKind {
         /// Axis.
         axis: usize,
     },
+    /// `auto` mapped a segment by the similarity instead of the diagonal A_k.
+    ModeSwitched {
+        /// Segment index.
+        segment: usize,
+        /// Why.
+        reason: auto::SwitchReason,
+    },
+    /// A component split in two so that a segment without one can be adapted ([`split`]).
+    ComponentSplit {
+        /// The source component split (index before the split).
+        component: usize,
+        /// The segment that held no component.
+        segment: usize,
+    },
     /// No root of the junction quadratic between two time means: the fallback time is used.
     NoJunctionRoot {
         /// The earlier component of the pair.
@@ -475,6 +523,17 @@ impl TransferWarning {
                 "segment {segment}: the source is monotone on {} but the target asks for no rise, which no scaling can give; used γ = 1 \
                  with a time-shear",
                 AXES[axis]
+            ),
+            WarningKind::ModeSwitched { segment, reason } => format!(
+                "segment {segment} (via-points {segment}–{}): mapped by a rotation and uniform scale instead of the diagonal A_k, \
+                 because {}",
+                segment + 1,
+                reason.describe()
+            ),
+            WarningKind::ComponentSplit { component, segment } => format!(
+                "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split in two \
+                 along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
+                segment + 1
             ),
             WarningKind::NoJunctionRoot { component, time } => format!(
                 "components {component} and {}: β_k = β_{{k+1}} has no root between their time means; used t = {time:.4}, where \

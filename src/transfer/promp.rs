@@ -353,7 +353,7 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
     let source_trajectory = gmr.predict(&grid);
     let scale = (sim.g[0][0] * sim.g[0][0] + sim.g[1][0] * sim.g[1][0]).sqrt();
-    let size = (scale * bounding_diagonal(&source_trajectory.mean)).max(f64::MIN_POSITIVE);
+    let size = (scale * super::metrics::bounding_diagonal(&source_trajectory.mean)).max(f64::MIN_POSITIVE);
     let sigma_p = params.prior * size;
     for i in 0..d * n {
         prior_covariance[(i, i)] += sigma_p * sigma_p;
@@ -385,23 +385,13 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
         via_error_max,
         shape_distance: procrustes_disparity(&source_trajectory.mean, &trajectory),
         jerk: normalised_jerk(&grid, &trajectory),
-        time_ms: 0.0,
+        // Conditioning hits the via-points by construction: no mixture is corrected.
+        ..Metrics::default()
     };
     if !trajectory.iter().all(|v| v.is_finite()) {
         return Err(TransferError::InvalidTarget("a non-finite value in the ProMP trajectory".into()));
     }
     Ok(PrompResult { via_times: via_out, source_trajectory, times: grid, trajectory, prior_mean, prior_covariance, weights, metrics })
-}
-
-/// The diagonal of the bounding box of the rows of `x`.
-pub fn bounding_diagonal(x: &DMatrix<f64>) -> f64 {
-    (0..x.ncols())
-        .map(|j| {
-            let c = x.column(j);
-            (c.max() - c.min()).powi(2)
-        })
-        .sum::<f64>()
-        .sqrt()
 }
 
 #[cfg(test)]

@@ -220,7 +220,21 @@ pub fn retime_result(model: &Model, task: &Task, mut result: TransferResult) -> 
     let before = Gmr::new(&result.target);
     let Some(times) = target_times(model, task, &result.via_times, &|t| before.mean_at(t))? else { return Ok(result) };
     let warp = Warp::new(result.via_times.clone(), times.clone());
-    let target = warp_gmm(&result.target, &warp)?;
+    let mut target = warp_gmm(&result.target, &warp)?;
+    // A component straddling a via time is warped with one slope (the module docs), which can
+    // move the reproduction off a via-point by a little; an exact task refines the warped
+    // mixture again at the new times, so the via-points stay exact.
+    if task.is_exact() {
+        if let Some((refined, refinement)) = super::exact::refine_gmm(&target, &times, &task.target_via) {
+            let d = model.dim();
+            let size = super::metrics::bounding_diagonal(&result.source_trajectory.mean);
+            if size > 0.0 {
+                result.metrics.correction = result.metrics.correction.max(refinement.max_shift(d) / size);
+                result.metrics.correction_slope = result.metrics.correction_slope.max(refinement.max_slope_shift(d) / size);
+            }
+            target = refined;
+        }
+    }
     let grid = linspace(warp.apply(model.time_range.0), warp.apply(model.time_range.1), task.samples);
     let gmr = Gmr::new(&target);
     let trajectory = gmr.predict(&grid);

@@ -213,19 +213,23 @@ export interface TransferTask {
   targetVia: number[][];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: number[];
-  /** `"mkt"` (default), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
-  method?: "mkt" | "mkt-similarity" | "direct" | "affine";
+  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
+  method?: "auto" | "mkt" | "mkt-similarity" | "direct" | "affine";
   /** Output samples over the model's time range (default 200). */
   samples?: number;
   /** New times for the target via-points (M, strictly increasing): re-times the target piecewise linearly. */
   targetViaTimes?: number[];
   /** `"none"` (default) or `"arc-length"`: each segment's duration scaled by its target/source path-length ratio. */
   retime?: "none" | "arc-length";
+  /** Exact via-points: the target passes through every via-point (default: true except for `"direct"`). */
+  exact?: boolean;
+  /** Case-2 scale energy: `"lncosh"` (the paper's) or `"log-square"` (default: auto's choice for `"auto"`, else `"lncosh"`). */
+  scaleEnergy?: "lncosh" | "log-square";
 }
 
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
-  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root";
+  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split" | "mode_switched";
   /** What happened and what was done. */
   message: string;
   segment?: number;
@@ -234,6 +238,8 @@ export interface TransferWarning {
   source?: boolean;
   component?: number;
   time?: number;
+  /** `mode_switched`: why `auto` used the similarity for the segment. */
+  reason?: { kind: "axis_aligned" | "sign_flip" | "scale_ratio"; axis?: number; fraction?: number; gamma?: number; ratio?: number };
 }
 
 /** The motion knowledge of one component (the paper's Tables 3–5). */
@@ -248,6 +254,8 @@ export interface Knowledge {
   kappa: number[];
   /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
   a: number[][];
+  /** How its segment was mapped (`auto` chooses per segment). */
+  mode: "diagonal" | "similarity";
 }
 
 /** Metrics of a transfer (`time_ms` is 0: measure it in JS). */
@@ -256,6 +264,10 @@ export interface TransferMetrics {
   via_error_max: number;
   shape_distance: number;
   jerk: number;
+  /** Exact refinement: max ‖Δμ_k‖ / size (0 without `exact`). */
+  correction: number;
+  /** Exact refinement: max σ_t,k ‖Δb_k‖ / size (0 without `exact`). */
+  correction_slope: number;
   time_ms: number;
 }
 

@@ -26,10 +26,13 @@ struct TransferTask {
     samples: Option<usize>,
     target_via_times: Option<Vec<f64>>,
     retime: Option<Retime>,
+    exact: Option<bool>,
+    scale_energy: Option<crate::transfer::case2::ScaleEnergy>,
 }
 
 impl TransferTask {
-    const FIELDS: &'static [&'static str] = &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "targetViaTimes", "retime"];
+    const FIELDS: &'static [&'static str] =
+        &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "targetViaTimes", "retime", "exact", "scaleEnergy"];
 
     fn task(self) -> Task {
         Task {
@@ -43,6 +46,8 @@ impl TransferTask {
             target_via: self.target_via,
             target_via_times: self.target_via_times,
             retime: self.retime.unwrap_or_default(),
+            exact: self.exact,
+            scale_energy: self.scale_energy,
         }
     }
 }
@@ -94,11 +99,14 @@ impl TransferHandle {
     ///
     /// `task`: `{ sourceVia: [[x, y(, z)], ...] (M ≥ 2 points on the source motion),
     /// targetVia: [[x, y(, z)], ...] (M), sourceViaTimes?: [t, ...] (M, increasing; default:
-    /// by closest approach along the source reproduction), method?: "mkt" | "mkt-similarity" |
-    /// "direct" | "affine" (default "mkt"), samples?: number (output samples, default 200) }`.
+    /// by closest approach along the source reproduction), method?: "auto" | "mkt" |
+    /// "mkt-similarity" | "direct" | "affine" (default "auto"), samples?: number (output samples, default 200),
+    /// exact?: boolean (exact via-points; default true except for "direct"), scaleEnergy?:
+    /// "lncosh" | "log-square" (Case-2 scale energy) }`; method "auto" (the default) chooses
+    /// per segment between the diagonal A_k and the similarity.
     ///
-    /// Throws on a bad task (counts, dimensions, NaN, times) or a segment between two
-    /// via-points that holds no component (the message names the via-points and the fix).
+    /// Throws on a bad task (counts, dimensions, NaN, times; the message names the fix). A
+    /// segment between two via-points that holds no component gets a split component.
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
         let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;

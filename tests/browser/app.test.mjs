@@ -209,7 +209,7 @@ test("switching the method and K refits and redraws", async (t) => {
     t.diagnostic("method switching needs the TransferSession binding; K switching checked");
     return;
   }
-  for (const m of ["mkt-similarity", "direct", "affine", "mkt"]) {
+  for (const m of ["mkt-similarity", "direct", "affine", "mkt", "auto"]) {
     await page.selectOption("#hw-method", m);
     s = await hw();
     assert.equal(s.method, m);
@@ -218,8 +218,8 @@ test("switching the method and K refits and redraws", async (t) => {
   if (caps.compare) {
     await page.check("#hw-overlay");
     s = await hw();
-    assert.equal(s.overlay.length, 3, "the other three methods are overlaid");
-    assert.equal(s.metrics.length, 4, "metrics for each method");
+    assert.equal(s.overlay.length, 4, "the other four methods are overlaid");
+    assert.equal(s.metrics.length, 5, "metrics for each method");
     await page.uncheck("#hw-overlay");
   }
 });
