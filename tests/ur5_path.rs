@@ -10,6 +10,8 @@
 
 use std::f64::consts::PI;
 
+mod common;
+
 use mkt_gmm::kinematics::{
     fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, KinematicsError, MotionParams, Phase, Placement, Pose, Robot, SampleProblem,
     Scale, Task, TaskParams, WritingParams,
@@ -80,6 +82,8 @@ fn check_path(p: &JointPath, task: &TaskParams) {
     assert!(p.qd[0].iter().chain(&p.qd[n - 1]).all(|v| v.abs() < 1e-3), "{:?} {:?}", p.qd[0], p.qd[n - 1]);
     // Locked branch.
     assert!(p.branch.iter().all(|&b| b == p.branch[0]));
+    // Every link above the table with the default clearance (FK, frame by frame).
+    common::assert_links_clear(p, mkt_gmm::kinematics::DEFAULT_LINK_MARGIN);
 }
 
 #[test]

@@ -22,14 +22,16 @@ pub mod ik;
 pub mod options;
 pub mod path;
 pub mod robot;
+pub mod safety;
 pub mod singularity;
 pub mod task;
 
 pub use fk::{fk, link_frames};
 pub use ik::{ik, ik_branch, BranchFailure, IkSolution, IkSolutions};
 pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
-pub use path::{plan_path, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
+pub use path::{plan_path, plan_path_safe, BranchPolicy, JointPath, MotionParams, PathWarning, Phase, SampleIssue, SampleProblem};
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
+pub use safety::{Link, Safety, SafetyPlane, Violation, DEFAULT_LINK_MARGIN, MAX_PRESS};
 pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};
 pub use task::{fit_demos_to_workspace, AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
 
@@ -61,6 +63,17 @@ pub enum KinematicsError {
     #[error("{} of {total} samples cannot be reached: {}; {hint}", samples.len(), path::describe_issues(samples))]
     Unreachable {
         /// The offending samples (sample index, time, point, reason).
+        samples: Vec<SampleIssue>,
+        /// Number of samples in the path.
+        total: usize,
+        /// How to fix it.
+        hint: String,
+    },
+    /// Every IK branch puts a link or the tool too close to the table or a safety plane, or
+    /// into a self-collision, at some samples (the safety model, [`safety`]).
+    #[error("{} of {total} samples break the safety model: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    Unsafe {
+        /// The offending samples (time, point, link and clearance).
         samples: Vec<SampleIssue>,
         /// Number of samples in the path.
         total: usize,

@@ -29,6 +29,7 @@ use nalgebra::Vector3;
 
 use super::ik::{ik, ik_branch, BranchFailure};
 use super::robot::{Pose, Robot, HOME};
+use super::safety::{Safety, Violation};
 use super::singularity::{proximity, SingularityKind, SingularityThresholds};
 use super::task::{build_plan, check_trajectory, CartesianPlan, TaskParams, TaskSummary};
 use super::KinematicsError;
@@ -145,6 +146,9 @@ pub enum SampleProblem {
         /// Limit (rad/s).
         limit: f64,
     },
+    /// A link or the tool too close to the table or a safety plane, or a self-collision
+    /// (the safety model, [`super::safety`]).
+    Clearance(Violation),
     /// Joint acceleration over the planning limit.
     Acceleration {
         /// Joint index.
@@ -170,6 +174,7 @@ impl SampleProblem {
             Self::Acceleration { joint, value, limit } => {
                 format!("{} needs {value:.2} rad/s² (limit {limit:.2}){near}", super::robot::JOINT_NAMES[joint])
             }
+            Self::Clearance(v) => v.describe(),
         }
     }
 
@@ -180,6 +185,7 @@ impl SampleProblem {
             (BranchUnreachable { reason: a, .. }, BranchUnreachable { reason: b, .. }) => a == b,
             (JointLimit { joint: a, .. }, JointLimit { joint: b, .. }) => a == b,
             (Speed { joint: a, .. }, Speed { joint: b, .. }) | (Acceleration { joint: a, .. }, Acceleration { joint: b, .. }) => a == b,
+            (Clearance(a), Clearance(b)) => a.link() == b.link(),
             _ => false,
         }
     }
@@ -360,13 +366,35 @@ pub fn plan_path(
     times: &[f64],
     positions: &[f64],
 ) -> Result<JointPath, KinematicsError> {
+    plan_path_safe(robot, task, motion, &Safety::default(), times, positions)
+}
+
+/// [`plan_path`] under the safety model `safety` ([`super::safety`]): the table, the extra
+/// safety planes, link clearance and the coarse self-collision check.
+///
+/// Branch choice: without a requested `branch`, the first sample's solutions are tried in the
+/// order of the choice rule above (nearest the seed first), each locked for the whole path, and
+/// the first one whose every sample passes the safety check is kept. When none does, the error
+/// names the samples, their times and the link of the most preferred branch that only fails the
+/// safety check ([`KinematicsError::Unsafe`]), or else of the most preferred branch.
+///
+/// # Errors
+/// As [`plan_path`], plus [`KinematicsError::Unsafe`] and [`KinematicsError::InvalidParam`] for
+/// bad safety settings.
+pub fn plan_path_safe(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    times: &[f64],
+    positions: &[f64],
+) -> Result<JointPath, KinematicsError> {
     let dt = validate_motion(robot, motion)?;
     task.validate()?;
+    safety.validate()?;
     check_trajectory(times, positions, task.task.dim(), task.task.name())?;
     let plan = build_plan(task, times, positions)?;
     let v_plan = robot.limits.velocity.map(|v| v * motion.speed_fraction);
-    let nominal: f64 = plan.segments.iter().map(|s| s.duration).sum();
-    let mut scale = 1.0_f64;
     let mut warnings = Vec::new();
     if motion.a_max > DEFAULT_ACCELERATION {
         warnings.push(PathWarning {
@@ -380,6 +408,48 @@ pub fn plan_path(
     for message in &plan.summary.warnings {
         warnings.push(PathWarning { t_start: 0.0, t_end: 0.0, samples: 0, singularity: None, message: message.clone() });
     }
+    if motion.branch.is_some() {
+        return time_scaled(robot, task, motion, safety, &plan, dt, &v_plan, warnings);
+    }
+    // Each first-sample branch in turn, locked (or free after it): the first that is
+    // reachable, safe and within the limits wins. Otherwise the most telling failure: a branch
+    // that is only too fast, else one that is only unsafe, else the preferred branch's.
+    let rank = |e: &KinematicsError| match e {
+        KinematicsError::OverLimit { .. } => 3,
+        KinematicsError::Unsafe { .. } => 2,
+        _ => 1,
+    };
+    let mut best: Option<KinematicsError> = None;
+    for b in branch_order(robot, task, motion, &plan) {
+        let m = MotionParams { branch: Some(b), ..*motion };
+        match time_scaled(robot, task, &m, safety, &plan, dt, &v_plan, warnings.clone()) {
+            Ok(path) => return Ok(path),
+            Err(e @ (KinematicsError::Unreachable { .. } | KinematicsError::Unsafe { .. } | KinematicsError::OverLimit { .. })) => {
+                if best.as_ref().is_none_or(|old| rank(&e) > rank(old)) {
+                    best = Some(e);
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Err(best.expect("branch_order returns at least one branch"))
+}
+
+/// Plans on the branch fixed in `motion`, slowing down uniformly until within the limits.
+#[allow(clippy::too_many_arguments)]
+fn time_scaled(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    plan: &CartesianPlan,
+    dt: f64,
+    v_plan: &[f64; 6],
+    mut warnings: Vec<PathWarning>,
+) -> Result<JointPath, KinematicsError> {
+    let v_plan = *v_plan;
+    let nominal: f64 = plan.segments.iter().map(|s| s.duration).sum();
+    let mut scale = 1.0_f64;
     let mut attempt = 0;
     loop {
         // Uniform grid: round the scaled duration up to whole samples.
@@ -396,7 +466,10 @@ pub fn plan_path(
         }
         let steps = (wanted - 1e-9).ceil().max(1.0) as usize;
         let actual_scale = steps as f64 * dt / nominal;
-        let mut path = sample_and_solve(robot, task, motion, &plan, dt, steps, actual_scale)?;
+        let (mut path, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, steps, actual_scale);
+        if !issues.is_empty() {
+            return Err(unreachable(path.len(), issues));
+        }
         differentiate(&mut path);
         let (need, issues) = limit_check(&path, &v_plan, motion.a_max);
         if need <= 1.0 + 1e-9 {
@@ -491,15 +564,19 @@ fn lift(s: &[f64; 6], prev: &[f64; 6], robot: &Robot) -> Result<[f64; 6], (usize
     Ok(out)
 }
 
+/// Solves every sample; returns the path (failed samples hold the previous joint vector) and
+/// the failed samples.
+#[allow(clippy::too_many_arguments)]
 fn sample_and_solve(
     robot: &Robot,
     task: &TaskParams,
     motion: &MotionParams,
+    safety: &Safety,
     plan: &CartesianPlan,
     dt: f64,
     steps: usize,
     scale: f64,
-) -> Result<JointPath, KinematicsError> {
+) -> (JointPath, Vec<SampleIssue>) {
     let n = steps + 1;
     let tcp_inv = task.tcp.inverse();
     let flange_rotation = plan.rotation * tcp_inv.rotation;
@@ -549,11 +626,13 @@ fn sample_and_solve(
         let candidates = fast.into_iter().chain(sols.iter().flat_map(|s| s.iter().map(|s| (s.branch, s.q))));
         let mut best: Option<(f64, f64, u8, [f64; 6])> = None;
         let mut limit_hit = None;
+        let mut clearance_hit = None;
         for (branch, q) in candidates {
             if wanted.is_some_and(|b| b != branch) {
                 continue;
             }
             match lift(&q, &prev, robot) {
+                Ok(q) if safety_violation(safety, robot, &q, &task.tcp, &mut clearance_hit) => {}
                 Ok(q) => {
                     let (mut worst, mut sum) = (0.0f64, 0.0);
                     for j in 0..6 {
@@ -573,7 +652,7 @@ fn sample_and_solve(
             None => {
                 // No candidate: the fast path found none, so `sols` holds the full solve.
                 let sols = sols.unwrap_or_else(|| ik(&robot.dh, &flange, prev[5]));
-                let problem = match (wanted, limit_hit) {
+                let problem = match (wanted, clearance_hit.or(limit_hit)) {
                     (_, Some(p)) => p,
                     (Some(b), None) if !sols.is_empty() => {
                         SampleProblem::BranchUnreachable { branch: b, reason: sols.branch(b).err().unwrap_or(BranchFailure::OutOfReach) }
@@ -596,14 +675,68 @@ fn sample_and_solve(
         path.phase.push(segment.phase);
         path.branch.push(b);
     }
-    if !issues.is_empty() {
-        return Err(KinematicsError::Unreachable {
-            total: n,
-            samples: issues,
-            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
-        });
+    (path, issues)
+}
+
+/// True (and the problem recorded) when `q` breaks the safety model.
+fn safety_violation(safety: &Safety, robot: &Robot, q: &[f64; 6], tcp: &Pose, hit: &mut Option<SampleProblem>) -> bool {
+    match safety.check(robot, q, tcp) {
+        Some(v) => {
+            *hit = Some(SampleProblem::Clearance(v));
+            true
+        }
+        None => false,
     }
-    Ok(path)
+}
+
+/// The error for failed samples: [`KinematicsError::Unsafe`] when every one fails only the
+/// safety model, else [`KinematicsError::Unreachable`].
+fn unreachable(total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
+    if samples.iter().all(|s| matches!(s.problem, SampleProblem::Clearance(_))) {
+        KinematicsError::Unsafe {
+            total,
+            samples,
+            hint: "no IK branch keeps every link above the table and the safety planes with the clearance there: raise the task (a higher plane or task pose), move it closer to the comfortable region (0.30–0.65 m from the base axis), or change the tool yaw".into(),
+        }
+    } else {
+        KinematicsError::Unreachable {
+            total,
+            samples,
+            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
+        }
+    }
+}
+
+/// The first-sample branches in the order of the choice rule (nearest the seed first), or the
+/// requested one.
+fn branch_order(robot: &Robot, task: &TaskParams, motion: &MotionParams, plan: &CartesianPlan) -> Vec<u8> {
+    if let Some(b) = motion.branch {
+        return vec![b];
+    }
+    let tcp_inv = task.tcp.inverse();
+    let (tip, _) = plan.segments[0].at(0.0);
+    let flange = Pose { rotation: plan.rotation * tcp_inv.rotation, translation: tip + plan.rotation * tcp_inv.translation };
+    let weights = robot.limits.velocity.map(|v| 1.0 / v);
+    let mut scored: Vec<(f64, f64, u8)> = ik(&robot.dh, &flange, motion.seed[5])
+        .iter()
+        .filter_map(|s| {
+            let q = lift(&s.q, &motion.seed, robot).ok()?;
+            let (mut worst, mut sum) = (0.0f64, 0.0);
+            for j in 0..6 {
+                let d = q[j] - motion.seed[j];
+                worst = worst.max(d.abs() * weights[j]);
+                sum += d * d;
+            }
+            Some((worst, sum, s.branch))
+        })
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut order: Vec<u8> = scored.into_iter().map(|(_, _, b)| b).collect();
+    if order.is_empty() {
+        // Nothing at the first sample: let the solve report why.
+        order.push(0);
+    }
+    order
 }
 
 /// Central-difference velocities and second-difference accelerations (the path starts and

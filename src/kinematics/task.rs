@@ -391,6 +391,28 @@ impl TaskParams {
                 check_finite("pen-yaw", &[w.pen_yaw])?;
                 check_non_negative("hover", w.hover)?;
                 check_non_negative("press", w.press)?;
+                if w.press > super::safety::MAX_PRESS {
+                    return Err(KinematicsError::InvalidParam {
+                        name: "press",
+                        reason: format!(
+                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): give --press 0 to {}",
+                            w.press,
+                            w.press * 1e3,
+                            super::safety::MAX_PRESS,
+                            super::safety::MAX_PRESS * 1e3,
+                            super::safety::MAX_PRESS
+                        ),
+                    });
+                }
+                if w.plane.translation.z < -1e-9 {
+                    return Err(KinematicsError::InvalidParam {
+                        name: "plane",
+                        reason: format!(
+                            "the writing plane's origin is at z = {:.3} m, below the mounting plane (the table, z = 0); give a plane at z ≥ 0",
+                            w.plane.translation.z
+                        ),
+                    });
+                }
                 check_positive("approach-speed", w.approach_speed)?;
                 check_positive("speed", w.speed)?;
                 if let Some(d) = w.duration {
@@ -444,6 +466,23 @@ pub(crate) fn check_trajectory(times: &[f64], positions: &[f64], dim: usize, tas
     }
     if let Some(i) = times.windows(2).position(|w| w[1] <= w[0]) {
         return bad(format!("times must increase strictly: t[{}] = {} is not after t[{i}] = {}", i + 1, times[i + 1], times[i]));
+    }
+    Ok(())
+}
+
+/// Refuses a task whose TCP points go below the table (z = 0) by more than `allowance`
+/// (the pen press), naming the lowest point and the fix.
+fn below_table(name: &'static str, points: &[Vector3<f64>], times: &[f64], allowance: f64, fix: &str) -> Result<(), KinematicsError> {
+    let (i, low) = points.iter().enumerate().fold((0, f64::INFINITY), |(bi, bz), (i, p)| if p.z < bz { (i, p.z) } else { (bi, bz) });
+    if low < -allowance - 1e-9 {
+        return Err(KinematicsError::InvalidParam {
+            name,
+            reason: format!(
+                "the task goes {:.3} m below the mounting plane (the table, z = 0) at trajectory t = {}: {fix}",
+                -low,
+                times[i.min(times.len() - 1)]
+            ),
+        });
     }
     Ok(())
 }
@@ -505,6 +544,13 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 (w.plane.rotation.column(0).into_owned(), w.plane.rotation.column(1).into_owned(), w.plane.rotation.column(2).into_owned());
             let tip = |x: f64, y: f64, h: f64| w.plane.translation + scale * (x - centre[0]) * u + scale * (y - centre[1]) * v + h * nrm;
             let points: Vec<_> = (0..n).map(|i| tip(row(i)[0], row(i)[1], -w.press)).collect();
+            below_table(
+                "plane",
+                &points,
+                times,
+                w.press,
+                "tilt or raise the writing plane so that the whole letter is on or above the table (z ≥ 0)",
+            )?;
             let length = polyline_length(&points);
             let duration = w.duration.unwrap_or((length / w.speed).max(0.1));
             let (first, last) = (points[0], points[n - 1]);
@@ -553,6 +599,14 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             let place_point = |x: &Vector3<f64>| yaw_rot * x + translation;
             let points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
+            let fix = match p.placement {
+                Placement::Pose { .. } => "raise the task pose (its z) so that the path is on or above the table (z ≥ 0)",
+                Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
+                Placement::Fit => "the path is taller than the workspace: scale it down",
+            };
+            below_table("task-pose", &points, times, 0.0, fix)?;
+            below_table("pick", &[pick], &times[..1], 0.0, fix)?;
+            below_table("place", &[place], &times[n - 1..], 0.0, fix)?;
             let length = polyline_length(&points);
             let duration = p.duration.unwrap_or((length / p.speed).max(0.1));
             let (first, last) = (points[0], points[n - 1]);

@@ -75,3 +75,36 @@ pub fn task(source_via: Vec<Vec<f64>>, target_via: Vec<Vec<f64>>, method: &str) 
 pub fn samples(dim: usize, data: Vec<f64>) -> Samples {
     Samples::new(dim, data).unwrap()
 }
+
+/// Capsule radii (m) of the UR5/UR5e links from the upper arm to wrist 3, as docs/safety.md
+/// states them (upper arm 0.060, forearm 0.050, wrist links 0.045).
+pub const LINK_RADII: [f64; 5] = [0.060, 0.050, 0.045, 0.045, 0.045];
+
+/// The FK-based clearance check of every planned path: at every sample, the joint origins of
+/// the elbow, wrist 1, wrist 2, wrist 3 and the flange (DH frames 2 to 6 of `link_frames`,
+/// recomputed here from the joint angles) stay `margin` plus the radius of the links they
+/// join above the table z = 0, and the TCP no lower than the largest press below it. Returns
+/// the lowest link surface height seen (m).
+pub fn assert_links_clear(path: &mkt_gmm::kinematics::JointPath, margin: f64) -> f64 {
+    use mkt_gmm::kinematics::{link_frames, MAX_PRESS};
+    let mut lowest = f64::INFINITY;
+    for (i, q) in path.q.iter().enumerate() {
+        let f = link_frames(&path.robot.dh, q);
+        for k in 2..=6 {
+            // Frame k ends link k−1 (radius LINK_RADII[k−2]) and starts link k.
+            let r = LINK_RADII[k - 2].max(LINK_RADII[(k - 1).min(4)]);
+            let h = f[k].translation.z - r;
+            lowest = lowest.min(h);
+            assert!(
+                h >= margin - 1e-9,
+                "t = {:.3} s ({:?}): DH frame {k} surface at z = {h:.4} m, under the {margin} m clearance (branch {})",
+                path.t[i],
+                path.phase[i],
+                path.branch[i]
+            );
+        }
+        let tcp = f[6].then(&path.tcp).translation.z;
+        assert!(tcp >= -MAX_PRESS - 1e-9, "t = {:.3} s: the TCP is at z = {tcp:.4} m, under the table", path.t[i]);
+    }
+    lowest
+}
