@@ -188,3 +188,37 @@ fn an_impossible_clearance_is_refused_and_a_wall_is_respected() {
     let e = plan_path_safe(&Robot::UR5, &task, &m, &s, &t, &x).unwrap_err();
     assert!(e.to_string().contains("safety plane 1"), "{e}");
 }
+
+#[test]
+fn the_cli_refuses_unsafe_input_with_exit_2_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(common::root().join("data/letters/W.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let traj = dir.path().join("w.traj.json");
+    std::fs::write(&traj, serde_json::json!({"t": v["demos"][0]["t"], "x": v["demos"][0]["x"]}).to_string()).unwrap();
+    let out_file = dir.path().join("out.script");
+    let (traj_s, out_s) = (traj.to_str().unwrap(), out_file.to_str().unwrap());
+    let cases: [(Vec<&str>, &str); 5] = [
+        (vec!["--press", "0.3"], "largest press"),
+        (vec!["--plane=-0.45,-0.10,-0.05,0,0,0"], "below the mounting plane"),
+        (vec!["--link-clearance", "0.3"], "break the safety model"),
+        (vec!["--link-clearance=-1"], "link-clearance"),
+        (vec!["--safety-plane=-0.40,0,0,1,0,0"], "safety plane 1"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["ur5", "path", "--trajectory", traj_s, "--task", "writing", "--out", out_s];
+        args.extend(extra.iter().copied());
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mkt")).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert!(!out_file.exists(), "{extra:?}: output written");
+    }
+    // The reported pen yaw now plans, on a branch other than 6.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mkt"))
+        .args(["ur5", "path", "--trajectory", traj_s, "--task", "writing", "--pen-yaw", "1.5707963", "--out", out_s])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("branch 6"));
+}

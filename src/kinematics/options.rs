@@ -14,8 +14,9 @@ use std::str::FromStr;
 use serde::{Deserialize, Deserializer};
 
 use super::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
-use super::path::{plan_path, BranchPolicy, JointPath, MotionParams};
+use super::path::{plan_path_safe, BranchPolicy, JointPath, MotionParams};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
+use super::safety::{Safety, SafetyPlane};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
 use super::KinematicsError;
 
@@ -253,6 +254,13 @@ pub struct PathOptions {
     pub force: bool,
     /// Largest uniform slow-down before giving up; default 20.
     pub max_time_scale: f64,
+    /// Extra safety planes `[px, py, pz, nx, ny, nz]` (point, normal towards the robot) besides
+    /// the table (docs/safety.md); default none.
+    pub safety_planes: Vec<[f64; 6]>,
+    /// Clearance of every link from the table and the safety planes (m); default 0.05.
+    pub link_clearance: f64,
+    /// Radius of the tool capsule (m); default 0.02.
+    pub tool_radius: f64,
 
     /// `servoj` lookahead time (s), 0.03–0.2; default 0.1.
     pub servo_lookahead: f64,
@@ -321,6 +329,9 @@ impl Default for PathOptions {
             amax: motion.a_max,
             force: false,
             max_time_scale: motion.max_time_scale,
+            safety_planes: Vec::new(),
+            link_clearance: super::safety::DEFAULT_LINK_MARGIN,
+            tool_radius: super::safety::DEFAULT_TOOL_RADIUS,
             servo_lookahead: script.lookahead_time,
             servo_gain: script.gain,
             body_only: false,
@@ -368,6 +379,9 @@ impl PathOptions {
         "amax",
         "force",
         "maxTimeScale",
+        "safetyPlanes",
+        "linkClearance",
+        "toolRadius",
         "servoLookahead",
         "servoGain",
         "bodyOnly",
@@ -441,12 +455,22 @@ impl PathOptions {
         }
     }
 
+    /// The safety model: the table, `safetyPlanes`, `linkClearance` and `toolRadius`.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] for a plane with a zero or non-finite normal.
+    pub fn safety(&self) -> Result<Safety, KinematicsError> {
+        let planes =
+            self.safety_planes.iter().map(|p| SafetyPlane::new([p[0], p[1], p[2]], [p[3], p[4], p[5]])).collect::<Result<Vec<_>, _>>()?;
+        Ok(Safety { planes, link_margin: self.link_clearance, tool_radius: self.tool_radius, ..Safety::default() })
+    }
+
     /// Plans the joint path of a trajectory (`times`: n, `rows`: n positions of the task's
     /// dimension, 2 for writing, 3 for pick-and-place).
     ///
     /// # Errors
     /// [`KinematicsError::InvalidTrajectory`] naming the first row of the wrong length, and every
-    /// error of [`plan_path`] (bad parameters, unreachable, singular or over-limit samples with
+    /// error of [`plan_path_safe`] (bad parameters, unreachable, singular or over-limit samples with
     /// their times).
     pub fn plan(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<JointPath, KinematicsError> {
         let robot = self.robot()?;
@@ -463,7 +487,7 @@ impl PathOptions {
             });
         }
         let positions: Vec<f64> = rows.iter().flatten().copied().collect();
-        plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)
+        plan_path_safe(&robot, &self.task_params(kind), &self.motion_params(), &self.safety()?, times, &positions)
     }
 
     /// The export text of `path` in `format`, with this document's export options.

@@ -278,6 +278,15 @@ pub struct PathArgs {
     /// Largest uniform slow-down before giving up.
     #[arg(long, default_value_t = 20.0)]
     pub max_time_scale: f64,
+    /// Extra safety plane px,py,pz,nx,ny,nz (a point and the normal towards the robot), besides the table z = 0; repeat for more.
+    #[arg(long, allow_hyphen_values = true)]
+    pub safety_plane: Vec<Numbers<6>>,
+    /// Clearance of every link from the table and the safety planes (m), 0 to 0.5.
+    #[arg(long, default_value_t = 0.05)]
+    pub link_clearance: f64,
+    /// Radius of the tool capsule (m), 0 to 0.2.
+    #[arg(long, default_value_t = 0.02)]
+    pub tool_radius: f64,
 
     /// servoj lookahead time (s), 0.03–0.2.
     #[arg(long, default_value_t = 0.1)]
@@ -404,6 +413,9 @@ fn path_options(a: &PathArgs) -> PathOptions {
         amax: a.amax,
         force: a.force,
         max_time_scale: a.max_time_scale,
+        safety_planes: a.safety_plane.iter().map(|p| p.0).collect(),
+        link_clearance: a.link_clearance,
+        tool_radius: a.tool_radius,
         servo_lookahead: a.servo_lookahead,
         servo_gain: a.servo_gain,
         body_only: a.body_only,
