@@ -211,9 +211,9 @@ fn pick_and_place_fits_into_the_workspace_on_both_robots() {
             let z = p.tcp_position[i][2];
             assert!((0.0..=0.30 + 1e-9).contains(&z), "height {z}");
         }
-        // The grasp dwell holds still for 0.5 s (times the time scale).
+        // The grasp dwell holds still for 0.5 s, whatever the time scale (issue 12).
         let grasp = p.phase.iter().filter(|&&ph| ph == Phase::Grasp).count() as f64 * p.dt;
-        assert!((grasp - 0.5 * p.time_scale).abs() < 3.0 * p.dt, "grasp {grasp} s");
+        assert!((grasp - 0.5).abs() < 3.0 * p.dt, "grasp {grasp} s at time scale {}", p.time_scale);
     }
 }
 

@@ -19,7 +19,13 @@
 //! k = max(1, max_j |q̇_j| / v_plan,j, √(max_j |q̈_j| / a_max))
 //! ```
 //!
-//! resampled at the same dt and checked again (UR5.md §8). A jump (a branch or wrist flip) does
+//! resampled at the same dt and checked again (UR5.md §8). Only the motion is slowed: the
+//! gripper holds (grasp, release) keep their duration in seconds.
+//!
+//! Safety (docs/safety.md, [`super::safety`]): every solution must keep the links and the tool
+//! clear of the table and the safety planes, without self-collision; without a requested
+//! branch, each first-sample branch is tried in the order of the choice rule until one is
+//! reachable, safe and within the limits at every sample. A jump (a branch or wrist flip) does
 //! not shrink with k, so it ends in [`KinematicsError::OverLimit`] naming the sample times:
 //! there is never a silent jump. Unreachable samples end in [`KinematicsError::Unreachable`].
 
@@ -448,12 +454,14 @@ fn time_scaled(
     mut warnings: Vec<PathWarning>,
 ) -> Result<JointPath, KinematicsError> {
     let v_plan = *v_plan;
-    let nominal: f64 = plan.segments.iter().map(|s| s.duration).sum();
+    // Holds (the gripper dwell) keep their seconds; the motion segments are scaled.
+    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
+    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
     let mut scale = 1.0_f64;
     let mut attempt = 0;
     loop {
         // Uniform grid: round the scaled duration up to whole samples.
-        let wanted = nominal * scale / dt;
+        let wanted = (nominal * scale + held) / dt;
         if wanted.is_nan() || wanted > MAX_PATH_SAMPLES as f64 {
             return Err(KinematicsError::InvalidParam {
                 name: "duration",
@@ -465,7 +473,7 @@ fn time_scaled(
             });
         }
         let steps = (wanted - 1e-9).ceil().max(1.0) as usize;
-        let actual_scale = steps as f64 * dt / nominal;
+        let actual_scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
         let (mut path, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, steps, actual_scale);
         if !issues.is_empty() {
             return Err(unreachable(path.len(), issues));
@@ -606,15 +614,27 @@ fn sample_and_solve(
     let mut issues = Vec::new();
     let mut prev = motion.seed;
     let mut locked: Option<u8> = None;
-    let (mut seg, mut seg_start) = (0usize, 0.0f64);
+    let (mut seg, mut seg_start, mut held) = (0usize, 0.0f64, 0.0f64);
     for i in 0..n {
         let t = i as f64 * dt;
         // Nominal time of this sample, and its segment.
-        let tau = if i == steps { f64::INFINITY } else { t / scale };
-        while seg + 1 < plan.segments.len() && tau > seg_start + plan.segments[seg].duration {
-            seg_start += plan.segments[seg].duration;
-            seg += 1;
-        }
+        // Nominal time of this sample, and its segment. Motion segments are slowed by `scale`,
+        // holds keep their seconds: with `held` the hold time before the segment, a motion
+        // segment's nominal τ = (t − held)/scale + held, a hold's τ = start + (t − its start).
+        let t_end = if i == steps { f64::INFINITY } else { t };
+        let tau = loop {
+            let s = &plan.segments[seg];
+            let tau = if s.scales() { (t_end - held) / scale + held } else { seg_start + (t_end - ((seg_start - held) * scale + held)) };
+            if seg + 1 < plan.segments.len() && tau > seg_start + s.duration {
+                if !s.scales() {
+                    held += s.duration;
+                }
+                seg_start += s.duration;
+                seg += 1;
+            } else {
+                break tau;
+            }
+        };
         let segment = &plan.segments[seg];
         let (tip, source_t) = segment.at((tau - seg_start).min(segment.duration));
         let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };

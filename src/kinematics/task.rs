@@ -18,6 +18,10 @@
 //! UR5.md §9.2: horizontal radius 0.30–0.65 m from the base axis, TCP height 0–0.30 m. The tool
 //! points down (R_tcp = Rx(π) · Rz(yaw)). Sequence with approach: above(pick) → pick → grasp →
 //! the path → place → release → above(place), straight lines along base z at `approach_speed`.
+//! The carried path never goes below f = min(z_pick, z_place) − w ([`CARRY_TOLERANCE`] w =
+//! 5 mm): lower points get the smooth (C¹) floor z ← f + w·exp((z − f)/w − 1) for z < f + w
+//! (a warning says by how much); the pick and place themselves are not moved. No placed point
+//! may be below the table z = 0 (an error naming the fix).
 //!
 //! Straight segments follow a minimum-jerk profile u = 10 s³ − 15 s⁴ + 6 s⁵ (at rest at both
 //! ends, peak speed 1.875 × mean, so the duration is 1.875 · distance / speed). The trajectory
@@ -289,6 +293,12 @@ pub(crate) struct Segment {
 }
 
 impl Segment {
+    /// False for a hold (the gripper dwell), whose duration is in seconds and is not stretched
+    /// by the planner's time scaling.
+    pub fn scales(&self) -> bool {
+        !matches!(self.motion, Motion::Hold { .. })
+    }
+
     /// The TCP position at local time τ ∈ [0, duration], and the trajectory's own time there.
     pub fn at(&self, tau: f64) -> (Vector3<f64>, Option<f64>) {
         let d = self.duration;
@@ -597,8 +607,28 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             };
             let yaw_rot = rot_z(yaw);
             let place_point = |x: &Vector3<f64>| yaw_rot * x + translation;
-            let points: Vec<_> = raw.iter().map(place_point).collect();
+            let mut points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
+            // The carried object never goes lower than the pick and the place, minus a
+            // tolerance w: with f = min(z_pick, z_place) − w, a smooth (C¹) floor
+            // z ← f + w·exp((z − f)/w − 1) for z < f + w, z unchanged above (> f always; the
+            // pick and place, at f + w or higher, are not moved).
+            let w = CARRY_TOLERANCE;
+            let floor = pick.z.min(place.z) - w;
+            let dip = points.iter().map(|q| floor - q.z).fold(0.0f64, f64::max);
+            if dip > 0.0 {
+                for q in &mut points {
+                    if q.z < floor + w {
+                        q.z = floor + w * ((q.z - floor) / w - 1.0).exp();
+                    }
+                }
+                warnings.push(format!(
+                    "the carried path went {:.1} mm below the pick and place height minus {:.0} mm; it was raised to at least {:.3} m there",
+                    dip * 1e3,
+                    CARRY_TOLERANCE * 1e3,
+                    floor
+                ));
+            }
             let fix = match p.placement {
                 Placement::Pose { .. } => "raise the task pose (its z) so that the path is on or above the table (z ≥ 0)",
                 Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
@@ -649,6 +679,10 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
         }
     }
 }
+
+/// How far the carried path may go below the lower of the pick and the place (m); lower
+/// stretches are raised to that height.
+pub const CARRY_TOLERANCE: f64 = 0.005;
 
 /// Comfortable horizontal radius from the base axis (m), UR5.md §9.2.
 pub const FIT_RADIUS: [f64; 2] = [0.30, 0.65];
