@@ -21,6 +21,7 @@ pub mod fk;
 pub mod ik;
 pub mod options;
 pub mod path;
+pub mod pick_place;
 pub mod robot;
 pub mod safety;
 pub mod singularity;

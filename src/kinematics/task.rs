@@ -343,6 +343,9 @@ pub(crate) struct CartesianPlan {
     pub summary: TaskSummary,
 }
 
+/// Shortest straight move (s).
+const MIN_LINE_DURATION: f64 = 0.3;
+
 /// Ramp time at each end of the trajectory (s), at most a quarter of its duration.
 const RAMP: f64 = 0.5;
 
@@ -503,8 +506,9 @@ fn polyline_length(p: &[Vector3<f64>]) -> f64 {
 
 fn line(phase: Phase, from: Vector3<f64>, to: Vector3<f64>, speed: f64) -> Option<Segment> {
     let dist = (to - from).norm();
-    // Minimum jerk peaks at 1.875 × the mean speed.
-    (dist > 1e-6).then(|| Segment { phase, duration: 1.875 * dist / speed, motion: Motion::Line { from, to } })
+    // Minimum jerk peaks at 1.875 × the mean speed; a short move lasts at least
+    // MIN_LINE_DURATION (its acceleration 5.77 · dist / T² would grow without bound).
+    (dist > 1e-6).then(|| Segment { phase, duration: (1.875 * dist / speed).max(MIN_LINE_DURATION), motion: Motion::Line { from, to } })
 }
 
 fn stroke(times: &[f64], points: Vec<Vector3<f64>>, duration: f64) -> Segment {
@@ -610,17 +614,14 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             let mut points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
             // The carried object never goes lower than the pick and the place, minus a
-            // tolerance w: with f = min(z_pick, z_place) − w, a smooth (C¹) floor
-            // z ← f + w·exp((z − f)/w − 1) for z < f + w, z unchanged above (> f always; the
-            // pick and place, at f + w or higher, are not moved).
-            let w = CARRY_TOLERANCE;
-            let floor = pick.z.min(place.z) - w;
-            let dip = points.iter().map(|q| floor - q.z).fold(0.0f64, f64::max);
+            // tolerance: f = min(z_pick, z_place) − CARRY_TOLERANCE, deficit d_i = max(0, f − z_i),
+            // raised by a smooth D ≥ d (see [`smooth_lift`]).
+            let floor = pick.z.min(place.z) - CARRY_TOLERANCE;
+            let deficit: Vec<f64> = points.iter().map(|q| (floor - q.z).max(0.0)).collect();
+            let dip = deficit.iter().copied().fold(0.0f64, f64::max);
             if dip > 0.0 {
-                for q in &mut points {
-                    if q.z < floor + w {
-                        q.z = floor + w * ((q.z - floor) / w - 1.0).exp();
-                    }
+                for (q, d) in points.iter_mut().zip(smooth_lift(&deficit, LIFT_RADIUS)) {
+                    q.z += d;
                 }
                 warnings.push(format!(
                     "the carried path went {:.1} mm below the pick and place height minus {:.0} mm; it was raised to at least {:.3} m there",
@@ -678,6 +679,32 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             Ok(CartesianPlan { rotation: rot_x(std::f64::consts::PI) * rot_z(p.tool_yaw), segments, summary })
         }
     }
+}
+
+/// Half-width (samples) of the smoothing of [`smooth_lift`].
+const LIFT_RADIUS: usize = 6;
+
+/// A smooth lift D ≥ d of a deficit sequence d: the running maximum over ±2r samples, then two
+/// moving averages over ±r samples (each average of D_i reads only dilated values over
+/// windows that contain i, hence D_i ≥ d_i; D is piecewise quadratic, C¹).
+pub(crate) fn smooth_lift(d: &[f64], r: usize) -> Vec<f64> {
+    let n = d.len();
+    let window = |i: usize, h: usize| (i.saturating_sub(h), (i + h).min(n - 1));
+    let dilated: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = window(i, 2 * r);
+            d[a..=b].iter().copied().fold(0.0f64, f64::max)
+        })
+        .collect();
+    let average = |v: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let (a, b) = window(i, r);
+                v[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+            })
+            .collect()
+    };
+    average(&average(&dilated))
 }
 
 /// How far the carried path may go below the lower of the pick and the place (m); lower

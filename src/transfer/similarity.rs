@@ -8,12 +8,17 @@
 //! In 3D (pick-and-place) the rotation is planar, about the vertical z axis: (x, y) as in 2D,
 //! and z scaled alone as in Case 1 (Eq. 5). A Case-2 segment is mapped as a whole, so its pseudo
 //! via-points are the images of the source ones and no scale energy is needed. A segment with
-//! (almost) no source extent in the plane (or on z) falls back to the time-shear of Case 1.
+//! (almost) no source extent in the plane (or on z) falls back to the time-shear of Case 1, and
+//! so does a plane whose scale s would exceed [`MAX_PLANAR_SCALE`] (a short source segment
+//! stretched to a long target one would blow the whole stroke up by s).
 //!
 //! [`fit_similarity_2d`] is the least-squares similarity (Umeyama, in complex form) used by the
 //! `affine` baseline when an affine map is under-determined.
 
 use super::map::{ComponentMap, Vec3};
+
+/// Largest planar scale s of a segment's similarity; above it the plane takes the time-shear.
+pub const MAX_PLANAR_SCALE: f64 = 4.0;
 
 /// The similarity map of a segment and the axes that fell back to the time-shear.
 #[allow(clippy::too_many_arguments)]
@@ -37,7 +42,12 @@ pub fn similarity_map(
     let ds = [src_b[0] - src_a[0], src_b[1] - src_a[1]];
     let dq = [tar_b[0] - tar_a[0], tar_b[1] - tar_a[1]];
     let n2 = ds[0] * ds[0] + ds[1] * ds[1];
-    if n2.sqrt() > tol_plane {
+    // A source segment much shorter in the plane than its target would be blown up by
+    // s = |Δ^tar| / |Δ^src| (the 3D-pick-box demo picks and places 36 mm apart: a target
+    // 0.3 m apart made s ≈ 8 and sent the arc to x = −2.2 m while passing both via-points).
+    // Above MAX_PLANAR_SCALE the plane falls back to the time-shear, as for a degenerate axis.
+    let scale_ok = (dq[0] * dq[0] + dq[1] * dq[1]).sqrt() <= MAX_PLANAR_SCALE * n2.sqrt();
+    if n2.sqrt() > tol_plane && scale_ok {
         let c = ds[0] * dq[0] + ds[1] * dq[1];
         let s = ds[0] * dq[1] - ds[1] * dq[0];
         m.g[0][0] = c / n2;
@@ -107,6 +117,19 @@ mod tests {
         let up = m.apply(2, 0.5, &[1.0, 1.0, 0.0]);
         assert_relative_eq!(up[0], 1.0, epsilon = 1e-12);
         assert_relative_eq!(up[1], 3.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn a_short_source_segment_is_not_blown_up() {
+        // Source 36 mm apart in the plane (3D-pick-box), target 0.30 m: s ≈ 8 > 4, so the
+        // plane takes the time-shear; a point 0.1 m off the stroke stays 0.1 m off.
+        let (m, deg) = similarity_map(3, &[0.0, 0.0, 0.0], &[0.036, 0.0, 0.26], &[0.0, 0.0, 0.0], &[0.0, 0.30, 0.26], 0.0, 1.0, 1e-6, 1e-6);
+        assert_eq!(deg, [true, true, false]);
+        let end = m.apply(3, 1.0, &[0.036, 0.0, 0.26]);
+        assert_relative_eq!(end[0], 0.0, epsilon = 1e-12);
+        assert_relative_eq!(end[1], 0.30, epsilon = 1e-12);
+        let off = m.apply(3, 0.5, &[0.018, 0.1, 0.13]);
+        assert!((off[1] - 0.25).abs() < 1e-12 && (off[0] - 0.0).abs() < 1e-12, "{off:?}");
     }
 
     #[test]

@@ -1,0 +1,171 @@
+//! The pick-and-place pipeline of the app, as one core function (UR5.md §9.2; paper §4,
+//! Experiment 4): a 3D demonstration set moved into the workspace
+//! ([`super::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
+//! reproduction's start and end as the source via-points, a transfer to a pick and a place
+//! (Case 2 between them), and the joint path of the transferred trajectory (placement as-is,
+//! pick and place given, gripper TCP [`SCENE_TOOL_LENGTH`] along flange z).
+//!
+//! The app's offered locations are the demonstration's own start and end plus fixed offsets
+//! ([`PICK_OFFSETS`], [`PLACE_OFFSETS`]), rounded to the millimetre.
+
+use crate::demos::DemoSet;
+use crate::model::{FitParams, Model};
+use crate::transfer::{transfer, Method, Task as TransferTask, TransferResult};
+
+use super::options::{PathOptions, PlacementOption, TaskKind};
+use super::path::JointPath;
+use super::task::{fit_demos_to_workspace, Placement};
+use super::KinematicsError;
+
+/// Components of the pick-and-place model (the app's choice: lift, carry and descent).
+pub const SCENE_K: usize = 6;
+/// Samples of the reproduction and of the transferred trajectory.
+pub const SCENE_SAMPLES: usize = 200;
+/// Gripper length (m): the TCP offset along flange z.
+pub const SCENE_TOOL_LENGTH: f64 = 0.15;
+/// Pick locations offered, as offsets (m) from the reproduction's start.
+pub const PICK_OFFSETS: [[f64; 3]; 3] = [[0.0, 0.0, 0.0], [0.08, 0.16, 0.0], [-0.1, -0.12, 0.0]];
+/// Place locations offered, as offsets (m) from the reproduction's end.
+pub const PLACE_OFFSETS: [[f64; 3]; 3] = [[0.0, 0.0, 0.0], [0.1, -0.14, 0.0], [-0.08, 0.12, 0.05]];
+
+/// A pick-and-place scene: the demonstrations in the workspace and their model.
+#[derive(Debug, Clone)]
+pub struct PickPlaceScene {
+    /// The demonstrations, translated into the workspace.
+    pub demos: DemoSet,
+    /// The translation applied (m).
+    pub shift: [f64; 3],
+    /// The fitted model.
+    pub model: Model,
+    /// The reproduction's first point (the source pick, m).
+    pub start: [f64; 3],
+    /// The reproduction's last point (the source place, m).
+    pub end: [f64; 3],
+    /// The offered pick locations.
+    pub picks: Vec<[f64; 3]>,
+    /// The offered place locations.
+    pub places: Vec<[f64; 3]>,
+}
+
+fn round_mm(v: f64) -> f64 {
+    (v * 1000.0).round() / 1000.0
+}
+
+/// Builds the scene of a 3D demonstration set.
+///
+/// # Errors
+/// [`KinematicsError::InvalidTrajectory`] when the set is not 3D or cannot be fitted.
+pub fn pick_place_scene(set: &DemoSet) -> Result<PickPlaceScene, KinematicsError> {
+    let (demos, shift) = fit_demos_to_workspace(set)?;
+    let params = FitParams { k: crate::gmm::KChoice::Fixed(SCENE_K), ..FitParams::default() };
+    let (model, _) =
+        Model::fit(&demos, &params).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("fitting `{}`: {e}", set.name) })?;
+    let repro = model.reproduce(SCENE_SAMPLES);
+    let n = repro.mean.nrows();
+    let row = |i: usize| [repro.mean[(i, 0)], repro.mean[(i, 1)], repro.mean[(i, 2)]];
+    let (start, end) = (row(0), row(n - 1));
+    let offset = |p: [f64; 3], o: &[f64; 3]| [round_mm(p[0] + o[0]), round_mm(p[1] + o[1]), round_mm(p[2] + o[2])];
+    let picks = PICK_OFFSETS.iter().map(|o| offset(start, o)).collect();
+    let places = PLACE_OFFSETS.iter().map(|o| offset(end, o)).collect();
+    Ok(PickPlaceScene { demos, shift, model, start, end, picks, places })
+}
+
+/// The workspace a transferred pick-and-place arc should stay in: the comfortable box of
+/// UR5.md §9.2 widened by 0.05 m (horizontal radius from the base axis, m).
+pub const WORKSPACE_RADIUS: [f64; 2] = [0.25, 0.70];
+/// Height range of the same workspace (m): the table to 0.10 m above the comfortable box.
+pub const WORKSPACE_HEIGHT: [f64; 2] = [0.0, 0.40];
+
+/// A transferred arc that leaves the workspace (`out_of_workspace`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutOfWorkspace {
+    /// Samples of the transferred trajectory outside it.
+    pub samples: usize,
+    /// Of how many.
+    pub total: usize,
+    /// The farthest horizontal radius (m).
+    pub max_radius: f64,
+    /// The lowest height (m).
+    pub min_height: f64,
+    /// The message, in plain words.
+    pub message: String,
+}
+
+/// Checks a transferred trajectory (`mean`, n × 3) against [`WORKSPACE_RADIUS`] and
+/// [`WORKSPACE_HEIGHT`].
+pub fn out_of_workspace(mean: &nalgebra::DMatrix<f64>) -> Option<OutOfWorkspace> {
+    let (mut outside, mut max_radius, mut min_height) = (0, 0.0f64, f64::INFINITY);
+    for r in mean.row_iter() {
+        let (radius, z) = (r[0].hypot(r[1]), r[2]);
+        max_radius = max_radius.max(radius);
+        min_height = min_height.min(z);
+        let inside =
+            (WORKSPACE_RADIUS[0]..=WORKSPACE_RADIUS[1]).contains(&radius) && (WORKSPACE_HEIGHT[0]..=WORKSPACE_HEIGHT[1]).contains(&z);
+        outside += usize::from(!inside);
+    }
+    (outside > 0).then(|| OutOfWorkspace {
+        samples: outside,
+        total: mean.nrows(),
+        max_radius,
+        min_height,
+        message: format!(
+            "out_of_workspace: {outside} of {} points of the transferred path leave the robot's workspace (radius {}–{} m from the base axis, height {}–{} m): it reaches {max_radius:.2} m out and {min_height:.2} m high at its lowest; try another method or pick and place points closer together",
+            mean.nrows(),
+            WORKSPACE_RADIUS[0],
+            WORKSPACE_RADIUS[1],
+            WORKSPACE_HEIGHT[0],
+            WORKSPACE_HEIGHT[1]
+        ),
+    })
+}
+
+/// The transferred trajectory and its joint path for one pick and place.
+#[derive(Debug, Clone)]
+pub struct PickPlacePlan {
+    /// The transfer (its `target_trajectory` is the path the robot follows).
+    pub transfer: TransferResult,
+    /// Set when the transferred arc leaves the workspace.
+    pub out_of_workspace: Option<OutOfWorkspace>,
+    /// The joint path (with the `out_of_workspace` message among its warnings when set).
+    pub path: JointPath,
+}
+
+/// Transfers the scene's motion to `pick` → `place` with `method` and plans it with
+/// `options` (its placement is forced to as-is, its pick and place to these, its TCP to the
+/// gripper when left at the default).
+///
+/// # Errors
+/// [`KinematicsError::InvalidTrajectory`] for a failed transfer, and every planning error.
+pub fn plan_pick_place(
+    scene: &PickPlaceScene,
+    method: Method,
+    pick: [f64; 3],
+    place: [f64; 3],
+    options: &PathOptions,
+) -> Result<PickPlacePlan, KinematicsError> {
+    let (t0, t1) = scene.model.time_range;
+    let task = TransferTask {
+        samples: SCENE_SAMPLES,
+        method,
+        source_via: vec![scene.start.to_vec(), scene.end.to_vec()],
+        source_via_times: Some(vec![t0, t1]),
+        target_via: vec![pick.to_vec(), place.to_vec()],
+        ..TransferTask::from_json(r#"{"source_via": [], "target_via": []}"#).expect("a valid empty task")
+    };
+    let result = transfer(&scene.model, &task).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("transfer: {e}") })?;
+    let traj = &result.target_trajectory;
+    let rows: Vec<Vec<f64>> = traj.mean.row_iter().map(|r| r.iter().copied().collect()).collect();
+    let mut opts = options.clone();
+    opts.task_pose = PlacementOption(Placement::AsIs);
+    opts.pick = Some(pick);
+    opts.place = Some(place);
+    let mut path = opts.plan(TaskKind::PickPlace, &traj.t, &rows)?;
+    let outside = out_of_workspace(&traj.mean);
+    if let Some(o) = &outside {
+        path.warnings.insert(
+            0,
+            super::path::PathWarning { t_start: 0.0, t_end: 0.0, samples: o.samples, singularity: None, message: o.message.clone() },
+        );
+    }
+    Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
+}
