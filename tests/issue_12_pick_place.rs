@@ -85,3 +85,42 @@ fn the_dwell_keeps_its_seconds_when_the_path_is_slowed_down() {
         assert!((held - 0.8).abs() <= 2.0 * p.dt, "{phase:?} held {held} s at time scale {}", p.time_scale);
     }
 }
+
+#[test]
+fn an_unreachable_retreat_keeps_the_feasible_part_and_names_the_intervals() {
+    // Reported: in the app, one unreachable retreat made the arm vanish and the joint plot go
+    // blank. Approach and retreat 0.6 m above pick and place: their upper parts are out of
+    // reach (the flange would be ≈ 0.93 m from the shoulder), the carried path is not.
+    use mkt_gmm::kinematics::{plan_path_partial, InfeasibleReason, Safety};
+    let (t, x) = dipping_arc();
+    let mut task = as_is();
+    if let Task::PickPlace(pp) = &mut task.task {
+        pp.approach_height = 0.6;
+    }
+    let m = MotionParams::default();
+    assert!(plan_path(&Robot::UR5, &task, &m, &t, &x).is_err());
+    let partial = plan_path_partial(&Robot::UR5, &task, &m, &Safety::default(), &t, &x).unwrap();
+    let p = &partial.path;
+    assert!(!partial.intervals.is_empty());
+    assert_eq!(partial.feasible.len(), p.len());
+    for iv in &partial.intervals {
+        assert!(matches!(iv.phase, Phase::Approach | Phase::Retreat), "{iv:?}");
+        assert!(matches!(iv.reason, InfeasibleReason::Unreachable | InfeasibleReason::Clearance | InfeasibleReason::Limit), "{iv:?}");
+        assert!(iv.t_start <= iv.t_end && !iv.message.is_empty());
+        assert!((iv.samples[0]..=iv.samples[1]).all(|i| !partial.feasible[i]));
+    }
+    // The carried path and the grasp and release are feasible, and the arm is where the plan
+    // says on every feasible sample.
+    for i in 0..p.len() {
+        if matches!(p.phase[i], Phase::Task | Phase::Grasp | Phase::Release) {
+            assert!(partial.feasible[i], "sample {i} ({:?})", p.phase[i]);
+        }
+        if partial.feasible[i] {
+            let tcp = mkt_gmm::kinematics::fk(&p.robot.dh, &p.q[i]).then(&p.tcp).translation;
+            assert!((0..3).all(|j| (tcp[j] - p.tcp_position[i][j]).abs() < 1e-9), "sample {i}");
+        }
+    }
+    // A feasible path has no intervals.
+    let ok = plan_path_partial(&Robot::UR5, &as_is(), &m, &Safety::default(), &t, &x).unwrap();
+    assert!(ok.intervals.is_empty() && ok.feasible.iter().all(|&f| f));
+}

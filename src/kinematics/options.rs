@@ -14,7 +14,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Deserializer};
 
 use super::export::{self, CartesianOptions, RosOptions, UrScriptOptions};
-use super::path::{plan_path_safe, BranchPolicy, JointPath, MotionParams};
+use super::path::{plan_path_partial, plan_path_safe, BranchPolicy, JointPath, MotionParams, PartialPath};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
 use super::safety::{Safety, SafetyPlane};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
@@ -488,6 +488,23 @@ impl PathOptions {
         }
         let positions: Vec<f64> = rows.iter().flatten().copied().collect();
         plan_path_safe(&robot, &self.task_params(kind), &self.motion_params(), &self.safety()?, times, &positions)
+    }
+
+    /// [`PathOptions::plan`], but a path infeasible in parts comes back with its infeasible
+    /// intervals ([`plan_path_partial`]) rather than as an error.
+    ///
+    /// # Errors
+    /// Bad options or a bad trajectory.
+    pub fn plan_partial(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<PartialPath, KinematicsError> {
+        let robot = self.robot()?;
+        let dim = kind.dim();
+        if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
+            return Err(KinematicsError::InvalidTrajectory {
+                reason: format!("x[{i}] has {} values; the {} task takes {dim}D positions", row.len(), kind.name()),
+            });
+        }
+        let positions: Vec<f64> = rows.iter().flatten().copied().collect();
+        plan_path_partial(&robot, &self.task_params(kind), &self.motion_params(), &self.safety()?, times, &positions)
     }
 
     /// The export text of `path` in `format`, with this document's export options.

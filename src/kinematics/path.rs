@@ -870,3 +870,146 @@ fn singularity_warnings(robot: &Robot, path: &JointPath) -> Vec<PathWarning> {
     }
     out
 }
+
+/// Why part of a path is infeasible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InfeasibleReason {
+    /// No IK solution (out of reach, or none on the locked branch).
+    Unreachable,
+    /// A joint outside its position limits.
+    Limit,
+    /// A link or the tool too close to the table or a safety plane, or a self-collision.
+    Clearance,
+    /// Joint speed or acceleration over the limit even after slowing down.
+    Speed,
+}
+
+impl InfeasibleReason {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Unreachable => "unreachable",
+            Self::Limit => "limit",
+            Self::Clearance => "clearance",
+            Self::Speed => "speed",
+        }
+    }
+}
+
+/// A run of consecutive infeasible samples with one reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InfeasibleInterval {
+    /// First time (s).
+    pub t_start: f64,
+    /// Last time (s).
+    pub t_end: f64,
+    /// First and last sample index.
+    pub samples: [usize; 2],
+    /// The phase at its start.
+    pub phase: Phase,
+    /// Why.
+    pub reason: InfeasibleReason,
+    /// The joint (speed, limit) or the link (clearance), when one is to blame.
+    pub part: Option<&'static str>,
+    /// The first sample's problem, in words.
+    pub message: String,
+}
+
+/// A path that may be infeasible in parts: every sample (an infeasible one holds the last
+/// feasible joint vector, so the arm can be shown along the feasible part), a flag per
+/// sample, and the infeasible intervals. Nothing of it is to be executed when `intervals` is
+/// not empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartialPath {
+    /// The samples (velocities and accelerations from the held values).
+    pub path: JointPath,
+    /// True where the sample is feasible.
+    pub feasible: Vec<bool>,
+    /// The infeasible runs, in time order (empty: the whole path is feasible).
+    pub intervals: Vec<InfeasibleInterval>,
+}
+
+fn classify(p: &SampleProblem) -> (InfeasibleReason, Option<&'static str>) {
+    use super::robot::JOINT_NAMES;
+    match *p {
+        SampleProblem::Unreachable(_) | SampleProblem::BranchUnreachable { .. } => (InfeasibleReason::Unreachable, None),
+        SampleProblem::JointLimit { joint, .. } => (InfeasibleReason::Limit, Some(JOINT_NAMES[joint])),
+        SampleProblem::Speed { joint, .. } | SampleProblem::Acceleration { joint, .. } => {
+            (InfeasibleReason::Speed, Some(JOINT_NAMES[joint]))
+        }
+        SampleProblem::Clearance(v) => (InfeasibleReason::Clearance, Some(v.link().name())),
+    }
+}
+
+/// Runs of consecutive issues with the same reason and part.
+pub fn infeasible_intervals(issues: &[SampleIssue]) -> Vec<InfeasibleInterval> {
+    let mut out: Vec<InfeasibleInterval> = Vec::new();
+    for s in issues {
+        let (reason, part) = classify(&s.problem);
+        match out.last_mut() {
+            Some(last) if last.samples[1] + 1 == s.index && last.reason == reason && last.part == part => {
+                last.samples[1] = s.index;
+                last.t_end = s.t;
+            }
+            _ => out.push(InfeasibleInterval {
+                t_start: s.t,
+                t_end: s.t,
+                samples: [s.index, s.index],
+                phase: s.phase,
+                reason,
+                part,
+                message: s.problem.describe(""),
+            }),
+        }
+    }
+    out
+}
+
+/// [`plan_path_safe`], but a path infeasible in parts is returned with its infeasible
+/// intervals instead of an error: for unreachable, limit and clearance problems the samples of
+/// the preferred first-sample branch at time scale 1; for speed problems the samples at the
+/// largest time scale tried.
+///
+/// # Errors
+/// Bad input ([`KinematicsError::InvalidParam`], [`KinematicsError::InvalidTrajectory`]).
+pub fn plan_path_partial(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    times: &[f64],
+    positions: &[f64],
+) -> Result<PartialPath, KinematicsError> {
+    let scale = match plan_path_safe(robot, task, motion, safety, times, positions) {
+        Ok(path) => {
+            let n = path.len();
+            return Ok(PartialPath { path, feasible: vec![true; n], intervals: Vec::new() });
+        }
+        Err(KinematicsError::OverLimit { time_scale, .. }) => time_scale,
+        Err(KinematicsError::Unreachable { .. } | KinematicsError::Unsafe { .. }) => 1.0,
+        Err(e) => return Err(e),
+    };
+    // Inputs were checked by plan_path_safe.
+    let dt = validate_motion(robot, motion)?;
+    let plan = build_plan(task, times, positions)?;
+    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
+    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
+    let steps = ((nominal * scale + held) / dt - 1e-9).ceil().max(1.0) as usize;
+    let scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
+    let branch = motion.branch.unwrap_or_else(|| branch_order(robot, task, motion, &plan)[0]);
+    let m = MotionParams { branch: Some(branch), ..*motion };
+    let (mut path, mut issues) = sample_and_solve(robot, task, &m, safety, &plan, dt, steps, scale);
+    differentiate(&mut path);
+    if issues.is_empty() {
+        issues = limit_check(&path, &robot.limits.velocity.map(|v| v * motion.speed_fraction), motion.a_max).1;
+    }
+    let mut feasible = vec![true; path.len()];
+    for s in &issues {
+        feasible[s.index] = false;
+    }
+    path.time_scale = scale;
+    path.velocity_limit = robot.limits.velocity.map(|v| v * motion.speed_fraction);
+    path.acceleration_limit = motion.a_max;
+    let intervals = infeasible_intervals(&issues);
+    Ok(PartialPath { path, feasible, intervals })
+}

@@ -10,7 +10,7 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use super::{check_output_size, js_error, options_from, to_js};
-use crate::kinematics::{ExportFormat, JointPath, PathOptions, Phase, TaskKind};
+use crate::kinematics::{ExportFormat, InfeasibleInterval, JointPath, PathOptions, Phase, TaskKind};
 
 /// A planned joint path (JS class `JointPath`), with the options it was planned with (they
 /// also hold the export options). Call `.free()` when done.
@@ -19,6 +19,10 @@ use crate::kinematics::{ExportFormat, JointPath, PathOptions, Phase, TaskKind};
 pub struct JointPathHandle {
     path: JointPath,
     options: PathOptions,
+    /// Per sample, whether it is feasible (all true from `ur5Path`).
+    feasible: Vec<bool>,
+    /// The infeasible intervals (empty from `ur5Path`).
+    intervals: Vec<InfeasibleInterval>,
 }
 
 /// Plans the UR5 / UR5e joint path of a trajectory.
@@ -54,7 +58,49 @@ pub fn ur5_path(
     }
     let rows: Vec<Vec<f64>> = x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect();
     let path = options.plan(kind, t, &rows)?;
-    Ok(JointPathHandle { path, options })
+    let feasible = vec![true; path.len()];
+    Ok(JointPathHandle { path, options, feasible, intervals: Vec::new() })
+}
+
+/// As [`ur5_path`], but a path that is infeasible in parts is returned rather than thrown:
+/// the arm holds its last feasible pose over an infeasible stretch, `feasible()` flags each
+/// sample and `intervals()` lists the infeasible runs (times, reason `"unreachable"` |
+/// `"limit"` | `"clearance"` | `"speed"`, the joint or link, a message). Such a path cannot
+/// be exported. Throws only on bad options or a bad trajectory.
+#[wasm_bindgen(js_name = ur5PathPartial)]
+pub fn ur5_path_partial(
+    t: &[f64],
+    x: &[f64],
+    #[wasm_bindgen(unchecked_param_type = "\"writing\" | \"pick-place\"")] task: &str,
+    options: Option<PathOptionsJs>,
+) -> Result<JointPathHandle, JsError> {
+    let kind: TaskKind = task.parse()?;
+    let options: PathOptions = options_from("ur5PathPartial options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let n = t.len();
+    let cols = x.len().checked_div(n).unwrap_or(kind.dim());
+    if n > 0 && x.len() != n * cols {
+        return Err(js_error(format!(
+            "ur5PathPartial: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {}",
+            x.len(),
+            kind.dim()
+        )));
+    }
+    let rows: Vec<Vec<f64>> = x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect();
+    let partial = options.plan_partial(kind, t, &rows)?;
+    Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct IntervalJs {
+    t: f64,
+    t_end: f64,
+    first: usize,
+    last: usize,
+    phase: &'static str,
+    reason: &'static str,
+    part: Option<&'static str>,
+    message: String,
 }
 
 #[derive(Serialize)]
@@ -162,6 +208,35 @@ impl JointPathHandle {
         self.path.phase.iter().map(|p| p.name().to_owned()).collect()
     }
 
+    /// Per sample, 1 where it is feasible and 0 where not (all 1 from `ur5Path`), length n.
+    pub fn feasible(&self) -> Vec<u8> {
+        self.feasible.iter().map(|&f| u8::from(f)).collect()
+    }
+
+    /// The infeasible runs (empty from `ur5Path`): `[{t, tEnd (s), first, last (sample
+    /// indices), phase, reason: "unreachable" | "limit" | "clearance" | "speed", part (the
+    /// joint or link, or null), message}]`.
+    #[wasm_bindgen(
+        unchecked_return_type = "{ t: number; tEnd: number; first: number; last: number; phase: string; reason: \"unreachable\" | \"limit\" | \"clearance\" | \"speed\"; part: string | null; message: string }[]"
+    )]
+    pub fn intervals(&self) -> Result<JsValue, JsError> {
+        let v: Vec<IntervalJs> = self
+            .intervals
+            .iter()
+            .map(|i| IntervalJs {
+                t: i.t_start,
+                t_end: i.t_end,
+                first: i.samples[0],
+                last: i.samples[1],
+                phase: i.phase.name(),
+                reason: i.reason.name(),
+                part: i.part,
+                message: i.message.clone(),
+            })
+            .collect();
+        to_js(&v)
+    }
+
     /// The IK branch of each sample, length n.
     pub fn branches(&self) -> Vec<u8> {
         self.path.branch.clone()
@@ -239,6 +314,15 @@ impl JointPathHandle {
     /// `"ros-yaml"` (JointTrajectory), `"csv"` (t + six joints) or `"csv-rtde"`.
     pub fn export(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
+        if let Some(first) = self.intervals.first() {
+            return Err(js_error(format!(
+                "JointPath.export: this path is infeasible in {} stretch(es), the first at t = {:.3}–{:.3} s ({}); it cannot be exported",
+                self.intervals.len(),
+                first.t_start,
+                first.t_end,
+                first.message
+            )));
+        }
         check_output_size("JointPath.export", self.path.len().checked_mul(64))?;
         Ok(self.options.export(&self.path, format)?)
     }
