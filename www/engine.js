@@ -215,6 +215,11 @@ function makeEngine() {
       return pathView(W.ur5Path(f64(traj.t), f64(traj.x), "pick-place", { taskPose: "as-is", ...options }));
     },
 
+    /** As pickPlacePath, but a path infeasible in parts comes back with `intervals` (not thrown). */
+    pickPlacePathPartial(traj, options) {
+      return pathView(W.ur5PathPartial(f64(traj.t), f64(traj.x), "pick-place", { taskPose: "as-is", ...options }));
+    },
+
     /** A 3D demonstration set translated into the robot's comfortable box (UR5.md §9.2 "fit"). */
     fitToWorkspace(demos) {
       return demoView(W.fitDemosToWorkspace(demos.handle));
@@ -288,6 +293,9 @@ function pathView(p) {
     warnings: p.warnings().map((w) => ({ t: w.t, t_end: w.tEnd, kind: w.singularity ?? "path", message: w.message })),
     timeScale: p.timeScale,
     events: p.events(),
+    // Infeasible stretches ({t, tEnd, first, last, phase, reason, part, message}); empty when none.
+    intervals: typeof p.intervals === "function" ? p.intervals() : [],
+    feasible: typeof p.feasible === "function" ? p.feasible() : null,
     free: () => p.free(),
   };
 }

@@ -206,10 +206,23 @@ export class PickPlaceView {
     s.path = null;
     try {
       const ends = s.session ? { pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] } : {};
-      s.path = this.engine.pickPlacePath({ t: s.trajT || s.fit.repro.t, x: s.traj }, { robot: s.robot, tcp: [0, 0, TOOL_LENGTH], ...ends });
-      if (s.session) clearError("err-pp-task");
+      const traj = { t: s.trajT || s.fit.repro.t, x: s.traj };
+      const opts = { robot: s.robot, tcp: [0, 0, TOOL_LENGTH], ...ends };
+      // A path infeasible in parts still comes back, with its bad stretches (shown below).
+      s.path = this.engine.pickPlacePathPartial ? this.engine.pickPlacePathPartial(traj, opts) : this.engine.pickPlacePath(traj, opts);
+      if (s.path.intervals && s.path.intervals.length) {
+        const n = s.path.intervals.length;
+        // Where on the path the bad stretches are (a marker every ~20 samples of each).
+        const tcp = s.path.handle.tcpPositions();
+        s.path.badPoints = [];
+        for (const iv of s.path.intervals) {
+          const step = Math.max(1, Math.round((iv.last - iv.first) / 20));
+          for (let i = iv.first; i <= iv.last; i += step) s.path.badPoints.push([tcp[3 * i], tcp[3 * i + 1], tcp[3 * i + 2]]);
+        }
+        showError("err-pp-task", `The robot cannot run this motion: ${n} stretch${n > 1 ? "es" : ""} marked in red (see Warnings). ${intervalWords(s.path.intervals[0])}`);
+      } else if (s.session) clearError("err-pp-task");
     } catch (e) {
-      showError("err-pp-task", `Joint path: ${messageOf(e)}`);
+      showError("err-pp-task", `Joint path: ${inAppWords(messageOf(e))}`);
     }
     this.seek(0);
     this.fillWarnings();
@@ -439,6 +452,9 @@ export class PickPlaceView {
     const s = this.s;
     const items = [];
     for (const w of s.warningsTransfer || []) items.push({ text: `transfer: ${typeof w === "string" ? w : w.message}` });
+    for (const iv of (s.path && s.path.intervals) || []) {
+      items.push({ text: `t = ${fmt(iv.t, 2)}–${fmt(iv.tEnd, 2)} s: ${intervalWords(iv)}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(iv.t - (s.path.t[0] || 0)); } });
+    }
     for (const w of (s.path && s.path.warnings) || []) {
       const t = w.t ?? w.time;
       items.push({ text: `t = ${fmt(t, 2)} s: ${w.message || w.kind}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(t - (s.path.t[0] || 0)); } });
@@ -458,7 +474,9 @@ export class PickPlaceView {
     const t = Array.from(p.t, (v) => v - t0);
     const series = JOINT_COLOURS.map((colour, j) => ({ x: t, y: t.map((_, i) => p.q[6 * i + j]), colour }));
     const marks = (p.warnings || []).map((w) => ({ x: (w.t ?? w.time) - t0, colour: "rgba(210,0,0,.7)", dash: [2, 2] }));
-    linePlot(canvas, { series, marks, xLabel: "t (s)", cursor: s.time });
+    // Infeasible stretches: red bands over the joint plot.
+    const bands = (p.intervals || []).map((iv) => ({ x0: iv.t - t0, x1: iv.tEnd - t0, colour: "rgba(210,0,0,.25)" }));
+    linePlot(canvas, { series, marks, bands, xLabel: "t (s)", cursor: s.time });
     const legend = $("pp-joint-legend");
     if (!legend.childElementCount) {
       legend.innerHTML = JOINT_COLOURS.map((c, j) => `<span><i class="sw" style="background:${c}"></i>q${j + 1}</span>`).join(" ");
@@ -476,7 +494,7 @@ export class PickPlaceView {
     if (s.demos && !s.all) for (const d of s.demos.demos) trajectories.push({ x: d.x, colour: "rgba(120,130,142,.5)", width: 1 });
     if (s.fit && !s.all) trajectories.push({ x: s.fit.repro.x, colour: "#1f6feb", width: 1.5, dash: [6, 4] });
     if (s.traj) trajectories.push({ x: s.traj, colour: "#d62d20", width: 3 });
-    let arm = null, carry = null, objectAt = null, warnAt = [];
+    let arm = null, carry = null, objectAt = null, warnAt = (s.path && s.path.badPoints) || [];
     if (s.frames) {
       arm = { frames: s.frames, tool: TOOL_LENGTH, gripperOpen: !this.carrying() };
       const f = s.frames, o = 96;
@@ -563,4 +581,28 @@ export class PickPlaceView {
 
 function round3(v) {
   return Math.round(v * 1000) / 1000;
+}
+
+// An infeasible stretch of the joint path, in the app's words.
+function intervalWords(iv) {
+  const where = { approach: "on the way down to the pick", retreat: "on the way up from the place", task: "while carrying", grasp: "at the grasp", release: "at the release" }[iv.phase] || "";
+  const part = iv.part || "arm";
+  switch (iv.reason) {
+    case "unreachable": return `the arm cannot reach this stretch ${where}; move the pick or place closer to the robot.`;
+    case "limit": return `the ${part} joint would pass its limit ${where}; try other pick or place points.`;
+    case "clearance": return `the ${part} would come too close to the table or itself ${where}; raise or move the pick or place.`;
+    case "speed": return `the ${part} joint would have to move too fast ${where}; try other pick or place points.`;
+    default: return iv.message;
+  }
+}
+
+// A core message without the command line's vocabulary.
+function inAppWords(msg) {
+  return String(msg)
+    .replace(/the writing plane or the task/g, "the pick and place")
+    .replace(/writing plane/g, "task")
+    .replace(/,? ?or (try|choose) another --branch/g, "")
+    .replace(/--branch/g, "another arm configuration")
+    .replace(/a longer --duration, a lower --speed or a larger --max-time-scale/g, "pick and place points closer together")
+    .replace(/--duration|--speed|--max-time-scale|--task-pose|--plane|--press|--link-clearance/g, "the settings");
 }
