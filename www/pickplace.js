@@ -219,7 +219,7 @@ export class PickPlaceView {
           const step = Math.max(1, Math.round((iv.last - iv.first) / 20));
           for (let i = iv.first; i <= iv.last; i += step) s.path.badPoints.push([tcp[3 * i], tcp[3 * i + 1], tcp[3 * i + 2]]);
         }
-        showError("err-pp-task", `The robot cannot run this motion: ${n} stretch${n > 1 ? "es" : ""} marked in red (see Warnings). ${intervalWords(s.path.intervals[0])}`);
+        showError("err-pp-task", `The robot cannot run this motion: ${n} stretch${n > 1 ? "es" : ""} marked in red (see Warnings). ${capitalise(intervalWords(s.path.intervals[0]))}`);
       } else if (s.session) clearError("err-pp-task");
     } catch (e) {
       showError("err-pp-task", `Joint path: ${inAppWords(messageOf(e))}`);
@@ -547,6 +547,7 @@ export class PickPlaceView {
       sample: s.sample ?? null,
       frameUpdates: s.frameCount,
       warnings: s.path ? (s.path.warnings || []).map((w) => ({ t: w.t ?? w.time, kind: w.kind, message: w.message })) : [],
+      intervals: s.path ? (s.path.intervals || []).map((iv) => ({ t: iv.t, tEnd: iv.tEnd, reason: iv.reason, phase: iv.phase })) : [],
       markerScreen: {
         picks: s.picks.map((p) => this.cam.project(p).slice(0, 2)),
         places: s.places.map((p) => this.cam.project(p).slice(0, 2)),
@@ -570,6 +571,7 @@ export class PickPlaceView {
       else if (kind === "model-json") download(`${base}-model.json`, s.session.modelJson(), "application/json");
       else {
         if (!s.path) throw new Error("No joint path: fix the warnings above first.");
+        if (s.path.intervals && s.path.intervals.length) throw new Error("This motion cannot be exported: the robot cannot run the stretches marked in red (see Warnings).");
         if (kind === "urscript") download(`${base}-${s.robot}.script`, this.engine.exportPath(s.path, "urscript"), "text/plain");
         else download(`${base}-${s.robot}-joint-trajectory.json`, this.engine.exportPath(s.path, "ros-json"), "application/json");
       }
@@ -581,6 +583,10 @@ export class PickPlaceView {
 
 function round3(v) {
   return Math.round(v * 1000) / 1000;
+}
+
+function capitalise(text) {
+  return text.charAt(0).toUpperCase() + text.slice(1);
 }
 
 // An infeasible stretch of the joint path, in the app's words.

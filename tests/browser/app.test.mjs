@@ -421,3 +421,32 @@ test("the pick-and-place view on a phone-sized screen is drawn and fits the widt
   await checkOnPhone(`${server.url}#pp`, "pickplace-phone.png", (p) =>
     p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 }));
 });
+
+test("a place out of reach: the arm stays, the bad stretches are marked and listed in the app's words", async (t) => {
+  await page.click("#tab-pp");
+  if (skipUnless(t, "ur5", "UR5 bindings")) {
+    await page.click("#tab-hw");
+    return;
+  }
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  const box = await page.locator("#pp-canvas").boundingBox();
+  const s0 = await pp();
+  const [px, py] = s0.markerScreen.places[s0.pair[1]];
+  // Drag the chosen place far out, beyond the arm's reach.
+  await page.mouse.move(box.x + px, box.y + py);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(box.x + px + 40 * k, box.y + py + 25 * k);
+  await page.mouse.up();
+  await page.waitForFunction(() => window.mktState.pickPlace.intervals.length > 0, null, { timeout: 30_000 });
+  const s1 = await pp();
+  assert.ok(s1.pathSamples > 0, "the feasible part is still there");
+  assert.ok(s1.q && s1.q.every(Number.isFinite), "the arm is drawn");
+  const warnings = await page.locator("#pp-warnings").innerText();
+  assert.match(warnings, /cannot reach|too close|limit|too fast/);
+  const err = await page.locator("#err-pp-task").innerText();
+  assert.match(err, /cannot run this motion/);
+  assert.doesNotMatch(err + warnings, /--|writing plane/);
+  const shot = await screenshotColours(page, "pickplace-partial.png", browser.context);
+  console.log(`# ${shot.path}: ${shot.colours} distinct colours`);
+  await page.click("#tab-hw");
+});
