@@ -48,7 +48,7 @@ fn all_36_default_cases_plan_within_limits_in_30_s_through_pick_and_place() {
                     };
                     let grasp = p.phase.iter().position(|&ph| ph == Phase::Grasp);
                     if p.duration() > 30.0 && plan.out_of_workspace.is_some() {
-                        assert!(p.warnings[0].message.starts_with("out_of_workspace"), "{case}");
+                        assert!(p.warnings.iter().any(|w| w.message.starts_with("out_of_workspace")), "{case}");
                         flagged_slow.push(case.clone());
                         continue;
                     }
@@ -99,7 +99,7 @@ fn similarity_no_longer_blows_the_pick_box_arc_up_and_affine_is_flagged() {
     // workspace: it is flagged, whether or not the robot can follow it.
     assert!(radius("affine") > WORKSPACE_RADIUS[1]);
     match plan_pick_place(&scene, Method::Affine, pick, place, &PathOptions::default()) {
-        Ok(p) => assert!(p.out_of_workspace.is_some() && p.path.warnings[0].message.starts_with("out_of_workspace")),
+        Ok(p) => assert!(p.out_of_workspace.is_some() && p.path.warnings.iter().any(|w| w.message.starts_with("out_of_workspace"))),
         Err(e) => assert!(e.to_string().contains("cannot be reached"), "{e}"),
     }
 }

@@ -94,23 +94,28 @@ pub struct OutOfWorkspace {
 /// Checks a transferred trajectory (`mean`, n × 3) against [`WORKSPACE_RADIUS`] and
 /// [`WORKSPACE_HEIGHT`].
 pub fn out_of_workspace(mean: &nalgebra::DMatrix<f64>) -> Option<OutOfWorkspace> {
-    let (mut outside, mut max_radius, mut min_height) = (0, 0.0f64, f64::INFINITY);
-    for r in mean.row_iter() {
+    out_of_workspace_points(mean.row_iter().map(|r| [r[0], r[1], r[2]]))
+}
+
+/// [`out_of_workspace`] over points (m, base frame).
+pub fn out_of_workspace_points(points: impl Iterator<Item = [f64; 3]>) -> Option<OutOfWorkspace> {
+    let (mut outside, mut total, mut max_radius, mut min_height) = (0, 0, 0.0f64, f64::INFINITY);
+    for r in points {
         let (radius, z) = (r[0].hypot(r[1]), r[2]);
         max_radius = max_radius.max(radius);
         min_height = min_height.min(z);
         let inside =
             (WORKSPACE_RADIUS[0]..=WORKSPACE_RADIUS[1]).contains(&radius) && (WORKSPACE_HEIGHT[0]..=WORKSPACE_HEIGHT[1]).contains(&z);
         outside += usize::from(!inside);
+        total += 1;
     }
     (outside > 0).then(|| OutOfWorkspace {
         samples: outside,
-        total: mean.nrows(),
+        total,
         max_radius,
         min_height,
         message: format!(
-            "out_of_workspace: {outside} of {} points of the transferred path leave the robot's workspace (radius {}–{} m from the base axis, height {}–{} m): it reaches {max_radius:.2} m out and {min_height:.2} m high at its lowest; try another method or pick and place points closer together",
-            mean.nrows(),
+            "out_of_workspace: {outside} of {total} points of the path leave the robot's workspace (radius {}–{} m from the base axis, height {}–{} m): it reaches {max_radius:.2} m out and {min_height:.2} m high at its lowest; try another transfer method or pick and place points closer together",
             WORKSPACE_RADIUS[0],
             WORKSPACE_RADIUS[1],
             WORKSPACE_HEIGHT[0],
@@ -126,7 +131,7 @@ pub struct PickPlacePlan {
     pub transfer: TransferResult,
     /// Set when the transferred arc leaves the workspace.
     pub out_of_workspace: Option<OutOfWorkspace>,
-    /// The joint path (with the `out_of_workspace` message among its warnings when set).
+    /// The joint path (with the `out_of_workspace` warning of the planner when set).
     pub path: JointPath,
 }
 
@@ -159,13 +164,8 @@ pub fn plan_pick_place(
     opts.task_pose = PlacementOption(Placement::AsIs);
     opts.pick = Some(pick);
     opts.place = Some(place);
-    let mut path = opts.plan(TaskKind::PickPlace, &traj.t, &rows)?;
+    // The planner itself warns `out_of_workspace` for the placed path (task.rs).
+    let path = opts.plan(TaskKind::PickPlace, &traj.t, &rows)?;
     let outside = out_of_workspace(&traj.mean);
-    if let Some(o) = &outside {
-        path.warnings.insert(
-            0,
-            super::path::PathWarning { t_start: 0.0, t_end: 0.0, samples: o.samples, singularity: None, message: o.message.clone() },
-        );
-    }
     Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
 }

@@ -636,6 +636,9 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 Placement::Fit => "the path is taller than the workspace: scale it down",
             };
             below_table("task-pose", &points, times, 0.0, fix)?;
+            if let Some(o) = super::pick_place::out_of_workspace_points(points.iter().map(|p| [p.x, p.y, p.z])) {
+                warnings.push(o.message);
+            }
             below_table("pick", &[pick], &times[..1], 0.0, fix)?;
             below_table("place", &[place], &times[n - 1..], 0.0, fix)?;
             let length = polyline_length(&points);
