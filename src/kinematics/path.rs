@@ -379,10 +379,12 @@ pub fn plan_path(
 /// safety planes, link clearance and the coarse self-collision check.
 ///
 /// Branch choice: without a requested `branch`, the first sample's solutions are tried in the
-/// order of the choice rule above (nearest the seed first), each locked for the whole path, and
-/// the first one whose every sample passes the safety check is kept. When none does, the error
-/// names the samples, their times and the link of the most preferred branch that only fails the
-/// safety check ([`KinematicsError::Unsafe`]), or else of the most preferred branch.
+/// order of the choice rule above (nearest the seed first), each locked for the whole path and
+/// time-scaled, and the first one that is reachable, safe at every sample and within the limits
+/// is kept. When none is, the error is the first branch's that is only too fast
+/// ([`KinematicsError::OverLimit`]), else the first that only breaks the safety model
+/// ([`KinematicsError::Unsafe`], naming the times, the link and its clearance), else the
+/// preferred branch's ([`KinematicsError::Unreachable`]).
 ///
 /// # Errors
 /// As [`plan_path`], plus [`KinematicsError::Unsafe`] and [`KinematicsError::InvalidParam`] for
