@@ -103,3 +103,27 @@ fn similarity_no_longer_blows_the_pick_box_arc_up_and_affine_is_flagged() {
         Err(e) => assert!(e.to_string().contains("cannot be reached"), "{e}"),
     }
 }
+
+#[test]
+fn the_cli_warns_out_of_workspace_for_a_path_beyond_the_workspace() {
+    // A reachable carried arc 0.72 m from the base axis (beyond the 0.70 m workspace edge).
+    let dir = tempfile::tempdir().unwrap();
+    let n = 100;
+    let t: Vec<f64> = (0..n).map(|i| 4.0 * i as f64 / (n - 1) as f64).collect();
+    let x: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let s = i as f64 / (n - 1) as f64;
+            [0.72, -0.1 + 0.2 * s, 0.1 + 0.1 * (std::f64::consts::PI * s).sin()]
+        })
+        .collect();
+    let traj = dir.path().join("far.json");
+    std::fs::write(&traj, serde_json::json!({"t": t, "x": x}).to_string()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mkt"))
+        .args(["ur5", "path", "--trajectory", traj.to_str().unwrap(), "--task", "pick-place", "--task-pose", "as-is"])
+        .args(["--out", dir.path().join("far.script").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("warning: out_of_workspace: 100 of 100 points"), "{err}");
+}
