@@ -10,6 +10,8 @@
 
 use std::f64::consts::PI;
 
+mod common;
+
 use mkt_gmm::kinematics::{
     fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, KinematicsError, MotionParams, Phase, Placement, Pose, Robot, SampleProblem,
     Scale, Task, TaskParams, WritingParams,
@@ -80,6 +82,8 @@ fn check_path(p: &JointPath, task: &TaskParams) {
     assert!(p.qd[0].iter().chain(&p.qd[n - 1]).all(|v| v.abs() < 1e-3), "{:?} {:?}", p.qd[0], p.qd[n - 1]);
     // Locked branch.
     assert!(p.branch.iter().all(|&b| b == p.branch[0]));
+    // Every link above the table with the default clearance (FK, frame by frame).
+    common::assert_links_clear(p, mkt_gmm::kinematics::DEFAULT_LINK_MARGIN);
 }
 
 #[test]
@@ -207,9 +211,9 @@ fn pick_and_place_fits_into_the_workspace_on_both_robots() {
             let z = p.tcp_position[i][2];
             assert!((0.0..=0.30 + 1e-9).contains(&z), "height {z}");
         }
-        // The grasp dwell holds still for 0.5 s (times the time scale).
+        // The grasp dwell holds still for 0.5 s, whatever the time scale (issue 12).
         let grasp = p.phase.iter().filter(|&&ph| ph == Phase::Grasp).count() as f64 * p.dt;
-        assert!((grasp - 0.5 * p.time_scale).abs() < 3.0 * p.dt, "grasp {grasp} s");
+        assert!((grasp - 0.5).abs() < 3.0 * p.dt, "grasp {grasp} s at time scale {}", p.time_scale);
     }
 }
 

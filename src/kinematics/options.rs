@@ -14,8 +14,9 @@ use std::str::FromStr;
 use serde::{Deserialize, Deserializer};
 
 use super::export::{self, CartesianOptions, Decimation, Gripper, RosOptions, UrScriptOptions};
-use super::path::{plan_path, BranchPolicy, JointPath, MotionParams};
+use super::path::{plan_path_partial, plan_path_safe, BranchPolicy, JointPath, MotionParams, PartialPath};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
+use super::safety::{Safety, SafetyPlane};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
 use super::KinematicsError;
 
@@ -253,6 +254,13 @@ pub struct PathOptions {
     pub force: bool,
     /// Largest uniform slow-down before giving up; default 20.
     pub max_time_scale: f64,
+    /// Extra safety planes `[px, py, pz, nx, ny, nz]` (point, normal towards the robot) besides
+    /// the table (docs/safety.md); default none.
+    pub safety_planes: Vec<[f64; 6]>,
+    /// Clearance of every link from the table and the safety planes (m); default 0.05.
+    pub link_clearance: f64,
+    /// Radius of the tool capsule (m); default 0.02.
+    pub tool_radius: f64,
 
     /// `servoj` lookahead time (s), 0.03–0.2; default 0.1.
     pub servo_lookahead: f64,
@@ -333,6 +341,9 @@ impl Default for PathOptions {
             amax: motion.a_max,
             force: false,
             max_time_scale: motion.max_time_scale,
+            safety_planes: Vec::new(),
+            link_clearance: super::safety::DEFAULT_LINK_MARGIN,
+            tool_radius: super::safety::DEFAULT_TOOL_RADIUS,
             servo_lookahead: script.lookahead_time,
             servo_gain: script.gain,
             body_only: false,
@@ -385,6 +396,9 @@ impl PathOptions {
         "amax",
         "force",
         "maxTimeScale",
+        "safetyPlanes",
+        "linkClearance",
+        "toolRadius",
         "servoLookahead",
         "servoGain",
         "bodyOnly",
@@ -463,12 +477,22 @@ impl PathOptions {
         }
     }
 
+    /// The safety model: the table, `safetyPlanes`, `linkClearance` and `toolRadius`.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] for a plane with a zero or non-finite normal.
+    pub fn safety(&self) -> Result<Safety, KinematicsError> {
+        let planes =
+            self.safety_planes.iter().map(|p| SafetyPlane::new([p[0], p[1], p[2]], [p[3], p[4], p[5]])).collect::<Result<Vec<_>, _>>()?;
+        Ok(Safety { planes, link_margin: self.link_clearance, tool_radius: self.tool_radius, ..Safety::default() })
+    }
+
     /// Plans the joint path of a trajectory (`times`: n, `rows`: n positions of the task's
     /// dimension, 2 for writing, 3 for pick-and-place).
     ///
     /// # Errors
     /// [`KinematicsError::InvalidTrajectory`] naming the first row of the wrong length, and every
-    /// error of [`plan_path`] (bad parameters, unreachable, singular or over-limit samples with
+    /// error of [`plan_path_safe`] (bad parameters, unreachable, singular or over-limit samples with
     /// their times).
     pub fn plan(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<JointPath, KinematicsError> {
         let robot = self.robot()?;
@@ -485,8 +509,9 @@ impl PathOptions {
             });
         }
         let positions: Vec<f64> = rows.iter().flatten().copied().collect();
-        let path = plan_path(&robot, &self.task_params(kind), &self.motion_params(), times, &positions)?;
-        self.check_sample_rate(&robot, kind, times, &positions, &path)?;
+        let safety = self.safety()?;
+        let path = plan_path_safe(&robot, &self.task_params(kind), &self.motion_params(), &safety, times, &positions)?;
+        self.check_sample_rate(&robot, kind, &safety, times, &positions, &path)?;
         Ok(path)
     }
 
@@ -499,6 +524,7 @@ impl PathOptions {
         &self,
         robot: &Robot,
         kind: TaskKind,
+        safety: &Safety,
         times: &[f64],
         positions: &[f64],
         path: &JointPath,
@@ -509,7 +535,7 @@ impl PathOptions {
         }
         let rate = 1.0 / path.dt;
         let dense = MotionParams { rate_hz: None, ..self.motion_params() };
-        let fix = match plan_path(robot, &self.task_params(kind), &dense, times, positions) {
+        let fix = match plan_path_safe(robot, &self.task_params(kind), &dense, safety, times, positions) {
             Ok(d) if export::sample_chord_error(&d) <= export::CHORD_TOLERANCE => {
                 let min = (1.0 / d.dt) * (export::sample_chord_error(&d) / export::CHORD_TOLERANCE).sqrt();
                 format!("use a rate of at least {} Hz (or `auto`, {} Hz)", min.ceil().max(1.0), robot.rate_hz())
@@ -525,6 +551,23 @@ impl PathOptions {
                 export::CHORD_TOLERANCE * 1e3
             ),
         })
+    }
+
+    /// [`PathOptions::plan`], but a path infeasible in parts comes back with its infeasible
+    /// intervals ([`plan_path_partial`]) rather than as an error.
+    ///
+    /// # Errors
+    /// Bad options or a bad trajectory.
+    pub fn plan_partial(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<PartialPath, KinematicsError> {
+        let robot = self.robot()?;
+        let dim = kind.dim();
+        if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
+            return Err(KinematicsError::InvalidTrajectory {
+                reason: format!("x[{i}] has {} values; the {} task takes {dim}D positions", row.len(), kind.name()),
+            });
+        }
+        let positions: Vec<f64> = rows.iter().flatten().copied().collect();
+        plan_path_partial(&robot, &self.task_params(kind), &self.motion_params(), &self.safety()?, times, &positions)
     }
 
     /// The export text of `path` in `format`, with this document's export options.

@@ -19,7 +19,13 @@
 //! k = max(1, max_j |q̇_j| / v_plan,j, √(max_j |q̈_j| / a_max))
 //! ```
 //!
-//! resampled at the same dt and checked again (UR5.md §8). A jump (a branch or wrist flip) does
+//! resampled at the same dt and checked again (UR5.md §8). Only the motion is slowed: the
+//! gripper holds (grasp, release) keep their duration in seconds.
+//!
+//! Safety (docs/safety.md, [`super::safety`]): every solution must keep the links and the tool
+//! clear of the table and the safety planes, without self-collision; without a requested
+//! branch, each first-sample branch is tried in the order of the choice rule until one is
+//! reachable, safe and within the limits at every sample. A jump (a branch or wrist flip) does
 //! not shrink with k, so it ends in [`KinematicsError::OverLimit`] naming the sample times:
 //! there is never a silent jump. Unreachable samples end in [`KinematicsError::Unreachable`].
 
@@ -29,6 +35,7 @@ use nalgebra::Vector3;
 
 use super::ik::{ik, ik_branch, BranchFailure};
 use super::robot::{Pose, Robot, HOME};
+use super::safety::{Safety, Violation};
 use super::singularity::{proximity, SingularityKind, SingularityThresholds};
 use super::task::{build_plan, check_trajectory, CartesianPlan, TaskParams, TaskSummary};
 use super::KinematicsError;
@@ -145,6 +152,9 @@ pub enum SampleProblem {
         /// Limit (rad/s).
         limit: f64,
     },
+    /// A link or the tool too close to the table or a safety plane, or a self-collision
+    /// (the safety model, [`super::safety`]).
+    Clearance(Violation),
     /// Joint acceleration over the planning limit.
     Acceleration {
         /// Joint index.
@@ -170,6 +180,7 @@ impl SampleProblem {
             Self::Acceleration { joint, value, limit } => {
                 format!("{} needs {value:.2} rad/s² (limit {limit:.2}){near}", super::robot::JOINT_NAMES[joint])
             }
+            Self::Clearance(v) => v.describe(),
         }
     }
 
@@ -180,6 +191,7 @@ impl SampleProblem {
             (BranchUnreachable { reason: a, .. }, BranchUnreachable { reason: b, .. }) => a == b,
             (JointLimit { joint: a, .. }, JointLimit { joint: b, .. }) => a == b,
             (Speed { joint: a, .. }, Speed { joint: b, .. }) | (Acceleration { joint: a, .. }, Acceleration { joint: b, .. }) => a == b,
+            (Clearance(a), Clearance(b)) => a.link() == b.link(),
             _ => false,
         }
     }
@@ -360,13 +372,37 @@ pub fn plan_path(
     times: &[f64],
     positions: &[f64],
 ) -> Result<JointPath, KinematicsError> {
+    plan_path_safe(robot, task, motion, &Safety::default(), times, positions)
+}
+
+/// [`plan_path`] under the safety model `safety` ([`super::safety`]): the table, the extra
+/// safety planes, link clearance and the coarse self-collision check.
+///
+/// Branch choice: without a requested `branch`, the first sample's solutions are tried in the
+/// order of the choice rule above (nearest the seed first), each locked for the whole path and
+/// time-scaled, and the first one that is reachable, safe at every sample and within the limits
+/// is kept. When none is, the error is the first branch's that is only too fast
+/// ([`KinematicsError::OverLimit`]), else the first that only breaks the safety model
+/// ([`KinematicsError::Unsafe`], naming the times, the link and its clearance), else the
+/// preferred branch's ([`KinematicsError::Unreachable`]).
+///
+/// # Errors
+/// As [`plan_path`], plus [`KinematicsError::Unsafe`] and [`KinematicsError::InvalidParam`] for
+/// bad safety settings.
+pub fn plan_path_safe(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    times: &[f64],
+    positions: &[f64],
+) -> Result<JointPath, KinematicsError> {
     let dt = validate_motion(robot, motion)?;
     task.validate()?;
+    safety.validate()?;
     check_trajectory(times, positions, task.task.dim(), task.task.name())?;
     let plan = build_plan(task, times, positions)?;
     let v_plan = robot.limits.velocity.map(|v| v * motion.speed_fraction);
-    let nominal: f64 = plan.segments.iter().map(|s| s.duration).sum();
-    let mut scale = 1.0_f64;
     let mut warnings = Vec::new();
     if motion.a_max > DEFAULT_ACCELERATION {
         warnings.push(PathWarning {
@@ -380,10 +416,54 @@ pub fn plan_path(
     for message in &plan.summary.warnings {
         warnings.push(PathWarning { t_start: 0.0, t_end: 0.0, samples: 0, singularity: None, message: message.clone() });
     }
+    if motion.branch.is_some() {
+        return time_scaled(robot, task, motion, safety, &plan, dt, &v_plan, warnings);
+    }
+    // Each first-sample branch in turn, locked (or free after it): the first that is
+    // reachable, safe and within the limits wins. Otherwise the most telling failure: a branch
+    // that is only too fast, else one that is only unsafe, else the preferred branch's.
+    let rank = |e: &KinematicsError| match e {
+        KinematicsError::OverLimit { .. } => 3,
+        KinematicsError::Unsafe { .. } => 2,
+        _ => 1,
+    };
+    let mut best: Option<KinematicsError> = None;
+    for b in branch_order(robot, task, motion, &plan) {
+        let m = MotionParams { branch: Some(b), ..*motion };
+        match time_scaled(robot, task, &m, safety, &plan, dt, &v_plan, warnings.clone()) {
+            Ok(path) => return Ok(path),
+            Err(e @ (KinematicsError::Unreachable { .. } | KinematicsError::Unsafe { .. } | KinematicsError::OverLimit { .. })) => {
+                if best.as_ref().is_none_or(|old| rank(&e) > rank(old)) {
+                    best = Some(e);
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Err(best.expect("branch_order returns at least one branch"))
+}
+
+/// Plans on the branch fixed in `motion`, slowing down uniformly until within the limits.
+#[allow(clippy::too_many_arguments)]
+fn time_scaled(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    plan: &CartesianPlan,
+    dt: f64,
+    v_plan: &[f64; 6],
+    mut warnings: Vec<PathWarning>,
+) -> Result<JointPath, KinematicsError> {
+    let v_plan = *v_plan;
+    // Holds (the gripper dwell) keep their seconds; the motion segments are scaled.
+    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
+    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
+    let mut scale = 1.0_f64;
     let mut attempt = 0;
     loop {
         // Uniform grid: round the scaled duration up to whole samples.
-        let wanted = nominal * scale / dt;
+        let wanted = (nominal * scale + held) / dt;
         if wanted.is_nan() || wanted > MAX_PATH_SAMPLES as f64 {
             return Err(KinematicsError::InvalidParam {
                 name: "duration",
@@ -395,8 +475,11 @@ pub fn plan_path(
             });
         }
         let steps = (wanted - 1e-9).ceil().max(1.0) as usize;
-        let actual_scale = steps as f64 * dt / nominal;
-        let mut path = sample_and_solve(robot, task, motion, &plan, dt, steps, actual_scale)?;
+        let actual_scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
+        let (mut path, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, steps, actual_scale);
+        if !issues.is_empty() {
+            return Err(unreachable(path.len(), issues));
+        }
         differentiate(&mut path);
         let (need, issues) = limit_check(&path, &v_plan, motion.a_max);
         if need <= 1.0 + 1e-9 {
@@ -491,15 +574,19 @@ fn lift(s: &[f64; 6], prev: &[f64; 6], robot: &Robot) -> Result<[f64; 6], (usize
     Ok(out)
 }
 
+/// Solves every sample; returns the path (failed samples hold the previous joint vector) and
+/// the failed samples.
+#[allow(clippy::too_many_arguments)]
 fn sample_and_solve(
     robot: &Robot,
     task: &TaskParams,
     motion: &MotionParams,
+    safety: &Safety,
     plan: &CartesianPlan,
     dt: f64,
     steps: usize,
     scale: f64,
-) -> Result<JointPath, KinematicsError> {
+) -> (JointPath, Vec<SampleIssue>) {
     let n = steps + 1;
     let tcp_inv = task.tcp.inverse();
     let flange_rotation = plan.rotation * tcp_inv.rotation;
@@ -529,15 +616,27 @@ fn sample_and_solve(
     let mut issues = Vec::new();
     let mut prev = motion.seed;
     let mut locked: Option<u8> = None;
-    let (mut seg, mut seg_start) = (0usize, 0.0f64);
+    let (mut seg, mut seg_start, mut held) = (0usize, 0.0f64, 0.0f64);
     for i in 0..n {
         let t = i as f64 * dt;
         // Nominal time of this sample, and its segment.
-        let tau = if i == steps { f64::INFINITY } else { t / scale };
-        while seg + 1 < plan.segments.len() && tau > seg_start + plan.segments[seg].duration {
-            seg_start += plan.segments[seg].duration;
-            seg += 1;
-        }
+        // Nominal time of this sample, and its segment. Motion segments are slowed by `scale`,
+        // holds keep their seconds: with `held` the hold time before the segment, a motion
+        // segment's nominal τ = (t − held)/scale + held, a hold's τ = start + (t − its start).
+        let t_end = if i == steps { f64::INFINITY } else { t };
+        let tau = loop {
+            let s = &plan.segments[seg];
+            let tau = if s.scales() { (t_end - held) / scale + held } else { seg_start + (t_end - ((seg_start - held) * scale + held)) };
+            if seg + 1 < plan.segments.len() && tau > seg_start + s.duration {
+                if !s.scales() {
+                    held += s.duration;
+                }
+                seg_start += s.duration;
+                seg += 1;
+            } else {
+                break tau;
+            }
+        };
         let segment = &plan.segments[seg];
         let (tip, source_t) = segment.at((tau - seg_start).min(segment.duration));
         let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };
@@ -549,11 +648,13 @@ fn sample_and_solve(
         let candidates = fast.into_iter().chain(sols.iter().flat_map(|s| s.iter().map(|s| (s.branch, s.q))));
         let mut best: Option<(f64, f64, u8, [f64; 6])> = None;
         let mut limit_hit = None;
+        let mut clearance_hit = None;
         for (branch, q) in candidates {
             if wanted.is_some_and(|b| b != branch) {
                 continue;
             }
             match lift(&q, &prev, robot) {
+                Ok(q) if safety_violation(safety, robot, &q, &task.tcp, &mut clearance_hit) => {}
                 Ok(q) => {
                     let (mut worst, mut sum) = (0.0f64, 0.0);
                     for j in 0..6 {
@@ -573,7 +674,7 @@ fn sample_and_solve(
             None => {
                 // No candidate: the fast path found none, so `sols` holds the full solve.
                 let sols = sols.unwrap_or_else(|| ik(&robot.dh, &flange, prev[5]));
-                let problem = match (wanted, limit_hit) {
+                let problem = match (wanted, clearance_hit.or(limit_hit)) {
                     (_, Some(p)) => p,
                     (Some(b), None) if !sols.is_empty() => {
                         SampleProblem::BranchUnreachable { branch: b, reason: sols.branch(b).err().unwrap_or(BranchFailure::OutOfReach) }
@@ -596,14 +697,68 @@ fn sample_and_solve(
         path.phase.push(segment.phase);
         path.branch.push(b);
     }
-    if !issues.is_empty() {
-        return Err(KinematicsError::Unreachable {
-            total: n,
-            samples: issues,
-            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
-        });
+    (path, issues)
+}
+
+/// True (and the problem recorded) when `q` breaks the safety model.
+fn safety_violation(safety: &Safety, robot: &Robot, q: &[f64; 6], tcp: &Pose, hit: &mut Option<SampleProblem>) -> bool {
+    match safety.check(robot, q, tcp) {
+        Some(v) => {
+            *hit = Some(SampleProblem::Clearance(v));
+            true
+        }
+        None => false,
     }
-    Ok(path)
+}
+
+/// The error for failed samples: [`KinematicsError::Unsafe`] when every one fails only the
+/// safety model, else [`KinematicsError::Unreachable`].
+fn unreachable(total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
+    if samples.iter().all(|s| matches!(s.problem, SampleProblem::Clearance(_))) {
+        KinematicsError::Unsafe {
+            total,
+            samples,
+            hint: "no IK branch keeps every link above the table and the safety planes with the clearance there: raise the task (a higher plane or task pose), move it closer to the comfortable region (0.30–0.65 m from the base axis), or change the tool yaw".into(),
+        }
+    } else {
+        KinematicsError::Unreachable {
+            total,
+            samples,
+            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
+        }
+    }
+}
+
+/// The first-sample branches in the order of the choice rule (nearest the seed first), or the
+/// requested one.
+fn branch_order(robot: &Robot, task: &TaskParams, motion: &MotionParams, plan: &CartesianPlan) -> Vec<u8> {
+    if let Some(b) = motion.branch {
+        return vec![b];
+    }
+    let tcp_inv = task.tcp.inverse();
+    let (tip, _) = plan.segments[0].at(0.0);
+    let flange = Pose { rotation: plan.rotation * tcp_inv.rotation, translation: tip + plan.rotation * tcp_inv.translation };
+    let weights = robot.limits.velocity.map(|v| 1.0 / v);
+    let mut scored: Vec<(f64, f64, u8)> = ik(&robot.dh, &flange, motion.seed[5])
+        .iter()
+        .filter_map(|s| {
+            let q = lift(&s.q, &motion.seed, robot).ok()?;
+            let (mut worst, mut sum) = (0.0f64, 0.0);
+            for j in 0..6 {
+                let d = q[j] - motion.seed[j];
+                worst = worst.max(d.abs() * weights[j]);
+                sum += d * d;
+            }
+            Some((worst, sum, s.branch))
+        })
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut order: Vec<u8> = scored.into_iter().map(|(_, _, b)| b).collect();
+    if order.is_empty() {
+        // Nothing at the first sample: let the solve report why.
+        order.push(0);
+    }
+    order
 }
 
 /// Central-difference velocities and second-difference accelerations (the path starts and
@@ -716,4 +871,147 @@ fn singularity_warnings(robot: &Robot, path: &JointPath) -> Vec<PathWarning> {
         flush(&mut run, &mut out);
     }
     out
+}
+
+/// Why part of a path is infeasible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InfeasibleReason {
+    /// No IK solution (out of reach, or none on the locked branch).
+    Unreachable,
+    /// A joint outside its position limits.
+    Limit,
+    /// A link or the tool too close to the table or a safety plane, or a self-collision.
+    Clearance,
+    /// Joint speed or acceleration over the limit even after slowing down.
+    Speed,
+}
+
+impl InfeasibleReason {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Unreachable => "unreachable",
+            Self::Limit => "limit",
+            Self::Clearance => "clearance",
+            Self::Speed => "speed",
+        }
+    }
+}
+
+/// A run of consecutive infeasible samples with one reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InfeasibleInterval {
+    /// First time (s).
+    pub t_start: f64,
+    /// Last time (s).
+    pub t_end: f64,
+    /// First and last sample index.
+    pub samples: [usize; 2],
+    /// The phase at its start.
+    pub phase: Phase,
+    /// Why.
+    pub reason: InfeasibleReason,
+    /// The joint (speed, limit) or the link (clearance), when one is to blame.
+    pub part: Option<&'static str>,
+    /// The first sample's problem, in words.
+    pub message: String,
+}
+
+/// A path that may be infeasible in parts: every sample (an infeasible one holds the last
+/// feasible joint vector, so the arm can be shown along the feasible part), a flag per
+/// sample, and the infeasible intervals. Nothing of it is to be executed when `intervals` is
+/// not empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartialPath {
+    /// The samples (velocities and accelerations from the held values).
+    pub path: JointPath,
+    /// True where the sample is feasible.
+    pub feasible: Vec<bool>,
+    /// The infeasible runs, in time order (empty: the whole path is feasible).
+    pub intervals: Vec<InfeasibleInterval>,
+}
+
+fn classify(p: &SampleProblem) -> (InfeasibleReason, Option<&'static str>) {
+    use super::robot::JOINT_NAMES;
+    match *p {
+        SampleProblem::Unreachable(_) | SampleProblem::BranchUnreachable { .. } => (InfeasibleReason::Unreachable, None),
+        SampleProblem::JointLimit { joint, .. } => (InfeasibleReason::Limit, Some(JOINT_NAMES[joint])),
+        SampleProblem::Speed { joint, .. } | SampleProblem::Acceleration { joint, .. } => {
+            (InfeasibleReason::Speed, Some(JOINT_NAMES[joint]))
+        }
+        SampleProblem::Clearance(v) => (InfeasibleReason::Clearance, Some(v.link().name())),
+    }
+}
+
+/// Runs of consecutive issues with the same reason and part.
+pub fn infeasible_intervals(issues: &[SampleIssue]) -> Vec<InfeasibleInterval> {
+    let mut out: Vec<InfeasibleInterval> = Vec::new();
+    for s in issues {
+        let (reason, part) = classify(&s.problem);
+        match out.last_mut() {
+            Some(last) if last.samples[1] + 1 == s.index && last.reason == reason && last.part == part => {
+                last.samples[1] = s.index;
+                last.t_end = s.t;
+            }
+            _ => out.push(InfeasibleInterval {
+                t_start: s.t,
+                t_end: s.t,
+                samples: [s.index, s.index],
+                phase: s.phase,
+                reason,
+                part,
+                message: s.problem.describe(""),
+            }),
+        }
+    }
+    out
+}
+
+/// [`plan_path_safe`], but a path infeasible in parts is returned with its infeasible
+/// intervals instead of an error: for unreachable, limit and clearance problems the samples of
+/// the preferred first-sample branch at time scale 1; for speed problems the samples at the
+/// largest time scale tried.
+///
+/// # Errors
+/// Bad input ([`KinematicsError::InvalidParam`], [`KinematicsError::InvalidTrajectory`]).
+pub fn plan_path_partial(
+    robot: &Robot,
+    task: &TaskParams,
+    motion: &MotionParams,
+    safety: &Safety,
+    times: &[f64],
+    positions: &[f64],
+) -> Result<PartialPath, KinematicsError> {
+    let scale = match plan_path_safe(robot, task, motion, safety, times, positions) {
+        Ok(path) => {
+            let n = path.len();
+            return Ok(PartialPath { path, feasible: vec![true; n], intervals: Vec::new() });
+        }
+        Err(KinematicsError::OverLimit { time_scale, .. }) => time_scale,
+        Err(KinematicsError::Unreachable { .. } | KinematicsError::Unsafe { .. }) => 1.0,
+        Err(e) => return Err(e),
+    };
+    // Inputs were checked by plan_path_safe.
+    let dt = validate_motion(robot, motion)?;
+    let plan = build_plan(task, times, positions)?;
+    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
+    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
+    let steps = ((nominal * scale + held) / dt - 1e-9).ceil().max(1.0) as usize;
+    let scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
+    let branch = motion.branch.unwrap_or_else(|| branch_order(robot, task, motion, &plan)[0]);
+    let m = MotionParams { branch: Some(branch), ..*motion };
+    let (mut path, mut issues) = sample_and_solve(robot, task, &m, safety, &plan, dt, steps, scale);
+    differentiate(&mut path);
+    if issues.is_empty() {
+        issues = limit_check(&path, &robot.limits.velocity.map(|v| v * motion.speed_fraction), motion.a_max).1;
+    }
+    let mut feasible = vec![true; path.len()];
+    for s in &issues {
+        feasible[s.index] = false;
+    }
+    path.time_scale = scale;
+    path.velocity_limit = robot.limits.velocity.map(|v| v * motion.speed_fraction);
+    path.acceleration_limit = motion.a_max;
+    let intervals = infeasible_intervals(&issues);
+    Ok(PartialPath { path, feasible, intervals })
 }

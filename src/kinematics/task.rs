@@ -18,6 +18,10 @@
 //! UR5.md §9.2: horizontal radius 0.30–0.65 m from the base axis, TCP height 0–0.30 m. The tool
 //! points down (R_tcp = Rx(π) · Rz(yaw)). Sequence with approach: above(pick) → pick → grasp →
 //! the path → place → release → above(place), straight lines along base z at `approach_speed`.
+//! The carried path never goes below f = min(z_pick, z_place) − w ([`CARRY_TOLERANCE`] w =
+//! 5 mm): lower points get the smooth (C¹) floor z ← f + w·exp((z − f)/w − 1) for z < f + w
+//! (a warning says by how much); the pick and place themselves are not moved. No placed point
+//! may be below the table z = 0 (an error naming the fix).
 //!
 //! Straight segments follow a minimum-jerk profile u = 10 s³ − 15 s⁴ + 6 s⁵ (at rest at both
 //! ends, peak speed 1.875 × mean, so the duration is 1.875 · distance / speed). The trajectory
@@ -289,6 +293,12 @@ pub(crate) struct Segment {
 }
 
 impl Segment {
+    /// False for a hold (the gripper dwell), whose duration is in seconds and is not stretched
+    /// by the planner's time scaling.
+    pub fn scales(&self) -> bool {
+        !matches!(self.motion, Motion::Hold { .. })
+    }
+
     /// The TCP position at local time τ ∈ [0, duration], and the trajectory's own time there.
     pub fn at(&self, tau: f64) -> (Vector3<f64>, Option<f64>) {
         let d = self.duration;
@@ -332,6 +342,9 @@ pub(crate) struct CartesianPlan {
     pub segments: Vec<Segment>,
     pub summary: TaskSummary,
 }
+
+/// Shortest straight move (s).
+const MIN_LINE_DURATION: f64 = 0.3;
 
 /// Ramp time at each end of the trajectory (s), at most a quarter of its duration.
 const RAMP: f64 = 0.5;
@@ -391,6 +404,28 @@ impl TaskParams {
                 check_finite("pen-yaw", &[w.pen_yaw])?;
                 check_non_negative("hover", w.hover)?;
                 check_non_negative("press", w.press)?;
+                if w.press > super::safety::MAX_PRESS {
+                    return Err(KinematicsError::InvalidParam {
+                        name: "press",
+                        reason: format!(
+                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): give --press 0 to {}",
+                            w.press,
+                            w.press * 1e3,
+                            super::safety::MAX_PRESS,
+                            super::safety::MAX_PRESS * 1e3,
+                            super::safety::MAX_PRESS
+                        ),
+                    });
+                }
+                if w.plane.translation.z < -1e-9 {
+                    return Err(KinematicsError::InvalidParam {
+                        name: "plane",
+                        reason: format!(
+                            "the writing plane's origin is at z = {:.3} m, below the mounting plane (the table, z = 0); give a plane at z ≥ 0",
+                            w.plane.translation.z
+                        ),
+                    });
+                }
                 check_positive("approach-speed", w.approach_speed)?;
                 check_positive("speed", w.speed)?;
                 if let Some(d) = w.duration {
@@ -448,14 +483,32 @@ pub(crate) fn check_trajectory(times: &[f64], positions: &[f64], dim: usize, tas
     Ok(())
 }
 
+/// Refuses a task whose TCP points go below the table (z = 0) by more than `allowance`
+/// (the pen press), naming the lowest point and the fix.
+fn below_table(name: &'static str, points: &[Vector3<f64>], times: &[f64], allowance: f64, fix: &str) -> Result<(), KinematicsError> {
+    let (i, low) = points.iter().enumerate().fold((0, f64::INFINITY), |(bi, bz), (i, p)| if p.z < bz { (i, p.z) } else { (bi, bz) });
+    if low < -allowance - 1e-9 {
+        return Err(KinematicsError::InvalidParam {
+            name,
+            reason: format!(
+                "the task goes {:.3} m below the mounting plane (the table, z = 0) at trajectory t = {}: {fix}",
+                -low,
+                times[i.min(times.len() - 1)]
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn polyline_length(p: &[Vector3<f64>]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
 fn line(phase: Phase, from: Vector3<f64>, to: Vector3<f64>, speed: f64) -> Option<Segment> {
     let dist = (to - from).norm();
-    // Minimum jerk peaks at 1.875 × the mean speed.
-    (dist > 1e-6).then(|| Segment { phase, duration: 1.875 * dist / speed, motion: Motion::Line { from, to } })
+    // Minimum jerk peaks at 1.875 × the mean speed; a short move lasts at least
+    // MIN_LINE_DURATION (its acceleration 5.77 · dist / T² would grow without bound).
+    (dist > 1e-6).then(|| Segment { phase, duration: (1.875 * dist / speed).max(MIN_LINE_DURATION), motion: Motion::Line { from, to } })
 }
 
 fn stroke(times: &[f64], points: Vec<Vector3<f64>>, duration: f64) -> Segment {
@@ -505,6 +558,13 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 (w.plane.rotation.column(0).into_owned(), w.plane.rotation.column(1).into_owned(), w.plane.rotation.column(2).into_owned());
             let tip = |x: f64, y: f64, h: f64| w.plane.translation + scale * (x - centre[0]) * u + scale * (y - centre[1]) * v + h * nrm;
             let points: Vec<_> = (0..n).map(|i| tip(row(i)[0], row(i)[1], -w.press)).collect();
+            below_table(
+                "plane",
+                &points,
+                times,
+                w.press,
+                "tilt or raise the writing plane so that the whole letter is on or above the table (z ≥ 0)",
+            )?;
             let length = polyline_length(&points);
             let duration = w.duration.unwrap_or((length / w.speed).max(0.1));
             let (first, last) = (points[0], points[n - 1]);
@@ -551,8 +611,36 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             };
             let yaw_rot = rot_z(yaw);
             let place_point = |x: &Vector3<f64>| yaw_rot * x + translation;
-            let points: Vec<_> = raw.iter().map(place_point).collect();
+            let mut points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
+            // The carried object never goes lower than the pick and the place, minus a
+            // tolerance: f = min(z_pick, z_place) − CARRY_TOLERANCE, deficit d_i = max(0, f − z_i),
+            // raised by a smooth D ≥ d (see [`smooth_lift`]).
+            let floor = pick.z.min(place.z) - CARRY_TOLERANCE;
+            let deficit: Vec<f64> = points.iter().map(|q| (floor - q.z).max(0.0)).collect();
+            let dip = deficit.iter().copied().fold(0.0f64, f64::max);
+            if dip > 0.0 {
+                for (q, d) in points.iter_mut().zip(smooth_lift(&deficit, LIFT_RADIUS)) {
+                    q.z += d;
+                }
+                warnings.push(format!(
+                    "the carried path went {:.1} mm below the pick and place height minus {:.0} mm; it was raised to at least {:.3} m there",
+                    dip * 1e3,
+                    CARRY_TOLERANCE * 1e3,
+                    floor
+                ));
+            }
+            let fix = match p.placement {
+                Placement::Pose { .. } => "raise the task pose (its z) so that the path is on or above the table (z ≥ 0)",
+                Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
+                Placement::Fit => "the path is taller than the workspace: scale it down",
+            };
+            below_table("task-pose", &points, times, 0.0, fix)?;
+            if let Some(o) = super::pick_place::out_of_workspace_points(points.iter().map(|p| [p.x, p.y, p.z])) {
+                warnings.push(o.message);
+            }
+            below_table("pick", &[pick], &times[..1], 0.0, fix)?;
+            below_table("place", &[place], &times[n - 1..], 0.0, fix)?;
             let length = polyline_length(&points);
             let duration = p.duration.unwrap_or((length / p.speed).max(0.1));
             let (first, last) = (points[0], points[n - 1]);
@@ -595,6 +683,36 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
         }
     }
 }
+
+/// Half-width (samples) of the smoothing of [`smooth_lift`].
+const LIFT_RADIUS: usize = 6;
+
+/// A smooth lift D ≥ d of a deficit sequence d: the running maximum over ±2r samples, then two
+/// moving averages over ±r samples (each average of D_i reads only dilated values over
+/// windows that contain i, hence D_i ≥ d_i; D is piecewise quadratic, C¹).
+pub(crate) fn smooth_lift(d: &[f64], r: usize) -> Vec<f64> {
+    let n = d.len();
+    let window = |i: usize, h: usize| (i.saturating_sub(h), (i + h).min(n - 1));
+    let dilated: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = window(i, 2 * r);
+            d[a..=b].iter().copied().fold(0.0f64, f64::max)
+        })
+        .collect();
+    let average = |v: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let (a, b) = window(i, r);
+                v[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+            })
+            .collect()
+    };
+    average(&average(&dilated))
+}
+
+/// How far the carried path may go below the lower of the pick and the place (m); lower
+/// stretches are raised to that height.
+pub const CARRY_TOLERANCE: f64 = 0.005;
 
 /// Comfortable horizontal radius from the base axis (m), UR5.md §9.2.
 pub const FIT_RADIUS: [f64; 2] = [0.30, 0.65];
