@@ -155,7 +155,7 @@ function makeEngine() {
         result() {
           const r = h.result();
           const traj = h.targetTrajectory();
-          const pseudo = r.target.pseudo_via.x;
+          const pseudo = r.target.pseudoVia.x;
           return {
             t: traj.t,
             x: traj.mean,

@@ -674,11 +674,11 @@ export class HandwritingView {
     // Metrics for every method.
     const rows = (s.compare || (r ? [{ method: s.method, metrics: r.metrics }] : [])).map((c) => [
       c.method,
-      sig(c.metrics?.via_error_mean),
-      sig(c.metrics?.via_error_max),
-      sig(c.metrics?.shape_distance),
+      sig(c.metrics?.viaErrorMean),
+      sig(c.metrics?.viaErrorMax),
+      sig(c.metrics?.shapeDistance),
       sig(c.metrics?.jerk),
-      c.metrics?.time_ms !== undefined ? fmt(c.metrics.time_ms, 1) : "–",
+      c.metrics?.timeMs !== undefined ? fmt(c.metrics.timeMs, 1) : "–",
     ]);
     const cur = rows.findIndex((row) => row[0] === s.method);
     fillTable($("hw-metrics"), ["method", "via err<br>mean", "via err<br>max", "shape<br>dist.", "jerk", "ms"], rows, { currentRow: cur });
@@ -691,8 +691,8 @@ export class HandwritingView {
         { html: `${swatch(q.component ?? k)}${(q.component ?? k) + 1}` },
         q.segment !== undefined ? `${q.segment + 1} · ${caseName(q.case)}` : "–",
         Array.isArray(q.eta) ? q.eta.map((v) => fmt(v, 2)).join(", ") : fmt(q.eta),
-        pair(q.lambda_f),
-        pair(q.lambda_b),
+        pair(q.lambdaF),
+        pair(q.lambdaB),
         q.a ? pair(diagOf(q.a)) : "–",
       ]),
     );

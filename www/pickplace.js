@@ -431,7 +431,7 @@ export class PickPlaceView {
   }
 
   fillMetrics() {
-    const rows = (this.s.metrics || []).map((c) => [c.method, fmt(c.metrics?.via_error_mean), fmt(c.metrics?.shape_distance), fmt(c.metrics?.jerk)]);
+    const rows = (this.s.metrics || []).map((c) => [c.method, fmt(c.metrics?.viaErrorMean), fmt(c.metrics?.shapeDistance), fmt(c.metrics?.jerk)]);
     fillTable($("pp-metrics"), ["method", "via err (m)", "shape dist.", "jerk"], rows, { currentRow: rows.findIndex((r) => r[0] === this.s.method) });
   }
 

@@ -3,7 +3,7 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::{check_finite, js_error};
+use super::{check_finite, js_error, whole_number, JsError};
 use crate::demos::{DemoSet, RawDemo};
 use crate::import::import_bytes;
 
@@ -45,12 +45,13 @@ impl DemoSetHandle {
     #[wasm_bindgen(js_name = fromArrays)]
     pub fn from_arrays(
         name: &str,
-        dim: usize,
+        #[wasm_bindgen(unchecked_param_type = "2 | 3")] dim: JsValue,
         lengths: &[u32],
         points: &[f64],
         times: Option<Vec<f64>>,
         dt: Option<f64>,
     ) -> Result<DemoSetHandle, JsError> {
+        let dim = whole_number("DemoSet.fromArrays: dim", &dim)?;
         if !(2..=3).contains(&dim) {
             return Err(js_error(format!("DemoSet.fromArrays: dim is {dim}; MKT-GMM works on 2D (x, y) or 3D (x, y, z) points")));
         }
@@ -116,15 +117,24 @@ impl DemoSetHandle {
         self.set.demos().iter().map(|d| d.len() as u32).collect()
     }
 
-    /// Time stamps of demo `index` (0-based), length n.
-    pub fn times(&self, index: usize) -> Result<Vec<f64>, JsError> {
-        Ok(self.demo(index)?.t.clone())
+    /// Time stamps of demo `index` (0-based, a whole number), length n.
+    pub fn times(&self, #[wasm_bindgen(unchecked_param_type = "number")] index: JsValue) -> Result<Vec<f64>, JsError> {
+        Ok(self.demo(whole_number("DemoSet.times: index", &index)?)?.t.clone())
     }
 
-    /// Points of demo `index` (0-based), row-major n × D.
-    pub fn points(&self, index: usize) -> Result<Vec<f64>, JsError> {
-        let x = &self.demo(index)?.x;
+    /// Points of demo `index` (0-based, a whole number), row-major n × D.
+    pub fn points(&self, #[wasm_bindgen(unchecked_param_type = "number")] index: JsValue) -> Result<Vec<f64>, JsError> {
+        let x = &self.demo(whole_number("DemoSet.points: index", &index)?)?.x;
         Ok(x.row_iter().flat_map(|r| r.iter().copied().collect::<Vec<_>>()).collect())
+    }
+
+    /// The set's data as a plain object (`JSON.stringify(set)` calls it): the
+    /// demonstration-set JSON document (`{ name, dt?, demos: [{ t, x }] }`) that `toJson()`
+    /// writes and `importDemos` reads.
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "DemoSetData")]
+    pub fn to_plain(&self) -> Result<JsValue, JsError> {
+        let doc: serde_json::Value = serde_json::from_str(&self.to_json()).map_err(js_error)?;
+        super::to_js(&doc)
     }
 
     /// The set as demonstration-set JSON (with explicit `t`), readable by `importDemos`.

@@ -52,9 +52,169 @@ pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_owned()
 }
 
-/// A `JsError` with `message`.
+/// The bindings' error (shadows wasm-bindgen's `JsError` in every binding file on purpose, so
+/// that `Result<_, JsError>` and `?` keep their usual shape): it becomes a JS `Error` whose
+/// `message` is the core's text and whose `code` is a stable word ([`error_code`]) that callers
+/// may test instead of the message.
+#[derive(Debug)]
+pub struct JsError {
+    code: &'static str,
+    message: String,
+}
+
+impl JsError {
+    /// An error with the generic code `"invalid_argument"` (as wasm-bindgen's `JsError::new`).
+    pub fn new(message: &str) -> Self {
+        Self { code: "invalid_argument", message: message.to_owned() }
+    }
+
+    /// An error with the given stable `code`.
+    pub fn with_code(code: &'static str, message: impl std::fmt::Display) -> Self {
+        Self { code, message: message.to_string() }
+    }
+
+    /// The same error with the snake_case names of JS fields in its message written as JS
+    /// spells them (`target_via[0]` → `targetVia[0]`); `fields` are the camelCase names.
+    pub(crate) fn with_js_fields(mut self, fields: &[&str]) -> Self {
+        let mut by_length: Vec<&&str> = fields.iter().collect();
+        by_length.sort_by_key(|f| std::cmp::Reverse(f.len()));
+        for field in by_length {
+            let snake = snake_case(field);
+            if snake != *field {
+                self.message = self.message.replace(&snake, field);
+            }
+        }
+        self
+    }
+}
+
+impl From<JsError> for JsValue {
+    fn from(e: JsError) -> Self {
+        let error = js_sys::Error::new(&e.message);
+        // Setting a field on a fresh Error object cannot fail.
+        let _ = js_sys::Reflect::set(&error, &"code".into(), &e.code.into());
+        error.into()
+    }
+}
+
+/// The stable `code` of a core error: the ONE place where codes are derived from the core's
+/// error enums (the package README lists them).
+pub fn error_code(e: &crate::Error) -> &'static str {
+    use crate::gmm::FitError;
+    use crate::import::ImportError;
+    use crate::kinematics::KinematicsError;
+    use crate::transfer::TransferError;
+    use crate::Error;
+    match e {
+        Error::Import(ImportError::Demos { .. }) | Error::Demos(_) => "invalid_demos",
+        Error::Import(ImportError::TooLarge { .. }) => "too_large",
+        Error::Import(_) => "invalid_file",
+        Error::Fit(FitError::InvalidMixture(_)) | Error::Model(_) => "invalid_model",
+        Error::Fit(FitError::ZeroComponents | FitError::TooManyComponents { .. } | FitError::InvalidParameter { .. }) => "invalid_options",
+        Error::Fit(_) => "fit_failed",
+        Error::Transfer(TransferError::EmptySegment { .. }) => "empty_segment",
+        Error::Transfer(TransferError::IndexOutOfRange { .. } | TransferError::BufferLength { .. }) => "invalid_argument",
+        Error::Transfer(TransferError::InvalidTarget(_)) => "transfer_failed",
+        Error::Transfer(_) => "invalid_task",
+        Error::Kinematics(KinematicsError::Unreachable { .. }) => "unreachable",
+        Error::Kinematics(KinematicsError::OverLimit { .. }) => "over_limit",
+        Error::Kinematics(KinematicsError::InvalidPose { .. }) => "invalid_pose",
+        Error::Kinematics(KinematicsError::InvalidTrajectory { .. }) => "invalid_trajectory",
+        Error::Kinematics(_) => "invalid_options",
+    }
+}
+
+impl From<crate::Error> for JsError {
+    fn from(e: crate::Error) -> Self {
+        Self::with_code(error_code(&e), &e)
+    }
+}
+
+/// `?` on every core error enum goes through [`crate::Error`] and [`error_code`].
+macro_rules! from_core_error {
+    ($($t:ty),*) => {$(
+        impl From<$t> for JsError {
+            fn from(e: $t) -> Self {
+                crate::Error::from(e).into()
+            }
+        }
+    )*};
+}
+from_core_error!(
+    crate::demos::DemoError,
+    crate::gmm::FitError,
+    crate::import::ImportError,
+    crate::kinematics::KinematicsError,
+    crate::model::ModelError,
+    crate::transfer::TransferError
+);
+
+/// `field` (camelCase) in snake_case.
+fn snake_case(field: &str) -> String {
+    let mut out = String::with_capacity(field.len() + 4);
+    for c in field.chars() {
+        if c.is_ascii_uppercase() {
+            out.push('_');
+            out.push(c.to_ascii_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// `key` (snake_case) in camelCase.
+fn camel_case(key: &str) -> String {
+    let mut out = String::with_capacity(key.len());
+    let mut upper = false;
+    for c in key.chars() {
+        if c == '_' && !out.is_empty() {
+            upper = true;
+        } else if upper {
+            out.push(c.to_ascii_uppercase());
+            upper = false;
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A `JsError` with `message` (code `"invalid_argument"`).
 pub(crate) fn js_error(message: impl std::fmt::Display) -> JsError {
-    JsError::new(&message.to_string())
+    JsError::with_code("invalid_argument", message)
+}
+
+/// The current size of the WASM linear memory in bytes (it grows, never shrinks: the high-water
+/// mark of what the module has needed). For leak checks and memory budgets.
+#[wasm_bindgen(js_name = memoryBytes)]
+pub fn memory_bytes() -> f64 {
+    (core::arch::wasm32::memory_size(0) * 65536) as f64
+}
+
+#[wasm_bindgen]
+extern "C" {
+    /// `performance.now()`: milliseconds with sub-millisecond resolution (browsers, workers,
+    /// Node ≥ 16).
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    pub(crate) fn performance_now() -> f64;
+}
+
+/// A count or index given from JS: a whole number ≥ 0 (not a string, not fractional, not
+/// negative), else an error naming `what` (e.g. `"Transfer.setTarget: index"`).
+pub(crate) fn whole_number(what: &str, value: &JsValue) -> Result<usize, JsError> {
+    match value.as_f64() {
+        Some(v) if v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64 => Ok(v as usize),
+        Some(v) => Err(js_error(format!("{what} is {}; give a whole number ≥ 0", js_number(v)))),
+        None => Err(js_error(format!("{what} is {}; give a whole number ≥ 0", describe(value)))),
+    }
+}
+
+/// An output buffer given from JS: it must be a `Float64Array` (a plain array cannot be written).
+pub(crate) fn output_buffer<'a>(what: &str, value: &'a JsValue) -> Result<&'a js_sys::Float64Array, JsError> {
+    value.dyn_ref::<js_sys::Float64Array>().ok_or_else(|| {
+        js_error(format!("{what} is {}; give a Float64Array (e.g. new Float64Array(n)), which the call fills in place", describe(value)))
+    })
 }
 
 /// Checks that every value is finite; `cols` locates the bad one as (row, column).
@@ -99,16 +259,19 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
         return Ok(T::default());
     }
     if !value.is_object() || js_sys::Array::is_array(&value) {
-        return Err(js_error(format!("{what}: expected an object, got {}", describe(&value))));
+        return Err(JsError::with_code("invalid_options", format!("{what}: expected an object, got {}", describe(&value))));
     }
     let object: &js_sys::Object = value.unchecked_ref();
     for key in js_sys::Object::keys(object).iter() {
         let key = key.as_string().unwrap_or_default();
         if !fields.contains(&key.as_str()) {
-            return Err(js_error(format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", "))));
+            return Err(JsError::with_code(
+                "invalid_options",
+                format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", ")),
+            ));
         }
     }
-    serde_wasm_bindgen::from_value(value).map_err(|e| js_error(format!("{what}: {}", serde_message(e))))
+    serde_wasm_bindgen::from_value(value).map_err(|e| JsError::with_code("invalid_options", format!("{what}: {}", serde_message(e))))
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).
@@ -128,9 +291,36 @@ fn describe(value: &JsValue) -> String {
     value.js_typeof().as_string().unwrap_or_else(|| "a value".to_owned())
 }
 
-/// Serialises a small result to a plain JS object.
+/// Serialises a small result to a plain JS object, its field names in camelCase
+/// ([`camel_case_keys`]).
 pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> {
-    value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))
+    let value =
+        value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))?;
+    camel_case_keys(&value);
+    Ok(value)
+}
+
+/// Renames, in place and recursively, every snake_case field of a plain JS object (or of the
+/// objects inside arrays) to camelCase: the ONE place where the core's snake_case names
+/// (`via_error_max`, `pseudo_via`) become the JS convention. Typed arrays are left alone.
+pub(crate) fn camel_case_keys(value: &JsValue) {
+    if js_sys::Array::is_array(value) {
+        let array: &js_sys::Array = value.unchecked_ref();
+        array.iter().for_each(|item| camel_case_keys(&item));
+    } else if value.is_object() && !js_sys::ArrayBuffer::is_view(value) {
+        let object: &js_sys::Object = value.unchecked_ref();
+        for key in js_sys::Object::keys(object).iter() {
+            let Ok(item) = js_sys::Reflect::get(object, &key) else { continue };
+            camel_case_keys(&item);
+            let name = key.as_string().unwrap_or_default();
+            if name.contains('_') {
+                let camel = camel_case(&name);
+                // Plain objects built by serde-wasm-bindgen: set and delete cannot fail.
+                let _ = js_sys::Reflect::set(object, &camel.into(), &item);
+                let _ = js_sys::Reflect::delete_property(object, &key);
+            }
+        }
+    }
 }
 
 #[wasm_bindgen(typescript_custom_section)]

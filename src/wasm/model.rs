@@ -5,7 +5,8 @@ use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::{
-    check_finite, check_output_size, js_error, js_number, options_from, to_js, FitOptionsJs, FitReportJs, TrajectoryJs, MAX_FIT_CELLS,
+    check_finite, check_output_size, js_error, js_number, options_from, output_buffer, to_js, whole_number, FitOptionsJs, FitReportJs,
+    JsError, TrajectoryJs, MAX_FIT_CELLS,
 };
 use crate::align::AlignParams;
 use crate::gmm::{EmParams, Init, KChoice, KScore, Regularization};
@@ -79,6 +80,17 @@ impl FitOptions {
     }
 }
 
+/// The JS `ModelData` (`Model.toJSON()`).
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct ModelData {
+    dim: usize,
+    time_range: [f64; 2],
+    priors: Vec<f64>,
+    means: Vec<Vec<f64>>,
+    covariances: Vec<Vec<Vec<f64>>>,
+}
+
 /// The JS `FitReport`.
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -128,11 +140,17 @@ fn check_fit_size(set: &DemoSetHandle, params: &FitParams) -> Result<(), JsError
 
 /// Aligns the demonstrations and fits a GMM over (t, x, y[, z]), K given or chosen by BIC.
 ///
+/// `demos`: a `DemoSet`, or plain demonstrations `number[][][]` (demo → point → `[x, y(, z)]`,
+/// sampled evenly; the package's JS layer makes the `DemoSet` and frees it).
+///
 /// `options` (all optional): see `FitOptions`. The result is a `Model` handle; its
 /// `fitReport()` lists the BIC of every K tried. Throws on bad options, K too large for the
 /// data, or data EM cannot fit (the message says which and what to change).
 #[wasm_bindgen]
-pub fn fit(demos: &DemoSetHandle, options: Option<FitOptionsJs>) -> Result<ModelHandle, JsError> {
+pub fn fit(
+    #[wasm_bindgen(unchecked_param_type = "DemoSet | number[][][]")] demos: &DemoSetHandle,
+    options: Option<FitOptionsJs>,
+) -> Result<ModelHandle, JsError> {
     let options: FitOptions = options_from("fit options", options.map_or(JsValue::UNDEFINED, Into::into), FitOptions::FIELDS)?;
     let params = options.params();
     check_fit_size(demos, &params)?;
@@ -256,9 +274,10 @@ impl ModelHandle {
     }
 
     /// GMR at `samples` times evenly spread over `timeRange()` (both ends included), as
-    /// `reproduce`. `samples` is 2..=1000000.
+    /// `reproduce`. `samples` is a whole number in 2..=1000000.
     #[wasm_bindgen(js_name = reproduceEvenly)]
-    pub fn reproduce_evenly(&self, samples: usize) -> Result<TrajectoryJs, JsError> {
+    pub fn reproduce_evenly(&self, #[wasm_bindgen(unchecked_param_type = "number")] samples: JsValue) -> Result<TrajectoryJs, JsError> {
+        let samples = whole_number("Model.reproduceEvenly: samples", &samples)?;
         if !(2..=crate::align::MAX_SAMPLES).contains(&samples) {
             return Err(js_error(format!("Model.reproduceEvenly: samples is {samples}; use 2..={}", crate::align::MAX_SAMPLES)));
         }
@@ -280,18 +299,80 @@ impl ModelHandle {
     /// The GMR mean written into `out` (row-major n × D, `out.length` = `times.length · D`):
     /// no allocation per call, for a render loop.
     #[wasm_bindgen(js_name = meanInto)]
-    pub fn mean_into(&self, times: &[f64], out: &mut [f64]) -> Result<(), JsError> {
+    pub fn mean_into(&self, times: &[f64], #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: JsValue) -> Result<(), JsError> {
+        let target = output_buffer("Model.meanInto: out", &out)?;
         let d = self.dim();
-        if Some(out.len()) != times.len().checked_mul(d) {
+        if Some(target.length() as usize) != times.len().checked_mul(d) {
             return Err(js_error(format!(
                 "Model.meanInto: out holds {} numbers; it must hold times.length × D = {} × {d}",
-                out.len(),
+                target.length(),
                 times.len()
             )));
         }
         check_finite("Model.meanInto: times", times, 1)?;
-        self.gmr.means_into(times, out);
-        check_result("Model.meanInto", times, out, d)
+        let mut values = vec![0.0; times.len() * d];
+        self.gmr.means_into(times, &mut values);
+        check_result("Model.meanInto", times, &values, d)?;
+        target.copy_from(&values);
+        Ok(())
+    }
+
+    /// Builds a model from its mixture as nested arrays over (t, x, y[, z]), as in `toJSON()`
+    /// and the model JSON: `priors` (K, summing to 1), `means` (K rows of 1 + D), `covariances`
+    /// (K matrices (1 + D) × (1 + D), symmetric positive definite). `timeRange` `[t0, T]`
+    /// defaults to the time means ± 2 standard deviations. Throws naming the invalid part.
+    #[wasm_bindgen(js_name = fromArrays)]
+    pub fn from_arrays(
+        #[wasm_bindgen(unchecked_param_type = "number[]")] priors: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number[][]")] means: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number[][][]")] covariances: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "[number, number]")] time_range: Option<Vec<f64>>,
+    ) -> Result<ModelHandle, JsError> {
+        fn read<T: serde::de::DeserializeOwned>(what: &str, shape: &str, value: JsValue) -> Result<T, JsError> {
+            serde_wasm_bindgen::from_value(value)
+                .map_err(|_| JsError::with_code("invalid_model", format!("Model.fromArrays: {what} must be {shape}")))
+        }
+        let priors = read("priors", "an array of K numbers", priors)?;
+        let means = read("means", "an array of K arrays of 1 + D numbers (t, x, y[, z])", means)?;
+        let covariances = read("covariances", "an array of K arrays of 1 + D arrays of 1 + D numbers", covariances)?;
+        let gmm = crate::model::GmmJson { priors, means, covariances };
+        let gmm = crate::gmm::Gmm::try_from(&gmm).map_err(|e| JsError::with_code("invalid_model", format!("Model.fromArrays: {e}")))?;
+        if !(2..=3).contains(&gmm.spatial_dim()) {
+            return Err(JsError::with_code("invalid_model", format!("Model.fromArrays: the means have {} spatial entries; models are 2D or 3D (rows of 1 + D = 3 or 4 numbers: t, x, y[, z])", gmm.spatial_dim())));
+        }
+        let time_range = match time_range.as_deref() {
+            Some(&[t0, t1]) if t0.is_finite() && t1.is_finite() && t1 > t0 => (t0, t1),
+            Some(_) => return Err(JsError::with_code("invalid_model", "Model.fromArrays: timeRange must be [t0, T], finite, with T > t0")),
+            None => {
+                let spread = |k: usize| 2.0 * gmm.covariances()[k][(0, 0)].sqrt();
+                let t = |k: usize| gmm.means()[k][0];
+                let t0 = (0..gmm.n_components()).map(|k| t(k) - spread(k)).fold(f64::INFINITY, f64::min);
+                let t1 = (0..gmm.n_components()).map(|k| t(k) + spread(k)).fold(f64::NEG_INFINITY, f64::max);
+                (t0, t1)
+            }
+        };
+        let model = Model { gmm, time_range, alignment: FitParams::default().align, fit: None };
+        Ok(Self::new(model))
+    }
+
+    /// The model's data as a plain object (`JSON.stringify(model)` calls it): `{ dim, timeRange,
+    /// priors, means, covariances, fitReport? }` with nested arrays, as `Model.fromArrays` takes.
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "ModelData")]
+    pub fn to_plain(&self) -> Result<JsValue, JsError> {
+        let gmm = crate::model::GmmJson::from(&self.model.gmm);
+        let data = ModelData {
+            dim: self.dim(),
+            time_range: [self.model.time_range.0, self.model.time_range.1],
+            priors: gmm.priors,
+            means: gmm.means,
+            covariances: gmm.covariances,
+        };
+        let value = to_js(&data)?;
+        let report: JsValue = self.fit_report()?.into();
+        if !report.is_undefined() {
+            let _ = js_sys::Reflect::set(&value, &"fitReport".into(), &report);
+        }
+        Ok(value)
     }
 }
 

@@ -9,7 +9,7 @@
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use super::{check_output_size, js_error, options_from, to_js};
+use super::{check_output_size, js_error, options_from, to_js, JsError};
 use crate::kinematics::{ExportFormat, JointPath, PathOptions, Phase, TaskKind};
 
 /// A planned joint path (JS class `JointPath`), with the options it was planned with (they

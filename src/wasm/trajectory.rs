@@ -4,7 +4,7 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::{check_finite, check_output_size, js_error};
+use super::{check_finite, check_output_size, js_error, whole_number, JsError};
 use crate::gmr::TrajectoryJson;
 
 /// Checks the shapes and values and builds the core's trajectory document.
@@ -45,7 +45,13 @@ fn trajectory(what: &str, t: &[f64], x: &[f64], dim: usize, covariance: Option<&
 /// `t`: n times; `x`: row-major n × `dim` positions; `covariance` (optional): row-major
 /// n × dim × dim. Throws on lengths that do not match or non-finite values.
 #[wasm_bindgen(js_name = trajectoryJson)]
-pub fn trajectory_json(t: &[f64], x: &[f64], dim: usize, covariance: Option<Vec<f64>>) -> Result<String, JsError> {
+pub fn trajectory_json(
+    t: &[f64],
+    x: &[f64],
+    #[wasm_bindgen(unchecked_param_type = "2 | 3")] dim: JsValue,
+    covariance: Option<Vec<f64>>,
+) -> Result<String, JsError> {
+    let dim = whole_number("trajectoryJson: dim", &dim)?;
     let doc = trajectory("trajectoryJson", t, x, dim, covariance.as_deref())?;
     serde_json::to_string_pretty(&doc).map_err(js_error)
 }
@@ -53,6 +59,7 @@ pub fn trajectory_json(t: &[f64], x: &[f64], dim: usize, covariance: Option<Vec<
 /// A trajectory as CSV text: header `t,x,y[,z]`, one row per time, numbers in shortest
 /// round-trip form (`importDemos` reads it back exactly). `t`: n times; `x`: row-major n × `dim`.
 #[wasm_bindgen(js_name = trajectoryCsv)]
-pub fn trajectory_csv(t: &[f64], x: &[f64], dim: usize) -> Result<String, JsError> {
+pub fn trajectory_csv(t: &[f64], x: &[f64], #[wasm_bindgen(unchecked_param_type = "2 | 3")] dim: JsValue) -> Result<String, JsError> {
+    let dim = whole_number("trajectoryCsv: dim", &dim)?;
     Ok(trajectory("trajectoryCsv", t, x, dim, None)?.to_csv())
 }

@@ -6,7 +6,10 @@ use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use super::model::{trajectory_object, ModelHandle};
-use super::{check_output_size, js_error, options_from, to_js, TrajectoryJs, TransferResultJs, TransferTaskJs, TransferWarningsJs};
+use super::{
+    check_output_size, js_error, options_from, output_buffer, performance_now, to_js, whole_number, JsError, TrajectoryJs,
+    TransferResultJs, TransferTaskJs, TransferWarningsJs,
+};
 use crate::gmr::Gmr;
 use crate::model::Model;
 use crate::transfer::case2::junction_times;
@@ -78,7 +81,7 @@ impl TransferHandle {
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
         let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;
-        start(model, task.task())
+        start(model, task.task()).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
     }
 
     /// Prepares a transfer from a task document in the `mkt transfer --task` JSON schema
@@ -89,11 +92,12 @@ impl TransferHandle {
         start(model, Task::from_json(text)?)
     }
 
-    /// Moves target via-point `index` (0-based) to `position` (length D) and updates the
-    /// transfer (component maps, target means, priors by Eq. 10). Throws on a bad index,
-    /// length or value; the transfer is then unchanged.
+    /// Moves target via-point `index` (0-based, a whole number) to `position` (length D) and
+    /// updates the transfer (component maps, target means, priors by Eq. 10). Throws on a bad
+    /// index, length or value; the transfer is then unchanged.
     #[wasm_bindgen(js_name = setTarget)]
-    pub fn set_target(&mut self, index: usize, position: &[f64]) -> Result<(), JsError> {
+    pub fn set_target(&mut self, #[wasm_bindgen(unchecked_param_type = "number")] index: JsValue, position: &[f64]) -> Result<(), JsError> {
+        let index = whole_number("Transfer.setTarget: index", &index)?;
         Ok(self.engine.set_target(index, position)?)
     }
 
@@ -104,11 +108,15 @@ impl TransferHandle {
         Ok(out)
     }
 
-    /// The target GMR mean written into `out` (row-major n × D, `out.length` =
-    /// `sampleCount · dim`): no allocation, for a drag loop.
+    /// The target GMR mean written into `out`, a `Float64Array` (row-major n × D,
+    /// `out.length` = `sampleCount · dim`): no new JS array per call, for a drag loop.
     #[wasm_bindgen(js_name = trajectoryInto)]
-    pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), JsError> {
-        Ok(self.engine.trajectory_into(out)?)
+    pub fn trajectory_into(&self, #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: JsValue) -> Result<(), JsError> {
+        let target = output_buffer("Transfer.trajectoryInto: out", &out)?;
+        let mut values = vec![0.0; target.length() as usize];
+        self.engine.trajectory_into(&mut values)?;
+        target.copy_from(&values);
+        Ok(())
     }
 
     /// Spatial dimension D.
@@ -173,8 +181,8 @@ impl TransferHandle {
         serde_json::to_string(&result.to_json()).map_err(js_error)
     }
 
-    /// The full result as a plain object with the fields of `resultJson()` (snake_case, as in
-    /// result.json).
+    /// The full result as a plain object with the fields of `resultJson()`, named in camelCase
+    /// (`pseudoVia`, `viaErrorMax`; `resultJson()` keeps result.json's snake_case).
     pub fn result(&self) -> Result<TransferResultJs, JsError> {
         Ok(to_js(&self.engine.result()?.to_json())?.into())
     }
@@ -209,19 +217,24 @@ impl TransferHandle {
 /// (the task's own `method` is ignored), for an overlay and a metrics table.
 ///
 /// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
-/// typed arrays, row-major), metrics (with `time_ms`, the wall time of that method's call
-/// measured here), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
+/// typed arrays, row-major), metrics (with `timeMs`, the wall time of that method's call
+/// measured here by `performance.now()`), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
 #[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MethodComparison[]")]
 pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsValue, JsError> {
     let task: TransferTask = options_from("compareMethods task", task.into(), TransferTask::FIELDS)?;
     let task = task.task();
     check_task_size(&model.model, &task)?;
+    compare_all(model, &task).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
+}
+
+/// Every method on `task`, as `compareMethods` returns them.
+fn compare_all(model: &ModelHandle, task: &Task) -> Result<JsValue, JsError> {
     let rows = js_sys::Array::new();
     for method in Method::ALL {
-        let start = js_sys::Date::now();
-        let result = transfer_with(&model.model, &task, method)?;
+        let start = performance_now();
+        let result = transfer_with(&model.model, task, method)?;
         let mut metrics = result.metrics;
-        metrics.time_ms = js_sys::Date::now() - start;
+        metrics.time_ms = performance_now() - start;
         let trajectory: JsValue = trajectory_object(&result.target_trajectory)?.into();
         let (metrics, warnings) = (to_js(&metrics)?, to_js(&result.warnings)?);
         let row = js_sys::Object::new();
@@ -243,7 +256,7 @@ export interface MethodComparison {
   method: "mkt" | "mkt-similarity" | "affine" | "direct";
   /** The target reproduction at the task's samples. */
   trajectory: Trajectory;
-  /** Via-point error, shape distance, jerk; `time_ms` measured around the method's call. */
+  /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
   metrics: TransferMetrics;
   warnings: TransferWarning[];
 }

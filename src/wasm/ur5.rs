@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
-use super::{check_finite, js_error, options_from, to_js};
+use super::{check_finite, js_error, options_from, to_js, JsError};
 use crate::kinematics::options::TcpOffset;
 use crate::kinematics::singularity::jacobian_determinant;
 use crate::kinematics::{

@@ -20,7 +20,12 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
   try {
     const packed = JSON.parse(npm(["pack", fileURLToPath(new URL("pkg/", root)), "--json", "--pack-destination", dir], dir))[0];
     const files = packed.files.map((f) => f.path).sort();
-    for (const f of ["package.json", "mkt_gmm.js", "mkt_gmm.d.ts", "mkt_gmm_bg.wasm", "README.md"]) assert.ok(files.includes(f), `${f} in ${files}`);
+    // Exactly the package's files: entries, bindings, types, the .wasm, the npm README, licences.
+    const expected = ["LICENSE-APACHE", "LICENSE-MIT", "README.md", "mkt_gmm.d.ts", "mkt_gmm.js", "mkt_gmm_bg.wasm", "mkt_gmm_bg.wasm.d.ts",
+      "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_wrap.js", "node.d.ts", "node.js", "package.json", "wasm-url.d.ts"];
+    assert.deepEqual(files, expected);
+    const readme = packed.files.find((f) => f.path === "README.md");
+    assert.ok(readme.size < 20_000, `the package README is ${readme.size} bytes: the repository README was packed`);
 
     const project = join(dir, "project");
     mkdirSync(project);
@@ -31,7 +36,11 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
     assert.equal(meta.name, "mkt-gmm");
     assert.equal(meta.license, "MIT OR Apache-2.0");
     assert.ok(meta.description && meta.repository?.url && meta.types === "mkt_gmm.d.ts");
-    assert.ok(readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8").includes("export function fit("));
+    assert.ok(readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8").includes('export * from "./mkt_gmm_raw.js"'));
+    assert.ok(readFileSync(join(project, "node_modules/mkt-gmm/mkt_gmm_raw.d.ts"), "utf8").includes("export function fit("));
+    // The "node" condition loads the .wasm itself: no init call needed.
+    writeFileSync(join(project, "bare.mjs"), `import init, { fit, memoryBytes } from "mkt-gmm";\nawait init();\nconsole.log(typeof fit, memoryBytes() > 0);\n`);
+    assert.equal(execFileSync("node", ["bare.mjs"], { cwd: project, encoding: "utf8" }), "function true\n");
 
     mkdirSync(join(project, "data/letters"), { recursive: true });
     copyFileSync(fileURLToPath(new URL("data/letters/W.json", root)), join(project, "data/letters/W.json"));
@@ -55,7 +64,7 @@ const path = transfer.trajectory();
 const times = transfer.times(), tm = transfer.viaTimes()[1];
 const i = times.reduce((b, t, j) => (Math.abs(t - tm) < Math.abs(times[b] - tm) ? j : b), 0);
 console.log(JSON.stringify({ k: model.componentCount, n: transfer.sampleCount, moved, at: [path[2 * i], path[2 * i + 1]],
-  error: transfer.result().metrics.via_error_max, finite: path.every(Number.isFinite) }));
+  error: transfer.result().metrics.viaErrorMax, finite: path.every(Number.isFinite) }));
 `,
     );
     const out = JSON.parse(execFileSync("node", ["main.mjs"], { cwd: project, encoding: "utf8" }));

@@ -39,7 +39,7 @@ test("fit W, move one via-point, read back a trajectory through it", () => {
     assert.ok(err < 0.05 * size, `via-point ${m}: ${err} from the target (size ${size})`);
   }
   const metrics = transfer.result().metrics;
-  assert.ok(metrics.via_error_max < 0.05 * size, JSON.stringify(metrics));
+  assert.ok(metrics.viaErrorMax < 0.05 * size, JSON.stringify(metrics));
   assert.deepEqual(transfer.trajectory(), out);
   transfer.free();
 });
@@ -80,7 +80,7 @@ test("the four methods; direct is the source; the target model reproduces the ta
     target.free();
     t.free();
   }
-  assert.ok(results.mkt.metrics.via_error_mean < results.direct.metrics.via_error_mean);
+  assert.ok(results.mkt.metrics.viaErrorMean < results.direct.metrics.viaErrorMean);
   assert.equal(results.mkt.target.knowledge.length, 10);
 });
 
@@ -98,9 +98,9 @@ test("Transfer: every error path, each followed by a valid call", () => {
   rejects(() => T(undefined), /1|0 source via-point\(s\); give at least two/);
   rejects(() => T({ sourceVia: [at(0)], targetVia: [at(0)] }), /1 source via-point\(s\); give at least two/);
   rejects(() => T({ sourceVia, targetVia: moved.slice(0, 2) }), /3 source via-points but 2 target via-points/);
-  rejects(() => T({ sourceVia, targetVia: [at(0), [1, 2, 3], at(199)] }), /target_via\[1\] has 3 coordinates but the model is 2D/);
-  rejects(() => T({ sourceVia, targetVia: [at(0), [NaN, 1], at(199)] }), /target_via\[1\] holds NaN/);
-  rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 100, 50] }), /source_via_times\[2\] = 50 does not come after 100/);
+  rejects(() => T({ sourceVia, targetVia: [at(0), [1, 2, 3], at(199)] }), /targetVia\[1\] has 3 coordinates but the model is 2D/);
+  rejects(() => T({ sourceVia, targetVia: [at(0), [NaN, 1], at(199)] }), /targetVia\[1\] holds NaN/);
+  rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 100, 50] }), /sourceViaTimes\[2\] = 50 does not come after 100/);
   rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 0.01, 199] }), /segment 0 between via-point 0 .* holds no Gaussian component/);
   rejects(() => T({ sourceVia, targetVia: moved, method: "magic" }), /unknown variant `magic`/);
   rejects(() => T({ sourceVia, targetVia: moved, samples: 1 }), /`samples` is 1/);

@@ -1,0 +1,152 @@
+// What an adopter of the npm package meets (issue 13): memory without free(), handle misuse,
+// start-up errors, integer arguments, stable error codes, camelCase results, toJSON and
+// Model.fromArrays, plain-array demonstrations.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
+import { fileURLToPath } from "node:url";
+import { mkt, loadSet, root, validCall } from "./helpers.mjs";
+
+const model = mkt.fit(loadSet("data/letters/W.json"), { k: 4, samples: 100 });
+const source = model.reproduceEvenly(200).mean;
+const via = [0, 100, 199].map((i) => [source[2 * i], source[2 * i + 1]]);
+
+/** The error `call` throws (a plain Error, not a trap), checked against `code` and `pattern`. */
+function thrown(call, code, pattern) {
+  let error;
+  try {
+    call();
+  } catch (e) {
+    error = e;
+  }
+  assert.ok(error instanceof Error && !(error instanceof WebAssembly.RuntimeError), `expected an Error, got ${error}`);
+  assert.equal(error.code, code, `code of ${JSON.stringify(error.message)}`);
+  assert.match(error.message, pattern);
+  validCall();
+  return error;
+}
+
+test("memory: 10 000 Transfers without free() keep the WASM memory ≤ 16 MB (gc every 100)", () => {
+  const script = fileURLToPath(new URL("tests/js/memory-loop.mjs", root));
+  const { before, after } = JSON.parse(execFileSync(process.execPath, ["--expose-gc", script], { encoding: "utf8" }));
+  assert.ok(before > 0 && before % 65536 === 0, `memoryBytes() = ${before} is not a whole number of 64 KiB pages`);
+  assert.ok(after <= 16 * 1024 * 1024, `WASM memory grew from ${before} to ${after} bytes`);
+});
+
+test("memoryBytes() is the size of the module's memory; results are plain data, not handles", () => {
+  assert.equal(typeof mkt.memoryBytes(), "number");
+  const t = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
+  const results = [t.result(), t.targetTrajectory(), t.warnings(), model.reproduceEvenly(5), model.fitReport(), mkt.compareMethods(model, { sourceVia: via, targetVia: via })];
+  const visit = (v) => {
+    if (v === null || typeof v !== "object" || ArrayBuffer.isView(v)) return;
+    assert.equal(v.__wbg_ptr, undefined, "a result holds a handle");
+    Object.values(v).forEach(visit);
+  };
+  results.forEach(visit);
+  t.free();
+});
+
+test("handles: use after free throws naming the class; a second free() is a no-op; using works", () => {
+  const m = mkt.fit(loadSet("data/letters/C.json"), { k: 3, samples: 40 });
+  m.free();
+  m.free();
+  thrown(() => m.reproduceEvenly(10), "freed", /^Model\.reproduceEvenly: this Model was freed/);
+  thrown(() => m.componentCount, "freed", /Model\.componentCount: this Model was freed/);
+  thrown(() => new mkt.Transfer(m, { sourceVia: via, targetVia: via }), "freed", /new Transfer: this Model was freed/);
+  thrown(() => new mkt.Model(), "no_constructor", /Model has no constructor: make one with fit\(\), Model\.fromJson\(\) or Model\.fromArrays\(\)/);
+  thrown(() => new mkt.DemoSet(), "no_constructor", /importDemos\(\)/);
+  const t = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
+  t[Symbol.dispose]();
+  thrown(() => t.trajectory(), "freed", /Transfer\.trajectory: this Transfer was freed/);
+  assert.ok(new mkt.Transfer(model, { sourceVia: via, targetVia: via }) instanceof mkt.Transfer);
+  assert.ok(model instanceof mkt.Model);
+});
+
+test("before init: every call throws saying to await init() (fresh process)", () => {
+  const entry = new URL("pkg/mkt_gmm.js", root).href;
+  const code = `import { fit, memoryBytes, Model } from ${JSON.stringify(entry)};
+for (const call of [() => fit([]), () => memoryBytes(), () => Model.fromJson("{}")]) {
+  try { call(); console.log("no error"); } catch (e) { console.log(JSON.stringify({ code: e.code, message: e.message })); }
+}`;
+  const lines = execFileSync(process.execPath, ["--input-type=module", "-e", code], { encoding: "utf8" }).trim().split("\n");
+  assert.equal(lines.length, 3);
+  for (const [line, name] of lines.map((l, i) => [l, ["fit", "memoryBytes", "Model.fromJson"][i]])) {
+    const e = JSON.parse(line);
+    assert.equal(e.code, "not_initialised");
+    assert.match(e.message, new RegExp(`^mkt-gmm: ${name.replace(".", "\\.")} was called before .*await init\\(\\)`));
+  }
+});
+
+test("integers: negative, fractional and non-number counts and indices are refused by name", () => {
+  const t = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
+  thrown(() => t.setTarget(-1, Float64Array.of(0, 0)), "invalid_argument", /^Transfer\.setTarget: index is -1; give a whole number ≥ 0$/);
+  thrown(() => t.setTarget(1.5, Float64Array.of(0, 0)), "invalid_argument", /index is 1\.5/);
+  thrown(() => model.reproduceEvenly(2.7), "invalid_argument", /^Model\.reproduceEvenly: samples is 2\.7; give a whole number/);
+  thrown(() => model.reproduceEvenly("10"), "invalid_argument", /^Model\.reproduceEvenly: samples is string; give a whole number/);
+  thrown(() => t.trajectoryInto([]), "invalid_argument", /^Transfer\.trajectoryInto: out is an array; give a Float64Array/);
+  thrown(() => model.meanInto(Float64Array.of(1), [0, 0]), "invalid_argument", /^Model\.meanInto: out is an array; give a Float64Array/);
+  thrown(() => loadSet("data/letters/C.json").points(-2), "invalid_argument", /DemoSet\.points: index is -2/);
+  thrown(() => mkt.trajectoryCsv(Float64Array.of(0), Float64Array.of(0, 0), 2.5), "invalid_argument", /trajectoryCsv: dim is 2\.5/);
+  t.free();
+});
+
+test("every error has a stable code derived from the core's error kinds", () => {
+  thrown(() => new mkt.Transfer(model, { sourceVia: [via[0]], targetVia: [via[0]] }), "invalid_task", /give at least two/);
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: via, sourceViaTimes: [0, 0.01, 199] }), "empty_segment", /holds no Gaussian component/);
+  thrown(() => mkt.fit(loadSet("data/letters/C.json"), { k: 3, colour: 1 }), "invalid_options", /unknown field `colour`/);
+  thrown(() => mkt.importDemos("x.json", new TextEncoder().encode("{")), "invalid_file", /x\.json/);
+  thrown(() => mkt.Model.fromJson("{"), "invalid_model", /line 1/);
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: [via[0], [1, 2, 3], via[2]] }), "invalid_task", /^task: targetVia\[1\] has 3 coordinates/);
+});
+
+test("results are camelCase everywhere; timeMs comes from a sub-millisecond clock", () => {
+  const t = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
+  const snake = [];
+  const visit = (v, path) => {
+    if (v === null || typeof v !== "object" || ArrayBuffer.isView(v)) return;
+    for (const [key, value] of Object.entries(v)) {
+      if (key.includes("_")) snake.push(`${path}.${key}`);
+      visit(value, `${path}.${key}`);
+    }
+  };
+  const rows = mkt.compareMethods(model, { sourceVia: via, targetVia: via });
+  visit(t.result(), "result()");
+  visit(rows, "compareMethods()");
+  assert.deepEqual(snake, []);
+  assert.ok(t.result().target.pseudoVia && "viaErrorMax" in t.result().metrics);
+  const times = rows.map((r) => r.metrics.timeMs);
+  assert.ok(times.every((ms) => ms >= 0) && times.some((ms) => !Number.isInteger(ms)), `timeMs ${times}`);
+  t.free();
+});
+
+test("toJSON gives the data; Model.fromArrays(toJSON parts) reproduces the model", () => {
+  const data = JSON.parse(JSON.stringify(model));
+  assert.deepEqual(Object.keys(data).sort(), ["covariances", "dim", "fitReport", "means", "priors", "timeRange"]);
+  assert.equal(data.priors.length, 4);
+  const copy = mkt.Model.fromArrays(data.priors, data.means, data.covariances, data.timeRange);
+  assert.deepEqual(copy.reproduceEvenly(50).mean, model.reproduceEvenly(50).mean);
+  const defaultRange = mkt.Model.fromArrays(data.priors, data.means, data.covariances).timeRange();
+  assert.ok(defaultRange[0] < data.means[0][0] && defaultRange[1] > data.means[3][0]);
+  thrown(() => mkt.Model.fromArrays([1], [[0, 0]], [[[1, 0], [0, 1]]]), "invalid_model", /2D or 3D/);
+  thrown(() => mkt.Model.fromArrays("x", [], []), "invalid_model", /priors must be an array of K numbers/);
+  const set = loadSet("data/letters/C.json");
+  const doc = JSON.parse(JSON.stringify(set));
+  assert.equal(doc.demos.length, set.demoCount);
+  copy.free();
+  set.free();
+});
+
+test("fit takes plain number[][][] demonstrations, as a DemoSet of the same points", () => {
+  const set = loadSet("data/letters/C.json");
+  const demos = Array.from({ length: set.demoCount }, (_, i) => {
+    const p = set.points(i);
+    return Array.from({ length: p.length / 2 }, (_, j) => [p[2 * j], p[2 * j + 1]]);
+  });
+  const lengths = Uint32Array.from(demos.map((d) => d.length));
+  const evenly = mkt.DemoSet.fromArrays("demos", 2, lengths, Float64Array.from(demos.flat(2)));
+  const a = mkt.fit(demos, { k: 3, samples: 50 });
+  const b = mkt.fit(evenly, { k: 3, samples: 50 });
+  assert.deepEqual(a.means(), b.means());
+  thrown(() => mkt.fit([[[0, 0], [1]]]), "invalid_demos", /^fit: demos\[0\]\[1\] is not a point of 2 numbers/);
+  [a, b, set, evenly].forEach((h) => h.free());
+});
