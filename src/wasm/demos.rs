@@ -129,11 +129,14 @@ impl DemoSetHandle {
     }
 
     /// The set's data as a plain object (`JSON.stringify(set)` calls it): the
-    /// demonstration-set JSON document (`{ name, dt?, demos: [{ t, x }] }`) that `toJson()`
+    /// demonstration-set JSON document (`{ name, dt?, source?, license?, demos: [{ t, x }] }`) that `toJson()`
     /// writes and `importDemos` reads.
     #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "DemoSetData")]
     pub fn to_plain(&self) -> Result<JsValue, JsError> {
-        let doc: serde_json::Value = serde_json::from_str(&self.to_json()).map_err(js_error)?;
+        let mut doc: serde_json::Value = serde_json::from_str(&self.to_json()).map_err(js_error)?;
+        if let Some(fields) = doc.as_object_mut() {
+            fields.retain(|_, v| !v.is_null()); // absent, not null, in JS
+        }
         super::to_js(&doc)
     }
 

@@ -352,9 +352,11 @@ export interface FitOptions {
 
 /** The BIC of one K tried. */
 export interface KScore {
+  /** The number of components tried. */
   k: number;
   /** −2 ln L + P ln N (lower is better). */
   bic: number;
+  /** Total log-likelihood ln L of the fit with this K. */
   logLikelihood: number;
   /**
    * The BIC with the effective sample count (N over the demos' autocorrelation), the criterion
@@ -377,6 +379,36 @@ export interface FitReport {
   bic: KScore[];
 }
 
+/** A model's data (`Model.toJSON()`, so `JSON.stringify(model)`), as `Model.fromArrays` takes it. */
+export interface ModelData {
+  /** Spatial dimension D. */
+  dim: 2 | 3;
+  /** `[t0, T]`. */
+  timeRange: [number, number];
+  /** π_k, K values summing to 1. */
+  priors: number[];
+  /** μ_k over (t, x, y[, z]): K rows of 1 + D. */
+  means: number[][];
+  /** Σ_k: K matrices (1 + D) × (1 + D). */
+  covariances: number[][][];
+  /** How it was fitted; absent for a model not made by `fit`. */
+  fitReport?: FitReport;
+}
+
+/** A demonstration set's data (`DemoSet.toJSON()`): the demonstration-set JSON document. */
+export interface DemoSetData {
+  /** The set's name. */
+  name: string;
+  /** Sampling period (s), when known. */
+  dt?: number;
+  /** Where the data come from, when the file says. */
+  source?: string;
+  /** The data's licence, when the file says. */
+  license?: string;
+  /** The demos: times `t` (n) and points `x` (n rows of D). */
+  demos: { t: number[]; x: number[][] }[];
+}
+
 /**
  * A GMR reproduction at n times, D spatial dimensions (2 or 3), K components.
  * All arrays are row-major.
@@ -390,10 +422,16 @@ export interface Trajectory {
   covariance: Float64Array;
   /** Activations β_k(t), n × K: `beta[i*K + k]`; each row sums to 1. */
   beta: Float64Array;
+  /** Number of times n. */
   n: number;
+  /** Spatial dimension D. */
   dim: number;
+  /** Number of components K. */
   k: number;
 }
+
+/** A transfer method: the paper's `"mkt"`, its similarity variant, or a baseline. */
+export type Method = "mkt" | "mkt-similarity" | "direct" | "affine";
 
 /** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
 export interface TransferTask {
@@ -404,71 +442,116 @@ export interface TransferTask {
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: number[];
   /** `"mkt"` (default), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
-  method?: "mkt" | "mkt-similarity" | "direct" | "affine";
+  method?: Method;
   /** Output samples over the model's time range (default 200). */
   samples?: number;
 }
 
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
+  /** Which case (see the repository README's transfer section). */
   kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root";
   /** What happened and what was done. */
   message: string;
+  /** The segment (0-based), when the case concerns one. */
   segment?: number;
+  /** The spatial axis (0 = x), when the case concerns one. */
   axis?: number;
+  /** The first of the via-points concerned (0-based). */
   first?: number;
+  /** Whether the source (true) or the target (false) via-points are concerned. */
   source?: boolean;
+  /** The component (0-based), when the case concerns one. */
   component?: number;
+  /** The time concerned. */
   time?: number;
 }
 
 /** The motion knowledge of one component (the paper's Tables 3–5). */
 export interface Knowledge {
+  /** The component k (0-based, by time mean). */
   component: number;
+  /** The segment between two via-points it belongs to (0-based). */
   segment: number;
-  case: string;
-  time_mean: number;
+  /** Case 1 (its segment holds one component) or Case 2 (several: pseudo via-points). */
+  case: 1 | 2;
+  /** Its time mean μ_t,k. */
+  timeMean: number;
+  /** Correlations η: [xy] in 2D, [xy, xz, yz] in 3D. */
   eta: number[];
-  lambda_f: number[];
-  lambda_b: number[];
+  /** Forward factors λ^f per axis. */
+  lambdaF: number[];
+  /** Backward factors λ^b per axis. */
+  lambdaB: number[];
+  /** Signs κ per axis. */
   kappa: number[];
   /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
   a: number[][];
 }
 
-/** Metrics of a transfer (`time_ms` is 0: measure it in JS). */
+/** Metrics of a transfer. */
 export interface TransferMetrics {
-  via_error_mean: number;
-  via_error_max: number;
-  shape_distance: number;
+  /** Mean distance of the target reproduction from the target via-points. */
+  viaErrorMean: number;
+  /** Largest such distance. */
+  viaErrorMax: number;
+  /** Procrustes disparity of the target reproduction to the source reproduction. */
+  shapeDistance: number;
+  /** Normalised integrated squared jerk of the target reproduction. */
   jerk: number;
-  time_ms: number;
+  /** Milliseconds taken (performance.now()); 0 in `Transfer.result()`: measure it in JS. */
+  timeMs: number;
 }
 
 /** A mixture as nested arrays, over (t, x, y[, z]). */
 export interface GmmJson {
+  /** π_k. */
   priors: number[];
+  /** μ_k, K rows of 1 + D. */
   means: number[][];
+  /** Σ_k, K matrices (1 + D) × (1 + D). */
   covariances: number[][][];
 }
 
-/** The `mkt transfer` result.json document (snake_case, nested arrays). */
+/** Times and points, as nested arrays. */
+export interface PointsJson {
+  /** Times, length n. */
+  t: number[];
+  /** Points, n rows of D. */
+  x: number[][];
+}
+
+/** The `mkt transfer` result.json document as a JS object (its field names in camelCase). */
 export interface TransferResult {
-  method: string;
+  /** The method used. */
+  method: Method;
+  /** Number of components K. */
   k: number;
+  /** The source side. */
   source: {
+    /** The source mixture. */
     gmm: GmmJson;
-    via_times: number[];
-    trajectory: { t: number[]; x: number[][] };
-    pseudo_via: { t: number[]; x: number[][] };
+    /** The via-point times t_m. */
+    viaTimes: number[];
+    /** The source reproduction. */
+    trajectory: PointsJson;
+    /** The source pseudo via-points (Case 2). */
+    pseudoVia: PointsJson;
   };
+  /** The target side. */
   target: {
+    /** The target mixture. */
     gmm: GmmJson;
-    trajectory: { t: number[]; x: number[][]; covariance: number[][][] };
-    pseudo_via: { t: number[]; x: number[][] };
+    /** The target reproduction, with its covariance (n matrices D × D). */
+    trajectory: PointsJson & { covariance: number[][][] };
+    /** The target pseudo via-points (Case 2). */
+    pseudoVia: PointsJson;
+    /** The motion knowledge of every component. */
     knowledge: Knowledge[];
   };
+  /** Via-point error, shape distance, jerk, time. */
   metrics: TransferMetrics;
+  /** Degenerate cases handled. */
   warnings: TransferWarning[];
 }
 "#;

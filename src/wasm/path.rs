@@ -37,7 +37,7 @@ pub struct JointPathHandle {
 pub fn ur5_path(
     t: &[f64],
     x: &[f64],
-    #[wasm_bindgen(unchecked_param_type = "\"writing\" | \"pick-place\"")] task: &str,
+    #[wasm_bindgen(unchecked_param_type = "PathTask")] task: &str,
     options: Option<PathOptionsJs>,
 ) -> Result<JointPathHandle, JsError> {
     let kind: TaskKind = task.parse()?;
@@ -101,7 +101,7 @@ impl JointPathHandle {
     }
 
     /// The robot's name (`"ur5"` or `"ur5e"`).
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "Robot")]
     pub fn robot(&self) -> String {
         self.path.robot.name.to_owned()
     }
@@ -128,6 +128,28 @@ impl JointPathHandle {
     #[wasm_bindgen(getter, js_name = firstBranch)]
     pub fn first_branch(&self) -> u8 {
         self.path.first_branch()
+    }
+
+    /// The path's data for `JSON.stringify(path)`: `{ robot, dt, timeScale, times (n),
+    /// joints (n rows of q1..q6, rad), warnings, summary }`.
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "JointPathData")]
+    pub fn to_plain(&self) -> Result<JsValue, JsError> {
+        let data = js_sys::Object::new();
+        let joints: Vec<Vec<f64>> = self.path.q.iter().map(|q| q.to_vec()).collect();
+        let fields: [(&str, JsValue); 7] = [
+            ("robot", self.robot().into()),
+            ("dt", self.dt().into()),
+            ("timeScale", self.time_scale().into()),
+            ("times", to_js(&self.path.t)?),
+            ("joints", to_js(&joints)?),
+            ("warnings", self.warnings()?),
+            ("summary", self.summary()?),
+        ];
+        for (key, value) in fields {
+            // A fresh plain object: setting a field cannot fail.
+            let _ = js_sys::Reflect::set(&data, &key.into(), &value);
+        }
+        Ok(data.into())
     }
 
     /// Sample times (s), length n, from 0.
@@ -186,7 +208,7 @@ impl JointPathHandle {
     }
 
     /// What the path passed near and what was adjusted, at the times it happens:
-    /// `[{t, tEnd (s), samples, singularity: "shoulder" | "elbow" | "wrist" | null, message}]`.
+    /// `[{t, tEnd (s), samples, singularity?: "shoulder" | "elbow" | "wrist", message}]`.
     #[wasm_bindgen(unchecked_return_type = "PathWarning[]")]
     pub fn warnings(&self) -> Result<JsValue, JsError> {
         let w: Vec<WarningJs> = self
@@ -346,25 +368,60 @@ export type ExportFormat = "urscript" | "urscript-cartesian" | "ros-json" | "ros
 
 /** A path warning, at the time it happens. */
 export interface PathWarning {
-  /** Start and end (s) on the path's clock. */
+  /** Start (s) on the path's clock. */
   t: number;
+  /** End (s) on the path's clock. */
   tEnd: number;
+  /** Number of samples concerned. */
   samples: number;
-  singularity: "shoulder" | "elbow" | "wrist" | null;
+  /** The singularity passed near; absent for other warnings. */
+  singularity?: "shoulder" | "elbow" | "wrist";
+  /** What happened and what was done. */
   message: string;
 }
 
+/** A joint path's data (`JointPath.toJSON()`). */
+export interface JointPathData {
+  /** The robot. */
+  robot: Robot;
+  /** Sample period (s). */
+  dt: number;
+  /** The uniform slow-down applied (≥ 1). */
+  timeScale: number;
+  /** Sample times (s), n. */
+  times: number[];
+  /** Joint angles q1..q6 (rad), n rows of 6. */
+  joints: number[][];
+  /** Path warnings. */
+  warnings: PathWarning[];
+  /** What the task mapping did. */
+  summary: TaskSummary;
+}
+
+/** A task of {@link ur5Path}. */
+export type PathTask = "writing" | "pick-place";
+
 /** What the task mapping did. */
 export interface TaskSummary {
-  kind: "writing" | "pick-place";
+  /** The task. */
+  kind: PathTask;
+  /** Metres per trajectory unit. */
   scale: number;
+  /** Writing: the plane pose `[x, y, z, rx, ry, rz]`. */
   plane?: number[];
+  /** Pick-place: the translation applied (m). */
   translation?: number[];
+  /** Pick-place: the yaw applied (rad). */
   yaw?: number;
+  /** Pick-place: the grasp point (m). */
   pick?: number[];
+  /** Pick-place: the release point (m). */
   place?: number[];
+  /** Length of the TCP path (m). */
   pathLength: number;
+  /** The trajectory's time span used, `[t0, t1]`. */
   sourceTime: number[];
+  /** What the mapping adjusted. */
   warnings: string[];
 }
 "#;

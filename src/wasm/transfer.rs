@@ -138,7 +138,7 @@ impl TransferHandle {
     }
 
     /// The method: `"mkt"`, `"mkt-similarity"`, `"direct"` or `"affine"`.
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "Method")]
     pub fn method(&self) -> String {
         self.engine.method().name().to_owned()
     }
@@ -203,6 +203,12 @@ impl TransferHandle {
         Ok(junction_times(&target, &Gmr::new(&target)))
     }
 
+    /// The transfer's data for `JSON.stringify(transfer)`: the same object as `result()`.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_plain(&self) -> Result<TransferResultJs, JsError> {
+        self.result()
+    }
+
     /// The target model for the current targets, as a `Model` (to reproduce with covariance
     /// and β, or to save as JSON).
     #[wasm_bindgen(js_name = targetModel)]
@@ -253,11 +259,13 @@ fn compare_all(model: &ModelHandle, task: &Task) -> Result<JsValue, JsError> {
 const COMPARE_TYPES: &'static str = r#"
 /** One method's result in {@link compareMethods}. */
 export interface MethodComparison {
-  method: "mkt" | "mkt-similarity" | "affine" | "direct";
+  /** The method. */
+  method: Method;
   /** The target reproduction at the task's samples. */
   trajectory: Trajectory;
   /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
   metrics: TransferMetrics;
+  /** Degenerate cases handled. */
   warnings: TransferWarning[];
 }
 "#;

@@ -86,7 +86,11 @@ impl KinematicsOptions {
 ///
 /// Throws on an unknown robot, a `q` that is not 6 finite numbers, or a bad option.
 #[wasm_bindgen(js_name = ur5Fk)]
-pub fn ur5_fk(robot: &str, q: &[f64], options: Option<Ur5OptionsJs>) -> Result<Vec<f64>, JsError> {
+pub fn ur5_fk(
+    #[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str,
+    q: &[f64],
+    options: Option<Ur5OptionsJs>,
+) -> Result<Vec<f64>, JsError> {
     let robot = robot_named(robot)?;
     let q = joints("ur5Fk", q)?;
     let o = KinematicsOptions::read("ur5Fk options", options, &["tcp"])?;
@@ -125,7 +129,11 @@ struct IkJs {
 /// an unreachable pose gives no solutions (not an error). Throws on a pose that is not a
 /// rigid transform (the message says what is wrong with it).
 #[wasm_bindgen(js_name = ur5Ik)]
-pub fn ur5_ik(robot: &str, pose: &[f64], options: Option<Ur5OptionsJs>) -> Result<IkResultJs, JsError> {
+pub fn ur5_ik(
+    #[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str,
+    pose: &[f64],
+    options: Option<Ur5OptionsJs>,
+) -> Result<IkResultJs, JsError> {
     let robot = robot_named(robot)?;
     let target = pose_from("ur5Ik", pose)?;
     let o = KinematicsOptions::read("ur5Ik options", options, &["q6", "tcp"])?;
@@ -167,7 +175,11 @@ struct SingularityJs {
 ///
 /// `thresholds` (optional): `{wrist, elbow, shoulder}`, default 0.10, 0.10 and 0.05 m.
 #[wasm_bindgen(js_name = ur5Singularities)]
-pub fn ur5_singularities(robot: &str, q: &[f64], thresholds: Option<SingularityThresholdsJs>) -> Result<SingularityReportJs, JsError> {
+pub fn ur5_singularities(
+    #[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str,
+    q: &[f64],
+    thresholds: Option<SingularityThresholdsJs>,
+) -> Result<SingularityReportJs, JsError> {
     let robot = robot_named(robot)?;
     let q = joints("ur5Singularities", q)?;
     let t: ThresholdOptions =
@@ -195,7 +207,7 @@ pub fn ur5_singularities(robot: &str, q: &[f64], thresholds: Option<SingularityT
 /// 7 row-major 4×4 matrices one after another (`Float64Array(112)`): the base, then the frame
 /// whose z axis is joint i+1's axis for i = 1..5, and last the flange (equal to `ur5Fk`).
 #[wasm_bindgen(js_name = ur5LinkFrames)]
-pub fn ur5_link_frames(robot: &str, q: &[f64]) -> Result<Vec<f64>, JsError> {
+pub fn ur5_link_frames(#[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str, q: &[f64]) -> Result<Vec<f64>, JsError> {
     let robot = robot_named(robot)?;
     let q = joints("ur5LinkFrames", q)?;
     Ok(link_frames(&robot.dh, &q).iter().flat_map(pose_rows).collect())
@@ -231,7 +243,7 @@ struct DhJs {
 /// upper (joint limits, rad), velocity (rad/s), stepTime (s), rateHz, jointNames,
 /// rosJointNames, home (the tool-down home posture, rad)}`.
 #[wasm_bindgen(js_name = ur5Robot)]
-pub fn ur5_robot(robot: &str) -> Result<RobotInfoJs, JsError> {
+pub fn ur5_robot(#[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str) -> Result<RobotInfoJs, JsError> {
     let r = robot_named(robot)?;
     let dh = DhJs { d1: r.dh.d1, a2: r.dh.a2, a3: r.dh.a3, d4: r.dh.d4, d5: r.dh.d5, d6: r.dh.d6 };
     let out = RobotJs {
@@ -282,6 +294,9 @@ extern "C" {
 
 #[wasm_bindgen(typescript_custom_section)]
 const UR5_TYPES: &'static str = r#"
+/** A robot the kinematics know. */
+export type Robot = "ur5" | "ur5e";
+
 /** Options of {@link ur5Fk} (`tcp`) and {@link ur5Ik} (`tcp`, `q6`). */
 export interface Ur5Options {
   /** Flange → TCP offset: `[x, y, z]` (m) or `[x, y, z, rx, ry, rz]` (rotation vector, rad). */
@@ -292,14 +307,23 @@ export interface Ur5Options {
 
 /** One IK solution: its branch 4·shoulder + 2·wrist + elbow (0..7) and q1..q6 in (−π, π]. */
 export interface IkSolution {
+  /** 4·shoulder + 2·wrist + elbow, 0..7. */
   branch: number;
+  /** q1..q6 (rad). */
   q: number[];
 }
 
 /** Every IK solution of a pose, and the branches without one. */
 export interface IkResult {
+  /** Every solution found (up to 8). */
   solutions: IkSolution[];
-  unsolved: { branch: number; reason: string }[];
+  /** The branches without a solution, and why. */
+  unsolved: {
+    /** The branch, 0..7. */
+    branch: number;
+    /** Why it has no solution. */
+    reason: string;
+  }[];
 }
 
 /** Singularity warning thresholds (UR5.md §5). */
@@ -316,27 +340,54 @@ export interface SingularityThresholds {
 export interface SingularityReport {
   /** The kinds under the thresholds, in the order shoulder, elbow, wrist. */
   kinds: ("shoulder" | "elbow" | "wrist")[];
+  /** sin q3: 0 at the elbow singularity. */
   sinQ3: number;
+  /** sin q5: 0 at the wrist singularity. */
   sinQ5: number;
   /** ρ − d4 (m): the wrist centre's distance outside the shoulder cylinder. */
   shoulderMargin: number;
   /** a2 c2 + a3 c23 + d5 s234 (m). */
   shoulderR: number;
+  /** det J of the 6 × 6 geometric Jacobian: 0 at any singularity. */
   jacobianDeterminant: number;
 }
 
 /** A robot's kinematic data (metres, radians, seconds). */
 export interface RobotInfo {
-  name: string;
+  /** `"ur5"` or `"ur5e"`. */
+  name: Robot;
+  /** A name for people, e.g. "UR5e". */
   label: string;
-  dh: { d1: number; a2: number; a3: number; d4: number; d5: number; d6: number };
+  /** The DH parameters (m). */
+  dh: {
+    /** Base height d1. */
+    d1: number;
+    /** Upper arm length a2 (negative in UR's convention). */
+    a2: number;
+    /** Forearm length a3 (negative in UR's convention). */
+    a3: number;
+    /** Shoulder offset d4. */
+    d4: number;
+    /** Wrist 2 offset d5. */
+    d5: number;
+    /** Flange offset d6. */
+    d6: number;
+  };
+  /** Lower joint limits (rad), 6 values. */
   lower: number[];
+  /** Upper joint limits (rad), 6 values. */
   upper: number[];
+  /** Joint speed limits (rad/s), 6 values. */
   velocity: number[];
+  /** Controller step (s). */
   stepTime: number;
+  /** Controller rate (Hz). */
   rateHz: number;
+  /** Joint names as UR labels them. */
   jointNames: string[];
+  /** Joint names as the ROS driver does. */
   rosJointNames: string[];
+  /** The tool-down home joint vector (rad). */
   home: number[];
 }
 "#;

@@ -1,0 +1,104 @@
+// The declared types against the runtime: `tsc --strict --noEmit` over tests/types/ (valid.ts
+// must compile; every line of invalid.ts marked `@ts-expect-error` must fail), and every result
+// shape compared, member by member, with its interface in the package's .d.ts (required
+// members present, optional ones absent or set, never null, no undeclared member, primitive
+// types and literal unions as declared).
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
+import { readFileSync, existsSync } from "node:fs";
+import { fileURLToPath } from "node:url";
+import { mkt, loadSet, root } from "./helpers.mjs";
+
+const tsc = fileURLToPath(new URL("node_modules/.bin/tsc", root));
+
+test("tsc --strict: valid calls compile, calls that must fail do fail", { skip: !existsSync(tsc) && "npm ci first (typescript)" }, () => {
+  const project = fileURLToPath(new URL("tests/types/tsconfig.json", root));
+  try {
+    execFileSync(tsc, ["-p", project], { encoding: "utf8" });
+  } catch (e) {
+    assert.fail(`tsc reported errors:\n${e.stdout}`);
+  }
+});
+
+/** Every `export interface` of the .d.ts: name → { member: { optional, type } } (top level only). */
+function interfaces() {
+  const text = readFileSync(new URL("pkg/mkt_gmm_raw.d.ts", root), "utf8");
+  const out = {};
+  for (const [, name, body] of text.matchAll(/^export interface (\w+) \{\n([\s\S]*?)^\}/gm)) {
+    const members = {};
+    for (const [, key, optional, type] of body.matchAll(/^ {4}(\w+)(\?)?: (.+?);?$/gm)) members[key] = { optional: !!optional, type };
+    out[name] = members;
+  }
+  return out;
+}
+const declared = interfaces();
+
+/** Checks `value` against interface `name`; returns the list of mismatches. */
+function mismatches(value, name, path = name) {
+  const members = declared[name];
+  if (!members) return [`${path}: no interface ${name} in the .d.ts`];
+  if (value === null || typeof value !== "object") return [`${path}: not an object`];
+  const found = [];
+  for (const key of Object.keys(value)) if (!(key in members)) found.push(`${path}.${key}: not declared`);
+  for (const [key, { optional, type }] of Object.entries(members)) {
+    const v = value[key];
+    if (v === undefined) {
+      if (!optional) found.push(`${path}.${key}: missing`);
+      continue;
+    }
+    if (v === null) found.push(`${path}.${key}: null`);
+    else found.push(...typeMismatches(v, type.trim(), `${path}.${key}`));
+  }
+  return found;
+}
+
+function typeMismatches(v, type, path) {
+  const literals = type.split(" | ");
+  if (literals.every((l) => /^"[^"]*"$/.test(l))) return literals.includes(JSON.stringify(v)) ? [] : [`${path}: ${JSON.stringify(v)} is not ${type}`];
+  if (literals.every((l) => /^\d+$/.test(l))) return literals.includes(String(v)) ? [] : [`${path}: ${v} is not ${type}`];
+  if (["number", "string", "boolean"].includes(type)) return typeof v === type ? [] : [`${path}: ${typeof v} is not ${type}`];
+  if (type === "Float64Array") return v instanceof Float64Array ? [] : [`${path}: not a Float64Array`];
+  const array = type.match(/^(\w+)\[\]$/);
+  if (array) {
+    if (!Array.isArray(v)) return [`${path}: not an array`];
+    return v.flatMap((item, i) => (declared[array[1]] ? mismatches(item, array[1], `${path}[${i}]`) : typeMismatches(item, array[1], `${path}[${i}]`)));
+  }
+  if (/\[\]$/.test(type) || type.startsWith("[")) return Array.isArray(v) ? [] : [`${path}: not an array`];
+  if (declared[type]) return mismatches(v, type, path);
+  if (type === "Robot") return typeMismatches(v, '"ur5" | "ur5e"', path);
+  if (type === "Method") return typeMismatches(v, '"mkt" | "mkt-similarity" | "direct" | "affine"', path);
+  return []; // inline object types: their members are checked where an interface names them
+}
+
+test("every result shape agrees with its declared interface", () => {
+  const set = loadSet("data/letters/W.json");
+  const model = mkt.fit(set, { k: 4, samples: 100 });
+  const r = model.reproduceEvenly(200);
+  const via = [0, 100, 199].map((i) => [r.mean[2 * i], r.mean[2 * i + 1]]);
+  const transfer = new mkt.Transfer(model, { sourceVia: via, targetVia: [via[0], [via[1][0] + 2, via[1][1]], via[2]] });
+  const result = transfer.result();
+  const scale = 0.01; // the W spans about 20 units: 0.2 m
+  const path = mkt.ur5Path(r.t, r.mean.map((v) => v * scale), "writing", { robot: "ur5" });
+  const q = Float64Array.of(0.1, -1.2, 1.1, -1.5, -1.57, 0);
+  const shapes = [
+    [r, "Trajectory"],
+    [model.fitReport(), "FitReport"],
+    [model.toJSON(), "ModelData"],
+    [set.toJSON(), "DemoSetData"],
+    [result, "TransferResult"],
+    [transfer.targetTrajectory(), "Trajectory"],
+    ...mkt.compareMethods(model, { sourceVia: via, targetVia: via }).map((c) => [c, "MethodComparison"]),
+    ...result.target.knowledge.map((k) => [k, "Knowledge"]),
+    [result.metrics, "TransferMetrics"],
+    [mkt.ur5Ik("ur5", mkt.ur5Fk("ur5", q)), "IkResult"],
+    [mkt.ur5Singularities("ur5", q), "SingularityReport"],
+    [mkt.ur5Robot("ur5e"), "RobotInfo"],
+    [path.toJSON(), "JointPathData"],
+    ...path.warnings().map((w) => [w, "PathWarning"]),
+    [path.summary(), "TaskSummary"],
+  ];
+  assert.ok(result.target.knowledge.length === 4);
+  assert.deepEqual(shapes.flatMap(([value, name]) => mismatches(value, name)), []);
+  [path, transfer, model, set].forEach((h) => h.free());
+});

@@ -1,0 +1,24 @@
+// Calls that must NOT compile: each line below the `@ts-expect-error` is an error under
+// `tsc --strict` (tsc reports an unused `@ts-expect-error` if it compiles).
+import { fit, importDemos, Model, Transfer, ur5Fk, type Knowledge, type PathWarning } from "mkt-gmm";
+
+export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarning): void {
+  const model = fit(importDemos("W.json", bytes));
+  // @ts-expect-error: robots are "ur5" | "ur5e"
+  ur5Fk("ur10", Float64Array.of(0, 0, 0, 0, 0, 0));
+  // @ts-expect-error: k is a number, "auto" or {min, max}
+  fit(importDemos("W.json", bytes), { k: "many" });
+  // @ts-expect-error: unknown methods are refused
+  new Transfer(model, { sourceVia: [], targetVia: [], method: "spline" });
+  // @ts-expect-error: Model has no public constructor
+  new Model();
+  // @ts-expect-error: case is 1 | 2, not a string
+  const c: string = knowledge.case;
+  // @ts-expect-error: an absent singularity is undefined, never null
+  const s: "wrist" | null = warning.singularity;
+  // @ts-expect-error: the metrics are camelCase
+  const e: number = new Transfer(model, { sourceVia: [], targetVia: [] }).result().metrics.via_error_max;
+  // @ts-expect-error: the output buffer is a Float64Array
+  model.meanInto(Float64Array.of(0), [0, 0]);
+  void [c, s, e];
+}

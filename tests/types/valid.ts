@@ -1,0 +1,28 @@
+// Calls an adopter writes, which must compile under `tsc --strict` (tests/js/types.test.mjs).
+import init, { importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
+import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm";
+
+export async function main(bytes: Uint8Array): Promise<number> {
+  await init({ module_or_path: wasmUrl });
+  const model: Model = fit(importDemos("W.json", bytes), { k: "auto", init: "kmeans", samples: 100 });
+  const plain = fit([[[0, 0], [1, 1], [2, 0]]], { k: { min: 2, max: 4 } });
+  const data = model.toJSON();
+  const copy = Model.fromArrays(data.priors, data.means, data.covariances, data.timeRange);
+  const via = [[0, 0], [1, 1]];
+  const transfer = new Transfer(model, { sourceVia: via, targetVia: via, method: "mkt-similarity" });
+  transfer.setTarget(1, Float64Array.of(1, 2));
+  const method: Method = transfer.method;
+  const result = transfer.result();
+  const metrics: TransferMetrics = result.metrics;
+  const k: Knowledge | undefined = result.target.knowledge[0];
+  const which: 1 | 2 | undefined = k?.case;
+  const robot: Robot = ur5Robot("ur5e").name;
+  const pose: Float64Array = ur5Fk(robot, Float64Array.of(0, 0, 0, 0, 0, 0));
+  {
+    using scoped = new Transfer(model, { sourceVia: via, targetVia: via });
+    scoped.trajectory();
+  }
+  const report = model.fitReport();
+  [plain, copy, transfer].forEach((h) => h.free());
+  return metrics.viaErrorMax + (which ?? 0) + pose[0] + (report?.k ?? 0) + memoryBytes() + method.length;
+}
