@@ -4,6 +4,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
+import { readFileSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 import { mkt, loadSet, root, validCall } from "./helpers.mjs";
 
@@ -149,4 +150,11 @@ test("fit takes plain number[][][] demonstrations, as a DemoSet of the same poin
   assert.deepEqual(a.means(), b.means());
   thrown(() => mkt.fit([[[0, 0], [1]]]), "invalid_demos", /^fit: demos\[0\]\[1\] is not a point of 2 numbers/);
   [a, b, set, evenly].forEach((h) => h.free());
+});
+
+test("the npm README (npm/README.md) shows the repository README's Node example verbatim", async () => {
+  const { readmeExample } = await import("./readme.mjs");
+  const npmReadme = readFileSync(new URL("npm/README.md", root), "utf8");
+  assert.ok(npmReadme.includes("```js\n" + readmeExample("js") + "```"), "the Node examples differ");
+  assert.ok(readFileSync(new URL("pkg/README.md", root), "utf8") === npmReadme, "pkg/README.md is not npm/README.md: rebuild");
 });
