@@ -7,7 +7,8 @@
 //   Error (code "freed") naming the class; a second `free()` is a no-op;
 // - `new Model()` (and `new DemoSet()`, `new JointPath()`) throws (code "no_constructor")
 //   naming the factories;
-// - `fit` also takes plain demonstrations, `number[][][]` (demo → point → [x, y(, z)]).
+// - `fit` also takes plain demonstrations, `number[][][]` (demo → point → [x, y(, z)]);
+// - `fitAsync` runs `fit` in a module Worker (fit-worker.js) where there is one.
 // Errors raised by the module itself already carry a `code` (src/wasm/mod.rs, `error_code`).
 
 /** The factories of the handle classes that have no constructor. */
@@ -124,6 +125,37 @@ export function wrap(raw) {
       set.free();
     }
   });
+
+  let worker;
+  let nextId = 0;
+  const pending = new Map();
+  /**
+   * `fit` off the main thread: the same arguments, a Promise of the `Model`. In a page or a
+   * worker it runs in a module Worker (fit-worker.js, started on the first call and kept);
+   * where there is no `Worker` (Node) it runs `fit` on a later turn of the event loop.
+   */
+  api.fitAsync = async function fitAsync(demos, options) {
+    checkCall("fitAsync", [demos]);
+    if (typeof Worker === "undefined") {
+      await new Promise((resolve) => setTimeout(resolve, 0));
+      return api.fit(demos, options);
+    }
+    if (!worker) {
+      worker = new Worker(new URL("./fit-worker.js", import.meta.url), { type: "module" });
+      worker.onmessage = ({ data }) => {
+        const { resolve, reject } = pending.get(data.id);
+        pending.delete(data.id);
+        if (data.error) reject(codedError(data.error.code, data.error.message));
+        else resolve(raw.Model.fromJson(data.model));
+      };
+    }
+    const id = nextId++;
+    const message = Array.isArray(demos) ? { id, demos, options } : { id, demoSetJson: demos.toJson(), options };
+    return new Promise((resolve, reject) => {
+      pending.set(id, { resolve, reject });
+      worker.postMessage(message);
+    });
+  };
 
   api.default = async function init(input) {
     const exports = await raw.default(input);

@@ -32,7 +32,7 @@ for (const f of ["mkt_gmm_raw.js", "mkt_gmm_raw.d.ts", wasm]) {
 
 // The entry: every binding, through the wrapper.
 const raw = await import(new URL("mkt_gmm_raw.js", pkgDir));
-const names = Object.keys(raw).filter((n) => n !== "default").sort();
+const names = [...Object.keys(raw).filter((n) => n !== "default"), "fitAsync"].sort();
 writeFileSync(
   new URL(js, pkgDir),
   `${GENERATED} from wasm-bindgen's mkt_gmm_raw.js and npm/mkt_gmm_wrap.js.\n` +
@@ -42,9 +42,13 @@ writeFileSync(
 writeFileSync(
   new URL(types, pkgDir),
   `${GENERATED}: the types of wasm-bindgen's bindings (mkt_gmm_raw.d.ts).\n` +
-    `export * from "./mkt_gmm_raw.js";\nexport { default } from "./mkt_gmm_raw.js";\n`,
+    `export * from "./mkt_gmm_raw.js";\nexport { default } from "./mkt_gmm_raw.js";\n` +
+    `import type { DemoSet, FitOptions, Model } from "./mkt_gmm_raw.js";\n` +
+    `/**\n * \`fit\` off the main thread: in a page or a worker it runs in a module Worker (fit-worker.js);\n` +
+    ` * without \`Worker\` (Node) on a later turn of the event loop. Rejects as \`fit\` throws.\n */\n` +
+    `export function fitAsync(demos: DemoSet | number[][][], options?: FitOptions): Promise<Model>;\n`,
 );
-for (const f of ["mkt_gmm_wrap.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
+for (const f of ["mkt_gmm_wrap.js", "fit-worker.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
   if (existsSync(new URL(f, npmDir))) copyFileSync(new URL(f, npmDir), new URL(f, pkgDir));
 }
 for (const f of ["LICENSE-MIT", "LICENSE-APACHE"]) copyFileSync(new URL(f, rootDir), new URL(f, pkgDir));
@@ -72,6 +76,7 @@ const complete = {
     "mkt_gmm_raw.js",
     "mkt_gmm_raw.d.ts",
     "mkt_gmm_wrap.js",
+    "fit-worker.js",
     "node.js",
     "node.d.ts",
     "wasm-url.d.ts",

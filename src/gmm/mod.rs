@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::linalg::{is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
 
 pub use em::{fit, fit_with_progress, EmParams, EmProgress, EmReport, Init, Regularization};
-pub use select::{fit_auto_k, select_k, KChoice, KScore};
+pub use select::{fit_auto_k, select_k, select_k_exhaustive, KChoice, KScore};
 
 /// Why EM could not fit a mixture, or why a mixture is invalid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -198,7 +198,81 @@ pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Res
     Ok((0..demos).map(|d| (length(d) / sigma).clamp(1.0, n as f64)).sum())
 }
 
+/// Relative log-likelihood change that stops EM during the **search** of [`select_k`] (the
+/// chosen K is then refitted at the caller's tolerance).
+pub const SEARCH_TOLERANCE: f64 = 1e-4;
+
+/// Every K whose search score lies within this many BIC units of the best search score is
+/// refitted at full tolerance before the choice (a BIC difference of 10 is "very strong"
+/// evidence on Kass and Raftery's scale; the search's under-converged scores err by far less).
+pub const SEARCH_MARGIN: f64 = 10.0;
+
 /// Fits with K given, or chosen by the BIC with the effective sample count (module docs).
+///
+/// The search is in two stages (docs/auto-k.md): every K of the range is fitted with EM
+/// stopped at [`SEARCH_TOLERANCE`]; then every K whose score is within [`SEARCH_MARGIN`] of
+/// the best is refitted at the caller's tolerance, and the least of those refitted scores
+/// chooses K. The model returned is the full-tolerance fit of the chosen K, bit for bit what
+/// [`select_k_exhaustive`] returns when both choose the same K (the tests check that they do on
+/// every shipped letter). The scores of the K not refitted are their search scores.
+///
+/// # Errors
+/// As [`select_k_exhaustive`].
+pub fn select_k(
+    samples: &Samples,
+    samples_per_demo: usize,
+    choice: KChoice,
+    params: &EmParams,
+) -> Result<(Gmm, EmReport, Vec<KScore>), FitError> {
+    if matches!(choice, KChoice::Fixed(_)) || params.tolerance >= SEARCH_TOLERANCE {
+        return select_k_exhaustive(samples, samples_per_demo, choice, params);
+    }
+    let effective = effective_sample_count(samples, samples_per_demo)?;
+    let (min, max) = choice.range(samples.len())?;
+    let search = EmParams { tolerance: SEARCH_TOLERANCE, ..params.clone() };
+    let score_of = |k: usize, params: &EmParams| {
+        em::fit(samples, k, params).map(|(gmm, report)| {
+            let ll = report.log_likelihood;
+            let score = KScore {
+                k,
+                bic: bic(&gmm, ll, samples.len()),
+                log_likelihood: ll,
+                effective_bic: effective_bic(&gmm, ll, samples.len(), effective),
+            };
+            (gmm, report, score)
+        })
+    };
+    let mut scores = Vec::new();
+    let mut first_error = None;
+    for k in min..=max {
+        match score_of(k, &search) {
+            Ok((_, _, score)) => scores.push(score),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    let Some(least) = scores.iter().map(|s| s.effective_bic).reduce(f64::min) else {
+        return Err(first_error.unwrap_or(FitError::TooManyComponents { k: min, samples: samples.len() }));
+    };
+    let mut best: Option<(Gmm, EmReport, f64)> = None;
+    for score in scores.iter_mut().filter(|s| s.effective_bic <= least + SEARCH_MARGIN) {
+        // A K that converged loosely may still fail at full tolerance: skip it as the search would.
+        let Ok((gmm, report, full)) = score_of(score.k, params) else { continue };
+        *score = full;
+        if best.as_ref().is_none_or(|(_, _, b)| full.effective_bic < *b) {
+            best = Some((gmm, report, full.effective_bic));
+        }
+    }
+    match best {
+        Some((gmm, report, _)) => Ok((gmm, report, scores)),
+        None => select_k_exhaustive(samples, samples_per_demo, choice, params),
+    }
+}
+
+/// Fits with K given, or chosen by the BIC with the effective sample count (module docs), by
+/// fitting every K of the range at the caller's tolerance: the reference [`select_k`] is
+/// checked against.
 ///
 /// `samples` must hold the aligned demos one after the other, `samples_per_demo` rows each
 /// (as [`crate::align::Aligned::samples`] makes them). Returns the model fitted at the chosen
@@ -208,7 +282,7 @@ pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Res
 /// # Errors
 /// [`FitError::InvalidParameter`] when `samples_per_demo` does not divide the samples or the
 /// range is empty; otherwise as [`fit_auto_k`].
-pub fn select_k(
+pub fn select_k_exhaustive(
     samples: &Samples,
     samples_per_demo: usize,
     choice: KChoice,

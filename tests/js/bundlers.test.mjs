@@ -116,3 +116,29 @@ test("esbuild: bundle with the file loader for .wasm, then the page and a module
     rmSync(dir, { recursive: true, force: true });
   }
 });
+
+test("fitAsync: the fit runs in the package's module Worker and gives the model fit() gives (Chromium, no bundler)", { skip: missing && `missing ${missing}` }, async () => {
+  const dir = mkdtempSync(join(tmpdir(), "mkt-async-"));
+  try {
+    symlinkSync(fileURLToPath(new URL("pkg/", root)), join(dir, "pkg"), "dir");
+    writeFileSync(
+      join(dir, "index.html"),
+      `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module">
+import init, { fit, fitAsync } from "./pkg/mkt_gmm.js";
+await init();
+const demos = [0, 0.2].map((phase) => Array.from({ length: 60 }, (_, i) => [i / 6, Math.sin(i / 10 + phase)]));
+let ticks = 0;
+const timer = setInterval(() => ticks++, 1);
+const [a, b] = await Promise.all([fitAsync(demos, { k: "auto", samples: 100 }), fitAsync(demos, { k: 3, samples: 50 })]);
+clearInterval(timer);
+const same = (x, y) => x.toJson() === y.toJson();
+document.getElementById("out").textContent = "same " + (same(a, fit(demos, { k: "auto", samples: 100 })) && same(b, fit(demos, { k: 3, samples: 50 }))) + ", K " + b.componentCount;
+</script>\n`,
+    );
+    const { text, errors } = await runInChromium(dir);
+    assert.deepEqual(errors, []);
+    assert.equal(text, "same true, K 3");
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});

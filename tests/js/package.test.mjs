@@ -158,3 +158,12 @@ test("the npm README (npm/README.md) shows the repository README's Node example 
   assert.ok(npmReadme.includes("```js\n" + readmeExample("js") + "```"), "the Node examples differ");
   assert.ok(readFileSync(new URL("pkg/README.md", root), "utf8") === npmReadme, "pkg/README.md is not npm/README.md: rebuild");
 });
+
+test("fitAsync without Worker (Node) resolves to the model fit() gives, and rejects as fit throws", async () => {
+  const set = loadSet("data/letters/C.json");
+  const a = await mkt.fitAsync(set, { k: 3, samples: 40 });
+  const b = mkt.fit(set, { k: 3, samples: 40 });
+  assert.equal(a.toJson(), b.toJson());
+  await assert.rejects(mkt.fitAsync(set, { k: 0 }), (e) => e.code === "invalid_options");
+  [a, b, set].forEach((h) => h.free());
+});
