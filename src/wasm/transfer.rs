@@ -45,8 +45,9 @@ impl TransferTask {
 
 /// A transfer kept ready for interactive use (JS class `Transfer`): the source model, the
 /// via-points and every quantity that does not depend on the target positions. Moving one
-/// target via-point (`setTarget`) and reading the trajectory (`trajectoryInto`) allocate
-/// nothing. Call `.free()` when done.
+/// target via-point (`setTarget`) allocates nothing; reading the trajectory (`trajectoryInto`)
+/// fills the caller's `Float64Array` (through one n × D scratch vector). Call `.free()` when
+/// done, or use `using`.
 #[wasm_bindgen(js_name = Transfer)]
 #[derive(Debug)]
 pub struct TransferHandle {
