@@ -6,8 +6,8 @@
 use js_sys::{Array, Float64Array, Object, Reflect};
 use mkt_gmm::wasm::demos::{import_demos, DemoSetHandle};
 use mkt_gmm::wasm::model::{fit, ModelHandle};
-use mkt_gmm::wasm::FitOptionsJs;
-use wasm_bindgen::{JsCast, JsError, JsValue};
+use mkt_gmm::wasm::{FitOptionsJs, JsError};
+use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 /// Three noisy copies of (t, sin t, cos t), 60 samples each, flattened as `fromArrays` takes them.
@@ -21,7 +21,7 @@ fn wave_set() -> DemoSetHandle {
             points.extend([t.sin() + 0.05 * e, t.cos() - 0.05 * e]);
         }
     }
-    DemoSetHandle::from_arrays("wave", 2, &[n as u32; 3], &points, None, Some(0.1)).unwrap()
+    DemoSetHandle::from_arrays("wave", 2.into(), &[n as u32; 3], &points, None, Some(0.1)).unwrap()
 }
 
 fn options(pairs: &[(&str, JsValue)]) -> Option<FitOptionsJs> {
@@ -42,7 +42,7 @@ fn get(obj: &JsValue, key: &str) -> JsValue {
 
 fn valid_call(set: &DemoSetHandle) {
     let model = fit(set, options(&[("k", 2.into())])).unwrap();
-    let r: JsValue = model.reproduce_evenly(10).unwrap().into();
+    let r: JsValue = model.reproduce_evenly(10.into()).unwrap().into();
     assert_eq!(get(&r, "mean").unchecked_into::<Float64Array>().length(), 20);
 }
 
@@ -50,7 +50,7 @@ fn valid_call(set: &DemoSetHandle) {
 fn fit_and_reproduce_cross_as_row_major_arrays() {
     let set = wave_set();
     assert_eq!((set.dim(), set.demo_count(), set.dt()), (2, 3, Some(0.1)));
-    assert_eq!(set.points(1).unwrap().len(), 120);
+    assert_eq!(set.points(1.into()).unwrap().len(), 120);
     let model = fit(&set, options(&[("k", 4.into())])).unwrap();
     assert_eq!((model.dim(), model.component_count()), (2, 4));
     assert_eq!(model.means().len(), 4 * 3);
@@ -106,8 +106,8 @@ fn errors_carry_the_message_and_the_next_call_works() {
     let cases: Vec<(Result<(), JsError>, &str)> = vec![
         (import_demos("g.bin", &[0, 1, 2]).map(drop), "g.bin: unknown format"),
         (import_demos("e.json", b"").map(drop), "e.json: the file is empty"),
-        (DemoSetHandle::from_arrays("d", 2, &[3], &[0.0; 4], None, None).map(drop), "3 × 2 numbers (row-major), got 4"),
-        (DemoSetHandle::from_arrays("d", 2, &[2], &[0.0, f64::NAN, 1.0, 1.0], None, None).map(drop), "value NaN at index 1"),
+        (DemoSetHandle::from_arrays("d", 2.into(), &[3], &[0.0; 4], None, None).map(drop), "3 × 2 numbers (row-major), got 4"),
+        (DemoSetHandle::from_arrays("d", 2.into(), &[2], &[0.0, f64::NAN, 1.0, 1.0], None, None).map(drop), "value NaN at index 1"),
         (fit(&set, options(&[("k", 0.into())])).map(drop), "K = 0"),
         (fit(&set, options(&[("k", "lots".into())])).map(drop), "`k` must be a whole number"),
         (fit(&set, options(&[("samples", 1.into())])).map(drop), "`samples`: 1 is outside"),
@@ -125,10 +125,10 @@ fn errors_carry_the_message_and_the_next_call_works() {
         assert!(model.reproduce(&[0.0, bad]).is_err(), "{bad}");
         valid_call(&set);
     }
-    let mut out = [0.0; 3];
-    assert!(message(model.mean_into(&[0.0, 1.0], &mut out).unwrap_err()).contains("out holds 3 numbers"));
-    let mut out = [0.0; 4];
-    model.mean_into(&[0.0, 1.0], &mut out).unwrap();
+    let out = Float64Array::new_with_length(3);
+    assert!(message(model.mean_into(&[0.0, 1.0], out.into()).unwrap_err()).contains("out holds 3 numbers"));
+    let out = Float64Array::new_with_length(4);
+    model.mean_into(&[0.0, 1.0], out.clone().into()).unwrap();
     assert_eq!(out.to_vec(), model.mean(&[0.0, 1.0]).unwrap());
 }
 
