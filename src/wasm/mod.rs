@@ -52,9 +52,171 @@ pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_owned()
 }
 
-/// A `JsError` with `message`.
+/// The bindings' error (shadows wasm-bindgen's `JsError` in every binding file on purpose, so
+/// that `Result<_, JsError>` and `?` keep their usual shape): it becomes a JS `Error` whose
+/// `message` is the core's text and whose `code` is a stable word ([`error_code`]) that callers
+/// may test instead of the message.
+#[derive(Debug)]
+pub struct JsError {
+    code: &'static str,
+    message: String,
+}
+
+impl JsError {
+    /// An error with the generic code `"invalid_argument"` (as wasm-bindgen's `JsError::new`).
+    pub fn new(message: &str) -> Self {
+        Self { code: "invalid_argument", message: message.to_owned() }
+    }
+
+    /// An error with the given stable `code`.
+    pub fn with_code(code: &'static str, message: impl std::fmt::Display) -> Self {
+        Self { code, message: message.to_string() }
+    }
+
+    /// The same error with the snake_case names of JS fields in its message written as JS
+    /// spells them (`target_via[0]` → `targetVia[0]`); `fields` are the camelCase names.
+    pub(crate) fn with_js_fields(mut self, fields: &[&str]) -> Self {
+        let mut by_length: Vec<&&str> = fields.iter().collect();
+        by_length.sort_by_key(|f| std::cmp::Reverse(f.len()));
+        for field in by_length {
+            let snake = snake_case(field);
+            if snake != *field {
+                self.message = self.message.replace(&snake, field);
+            }
+        }
+        self
+    }
+}
+
+impl From<JsError> for JsValue {
+    fn from(e: JsError) -> Self {
+        let error = js_sys::Error::new(&e.message);
+        // Setting a field on a fresh Error object cannot fail.
+        let _ = js_sys::Reflect::set(&error, &"code".into(), &e.code.into());
+        error.into()
+    }
+}
+
+/// The stable `code` of a core error: the ONE place where codes are derived from the core's
+/// error enums (the package README lists them).
+pub fn error_code(e: &crate::Error) -> &'static str {
+    use crate::gmm::FitError;
+    use crate::import::ImportError;
+    use crate::kinematics::KinematicsError;
+    use crate::transfer::TransferError;
+    use crate::Error;
+    match e {
+        Error::Import(ImportError::Demos { .. }) | Error::Demos(_) => "invalid_demos",
+        Error::Import(ImportError::TooLarge { .. }) => "too_large",
+        Error::Import(_) => "invalid_file",
+        Error::Fit(FitError::InvalidMixture(_)) | Error::Model(_) => "invalid_model",
+        Error::Fit(FitError::ZeroComponents | FitError::TooManyComponents { .. } | FitError::InvalidParameter { .. }) => "invalid_options",
+        Error::Fit(_) => "fit_failed",
+        Error::Transfer(TransferError::EmptySegment { .. }) => "empty_segment",
+        Error::Transfer(TransferError::IndexOutOfRange { .. } | TransferError::BufferLength { .. }) => "invalid_argument",
+        Error::Transfer(TransferError::InvalidTarget(_)) => "transfer_failed",
+        Error::Transfer(TransferError::NeedsDemos { .. }) => "needs_demos",
+        Error::Transfer(_) => "invalid_task",
+        Error::Kinematics(KinematicsError::Unreachable { .. }) => "unreachable",
+        Error::Kinematics(KinematicsError::OverLimit { .. }) => "over_limit",
+        Error::Kinematics(KinematicsError::Unsafe { .. }) => "unsafe",
+        Error::Kinematics(KinematicsError::InvalidPose { .. }) => "invalid_pose",
+        Error::Kinematics(KinematicsError::InvalidTrajectory { .. }) => "invalid_trajectory",
+        Error::Kinematics(_) => "invalid_options",
+    }
+}
+
+impl From<crate::Error> for JsError {
+    fn from(e: crate::Error) -> Self {
+        Self::with_code(error_code(&e), &e)
+    }
+}
+
+/// `?` on every core error enum goes through [`crate::Error`] and [`error_code`].
+macro_rules! from_core_error {
+    ($($t:ty),*) => {$(
+        impl From<$t> for JsError {
+            fn from(e: $t) -> Self {
+                crate::Error::from(e).into()
+            }
+        }
+    )*};
+}
+from_core_error!(
+    crate::demos::DemoError,
+    crate::gmm::FitError,
+    crate::import::ImportError,
+    crate::kinematics::KinematicsError,
+    crate::model::ModelError,
+    crate::transfer::TransferError
+);
+
+/// `field` (camelCase) in snake_case.
+fn snake_case(field: &str) -> String {
+    let mut out = String::with_capacity(field.len() + 4);
+    for c in field.chars() {
+        if c.is_ascii_uppercase() {
+            out.push('_');
+            out.push(c.to_ascii_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// `key` (snake_case) in camelCase.
+fn camel_case(key: &str) -> String {
+    let mut out = String::with_capacity(key.len());
+    let mut upper = false;
+    for c in key.chars() {
+        if c == '_' && !out.is_empty() {
+            upper = true;
+        } else if upper {
+            out.push(c.to_ascii_uppercase());
+            upper = false;
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A `JsError` with `message` (code `"invalid_argument"`).
 pub(crate) fn js_error(message: impl std::fmt::Display) -> JsError {
-    JsError::new(&message.to_string())
+    JsError::with_code("invalid_argument", message)
+}
+
+/// The current size of the WASM linear memory in bytes (it grows, never shrinks: the high-water
+/// mark of what the module has needed). For leak checks and memory budgets.
+#[wasm_bindgen(js_name = memoryBytes)]
+pub fn memory_bytes() -> f64 {
+    (core::arch::wasm32::memory_size(0) * 65536) as f64
+}
+
+#[wasm_bindgen]
+extern "C" {
+    /// `performance.now()`: milliseconds with sub-millisecond resolution (browsers, workers,
+    /// Node ≥ 16).
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    pub(crate) fn performance_now() -> f64;
+}
+
+/// A count or index given from JS: a whole number ≥ 0 (not a string, not fractional, not
+/// negative), else an error naming `what` (e.g. `"Transfer.setTarget: index"`).
+pub(crate) fn whole_number(what: &str, value: &JsValue) -> Result<usize, JsError> {
+    match value.as_f64() {
+        Some(v) if v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64 => Ok(v as usize),
+        Some(v) => Err(js_error(format!("{what} is {}; give a whole number ≥ 0", js_number(v)))),
+        None => Err(js_error(format!("{what} is {}; give a whole number ≥ 0", describe(value)))),
+    }
+}
+
+/// An output buffer given from JS: it must be a `Float64Array` (a plain array cannot be written).
+pub(crate) fn output_buffer<'a>(what: &str, value: &'a JsValue) -> Result<&'a js_sys::Float64Array, JsError> {
+    value.dyn_ref::<js_sys::Float64Array>().ok_or_else(|| {
+        js_error(format!("{what} is {}; give a Float64Array (e.g. new Float64Array(n)), which the call fills in place", describe(value)))
+    })
 }
 
 /// Checks that every value is finite; `cols` locates the bad one as (row, column).
@@ -99,16 +261,19 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
         return Ok(T::default());
     }
     if !value.is_object() || js_sys::Array::is_array(&value) {
-        return Err(js_error(format!("{what}: expected an object, got {}", describe(&value))));
+        return Err(JsError::with_code("invalid_options", format!("{what}: expected an object, got {}", describe(&value))));
     }
     let object: &js_sys::Object = value.unchecked_ref();
     for key in js_sys::Object::keys(object).iter() {
         let key = key.as_string().unwrap_or_default();
         if !fields.contains(&key.as_str()) {
-            return Err(js_error(format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", "))));
+            return Err(JsError::with_code(
+                "invalid_options",
+                format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", ")),
+            ));
         }
     }
-    serde_wasm_bindgen::from_value(value).map_err(|e| js_error(format!("{what}: {}", serde_message(e))))
+    serde_wasm_bindgen::from_value(value).map_err(|e| JsError::with_code("invalid_options", format!("{what}: {}", serde_message(e))))
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).
@@ -128,9 +293,36 @@ fn describe(value: &JsValue) -> String {
     value.js_typeof().as_string().unwrap_or_else(|| "a value".to_owned())
 }
 
-/// Serialises a small result to a plain JS object.
+/// Serialises a small result to a plain JS object, its field names in camelCase
+/// ([`camel_case_keys`]).
 pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> {
-    value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))
+    let value =
+        value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))?;
+    camel_case_keys(&value);
+    Ok(value)
+}
+
+/// Renames, in place and recursively, every snake_case field of a plain JS object (or of the
+/// objects inside arrays) to camelCase: the ONE place where the core's snake_case names
+/// (`via_error_max`, `pseudo_via`) become the JS convention. Typed arrays are left alone.
+pub(crate) fn camel_case_keys(value: &JsValue) {
+    if js_sys::Array::is_array(value) {
+        let array: &js_sys::Array = value.unchecked_ref();
+        array.iter().for_each(|item| camel_case_keys(&item));
+    } else if value.is_object() && !js_sys::ArrayBuffer::is_view(value) {
+        let object: &js_sys::Object = value.unchecked_ref();
+        for key in js_sys::Object::keys(object).iter() {
+            let Ok(item) = js_sys::Reflect::get(object, &key) else { continue };
+            camel_case_keys(&item);
+            let name = key.as_string().unwrap_or_default();
+            if name.contains('_') {
+                let camel = camel_case(&name);
+                // Plain objects built by serde-wasm-bindgen: set and delete cannot fail.
+                let _ = js_sys::Reflect::set(object, &camel.into(), &item);
+                let _ = js_sys::Reflect::delete_property(object, &key);
+            }
+        }
+    }
 }
 
 #[wasm_bindgen(typescript_custom_section)]
@@ -162,9 +354,11 @@ export interface FitOptions {
 
 /** The BIC of one K tried. */
 export interface KScore {
+  /** The number of components tried. */
   k: number;
   /** −2 ln L + P ln N (lower is better). */
   bic: number;
+  /** Total log-likelihood ln L of the fit with this K. */
   logLikelihood: number;
   /**
    * The BIC with the effective sample count (N over the demos' autocorrelation), the criterion
@@ -187,6 +381,36 @@ export interface FitReport {
   bic: KScore[];
 }
 
+/** A model's data (`Model.toJSON()`, so `JSON.stringify(model)`), as `Model.fromArrays` takes it. */
+export interface ModelData {
+  /** Spatial dimension D. */
+  dim: 2 | 3;
+  /** `[t0, T]`. */
+  timeRange: [number, number];
+  /** π_k, K values summing to 1. */
+  priors: number[];
+  /** μ_k over (t, x, y[, z]): K rows of 1 + D. */
+  means: number[][];
+  /** Σ_k: K matrices (1 + D) × (1 + D). */
+  covariances: number[][][];
+  /** How it was fitted; absent for a model not made by `fit`. */
+  fitReport?: FitReport;
+}
+
+/** A demonstration set's data (`DemoSet.toJSON()`): the demonstration-set JSON document. */
+export interface DemoSetData {
+  /** The set's name. */
+  name: string;
+  /** Sampling period (s), when known. */
+  dt?: number;
+  /** Where the data come from, when the file says. */
+  source?: string;
+  /** The data's licence, when the file says. */
+  license?: string;
+  /** The demos: times `t` (n) and points `x` (n rows of D). */
+  demos: { t: number[]; x: number[][] }[];
+}
+
 /**
  * A GMR reproduction at n times, D spatial dimensions (2 or 3), K components.
  * All arrays are row-major.
@@ -200,10 +424,16 @@ export interface Trajectory {
   covariance: Float64Array;
   /** Activations β_k(t), n × K: `beta[i*K + k]`; each row sums to 1. */
   beta: Float64Array;
+  /** Number of times n. */
   n: number;
+  /** Spatial dimension D. */
   dim: number;
+  /** Number of components K. */
   k: number;
 }
+
+/** A transfer method: the paper's `"mkt"`, its similarity variant, or a baseline. */
+export type Method = "auto" | "mkt" | "mkt-similarity" | "direct" | "affine" | "promp";
 
 /** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
 export interface TransferTask {
@@ -213,8 +443,8 @@ export interface TransferTask {
   targetVia: number[][];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: number[];
-  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"`. */
-  method?: "auto" | "mkt" | "mkt-similarity" | "direct" | "affine";
+  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (`"promp"` only in `compareMethodsWithDemos`). */
+  method?: Method;
   /** Output samples over the model's time range (default 200). */
   samples?: number;
   /** New times for the target via-points (M, strictly increasing): re-times the target piecewise linearly. */
@@ -229,14 +459,21 @@ export interface TransferTask {
 
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
+  /** Which case (see the repository README's transfer section). */
   kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split" | "mode_switched";
   /** What happened and what was done. */
   message: string;
+  /** The segment (0-based), when the case concerns one. */
   segment?: number;
+  /** The spatial axis (0 = x), when the case concerns one. */
   axis?: number;
+  /** The first of the via-points concerned (0-based). */
   first?: number;
+  /** Whether the source (true) or the target (false) via-points are concerned. */
   source?: boolean;
+  /** The component (0-based), when the case concerns one. */
   component?: number;
+  /** The time concerned. */
   time?: number;
   /** `mode_switched`: why `auto` used the similarity for the segment. */
   reason?: { kind: "axis_aligned" | "sign_flip" | "scale_ratio"; axis?: number; fraction?: number; gamma?: number; ratio?: number };
@@ -244,13 +481,21 @@ export interface TransferWarning {
 
 /** The motion knowledge of one component (the paper's Tables 3–5). */
 export interface Knowledge {
+  /** The component k (0-based, by time mean). */
   component: number;
+  /** The segment between two via-points it belongs to (0-based). */
   segment: number;
-  case: string;
-  time_mean: number;
+  /** Case 1 (its segment holds one component) or Case 2 (several: pseudo via-points). */
+  case: 1 | 2;
+  /** Its time mean μ_t,k. */
+  timeMean: number;
+  /** Correlations η: [xy] in 2D, [xy, xz, yz] in 3D. */
   eta: number[];
-  lambda_f: number[];
-  lambda_b: number[];
+  /** Forward factors λ^f per axis. */
+  lambdaF: number[];
+  /** Backward factors λ^b per axis. */
+  lambdaB: number[];
+  /** Signs κ per axis. */
   kappa: number[];
   /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
   a: number[][];
@@ -258,43 +503,73 @@ export interface Knowledge {
   mode: "diagonal" | "similarity";
 }
 
-/** Metrics of a transfer (`time_ms` is 0: measure it in JS). */
+/** Metrics of a transfer. */
 export interface TransferMetrics {
-  via_error_mean: number;
-  via_error_max: number;
-  shape_distance: number;
+  /** Mean distance of the target reproduction from the target via-points. */
+  viaErrorMean: number;
+  /** Largest such distance. */
+  viaErrorMax: number;
+  /** Procrustes disparity of the target reproduction to the source reproduction. */
+  shapeDistance: number;
+  /** Normalised integrated squared jerk of the target reproduction. */
   jerk: number;
   /** Exact refinement: max ‖Δμ_k‖ / size (0 without `exact`). */
   correction: number;
   /** Exact refinement: max σ_t,k ‖Δb_k‖ / size (0 without `exact`). */
-  correction_slope: number;
-  time_ms: number;
+  correctionSlope: number;
+  /** Milliseconds taken (performance.now()); 0 in `Transfer.result()`: measure it in JS. */
+  timeMs: number;
 }
 
 /** A mixture as nested arrays, over (t, x, y[, z]). */
 export interface GmmJson {
+  /** π_k. */
   priors: number[];
+  /** μ_k, K rows of 1 + D. */
   means: number[][];
+  /** Σ_k, K matrices (1 + D) × (1 + D). */
   covariances: number[][][];
 }
 
-/** The `mkt transfer` result.json document (snake_case, nested arrays). */
+/** Times and points, as nested arrays. */
+export interface PointsJson {
+  /** Times, length n. */
+  t: number[];
+  /** Points, n rows of D. */
+  x: number[][];
+}
+
+/** The `mkt transfer` result.json document as a JS object (its field names in camelCase). */
 export interface TransferResult {
-  method: string;
+  /** The method used. */
+  method: Method;
+  /** Number of components K. */
   k: number;
+  /** The source side. */
   source: {
+    /** The source mixture. */
     gmm: GmmJson;
-    via_times: number[];
-    trajectory: { t: number[]; x: number[][] };
-    pseudo_via: { t: number[]; x: number[][] };
+    /** The via-point times t_m. */
+    viaTimes: number[];
+    /** The source reproduction. */
+    trajectory: PointsJson;
+    /** The source pseudo via-points (Case 2). */
+    pseudoVia: PointsJson;
   };
+  /** The target side. */
   target: {
+    /** The target mixture. */
     gmm: GmmJson;
-    trajectory: { t: number[]; x: number[][]; covariance: number[][][] };
-    pseudo_via: { t: number[]; x: number[][] };
+    /** The target reproduction, with its covariance (n matrices D × D). */
+    trajectory: PointsJson & { covariance: number[][][] };
+    /** The target pseudo via-points (Case 2). */
+    pseudoVia: PointsJson;
+    /** The motion knowledge of every component. */
     knowledge: Knowledge[];
   };
+  /** Via-point error, shape distance, jerk, time. */
   metrics: TransferMetrics;
+  /** Degenerate cases handled. */
   warnings: TransferWarning[];
 }
 "#;

@@ -7,7 +7,10 @@ use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::model::{trajectory_object, ModelHandle};
-use super::{check_output_size, js_error, options_from, to_js, TrajectoryJs, TransferResultJs, TransferTaskJs, TransferWarningsJs};
+use super::{
+    check_output_size, js_error, options_from, output_buffer, performance_now, to_js, whole_number, JsError, TrajectoryJs,
+    TransferResultJs, TransferTaskJs, TransferWarningsJs,
+};
 use crate::gmr::Gmr;
 use crate::model::Model;
 use crate::transfer::case2::junction_times;
@@ -54,8 +57,9 @@ impl TransferTask {
 
 /// A transfer kept ready for interactive use (JS class `Transfer`): the source model, the
 /// via-points and every quantity that does not depend on the target positions. Moving one
-/// target via-point (`setTarget`) and reading the trajectory (`trajectoryInto`) allocate
-/// nothing. Call `.free()` when done.
+/// target via-point (`setTarget`) allocates nothing; reading the trajectory (`trajectoryInto`)
+/// fills the caller's `Float64Array` (through one n × D scratch vector). Call `.free()` when
+/// done, or use `using`.
 #[wasm_bindgen(js_name = Transfer)]
 #[derive(Debug)]
 pub struct TransferHandle {
@@ -82,6 +86,25 @@ fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
 }
 
 impl TransferHandle {
+    /// The target GMR mean (row-major n × D) into `out`: the interactive engine's, or with
+    /// re-timing the re-timed reproduction (computed in full).
+    fn fill_trajectory(&self, out: &mut [f64]) -> Result<(), JsError> {
+        if !self.retimed() {
+            return Ok(self.engine.trajectory_into(out)?);
+        }
+        let r = self.result_checked()?;
+        let mean = &r.target_trajectory.mean;
+        if out.len() != mean.len() {
+            return Err(TransferError::BufferLength { expected: mean.len(), got: out.len(), what: "trajectory, n × D" }.into());
+        }
+        for (i, row) in mean.row_iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                out[i * mean.ncols() + j] = *v;
+            }
+        }
+        Ok(())
+    }
+
     /// `true` when the task re-times the target (`targetViaTimes` or `retime`).
     fn retimed(&self) -> bool {
         self.task.target_via_times.is_some() || self.task.retime != Retime::None
@@ -110,7 +133,7 @@ impl TransferHandle {
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
         let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;
-        start(model, task.task())
+        start(model, task.task()).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
     }
 
     /// Prepares a transfer from a task document in the `mkt transfer --task` JSON schema
@@ -121,39 +144,31 @@ impl TransferHandle {
         start(model, Task::from_json(text)?)
     }
 
-    /// Moves target via-point `index` (0-based) to `position` (length D) and updates the
-    /// transfer (component maps, target means, priors by Eq. 10). Throws on a bad index,
-    /// length or value; the transfer is then unchanged.
+    /// Moves target via-point `index` (0-based, a whole number) to `position` (length D) and
+    /// updates the transfer (component maps, target means, priors by Eq. 10). Throws on a bad
+    /// index, length or value; the transfer is then unchanged.
     #[wasm_bindgen(js_name = setTarget)]
-    pub fn set_target(&mut self, index: usize, position: &[f64]) -> Result<(), JsError> {
+    pub fn set_target(&mut self, #[wasm_bindgen(unchecked_param_type = "number")] index: JsValue, position: &[f64]) -> Result<(), JsError> {
+        let index = whole_number("Transfer.setTarget: index", &index)?;
         Ok(self.engine.set_target(index, position)?)
     }
 
     /// The target GMR mean at the output times `times()`: row-major n × D.
     pub fn trajectory(&self) -> Result<Vec<f64>, JsError> {
         let mut out = vec![0.0; self.engine.n_samples() * self.engine.dim()];
-        self.trajectory_into(&mut out)?;
+        self.fill_trajectory(&mut out)?;
         Ok(out)
     }
 
-    /// The target GMR mean written into `out` (row-major n × D, `out.length` =
-    /// `sampleCount · dim`): no allocation, for a drag loop (with re-timing, the re-timed
-    /// reproduction, which is computed in full).
+    /// The target GMR mean written into `out`, a `Float64Array` (row-major n × D,
+    /// `out.length` = `sampleCount · dim`): no new JS array per call, for a drag loop (with
+    /// re-timing, the re-timed reproduction, which is computed in full).
     #[wasm_bindgen(js_name = trajectoryInto)]
-    pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), JsError> {
-        if !self.retimed() {
-            return Ok(self.engine.trajectory_into(out)?);
-        }
-        let r = self.result_checked()?;
-        let mean = &r.target_trajectory.mean;
-        if out.len() != mean.len() {
-            return Err(TransferError::BufferLength { expected: mean.len(), got: out.len(), what: "trajectory, n × D" }.into());
-        }
-        for (i, row) in mean.row_iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                out[i * mean.ncols() + j] = *v;
-            }
-        }
+    pub fn trajectory_into(&self, #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: JsValue) -> Result<(), JsError> {
+        let target = output_buffer("Transfer.trajectoryInto: out", &out)?;
+        let mut values = vec![0.0; target.length() as usize];
+        self.fill_trajectory(&mut values)?;
+        target.copy_from(&values);
         Ok(())
     }
 
@@ -176,7 +191,7 @@ impl TransferHandle {
     }
 
     /// The method: `"mkt"`, `"mkt-similarity"`, `"direct"` or `"affine"`.
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "Method")]
     pub fn method(&self) -> String {
         self.engine.method().name().to_owned()
     }
@@ -223,8 +238,8 @@ impl TransferHandle {
         serde_json::to_string(&result.to_json()).map_err(js_error)
     }
 
-    /// The full result as a plain object with the fields of `resultJson()` (snake_case, as in
-    /// result.json).
+    /// The full result as a plain object with the fields of `resultJson()`, named in camelCase
+    /// (`pseudoVia`, `viaErrorMax`; `resultJson()` keeps result.json's snake_case).
     pub fn result(&self) -> Result<TransferResultJs, JsError> {
         Ok(to_js(&self.result_checked()?.to_json())?.into())
     }
@@ -245,6 +260,12 @@ impl TransferHandle {
         Ok(junction_times(&target, &Gmr::new(&target)))
     }
 
+    /// The transfer's data for `JSON.stringify(transfer)`: the same object as `result()`.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_plain(&self) -> Result<TransferResultJs, JsError> {
+        self.result()
+    }
+
     /// The target model for the current targets, as a `Model` (to reproduce with covariance
     /// and β, or to save as JSON).
     #[wasm_bindgen(js_name = targetModel)]
@@ -260,8 +281,8 @@ impl TransferHandle {
 /// from the demos, which a model does not hold: use [`compare_methods_with_demos`] for it.
 ///
 /// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
-/// typed arrays, row-major), metrics (with `time_ms`, the wall time of that method's call
-/// measured here), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
+/// typed arrays, row-major), metrics (with `timeMs`, the wall time of that method's call
+/// measured here by `performance.now()`), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
 #[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MethodComparison[]")]
 pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsValue, JsError> {
     compare(model, task, None)
@@ -286,14 +307,20 @@ fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::al
     let task: TransferTask = options_from("compareMethods task", task.into(), TransferTask::FIELDS)?;
     let task = task.task();
     check_task_size(&model.model, &task)?;
+    compare_all(model, aligned, &task).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
+}
+
+/// Every method on `task` (and `"promp"` when the aligned demos are given), as
+/// `compareMethods` returns them.
+fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, task: &Task) -> Result<JsValue, JsError> {
     let methods: Vec<Method> =
         Method::ALL.iter().copied().chain(Method::NEEDS_DEMOS.iter().copied().filter(|_| aligned.is_some())).collect();
     let rows = js_sys::Array::new();
     for method in methods {
-        let start = js_sys::Date::now();
-        let outcome = run_method(&model.model, aligned, &task, method)?;
+        let start = performance_now();
+        let outcome = run_method(&model.model, aligned, task, method)?;
         let mut metrics = *outcome.metrics();
-        metrics.time_ms = js_sys::Date::now() - start;
+        metrics.time_ms = performance_now() - start;
         let trajectory: JsValue = match &outcome {
             Outcome::Mixture(r) => trajectory_object(&r.target_trajectory)?.into(),
             Outcome::Promp(r) => {
@@ -326,11 +353,13 @@ fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::al
 const COMPARE_TYPES: &'static str = r#"
 /** One method's result in {@link compareMethods}. */
 export interface MethodComparison {
-  method: "mkt" | "mkt-similarity" | "affine" | "direct" | "promp";
+  /** The method. */
+  method: Method;
   /** The target reproduction at the task's samples (for `"promp"`: only `t`, `mean`, `n`, `dim`). */
   trajectory: Trajectory;
-  /** Via-point error, shape distance, jerk; `time_ms` measured around the method's call. */
+  /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
   metrics: TransferMetrics;
+  /** Degenerate cases handled. */
   warnings: TransferWarning[];
 }
 "#;
