@@ -104,6 +104,7 @@ fn similarity_no_longer_blows_the_pick_box_arc_up_and_affine_is_flagged() {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))] // runs the native `mkt` binary (tempfile is a native dev-dependency)
 #[test]
 fn the_cli_warns_out_of_workspace_for_a_path_beyond_the_workspace() {
     // A reachable carried arc 0.72 m from the base axis (beyond the 0.70 m workspace edge).

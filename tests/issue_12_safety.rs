@@ -189,6 +189,7 @@ fn an_impossible_clearance_is_refused_and_a_wall_is_respected() {
     assert!(e.to_string().contains("safety plane 1"), "{e}");
 }
 
+#[cfg(not(target_arch = "wasm32"))] // runs the native `mkt` binary (tempfile is a native dev-dependency)
 #[test]
 fn the_cli_refuses_unsafe_input_with_exit_2_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
