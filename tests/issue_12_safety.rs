@@ -11,21 +11,12 @@
 #![allow(clippy::approx_constant)]
 
 mod common;
+use common::demo;
 
 use mkt_gmm::kinematics::{
     plan_path, plan_path_safe, JointPath, KinematicsError, MotionParams, Placement, Pose, Robot, Safety, SafetyPlane, SampleProblem, Task,
     TaskParams, WritingParams, DEFAULT_LINK_MARGIN, MAX_PRESS, ROBOTS,
 };
-
-/// (t, row-major x) of demo `i` of a built-in data file.
-fn demo(file: &str, i: usize) -> (Vec<f64>, Vec<f64>) {
-    let text = std::fs::read_to_string(common::root().join("data").join(file)).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let d = &v["demos"][i];
-    let t = d["t"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    let x = d["x"].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect();
-    (t, x)
-}
 
 /// A smooth pick-and-place arc in the ds-opt (KUKA) frame of the shipped 3D demos: 200
 /// samples over 3.5 s, lifting 0.18 m between a pick and a place 0.7 m apart (as in ur5_path).

@@ -11,22 +11,13 @@
 use std::f64::consts::PI;
 
 mod common;
+use common::demo;
 
 use mkt_gmm::kinematics::{
     fk, ik, plan_path, AddApproach, BranchPolicy, JointPath, KinematicsError, MotionParams, Phase, Placement, Pose, Robot, SampleProblem,
     Scale, Task, TaskParams, WritingParams,
 };
 use nalgebra::{Matrix3, Vector3};
-
-/// (t, row-major x) of demo `i` of a built-in data file.
-fn demo(file: &str, i: usize) -> (Vec<f64>, Vec<f64>) {
-    let text = std::fs::read_to_string(format!("{}/data/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let d = &v["demos"][i];
-    let t = d["t"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    let x = d["x"].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect();
-    (t, x)
-}
 
 /// A smooth pick-and-place arc in the ds-opt (KUKA) frame: 200 samples over 3.5 s, lifting
 /// 0.18 m between a pick and a place 0.7 m apart.

@@ -115,3 +115,14 @@ pub fn assert_links_clear(path: &mkt_gmm::kinematics::JointPath, margin: f64) ->
     }
     lowest
 }
+
+/// (t, row-major x) of demo `i` of a built-in data file (`data/<file>`, the JSON demo-set
+/// schema), for the UR5 path tests.
+pub fn demo(file: &str, i: usize) -> (Vec<f64>, Vec<f64>) {
+    let text = std::fs::read_to_string(root().join("data").join(file)).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let d = &v["demos"][i];
+    let t = d["t"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let x = d["x"].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect();
+    (t, x)
+}
