@@ -285,26 +285,56 @@ test("drawing three demonstrations with the mouse and fitting them (DTW)", async
 
 test("K = auto fits in the worker: the current letter can be dragged while it runs", async () => {
   await chooseLetter("W");
+  await page.selectOption("#hw-k", "auto");
+  await page.waitForFunction(() => /^K = .* chosen by BIC/.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  await chooseLetter("W");
   const before = await hw();
   const [sx, sy] = before.viaScreen[1];
   const box = await page.locator("#hw-canvas").boundingBox();
-  await page.selectOption("#hw-k", "auto");
+  // A workload that keeps the worker busy for seconds, however fast auto K gets: W's 13 demos,
+  // each copied 12 times with a small distinct offset (156 demos × 200 samples, EM for
+  // K = 2..15). The letter W stays in use (and draggable) until that fit arrives.
+  const letter = JSON.parse(await readFile(join(ROOT, "data", "letters", "W.json"), "utf8"));
+  const demos = [];
+  for (let c = 0; c < 12; c++) {
+    for (const [i, d] of letter.demos.entries()) {
+      const ox = 0.3 * Math.sin(7 * c + i), oy = 0.3 * Math.cos(5 * c + 2 * i);
+      demos.push({ t: d.t, x: d.x.map(([x, y]) => [x + ox, y + oy]) });
+    }
+  }
+  const doc = { name: "many-w", dt: null, demos };
+  const started = Date.now();
+  await page.setInputFiles("#hw-file", { name: "many-w.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
   await page.waitForFunction(() => /fitting/.test(document.getElementById("hw-model-info").textContent));
-  // A short drag of via-point 1 while EM runs for K = 2..15 in the worker (seconds of work):
-  // on a blocked main thread these events would only be handled once the fit was over.
+  // A short drag of via-point 1 while EM runs in the worker: on a blocked main thread these
+  // events would only be handled once the fit was over. Each move is checked as it happens.
   await page.mouse.move(box.x + sx, box.y + sy);
   await page.mouse.down();
-  for (let k = 1; k <= 8; k++) await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 2 * k);
+  let handledDuringFit = 0;
+  let seen = before.dragTimesMs.length;
+  for (let k = 1; k <= 8; k++) {
+    await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 2 * k);
+    const now = await page.evaluate(() => ({
+      fitting: /fitting/.test(document.getElementById("hw-model-info").textContent),
+      updates: window.mktState.handwriting.dragTimesMs.length,
+      source: window.mktState.handwriting.source,
+      k: window.mktState.handwriting.k,
+    }));
+    if (now.fitting && now.updates > seen) {
+      handledDuringFit++;
+      assert.equal(now.source, "letter W", "the letter stays in use meanwhile");
+      assert.equal(now.k, before.k, "the old model stays in use meanwhile");
+    }
+    seen = now.updates;
+  }
   await page.mouse.up();
-  const during = await page.evaluate(() => ({
-    info: document.getElementById("hw-model-info").textContent,
-    state: window.mktState.handwriting,
-  }));
-  assert.match(during.info, /fitting/, "the fit is still running");
-  assert.equal(during.state.k, before.k, "the old model stays in use meanwhile");
-  assert.ok(during.state.dragTimesMs.length > before.dragTimesMs.length, "the drag was handled during the fit");
-  await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  const during = await page.evaluate(() => document.getElementById("hw-model-info").textContent);
+  assert.match(during, /fitting/, "the fit is still running after the drag");
+  assert.ok(handledDuringFit >= 1, `drag moves were handled during the fit (${handledDuringFit} of 8)`);
+  await page.waitForFunction(() => window.mktState.handwriting.source === "many-w.json", null, { timeout: 120_000 });
+  console.log(`# K = auto on 156 demos in the worker: ${Date.now() - started} ms from opening the file to its model`);
   const after = await hw();
+  assert.equal(after.demoCount, demos.length);
   assert.ok(after.bic.length > 3 && after.bic.some((b) => b.k === after.k), "the worker's model arrived with its BIC report");
   await page.selectOption("#hw-k", "4");
   await page.waitForFunction(() => window.mktState.handwriting.k === 4);
