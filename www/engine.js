@@ -73,6 +73,7 @@ function capabilities() {
     junctions: typeof W.Model?.prototype?.junctionTimes === "function",
     transfer: typeof W.Transfer === "function",
     compare: fn("compareMethods"),
+    compareWithDemos: fn("compareMethodsWithDemos"),
     trajectoryExport: fn("trajectoryCsv") && fn("trajectoryJson"),
     ur5: fn("ur5LinkFrames") && fn("ur5Path") && fn("fitDemosToWorkspace"),
     ur5Writing: fn("ur5Path"),
@@ -196,11 +197,16 @@ function makeEngine() {
       };
     },
 
-    /** Every method on the same task: [{method, x, metrics}]. */
-    compare(fit, { sourceVia, sourceViaTimes, targetVia }) {
+    /**
+     * Every method on the same task: [{method, x, metrics}]. With `demos` (the DemoSet view the
+     * model was fitted on) it is the package's `compareMethodsWithDemos`, which adds the ProMP
+     * baseline's row (`promp`, learned from those demos); without, `compareMethods`.
+     */
+    compare(fit, { sourceVia, sourceViaTimes, targetVia }, demos = null) {
       const task = { samples: fit.repro.t.length, sourceVia, targetVia };
       if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
-      return W.compareMethods(fit.handle, task).map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: metricsView(r.metrics) }));
+      const rows = demos && typeof W.compareMethodsWithDemos === "function" ? W.compareMethodsWithDemos(fit.handle, task, demos.handle) : W.compareMethods(fit.handle, task);
+      return rows.map((r) => ({ method: r.method, x: r.trajectory.mean, metrics: metricsView(r.metrics) }));
     },
 
     /**

@@ -39,7 +39,7 @@ const METRIC_HEADS = [
   '<abbr title="Largest distance from a target via-point to the trajectory">via err<br>max</abbr>',
   '<abbr title="How far the shape moved from the source reproduction, after aligning them">shape<br>dist.</abbr>',
   '<abbr title="Mean squared third derivative: lower is smoother">jerk</abbr>',
-  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats">µs</abbr>',
+  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats (promp: its one call in the comparison, which includes learning it from the demos)">µs</abbr>',
 ];
 
 export class HandwritingView {
@@ -586,8 +586,18 @@ export class HandwritingView {
     s.compare = null;
     if (!s.fit || !s.via || !s.via.times || s.viaError) return;
     const task = { sourceVia: s.via.src, sourceViaTimes: s.via.times, targetVia: s.via.tgt };
+    // With the demos at hand, the ProMP baseline (promp) comes too: overlay and metrics only
+    // (it needs the demos, so it is no interactive Transfer method). Should it refuse the task,
+    // the other methods are still compared, and its message is kept (state `prompError`).
+    s.prompError = null;
     try {
-      s.compare = this.engine.compare(s.fit, task);
+      try {
+        s.compare = this.engine.compare(s.fit, task, s.demos);
+      } catch (e) {
+        if (!s.demos) throw e;
+        s.compare = this.engine.compare(s.fit, task);
+        s.prompError = messageOf(e);
+      }
       s.others = s.compare.filter((c) => c.method !== s.method && c.x);
     } catch (e) {
       s.compare = null;
@@ -595,6 +605,12 @@ export class HandwritingView {
     if (!timed) return;
     s.timesUs = {};
     for (const c of s.compare || [{ method: s.method }]) {
+      // promp is learned from the demos, not a Transfer: its time is the one measured around
+      // its call in compareMethodsWithDemos (metrics.timeMs).
+      if (c.method === "promp") {
+        s.timesUs[c.method] = Number.isFinite(c.metrics?.timeMs) ? c.metrics.timeMs * 1000 : NaN;
+        continue;
+      }
       try {
         s.timesUs[c.method] = this.engine.timeTransfer(s.fit, { method: c.method, ...task });
       } catch {
@@ -1105,6 +1121,7 @@ export class HandwritingView {
       knowledge: s.result && s.result.knowledge ? JSON.parse(JSON.stringify(s.result.knowledge)) : [],
       metrics: s.compare ? s.compare.map((c) => ({ method: c.method, ...c.metrics })) : [],
       overlay: s.others.map((o) => o.method),
+      prompError: s.prompError ?? null,
       pseudoCount: s.result && s.result.pseudo ? s.result.pseudo.length / 2 : 0,
       warnings: s.result ? (s.result.warnings || []).length : 0,
       viaError: s.viaError ? s.viaError.text : null,

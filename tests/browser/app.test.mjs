@@ -218,10 +218,61 @@ test("switching the method and K refits and redraws", async (t) => {
   if (caps.compare) {
     await page.check("#hw-overlay");
     s = await hw();
-    assert.equal(s.overlay.length, 4, "the other four methods are overlaid");
-    assert.equal(s.metrics.length, 5, "metrics for each method");
+    assert.equal(s.overlay.length, 5, "the other four methods and the ProMP baseline are overlaid");
+    assert.equal(s.metrics.length, 6, "metrics for each method and for promp");
     await page.uncheck("#hw-overlay");
   }
+});
+
+/** Pixels of the handwriting canvas within `tol` (per channel) of the colour `hex`. */
+function pixelsOf(hex, tol = 8) {
+  return page.evaluate(([h, t]) => {
+    const want = [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
+    const src = document.getElementById("hw-canvas");
+    const c = document.createElement("canvas");
+    c.width = src.width;
+    c.height = src.height;
+    const ctx = c.getContext("2d", { willReadFrequently: true });
+    ctx.drawImage(src, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - want[0]) <= t && Math.abs(d[k + 1] - want[1]) <= t && Math.abs(d[k + 2] - want[2]) <= t) n++;
+    return n;
+  }, [hex, tol]);
+}
+
+test("the method overlay and the metrics table include the ProMP baseline (promp), in its colour; it is not a selectable method", async (t) => {
+  if (skipUnless(t, "compare", "compareMethods")) return;
+  await chooseLetter("W");
+  const options = await page.evaluate(() => [...document.getElementById("hw-method").options].map((o) => o.value));
+  assert.ok(!options.includes("promp"), `promp is not in the method list (${options})`);
+  assert.match(await page.getAttribute("#hw-method", "title"), /promp/, "the method tooltip says where promp is shown");
+  const PROMP = "#8a4fd1"; // www/render2d.js METHOD_COLOURS.promp
+  const without = await pixelsOf(PROMP);
+  await page.check("#hw-overlay");
+  let s = await hw();
+  assert.ok(s.overlay.includes("promp"), `promp is overlaid (${s.overlay})`);
+  const row = s.metrics.find((m) => m.method === "promp");
+  assert.ok(row, `the metrics include promp (${s.metrics.map((m) => m.method)})`);
+  for (const key of ["viaErrorMean", "viaErrorMax", "shapeDistance", "jerk"]) assert.ok(Number.isFinite(row[key]), `promp's ${key} is a number (${row[key]})`);
+  assert.ok(s.panels.metricsMethods.includes("promp"), "the metrics table has a promp row");
+  const table = await page.textContent("#hw-metrics");
+  assert.match(table, /promp/);
+  const withOverlay = await pixelsOf(PROMP);
+  assert.ok(withOverlay > without + 20, `the promp curve and key are drawn in promp's colour (${without} → ${withOverlay} pixels)`);
+  // It follows the edits: a dragged via-point changes promp's trajectory and metrics too.
+  const [sx, sy] = s.viaScreen[1];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 6; k++) await page.mouse.move(box.x + sx + 5 * k, box.y + sy + 4 * k);
+  await page.mouse.up();
+  s = await hw();
+  const moved = s.metrics.find((m) => m.method === "promp");
+  assert.ok(moved, "promp stays in the metrics after a drag");
+  assert.notDeepEqual([moved.shapeDistance, moved.jerk], [row.shapeDistance, row.jerk], "promp's metrics follow the moved via-point");
+  await page.uncheck("#hw-overlay");
+  await page.click("#hw-reset");
 });
 
 test("importing a file (JSON) fits its demos", async () => {
