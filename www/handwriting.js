@@ -1038,6 +1038,9 @@ export class HandwritingView {
       betaComponents: K,
       betaTimeEnd: t.length ? t[t.length - 1] : null,
       knowledgeRows: kn.length,
+      // A via-point in a segment without a component splits one (a `component_split` warning
+      // each): the knowledge table then lists the split mixture, K + splits rows.
+      splitComponents: warns.filter((w) => w && w.kind === "component_split").length,
       resultK: r ? s.resultK : null,
       trajectoryTimeEnd: s.traj && s.traj.t.length ? s.traj.t[s.traj.t.length - 1] : null,
       metricsMethods: rows.map((row) => row[0]),
@@ -1124,6 +1127,7 @@ export class HandwritingView {
       prompError: s.prompError ?? null,
       pseudoCount: s.result && s.result.pseudo ? s.result.pseudo.length / 2 : 0,
       warnings: s.result ? (s.result.warnings || []).length : 0,
+      warningTexts: [...$("hw-warnings").querySelectorAll("li")].map((li) => li.textContent),
       viaError: s.viaError ? s.viaError.text : null,
       drawing: s.drawing,
       strokes: s.strokes.length,

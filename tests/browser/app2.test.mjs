@@ -49,10 +49,13 @@ function assertPanelsConsistent(s, kValue, label) {
   assert.ok(p, `${label}: panels drawn`);
   assert.equal(p.fitK, s.k, `${label}: panels drawn from the model in use`);
   assert.equal(p.betaComponents, s.k, `${label}: β plot has one curve per component`);
-  assert.equal(p.knowledgeRows, s.k, `${label}: one knowledge row per component`);
+  // One knowledge row per component of the mixture transferred: the model's K, plus one per
+  // component the core split for a segment that held none (each split is a listed warning).
+  assert.equal(p.knowledgeRows, s.k + p.splitComponents, `${label}: one knowledge row per component (K = ${s.k}, ${p.splitComponents} split)`);
+  if (p.splitComponents) assert.equal(s.warningTexts.filter((w) => /was split in two/.test(w)).length, p.splitComponents, `${label}: each split is listed in the warnings`);
   assert.equal(p.resultK, s.k, `${label}: the shown result comes from this model`);
   assert.ok(Math.abs(p.betaTimeEnd - p.trajectoryTimeEnd) < 1e-9, `${label}: β plot spans the trajectory's time (${p.betaTimeEnd} vs ${p.trajectoryTimeEnd})`);
-  assert.equal(s.knowledgeRows, s.k);
+  assert.equal(s.knowledgeRows, p.knowledgeRows);
   assert.equal(kValue, String(s.kSetting), `${label}: the K list shows the K in use`);
 }
 
@@ -167,7 +170,7 @@ test("a K change leaves every panel consistent (used, or refused with the last g
   for (const k of [2, 3, 6, 8, 12, 4]) {
     const err = await chooseK(page, k);
     const s = await hw();
-    t.diagnostic(`K = ${k}: ${err ? `refused (${err.split("\n")[0]}); K = ${s.k} kept` : "used"}`);
+    t.diagnostic(`K = ${k}: ${err ? `refused (${err.split("\n")[0]}); K = ${s.k} kept` : "used"}${s.panels?.splitComponents ? `, ${s.panels.splitComponents} component split` : ""}`);
     if (!err) assert.equal(s.k, k);
     assertPanelsConsistent(s, await page.inputValue("#hw-k"), `after K = ${k}`);
   }
