@@ -218,10 +218,61 @@ test("switching the method and K refits and redraws", async (t) => {
   if (caps.compare) {
     await page.check("#hw-overlay");
     s = await hw();
-    assert.equal(s.overlay.length, 4, "the other four methods are overlaid");
-    assert.equal(s.metrics.length, 5, "metrics for each method");
+    assert.equal(s.overlay.length, 5, "the other four methods and the ProMP baseline are overlaid");
+    assert.equal(s.metrics.length, 6, "metrics for each method and for promp");
     await page.uncheck("#hw-overlay");
   }
+});
+
+/** Pixels of the handwriting canvas within `tol` (per channel) of the colour `hex`. */
+function pixelsOf(hex, tol = 8) {
+  return page.evaluate(([h, t]) => {
+    const want = [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
+    const src = document.getElementById("hw-canvas");
+    const c = document.createElement("canvas");
+    c.width = src.width;
+    c.height = src.height;
+    const ctx = c.getContext("2d", { willReadFrequently: true });
+    ctx.drawImage(src, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - want[0]) <= t && Math.abs(d[k + 1] - want[1]) <= t && Math.abs(d[k + 2] - want[2]) <= t) n++;
+    return n;
+  }, [hex, tol]);
+}
+
+test("the method overlay and the metrics table include the ProMP baseline (promp), in its colour; it is not a selectable method", async (t) => {
+  if (skipUnless(t, "compare", "compareMethods")) return;
+  await chooseLetter("W");
+  const options = await page.evaluate(() => [...document.getElementById("hw-method").options].map((o) => o.value));
+  assert.ok(!options.includes("promp"), `promp is not in the method list (${options})`);
+  assert.match(await page.getAttribute("#hw-method", "title"), /promp/, "the method tooltip says where promp is shown");
+  const PROMP = "#8a4fd1"; // www/render2d.js METHOD_COLOURS.promp
+  const without = await pixelsOf(PROMP);
+  await page.check("#hw-overlay");
+  let s = await hw();
+  assert.ok(s.overlay.includes("promp"), `promp is overlaid (${s.overlay})`);
+  const row = s.metrics.find((m) => m.method === "promp");
+  assert.ok(row, `the metrics include promp (${s.metrics.map((m) => m.method)})`);
+  for (const key of ["viaErrorMean", "viaErrorMax", "shapeDistance", "jerk"]) assert.ok(Number.isFinite(row[key]), `promp's ${key} is a number (${row[key]})`);
+  assert.ok(s.panels.metricsMethods.includes("promp"), "the metrics table has a promp row");
+  const table = await page.textContent("#hw-metrics");
+  assert.match(table, /promp/);
+  const withOverlay = await pixelsOf(PROMP);
+  assert.ok(withOverlay > without + 20, `the promp curve and key are drawn in promp's colour (${without} → ${withOverlay} pixels)`);
+  // It follows the edits: a dragged via-point changes promp's trajectory and metrics too.
+  const [sx, sy] = s.viaScreen[1];
+  const box = await page.locator("#hw-canvas").boundingBox();
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 6; k++) await page.mouse.move(box.x + sx + 5 * k, box.y + sy + 4 * k);
+  await page.mouse.up();
+  s = await hw();
+  const moved = s.metrics.find((m) => m.method === "promp");
+  assert.ok(moved, "promp stays in the metrics after a drag");
+  assert.notDeepEqual([moved.shapeDistance, moved.jerk], [row.shapeDistance, row.jerk], "promp's metrics follow the moved via-point");
+  await page.uncheck("#hw-overlay");
+  await page.click("#hw-reset");
 });
 
 test("importing a file (JSON) fits its demos", async () => {
@@ -285,26 +336,56 @@ test("drawing three demonstrations with the mouse and fitting them (DTW)", async
 
 test("K = auto fits in the worker: the current letter can be dragged while it runs", async () => {
   await chooseLetter("W");
+  await page.selectOption("#hw-k", "auto");
+  await page.waitForFunction(() => /^K = .* chosen by BIC/.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  await chooseLetter("W");
   const before = await hw();
   const [sx, sy] = before.viaScreen[1];
   const box = await page.locator("#hw-canvas").boundingBox();
-  await page.selectOption("#hw-k", "auto");
+  // A workload that keeps the worker busy for seconds, however fast auto K gets: W's 13 demos,
+  // each copied 12 times with a small distinct offset (156 demos × 200 samples, EM for
+  // K = 2..15). The letter W stays in use (and draggable) until that fit arrives.
+  const letter = JSON.parse(await readFile(join(ROOT, "data", "letters", "W.json"), "utf8"));
+  const demos = [];
+  for (let c = 0; c < 12; c++) {
+    for (const [i, d] of letter.demos.entries()) {
+      const ox = 0.3 * Math.sin(7 * c + i), oy = 0.3 * Math.cos(5 * c + 2 * i);
+      demos.push({ t: d.t, x: d.x.map(([x, y]) => [x + ox, y + oy]) });
+    }
+  }
+  const doc = { name: "many-w", dt: null, demos };
+  const started = Date.now();
+  await page.setInputFiles("#hw-file", { name: "many-w.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
   await page.waitForFunction(() => /fitting/.test(document.getElementById("hw-model-info").textContent));
-  // A short drag of via-point 1 while EM runs for K = 2..15 in the worker (seconds of work):
-  // on a blocked main thread these events would only be handled once the fit was over.
+  // A short drag of via-point 1 while EM runs in the worker: on a blocked main thread these
+  // events would only be handled once the fit was over. Each move is checked as it happens.
   await page.mouse.move(box.x + sx, box.y + sy);
   await page.mouse.down();
-  for (let k = 1; k <= 8; k++) await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 2 * k);
+  let handledDuringFit = 0;
+  let seen = before.dragTimesMs.length;
+  for (let k = 1; k <= 8; k++) {
+    await page.mouse.move(box.x + sx + 3 * k, box.y + sy + 2 * k);
+    const now = await page.evaluate(() => ({
+      fitting: /fitting/.test(document.getElementById("hw-model-info").textContent),
+      updates: window.mktState.handwriting.dragTimesMs.length,
+      source: window.mktState.handwriting.source,
+      k: window.mktState.handwriting.k,
+    }));
+    if (now.fitting && now.updates > seen) {
+      handledDuringFit++;
+      assert.equal(now.source, "letter W", "the letter stays in use meanwhile");
+      assert.equal(now.k, before.k, "the old model stays in use meanwhile");
+    }
+    seen = now.updates;
+  }
   await page.mouse.up();
-  const during = await page.evaluate(() => ({
-    info: document.getElementById("hw-model-info").textContent,
-    state: window.mktState.handwriting,
-  }));
-  assert.match(during.info, /fitting/, "the fit is still running");
-  assert.equal(during.state.k, before.k, "the old model stays in use meanwhile");
-  assert.ok(during.state.dragTimesMs.length > before.dragTimesMs.length, "the drag was handled during the fit");
-  await page.waitForFunction(() => /^K = /.test(document.getElementById("hw-model-info").textContent), null, { timeout: 60_000 });
+  const during = await page.evaluate(() => document.getElementById("hw-model-info").textContent);
+  assert.match(during, /fitting/, "the fit is still running after the drag");
+  assert.ok(handledDuringFit >= 1, `drag moves were handled during the fit (${handledDuringFit} of 8)`);
+  await page.waitForFunction(() => window.mktState.handwriting.source === "many-w.json", null, { timeout: 120_000 });
+  console.log(`# K = auto on 156 demos in the worker: ${Date.now() - started} ms from opening the file to its model`);
   const after = await hw();
+  assert.equal(after.demoCount, demos.length);
   assert.ok(after.bic.length > 3 && after.bic.some((b) => b.k === after.k), "the worker's model arrived with its BIC report");
   await page.selectOption("#hw-k", "4");
   await page.waitForFunction(() => window.mktState.handwriting.k === 4);
