@@ -195,7 +195,7 @@ fn compare_with_demos_adds_promp_and_transfer_re_times() {
     assert!(!names.contains(&"promp".to_string()));
     let rows: Array = compare_methods_with_demos(&model, task(&[]), &set).unwrap().unchecked_into();
     let promp = rows.iter().find(|r| get(r, "method").as_string().as_deref() == Some("promp")).expect("a promp row");
-    assert!(get(&get(&promp, "metrics"), "via_error_max").as_f64().unwrap() < 1e-9);
+    assert!(get(&get(&promp, "metrics"), "viaErrorMax").as_f64().unwrap() < 1e-9);
     assert_eq!(get(&get(&promp, "trajectory"), "mean").unchecked_into::<Float64Array>().length(), 400);
     // Re-timing: the output times span the warped range [0, 11.8].
     let h = TransferHandle::new(&model, task(&[("targetViaTimes", numbers(&[0.0, 11.8]))])).unwrap();
