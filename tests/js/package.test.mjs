@@ -93,7 +93,8 @@ test("integers: negative, fractional and non-number counts and indices are refus
 
 test("every error has a stable code derived from the core's error kinds", () => {
   thrown(() => new mkt.Transfer(model, { sourceVia: [via[0]], targetVia: [via[0]] }), "invalid_task", /give at least two/);
-  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: via, sourceViaTimes: [0, 0.01, 199] }), "empty_segment", /holds no Gaussian component/);
+  // An empty segment is split now (src/transfer/split.rs), so a time outside the range stands in.
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: via, sourceViaTimes: [0, 99, 5000] }), "invalid_task", /lies outside the model's time range/);
   thrown(() => mkt.fit(loadSet("data/letters/C.json"), { k: 3, colour: 1 }), "invalid_options", /unknown field `colour`/);
   thrown(() => mkt.importDemos("x.json", new TextEncoder().encode("{")), "invalid_file", /x\.json/);
   thrown(() => mkt.Model.fromJson("{"), "invalid_model", /line 1/);

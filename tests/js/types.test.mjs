@@ -34,6 +34,13 @@ function interfaces() {
 }
 const declared = interfaces();
 
+/** Every `export type Name = "a" | "b";` literal union of the .d.ts: name → its union text. */
+function aliases() {
+  const text = readFileSync(new URL("pkg/mkt_gmm_raw.d.ts", root), "utf8");
+  return Object.fromEntries([...text.matchAll(/^export type (\w+) = ((?:"[^"]*"(?: \| )?)+);$/gm)].map(([, name, union]) => [name, union]));
+}
+const unions = aliases();
+
 /** Checks `value` against interface `name`; returns the list of mismatches. */
 function mismatches(value, name, path = name) {
   const members = declared[name];
@@ -66,8 +73,7 @@ function typeMismatches(v, type, path) {
   }
   if (/\[\]$/.test(type) || type.startsWith("[")) return Array.isArray(v) ? [] : [`${path}: not an array`];
   if (declared[type]) return mismatches(v, type, path);
-  if (type === "Robot") return typeMismatches(v, '"ur5" | "ur5e"', path);
-  if (type === "Method") return typeMismatches(v, '"mkt" | "mkt-similarity" | "direct" | "affine"', path);
+  if (unions[type]) return typeMismatches(v, unions[type], path);
   return []; // inline object types: their members are checked where an interface names them
 }
 
