@@ -1,21 +1,32 @@
 //! Issue 12, defaults that work: every pick × place pair the app offers (3 × 3), on both
 //! shipped 3D demonstration sets (`data/pick-place/3D-pick-box.json`, `3D-cube-pick.json`,
-//! GPL, see data/README) and both robots, through the one core pipeline the app calls
+//! GPL, see data/README) and both robots, through the core pipeline (the one the app composes in www/pickplace.js)
 //! ([`plan_pick_place`]: demos moved into the workspace, K = 6, transfer with the default
-//! method, plan). Each plan is within the joint limits (checked by the planner and again
-//! here), every link clear of the table, at most 30 s long at the default speed, and passes
-//! the pick and the place within 0.5 mm.
+//! method `auto` with exact via-points, plan). Each plan is within the joint limits (checked by
+//! the planner and again here), every link clear of the table, at most 30 s long at the default
+//! speed, passes the pick and the place within 0.5 mm, and keeps its carried arc in the
+//! workspace when the pick and the place are in it (flagged `out_of_workspace` otherwise).
 
 mod common;
 
 use mkt_gmm::import::import_bytes;
-use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, WORKSPACE_RADIUS};
+use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, WORKSPACE_HEIGHT, WORKSPACE_RADIUS};
 use mkt_gmm::kinematics::{PathOptions, Phase, DEFAULT_LINK_MARGIN, ROBOTS};
 use mkt_gmm::transfer::Method;
 
 #[test]
 fn all_36_default_cases_plan_within_limits_in_30_s_through_pick_and_place() {
-    let (mut failures, mut flagged_slow) = (Vec::new(), Vec::new());
+    // The default transfer of the app and the CLI: method `auto`, exact via-points. Before it
+    // (method `mkt`), 3D-cube-pick P2→L2 took 43.3 s on the UR5 and 42.5 s on the UR5e, its
+    // carried arc reaching 0.72 m from the base axis although the pick (0.44 m) and the place
+    // (0.28 m) are inside the 0.70 m workspace.
+    let method = Method::default();
+    assert_eq!(method, Method::Auto);
+    let inside = |p: &[f64; 3]| {
+        (WORKSPACE_RADIUS[0]..=WORKSPACE_RADIUS[1]).contains(&p[0].hypot(p[1]))
+            && (WORKSPACE_HEIGHT[0]..=WORKSPACE_HEIGHT[1]).contains(&p[2])
+    };
+    let mut failures = Vec::new();
     for set in ["3D-pick-box", "3D-cube-pick"] {
         let rel = format!("data/pick-place/{set}.json");
         let bytes = std::fs::read(common::root().join(&rel)).unwrap();
@@ -26,7 +37,7 @@ fn all_36_default_cases_plan_within_limits_in_30_s_through_pick_and_place() {
             for (i, pick) in scene.picks.iter().enumerate() {
                 for (j, place) in scene.places.iter().enumerate() {
                     let case = format!("{set} {} P{}→L{}", robot.name, i + 1, j + 1);
-                    let plan = match plan_pick_place(&scene, Method::Mkt, *pick, *place, &options) {
+                    let plan = match plan_pick_place(&scene, method, *pick, *place, &options) {
                         Ok(p) => p,
                         Err(e) => {
                             failures.push(format!("{case}: {}", e.to_string().chars().take(300).collect::<String>()));
@@ -47,11 +58,6 @@ fn all_36_default_cases_plan_within_limits_in_30_s_through_pick_and_place() {
                             .fold(f64::INFINITY, f64::min)
                     };
                     let grasp = p.phase.iter().position(|&ph| ph == Phase::Grasp);
-                    if p.duration() > 30.0 && plan.out_of_workspace.is_some() {
-                        assert!(p.warnings.iter().any(|w| w.message.starts_with("out_of_workspace")), "{case}");
-                        flagged_slow.push(case.clone());
-                        continue;
-                    }
                     if p.duration() > 30.0 || miss(pick) > 5e-4 || miss(place) > 5e-4 || grasp.is_none() {
                         failures.push(format!(
                             "{case}: {:.1} s (time scale {:.2}), pick missed by {:.2} mm, place by {:.2} mm",
@@ -61,12 +67,22 @@ fn all_36_default_cases_plan_within_limits_in_30_s_through_pick_and_place() {
                             miss(place) * 1e3
                         ));
                     }
+                    // Issue 12 item 3: the carried arc stays in the workspace whenever the pick
+                    // and the place are in it; where it leaves (the offered P3 picks lie 0.706 m
+                    // and 0.772 m from the base axis, beyond the 0.70 m edge), it is flagged.
+                    let warned = p.warnings.iter().any(|w| w.message.starts_with("out_of_workspace"));
+                    if inside(pick) && inside(place) {
+                        if let Some(o) = &plan.out_of_workspace {
+                            failures.push(format!("{case}: pick and place in the workspace, the arc leaves it: {}", o.message));
+                        }
+                    } else if plan.out_of_workspace.is_none() || !warned {
+                        failures.push(format!("{case}: pick or place outside the workspace, not flagged out_of_workspace"));
+                    }
                 }
             }
         }
     }
     assert!(failures.is_empty(), "{} of 36 cases fail:\n{}", failures.len(), failures.join("\n"));
-    assert!(flagged_slow.len() <= 2, "slow and out of the workspace: {flagged_slow:?}");
 }
 
 #[test]

@@ -27,7 +27,7 @@ export class PickPlaceView {
     this.s = {
       dataset: "3D-pick-box",
       robot: "ur5",
-      method: "mkt",
+      method: "auto",
       demos: null,
       fit: null,
       source: null, // {start, end, times}

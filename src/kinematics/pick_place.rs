@@ -139,6 +139,12 @@ pub struct PickPlacePlan {
 /// `options` (its placement is forced to as-is, its pick and place to these, its TCP to the
 /// gripper when left at the default).
 ///
+/// The transfer runs with exact via-points (the task default, [`TransferTask::is_exact`]); the
+/// default of the app, the CLI and `tests/issue_12_defaults.rs` is [`Method::default`]
+/// (`auto`), which keeps the carried arc inside [`WORKSPACE_RADIUS`] × [`WORKSPACE_HEIGHT`]
+/// for every offered pick and place inside it (the paper's `mkt` does not for 3D-cube-pick
+/// P2→L2: its per-axis scales swing the arc to 0.72 m).
+///
 /// # Errors
 /// [`KinematicsError::InvalidTrajectory`] for a failed transfer, and every planning error.
 pub fn plan_pick_place(
