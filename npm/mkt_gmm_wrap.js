@@ -16,6 +16,7 @@ const FACTORIES = {
   DemoSet: "importDemos() or DemoSet.fromArrays()",
   Model: "fit(), Model.fromJson() or Model.fromArrays()",
   JointPath: "ur5Path()",
+  PickPlaceScene: "pickPlaceScene()",
 };
 
 /** Members of a handle's prototype that stay callable once it is freed. */

@@ -530,3 +530,136 @@ export interface TaskSummary {
   warnings: string[];
 }
 "#;
+
+/// The pick-and-place scene of a 3D demonstration set (JS class `PickPlaceScene`): the core's
+/// [`crate::kinematics::pick_place::pick_place_scene`] (the demos moved into the workspace,
+/// K = 6, the offered picks and places). Plan it with [`plan_pick_place`]. Call `.free()` when
+/// done.
+#[wasm_bindgen(js_name = PickPlaceScene)]
+#[derive(Debug)]
+pub struct PickPlaceSceneHandle {
+    scene: crate::kinematics::pick_place::PickPlaceScene,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct PickPlaceSceneJs<'a> {
+    shift: [f64; 3],
+    start: [f64; 3],
+    end: [f64; 3],
+    picks: &'a [[f64; 3]],
+    places: &'a [[f64; 3]],
+    k: usize,
+    time_range: [f64; 2],
+}
+
+/// Builds the pick-and-place scene of a 3D demonstration set, as the core, the CLI's matrix
+/// test and the app do it. Throws when the set is not 3D or cannot be fitted.
+#[wasm_bindgen(js_name = pickPlaceScene)]
+pub fn pick_place_scene(demos: &super::demos::DemoSetHandle) -> Result<PickPlaceSceneHandle, JsError> {
+    let scene = crate::kinematics::pick_place::pick_place_scene(&demos.set)?;
+    Ok(PickPlaceSceneHandle { scene })
+}
+
+#[wasm_bindgen(js_class = PickPlaceScene)]
+impl PickPlaceSceneHandle {
+    /// The scene as a plain object: the translation applied (`shift`), the source pick and
+    /// place (`start`, `end`), the offered `picks` and `places` (m), `k` and the model's
+    /// `timeRange`.
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "PickPlaceSceneData")]
+    pub fn to_json(&self) -> Result<JsValue, JsError> {
+        let s = &self.scene;
+        to_js(&PickPlaceSceneJs {
+            shift: s.shift,
+            start: s.start,
+            end: s.end,
+            picks: &s.picks,
+            places: &s.places,
+            k: s.model.gmm.n_components(),
+            time_range: [s.model.time_range.0, s.model.time_range.1],
+        })
+    }
+
+    /// The demonstrations, moved into the workspace (a new handle).
+    #[wasm_bindgen(getter)]
+    pub fn demos(&self) -> super::demos::DemoSetHandle {
+        super::demos::DemoSetHandle { set: self.scene.demos.clone() }
+    }
+
+    /// The fitted model (a new handle).
+    #[wasm_bindgen(getter)]
+    pub fn model(&self) -> super::model::ModelHandle {
+        super::model::ModelHandle::new(self.scene.model.clone())
+    }
+}
+
+/// Transfers the scene's motion to `pick` → `place` (m, `[x, y, z]` each) with `method`
+/// (default `"auto"`, exact via-points) and plans its joint path with `options` (the
+/// `PathOptions` of [`ur5_path`]; the placement is as-is, the pick and the place these): the
+/// core's [`crate::kinematics::pick_place::plan_pick_place`]. An arc that leaves the workspace
+/// carries an `out_of_workspace` warning. Throws like [`ur5_path`].
+#[wasm_bindgen(js_name = planPickPlace)]
+pub fn plan_pick_place(
+    scene: &PickPlaceSceneHandle,
+    pick: &[f64],
+    place: &[f64],
+    method: Option<MethodJs>,
+    options: Option<PathOptionsJs>,
+) -> Result<JointPathHandle, JsError> {
+    let point = |what: &str, p: &[f64]| -> Result<[f64; 3], JsError> {
+        match p {
+            [x, y, z] if p.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
+            _ => Err(JsError::with_code(
+                "invalid_options",
+                format!("planPickPlace: {what} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
+            )),
+        }
+    };
+    let (pick, place) = (point("pick", pick)?, point("place", place)?);
+    let method: crate::transfer::Method = match method.map(JsValue::from) {
+        None => crate::transfer::Method::default(),
+        Some(m) if m.is_undefined() || m.is_null() => crate::transfer::Method::default(),
+        Some(m) => serde_wasm_bindgen::from_value(m.clone()).map_err(|_| {
+            JsError::with_code(
+                "invalid_options",
+                format!(
+                    "planPickPlace: unknown method {}; the methods are {}",
+                    m.as_string().map_or_else(|| "(not a string)".to_owned(), |m| format!("`{m}`")),
+                    crate::transfer::Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?,
+    };
+    let options: PathOptions = options_from("planPickPlace options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let plan = crate::kinematics::pick_place::plan_pick_place(&scene.scene, method, pick, place, &options)?;
+    let feasible = vec![true; plan.path.len()];
+    Ok(JointPathHandle { path: plan.path, options, feasible, intervals: Vec::new() })
+}
+
+#[wasm_bindgen]
+extern "C" {
+    /// `Method` in the `.d.ts`.
+    #[wasm_bindgen(typescript_type = "Method")]
+    pub type MethodJs;
+}
+
+#[wasm_bindgen(typescript_custom_section)]
+const PICK_PLACE_TYPES: &'static str = r#"
+/** The plain form of a {@link PickPlaceScene}. */
+export interface PickPlaceSceneData {
+  /** The translation that moved the demos into the workspace (m). */
+  shift: number[];
+  /** The reproduction's first point: the source pick (m). */
+  start: number[];
+  /** The reproduction's last point: the source place (m). */
+  end: number[];
+  /** The offered pick locations P1–P3 (m). */
+  picks: number[][];
+  /** The offered place locations L1–L3 (m). */
+  places: number[][];
+  /** Components of the model. */
+  k: number;
+  /** The model's time range `[t0, t1]`. */
+  timeRange: number[];
+}
+"#;

@@ -34,6 +34,11 @@ function interfaces() {
 }
 const declared = interfaces();
 
+/** Every one-line `export type Name = …;` of the .d.ts (Robot, Method, PathTask, …): name → type. */
+const aliases = Object.fromEntries(
+  [...readFileSync(new URL("pkg/mkt_gmm_raw.d.ts", root), "utf8").matchAll(/^export type (\w+) = (.+?);$/gm)].map(([, name, type]) => [name, type]),
+);
+
 /** Checks `value` against interface `name`; returns the list of mismatches. */
 function mismatches(value, name, path = name) {
   const members = declared[name];
@@ -66,8 +71,7 @@ function typeMismatches(v, type, path) {
   }
   if (/\[\]$/.test(type) || type.startsWith("[")) return Array.isArray(v) ? [] : [`${path}: not an array`];
   if (declared[type]) return mismatches(v, type, path);
-  if (type === "Robot") return typeMismatches(v, '"ur5" | "ur5e"', path);
-  if (type === "Method") return typeMismatches(v, '"mkt" | "mkt-similarity" | "direct" | "affine"', path);
+  if (aliases[type]) return typeMismatches(v, aliases[type], path);
   return []; // inline object types: their members are checked where an interface names them
 }
 
@@ -81,6 +85,8 @@ test("every result shape agrees with its declared interface", () => {
   const scale = 0.01; // the W spans about 20 units: 0.2 m
   const path = mkt.ur5Path(r.t, r.mean.map((v) => v * scale), "writing", { robot: "ur5" });
   const q = Float64Array.of(0.1, -1.2, 1.1, -1.5, -1.57, 0);
+  const cube = loadSet("data/pick-place/3D-cube-pick.json");
+  const scene = mkt.pickPlaceScene(cube);
   const shapes = [
     [r, "Trajectory"],
     [model.fitReport(), "FitReport"],
@@ -97,8 +103,9 @@ test("every result shape agrees with its declared interface", () => {
     [path.toJSON(), "JointPathData"],
     ...path.warnings().map((w) => [w, "PathWarning"]),
     [path.summary(), "TaskSummary"],
+    [scene.toJSON(), "PickPlaceSceneData"],
   ];
   assert.ok(result.target.knowledge.length === 4);
   assert.deepEqual(shapes.flatMap(([value, name]) => mismatches(value, name)), []);
-  [path, transfer, model, set].forEach((h) => h.free());
+  [path, transfer, model, set, scene, cube].forEach((h) => h.free());
 });

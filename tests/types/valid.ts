@@ -1,5 +1,5 @@
 // Calls an adopter writes, which must compile under `tsc --strict` (tests/js/types.test.mjs).
-import init, { importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
+import init, { importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, pickPlaceScene, planPickPlace, type PickPlaceSceneData, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
 import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm";
 
 export async function main(bytes: Uint8Array): Promise<number> {
@@ -23,6 +23,9 @@ export async function main(bytes: Uint8Array): Promise<number> {
     scoped.trajectory();
   }
   const report = model.fitReport();
+  const scene = pickPlaceScene(importDemos("3D-cube-pick.json", bytes));
+  const sceneData: PickPlaceSceneData = scene.toJSON();
+  const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e" }).duration;
   [plain, copy, transfer].forEach((h) => h.free());
-  return metrics.viaErrorMax + (which ?? 0) + pose[0] + (report?.k ?? 0) + memoryBytes() + method.length;
+  return metrics.viaErrorMax + (which ?? 0) + pose[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
 }
