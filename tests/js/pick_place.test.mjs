@@ -77,3 +77,34 @@ test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid 
   scene.free();
   set.free();
 });
+
+test("planPickPlace equals the app's own composition (fitDemosToWorkspace, fit K = 6, Transfer, ur5PathPartial)", () => {
+  // www/pickplace.js composes the pipeline from these bindings; the core pipeline must give
+  // the same joints. The case: 3D-cube-pick P2 → L2 on the UR5 (43 s and out of the workspace
+  // with `mkt` before the default became `auto`).
+  const raw = loadSet("data/pick-place/3D-cube-pick.json");
+  const scene = mkt.pickPlaceScene(raw);
+  const { picks, places, start, end, timeRange } = scene.toJSON();
+  const demos = mkt.fitDemosToWorkspace(raw);
+  const model = mkt.fit(demos, { k: 6, dtw: false, samples: 200 });
+  const repro = model.reproduceEvenly(200);
+  const modelTimes = model.toJSON().timeRange;
+  const n = repro.mean.length / 3;
+  const appStart = [...repro.mean.slice(0, 3)];
+  const appEnd = [...repro.mean.slice(3 * (n - 1))];
+  assert.ok(distance(appStart, start) < 1e-12 && distance(appEnd, end) < 1e-12, "the same source pick and place");
+  const [pick, place] = [picks[1], places[1]];
+  const transfer = new mkt.Transfer(model, { method: "auto", sourceVia: [appStart, appEnd], sourceViaTimes: modelTimes, targetVia: [pick, place] });
+  assert.deepEqual([...modelTimes], timeRange);
+  const traj = transfer.targetTrajectory();
+  const app = mkt.ur5PathPartial(traj.t, traj.mean, "pick-place", { robot: "ur5", tcp: [0, 0, 0.15], taskPose: "as-is", pick, place });
+  const core = mkt.planPickPlace(scene, pick, place, "auto", { robot: "ur5" });
+  assert.deepEqual(app.intervals(), []);
+  assert.equal(core.sampleCount, app.sampleCount);
+  const [a, b] = [app.joints(), core.joints()];
+  let worst = 0;
+  for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i] - b[i]));
+  assert.ok(worst <= 1e-9, `joints differ by ${worst} rad`);
+  assert.ok(core.duration <= 30, `${core.duration} s`);
+  [app, core, transfer, model, demos, scene, raw].forEach((h) => h.free());
+});
