@@ -10,7 +10,7 @@
 mod common;
 
 use mkt_gmm::import::import_bytes;
-use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, WORKSPACE_HEIGHT, WORKSPACE_RADIUS};
+use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, plan_pick_place_partial, WORKSPACE_HEIGHT, WORKSPACE_RADIUS};
 use mkt_gmm::kinematics::{PathOptions, Phase, DEFAULT_LINK_MARGIN, ROBOTS};
 use mkt_gmm::transfer::Method;
 
@@ -142,4 +142,27 @@ fn the_cli_warns_out_of_workspace_for_a_path_beyond_the_workspace() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(err.contains("warning: out_of_workspace: 100 of 100 points"), "{err}");
+}
+
+#[test]
+fn the_partial_pipeline_equals_the_whole_one_where_feasible_and_reports_an_unreachable_place() {
+    // `plan_pick_place_partial` is what the app plans with (WASM `planPickPlacePartial`).
+    let rel = "data/pick-place/3D-cube-pick.json";
+    let demos = import_bytes(rel, &std::fs::read(common::root().join(rel)).unwrap()).unwrap();
+    let scene = pick_place_scene(&demos).unwrap();
+    let options = PathOptions::default();
+    let (pick, place) = (scene.picks[1], scene.places[1]);
+    let whole = plan_pick_place(&scene, Method::Auto, pick, place, &options).unwrap();
+    let partial = plan_pick_place_partial(&scene, Method::Auto, pick, place, &options).unwrap();
+    assert!(partial.partial.intervals.is_empty() && partial.partial.feasible.iter().all(|&f| f));
+    assert_eq!(partial.partial.path.q, whole.path.q);
+    // A place 2.5 m out: the whole pipeline refuses, the partial one returns the feasible
+    // samples and the infeasible intervals.
+    let far = [2.5, 0.0, 0.1];
+    assert!(plan_pick_place(&scene, Method::Auto, pick, far, &options).is_err());
+    let p = plan_pick_place_partial(&scene, Method::Auto, pick, far, &options).unwrap();
+    assert!(!p.partial.intervals.is_empty());
+    assert!(p.partial.feasible.iter().any(|&f| f) && p.partial.feasible.iter().any(|&f| !f));
+    assert!(p.out_of_workspace.is_some());
+    assert!(p.partial.path.q.iter().flatten().all(|v| v.is_finite()));
 }

@@ -259,6 +259,23 @@ function makeEngine() {
       return pathView(W.ur5PathPartial(f64(traj.t), f64(traj.x), "pick-place", { taskPose: "as-is", ...options }));
     },
 
+    /**
+     * The core's pick-and-place scene of a raw 3D set (kinematics::pick_place, as
+     * tests/issue_12_defaults.rs runs it): `{ handle, demos, fit, picks, places }`, the demos
+     * moved into the workspace and their K = 6 fit as views; null where the package lacks it.
+     */
+    pickPlaceScene(raw, samples = 200) {
+      if (typeof W.pickPlaceScene !== "function") return null;
+      const scene = W.pickPlaceScene(raw.handle);
+      const { picks, places } = scene.toJSON();
+      return { handle: scene, demos: demoView(scene.demos), fit: fitView(scene.model, samples), picks, places, free: () => scene.free() };
+    },
+
+    /** The core pipeline's joint path for `pick` → `place` (m) of a scene; a path infeasible in parts comes back with `intervals`. */
+    planPickPlacePartial(scene, pick, place, method, options) {
+      return pathView(W.planPickPlacePartial(scene.handle, f64(pick), f64(place), method, options));
+    },
+
     /** A 3D demonstration set translated into the robot's comfortable box (UR5.md §9.2 "fit"). */
     fitToWorkspace(demos) {
       return demoView(W.fitDemosToWorkspace(demos.handle));

@@ -36,6 +36,7 @@ export class PickPlaceView {
       pair: [1, 1],
       all: false,
       session: null,
+      scene: null, // the core pipeline's PickPlaceScene (engine.pickPlaceScene)
       traj: null, // Float64Array n×3 for the chosen pair
       allTraj: [], // [{pair, x}]
       path: null, // {t, q, warnings}
@@ -151,7 +152,7 @@ export class PickPlaceView {
   async loadBytes(name, fileName, bytes) {
     const s = this.s;
     clearError("err-pp-task");
-    let demos, fit;
+    let demos, fit, scene;
     try {
       const raw = this.engine.importDemos(fileName, bytes);
       if (raw.dim !== 3) {
@@ -159,11 +160,14 @@ export class PickPlaceView {
         raw.free?.();
         throw new Error(`${fileName} has ${dim} spatial axes; pick and place needs 3D demonstrations (x, y, z). Open 2D demos in the handwriting view.`);
       }
-      demos = this.engine.fitToWorkspace(raw);
+      // The core pipeline's scene where the package has it (the same fit as below).
+      scene = this.engine.pickPlaceScene?.(raw, SAMPLES) ?? null;
+      demos = scene ? scene.demos : this.engine.fitToWorkspace(raw);
       raw.free?.();
-      fit = this.engine.fit(demos, { k: PP_K, dtw: false, samples: SAMPLES });
+      fit = scene ? scene.fit : this.engine.fit(demos, { k: PP_K, dtw: false, samples: SAMPLES });
     } catch (e) {
       demos?.free?.();
+      scene?.free?.();
       showError("err-pp-task", `${fileName}: ${messageOf(e)}`);
       $("pp-dataset").value = s.dataset;
       this.publish();
@@ -171,6 +175,8 @@ export class PickPlaceView {
     }
     s.demos?.free?.();
     s.fit?.free?.();
+    s.scene?.free?.();
+    s.scene = scene;
     s.dataset = name;
     s.demos = demos;
     s.fit = fit;
@@ -179,8 +185,8 @@ export class PickPlaceView {
     const start = [x[0], x[1], x[2]];
     const end = [x[3 * (n - 1)], x[3 * (n - 1) + 1], x[3 * (n - 1) + 2]];
     s.source = { start, end, times: [fit.timeRange[0], fit.timeRange[1]] };
-    s.picks = PICK_OFFSETS.map((o) => start.map((v, i) => round3(v + o[i])));
-    s.places = PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
+    s.picks = scene ? scene.picks : PICK_OFFSETS.map((o) => start.map((v, i) => round3(v + o[i])));
+    s.places = scene ? scene.places : PLACE_OFFSETS.map((o) => end.map((v, i) => round3(v + o[i])));
     s.pair = [1, 1];
     this.updateInfo();
     const all = [...s.picks, ...s.places];
@@ -271,7 +277,10 @@ export class PickPlaceView {
       s.lastPathOptions = this.pathOptions();
       const opts = { ...s.lastPathOptions, ...ends };
       // A path infeasible in parts still comes back, with its bad stretches (shown below).
-      s.path = this.engine.pickPlacePathPartial ? this.engine.pickPlacePathPartial(traj, opts) : this.engine.pickPlacePath(traj, opts);
+      // The core pipeline (transfer + plan in one call) where the scene exists; else the bindings composed here.
+      s.pathFrom = s.session && s.scene ? "core" : "bindings";
+      if (s.pathFrom === "core") s.path = this.engine.planPickPlacePartial(s.scene, ends.pick, ends.place, s.method, s.lastPathOptions);
+      else s.path = this.engine.pickPlacePathPartial ? this.engine.pickPlacePathPartial(traj, opts) : this.engine.pickPlacePath(traj, opts);
       if (s.path.intervals && s.path.intervals.length) {
         const n = s.path.intervals.length;
         // Where on the path the bad stretches are (a marker every ~20 samples of each).
@@ -609,6 +618,7 @@ export class PickPlaceView {
       allPairs: s.allTraj.length,
       trajectory: s.traj ? Array.from(s.traj) : null,
       pathSamples: s.path ? s.path.t.length : 0,
+      pathFrom: s.pathFrom || null,
       duration: this.duration(),
       time: s.time,
       playing: s.playing,

@@ -13,7 +13,7 @@ use crate::model::{FitParams, Model};
 use crate::transfer::{transfer, Method, Task as TransferTask, TransferResult};
 
 use super::options::{PathOptions, PlacementOption, TaskKind};
-use super::path::JointPath;
+use super::path::{JointPath, PartialPath};
 use super::task::{fit_demos_to_workspace, Placement};
 use super::KinematicsError;
 
@@ -154,6 +154,58 @@ pub fn plan_pick_place(
     place: [f64; 3],
     options: &PathOptions,
 ) -> Result<PickPlacePlan, KinematicsError> {
+    let (result, opts) = transfer_pick_place(scene, method, pick, place, options)?;
+    let traj = &result.target_trajectory;
+    // The planner itself warns `out_of_workspace` for the placed path (task.rs).
+    let path = opts.plan(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
+    let outside = out_of_workspace(&traj.mean);
+    Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
+}
+
+/// A pick and place planned by [`plan_pick_place_partial`]: infeasible stretches are
+/// reported, not refused.
+#[derive(Debug, Clone)]
+pub struct PickPlacePartialPlan {
+    /// The transfer (its `target_trajectory` is the path the robot follows).
+    pub transfer: TransferResult,
+    /// Set when the transferred arc leaves the workspace.
+    pub out_of_workspace: Option<OutOfWorkspace>,
+    /// The joint path, its per-sample feasibility and its infeasible intervals.
+    pub partial: PartialPath,
+}
+
+/// As [`plan_pick_place`], but a path infeasible in parts comes back with its infeasible
+/// intervals ([`PathOptions::plan_partial`]) instead of an error: what the app shows.
+///
+/// # Errors
+/// [`KinematicsError::InvalidTrajectory`] for a failed transfer, and bad options.
+pub fn plan_pick_place_partial(
+    scene: &PickPlaceScene,
+    method: Method,
+    pick: [f64; 3],
+    place: [f64; 3],
+    options: &PathOptions,
+) -> Result<PickPlacePartialPlan, KinematicsError> {
+    let (result, opts) = transfer_pick_place(scene, method, pick, place, options)?;
+    let traj = &result.target_trajectory;
+    let partial = opts.plan_partial(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
+    let outside = out_of_workspace(&traj.mean);
+    Ok(PickPlacePartialPlan { transfer: result, out_of_workspace: outside, partial })
+}
+
+/// The rows of an n × 3 trajectory.
+fn rows(mean: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    mean.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// The transfer of [`plan_pick_place`] and the path options it plans with.
+fn transfer_pick_place(
+    scene: &PickPlaceScene,
+    method: Method,
+    pick: [f64; 3],
+    place: [f64; 3],
+    options: &PathOptions,
+) -> Result<(TransferResult, PathOptions), KinematicsError> {
     let (t0, t1) = scene.model.time_range;
     let task = TransferTask {
         samples: SCENE_SAMPLES,
@@ -164,14 +216,9 @@ pub fn plan_pick_place(
         ..TransferTask::from_json(r#"{"source_via": [], "target_via": []}"#).expect("a valid empty task")
     };
     let result = transfer(&scene.model, &task).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("transfer: {e}") })?;
-    let traj = &result.target_trajectory;
-    let rows: Vec<Vec<f64>> = traj.mean.row_iter().map(|r| r.iter().copied().collect()).collect();
     let mut opts = options.clone();
     opts.task_pose = PlacementOption(Placement::AsIs);
     opts.pick = Some(pick);
     opts.place = Some(place);
-    // The planner itself warns `out_of_workspace` for the placed path (task.rs).
-    let path = opts.plan(TaskKind::PickPlace, &traj.t, &rows)?;
-    let outside = out_of_workspace(&traj.mean);
-    Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
+    Ok((result, opts))
 }

@@ -606,12 +606,26 @@ pub fn plan_pick_place(
     method: Option<MethodJs>,
     options: Option<PathOptionsJs>,
 ) -> Result<JointPathHandle, JsError> {
-    let point = |what: &str, p: &[f64]| -> Result<[f64; 3], JsError> {
+    let (method, pick, place, options) = pick_place_arguments("planPickPlace", pick, place, method, options)?;
+    let plan = crate::kinematics::pick_place::plan_pick_place(&scene.scene, method, pick, place, &options)?;
+    let feasible = vec![true; plan.path.len()];
+    Ok(JointPathHandle { path: plan.path, options, feasible, intervals: Vec::new() })
+}
+
+/// The arguments of [`plan_pick_place`] and [`plan_pick_place_partial`], checked.
+fn pick_place_arguments(
+    what: &str,
+    pick: &[f64],
+    place: &[f64],
+    method: Option<MethodJs>,
+    options: Option<PathOptionsJs>,
+) -> Result<(crate::transfer::Method, [f64; 3], [f64; 3], PathOptions), JsError> {
+    let point = |name: &str, p: &[f64]| -> Result<[f64; 3], JsError> {
         match p {
             [x, y, z] if p.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
             _ => Err(JsError::with_code(
                 "invalid_options",
-                format!("planPickPlace: {what} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
+                format!("{what}: {name} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
             )),
         }
     };
@@ -623,17 +637,33 @@ pub fn plan_pick_place(
             JsError::with_code(
                 "invalid_options",
                 format!(
-                    "planPickPlace: unknown method {}; the methods are {}",
+                    "{what}: unknown method {}; the methods are {}",
                     m.as_string().map_or_else(|| "(not a string)".to_owned(), |m| format!("`{m}`")),
                     crate::transfer::Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
                 ),
             )
         })?,
     };
-    let options: PathOptions = options_from("planPickPlace options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
-    let plan = crate::kinematics::pick_place::plan_pick_place(&scene.scene, method, pick, place, &options)?;
-    let feasible = vec![true; plan.path.len()];
-    Ok(JointPathHandle { path: plan.path, options, feasible, intervals: Vec::new() })
+    let options: PathOptions =
+        options_from(&format!("{what} options"), options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    Ok((method, pick, place, options))
+}
+
+/// As [`plan_pick_place`], but a path infeasible in parts is returned rather than thrown (as
+/// [`ur5_path_partial`]: `feasible()`, `intervals()`; it cannot be exported): the app's
+/// pick-and-place view. Throws only on bad arguments or a failed transfer.
+#[wasm_bindgen(js_name = planPickPlacePartial)]
+pub fn plan_pick_place_partial(
+    scene: &PickPlaceSceneHandle,
+    pick: &[f64],
+    place: &[f64],
+    method: Option<MethodJs>,
+    options: Option<PathOptionsJs>,
+) -> Result<JointPathHandle, JsError> {
+    let (method, pick, place, options) = pick_place_arguments("planPickPlacePartial", pick, place, method, options)?;
+    let plan = crate::kinematics::pick_place::plan_pick_place_partial(&scene.scene, method, pick, place, &options)?;
+    let partial = plan.partial;
+    Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
 }
 
 #[wasm_bindgen]

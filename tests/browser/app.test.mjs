@@ -387,6 +387,8 @@ test("the pick-and-place view animates the UR5 along its joint path", async (t) 
   const s0 = await pp();
   assert.equal(s0.picks.length, 3);
   assert.equal(s0.places.length, 3);
+  assert.equal(s0.method, "auto", "the default transfer");
+  assert.equal(s0.pathFrom, "core", "the path comes from the core pipeline (planPickPlacePartial)");
   await page.click("#pp-play");
   await page.waitForTimeout(700);
   const s1 = await pp();

@@ -71,6 +71,17 @@ test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid 
   assert.throws(() => mkt.planPickPlace(scene, picks[0], places[0], undefined, { robto: "ur5" }), /unknown field `robto`/);
   // A place far beyond the arm's reach.
   assert.throws(() => mkt.planPickPlace(scene, picks[0], [2.5, 0, 0.1]), /reach/);
+  // The same place through planPickPlacePartial: the path comes back with its bad stretches.
+  const partial = mkt.planPickPlacePartial(scene, picks[0], [2.5, 0, 0.1]);
+  const intervals = partial.intervals();
+  assert.ok(intervals.length > 0 && intervals.every((iv) => iv.message.length > 0 && iv.t <= iv.tEnd));
+  assert.ok(partial.joints().every(Number.isFinite));
+  assert.throws(() => partial.export("urscript"), /cannot be exported/);
+  partial.free();
+  assert.throws(() => mkt.planPickPlacePartial(scene, [0.3], places[0]), (e) => e.code === "invalid_options" && /^planPickPlacePartial: pick/.test(e.message));
+  const whole = mkt.planPickPlacePartial(scene, picks[1], places[1], "auto", { robot: "ur5e" });
+  assert.deepEqual(whole.intervals(), []);
+  whole.free();
   const ok = mkt.planPickPlace(scene, picks[0], places[0]);
   assert.ok(ok.sampleCount > 0 && ok.export("urscript").startsWith("def "));
   ok.free();
