@@ -171,7 +171,7 @@ function wireFigures() {
 
 function startPickPlace() {
   if (!app.pp || app.ppStarted) return app.ppStarted;
-  app.ppStarted = app.pp.load($("pp-dataset").value).then(() => app.pp.redraw());
+  app.ppStarted = app.pp.start($("pp-dataset").value).then(() => app.pp.redraw());
   return app.ppStarted;
 }
 

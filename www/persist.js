@@ -1,11 +1,13 @@
 // The app's state outside the page: the URL hash, localStorage and IndexedDB.
 //
 // The hash holds the view first, then the handwriting state as query parameters, e.g.
-//   #hw?letter=W&k=4&method=mkt&via=0:12.3:-4.5,1:...&pp=ur5,3D-pick-box,mkt
+//   #hw?letter=W&k=4&method=mkt&via=0:12.3:-4.5,1:...&pp=ur5,3D-pick-box,mkt&pair=1,1&picks=...
 // (`letter=W` or `file=my-demos.json`; `via` lists t:x:y of each via-point, targets only: the
-// sources are the source reproduction at those times). The same string is kept in localStorage,
+// sources are the source reproduction at those times). The pick-and-place view adds `pp`
+// (robot, demonstration set or opened file name, method), `pair` (pick index, place index) and
+// `picks` / `places` (x:y:z of each location, metres). The same string is kept in localStorage,
 // so a page opened without a hash starts where the user left it. A dropped or opened file is kept
-// in IndexedDB under its name, so a reload can read its bytes again.
+// in IndexedDB under its name, one per view (slot), so a reload can read its bytes again.
 
 const STORAGE_KEY = "mkt-gmm.state";
 const DB_NAME = "mkt-gmm";
@@ -28,7 +30,12 @@ export function encodeState({ view, hw, pp }) {
     if (hw.dtw) q.set("dtw", "1");
     if (hw.via && hw.via.times) q.set("via", hw.via.times.map((t, i) => [t, ...hw.via.target[i]].map(num).join(":")).join(","));
   }
-  if (pp) q.set("pp", [pp.robot, pp.dataset, pp.method].join(","));
+  if (pp) {
+    q.set("pp", [pp.robot, pp.dataset, pp.method].join(","));
+    if (pp.pair) q.set("pair", pp.pair.join(","));
+    if (pp.picks && pp.picks.length) q.set("picks", points(pp.picks));
+    if (pp.places && pp.places.length) q.set("places", points(pp.places));
+  }
   const query = q.toString().replace(/%3A/gi, ":").replace(/%2C/gi, ",");
   return query ? `${view}?${query}` : view;
 }
@@ -60,8 +67,25 @@ export function decodeState(hash) {
   if (pp) {
     const [robot, dataset, method] = pp.split(",");
     out.pp = { robot, dataset, method };
+    const pair = (q.get("pair") || "").split(",");
+    if (pair.length === 2 && pair.every((v) => /^\d+$/.test(v))) out.pp.pair = pair.map(Number);
+    const picks = readPoints(q.get("picks"));
+    const places = readPoints(q.get("places"));
+    if (picks && places) Object.assign(out.pp, { picks, places });
   }
   return out;
+}
+
+/** 3D points → "x:y:z,x:y:z,…". */
+function points(list) {
+  return list.map((p) => p.map(num).join(":")).join(",");
+}
+
+/** "x:y:z,…" → 3D points, or null if any is not three finite numbers. */
+function readPoints(text) {
+  if (!text) return null;
+  const rows = text.split(",").map((r) => r.split(":").map(Number));
+  return rows.length && rows.every((r) => r.length === 3 && r.every(Number.isFinite)) ? rows : null;
 }
 
 export function saveLocal(hash) {
@@ -108,23 +132,23 @@ function inStore(mode, run) {
   );
 }
 
-/** Keeps a user's file (its name and bytes) for the next visit; the newest file only. */
-export async function saveFile(name, bytes) {
+/**
+ * Keeps a user's file (its name and bytes) for the next visit: the newest file of each `slot`
+ * (the handwriting view uses "last", the pick-and-place view "pp").
+ */
+export async function saveFile(name, bytes, slot = "last") {
   try {
-    await inStore("readwrite", (store) => {
-      store.clear();
-      return store.put({ name, bytes: bytes.slice() }, "last");
-    });
+    await inStore("readwrite", (store) => store.put({ name, bytes: bytes.slice() }, slot));
     return true;
   } catch {
     return false;
   }
 }
 
-/** The kept file if its name is `name`: Uint8Array, or null. */
-export async function loadFile(name) {
+/** The file kept in `slot` if its name is `name`: Uint8Array, or null. */
+export async function loadFile(name, slot = "last") {
   try {
-    const rec = await inStore("readonly", (store) => store.get("last"));
+    const rec = await inStore("readonly", (store) => store.get(slot));
     return rec && rec.name === name ? new Uint8Array(rec.bytes) : null;
   } catch {
     return null;

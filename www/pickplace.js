@@ -2,6 +2,7 @@
 // pick→place pair, and run as a UR5 joint path (IK, limits and speeds checked in WASM).
 
 import { OrbitCamera, drawScene, OBJECT_DROP, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
+import { loadFile as loadKept, saveFile as keepFile } from "./persist.js";
 import { fitCanvas } from "./render2d.js";
 import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, warningsList } from "./ui.js";
 
@@ -17,6 +18,8 @@ const HIT_TOUCH_PX = 22; // a 44 px target under a finger
 // Components for the 3D demos: enough for the lift, carry and descent (Case 2 between pick and
 // place); BIC over 2..15 in the browser takes seconds for little gain here.
 const PP_K = 6;
+// The IndexedDB slot (persist.js) of the user's 3D file; the handwriting view keeps its own.
+const KEPT_SLOT = "pp";
 
 export class PickPlaceView {
   constructor(engine, { onState } = {}) {
@@ -128,11 +131,15 @@ export class PickPlaceView {
     return this.openUserBytes(file.name, new Uint8Array(await file.arrayBuffer()));
   }
 
-  /** A user's file by name and bytes (opened here, or handed over by the handwriting view). */
-  async openUserBytes(fileName, bytes) {
+  /**
+   * A user's file by name and bytes (opened here, or handed over by the handwriting view);
+   * `keep`: once fitted, kept in IndexedDB (persist.js) so a reload opens it again.
+   */
+  async openUserBytes(fileName, bytes, { keep = true } = {}) {
     const file = { name: fileName };
     const ok = await this.loadBytes(file.name, file.name, bytes);
     if (ok) {
+      if (keep) await keepFile(file.name, bytes, KEPT_SLOT);
       const select = $("pp-dataset");
       let o = [...select.options].find((x) => x.dataset.file);
       if (!o) {
@@ -683,14 +690,50 @@ export class PickPlaceView {
     $("pp-info").textContent = `${s.demos.demos.length} demos mapped into the ${robot} workspace · K = ${s.fit.k}`;
   }
 
-  /** What a link or a reload keeps of this view: robot, demonstration set, method. */
+  /**
+   * What a link or a reload keeps of this view: robot, demonstration set (or opened file), method,
+   * the chosen pair and every location. Before the first load: the settings still to restore.
+   */
   persistState() {
     const s = this.s;
-    return { robot: s.robot, dataset: s.dataset, method: s.method };
+    const pending = !s.loaded && this.restoring;
+    if (pending) return { robot: s.robot, method: s.method, dataset: pending.dataset || s.dataset, pair: pending.pair, picks: pending.picks, places: pending.places };
+    return { robot: s.robot, dataset: s.dataset, method: s.method, pair: [...s.pair], picks: s.picks, places: s.places };
+  }
+
+  /**
+   * Starts the view: the saved demonstration set (a built-in one, or the user's file kept in
+   * IndexedDB) with its pair and locations, else the built-in set `name`.
+   */
+  async start(name) {
+    const want = this.restoring;
+    let ok = false;
+    if (want && want.dataset && ![...$("pp-dataset").options].some((o) => o.value === want.dataset)) {
+      const bytes = await loadKept(want.dataset, KEPT_SLOT);
+      if (bytes) ok = await this.openUserBytes(want.dataset, bytes, { keep: false });
+    }
+    if (!ok) ok = await this.load(name);
+    this.restoring = null;
+    if (ok && want && want.dataset === this.s.dataset) this.restoreLocations(want);
+    return ok;
+  }
+
+  /** The saved pair and locations, if they fit this demonstration set's lists; then re-planned. */
+  restoreLocations({ pair, picks, places }) {
+    const s = this.s;
+    if (picks && places && picks.length === s.picks.length && places.length === s.places.length) {
+      s.picks = picks.map((p) => [...p]);
+      s.places = places.map((p) => [...p]);
+    }
+    if (pair && pair[0] < s.picks.length && pair[1] < s.places.length) s.pair = [...pair];
+    this.fillPairSelects();
+    this.afterLocationChange();
+    this.redraw();
   }
 
   /** Restores saved settings (values not in the page's lists are ignored); before the first load. */
-  setSettings({ robot, dataset, method }) {
+  setSettings({ robot, dataset, method, pair, picks, places }) {
+    this.restoring = { dataset, pair, picks, places };
     const s = this.s;
     const pick = (id, v) => {
       const select = $(id);

@@ -150,6 +150,71 @@ test("a reload restores the pick-and-place view with its robot and demonstration
   assert.equal(s.handwriting.source, "letter W", "the handwriting state came back too");
 });
 
+test("a reload restores the pick-and-place pair, edited locations and an opened 3D file (URL, localStorage, IndexedDB)", async () => {
+  const cube = JSON.parse(await readFile(join(ROOT, "data", "pick-place", "3D-cube-pick.json"), "utf8"));
+  const doc = { ...cube, name: "my-cubes", demos: cube.demos.slice(0, 3) };
+  const pp = async () => (await state(page)).pickPlace;
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  await page.setInputFiles("#pp-file", { name: "my-cubes.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "my-cubes.json" && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  // A non-default pair (the default is P2 → L2), then P3 dragged on the table (which also picks it).
+  await page.selectOption("#pp-place", "0");
+  let s = await pp();
+  const [sx, sy] = s.markerScreen.picks[2];
+  const box = await page.locator("#pp-canvas").boundingBox();
+  await page.mouse.move(box.x + sx, box.y + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; k++) await page.mouse.move(box.x + sx + 4 * k, box.y + sy - 3 * k);
+  await page.mouse.up();
+  // And one coordinate typed: L2's z.
+  await page.fill('#pp-locations input[data-kind="place"][data-index="1"][data-axis="2"]', "0.321");
+  await page.dispatchEvent('#pp-locations input[data-kind="place"][data-index="1"][data-axis="2"]', "change");
+  const want = await pp();
+  assert.deepEqual(want.pair, [2, 0], "the dragged pick and the chosen place are the pair");
+  assert.notDeepEqual(want.picks[2], s.picks[2], "the drag moved P3");
+  assert.equal(want.places[1][2], 0.321);
+  assert.ok(want.pathSamples > 0, "a joint path for the edited pair");
+  // The URL is written coalesced (150 ms after the last edit): wait until it holds every edit.
+  await page.waitForFunction(() => /pair=2,0/.test(location.hash) && /my-cubes\.json/.test(location.hash) && /0\.321/.test(location.hash));
+  await page.reload();
+  await waitReady(page);
+  await page.waitForFunction(() => window.mktState.pickPlace.loaded && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  s = await pp();
+  assert.equal((await state(page)).view, "pp");
+  assert.equal(s.dataset, "my-cubes.json", "the opened file came back (IndexedDB)");
+  assert.equal(s.demoCount, 3);
+  assert.equal(await page.inputValue("#pp-dataset"), "my-cubes.json");
+  assert.deepEqual(s.pair, [2, 0]);
+  assert.equal(await page.inputValue("#pp-pick"), "2");
+  assert.equal(await page.inputValue("#pp-place"), "0");
+  const close = (a, b, what) => a.forEach((p, i) => p.forEach((v, j) => assert.ok(Math.abs(v - b[i][j]) < 1e-6, `${what} ${i + 1} axis ${j}: ${v} vs ${b[i][j]}`)));
+  close(s.picks, want.picks, "pick");
+  close(s.places, want.places, "place");
+  assert.equal(await page.inputValue('#pp-locations input[data-kind="place"][data-index="1"][data-axis="2"]'), "0.321");
+  // The path is planned for the restored pair: the same transferred motion as before the reload.
+  assert.equal(s.trajectory.length, want.trajectory.length);
+  const scale = diagonal(want.trajectory, 3);
+  assert.ok(s.trajectory.every((v, i) => Math.abs(v - want.trajectory[i]) < 1e-6 * scale), "the restored pair's trajectory is the one planned before");
+  assert.equal(s.pathSamples, want.pathSamples);
+  // Without a hash, localStorage brings the same back (the page opens on the handwriting view,
+  // which writes the pick-and-place state still to restore unchanged).
+  await page.goto(server.url);
+  await waitReady(page);
+  await page.click("#tab-pp");
+  await page.waitForFunction(() => window.mktState.pickPlace.loaded && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  s = await pp();
+  assert.equal(s.dataset, "my-cubes.json");
+  assert.deepEqual(s.pair, [2, 0]);
+  close(s.picks, want.picks, "pick (localStorage)");
+  await page.selectOption("#pp-dataset", "3D-pick-box");
+  await page.waitForFunction(() => window.mktState.pickPlace.dataset === "3D-pick-box" && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  assert.deepEqual((await pp()).pair, [1, 1], "another dataset starts from its own default pair");
+  await page.click("#tab-hw");
+  assert.equal((await hw()).source, "letter W", "the handwriting state came back too");
+  assert.deepEqual(problems, []);
+});
+
 test("Back and Forward move between the views; a typed hash switches the view", async () => {
   await page.click("#tab-pp");
   assert.equal((await state(page)).view, "pp");
