@@ -1,6 +1,7 @@
 //! Transfer with arbitrary floats and counts: a model of K = 1..=6 components in 2D or 3D
 //! (read through the model JSON loader, with its checks, as `mkt transfer --model` does), and a
-//! task with 0..=8 via-points of any dimension, optional times, any method and sample count.
+//! task with 0..=8 via-points of any dimension, optional times, any method (with `exact` on or
+//! off and arc-length re-timing) and sample count.
 //! The outcome is an error, or a result whose every number is finite and whose target
 //! covariances are symmetric positive definite.
 #![no_main]
@@ -8,6 +9,7 @@
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use mkt_gmm::model::Model;
+use mkt_gmm::transfer::retime::Retime;
 use mkt_gmm::transfer::{transfer, Method, Task, TaskK};
 
 #[derive(Debug, Arbitrary)]
@@ -60,17 +62,23 @@ fn model(input: &Input) -> Option<Model> {
 
 fuzz_target!(|input: Input| {
     let Some(model) = model(&input) else { return };
-    let methods = [Method::Mkt, Method::MktSimilarity, Method::Direct, Method::Affine];
+    let methods = [Method::Auto, Method::Mkt, Method::MktSimilarity, Method::Direct, Method::Affine];
+    // The bits above the method pick `exact` on or off and arc-length re-timing.
+    let (exact, arc_length) = (input.method & 0x40 != 0, input.method & 0x80 != 0);
     let clip = |v: &Vec<Vec<f64>>| v.iter().take(8).map(|p| p.iter().take(4).copied().collect()).collect();
     let task = Task {
         k: TaskK::Fixed(model.gmm.n_components()),
         init: mkt_gmm::gmm::Init::Time,
         seed: 0,
         samples: usize::from(input.samples % 400),
-        method: methods[usize::from(input.method) % methods.len()],
+        method: methods[usize::from(input.method & 0x3f) % methods.len()],
         source_via: clip(&input.source_via),
         source_via_times: input.times.as_ref().map(|t| t.iter().take(8).copied().collect()),
         target_via: clip(&input.target_via),
+        target_via_times: None,
+        retime: if arc_length { Retime::ArcLength } else { Retime::None },
+        exact: Some(exact),
+        scale_energy: None,
     };
     let Ok(result) = transfer(&model, &task) else { return };
     // serde_json writes NaN and ±Inf as null: no array of result.json may hold one.
