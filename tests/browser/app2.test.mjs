@@ -63,8 +63,12 @@ test("a reload restores the letter, K, method and edited via-points (URL and loc
   await chooseLetter(page, "C");
   assert.equal(await chooseK(page, 5), null);
   await page.selectOption("#hw-method", "direct");
+  // The URL is written after the drag (coalesced, never during one): wait for a hash that is
+  // not the one before the drag, so it holds the moved via-point (a reload before that write
+  // would restore the older hash).
+  const preDrag = await page.evaluate(() => location.hash);
   await dragVia(1, -30, 25);
-  await page.waitForFunction(() => /via=/.test(location.hash) && /method=direct/.test(location.hash));
+  await page.waitForFunction((pre) => location.hash !== pre && /via=/.test(location.hash) && /method=direct/.test(location.hash), preDrag);
   const before_ = await hw();
   const hash = await page.evaluate(() => location.hash);
   assert.match(hash, /letter=C/);
@@ -109,6 +113,8 @@ test("the copy-link button gives a link that opens the same state in a fresh bro
   await chooseLetter(page, "V");
   await dragVia(1, 20, -20);
   await page.click("#copy-link");
+  // The clipboard write is asynchronous: wait for its status line, then read the link.
+  await page.waitForFunction(() => /link copied/.test(document.querySelector("#status").textContent) || document.querySelector("#status").textContent.includes(location.href));
   const url = await page.evaluate(() => location.href);
   const status = await page.textContent("#status");
   assert.ok(/link copied/.test(status) || status.includes(url), `status says where the link is: ${status}`);
