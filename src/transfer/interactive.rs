@@ -30,7 +30,7 @@ use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
 use super::similarity::similarity_map;
 use super::split::split_for_segments;
-use super::via::{check_via_times, closest_approach_times};
+use super::via::source_via_times;
 use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
 use crate::gmm::Gmm;
 use crate::gmr::{linspace, Gmr};
@@ -138,11 +138,7 @@ impl InteractiveTransfer {
         }
         let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
         let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
-        let via_times = match &task.source_via_times {
-            Some(t) => t.clone(),
-            None => closest_approach_times(&gmr, model.time_range, &source_via)?,
-        };
-        check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
+        let via_times = source_via_times(&gmr, model.time_range, task, &source_via)?;
         let mut static_warnings = Vec::new();
         let segmented = match (segment(&via_times, &source.time_means()), task.method.is_mkt()) {
             (Ok(s), _) => Some(s),

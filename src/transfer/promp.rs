@@ -40,7 +40,6 @@ use super::baselines::least_squares_similarity;
 use super::map::{vec3, Vec3};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::retime::{target_times, Warp};
-use super::via::{check_via_times, closest_approach_times};
 use super::{Method, Task, TransferError};
 use crate::align::Aligned;
 use crate::gmr::{linspace, Gmr, Reproduction};
@@ -330,11 +329,7 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let gmr = Gmr::new(&model.gmm);
     let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
     let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
-    let via_times = match &task.source_via_times {
-        Some(t) => t.clone(),
-        None => closest_approach_times(&gmr, model.time_range, &source_via)?,
-    };
-    check_via_times(&via_times, model.time_range, task.source_via_times.is_some())?;
+    let via_times = super::via::source_via_times(&gmr, model.time_range, task, &source_via)?;
     let dist = learn(aligned, model.time_range, params.basis)?;
     let n = dist.basis.len();
     // Step 4: the similarity, on every basis weight and on Σ_emp.

@@ -140,6 +140,21 @@ fn golden_min(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, fallback:
     }
 }
 
+/// The times of the task's source via-points: `source_via_times` when given, else by closest
+/// approach along the source reproduction `gmr` ([`closest_approach_times`]); checked by
+/// [`check_via_times`]. One place for every method (the mixture transfer and ProMP).
+///
+/// # Errors
+/// As [`closest_approach_times`] and [`check_via_times`].
+pub fn source_via_times(gmr: &Gmr, time_range: (f64, f64), task: &super::Task, source_via: &[Vec3]) -> Result<Vec<f64>, TransferError> {
+    let via_times = match &task.source_via_times {
+        Some(t) => t.clone(),
+        None => closest_approach_times(gmr, time_range, source_via)?,
+    };
+    check_via_times(&via_times, time_range, task.source_via_times.is_some())?;
+    Ok(via_times)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

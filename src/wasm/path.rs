@@ -44,19 +44,7 @@ pub fn ur5_path(
     #[wasm_bindgen(unchecked_param_type = "PathTask")] task: &str,
     options: Option<PathOptionsJs>,
 ) -> Result<JointPathHandle, JsError> {
-    let kind: TaskKind = task.parse()?;
-    let options: PathOptions = options_from("ur5Path options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
-    let n = t.len();
-    let cols = x.len().checked_div(n).unwrap_or(kind.dim());
-    if n > 0 && x.len() != n * cols {
-        return Err(js_error(format!(
-            "ur5Path: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {} for the {} task",
-            x.len(),
-            kind.dim(),
-            kind.name()
-        )));
-    }
-    let rows: Vec<Vec<f64>> = x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect();
+    let (kind, options, rows) = path_input("ur5Path", t, x, task, options)?;
     let path = options.plan(kind, t, &rows)?;
     let feasible = vec![true; path.len()];
     Ok(JointPathHandle { path, options, feasible, intervals: Vec::new() })
@@ -74,20 +62,34 @@ pub fn ur5_path_partial(
     #[wasm_bindgen(unchecked_param_type = "\"writing\" | \"pick-place\"")] task: &str,
     options: Option<PathOptionsJs>,
 ) -> Result<JointPathHandle, JsError> {
+    let (kind, options, rows) = path_input("ur5PathPartial", t, x, task, options)?;
+    let partial = options.plan_partial(kind, t, &rows)?;
+    Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
+}
+
+/// The task kind, the options and the rows of a `ur5Path` / `ur5PathPartial` call (`name`),
+/// with `x` checked to hold a whole row per time.
+fn path_input(
+    name: &str,
+    t: &[f64],
+    x: &[f64],
+    task: &str,
+    options: Option<PathOptionsJs>,
+) -> Result<(TaskKind, PathOptions, Vec<Vec<f64>>), JsError> {
     let kind: TaskKind = task.parse()?;
-    let options: PathOptions = options_from("ur5PathPartial options", options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let options: PathOptions =
+        options_from(&format!("{name} options"), options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
     let n = t.len();
     let cols = x.len().checked_div(n).unwrap_or(kind.dim());
     if n > 0 && x.len() != n * cols {
         return Err(js_error(format!(
-            "ur5PathPartial: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {}",
+            "{name}: x holds {} numbers, which is not a whole row per time for {n} times; give x row-major n × {} for the {} task",
             x.len(),
-            kind.dim()
+            kind.dim(),
+            kind.name()
         )));
     }
-    let rows: Vec<Vec<f64>> = x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect();
-    let partial = options.plan_partial(kind, t, &rows)?;
-    Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
+    Ok((kind, options, x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect()))
 }
 
 #[derive(Serialize)]
