@@ -1,5 +1,6 @@
-//! `"method": "auto"` (transfer::auto): the reported N-stem case, where the paper's per-axis
-//! γ hooks the stem without a warning, and what `auto` keeps of the other methods.
+//! `"method": "auto"` (transfer::auto, transfer::alignment): the reported N-stem case, where
+//! the paper's per-axis γ hooks the stem without a warning, the global alignment, and what
+//! `auto` keeps of the other methods.
 
 mod common;
 
@@ -62,7 +63,7 @@ fn hook(model: &Model, r: &mkt_gmm::transfer::TransferResult, target: &[Vec<f64>
 }
 
 #[test]
-fn auto_maps_the_n_stem_by_a_similarity_and_says_so() {
+fn auto_keeps_the_n_stem_straight_and_exact() {
     let model = letter_n();
     let (paper, target) = n_task(&model, "mkt", false);
     let p = transfer(&model, &paper).unwrap();
@@ -72,13 +73,13 @@ fn auto_maps_the_n_stem_by_a_similarity_and_says_so() {
     assert!(p.warnings.is_empty(), "{:?}", p.warnings);
     let (auto, _) = n_task(&model, "auto", true);
     let a = transfer(&model, &auto).unwrap();
-    assert_eq!(a.knowledge[0].mode, SegmentMode::Similarity);
-    assert!(a.knowledge[1..].iter().all(|k| k.mode == SegmentMode::Diagonal), "{:?}", a.knowledge);
-    let switched: Vec<_> = a.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ModeSwitched { segment: 0, .. })).collect();
-    assert_eq!(switched.len(), 1, "{:?}", a.warnings);
-    assert!(switched[0].message().contains("segment 0") && switched[0].message().contains("aligned"));
+    // auto aligns the whole N to the via-points, then shears each stroke by its residual:
+    // a straight stem stays straight (no γ at all on it).
+    let alignment = a.alignment.expect("auto aligns the N");
+    assert!(!alignment.reflected && (alignment.scale - 1.0).abs() < 0.2, "{alignment:?}");
+    assert_eq!(a.knowledge[0].mode, SegmentMode::Shear, "{:?}", a.knowledge);
     let json = serde_json::to_string(&a.to_json()).unwrap();
-    assert!(json.contains("\"kind\":\"mode_switched\"") && json.contains("\"mode\":\"similarity\""));
+    assert!(json.contains("\"mode\":\"shear\"") && json.contains("\"alignment\":{"), "{json}");
     let (_, size) = extent(&reproduction(&model, 200));
     assert!(a.metrics.via_error_max <= 1e-9 * size);
     let (hp, ha) = (hook(&model, &p, &target), hook(&model, &a, &target));
@@ -87,25 +88,52 @@ fn auto_maps_the_n_stem_by_a_similarity_and_says_so() {
         p.metrics.via_error_max / size,
         a.metrics.via_error_max / size
     );
-    assert!(ha < hp, "auto's stem hooks {ha:e}, the paper's {hp:e}");
+    assert!(ha < 0.1 * hp, "auto's stem hooks {ha:e}, the paper's {hp:e}");
 }
 
 #[test]
-fn auto_keeps_the_diagonal_on_well_conditioned_letters() {
-    // C (Case 2, K = 3) scaled by 1.3 × 0.9 about its start: diagonal everywhere, no switch.
+fn without_an_alignment_auto_maps_the_n_stem_by_a_similarity_and_says_so() {
+    // The whole N ×10 about its start (beyond the alignment's scale bound of 4), then the top
+    // of the stem 30 units right: no global alignment, so the per-segment rule of the issue
+    // applies and the stem, nearly aligned with y, switches to the similarity.
+    let model = letter_n();
+    let (mut auto, _) = n_task(&model, "auto", true);
+    let o = auto.source_via[0].clone();
+    auto.target_via = auto.source_via.iter().map(|p| p.iter().zip(&o).map(|(v, o)| o + 10.0 * (v - o)).collect()).collect();
+    auto.target_via[1][0] += 30.0;
+    let a = transfer(&model, &auto).unwrap();
+    assert!(a.alignment.is_none(), "{:?}", a.alignment);
+    assert_eq!(a.knowledge[0].mode, SegmentMode::Similarity, "{:?}", a.knowledge);
+    let switched: Vec<_> = a.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ModeSwitched { segment: 0, .. })).collect();
+    assert_eq!(switched.len(), 1, "{:?}", a.warnings);
+    assert!(switched[0].message().contains("segment 0") && switched[0].message().contains("aligned"));
+    let json = serde_json::to_string(&a.to_json()).unwrap();
+    assert!(json.contains("\"kind\":\"mode_switched\"") && json.contains("\"mode\":\"similarity\"") && !json.contains("alignment"));
+}
+
+#[test]
+fn auto_keeps_a_letter_whose_via_points_are_a_similarity_of_the_source() {
+    // C (Case 2, K = 3), start and end only, target scaled 1.3 × 0.9 about the start: two
+    // via-points fix a similarity exactly, so auto returns the source under that similarity
+    // (shape distance 0, every segment sheared by a zero residual); the paper's diagonal
+    // stretches the C instead.
     let c = fit("data/letters/C.json", 3);
     let path = reproduction(&c, 200);
     let via = vec![path[0].clone(), path[199].clone()];
     let target: Vec<Vec<f64>> =
         via.iter().map(|p| vec![path[0][0] + 1.3 * (p[0] - path[0][0]), path[0][1] + 0.9 * (p[1] - path[0][1])]).collect();
-    let r = transfer(&c, &task(via, target, "auto")).unwrap();
-    assert!(r.knowledge.iter().all(|k| k.mode == SegmentMode::Diagonal), "{:?}", r.warnings);
+    let r = transfer(&c, &task(via.clone(), target.clone(), "auto")).unwrap();
+    assert!(r.knowledge.iter().all(|k| k.mode == SegmentMode::Shear), "{:?}", r.knowledge);
     assert!(!r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ModeSwitched { .. })));
+    assert!(r.metrics.shape_distance < 1e-9, "{}", r.metrics.shape_distance);
+    let paper = transfer(&c, &paper_task(via, target, "mkt")).unwrap();
+    assert!(paper.metrics.shape_distance > 1e-4, "{}", paper.metrics.shape_distance);
 }
 
 #[test]
-fn a_mirrored_letter_keeps_the_diagonal_under_auto() {
-    // Mirroring the whole W (x → −x) flips every γ_x: the motion's orientation flips with it.
+fn a_mirrored_letter_is_mirrored_whole_under_auto() {
+    // Mirroring the whole W (x → −x): auto's alignment is a reflection, the result is W's
+    // mirror image (shape distance 0, mirror images included) with no switch.
     let w = fit("data/letters/W.json", 4);
     let path = reproduction(&w, 200);
     let mut via = vec![path[0].clone()];
@@ -113,13 +141,9 @@ fn a_mirrored_letter_keeps_the_diagonal_under_auto() {
     via.push(path[199].clone());
     let target: Vec<Vec<f64>> = via.iter().map(|p| vec![-p[0], p[1]]).collect();
     let r = transfer(&w, &task(via, target, "auto")).unwrap();
-    assert!(
-        !r.warnings
-            .iter()
-            .any(|w| matches!(w.kind, WarningKind::ModeSwitched { reason: mkt_gmm::transfer::auto::SwitchReason::SignFlip { .. }, .. })),
-        "{:?}",
-        r.warnings
-    );
+    assert!(r.alignment.expect("aligned").reflected);
+    assert!(r.metrics.shape_distance < 1e-9, "{}", r.metrics.shape_distance);
+    assert!(!r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ModeSwitched { .. })), "{:?}", r.warnings);
 }
 
 /// Median of a list.

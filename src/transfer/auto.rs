@@ -25,7 +25,7 @@
 
 use serde::Serialize;
 
-use super::map::Vec3;
+use super::map::{norm, sub, ComponentMap, Vec3, MAX_D};
 use super::segments::Case;
 
 /// An axis whose source step is below this fraction of the planar chord counts as aligned.
@@ -35,6 +35,14 @@ pub const ALIGNED_FRACTION: f64 = 0.15;
 pub const ALIGNED_GAMMA_SPREAD: f64 = 0.25;
 /// Largest ratio of the per-axis scales |γ_x| / |γ_y| (either way) kept diagonal.
 pub const RATIO_BOUND: f64 = 4.0;
+
+/// Largest residual fraction ([`residual_fraction`]) of a globally aligned 2D segment mapped by
+/// the residual shear; above it the stroke is reshaped by the diagonal A_k. In 3D every aligned
+/// segment takes the shear: a pick-and-place arc is carried by its height profile, which the
+/// shear keeps, while A_k of a short demo stretched to a long move scales its sideways wobble
+/// by the same factor (out of the UR5's workspace: `tests/issue_12_defaults.rs`). Chosen from the
+/// sweep in docs/auto-method.md (median shape distance over the `mkt eval` tasks).
+pub const RESIDUAL_BOUND: f64 = 2.0;
 
 /// The Case-2 scale energy of `auto`: measured by
 /// `tests/transfer_auto.rs::autos_scale_energy_is_the_better_of_the_two_on_case2_letters`
@@ -50,6 +58,9 @@ pub enum SegmentMode {
     Diagonal,
     /// Rotation plus uniform scale of the segment (`mkt-similarity`).
     Similarity,
+    /// The globally aligned stroke kept, plus a displacement linear in time from the residual
+    /// at its first via-point to that at its last ([`residual_shear`]).
+    Shear,
 }
 
 /// Why `auto` chose the similarity for a segment.
@@ -91,6 +102,32 @@ impl SwitchReason {
             Self::ScaleRatio { ratio } => format!("the per-axis scales of Eq. 5 differ by a factor {ratio:.2} (bound {RATIO_BOUND})"),
         }
     }
+}
+
+/// ‖Δ^tar − Δ^src‖ / ‖Δ^src‖ of a segment (p_a, p_b) → (q_a, q_b): how much of the stroke the
+/// target changes (∞ for a source segment of no extent).
+pub fn residual_fraction(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3) -> f64 {
+    let ds = sub(pb, pa);
+    let change = norm(d, &sub(&sub(qb, qa), &ds));
+    let chord = norm(d, &ds);
+    if chord > 0.0 {
+        change / chord
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The residual shear of a segment: x' = q_a + (x − p_a) + h (t − t_a) with
+/// h = ((q_b − q_a) − (p_b − p_a)) / (t_b − t_a), so (t_a, p_a) ↦ q_a and (t_b, p_b) ↦ q_b
+/// and the stroke keeps its shape (the Case-1 time-shear of a degenerate axis, on every axis).
+pub fn residual_shear(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, ta: f64, tb: f64) -> ComponentMap {
+    let mut h = [0.0; MAX_D];
+    if tb > ta {
+        for i in 0..d {
+            h[i] = ((qb[i] - qa[i]) - (pb[i] - pa[i])) / (tb - ta);
+        }
+    }
+    ComponentMap::diagonal(d, &[1.0; MAX_D], &h, pa, qa, ta)
 }
 
 /// The motion's orientation o_d per axis from the source and target via-points.

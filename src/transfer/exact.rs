@@ -20,7 +20,7 @@
 //! ```
 //!
 //! C Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
-//! ridge of [`RIDGE`] × its largest diagonal entry, followed by [`POLISH_STEPS`] steps of
+//! ridge of [`RIDGE`] × its largest diagonal entry, followed by up to [`POLISH_STEPS`] steps of
 //! iterative refinement against the unregularised matrix, so the residual is ≈ 1e-15 of the
 //! size whenever C has full row rank. A slope shift is a time-shear of the component,
 //! Σ'_xt = Σ_xt + ε Σ_tt, Σ'_xx = Σ_xx + ε Σ_txᵀ + Σ_xt εᵀ + ε εᵀ Σ_tt, which keeps the
@@ -32,8 +32,15 @@ use super::map::{Vec3, MAX_D};
 
 /// Ridge of the Gram matrix C Cᵀ, relative to its largest diagonal entry.
 pub const RIDGE: f64 = 1e-12;
-/// Iterative-refinement steps after the regularised solve.
-pub const POLISH_STEPS: usize = 3;
+/// Most iterative-refinement steps after the regularised solve; they stop earlier once the
+/// residual of C Cᵀ y = r (the via-point error itself) is at most [`POLISH_TOLERANCE`] of the
+/// largest target coordinate |p^tar_j| on that axis. Each step shrinks the error
+/// by about ridge / (ridge + λ) per eigenvalue λ of C Cᵀ, so a Gram matrix as ill-conditioned
+/// as the ridge needs tens of steps (3D-pick-box with an inserted via-point under `mkt`: three
+/// steps left a miss of 1.2e-4 of the size, 30 reach 1e-15).
+pub const POLISH_STEPS: usize = 30;
+/// Relative residual below which the polish stops.
+pub const POLISH_TOLERANCE: f64 = 1e-14;
 
 /// The refinement's fixed inputs and buffers for one (model, via times).
 #[derive(Debug, Clone)]
@@ -142,10 +149,16 @@ impl ExactRefinement {
             }
             self.y.copy_from_slice(&self.rhs);
             cholesky_solve(&self.factor, m, &mut self.y);
+            let scale = targets[..m].iter().fold(0.0f64, |a, q| a.max(q[axis].abs()));
             for _ in 0..POLISH_STEPS {
+                let mut residual = 0.0f64;
                 for i in 0..m {
                     let gy: f64 = (0..m).map(|j| self.gram[i * m + j] * self.y[j]).sum();
                     self.dy[i] = self.rhs[i] - gy;
+                    residual = residual.max(self.dy[i].abs());
+                }
+                if residual <= POLISH_TOLERANCE * scale {
+                    break;
                 }
                 cholesky_solve(&self.factor, m, &mut self.dy);
                 for i in 0..m {

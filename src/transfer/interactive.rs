@@ -18,7 +18,8 @@
 
 use nalgebra::DMatrix;
 
-use super::auto::{choose, orientation, SegmentMode};
+use super::alignment::{self, GlobalAlignment};
+use super::auto::{choose, orientation, residual_fraction, residual_shear, SegmentMode, RESIDUAL_BOUND};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
 use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
@@ -85,6 +86,10 @@ pub struct InteractiveTransfer {
     segments: Option<Vec<SegmentPlan>>,
     /// Each segment's mode (set by `auto`; the similarity mode maps every segment so).
     modes: Vec<SegmentMode>,
+    /// `auto`'s global similarity of the current targets ([`alignment`]), if one applies.
+    alignment: Option<GlobalAlignment>,
+    saved_via: Vec<Vec3>,
+    saved_pseudo: Vec<Vec3>,
     pseudo: Vec<Pseudo>,
     maps: Vec<ComponentMap>,
     tar_mu_s: Vec<Vec3>,
@@ -232,6 +237,9 @@ impl InteractiveTransfer {
             source_via,
             target_via,
             modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
+            alignment: None,
+            saved_via: vec![[0.0; MAX_D]; m],
+            saved_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
             segments,
             pseudo,
             maps: vec![ComponentMap::identity(); k],
@@ -288,6 +296,11 @@ impl InteractiveTransfer {
     /// The current warnings.
     pub fn warnings(&self) -> &[TransferWarning] {
         &self.warnings
+    }
+
+    /// `auto`'s global alignment for the current targets, if one applies.
+    pub fn alignment(&self) -> Option<&GlobalAlignment> {
+        self.alignment.as_ref()
     }
 
     /// The method.
@@ -438,7 +451,36 @@ impl InteractiveTransfer {
         }
     }
 
+    /// The segment maps; for `auto`, from the globally aligned source S(p) ([`alignment`]), then
+    /// composed with S.
     fn segment_maps(&mut self) {
+        let d = self.d;
+        self.alignment = if self.method == Method::Auto { alignment::fit(d, &self.source_via, &self.target_via, self.size) } else { None };
+        let Some(global) = self.alignment else { return self.segment_maps_from_source() };
+        // The source side in S-space; the originals wait in the buffers (no allocation).
+        let tol = self.tol;
+        self.saved_via.copy_from_slice(&self.source_via);
+        for (saved, ps) in self.saved_pseudo.iter_mut().zip(self.pseudo.iter_mut()) {
+            *saved = ps.source;
+            ps.source = global.map.apply(d, ps.time, &ps.source);
+        }
+        for p in self.source_via.iter_mut() {
+            *p = global.map.apply(d, 0.0, p);
+        }
+        let planar = global.scale * (tol[0].hypot(tol[1]) / std::f64::consts::SQRT_2);
+        self.tol = [planar, planar, tol[2]];
+        self.segment_maps_from_source();
+        self.tol = tol;
+        self.source_via.copy_from_slice(&self.saved_via);
+        for (saved, ps) in self.saved_pseudo.iter().zip(self.pseudo.iter_mut()) {
+            ps.source = *saved;
+        }
+        for map in self.maps.iter_mut() {
+            *map = map.compose(d, &global.map);
+        }
+    }
+
+    fn segment_maps_from_source(&mut self) {
         let d = self.d;
         let Some(segments) = self.segments.take() else { return };
         let orient = orientation(d, &self.source_via, &self.target_via);
@@ -448,18 +490,27 @@ impl InteractiveTransfer {
             let (pa, pb) = (self.source_via[s], self.source_via[s + 1]);
             let (qa, qb) = (self.target_via[s], self.target_via[s + 1]);
             let (ta, tb) = (self.via_times[s], self.via_times[s + 1]);
-            let similarity = match self.method {
-                Method::MktSimilarity => true,
+            let mode = match self.method {
+                Method::MktSimilarity => SegmentMode::Similarity,
+                Method::Auto if self.alignment.is_some() && (d == 3 || residual_fraction(d, &pa, &pb, &qa, &qb) <= RESIDUAL_BOUND) => {
+                    SegmentMode::Shear
+                }
                 Method::Auto => match choose(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) {
                     Some(reason) => {
                         self.warn(WarningKind::ModeSwitched { segment: s, reason });
-                        true
+                        SegmentMode::Similarity
                     }
-                    None => false,
+                    None => SegmentMode::Diagonal,
                 },
-                _ => false,
+                _ => SegmentMode::Diagonal,
             };
-            self.modes[s] = if similarity { SegmentMode::Similarity } else { SegmentMode::Diagonal };
+            self.modes[s] = mode;
+            if mode == SegmentMode::Shear {
+                let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb);
+                self.set_segment_map(plan, map);
+                continue;
+            }
+            let similarity = mode == SegmentMode::Similarity;
             if similarity || plan.seg.case() == Case::One {
                 let (map, degenerate) = if similarity {
                     let tol_plane = self.tol[0].hypot(self.tol[1]);
@@ -469,18 +520,23 @@ impl InteractiveTransfer {
                     (c.map, c.degenerate)
                 };
                 self.report_degenerate(s, &degenerate);
-                for c in plan.seg.components.clone() {
-                    self.maps[c] = map;
-                }
-                for p in plan.pseudo.clone() {
-                    let ps = self.pseudo[p];
-                    self.pseudo[p].target = map.apply(d, ps.time, &ps.source);
-                }
+                self.set_segment_map(plan, map);
                 continue;
             }
             self.case2_maps(plan, pa, pb, qa, qb, ta, tb);
         }
         self.segments = Some(segments);
+    }
+
+    /// One map for every component of a segment; its pseudo via-points follow it.
+    fn set_segment_map(&mut self, plan: &SegmentPlan, map: ComponentMap) {
+        for c in plan.seg.components.clone() {
+            self.maps[c] = map;
+        }
+        for p in plan.pseudo.clone() {
+            let ps = self.pseudo[p];
+            self.pseudo[p].target = map.apply(self.d, ps.time, &ps.source);
+        }
     }
 
     fn report_degenerate(&mut self, s: usize, degenerate: &[bool; 3]) {
@@ -657,6 +713,7 @@ impl InteractiveTransfer {
             source_pseudo_via,
             target_pseudo_via,
             knowledge,
+            alignment: self.alignment,
             metrics,
             warnings: self.warnings.clone(),
         })

@@ -119,6 +119,31 @@ impl ComponentMap {
         (mu, s)
     }
 
+    /// The composition `self ∘ inner`: x ↦ self(t, inner(t, x)). With inner = (G₁, h₁, p₁, a₁, t₁)
+    /// and self = (G₂, h₂, p₂, a₂, t₂):
+    ///
+    /// ```text
+    /// G = G₂ G₁,  h = G₂ h₁ + h₂,  q^src = p₁,  t₀ = t₁,
+    /// q^tar = a₂ + G₂ (a₁ − p₂) + h₂ (t₁ − t₂)
+    /// ```
+    pub fn compose(&self, d: usize, inner: &ComponentMap) -> ComponentMap {
+        let mut out = ComponentMap::identity();
+        for i in 0..d {
+            let mut h = self.h[i];
+            let mut a = self.anchor_tar[i] + self.h[i] * (inner.t0 - self.t0);
+            for j in 0..d {
+                out.g[i][j] = (0..d).map(|l| self.g[i][l] * inner.g[l][j]).sum();
+                h += self.g[i][j] * inner.h[j];
+                a += self.g[i][j] * (inner.anchor_tar[j] - self.anchor_src[j]);
+            }
+            out.h[i] = h;
+            out.anchor_tar[i] = a;
+        }
+        out.anchor_src = inner.anchor_src;
+        out.t0 = inner.t0;
+        out
+    }
+
     /// `true` when the spatial part is (numerically) the identity with no shear.
     pub fn is_identity_linear(&self, d: usize) -> bool {
         (0..d).all(|i| self.h[i] == 0.0 && (0..d).all(|j| self.g[i][j] == if i == j { 1.0 } else { 0.0 }))
@@ -151,6 +176,25 @@ mod tests {
     use approx::assert_relative_eq;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn composition_applies_the_inner_map_first() {
+        let mut inner = ComponentMap::diagonal(3, &[0.5, 2.0, -1.0], &[0.1, 0.0, -0.2], &[1.0, 2.0, 3.0], &[-1.0, 0.5, 2.0], 0.7);
+        inner.g[0][1] = 0.3;
+        let mut outer = ComponentMap::diagonal(3, &[1.5, -0.4, 2.0], &[0.0, 0.25, 0.05], &[0.2, -0.3, 1.0], &[4.0, 1.0, -2.0], 2.5);
+        outer.g[2][0] = -0.6;
+        let both = outer.compose(3, &inner);
+        for (t, x) in [(0.0, [0.0, 0.0, 0.0]), (3.2, [1.0, -2.0, 0.5]), (-1.5, [7.0, 3.0, -4.0])] {
+            let want = outer.apply(3, t, &inner.apply(3, t, &x));
+            let got = both.apply(3, t, &x);
+            let dir_want = outer.apply_direction(3, t, &inner.apply_direction(3, t, &x));
+            let dir_got = both.apply_direction(3, t, &x);
+            for i in 0..3 {
+                assert_relative_eq!(got[i], want[i], epsilon = 1e-12);
+                assert_relative_eq!(dir_got[i], dir_want[i], epsilon = 1e-12);
+            }
+        }
+    }
 
     #[test]
     fn component_map_moves_the_conditional_mean_like_a_point() {

@@ -3,10 +3,11 @@
 //! - **Via-point error**: mean and max of ‖p^tar_m − ξ̂(t_m)‖ over the real via-points.
 //! - **Shape distance**: the Procrustes disparity of the reproduction to the source
 //!   reproduction, both sampled at the same times: centre both, scale each to unit Frobenius
-//!   norm, align by the optimal proper rotation and uniform scale (SVD of the D × D
-//!   cross-covariance, the last singular value negated when det(UVᵀ) < 0); the disparity is the
-//!   residual sum of squares `1 − (Σ_i ±σ_i)²` ∈ [0, 1] (0 = same shape up to similarity; as
-//!   scipy.spatial.procrustes but without reflections).
+//!   norm, align by the optimal orthogonal map (rotation or reflection) and uniform scale (SVD
+//!   of the D × D cross-covariance); the disparity is the residual sum of squares
+//!   `1 − (Σ_i σ_i)²` ∈ [0, 1] (0 = same shape up to a similarity, mirror images included), as
+//!   `scipy.spatial.procrustes`, whose orthogonal Procrustes step also allows reflections. A
+//!   mirrored target via-point set asks for the mirrored letter, which then scores 0.
 //! - **Jerk**: the normalised integrated squared jerk `J = (T⁵ / L²) ∫₀ᵀ ‖d³x/dt³‖² dt`, T the
 //!   duration and L the path length of the trajectory itself: dimensionless, so it compares
 //!   shapes of any size and speed (720 for a minimum-jerk straight line, whatever its
@@ -80,16 +81,11 @@ pub fn procrustes_disparity(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
         return if nx <= tiny && ny <= tiny { 0.0 } else { 1.0 };
     }
     let m = (x / nx).transpose() * (y / ny);
-    let svd = m.svd(true, true);
-    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else { return 1.0 };
-    let det = (u * vt).determinant();
-    let mut s: Vec<f64> = svd.singular_values.iter().copied().collect();
+    // The optimal orthogonal map (rotation or reflection) is U Vᵀ; its trace term is Σ σ_i
+    // (summed largest first, as before reflections were allowed: the same bits when U Vᵀ is a
+    // rotation, tests/transfer_golden.rs).
+    let mut s: Vec<f64> = m.svd(true, true).singular_values.iter().copied().collect();
     s.sort_by(|p, q| q.total_cmp(p));
-    if det < 0.0 {
-        if let Some(last) = s.last_mut() {
-            *last = -*last;
-        }
-    }
     let trace: f64 = s.iter().sum();
     (1.0 - trace * trace).clamp(0.0, 1.0)
 }
@@ -134,8 +130,13 @@ mod tests {
         let b =
             DMatrix::from_fn(4, 2, |i, j| 3.0 * if j == 0 { c * a[(i, 0)] - s * a[(i, 1)] } else { s * a[(i, 0)] + c * a[(i, 1)] } + 5.0);
         assert!(procrustes_disparity(&a, &b) < 1e-12);
+        // A mirror image is the same shape (as in scipy.spatial.procrustes).
         let mirrored = DMatrix::from_fn(4, 2, |i, j| if j == 0 { -a[(i, 0)] } else { a[(i, 1)] });
-        assert!(procrustes_disparity(&a, &mirrored) > 1e-3);
+        assert!(procrustes_disparity(&a, &mirrored) < 1e-12);
+        // Reference value: scipy 1.17.1, `scipy.spatial.procrustes(a, b)[2]` for this shear of a
+        // (printed 0.08602150537634407).
+        let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 1.0, 0.5, 1.5, 2.0, 0.0, 1.0]);
+        assert_relative_eq!(procrustes_disparity(&a, &b), 0.08602150537634407, max_relative = 1e-12);
     }
 
     #[test]

@@ -37,6 +37,7 @@
 // over three parallel fixed-size arrays would hide them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod alignment;
 pub mod auto;
 pub mod baselines;
 pub mod case1;
@@ -586,6 +587,8 @@ pub struct TransferResult {
     pub target_pseudo_via: TimedPoints,
     /// Motion knowledge per component (Tables 3–5).
     pub knowledge: Vec<Knowledge>,
+    /// `auto`'s global alignment of the source to the via-points ([`alignment`]), if one applied.
+    pub alignment: Option<alignment::GlobalAlignment>,
     /// Metrics (the run time is filled in by the caller; the core reads no clock).
     pub metrics: Metrics,
     /// Degenerate cases met.
@@ -633,6 +636,9 @@ pub struct TargetJson {
     pub pseudo_via: TimedPoints,
     /// Motion knowledge per component.
     pub knowledge: Vec<Knowledge>,
+    /// `auto`'s global alignment (absent when none applied).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alignment: Option<alignment::GlobalAlignment>,
 }
 
 impl TransferResult {
@@ -657,6 +663,7 @@ impl TransferResult {
                 trajectory: tar_traj,
                 pseudo_via: self.target_pseudo_via.clone(),
                 knowledge: self.knowledge.clone(),
+                alignment: self.alignment,
             },
             metrics: self.metrics,
             warnings: self.warnings.clone(),

@@ -500,7 +500,17 @@ export interface Knowledge {
   /** A_k, (1 + D) × (1 + D) over (t, x, y[, z]). */
   a: number[][];
   /** How its segment was mapped (`auto` chooses per segment). */
-  mode: "diagonal" | "similarity";
+  mode: "diagonal" | "similarity" | "shear";
+}
+
+/** `auto`'s global alignment: the least-squares similarity from the source via-points to the target ones. */
+export interface GlobalAlignment {
+  /** Planar scale s (1 in 3D, where the alignment is rigid). */
+  scale: number;
+  /** Planar rotation in degrees (of the mirrored source when `reflected`). */
+  angleDeg: number;
+  /** Whether the plane is mirrored. */
+  reflected: boolean;
 }
 
 /** Metrics of a transfer. */
@@ -566,6 +576,8 @@ export interface TransferResult {
     pseudoVia: PointsJson;
     /** The motion knowledge of every component. */
     knowledge: Knowledge[];
+    /** `auto`'s global alignment; absent when none applied (other methods, or a guard). */
+    alignment?: GlobalAlignment;
   };
   /** Via-point error, shape distance, jerk, time. */
   metrics: TransferMetrics;
