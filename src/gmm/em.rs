@@ -199,6 +199,17 @@ pub fn fit_with_progress(
     params: &EmParams,
     progress: &mut dyn FnMut(EmProgress),
 ) -> Result<(Gmm, EmReport), FitError> {
+    let mut run = start(samples, k, params)?;
+    let converged = run.advance(params.tolerance, params.max_iterations, progress)?;
+    run.report(converged)
+}
+
+/// The EM run of [`fit`] before its first pass: parameters and K checked, the regulariser and
+/// the initial mixture made.
+///
+/// # Errors
+/// As [`fit`].
+pub(crate) fn start<'s>(samples: &'s Samples, k: usize, params: &EmParams) -> Result<Run<'s>, FitError> {
     params.validate()?;
     check_k(k, samples)?;
     let reg = params.regularizer(samples);
@@ -206,7 +217,7 @@ pub fn fit_with_progress(
         Init::Time => init::time_bins(samples, k, &reg)?,
         Init::Kmeans => init::kmeans_plus_plus(samples, k, &reg, params.seed)?,
     };
-    run_with_progress(samples, start, params, reg, progress)
+    Ok(Run::new(samples, start, reg))
 }
 
 /// EM iterations from a given mixture.
@@ -223,48 +234,124 @@ pub fn run(samples: &Samples, gmm: Gmm, params: &EmParams, reg: Vec<f64>) -> Res
 /// As [`fit`].
 pub fn run_with_progress(
     samples: &Samples,
-    mut gmm: Gmm,
+    gmm: Gmm,
     params: &EmParams,
     reg: Vec<f64>,
     progress: &mut dyn FnMut(EmProgress),
 ) -> Result<(Gmm, EmReport), FitError> {
-    let mut history = Vec::new();
-    let mut converged = false;
-    let mut previous = f64::NEG_INFINITY;
-    let mut iterations = 0;
-    for iteration in 0..params.max_iterations {
-        // E-step and M-step statistics in one pass (src/gmm/pass.rs); the same mixture as
-        // `e_step` then `m_step`, without the n × K responsibilities.
-        let (ll, next) = super::pass::em_pass(samples, &gmm, &reg)?;
-        if !ll.is_finite() {
-            return Err(FitError::NonFinite { iteration });
-        }
-        history.push(ll);
-        iterations = iteration + 1;
-        let change = (ll - previous).abs() / ll.abs().max(f64::MIN_POSITIVE);
-        progress(EmProgress {
-            iteration: iterations,
-            max_iterations: params.max_iterations,
-            log_likelihood: ll,
-            relative_change: (iteration > 0).then_some(change),
-        });
-        if iteration > 0 && (ll - previous).abs() <= params.tolerance * ll.abs().max(f64::MIN_POSITIVE) {
-            converged = true;
-            break;
-        }
-        previous = ll;
-        gmm = next?;
+    let mut run = Run::new(samples, gmm, reg);
+    let converged = run.advance(params.tolerance, params.max_iterations, progress)?;
+    run.report(converged)
+}
+
+/// An EM run that can stop at one tolerance and later go on to a tighter one (the search of
+/// `k: auto`, src/gmm/select.rs). EM's iterates do not depend on the tolerance, which only
+/// says where to stop, so stopping at τ_s ≥ τ and going on to τ reaches exactly the mixture,
+/// report and history of one run at τ (bit for bit: the same passes in the same order).
+pub(crate) struct Run<'s> {
+    samples: &'s Samples,
+    reg: Vec<f64>,
+    /// The mixture the next pass scores, or the one `scored` scored.
+    gmm: Gmm,
+    /// The last pass over `gmm`, when its stopping test has not moved EM on yet: its
+    /// log-likelihood and the M-step's next mixture.
+    scored: Option<(f64, Result<Gmm, FitError>)>,
+    /// The log-likelihood of the mixture before `gmm`.
+    previous: f64,
+    history: Vec<f64>,
+    iterations: usize,
+}
+
+impl<'s> Run<'s> {
+    /// A run from `gmm`, no pass made yet.
+    pub(crate) fn new(samples: &'s Samples, gmm: Gmm, reg: Vec<f64>) -> Self {
+        Self { samples, reg, gmm, scored: None, previous: f64::NEG_INFINITY, history: Vec::new(), iterations: 0 }
     }
-    if !converged {
-        // The last M-step's mixture has not been scored yet.
-        let ll = gmm.log_likelihood(samples)?;
-        if !ll.is_finite() {
-            return Err(FitError::NonFinite { iteration: iterations });
+
+    /// Iterates until |ΔL| ≤ `tolerance` |L| (`Ok(true)`) or until `max_iterations` passes in
+    /// all have been made (`Ok(false)`). Called again with a smaller tolerance, it first
+    /// re-tests the last pass, then goes on.
+    ///
+    /// # Errors
+    /// As [`fit`].
+    pub(crate) fn advance(
+        &mut self,
+        tolerance: f64,
+        max_iterations: usize,
+        progress: &mut dyn FnMut(EmProgress),
+    ) -> Result<bool, FitError> {
+        loop {
+            let ll = match &self.scored {
+                Some((ll, _)) => *ll,
+                None => {
+                    if self.iterations >= max_iterations {
+                        return Ok(false);
+                    }
+                    // E-step and M-step statistics in one pass (src/gmm/pass.rs); the same
+                    // mixture as `e_step` then `m_step`, without the n × K responsibilities.
+                    let (ll, next) = super::pass::em_pass(self.samples, &self.gmm, &self.reg)?;
+                    if !ll.is_finite() {
+                        return Err(FitError::NonFinite { iteration: self.iterations });
+                    }
+                    self.history.push(ll);
+                    self.iterations += 1;
+                    let change = (ll - self.previous).abs() / ll.abs().max(f64::MIN_POSITIVE);
+                    progress(EmProgress {
+                        iteration: self.iterations,
+                        max_iterations,
+                        log_likelihood: ll,
+                        relative_change: (self.iterations > 1).then_some(change),
+                    });
+                    self.scored = Some((ll, next));
+                    ll
+                }
+            };
+            if self.iterations > 1 && (ll - self.previous).abs() <= tolerance * ll.abs().max(f64::MIN_POSITIVE) {
+                return Ok(true);
+            }
+            let (ll, next) = self.scored.take().expect("scored above");
+            self.previous = ll;
+            self.gmm = next?;
         }
-        history.push(ll);
     }
-    let log_likelihood = *history.last().expect("at least one iteration ran");
-    Ok((gmm, EmReport { iterations, converged, log_likelihood, history, regularizer: reg }))
+
+    /// The mixture where the run stands (the one [`Run::report`] would return).
+    pub(crate) fn gmm(&self) -> &Gmm {
+        &self.gmm
+    }
+
+    /// The log-likelihood of the mixture [`Run::report`] would return.
+    ///
+    /// # Errors
+    /// As [`fit`].
+    pub(crate) fn log_likelihood(&self, converged: bool) -> Result<f64, FitError> {
+        match (&self.scored, converged) {
+            (Some((ll, _)), true) => Ok(*ll),
+            // The last M-step's mixture has not been scored yet.
+            _ => {
+                let ll = self.gmm.log_likelihood(self.samples)?;
+                if ll.is_finite() {
+                    Ok(ll)
+                } else {
+                    Err(FitError::NonFinite { iteration: self.iterations })
+                }
+            }
+        }
+    }
+
+    /// The mixture and report where the run stands (`converged` as [`Run::advance`] said).
+    ///
+    /// # Errors
+    /// As [`fit`].
+    pub(crate) fn report(&self, converged: bool) -> Result<(Gmm, EmReport), FitError> {
+        let mut history = self.history.clone();
+        if !converged {
+            history.push(self.log_likelihood(false)?);
+        }
+        let log_likelihood = *history.last().expect("at least one iteration ran");
+        let report = EmReport { iterations: self.iterations, converged, log_likelihood, history, regularizer: self.reg.clone() };
+        Ok((self.gmm.clone(), report))
+    }
 }
 
 /// E-step: fills `resp` (row-major `n × K`) and returns the total log-likelihood.
@@ -407,6 +494,35 @@ mod tests {
         }
         let (plain, _) = fit(&s, 3, &EmParams::default()).unwrap();
         assert_eq!(plain, fit_with_progress(&s, 3, &EmParams::default(), &mut |_| {}).unwrap().0);
+    }
+
+    #[test]
+    fn a_run_stopped_loosely_then_taken_on_equals_one_run_at_the_tight_tolerance() {
+        // The search of `k: auto` relies on it: the same mixture, report and history, bit for bit.
+        let s = two_strokes();
+        for (k, init) in [(3, Init::Time), (5, Init::Time), (4, Init::Kmeans)] {
+            let params = EmParams::default().with_init(init).with_seed(3);
+            let (direct, direct_report) = fit(&s, k, &params).unwrap();
+            let mut run = start(&s, k, &params).unwrap();
+            assert!(run.advance(1e-3, params.max_iterations, &mut |_| {}).unwrap());
+            let loose = run.report(true).unwrap().1;
+            assert!(
+                loose.iterations < direct_report.iterations,
+                "the loose stop is earlier: {} vs {}",
+                loose.iterations,
+                direct_report.iterations
+            );
+            let mut passes = 0;
+            let converged = run.advance(params.tolerance, params.max_iterations, &mut |_| passes += 1).unwrap();
+            assert_eq!(passes, direct_report.iterations - loose.iterations, "no pass is made twice");
+            assert_eq!(run.report(converged).unwrap(), (direct, direct_report));
+        }
+        // At the iteration cap: unconverged both ways, the last mixture scored once more.
+        let capped = EmParams::default().with_max_iterations(4);
+        let mut run = start(&s, 5, &capped).unwrap();
+        assert!(!run.advance(1e-3, 4, &mut |_| {}).unwrap());
+        assert!(!run.advance(capped.tolerance, 4, &mut |_| {}).unwrap());
+        assert_eq!(run.report(false).unwrap(), fit(&s, 5, &capped).unwrap());
     }
 
     #[test]

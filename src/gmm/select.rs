@@ -199,22 +199,31 @@ pub fn effective_sample_count(samples: &Samples, samples_per_demo: usize) -> Res
 }
 
 /// Relative log-likelihood change that stops EM during the **search** of [`select_k`] (the
-/// chosen K is then refitted at the caller's tolerance).
+/// contenders then go on to the caller's tolerance).
 pub const SEARCH_TOLERANCE: f64 = 1e-4;
 
 /// Every K whose search score lies within this many BIC units of the best search score is
-/// refitted at full tolerance before the choice (a BIC difference of 10 is "very strong"
-/// evidence on Kass and Raftery's scale; the search's under-converged scores err by far less).
+/// taken on to full tolerance before the choice (a BIC difference of 10 is "very strong"
+/// evidence on Kass and Raftery's scale). A K whose search score is more than this above the
+/// best so far counts as clearly worse for [`SEARCH_STOP_AFTER`].
 pub const SEARCH_MARGIN: f64 = 10.0;
+
+/// The search of [`select_k`] stops, in increasing K, after this many K in a row whose search
+/// scores are each more than [`SEARCH_MARGIN`] above the best search score so far (the BIC has
+/// clearly turned; docs/auto-k.md gives the rule and its check on the shipped sets).
+pub const SEARCH_STOP_AFTER: usize = 3;
 
 /// Fits with K given, or chosen by the BIC with the effective sample count (module docs).
 ///
-/// The search is in two stages (docs/auto-k.md): every K of the range is fitted with EM
-/// stopped at [`SEARCH_TOLERANCE`]; then every K whose score is within [`SEARCH_MARGIN`] of
-/// the best is refitted at the caller's tolerance, and the least of those refitted scores
-/// chooses K. The model returned is the full-tolerance fit of the chosen K, bit for bit what
-/// [`select_k_exhaustive`] returns when both choose the same K (the tests check that they do on
-/// every shipped letter). The scores of the K not refitted are their search scores.
+/// The search is in two stages (docs/auto-k.md): each K, in increasing order, is fitted with
+/// EM stopped at [`SEARCH_TOLERANCE`], until [`SEARCH_STOP_AFTER`] K in a row score more than
+/// [`SEARCH_MARGIN`] above the best so far (or the range ends); then every K searched whose
+/// score is within [`SEARCH_MARGIN`] of the best goes on from where its search stopped to the
+/// caller's tolerance (the same EM iterates, so exactly the full fit), and the least of those
+/// full scores chooses K. The model returned is the full-tolerance fit of the chosen K, bit for
+/// bit what [`select_k_exhaustive`] returns when both choose the same K (the tests check that
+/// they do on every shipped set). The scores of the K not taken on are their search scores;
+/// the K beyond where the search stopped have none.
 ///
 /// # Errors
 /// As [`select_k_exhaustive`].
@@ -229,41 +238,53 @@ pub fn select_k(
     }
     let effective = effective_sample_count(samples, samples_per_demo)?;
     let (min, max) = choice.range(samples.len())?;
-    let search = EmParams { tolerance: SEARCH_TOLERANCE, ..params.clone() };
-    let score_of = |k: usize, params: &EmParams| {
-        em::fit(samples, k, params).map(|(gmm, report)| {
-            let ll = report.log_likelihood;
-            let score = KScore {
-                k,
-                bic: bic(&gmm, ll, samples.len()),
-                log_likelihood: ll,
-                effective_bic: effective_bic(&gmm, ll, samples.len(), effective),
-            };
-            (gmm, report, score)
-        })
+    let score_of = |k: usize, gmm: &Gmm, ll: f64| KScore {
+        k,
+        bic: bic(gmm, ll, samples.len()),
+        log_likelihood: ll,
+        effective_bic: effective_bic(gmm, ll, samples.len(), effective),
     };
-    let mut scores = Vec::new();
+    let search = |k: usize| -> Result<(em::Run<'_>, KScore), FitError> {
+        let mut run = em::start(samples, k, params)?;
+        let converged = run.advance(SEARCH_TOLERANCE, params.max_iterations, &mut |_| {})?;
+        let score = score_of(k, run.gmm(), run.log_likelihood(converged)?);
+        Ok((run, score))
+    };
+    let mut searched = Vec::new();
     let mut first_error = None;
+    let mut least = f64::INFINITY;
+    let mut worse_in_a_row = 0;
     for k in min..=max {
-        match score_of(k, &search) {
-            Ok((_, _, score)) => scores.push(score),
+        match search(k) {
+            Ok((run, score)) => {
+                least = least.min(score.effective_bic);
+                worse_in_a_row = if score.effective_bic > least + SEARCH_MARGIN { worse_in_a_row + 1 } else { 0 };
+                searched.push((run, score));
+                if worse_in_a_row >= SEARCH_STOP_AFTER {
+                    break;
+                }
+            }
+            // A K that cannot be fitted is skipped, as in the exhaustive search.
             Err(e) => {
                 first_error.get_or_insert(e);
             }
         }
     }
-    let Some(least) = scores.iter().map(|s| s.effective_bic).reduce(f64::min) else {
+    if searched.is_empty() {
         return Err(first_error.unwrap_or(FitError::TooManyComponents { k: min, samples: samples.len() }));
-    };
+    }
     let mut best: Option<(Gmm, EmReport, f64)> = None;
-    for score in scores.iter_mut().filter(|s| s.effective_bic <= least + SEARCH_MARGIN) {
-        // A K that converged loosely may still fail at full tolerance: skip it as the search would.
-        let Ok((gmm, report, full)) = score_of(score.k, params) else { continue };
-        *score = full;
-        if best.as_ref().is_none_or(|(_, _, b)| full.effective_bic < *b) {
-            best = Some((gmm, report, full.effective_bic));
+    for (run, score) in searched.iter_mut().filter(|(_, s)| s.effective_bic <= least + SEARCH_MARGIN) {
+        // A K that converged loosely may still fail at full tolerance: skip it as the
+        // exhaustive search would.
+        let Ok(converged) = run.advance(params.tolerance, params.max_iterations, &mut |_| {}) else { continue };
+        let Ok((gmm, report)) = run.report(converged) else { continue };
+        *score = score_of(score.k, &gmm, report.log_likelihood);
+        if best.as_ref().is_none_or(|(_, _, b)| score.effective_bic < *b) {
+            best = Some((gmm, report, score.effective_bic));
         }
     }
+    let scores = searched.into_iter().map(|(_, s)| s).collect();
     match best {
         Some((gmm, report, _)) => Ok((gmm, report, scores)),
         None => select_k_exhaustive(samples, samples_per_demo, choice, params),
