@@ -19,10 +19,11 @@ test("fit with auto K chooses the K of least effective BIC and reports every K t
   const set = loadSet("data/letters/W.json");
   const model = mkt.fit(set, { k: "auto" });
   const report = model.fitReport();
-  assert.deepEqual(
-    report.bic.map((s) => s.k),
-    Array.from({ length: 14 }, (_, i) => i + 2),
-  );
+  // Every K from 2 up to where the search stopped (docs/auto-k.md: after 3 K in a row clearly
+  // worse than the best; on W that is before the top of the range, 15).
+  const ks = report.bic.map((s) => s.k);
+  assert.deepEqual(ks, Array.from({ length: ks.length }, (_, i) => i + 2));
+  assert.ok(ks.length >= 4 && ks.at(-1) < 15, `K tried: ${ks}`);
   // `auto` minimises the BIC with the effective sample count (the core's select_k), reported
   // as effectiveBic (the plain BIC's minimum may be another K).
   const best = report.bic.reduce((a, b) => (b.effectiveBic < a.effectiveBic ? b : a));
