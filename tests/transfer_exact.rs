@@ -321,3 +321,38 @@ fn click_to_add_works_for_any_letter_and_k() {
         }
     }
 }
+
+/// The interactive update (`mkt bench`'s drag: K = 8, the default `auto` with exact via-points)
+/// is a pure function of the current targets: after every move of a drag, the engine's result
+/// equals a fresh full transfer to the same targets bit for bit (the Eq. 10 solve starts from
+/// π^src every time, so speeding the update up must not make it depend on the previous move),
+/// and its fast trajectory agrees with the fresh reproduction to 1e-12 of the size.
+#[test]
+fn a_drag_at_k_8_equals_a_fresh_transfer_after_every_move() {
+    let w = fit("data/letters/W.json", 8);
+    let via = w_corners(&w);
+    let (ext, size) = extent(&reproduction(&w, 200));
+    let mut target = perturb(&via, &ext, 0.1, &[], &mut rng(13));
+    let mut engine = InteractiveTransfer::new(&w, &task_with(&via, &target, None, "auto", true)).unwrap();
+    let mut out = vec![0.0; engine.n_samples() * 2];
+    for step in 0..12 {
+        let a = step as f64 * 0.7;
+        let p = vec![target[2][0] + 0.05 * ext[0] * a.cos(), target[2][1] + 0.05 * ext[1] * a.sin()];
+        engine.set_target(2, &p).unwrap();
+        target[2] = p;
+        let dragged = engine.result().unwrap();
+        let mut fresh = transfer(&w, &task_with(&via, &target, None, "auto", true)).unwrap();
+        fresh.metrics.time_ms = dragged.metrics.time_ms;
+        assert_eq!(dragged.target, fresh.target, "step {step}: target mixture");
+        assert_eq!(dragged.target_trajectory, fresh.target_trajectory, "step {step}: reproduction");
+        assert_eq!(dragged.metrics, fresh.metrics, "step {step}: metrics");
+        assert_eq!(dragged.knowledge, fresh.knowledge, "step {step}: knowledge");
+        engine.trajectory_into(&mut out).unwrap();
+        for (i, row) in out.chunks_exact(2).enumerate() {
+            for (j, &fast) in row.iter().enumerate() {
+                let full = fresh.target_trajectory.mean[(i, j)];
+                assert!((fast - full).abs() <= 1e-12 * size, "step {step}, sample {i}: {fast} vs {full}");
+            }
+        }
+    }
+}

@@ -110,19 +110,36 @@ impl PriorProblem {
 
     /// F(z) and its gradient into `grad`.
     pub fn value_and_gradient(&self, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
-        let (k, d) = (self.k, self.d);
+        match self.d {
+            1 => self.value_and_gradient_d::<1>(z, grad, beta),
+            2 => self.value_and_gradient_d::<2>(z, grad, beta),
+            _ => self.value_and_gradient_d::<3>(z, grad, beta),
+        }
+    }
+
+    /// [`PriorProblem::value_and_gradient`] for D = `D` (1 ≤ D ≤ 3, fixed-size rows: no
+    /// bounds checks or loops over D in the inner loops). The same operations in the same
+    /// order as the formulas in the module docs, so the same bits whatever D.
+    fn value_and_gradient_d<const D: usize>(&self, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
+        let k = self.k;
+        let (z, grad, beta, z0) = (&z[..k], &mut grad[..k], &mut beta[..k], &self.z0[..k]);
         let mut f = 0.0;
-        for (j, g) in grad.iter_mut().enumerate() {
-            let dz = z[j] - self.z0[j];
+        for ((g, &zj), &z0j) in grad.iter_mut().zip(z).zip(z0) {
+            let dz = zj - z0j;
             f += self.ridge * dz * dz;
             *g = 2.0 * self.ridge * dz;
         }
-        for e in 0..self.e {
-            let la = &self.log_activation[e * k..(e + 1) * k];
+        debug_assert!(
+            self.log_activation.len() == self.e * k && self.cond_mean.len() == self.e * k * D && self.targets.len() == self.e * D
+        );
+        // (K ≥ 1 for any mixture; `max` only keeps the chunk size legal.)
+        let rows =
+            self.log_activation.chunks_exact(k.max(1)).zip(self.cond_mean.chunks_exact(k.max(1) * D)).zip(self.targets.chunks_exact(D));
+        for ((la, cm), target) in rows.take(self.e) {
             let mut m = f64::NEG_INFINITY;
-            for j in 0..k {
-                beta[j] = z[j] + la[j];
-                m = m.max(beta[j]);
+            for ((b, &zj), &l) in beta.iter_mut().zip(z).zip(la) {
+                *b = zj + l;
+                m = m.max(*b);
             }
             let mut sum = 0.0;
             for b in beta.iter_mut() {
@@ -130,32 +147,36 @@ impl PriorProblem {
                 sum += *b;
             }
             beta.iter_mut().for_each(|b| *b /= sum);
-            let cm = &self.cond_mean[e * k * d..(e + 1) * k * d];
-            let mut xi = [0.0; 3];
-            for j in 0..k {
-                for a in 0..d {
-                    xi[a] += beta[j] * cm[j * d + a];
+            let mut xi = [0.0; D];
+            for (&b, row) in beta.iter().zip(cm.chunks_exact(D)) {
+                for a in 0..D {
+                    xi[a] += b * row[a];
                 }
             }
-            let mut r = [0.0; 3];
+            let mut r = [0.0; D];
             let mut r2 = 0.0;
-            for a in 0..d {
-                r[a] = self.targets[e * d + a] - xi[a];
+            for a in 0..D {
+                r[a] = target[a] - xi[a];
                 r2 += r[a] * r[a];
             }
             let rho = (r2 + self.eps * self.eps).sqrt();
             f += rho;
-            for j in 0..k {
-                let dot: f64 = (0..d).map(|a| r[a] * (cm[j * d + a] - xi[a])).sum();
-                grad[j] -= beta[j] * dot / rho;
+            for ((g, &b), row) in grad.iter_mut().zip(beta.iter()).zip(cm.chunks_exact(D)) {
+                let dot: f64 = (0..D).map(|a| r[a] * (row[a] - xi[a])).sum();
+                *g -= b * dot / rho;
             }
         }
         f
     }
 
-    /// Minimises F from `z` (updated in place) by BFGS. Allocation-free.
+    /// Minimises F from `z` (updated in place) by BFGS. Allocation-free. (Kept out of line, so
+    /// that a profile of the interactive update shows the solver's own cost.)
+    #[inline(never)]
     pub fn solve(&mut self, z: &mut [f64]) -> PriorReport {
         let k = self.k;
+        if k == 0 {
+            return PriorReport { converged: true, ..Default::default() };
+        }
         let mut w = std::mem::replace(
             &mut self.work,
             Work {
@@ -181,8 +202,8 @@ impl PriorProblem {
                 break;
             }
             // d = −H g; the first step moves z by at most 1 (before H is scaled).
-            for i in 0..k {
-                w.dir[i] = -(0..k).map(|j| w.hinv[i * k + j] * w.grad[j]).sum::<f64>();
+            for (d, row) in w.dir.iter_mut().zip(w.hinv.chunks_exact(k)) {
+                *d = -row.iter().zip(&w.grad).map(|(h, g)| h * g).sum::<f64>();
             }
             if !scaled {
                 w.dir.iter_mut().for_each(|v| *v /= gmax);
@@ -253,14 +274,15 @@ fn set_identity(h: &mut [f64], k: usize, scale: f64) {
 /// H + ρ²(yᵀHy + sᵀy) s sᵀ − ρ (H y sᵀ + s yᵀ H).
 fn bfgs_update(h: &mut [f64], s: &[f64], y: &[f64], hy: &mut [f64], sy: f64, k: usize) {
     let rho = 1.0 / sy;
-    for i in 0..k {
-        hy[i] = (0..k).map(|j| h[i * k + j] * y[j]).sum();
+    let (s, y, hy) = (&s[..k], &y[..k], &mut hy[..k]);
+    for (v, row) in hy.iter_mut().zip(h.chunks_exact(k)) {
+        *v = row.iter().zip(y).map(|(a, b)| a * b).sum();
     }
     let yhy: f64 = y.iter().zip(hy.iter()).map(|(a, b)| a * b).sum();
     let c = rho * rho * (yhy + sy);
-    for i in 0..k {
-        for j in 0..k {
-            h[i * k + j] += c * s[i] * s[j] - rho * (hy[i] * s[j] + s[i] * hy[j]);
+    for ((row, &si), &hyi) in h.chunks_exact_mut(k).zip(s).zip(hy.iter()) {
+        for ((hij, &sj), &hyj) in row.iter_mut().zip(s).zip(hy.iter()) {
+            *hij += c * si * sj - rho * (hyi * sj + si * hyj);
         }
     }
 }
