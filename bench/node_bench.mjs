@@ -6,7 +6,7 @@
 // aligned to 1000 samples, K = 8, EM with a scalar regulariser ε = 1e-4 × the smallest
 // per-dimension variance (taken from `mkt bench --dump-samples`, so both sides use the same ε)
 // and the default tolerance; the GMR means at 1000 times (Model.meanInto); the mixed-case transfer
-// task; the interactive update (one target via-point moved on a small circle, then the GMR mean
+// task with the default method (`auto`) and exact via-points; the interactive update (one target via-point moved on a small circle, then the GMR mean
 // at 1000 samples, copied out to a Float64Array as the page does). Medians over --repeats
 // samples of ≥ 1 ms each (performance.now()). The native figures come from `mkt bench --json`
 // in the same run.
@@ -89,15 +89,16 @@ for (let a = 0; a < model.dim; a++) {
 }
 size = Math.sqrt(size);
 const target = source.map((p, i) => p.map((v, a) => (a === 0 ? 1.2 * v : v) + 0.03 * size * Math.sin(i + a)));
-const task = { k: K, samples: N, method: "mkt", source_via: source, source_via_times: viaTimes, target_via: target };
+// The defaults (method `auto`, exact via-points), as in `mkt bench`.
+const task = { samples: N, sourceVia: source, sourceViaTimes: viaTimes, targetVia: target };
 
 const transfer = medianMs(() => {
-  const s = new wasm.AppTransferSession(model, task);
+  const s = new wasm.Transfer(model, task);
   s.result();
   s.free();
 });
 
-const session = new wasm.AppTransferSession(model, task);
+const session = new wasm.Transfer(model, task);
 let step = 0;
 const moved = target[1];
 const p = new Float64Array(model.dim);

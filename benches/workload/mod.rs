@@ -109,7 +109,8 @@ pub fn task(model: &Model, case: TaskCase, samples: usize) -> Task {
         init: mkt_gmm::gmm::Init::Time,
         seed: 0,
         samples,
-        method: Method::Mkt,
+        // The defaults a user gets: `auto`, exact via-points.
+        method: Method::Auto,
         source_via: source,
         source_via_times: Some(times),
         target_via: target,
