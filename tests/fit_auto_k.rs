@@ -55,7 +55,7 @@ fn check(files: &[PathBuf], what: &str) {
     assert!(!files.is_empty(), "no JSON files for {what}");
     let picked = choices(files);
     for (name, k, plain) in &picked {
-        println!("{what} {name}: K = {k} (plain BIC would pick {plain})");
+        println!("{what} {name}: K = {k} (plain BIC would pick {plain} among the K scanned)");
     }
     let bad: Vec<_> = picked.iter().filter(|(_, k, _)| !(3..=12).contains(k)).collect();
     assert!(bad.is_empty(), "{what}: K outside 3..=12 for {bad:?}");
