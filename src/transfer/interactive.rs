@@ -350,28 +350,37 @@ impl InteractiveTransfer {
         if out.len() != self.grid.len() * d {
             return Err(TransferError::BufferLength { expected: self.grid.len() * d, got: out.len(), what: "trajectory, n × D" });
         }
-        for (i, (o, &t)) in out.chunks_exact_mut(d).zip(&self.grid).enumerate() {
-            // β_k(t) = π_k N_k(t) / Σ_j π_j N_j(t), with N_k(t) / max_j N_j(t) precomputed: no
-            // exponential here, and no 0/0 (the largest term is π_max-weighted 1).
-            let e = &self.grid_activation[i * k..(i + 1) * k];
-            let sum: f64 = (0..k).map(|c| self.priors[c] * e[c]).sum();
-            o.iter_mut().for_each(|v| *v = 0.0);
-            for c in 0..k {
-                let b = self.priors[c] * e[c] / sum;
-                if b > 0.0 {
-                    self.add_component(o, c, t, b);
-                }
-            }
+        if k == 0 {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            return Ok(());
+        }
+        match d {
+            1 => self.trajectory_into_d::<1>(out),
+            2 => self.trajectory_into_d::<2>(out),
+            _ => self.trajectory_into_d::<3>(out),
         }
         Ok(())
     }
 
-    #[inline]
-    fn add_component(&self, o: &mut [f64], c: usize, t: f64, b: f64) {
-        let dt = t - self.comps[c].mu_t;
-        let (mu, sl) = (&self.tar_mu_s[c], &self.tar_slope[c]);
-        for (j, v) in o.iter_mut().enumerate() {
-            *v += b * (mu[j] + sl[j] * dt);
+    /// [`InteractiveTransfer::trajectory_into`] for D = `D` (fixed-size rows, no bounds checks
+    /// in the loop; the same operations in the same order whatever D).
+    fn trajectory_into_d<const D: usize>(&self, out: &mut [f64]) {
+        let k = self.comps.len();
+        let components = self.priors[..k].iter().zip(&self.comps).zip(&self.tar_mu_s[..k]).zip(&self.tar_slope[..k]);
+        for ((o, &t), e) in out.chunks_exact_mut(D).zip(&self.grid).zip(self.grid_activation.chunks_exact(k)) {
+            // β_k(t) = π_k N_k(t) / Σ_j π_j N_j(t), with N_k(t) / max_j N_j(t) precomputed: no
+            // exponential here, and no 0/0 (the largest term is π_max-weighted 1).
+            let sum: f64 = self.priors[..k].iter().zip(e).map(|(p, e)| p * e).sum();
+            o.iter_mut().for_each(|v| *v = 0.0);
+            for ((((&p, comp), mu), sl), &ec) in components.clone().zip(e) {
+                let b = p * ec / sum;
+                if b > 0.0 {
+                    let dt = t - comp.mu_t;
+                    for j in 0..D {
+                        o[j] += b * (mu[j] + sl[j] * dt);
+                    }
+                }
+            }
         }
     }
 
