@@ -89,15 +89,15 @@ for (let a = 0; a < model.dim; a++) {
 }
 size = Math.sqrt(size);
 const target = source.map((p, i) => p.map((v, a) => (a === 0 ? 1.2 * v : v) + 0.03 * size * Math.sin(i + a)));
-const task = { k: K, samples: N, method: "mkt", source_via: source, source_via_times: viaTimes, target_via: target };
+const task = { samples: N, method: "mkt", sourceVia: source, sourceViaTimes: viaTimes, targetVia: target };
 
 const transfer = medianMs(() => {
-  const s = new wasm.AppTransferSession(model, task);
+  const s = new wasm.Transfer(model, task);
   s.result();
   s.free();
 });
 
-const session = new wasm.AppTransferSession(model, task);
+const session = new wasm.Transfer(model, task);
 let step = 0;
 const moved = target[1];
 const p = new Float64Array(model.dim);

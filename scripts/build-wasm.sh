@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# Builds the npm package `mkt-gmm` into pkg/: wasm-pack (release, --target web: ES modules for
-# browsers without a bundler and for Node 20), wasm-opt from npm's binaryen (the flags are in
-# Cargo.toml, [package.metadata.wasm-pack.profile.release]), then completes pkg/package.json
-# (scripts/pkg-json.mjs). Quiet on success; on failure prints the build log.
-# Prints the .wasm size (raw and gzipped) with --size.
+# Builds the npm package `mkt-gmm` into pkg/: two wasm-pack builds (release, --target web: ES
+# modules for browsers without a bundler and for Node 20) of the same crate with different
+# features, the start module (`--features wasm-core` → mkt_gmm_bg.wasm: import of JSON, fit,
+# GMR, transfer, pick-and-place scenes) and the lazily loaded robot module (`--features
+# wasm-robot` → mkt_gmm_robot_bg.wasm: UR5, joint paths and exports, CSV/MAT import), each
+# through wasm-opt from npm's binaryen (the flags are in Cargo.toml,
+# [package.metadata.wasm-pack.profile.release]); then completes the package (scripts/pkg-json.mjs:
+# the entry that joins both). Quiet on success; on failure prints the build log.
+# Prints the .wasm sizes (raw and gzip -9) with --size.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,21 +19,35 @@ fi
 export PATH="$PWD/node_modules/.bin:$PATH"
 
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
-if ! wasm-pack build --release --target web --out-dir pkg --out-name mkt_gmm >"$log" 2>&1; then
-  cat "$log" >&2
-  echo "build-wasm: wasm-pack build failed" >&2
-  exit 1
-fi
-if ! grep -q "wasm-opt" "$log" && ! grep -qi "optimizing wasm binaries" "$log"; then
-  cat "$log" >&2
-  echo "build-wasm: wasm-opt did not run" >&2
-  exit 1
-fi
+robot=$(mktemp -d)
+trap 'rm -rf "$log" "$robot"' EXIT
+# build OUT_DIR OUT_NAME FEATURE
+build() {
+  if ! wasm-pack build --release --target web --out-dir "$1" --out-name "$2" -- --no-default-features --features "$3" >"$log" 2>&1; then
+    cat "$log" >&2
+    echo "build-wasm: wasm-pack build ($3) failed" >&2
+    exit 1
+  fi
+  if ! grep -q "wasm-opt" "$log" && ! grep -qi "optimizing wasm binaries" "$log"; then
+    cat "$log" >&2
+    echo "build-wasm: wasm-opt did not run ($3)" >&2
+    exit 1
+  fi
+}
+build "$robot" mkt_gmm_robot wasm-robot
+build pkg mkt_gmm wasm-core
+for f in mkt_gmm_robot.js mkt_gmm_robot.d.ts mkt_gmm_robot_bg.wasm mkt_gmm_robot_bg.wasm.d.ts; do
+  if [ -f "$robot/$f" ]; then cp "$robot/$f" pkg/; fi
+done
 node scripts/pkg-json.mjs
 
 if [ "${1:-}" = "--size" ]; then
-  raw=$(stat -c %s pkg/mkt_gmm_bg.wasm)
-  gz=$(gzip -9 -c pkg/mkt_gmm_bg.wasm | wc -c)
-  printf 'pkg/mkt_gmm_bg.wasm: %d bytes raw, %d bytes gzip -9\n' "$raw" "$gz"
+  total=0
+  for f in pkg/mkt_gmm_bg.wasm pkg/mkt_gmm_robot_bg.wasm; do
+    raw=$(stat -c %s "$f")
+    gz=$(gzip -9 -c "$f" | wc -c)
+    total=$((total + gz))
+    printf '%s: %d bytes raw, %d bytes gzip -9\n' "$f" "$raw" "$gz"
+  done
+  printf 'both: %d bytes gzip -9\n' "$total"
 fi

@@ -3,6 +3,9 @@
 // IK, joint paths, exports — is a call into WASM made here; this file only converts between the
 // bindings' shapes and the plain objects the views draw; it never replaces a binding by JS maths.
 // Long fits (K = auto) go to fit-worker.js, which runs the same package's `fit` off the main thread.
+// The page starts with the package's start module only (`init`); its robot module (UR5 IK, joint
+// paths and exports, the CSV/MAT readers) is loaded by `loadRobot` when the pick-and-place view
+// opens, a CSV or MAT file is imported, or a robot export is asked for.
 
 let W = null;
 let pkgUrl = null;
@@ -85,10 +88,27 @@ function makeEngine() {
     caps: capabilities(),
     version: W.version(),
 
-    /** bytes → DemoSet handle plus a JS view {dim, demos: [{t, x}]} for drawing. */
+    /** Loads the package's robot module (once; later calls resolve at once). */
+    loadRobot: () => W.loadRobot(),
+
+    /** Whether the robot module is loaded. */
+    robotLoaded: () => W.robotLoaded(),
+
+    /** bytes → DemoSet handle plus a JS view {dim, demos: [{t, x}]} for drawing (JSON; CSV and MAT once the robot module is loaded). */
     importDemos(name, bytes) {
       const set = W.importDemos(name, bytes);
       return demoView(set);
+    },
+
+    /** A user's file, any format: as `importDemos`, loading the robot module first for a CSV or MAT file. */
+    async importFile(name, bytes) {
+      try {
+        return this.importDemos(name, bytes);
+      } catch (e) {
+        if (e?.code !== "needs_robot") throw e;
+      }
+      await W.loadRobot();
+      return this.importDemos(name, bytes);
     },
 
     /**

@@ -326,7 +326,7 @@ export class HandwritingView {
   async useBytes(name, bytes, { label, preset, fromFile = false }) {
     let demos;
     try {
-      demos = this.engine.importDemos(name, bytes);
+      demos = await this.engine.importFile(name, bytes);
     } catch (e) {
       showError("err-demos", messageOf(e));
       this.publish();
@@ -1148,6 +1148,14 @@ export class HandwritingView {
   exportAs(kind) {
     const s = this.s;
     clearError("err-export-hw");
+    if ((kind === "urscript" || kind === "ros-json") && !this.engine.robotLoaded()) {
+      // The joint path needs the robot module: load it, then export.
+      this.engine.loadRobot().then(
+        () => this.exportAs(kind),
+        (e) => showError("err-export-hw", messageOf(e)),
+      );
+      return;
+    }
     try {
       if (!s.traj || !s.result) throw new Error("Nothing to export yet: load a letter or demos first.");
       const base = (s.sourceName || "trajectory").replace(/[^A-Za-z0-9_-]+/g, "-");

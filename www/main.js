@@ -171,7 +171,11 @@ function wireFigures() {
 
 function startPickPlace() {
   if (!app.pp || app.ppStarted) return app.ppStarted;
-  app.ppStarted = app.pp.start($("pp-dataset").value).then(() => app.pp.redraw());
+  // The package's robot module (IK, joint paths) is loaded here, on the first visit, not at start.
+  app.ppStarted = app.engine
+    .loadRobot()
+    .then(() => app.pp.start($("pp-dataset").value))
+    .then(() => app.pp.redraw());
   return app.ppStarted;
 }
 

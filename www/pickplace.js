@@ -161,7 +161,7 @@ export class PickPlaceView {
     clearError("err-pp-task");
     let demos, fit, scene;
     try {
-      const raw = this.engine.importDemos(fileName, bytes);
+      const raw = await this.engine.importFile(fileName, bytes);
       if (raw.dim !== 3) {
         const dim = raw.dim;
         raw.free?.();

@@ -154,10 +154,10 @@ pub fn plan_pick_place(
     place: [f64; 3],
     options: &PathOptions,
 ) -> Result<PickPlacePlan, KinematicsError> {
-    let (result, opts) = transfer_pick_place(scene, method, pick, place, options)?;
+    let result = transfer_pick_place(scene, method, pick, place)?;
     let traj = &result.target_trajectory;
     // The planner itself warns `out_of_workspace` for the placed path (task.rs).
-    let path = opts.plan(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
+    let path = pick_place_path_options(options, pick, place).plan(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
     let outside = out_of_workspace(&traj.mean);
     Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
 }
@@ -186,9 +186,9 @@ pub fn plan_pick_place_partial(
     place: [f64; 3],
     options: &PathOptions,
 ) -> Result<PickPlacePartialPlan, KinematicsError> {
-    let (result, opts) = transfer_pick_place(scene, method, pick, place, options)?;
+    let result = transfer_pick_place(scene, method, pick, place)?;
     let traj = &result.target_trajectory;
-    let partial = opts.plan_partial(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
+    let partial = pick_place_path_options(options, pick, place).plan_partial(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
     let outside = out_of_workspace(&traj.mean);
     Ok(PickPlacePartialPlan { transfer: result, out_of_workspace: outside, partial })
 }
@@ -198,14 +198,19 @@ fn rows(mean: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
     mean.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
-/// The transfer of [`plan_pick_place`] and the path options it plans with.
-fn transfer_pick_place(
+/// The first step of [`plan_pick_place`]: the transfer of the scene's motion to `pick` →
+/// `place` with `method` (exact via-points, [`SCENE_SAMPLES`] samples); its
+/// `target_trajectory` is what the second step plans with [`pick_place_path_options`]. (The
+/// WASM package runs the two steps in its two modules.)
+///
+/// # Errors
+/// [`KinematicsError::InvalidTrajectory`] for a failed transfer.
+pub fn transfer_pick_place(
     scene: &PickPlaceScene,
     method: Method,
     pick: [f64; 3],
     place: [f64; 3],
-    options: &PathOptions,
-) -> Result<(TransferResult, PathOptions), KinematicsError> {
+) -> Result<TransferResult, KinematicsError> {
     let (t0, t1) = scene.model.time_range;
     let task = TransferTask {
         samples: SCENE_SAMPLES,
@@ -215,10 +220,15 @@ fn transfer_pick_place(
         target_via: vec![pick.to_vec(), place.to_vec()],
         ..TransferTask::from_json(r#"{"source_via": [], "target_via": []}"#).expect("a valid empty task")
     };
-    let result = transfer(&scene.model, &task).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("transfer: {e}") })?;
+    transfer(&scene.model, &task).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("transfer: {e}") })
+}
+
+/// The second step of [`plan_pick_place`]: the options its joint path is planned with,
+/// `options` with the placement forced to as-is and the pick and the place to these.
+pub fn pick_place_path_options(options: &PathOptions, pick: [f64; 3], place: [f64; 3]) -> PathOptions {
     let mut opts = options.clone();
     opts.task_pose = PlacementOption(Placement::AsIs);
     opts.pick = Some(pick);
     opts.place = Some(place);
-    Ok((result, opts))
+    opts
 }

@@ -5,7 +5,6 @@ use wasm_bindgen::prelude::*;
 
 use super::{check_finite, js_error, whole_number, JsError};
 use crate::demos::{DemoSet, RawDemo};
-use crate::import::import_bytes;
 
 /// A validated set of demonstrations (JS class `DemoSet`), kept in WASM memory.
 ///
@@ -24,9 +23,30 @@ pub struct DemoSetHandle {
 /// names the file in error messages. `bytes` is the whole file (at most 64 MiB).
 ///
 /// Throws an `Error` naming the file, the place in it and a fix when the bytes are not usable.
+///
+/// In the package's start module (built without the `wasm-robot` feature) only JSON is read
+/// here: CSV and MAT files throw code `"needs_robot"`, and the package's entry then reads them
+/// with the robot module's `_importDemosJson` (its CSV and MAT readers) and passes the
+/// result back as JSON.
 #[wasm_bindgen(js_name = importDemos)]
 pub fn import_demos(name: &str, bytes: &[u8]) -> Result<DemoSetHandle, JsError> {
-    Ok(DemoSetHandle { set: import_bytes(name, bytes)? })
+    #[cfg(feature = "wasm-robot")]
+    let set = crate::import::import_bytes(name, bytes)?;
+    #[cfg(not(feature = "wasm-robot"))]
+    let set = match crate::import::check_size(name, bytes).map(|()| crate::import::Format::detect(name, bytes))? {
+        None => return Err(crate::import::ImportError::UnknownFormat { file: name.to_owned() }.into()),
+        Some(crate::import::Format::Json) => crate::import::from_json(name, bytes)?,
+        Some(format) => {
+            return Err(JsError::with_code(
+                "needs_robot",
+                format!(
+                    "importDemos: {name} is a {} file, which the package's second module reads: `await loadRobot()` first (Node loads it by itself)",
+                    if format == crate::import::Format::Csv { "CSV" } else { "MAT" }
+                ),
+            ))
+        }
+    };
+    Ok(DemoSetHandle { set })
 }
 
 #[wasm_bindgen(js_class = DemoSet)]

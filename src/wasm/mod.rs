@@ -19,15 +19,35 @@
 //!
 //! Layout, one file per concept: [`demos`] (import, demo sets), [`model`] (fit, GMR, junction
 //! times, model JSON), [`transfer`] (the interactive transfer handle, every method compared),
-//! [`trajectory`] (trajectory CSV / JSON text), [`ur5`] (UR5 / UR5e FK, IK, singularities, link
-//! frames), [`path`] (joint paths and their export).
+//! [`trajectory`] (trajectory CSV / JSON text), [`pick_place`] (the pick-and-place scene and
+//! its transfer), [`ur5`] (UR5 / UR5e FK, IK, singularities, link frames), [`path`] (joint
+//! paths and their export), [`import`] (the CSV and MAT readers).
+//!
+//! **Two modules.** The package ships two `.wasm` files built from this crate with different
+//! features (scripts/build-wasm.sh): the start module (`wasm-core`: every file above but the
+//! last three) and the robot module (`wasm-robot`: [`ur5`], [`path`], [`import`]), which the
+//! page loads only when it needs it (`loadRobot()` in the package's entry). Data cross between
+//! them only as plain JS values (typed arrays, JSON text). The default features build both
+//! sets into one module (the `wasm-pack test` build).
 #![cfg(target_arch = "wasm32")]
+// Built with one feature, some shared helpers of this file serve only the other module.
+#![cfg_attr(not(all(feature = "wasm-core", feature = "wasm-robot")), allow(dead_code, unused_imports))]
 
+#[cfg(feature = "wasm-core")]
 pub mod demos;
+#[cfg(feature = "wasm-robot")]
+pub mod import;
+#[cfg(feature = "wasm-core")]
 pub mod model;
+#[cfg(feature = "wasm-robot")]
 pub mod path;
+#[cfg(feature = "wasm-core")]
+pub mod pick_place;
+#[cfg(feature = "wasm-core")]
 pub mod trajectory;
+#[cfg(feature = "wasm-core")]
 pub mod transfer;
+#[cfg(feature = "wasm-robot")]
 pub mod ur5;
 
 use wasm_bindgen::prelude::*;
@@ -47,6 +67,7 @@ pub fn start() {
 }
 
 /// The crate version, e.g. `"0.1.0"`.
+#[cfg(feature = "wasm-core")]
 #[wasm_bindgen]
 pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_owned()
@@ -189,6 +210,7 @@ pub(crate) fn js_error(message: impl std::fmt::Display) -> JsError {
 
 /// The current size of the WASM linear memory in bytes (it grows, never shrinks: the high-water
 /// mark of what the module has needed). For leak checks and memory budgets.
+#[cfg(feature = "wasm-core")]
 #[wasm_bindgen(js_name = memoryBytes)]
 pub fn memory_bytes() -> f64 {
     (core::arch::wasm32::memory_size(0) * 65536) as f64
@@ -242,6 +264,17 @@ pub(crate) fn js_number(v: f64) -> String {
         format!("{v:e}")
     } else {
         v.to_string()
+    }
+}
+
+/// A point `[x, y, z]` (m) given as `name` to `what`: 3 finite numbers.
+pub(crate) fn point3(what: &str, name: &str, p: &[f64]) -> Result<[f64; 3], JsError> {
+    match p {
+        [x, y, z] if p.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(JsError::with_code(
+            "invalid_options",
+            format!("{what}: {name} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
+        )),
     }
 }
 
@@ -325,6 +358,7 @@ pub(crate) fn camel_case_keys(value: &JsValue) {
     }
 }
 
+#[cfg(feature = "wasm-core")]
 #[wasm_bindgen(typescript_custom_section)]
 const TYPES: &'static str = r#"
 /** Number of components: a whole number ≥ 1, `"auto"` (BIC over 2..=15) or a BIC range. */
@@ -574,6 +608,7 @@ export interface TransferResult {
 }
 "#;
 
+#[cfg(feature = "wasm-core")]
 #[wasm_bindgen]
 extern "C" {
     /// `FitOptions` in the `.d.ts`.

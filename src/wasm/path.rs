@@ -533,165 +533,38 @@ export interface TaskSummary {
 }
 "#;
 
-/// The pick-and-place scene of a 3D demonstration set (JS class `PickPlaceScene`): the core's
-/// [`crate::kinematics::pick_place::pick_place_scene`] (the demos moved into the workspace,
-/// K = 6, the offered picks and places). Plan it with [`plan_pick_place`]. Call `.free()` when
-/// done.
-#[wasm_bindgen(js_name = PickPlaceScene)]
-#[derive(Debug)]
-pub struct PickPlaceSceneHandle {
-    scene: crate::kinematics::pick_place::PickPlaceScene,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct PickPlaceSceneJs<'a> {
-    shift: [f64; 3],
-    start: [f64; 3],
-    end: [f64; 3],
-    picks: &'a [[f64; 3]],
-    places: &'a [[f64; 3]],
-    k: usize,
-    time_range: [f64; 2],
-}
-
-/// Builds the pick-and-place scene of a 3D demonstration set, as the core, the CLI's matrix
-/// test and the app do it. Throws when the set is not 3D or cannot be fitted.
-#[wasm_bindgen(js_name = pickPlaceScene)]
-pub fn pick_place_scene(demos: &super::demos::DemoSetHandle) -> Result<PickPlaceSceneHandle, JsError> {
-    let scene = crate::kinematics::pick_place::pick_place_scene(&demos.set)?;
-    Ok(PickPlaceSceneHandle { scene })
-}
-
-#[wasm_bindgen(js_class = PickPlaceScene)]
-impl PickPlaceSceneHandle {
-    /// The scene as a plain object: the translation applied (`shift`), the source pick and
-    /// place (`start`, `end`), the offered `picks` and `places` (m), `k` and the model's
-    /// `timeRange`.
-    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "PickPlaceSceneData")]
-    pub fn to_json(&self) -> Result<JsValue, JsError> {
-        let s = &self.scene;
-        to_js(&PickPlaceSceneJs {
-            shift: s.shift,
-            start: s.start,
-            end: s.end,
-            picks: &s.picks,
-            places: &s.places,
-            k: s.model.gmm.n_components(),
-            time_range: [s.model.time_range.0, s.model.time_range.1],
-        })
-    }
-
-    /// The demonstrations, moved into the workspace (a new handle).
-    #[wasm_bindgen(getter)]
-    pub fn demos(&self) -> super::demos::DemoSetHandle {
-        super::demos::DemoSetHandle { set: self.scene.demos.clone() }
-    }
-
-    /// The fitted model (a new handle).
-    #[wasm_bindgen(getter)]
-    pub fn model(&self) -> super::model::ModelHandle {
-        super::model::ModelHandle::new(self.scene.model.clone())
-    }
-}
-
-/// Transfers the scene's motion to `pick` → `place` (m, `[x, y, z]` each) with `method`
-/// (default `"auto"`, exact via-points) and plans its joint path with `options` (the
-/// `PathOptions` of [`ur5_path`]; the placement is as-is, the pick and the place these): the
-/// core's [`crate::kinematics::pick_place::plan_pick_place`]. An arc that leaves the workspace
-/// carries an `out_of_workspace` warning. Throws like [`ur5_path`].
-#[wasm_bindgen(js_name = planPickPlace)]
-pub fn plan_pick_place(
-    scene: &PickPlaceSceneHandle,
-    pick: &[f64],
-    place: &[f64],
-    method: Option<MethodJs>,
-    options: Option<PathOptionsJs>,
-) -> Result<JointPathHandle, JsError> {
-    let (method, pick, place, options) = pick_place_arguments("planPickPlace", pick, place, method, options)?;
-    let plan = crate::kinematics::pick_place::plan_pick_place(&scene.scene, method, pick, place, &options)?;
-    let feasible = vec![true; plan.path.len()];
-    Ok(JointPathHandle { path: plan.path, options, feasible, intervals: Vec::new() })
-}
-
-/// The arguments of [`plan_pick_place`] and [`plan_pick_place_partial`], checked.
-fn pick_place_arguments(
+/// Step 2 of `planPickPlace` / `planPickPlacePartial` (the package's entry runs step 1,
+/// `_pickPlaceTransfer`, in the start module and passes its trajectory here): plans the joint
+/// path of the transferred trajectory (`t`: n times, `mean`: row-major n × 3, m) for `pick` →
+/// `place` with `options`, as the core's
+/// [`crate::kinematics::pick_place::plan_pick_place`] does after its transfer (the options of
+/// [`crate::kinematics::pick_place::pick_place_path_options`]). With `partial`, a path
+/// infeasible in parts is returned (as [`ur5_path_partial`]), else thrown (as [`ur5_path`]).
+/// `what` names the public call in error messages.
+#[wasm_bindgen(js_name = _planPickPlacePath)]
+pub fn plan_pick_place_path(
     what: &str,
+    t: &[f64],
+    mean: &[f64],
     pick: &[f64],
     place: &[f64],
-    method: Option<MethodJs>,
     options: Option<PathOptionsJs>,
-) -> Result<(crate::transfer::Method, [f64; 3], [f64; 3], PathOptions), JsError> {
-    let point = |name: &str, p: &[f64]| -> Result<[f64; 3], JsError> {
-        match p {
-            [x, y, z] if p.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
-            _ => Err(JsError::with_code(
-                "invalid_options",
-                format!("{what}: {name} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
-            )),
-        }
-    };
-    let (pick, place) = (point("pick", pick)?, point("place", place)?);
-    let method: crate::transfer::Method = match method.map(JsValue::from) {
-        None => crate::transfer::Method::default(),
-        Some(m) if m.is_undefined() || m.is_null() => crate::transfer::Method::default(),
-        Some(m) => serde_wasm_bindgen::from_value(m.clone()).map_err(|_| {
-            JsError::with_code(
-                "invalid_options",
-                format!(
-                    "{what}: unknown method {}; the methods are {}",
-                    m.as_string().map_or_else(|| "(not a string)".to_owned(), |m| format!("`{m}`")),
-                    crate::transfer::Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
-                ),
-            )
-        })?,
-    };
+    partial: bool,
+) -> Result<JointPathHandle, JsError> {
+    let (pick, place) = (super::point3(what, "pick", pick)?, super::point3(what, "place", place)?);
     let options: PathOptions =
         options_from(&format!("{what} options"), options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
-    Ok((method, pick, place, options))
+    if mean.len() != 3 * t.len() {
+        return Err(js_error(format!("{what}: the trajectory holds {} numbers for {} times; give n × 3", mean.len(), t.len())));
+    }
+    let rows: Vec<Vec<f64>> = mean.chunks(3).map(<[f64]>::to_vec).collect();
+    let opts = crate::kinematics::pick_place::pick_place_path_options(&options, pick, place);
+    if partial {
+        let partial = opts.plan_partial(TaskKind::PickPlace, t, &rows)?;
+        Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
+    } else {
+        let path = opts.plan(TaskKind::PickPlace, t, &rows)?;
+        let feasible = vec![true; path.len()];
+        Ok(JointPathHandle { path, options, feasible, intervals: Vec::new() })
+    }
 }
-
-/// As [`plan_pick_place`], but a path infeasible in parts is returned rather than thrown (as
-/// [`ur5_path_partial`]: `feasible()`, `intervals()`; it cannot be exported): the app's
-/// pick-and-place view. Throws only on bad arguments or a failed transfer.
-#[wasm_bindgen(js_name = planPickPlacePartial)]
-pub fn plan_pick_place_partial(
-    scene: &PickPlaceSceneHandle,
-    pick: &[f64],
-    place: &[f64],
-    method: Option<MethodJs>,
-    options: Option<PathOptionsJs>,
-) -> Result<JointPathHandle, JsError> {
-    let (method, pick, place, options) = pick_place_arguments("planPickPlacePartial", pick, place, method, options)?;
-    let plan = crate::kinematics::pick_place::plan_pick_place_partial(&scene.scene, method, pick, place, &options)?;
-    let partial = plan.partial;
-    Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
-}
-
-#[wasm_bindgen]
-extern "C" {
-    /// `Method` in the `.d.ts`.
-    #[wasm_bindgen(typescript_type = "Method")]
-    pub type MethodJs;
-}
-
-#[wasm_bindgen(typescript_custom_section)]
-const PICK_PLACE_TYPES: &'static str = r#"
-/** The plain form of a {@link PickPlaceScene}. */
-export interface PickPlaceSceneData {
-  /** The translation that moved the demos into the workspace (m). */
-  shift: number[];
-  /** The reproduction's first point: the source pick (m). */
-  start: number[];
-  /** The reproduction's last point: the source place (m). */
-  end: number[];
-  /** The offered pick locations P1–P3 (m). */
-  picks: number[][];
-  /** The offered place locations L1–L3 (m). */
-  places: number[][];
-  /** Components of the model. */
-  k: number;
-  /** The model's time range `[t0, t1]`. */
-  timeRange: number[];
-}
-"#;

@@ -1,7 +1,8 @@
 //! UR5 / UR5e kinematics from JS: forward kinematics ([`ur5_fk`]), every closed-form IK
 //! solution with its branch ([`ur5_ik`]), singularity measures by kind ([`ur5_singularities`]),
 //! the link frames for drawing the arm ([`ur5_link_frames`]), the robot's data
-//! ([`ur5_robot`]) and 3D demos moved into the workspace ([`fit_demos_to_workspace`]).
+//! ([`ur5_robot`]). (3D demos moved into the workspace, `fitDemosToWorkspace`, are in the start
+//! module: [`super::pick_place`].)
 //!
 //! Units: metres, radians, seconds. Poses cross as row-major 4×4 matrices (`Float64Array(16)`,
 //! entry (r, c) at `4r + c`, last row `0 0 0 1`); `ur5Ik` also takes the top 3 rows (12 values),
@@ -10,13 +11,10 @@
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::demos::DemoSetHandle;
 use super::{check_finite, js_error, options_from, to_js, JsError};
 use crate::kinematics::options::TcpOffset;
 use crate::kinematics::singularity::jacobian_determinant;
-use crate::kinematics::{
-    fit_demos_to_workspace as fit_to_workspace, fk, ik, link_frames, proximity, robot_by_name, Pose, Robot, SingularityThresholds,
-};
+use crate::kinematics::{fk, ik, link_frames, proximity, robot_by_name, Pose, Robot, SingularityThresholds};
 
 /// Six joint angles (rad), finite.
 pub(crate) fn joints(what: &str, q: &[f64]) -> Result<[f64; 6], JsError> {
@@ -260,17 +258,6 @@ pub fn ur5_robot(#[wasm_bindgen(unchecked_param_type = "Robot")] robot: &str) ->
         home: crate::kinematics::HOME,
     };
     Ok(to_js(&out)?.into())
-}
-
-/// A 3D demonstration set moved by one translation (no scaling, times unchanged) into the
-/// comfortable box of UR5.md §9.2 (horizontal radius 0.30–0.65 m from the base axis, height
-/// 0–0.30 m), for a pick-and-place model fitted in the base frame; then plan its paths with
-/// `taskPose: "as-is"`. The same translation as `mkt ur5 path --task-pose fit`, applied to every
-/// demo. Throws when the set is not 3D.
-#[wasm_bindgen(js_name = fitDemosToWorkspace)]
-pub fn fit_demos_to_workspace(demos: &DemoSetHandle) -> Result<DemoSetHandle, JsError> {
-    let (set, _shift) = fit_to_workspace(&demos.set)?;
-    Ok(DemoSetHandle { set })
 }
 
 #[wasm_bindgen]

@@ -34,6 +34,9 @@ const skipUnless = (t, cap, what) => {
   t.skip(`needs the ${what} bindings, not in this WASM build`);
   return true;
 };
+/** The file names of the .wasm files the page (not its workers) has fetched. */
+const wasmFetched = () =>
+  page.evaluate(() => performance.getEntriesByType("resource").map((e) => e.name.split("/").pop()).filter((n) => n.endsWith(".wasm")));
 const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
 
 async function canvasColours(id) {
@@ -98,6 +101,10 @@ test("the page loads fast, with no console errors, and shows the letter W fitted
   assert.deepEqual(problems, []);
   assert.ok((await canvasColours("hw-canvas")) > 50, "the handwriting canvas is drawn");
   assert.ok((await canvasColours("hw-beta")) > 10, "the β plot is drawn");
+  // It started with the package's start module only: the robot module waits for pick and place.
+  const wasm = await wasmFetched();
+  assert.ok(wasm.includes("mkt_gmm_bg.wasm"), JSON.stringify(wasm));
+  assert.ok(!wasm.includes("mkt_gmm_robot_bg.wasm"), `the robot module was loaded at start: ${JSON.stringify(wasm)}`);
 });
 
 test("a built-in letter is fitted and drawn, with its demos, model and via-points", async () => {
@@ -470,6 +477,7 @@ test("the pick-and-place view animates the UR5 along its joint path", async (t) 
   assert.equal(s0.places.length, 3);
   assert.equal(s0.method, "auto", "the default transfer");
   assert.equal(s0.pathFrom, "core", "the path comes from the core pipeline (planPickPlacePartial)");
+  assert.ok((await wasmFetched()).includes("mkt_gmm_robot_bg.wasm"), "opening pick and place loads the robot module");
   await page.click("#pp-play");
   await page.waitForTimeout(700);
   const s1 = await pp();

@@ -12,6 +12,8 @@ if (!existsSync(wasmUrl)) {
 
 export const mkt = await import(new URL("mkt_gmm.js", pkgUrl));
 mkt.initSync({ module: readFileSync(wasmUrl) });
+// The robot module (UR5, joint paths, CSV/MAT import), as a page loads it on first use.
+mkt.loadRobotSync({ module: readFileSync(new URL("mkt_gmm_robot_bg.wasm", pkgUrl)) });
 
 /** The bytes of a file under the repository root, e.g. `data/letters/W.json`. */
 export function dataBytes(relative) {

@@ -20,9 +20,10 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
   try {
     const packed = JSON.parse(npm(["pack", fileURLToPath(new URL("pkg/", root)), "--json", "--pack-destination", dir], dir))[0];
     const files = packed.files.map((f) => f.path).sort();
-    // Exactly the package's files: entries, bindings, types, the .wasm, the npm README, licences.
+    // Exactly the package's files: entries, bindings, types, both .wasm modules, the npm README, licences.
     const expected = ["LICENSE-APACHE", "LICENSE-MIT", "README.md", "fit-worker.js", "mkt_gmm.d.ts", "mkt_gmm.js", "mkt_gmm_bg.wasm", "mkt_gmm_bg.wasm.d.ts",
-      "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_wrap.js", "node.d.ts", "node.js", "package.json", "wasm-url.d.ts"];
+      "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_robot_bg.wasm", "mkt_gmm_robot_bg.wasm.d.ts", "mkt_gmm_robot_raw.d.ts", "mkt_gmm_robot_raw.js",
+      "mkt_gmm_wrap.js", "node.d.ts", "node.js", "package.json", "wasm-url.d.ts"];
     assert.deepEqual(files, expected);
     const readme = packed.files.find((f) => f.path === "README.md");
     assert.ok(readme.size < 20_000, `the package README is ${readme.size} bytes: the repository README was packed`);
@@ -36,11 +37,17 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
     assert.equal(meta.name, "mkt-gmm");
     assert.equal(meta.license, "MIT OR Apache-2.0");
     assert.ok(meta.description && meta.repository?.url && meta.types === "mkt_gmm.d.ts");
-    assert.ok(readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8").includes('export * from "./mkt_gmm_raw.js"'));
+    const entryTypes = readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8");
+    assert.ok(entryTypes.includes('} from "./mkt_gmm_raw.js"') && entryTypes.includes('} from "./mkt_gmm_robot_raw.js"'));
+    assert.ok(/^ {2}ur5Path,$/m.test(entryTypes) && /^ {2}fit,$/m.test(entryTypes) && !entryTypes.includes("_pickPlaceTransfer"));
     assert.ok(readFileSync(join(project, "node_modules/mkt-gmm/mkt_gmm_raw.d.ts"), "utf8").includes("export function fit("));
     // The "node" condition loads the .wasm itself: no init call needed.
-    writeFileSync(join(project, "bare.mjs"), `import init, { fit, memoryBytes } from "mkt-gmm";\nawait init();\nconsole.log(typeof fit, memoryBytes() > 0);\n`);
-    assert.equal(execFileSync("node", ["bare.mjs"], { cwd: project, encoding: "utf8" }), "function true\n");
+    // It loads the robot module too: ur5Fk works without loadRobot().
+    writeFileSync(
+      join(project, "bare.mjs"),
+      `import init, { fit, memoryBytes, ur5Fk, robotLoaded } from "mkt-gmm";\nawait init();\nconsole.log(typeof fit, memoryBytes() > 0, robotLoaded(), ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length);\n`,
+    );
+    assert.equal(execFileSync("node", ["bare.mjs"], { cwd: project, encoding: "utf8" }), "function true true 16\n");
 
     mkdirSync(join(project, "data/letters"), { recursive: true });
     copyFileSync(fileURLToPath(new URL("data/letters/W.json", root)), join(project, "data/letters/W.json"));

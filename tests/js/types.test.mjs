@@ -21,9 +21,12 @@ test("tsc --strict: valid calls compile, calls that must fail do fail", { skip: 
   }
 });
 
+/** The bindings' declarations: both modules' .d.ts (the start module's and the robot module's). */
+const rawTypes = ["pkg/mkt_gmm_raw.d.ts", "pkg/mkt_gmm_robot_raw.d.ts"].map((f) => readFileSync(new URL(f, root), "utf8")).join("\n");
+
 /** Every `export interface` of the .d.ts: name → { member: { optional, type } } (top level only). */
 function interfaces() {
-  const text = readFileSync(new URL("pkg/mkt_gmm_raw.d.ts", root), "utf8");
+  const text = rawTypes;
   const out = {};
   for (const [, name, body] of text.matchAll(/^export interface (\w+) \{\n([\s\S]*?)^\}/gm)) {
     const members = {};
@@ -36,7 +39,7 @@ const declared = interfaces();
 
 /** Every one-line `export type Name = …;` of the .d.ts (Robot, Method, PathTask, …): name → type. */
 const aliases = Object.fromEntries(
-  [...readFileSync(new URL("pkg/mkt_gmm_raw.d.ts", root), "utf8").matchAll(/^export type (\w+) = (.+?);$/gm)].map(([, name, type]) => [name, type]),
+  [...rawTypes.matchAll(/^export type (\w+) = (.+?);$/gm)].map(([, name, type]) => [name, type]),
 );
 
 /** Checks `value` against interface `name`; returns the list of mismatches. */

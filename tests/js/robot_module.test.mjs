@@ -1,0 +1,81 @@
+// The package's two modules (issue 13, item 7): the browser entry loads only the start module
+// with `init`/`initSync`; the robot module (UR5, joint paths, CSV/MAT import) comes with
+// `loadRobot`/`loadRobotSync`. Before it is loaded its calls throw a coded error and JSON
+// import still works; once loaded, CSV and MAT files are read and the two-step
+// planPickPlace (transfer in the start module, joint path in the robot module) plans exactly
+// the path of its two public halves. This file loads the package itself (not helpers.mjs,
+// which loads both modules), so it runs as a page does before the user needs the robot.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+
+const root = new URL("../../", import.meta.url);
+const pkg = new URL("pkg/", root);
+const mkt = await import(new URL("mkt_gmm.js", pkg));
+mkt.initSync({ module: readFileSync(new URL("mkt_gmm_bg.wasm", pkg)) });
+const bytes = (relative) => new Uint8Array(readFileSync(new URL(relative, root)));
+const csv = new TextEncoder().encode("t,x,y\n0,0,0\n1,1,1\n2,2,4\n3,3,9\n");
+
+test("before loadRobot: robot calls throw robot_not_loaded, CSV/MAT import throws needs_robot, JSON import and fit work", () => {
+  assert.equal(mkt.robotLoaded(), false);
+  assert.throws(() => mkt.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]), (e) => e.code === "robot_not_loaded" && /loadRobot\(\)/.test(e.message) && /ur5Fk/.test(e.message));
+  assert.throws(() => mkt.ur5Path(Float64Array.of(0, 1), Float64Array.of(0, 0, 1, 1), "writing"), (e) => e.code === "robot_not_loaded");
+  assert.throws(() => mkt.importDemos("a.csv", csv), (e) => e.code === "needs_robot" && /CSV/.test(e.message) && /loadRobot\(\)/.test(e.message));
+  assert.throws(() => mkt.importDemos("l.mat", bytes("tests/fixtures/mat/letters-z.mat")), (e) => e.code === "needs_robot" && /MAT/.test(e.message));
+  // Other import errors keep their codes: an unknown format is not sent to the robot module.
+  assert.throws(() => mkt.importDemos("x.bin", Uint8Array.of(0, 1, 2, 255)), (e) => e.code === "invalid_file" && /unknown format/.test(e.message));
+  const set = mkt.importDemos("W.json", bytes("data/pick-place/3D-pick-box.json"));
+  const scene = mkt.pickPlaceScene(set);
+  const { picks, places } = scene.toJSON();
+  assert.throws(() => mkt.planPickPlacePartial(scene, picks[0], places[0]), (e) => e.code === "robot_not_loaded");
+  scene.free();
+  set.free();
+});
+
+test("after loadRobotSync: CSV and MAT files are read (through the robot module) into start-module DemoSets", async () => {
+  mkt.loadRobotSync({ module: readFileSync(new URL("mkt_gmm_robot_bg.wasm", pkg)) });
+  assert.equal(mkt.robotLoaded(), true);
+  await mkt.loadRobot(); // a second load does nothing
+  const set = mkt.importDemos("a.csv", csv);
+  assert.equal(set.demoCount, 1);
+  assert.equal(set.dim, 2);
+  assert.deepEqual(Array.from(set.times(0)), [0, 1, 2, 3]);
+  assert.deepEqual(Array.from(set.points(0)), [0, 0, 1, 1, 2, 4, 3, 9]);
+  // It is a start-module handle: fit takes it.
+  const model = mkt.fit(set, { k: 1, samples: 4 });
+  assert.equal(model.componentCount, 1);
+  model.free();
+  set.free();
+  const mat = mkt.importDemos("letters-z.mat", bytes("tests/fixtures/mat/letters-z.mat"));
+  assert.equal(mat.demoCount, 3);
+  assert.equal(mat.dim, 2);
+  mat.free();
+  // Errors of the robot module's readers come through with their codes.
+  assert.throws(() => mkt.importDemos("bad.csv", new TextEncoder().encode("t,x,y\n0,1\n")), (e) => e.code === "invalid_file" || e.code === "invalid_demos");
+  assert.equal(mkt.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length, 16);
+});
+
+test("planPickPlace across the two modules equals its halves: the scene's transfer, then ur5Path as-is through pick and place", () => {
+  mkt.loadRobotSync({ module: readFileSync(new URL("mkt_gmm_robot_bg.wasm", pkg)) });
+  const set = mkt.importDemos("3D-pick-box.json", bytes("data/pick-place/3D-pick-box.json"));
+  const scene = mkt.pickPlaceScene(set);
+  const s = scene.toJSON();
+  const [pick, place] = [s.picks[1], s.places[2]];
+  const model = scene.model;
+  // kinematics::pick_place::transfer_pick_place: start → end at the model's time range, 200 samples.
+  const transfer = new mkt.Transfer(model, { sourceVia: [s.start, s.end], sourceViaTimes: s.timeRange, targetVia: [pick, place], samples: 200 });
+  const traj = transfer.targetTrajectory();
+  const options = { robot: "ur5e" };
+  const halves = mkt.ur5Path(traj.t, traj.mean, "pick-place", { ...options, taskPose: "as-is", pick, place });
+  const joined = mkt.planPickPlace(scene, pick, place, undefined, options);
+  assert.ok(joined.sampleCount > 100);
+  assert.deepEqual(joined.joints(), halves.joints());
+  assert.deepEqual(joined.times(), halves.times());
+  const partial = mkt.planPickPlacePartial(scene, pick, place, "auto", options);
+  assert.deepEqual(partial.joints(), halves.joints());
+  // Bad arguments of either half are named after the public call.
+  assert.throws(() => mkt.planPickPlace(scene, [0, 0], place), (e) => e.code === "invalid_options" && /planPickPlace: pick/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, pick, place, "nope"), (e) => e.code === "invalid_options" && /unknown method/.test(e.message));
+  assert.throws(() => mkt.planPickPlacePartial(scene, pick, place, "auto", { speeed: 1 }), (e) => e.code === "invalid_options" && /planPickPlacePartial options/.test(e.message));
+  for (const h of [joined, partial, halves, transfer, model, scene, set]) h.free();
+});
