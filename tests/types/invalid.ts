@@ -1,6 +1,6 @@
 // Calls that must NOT compile: each line below the `@ts-expect-error` is an error under
 // `tsc --strict` (tsc reports an unused `@ts-expect-error` if it compiles).
-import { fit, importDemos, Model, Transfer, ur5Fk, pickPlaceScene, planPickPlace, type Knowledge, type PathWarning } from "mkt-gmm";
+import { fit, importDemos, loadRobotSync, Model, Transfer, ur5Fk, pickPlaceScene, planPickPlace, type Knowledge, type PathWarning } from "mkt-gmm";
 
 export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarning): void {
   const model = fit(importDemos("W.json", bytes));
@@ -10,6 +10,8 @@ export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarn
   fit(importDemos("W.json", bytes), { k: "many" });
   // @ts-expect-error: unknown methods are refused
   new Transfer(model, { sourceVia: [], targetVia: [], method: "spline" });
+  // @ts-expect-error: loadRobotSync needs the bytes or the compiled module
+  loadRobotSync();
   // @ts-expect-error: planPickPlace takes the transfer methods only
   planPickPlace(pickPlaceScene(importDemos("3D-cube-pick.json", bytes)), [0.3, 0, 0.1], [0.4, 0, 0.1], "spline");
   // @ts-expect-error: Model has no public constructor

@@ -1,9 +1,13 @@
 // Calls an adopter writes, which must compile under `tsc --strict` (tests/js/types.test.mjs).
-import init, { importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, pickPlaceScene, planPickPlace, type PickPlaceSceneData, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
+import init, { loadRobot, robotLoaded, importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, pickPlaceScene, planPickPlace, type PickPlaceSceneData, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
 import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm";
+import robotUrl from "mkt-gmm/mkt_gmm_robot_bg.wasm";
 
 export async function main(bytes: Uint8Array): Promise<number> {
   await init({ module_or_path: wasmUrl });
+  await loadRobot({ module_or_path: robotUrl });
+  const robotReady: boolean = robotLoaded();
+  if (!robotReady) return 0;
   const model: Model = fit(importDemos("W.json", bytes), { k: "auto", init: "kmeans", samples: 100 });
   const plain = fit([[[0, 0], [1, 1], [2, 0]]], { k: { min: 2, max: 4 } });
   const data = model.toJSON();
