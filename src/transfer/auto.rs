@@ -1,5 +1,10 @@
-//! The `auto` method (beyond the paper; docs/auto-method.md): per segment, the paper's diagonal A_k where it is well
-//! conditioned, the similarity map ([`super::similarity`]) where it is not.
+//! The `auto` method (beyond the paper; docs/auto-method.md). The source is first aligned to
+//! the via-points by one least-squares similarity S ([`super::alignment`]); then each segment,
+//! from (S p_a, S p_b) to (q_a, q_b), is mapped by the residual shear ([`residual_shear`]) where
+//! its residual fraction ([`residual_fraction`]) is at most [`RESIDUAL_BOUND`] (in 3D always),
+//! and otherwise, by the rule below, by the paper's diagonal A_k where it is well conditioned
+//! or the similarity map ([`super::similarity`]) where it is not. Without an alignment (a guard
+//! of [`super::alignment::fit`]) the rule alone applies, on the source itself.
 //!
 //! The per-axis scale of Eq. 5, γ_d = Δ^tar_d / Δ^src_d, is ill-conditioned when the source
 //! segment is nearly aligned with an axis (Δ^src_d small against the chord) and it hooks the
