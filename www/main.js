@@ -4,7 +4,7 @@
 import { initEngine } from "./engine.js";
 import { FIGURES, figureById } from "./figures.js";
 import { HandwritingView } from "./handwriting.js";
-import { decodeState, encodeState, loadLocal, saveLocal } from "./persist.js";
+import { decodeState, encodeState, loadLocal, loadSession, saveLocal, saveSession, startHash } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
 import { $, messageOf, setStatus, showError } from "./ui.js";
 
@@ -73,8 +73,10 @@ function saveStateNow() {
   const hw = app.hw.persistState();
   if (hw && (hw.dragging || hw.busy)) return;
   const hash = currentHash();
-  if (location.hash.slice(1) !== hash) history.replaceState(null, "", `#${hash}`);
+  const previous = location.hash.slice(1);
+  if (previous !== hash) history.replaceState(null, "", `#${hash}`);
   saveLocal(hash);
+  saveSession(previous, hash);
 }
 
 /** Back, Forward or a typed hash: switch to the view it names. */
@@ -242,8 +244,9 @@ async function start() {
       }
     });
   });
-  // The URL's state if it has one, else the last visit's (localStorage), else letter W.
-  const fromUrl = decodeState(location.hash);
+  // The URL's state, or this tab's newer one if the URL is what the tab last wrote (an edit
+  // just before a reload), else the last visit's (localStorage), else letter W.
+  const fromUrl = decodeState(startHash(location.hash, null, loadSession()));
   const saved = fromUrl.hw || fromUrl.pp ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
   const initial = fromUrl.view || saved.view || "hw";
   await restore(saved);

@@ -88,6 +88,42 @@ function readPoints(text) {
   return rows.length && rows.every((r) => r.length === 3 && r.every(Number.isFinite)) ? rows : null;
 }
 
+const SESSION_KEY = "mkt-gmm.session";
+
+/**
+ * Records, for this tab (sessionStorage survives a reload), the newest state and the URL hash it
+ * replaced. A reload can come back with either: URL writes are coalesced, and the browser may
+ * reload the URL it had when the reload began, before the page's last write on `pagehide`.
+ */
+export function saveSession(previous, latest) {
+  try {
+    sessionStorage.setItem(SESSION_KEY, JSON.stringify({ previous, latest }));
+  } catch {
+    // No sessionStorage: the URL and localStorage still hold the state.
+  }
+}
+
+/**
+ * The hash to start from: this tab's newest state when the URL is that state or the one it
+ * replaced (a reload, even one begun before the last write), else the URL's; with neither, the
+ * last visit's (localStorage). A link typed or pasted (any other hash) always wins.
+ */
+export function startHash(urlHash, localHash, session) {
+  const url = (urlHash || "").replace(/^#/, "");
+  const ok = session && typeof session.latest === "string" && session.latest;
+  if (ok && (url === session.latest || url === session.previous)) return session.latest;
+  return url || localHash || "";
+}
+
+export function loadSession() {
+  try {
+    const v = JSON.parse(sessionStorage.getItem(SESSION_KEY) || "null");
+    return v && typeof v === "object" ? v : null;
+  } catch {
+    return null;
+  }
+}
+
 export function saveLocal(hash) {
   try {
     localStorage.setItem(STORAGE_KEY, hash);

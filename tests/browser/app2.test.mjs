@@ -96,6 +96,22 @@ test("a reload restores the letter, K, method and edited via-points (URL and loc
   assert.deepEqual(problems, []);
 });
 
+test("an edit made just before a reload is kept (the tab's newest state wins over the older URL)", async () => {
+  await chooseLetter(page, "W");
+  const s0 = await hw();
+  // Reload right after the release, before the coalesced URL write (150 ms).
+  await dragVia(2, 25, -20);
+  const moved = (await hw()).via.target;
+  await page.reload();
+  await waitReady(page);
+  const s = await hw();
+  assert.equal(s.source, "letter W");
+  const scale = diagonal(s0.trajectory.x);
+  assert.ok(Math.hypot(moved[2][0] - s0.via.target[2][0], moved[2][1] - s0.via.target[2][1]) > 1e-3 * scale, "the drag moved the via-point");
+  s.via.target.forEach((p, i) => assert.ok(Math.hypot(p[0] - moved[i][0], p[1] - moved[i][1]) < 1e-4 * scale, `via-point ${i} as edited`));
+  assert.deepEqual(problems, []);
+});
+
 test("an opened file is kept (IndexedDB): a reload opens it again", async () => {
   const letter = JSON.parse(await readFile(join(ROOT, "data", "letters", "Z.json"), "utf8"));
   const doc = { name: "my-z", dt: null, demos: letter.demos.slice(0, 5) };
