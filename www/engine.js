@@ -310,6 +310,10 @@ function makeEngine() {
     exportPath(path, format) {
       return path.handle.export(format);
     },
+    /** What `mkt ur5 path` warns about an export in `format` (a long URScript program, …). */
+    exportWarnings(path, format) {
+      return path.handle.exportWarnings(format);
+    },
   };
 }
 

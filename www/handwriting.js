@@ -5,7 +5,7 @@
 import { History } from "./history.js";
 import { loadFile, saveFile } from "./persist.js";
 import * as R from "./render2d.js";
-import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, swatch, warningsList } from "./ui.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, showNotes, swatch, warningsList } from "./ui.js";
 
 export const LETTERS = ["A", "B", "C", "D", "E", "F", "G", "H", "I", "K", "L", "M", "O", "Q", "T", "U", "V", "W", "X", "Z"];
 // Starting settings for the built-in letters (the user can change both): the number of
@@ -1148,6 +1148,7 @@ export class HandwritingView {
   exportAs(kind) {
     const s = this.s;
     clearError("err-export-hw");
+    showNotes("note-export-hw", []);
     if ((kind === "urscript" || kind === "ros-json") && !this.engine.robotLoaded()) {
       // The joint path needs the robot module: load it, then export.
       this.engine.loadRobot().then(
@@ -1167,6 +1168,7 @@ export class HandwritingView {
         const path = this.engine.writingPath(traj, { robot: "ur5" });
         if (kind === "urscript") download(`${base}-${s.method}.script`, this.engine.exportPath(path, "urscript"), "text/plain");
         else download(`${base}-${s.method}-joint-trajectory.json`, this.engine.exportPath(path, "ros-json"), "application/json");
+        showNotes("note-export-hw", this.engine.exportWarnings(path, kind));
         path.free?.();
       }
     } catch (e) {

@@ -4,7 +4,7 @@
 import { OrbitCamera, drawScene, OBJECT_DROP, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
 import { loadFile as loadKept, saveFile as keepFile } from "./persist.js";
 import { fitCanvas } from "./render2d.js";
-import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, warningsList } from "./ui.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, showNotes, warningsList } from "./ui.js";
 
 const JOINT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 const TABLE = { x0: -0.95, x1: 0.35, y0: -0.75, y1: 0.75 };
@@ -759,6 +759,7 @@ export class PickPlaceView {
   exportAs(kind) {
     const s = this.s;
     clearError("err-export-pp");
+    showNotes("note-export-pp", []);
     try {
       if (!s.traj) throw new Error("Nothing to export yet: the demonstration is still loading.");
       const base = `${s.dataset}-P${s.pair[0] + 1}-L${s.pair[1] + 1}-${s.method}`;
@@ -771,6 +772,7 @@ export class PickPlaceView {
         if (s.path.intervals && s.path.intervals.length) throw new Error("This motion cannot be exported: the robot cannot run the stretches marked in red (see Warnings).");
         if (kind === "urscript") download(`${base}-${s.robot}.script`, this.engine.exportPath(s.path, "urscript"), "text/plain");
         else download(`${base}-${s.robot}-joint-trajectory.json`, this.engine.exportPath(s.path, "ros-json"), "application/json");
+        showNotes("note-export-pp", this.engine.exportWarnings(s.path, kind));
       }
     } catch (e) {
       showError("err-export-pp", messageOf(e));

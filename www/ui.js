@@ -25,6 +25,13 @@ export function showError(id, text) {
   el.hidden = false;
 }
 
+/** Notes after a successful action (an export's warnings); hidden when there are none. */
+export function showNotes(id, lines) {
+  const el = $(id);
+  el.textContent = lines.join(" ");
+  el.hidden = lines.length === 0;
+}
+
 export function clearError(id) {
   const el = $(id);
   el.textContent = "";

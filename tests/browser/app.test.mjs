@@ -436,6 +436,12 @@ test("exports download non-empty, parseable files", async (t) => {
       assert.ok(lines.slice(1).every((l) => l.split(",").length === 3 && l.split(",").every((v) => Number.isFinite(Number(v)))));
     }
     if (type === "script") assert.match(text, /servoj|movej/);
+    // An export's warnings show under the buttons: a URScript program over 2000 lines says so.
+    const note = await page.evaluate(() => { const e = document.getElementById("note-export-hw"); return e.hidden ? null : e.textContent; });
+    const lines = text.split(/\r?\n/).filter((l, i, all) => i < all.length - 1 || l !== "").length;
+    if (kind === "urscript" && lines > 2000) assert.match(note || "", new RegExp(`the URScript program has ${lines} lines, over 2000`), `note for ${lines} lines`);
+    else assert.equal(note, null, `${kind}: no export warning (${lines} lines)`);
+    if (kind === "urscript") t.diagnostic(`URScript: ${lines} lines, note: ${note ? "shown" : "none"}`);
   }
   t.diagnostic(`exported: ${kinds.map((k) => k[0]).join(", ")}`);
 });
