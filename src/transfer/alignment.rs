@@ -87,7 +87,7 @@ pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Glob
         let c = [source.iter().map(|p| p[0]).sum::<f64>() / n, source.iter().map(|p| p[1]).sum::<f64>() / n];
         source.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max)
     };
-    if !(span >= MIN_SPAN * size) {
+    if span.is_nan() || span < MIN_SPAN * size {
         return None;
     }
     let (g, ps, pt) = fit_similarity_2d(source, target);
