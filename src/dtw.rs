@@ -11,6 +11,7 @@ use nalgebra::DMatrix;
 
 use crate::align::resample;
 use crate::demos::{Demo, DemoSet};
+use crate::linalg::argsort_by_key;
 
 /// Largest m of the DTW table (m² cells).
 pub const DTW_MAX_SAMPLES: usize = 1000;
@@ -18,8 +19,7 @@ pub const DTW_MAX_SAMPLES: usize = 1000;
 /// The reference demo: the given one, or the one of median duration.
 fn reference_index(set: &DemoSet, reference: Option<usize>) -> usize {
     reference.unwrap_or_else(|| {
-        let mut order: Vec<usize> = (0..set.len()).collect();
-        order.sort_by(|&a, &b| set.demos()[a].duration().total_cmp(&set.demos()[b].duration()));
+        let order = argsort_by_key(set.len(), |i| set.demos()[i].duration());
         order[order.len() / 2]
     })
 }

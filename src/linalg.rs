@@ -10,6 +10,8 @@
 //!   vectorise, unlike calls into libm. Maximum relative error against `f64::exp`: below
 //!   [`EXP_MAX_RELATIVE_ERROR`] on [−708, 709] (tested on a dense grid); below −708 it returns
 //!   0 (the true value is below 3.3e-308), above 709 it returns e^709.
+//! - `argsort_by_key`: the one sort of the crate's core (indices by an f64 key, stable), so that
+//!   the WASM module carries one copy of the standard sort instead of one per call site.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -114,6 +116,21 @@ pub fn symmetrize(sigma: &mut DMatrix<f64>) {
     }
 }
 
+/// The indices `0..n` ordered by ascending `key(i)` (compared by [`f64::total_cmp`]); stable:
+/// equal keys keep index order, as `slice::sort_by` would.
+pub fn argsort_by_key(n: usize, key: impl Fn(usize) -> f64) -> Vec<usize> {
+    let mut keyed: Vec<(f64, usize)> = (0..n).map(|i| (key(i), i)).collect();
+    sort_keyed(&mut keyed);
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// Sorts (key, index) pairs by key, then index (distinct indices: the unstable sort gives the
+/// stable order). Not generic and not inlined, so it is compiled once.
+#[inline(never)]
+fn sort_keyed(keyed: &mut [(f64, usize)]) {
+    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+}
+
 /// A Gaussian in factored form, ready for many log-density evaluations.
 #[derive(Debug, Clone)]
 pub struct FactoredGaussian {
@@ -177,6 +194,19 @@ mod tests {
         assert_relative_eq!(log_sum_exp(&[-1000.0, -1000.0]), -1000.0 + 2f64.ln(), epsilon = 1e-12);
         assert_relative_eq!(log_sum_exp(&[1000.0, 0.0]), 1000.0, epsilon = 1e-12);
         assert_eq!(log_sum_exp(&[]), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn argsort_by_key_is_the_stable_sort_by_total_cmp() {
+        // Keys with many ties, both zeros, infinities and a NaN; lengths on both sides of the
+        // standard sort's small-slice threshold.
+        let pool = [3.0, -1.0, 0.0, -0.0, 3.0, f64::INFINITY, -1.0, f64::NAN, 2.5, f64::NEG_INFINITY, 0.0];
+        for n in [0, 1, 2, 7, 20, 21, 64, 300] {
+            let keys: Vec<f64> = (0..n).map(|i| pool[(i * 7 + i / 3) % pool.len()]).collect();
+            let mut expected: Vec<usize> = (0..n).collect();
+            expected.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
+            assert_eq!(argsort_by_key(n, |i| keys[i]), expected, "n = {n}");
+        }
     }
 
     #[test]

@@ -13,7 +13,7 @@ pub mod select;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::{is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
+use crate::linalg::{argsort_by_key, is_symmetric_positive_definite, log_sum_exp, FactoredGaussian};
 
 pub use em::{fit, fit_with_progress, EmParams, EmProgress, EmReport, Init, Regularization};
 pub use select::{fit_auto_k, select_k, select_k_exhaustive, KChoice, KScore};
@@ -278,8 +278,7 @@ impl Gmm {
     }
 
     fn sort_by_time(&mut self) {
-        let mut order: Vec<usize> = (0..self.priors.len()).collect();
-        order.sort_by(|&a, &b| self.means[a][0].total_cmp(&self.means[b][0]));
+        let order = argsort_by_key(self.priors.len(), |i| self.means[i][0]);
         if order.iter().enumerate().all(|(i, &o)| i == o) {
             return;
         }

@@ -22,6 +22,8 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+use crate::linalg::argsort_by_key;
+
 /// The metrics of one method on one task.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct Metrics {
@@ -84,9 +86,8 @@ pub fn procrustes_disparity(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     // The optimal orthogonal map (rotation or reflection) is U Vᵀ; its trace term is Σ σ_i
     // (summed largest first, as before reflections were allowed: the same bits when U Vᵀ is a
     // rotation, tests/transfer_golden.rs).
-    let mut s: Vec<f64> = m.svd(true, true).singular_values.iter().copied().collect();
-    s.sort_by(|p, q| q.total_cmp(p));
-    let trace: f64 = s.iter().sum();
+    let s = nalgebra::SVD::new_unordered(m, true, true).singular_values;
+    let trace: f64 = argsort_by_key(s.len(), |i| -s[i]).into_iter().map(|i| s[i]).sum();
     (1.0 - trace * trace).clamp(0.0, 1.0)
 }
 

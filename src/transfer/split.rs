@@ -28,6 +28,7 @@ use super::segments::segment;
 use super::TransferError;
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;
+use crate::linalg::argsort_by_key;
 
 /// The shares ρ of the time variance that a split may move into the halves' separation, tried
 /// in this order: the first whose mixture keeps the source GMR mean within [`SPLIT_TOLERANCE`]
@@ -142,9 +143,10 @@ pub fn split_component(gmm: &Gmm, c: usize, at: f64, rho: f64) -> Result<Gmm, cr
             parts.push((gmm.priors()[k], gmm.means()[k].clone(), gmm.covariances()[k].clone()));
         }
     }
-    parts.sort_by(|p, q| p.1[0].total_cmp(&q.1[0]));
+    let order = argsort_by_key(parts.len(), |i| parts[i].1[0]);
+    let mut parts: Vec<Option<_>> = parts.into_iter().map(Some).collect();
     let (mut priors, mut means, mut covs) = (Vec::new(), Vec::new(), Vec::new());
-    for (p, m, s) in parts {
+    for (p, m, s) in order.into_iter().filter_map(|i| parts[i].take()) {
         priors.push(p);
         means.push(m);
         covs.push(s);

@@ -97,9 +97,8 @@ impl JsError {
     /// The same error with the snake_case names of JS fields in its message written as JS
     /// spells them (`target_via[0]` → `targetVia[0]`); `fields` are the camelCase names.
     pub(crate) fn with_js_fields(mut self, fields: &[&str]) -> Self {
-        let mut by_length: Vec<&&str> = fields.iter().collect();
-        by_length.sort_by_key(|f| std::cmp::Reverse(f.len()));
-        for field in by_length {
+        // Longest first (ties in the given order), so that no name is rewritten inside a longer one.
+        for field in crate::linalg::argsort_by_key(fields.len(), |i| -(fields[i].len() as f64)).into_iter().map(|i| fields[i]) {
             let snake = snake_case(field);
             if snake != *field {
                 self.message = self.message.replace(&snake, field);
