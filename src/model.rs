@@ -208,7 +208,9 @@ impl Model {
     /// # Errors
     /// [`ModelError`] naming the place or the invalid part.
     pub fn from_json(text: &str) -> Result<Self, ModelError> {
-        let doc: ModelJson = serde_json::from_str(text).map_err(|e| {
+        // (from_slice, not from_str: the crate parses JSON with one reader type only, so that the
+        // WASM module carries one copy of serde_json's parser; the same result for any &str.)
+        let doc: ModelJson = serde_json::from_slice(text.as_bytes()).map_err(|e| {
             if looks_like_transfer_result(text) {
                 return ModelError::Invalid(
                     "this is a transfer result (result.json, with `method`, `source` and `target`), not a model; write the target model \
@@ -251,7 +253,8 @@ impl Model {
 
 /// `true` for a `mkt transfer` result.json document (an object with `method` and `target`).
 fn looks_like_transfer_result(text: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(text)
+    // from_slice: one reader type for all JSON parsing (see `Model::from_json`).
+    serde_json::from_slice::<serde_json::Value>(text.as_bytes())
         .ok()
         .and_then(|v| v.as_object().map(|o| o.contains_key("method") && o.contains_key("target")))
         .unwrap_or(false)

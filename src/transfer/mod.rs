@@ -344,7 +344,8 @@ impl Task {
     /// # Errors
     /// [`TransferError::Json`] naming the place.
     pub fn from_json(text: &str) -> Result<Self, TransferError> {
-        serde_json::from_str(text).map_err(|e| TransferError::Json {
+        // from_slice: one reader type for all JSON parsing (see `Model::from_json`).
+        serde_json::from_slice(text.as_bytes()).map_err(|e| TransferError::Json {
             line: e.line(),
             column: e.column(),
             reason: crate::error::json_reason(&e),

@@ -153,7 +153,8 @@ impl DemoSetHandle {
     /// writes and `importDemos` reads.
     #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "DemoSetData")]
     pub fn to_plain(&self) -> Result<JsValue, JsError> {
-        let mut doc: serde_json::Value = serde_json::from_str(&self.to_json()).map_err(js_error)?;
+        // from_slice: one reader type for all JSON parsing (see `Model::from_json`).
+        let mut doc: serde_json::Value = serde_json::from_slice(self.to_json().as_bytes()).map_err(js_error)?;
         if let Some(fields) = doc.as_object_mut() {
             fields.retain(|_, v| !v.is_null()); // absent, not null, in JS
         }
