@@ -489,6 +489,8 @@ impl InteractiveTransfer {
         }
     }
 
+    /// The segment maps from `source_via` (and the pseudo sources) as they stand: the source
+    /// itself, or its image under `auto`'s alignment.
     fn segment_maps_from_source(&mut self) {
         let d = self.d;
         let Some(segments) = self.segments.take() else { return };
