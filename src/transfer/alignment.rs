@@ -37,7 +37,7 @@
 //! up: the segment maps and their fallbacks handle those).
 
 use super::map::{ComponentMap, Vec3};
-use super::similarity::fit_similarity_2d;
+use super::similarity::{fit_reflection_2d, fit_similarity_2d};
 use serde::Serialize;
 
 /// Bounds of the planar scale of the alignment (2D).
@@ -83,23 +83,18 @@ pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Glob
         return None;
     }
     let n = m as f64;
-    let span: f64 = {
-        let c = [source.iter().map(|p| p[0]).sum::<f64>() / n, source.iter().map(|p| p[1]).sum::<f64>() / n];
-        source.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max)
-    };
+    let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
+    let span = source.iter().map(|p| (p[0] - ps[0]).hypot(p[1] - ps[1])).fold(0.0, f64::max);
     if span.is_nan() || span < MIN_SPAN * size {
         return None;
     }
-    let (g, ps, pt) = fit_similarity_2d(source, target);
-    let mirrored: Vec<Vec3> = source.iter().map(|p| [p[0], -p[1], p[2]]).collect();
-    let (gm, _, _) = fit_similarity_2d(&mirrored, target);
-    // W = G̃ F with F = diag(1, −1), about the same centroid.
-    let g_reflected = [[gm[0][0], -gm[0][1]], [gm[1][0], -gm[1][1]]];
-    let r_rot = planar_residual(&g, &ps, &pt, source, target);
+    let (g_reflected, _, _) = fit_reflection_2d(source, target);
+    let r_rot = planar_residual(&g_rotation, &ps, &pt, source, target);
     let r_ref = planar_residual(&g_reflected, &ps, &pt, source, target);
     let reflected = r_ref < REFLECTION_RATIO * r_rot && r_rot > n * (REFLECTION_MIN_RMS * size).powi(2);
-    let (w, rot) = if reflected { (g_reflected, gm) } else { (g, g) };
-    let fitted_scale = rot[0][0].hypot(rot[1][0]);
+    let w = if reflected { g_reflected } else { g_rotation };
+    // W's first column is s (cos θ, sin θ) for both kinds (F = diag(1, −1) keeps it).
+    let fitted_scale = w[0][0].hypot(w[1][0]);
     if !(fitted_scale.is_finite() && fitted_scale > 0.0) {
         return None;
     }
@@ -120,7 +115,7 @@ pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Glob
         map.anchor_src[2] = source.iter().map(|p| p[2]).sum::<f64>() / n;
         map.anchor_tar[2] = target.iter().map(|p| p[2]).sum::<f64>() / n;
     }
-    let angle_deg = rot[1][0].atan2(rot[0][0]).to_degrees();
+    let angle_deg = w[1][0].atan2(w[0][0]).to_degrees();
     Some(GlobalAlignment { scale, angle_deg, reflected, map })
 }
 

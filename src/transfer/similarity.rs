@@ -76,7 +76,20 @@ pub fn similarity_map(
 /// the first two coordinates of `src`/`tar`. Returns (G, centroid of src, centroid of tar);
 /// with no spread in `src` it is the translation of the centroids.
 pub fn fit_similarity_2d(src: &[Vec3], tar: &[Vec3]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2]) {
+    fit_2d(src, tar, false)
+}
+
+/// As [`fit_similarity_2d`], but W is a scaled reflection: the similarity fitted to the source
+/// mirrored in y, times F = diag(1, −1), so q ≈ pt + W (p − ps) with the same centroids.
+/// No copy of the source is made.
+pub fn fit_reflection_2d(src: &[Vec3], tar: &[Vec3]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2]) {
+    fit_2d(src, tar, true)
+}
+
+/// Umeyama in complex form; with `mirror`, over a' = (a_x, −a_y), returning G̃ F.
+fn fit_2d(src: &[Vec3], tar: &[Vec3], mirror: bool) -> ([[f64; 2]; 2], [f64; 2], [f64; 2]) {
     let n = src.len().max(1) as f64;
+    let sign = if mirror { -1.0 } else { 1.0 };
     let mut ps = [0.0; 2];
     let mut pt = [0.0; 2];
     for (p, q) in src.iter().zip(tar) {
@@ -87,16 +100,19 @@ pub fn fit_similarity_2d(src: &[Vec3], tar: &[Vec3]) -> ([[f64; 2]; 2], [f64; 2]
     }
     let (mut c, mut s, mut nn) = (0.0, 0.0, 0.0);
     for (p, q) in src.iter().zip(tar) {
-        let (a, b) = ([p[0] - ps[0], p[1] - ps[1]], [q[0] - pt[0], q[1] - pt[1]]);
+        let (a, b) = ([p[0] - ps[0], sign * (p[1] - ps[1])], [q[0] - pt[0], q[1] - pt[1]]);
         c += a[0] * b[0] + a[1] * b[1];
         s += a[0] * b[1] - a[1] * b[0];
         nn += a[0] * a[0] + a[1] * a[1];
     }
     let spread: f64 = src.iter().map(|p| (p[0] - ps[0]).abs() + (p[1] - ps[1]).abs()).fold(0.0, f64::max);
-    if nn <= (1e-12 * spread.max(1e-300)).powi(2) || nn == 0.0 {
-        return ([[1.0, 0.0], [0.0, 1.0]], ps, pt);
-    }
-    ([[c / nn, -s / nn], [s / nn, c / nn]], ps, pt)
+    let g = if nn <= (1e-12 * spread.max(1e-300)).powi(2) || nn == 0.0 {
+        [[1.0, 0.0], [0.0, 1.0]]
+    } else {
+        [[c / nn, -s / nn], [s / nn, c / nn]]
+    };
+    // G̃ F: the second column negated.
+    (if mirror { [[g[0][0], -g[0][1]], [g[1][0], -g[1][1]]] } else { g }, ps, pt)
 }
 
 #[cfg(test)]
