@@ -33,11 +33,13 @@ use super::map::{Vec3, MAX_D};
 /// Ridge of the Gram matrix C Cᵀ, relative to its largest diagonal entry.
 pub const RIDGE: f64 = 1e-12;
 /// Most iterative-refinement steps after the regularised solve; they stop earlier once the
-/// residual of C Cᵀ y = r (the via-point error itself) is at most [`POLISH_TOLERANCE`] of the
-/// largest target coordinate |p^tar_j| on that axis. Each step shrinks the error
-/// by about ridge / (ridge + λ) per eigenvalue λ of C Cᵀ, so a Gram matrix as ill-conditioned
-/// as the ridge needs tens of steps (3D-pick-box with an inserted via-point under `mkt`: three
-/// steps left a miss of 1.2e-4 of the size, 30 reach 1e-15).
+/// residual of C Cᵀ y = r (the linearised via-point error) is at most [`POLISH_TOLERANCE`] of
+/// the largest target coordinate |p^tar_j| on that axis. Each step shrinks the error by about
+/// ridge / (ridge + λ) per eigenvalue λ of C Cᵀ, so a Gram matrix as ill-conditioned as the
+/// ridge needs tens of steps. 3D-pick-box with an inserted via-point under `mkt` (a transfer
+/// with a jerk ratio of 172): three steps left a via error of 1.2e-4 of the size, this rule
+/// leaves 1.2e-6 (the shifts are so large that their rounding, not the linear residual, is
+/// what remains; `mkt eval`).
 pub const POLISH_STEPS: usize = 30;
 /// Relative residual below which the polish stops.
 pub const POLISH_TOLERANCE: f64 = 1e-14;
