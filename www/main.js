@@ -74,9 +74,13 @@ function saveStateNow() {
   if (hw && (hw.dragging || hw.busy)) return;
   const hash = currentHash();
   const previous = location.hash.slice(1);
-  if (previous !== hash) history.replaceState(null, "", `#${hash}`);
+  if (previous !== hash) {
+    history.replaceState(null, "", `#${hash}`);
+    // Only on a change: a repeated write (the coalesced one, then `pagehide`) must not forget
+    // the hash a reload begun in between still carries.
+    saveSession(previous, hash);
+  }
   saveLocal(hash);
-  saveSession(previous, hash);
 }
 
 /** Back, Forward or a typed hash: switch to the view it names. */
@@ -246,7 +250,7 @@ async function start() {
   });
   // The URL's state, or this tab's newer one if the URL is what the tab last wrote (an edit
   // just before a reload), else the last visit's (localStorage), else letter W.
-  const fromUrl = decodeState(startHash(location.hash, null, loadSession()));
+  const fromUrl = decodeState(startHash(location.hash, loadSession()));
   const saved = fromUrl.hw || fromUrl.pp ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
   const initial = fromUrl.view || saved.view || "hw";
   await restore(saved);

@@ -105,14 +105,15 @@ export function saveSession(previous, latest) {
 
 /**
  * The hash to start from: this tab's newest state when the URL is that state or the one it
- * replaced (a reload, even one begun before the last write), else the URL's; with neither, the
- * last visit's (localStorage). A link typed or pasted (any other hash) always wins.
+ * replaced (a reload, even one begun before the last write), else the URL's ("" for none: the
+ * caller then reads the last visit's, localStorage). A link typed or pasted (any other hash)
+ * always wins.
  */
-export function startHash(urlHash, localHash, session) {
+export function startHash(urlHash, session) {
   const url = (urlHash || "").replace(/^#/, "");
   const ok = session && typeof session.latest === "string" && session.latest;
   if (ok && (url === session.latest || url === session.previous)) return session.latest;
-  return url || localHash || "";
+  return url;
 }
 
 export function loadSession() {
