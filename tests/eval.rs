@@ -55,3 +55,50 @@ fn eval_on_a_subset_measures_what_it_says() {
     let first_direct = |r: &mkt_gmm::eval::Report| r.records.iter().find(|x| x.method == "direct").unwrap().outcome.clone();
     assert_ne!(first_direct(&b), first_direct(&report), "another seed moves the targets elsewhere");
 }
+
+/// Every shipped set, in the order `mkt eval` reads them (letters/, then pick-place/, sorted).
+fn shipped_sets() -> Vec<mkt_gmm::demos::DemoSet> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    let mut sets = Vec::new();
+    for sub in ["letters", "pick-place"] {
+        let mut files: Vec<_> = std::fs::read_dir(root.join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        files.sort();
+        for f in files {
+            let mut s = import_bytes(&f.display().to_string(), &std::fs::read(&f).unwrap()).unwrap();
+            s.name = f.file_stem().unwrap().to_string_lossy().into_owned();
+            sets.push(s);
+        }
+    }
+    sets
+}
+
+/// The targets issue #11 sets for the default (`auto`, exact) against `promp`, on the
+/// README's evaluation (`mkt eval --trials 4 --seed 0`: all 22 shipped sets, 352 tasks).
+#[test]
+fn auto_meets_the_readme_targets_against_promp() {
+    use mkt_gmm::transfer::Method;
+    let sets = shipped_sets();
+    assert_eq!(sets.len(), 22, "20 letters and two 3D sets");
+    let params = EvalParams { trials: 4, seed: 0, methods: vec![Method::Auto, Method::Promp], ..EvalParams::default() };
+    let report = evaluate(&sets, &params).expect("eval");
+    let summary = |name: &str| report.overall.iter().find(|s| s.method == name).unwrap().clone();
+    let (auto, promp) = (summary("auto"), summary("promp"));
+    assert_eq!(auto.successes, auto.tasks, "every task succeeds");
+    assert!(auto.via_error[2] <= 1e-6, "via error ≤ 1e-6 of the size on every task: {}", auto.via_error[2]);
+    let (_, insert) = report.by_perturbation.iter().find(|(p, _)| p == "insert").unwrap();
+    let inserted = insert.iter().find(|s| s.method == "auto").unwrap();
+    assert_eq!(inserted.successes, inserted.tasks, "inserted via-points all succeed");
+    assert!(auto.shape_distance[0] <= 0.02, "median shape distance ≤ 0.02: {}", auto.shape_distance[0]);
+    assert!(auto.shape_distance[0] < promp.shape_distance[0], "below promp's: {} vs {}", auto.shape_distance[0], promp.shape_distance[0]);
+    assert!((0.8..=1.25).contains(&auto.jerk_ratio_median), "median jerk ratio {}", auto.jerk_ratio_median);
+    assert!(
+        auto.extra_crossings_mean <= promp.extra_crossings_mean,
+        "extra loops {} vs promp's {}",
+        auto.extra_crossings_mean,
+        promp.extra_crossings_mean
+    );
+}

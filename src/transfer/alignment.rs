@@ -36,8 +36,10 @@
 //! [1 / [`MAX_SCALE`], [`MAX_SCALE`]] (a short source stretched far, or target via-points piled
 //! up: the segment maps and their fallbacks handle those).
 
+use super::exact::{cholesky_in_place, cholesky_solve};
 use super::map::{ComponentMap, Vec3};
 use super::similarity::{fit_reflection_2d, fit_similarity_2d};
+use nalgebra::Complex;
 use serde::Serialize;
 
 /// Bounds of the planar scale of the alignment (2D).
@@ -49,6 +51,12 @@ pub const MIN_SPAN: f64 = 0.15;
 pub const REFLECTION_RATIO: f64 = 0.25;
 /// … and the rotation must miss by more than this fraction of the size (RMS over via-points).
 pub const REFLECTION_MIN_RMS: f64 = 0.05;
+
+/// The detail must carry this fraction of the source's spread (RMS) for the shape-optimal
+/// alignment to steer it.
+pub const DETAIL_FRACTION: f64 = 0.01;
+/// The shape-optimal scale stays within this factor of the least-squares one.
+pub const REFINE_SCALE: f64 = 2.0;
 
 /// The similarity S fitted to the via-points.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -119,6 +127,235 @@ pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Glob
     Some(GlobalAlignment { scale, angle_deg, reflected, map })
 }
 
+/// The sufficient statistics of the shape-optimal alignment ([`ShapeMoments::refine`]), fixed
+/// per source. In complex form (x + i y), over the n output samples: the source reproduction
+/// x(t), the hat functions φ_m(t) of the via times (extended linearly past the first and last),
+/// the detail u(t) = x(t) − Σ_m φ_m(t) p_m (the source about the piecewise-linear interpolation
+/// of its via-points p_m) and its part e_s(t) = 1_s(t) u(t) on each segment s; all centred over
+/// the samples.
+#[derive(Debug, Clone)]
+pub struct ShapeMoments {
+    /// ⟨e_s, e_r⟩ = Σ conj(e_s,c) e_r,c, row-major S × S (S = M − 1 segments).
+    ee: Vec<Complex<f64>>,
+    /// ⟨e_s, x⟩.
+    ex: Vec<Complex<f64>>,
+    /// ⟨e_s, φ_m⟩, row-major S × M.
+    ep: Vec<Complex<f64>>,
+    /// ⟨φ_a, x⟩.
+    px: Vec<Complex<f64>>,
+    /// ⟨φ_a, φ_b⟩ (real), row-major M × M.
+    pp: Vec<f64>,
+    /// Σ |x_c|².
+    xx: f64,
+    /// Buffers of the per-segment solve: the real form of its Gram (2 (S + 1))², its right-hand
+    /// side, and the segments with detail.
+    gram: Vec<f64>,
+    rhs: Vec<f64>,
+    free: Vec<usize>,
+}
+
+/// The segment s and its hat weight λ at time `t` (φ_s = 1 − λ, φ_s+1 = λ; linear past the
+/// ends).
+pub(super) fn hat(via_times: &[f64], t: f64) -> (usize, f64) {
+    let last = via_times.len() - 2;
+    let s = via_times[1..=last].iter().take_while(|&&v| v <= t).count();
+    let (ta, tb) = (via_times[s], via_times[s + 1]);
+    (s, if tb > ta { (t - ta) / (tb - ta) } else { 0.0 })
+}
+
+impl ShapeMoments {
+    /// The moments of the source reproduction `xs` (row-major n × `d`) at `grid`, with the
+    /// source via-points `source` at `via_times`; `None` unless in 2D with two via-points or
+    /// more, or when the source has no detail (straight strokes: nothing to steer).
+    pub fn new(d: usize, grid: &[f64], xs: &[f64], via_times: &[f64], source: &[Vec3]) -> Option<Self> {
+        let m = via_times.len();
+        if d != 2 || m < 2 || grid.is_empty() || source.len() != m {
+            return None;
+        }
+        let n = grid.len() as f64;
+        let zero = Complex::new(0.0, 0.0);
+        let c = |v: &[f64]| Complex::new(v[0], v[1]);
+        let x: Vec<Complex<f64>> = xs.chunks_exact(d).map(c).collect();
+        let x_mean = x.iter().sum::<Complex<f64>>() / n;
+        let segments = m - 1;
+        let mut e_mean = vec![zero; segments];
+        let mut phi_mean = vec![0.0; m];
+        let mut detail = Vec::with_capacity(x.len());
+        for (&t, &xt) in grid.iter().zip(&x) {
+            let (s, l) = hat(via_times, t);
+            let u = xt - c(&source[s]) * (1.0 - l) - c(&source[s + 1]) * l;
+            detail.push((s, l, u));
+            e_mean[s] += u / n;
+            phi_mean[s] += (1.0 - l) / n;
+            phi_mean[s + 1] += l / n;
+        }
+        let mut xx = 0.0;
+        let mut ee = vec![zero; segments * segments];
+        let mut ex = vec![zero; segments];
+        let mut ep = vec![zero; segments * m];
+        let mut px = vec![zero; m];
+        let mut pp = vec![0.0; m * m];
+        for (&(s, l, u), &xt) in detail.iter().zip(&x) {
+            let xc = xt - x_mean;
+            xx += xc.norm_sqr();
+            ee[s * segments + s] += u.norm_sqr();
+            ex[s] += u.conj() * xc;
+            let hats = [(s, 1.0 - l), (s + 1, l)];
+            for (a, wa) in hats {
+                ep[s * m + a] += u.conj() * wa;
+                px[a] += xc * wa;
+                for (b, wb) in hats {
+                    pp[a * m + b] += wa * wb;
+                }
+            }
+        }
+        // Centring: ⟨a_c, b_c⟩ = ⟨a, b⟩ − n conj(ā) b̄ (x_c is centred already).
+        for r in 0..segments {
+            for q in 0..segments {
+                ee[r * segments + q] -= e_mean[r].conj() * e_mean[q] * n;
+            }
+            for a in 0..m {
+                ep[r * m + a] -= e_mean[r].conj() * (n * phi_mean[a]);
+            }
+        }
+        for a in 0..m {
+            for b in 0..m {
+                pp[a * m + b] -= n * phi_mean[a] * phi_mean[b];
+            }
+        }
+        let energy: f64 = (0..segments).map(|a| ee[a * segments + a].re).sum();
+        (xx > 0.0 && energy > DETAIL_FRACTION * DETAIL_FRACTION * xx).then_some(Self {
+            ee,
+            ex,
+            ep,
+            px,
+            pp,
+            xx,
+            gram: vec![0.0; 4 * m * m],
+            rhs: vec![0.0; 2 * m],
+            free: Vec::with_capacity(segments),
+        })
+    }
+
+    /// The alignment `a` with its planar linear part W replaced by the one under which the
+    /// all-shear result R = W u + Σ_m φ_m q_m (the aligned detail plus the interpolated target
+    /// via-points q_m) is closest in shape to the source, and the per-segment factors w_s of
+    /// W_s = w_s W that bring it closer still (docs/auto-method.md, "Shape-optimal alignment").
+    /// `a` itself, with factors 1, where the optimum is not determined or leaves
+    /// [1 / [`REFINE_SCALE`], [`REFINE_SCALE`]] × the least-squares scale.
+    pub fn refine(&mut self, a: GlobalAlignment, target: &[Vec3], factors: &mut [Complex<f64>]) -> GlobalAlignment {
+        let m = self.px.len();
+        let s_n = self.ex.len();
+        let one = Complex::new(1.0, 0.0);
+        factors.iter_mut().for_each(|f| *f = one);
+        if target.len() != m || factors.len() != s_n {
+            return a;
+        }
+        let zero = Complex::new(0.0, 0.0);
+        let q = |i: usize| Complex::new(target[i][0], target[i][1]);
+        // The Gram of the columns (w_s…, v) with w_s = u_s (or conj u_s for a mirrored
+        // alignment) and v = Σ φ_m q_m, and their products g with x of the metric's kind
+        // (⟨·, x⟩, or conj Σ (·) x for a mirror).
+        let mirror = a.reflected;
+        let f_uu = |r: usize, c: usize| if mirror { self.ee[r * s_n + c].conj() } else { self.ee[r * s_n + c] };
+        let f_uv = |r: usize| -> Complex<f64> {
+            (0..m).map(|i| if mirror { self.ep[r * m + i].conj() * q(i) } else { self.ep[r * m + i] * q(i) }).sum()
+        };
+        let g_u = |r: usize| if mirror { self.ex[r].conj() } else { self.ex[r] };
+        let mut vv = 0.0;
+        let mut g_v = zero;
+        for i in 0..m {
+            g_v += if mirror { (q(i) * self.px[i]).conj() } else { q(i).conj() * self.px[i] };
+            for j in 0..m {
+                vv += self.pp[i * m + j] * (q(i).conj() * q(j)).re;
+            }
+        }
+        // One factor for the whole detail: the 2 × 2 Rayleigh quotient |cᴴ g|² / cᴴ G c is
+        // largest at c = G⁻¹ g, and R = c₁ w + c₂ v with the targets' coefficient 1 gives
+        // α = c₁ / c₂ (the determinant cancels).
+        let (mut ww, mut wv, mut g1) = (0.0, zero, zero);
+        for r in 0..s_n {
+            for c in 0..s_n {
+                ww += f_uu(r, c).re;
+            }
+            wv += f_uv(r);
+            g1 += g_u(r);
+        }
+        let alpha = (g1 * vv - wv * g_v) / (g_v * ww - wv.conj() * g1);
+        let ls_scale = a.map.g[0][0].hypot(a.map.g[1][0]);
+        let within = |w: Complex<f64>| {
+            let s = w.norm();
+            s.is_finite() && s * REFINE_SCALE >= ls_scale && s <= REFINE_SCALE * ls_scale && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&s)
+        };
+        if !within(alpha) {
+            return a;
+        }
+        let mut out = a;
+        let (c, s) = (alpha.re, alpha.im);
+        out.map.g[0][0] = c;
+        out.map.g[1][0] = s;
+        out.map.g[0][1] = if mirror { s } else { -s };
+        out.map.g[1][1] = if mirror { -c } else { c };
+        out.scale = alpha.norm();
+        out.angle_deg = s.atan2(c).to_degrees();
+        // One factor per segment with detail (the others keep α): the same quotient over the
+        // columns (w_s free…, v' = v + α Σ_fixed w_s), solved as the real system
+        // [Re G −Im G; Im G Re G] [Re c; Im c] = [Re g; Im g] by Cholesky.
+        let energy_floor = DETAIL_FRACTION * DETAIL_FRACTION * self.xx;
+        self.free.clear();
+        self.free.extend((0..s_n).filter(|&r| self.ee[r * s_n + r].re > energy_floor));
+        let k = self.free.len();
+        if k < 2 {
+            return out;
+        }
+        let fixed = |r: &usize| self.ee[r * s_n + r].re <= energy_floor;
+        let n2 = 2 * (k + 1);
+        let put = |gram: &mut [f64], i: usize, j: usize, v: Complex<f64>| {
+            gram[i * n2 + j] = v.re;
+            gram[(i + k + 1) * n2 + j + k + 1] = v.re;
+            gram[(i + k + 1) * n2 + j] = v.im;
+            gram[i * n2 + j + k + 1] = -v.im;
+        };
+        let mut gram = std::mem::take(&mut self.gram);
+        let mut rhs = std::mem::take(&mut self.rhs);
+        for (i, &r) in self.free.iter().enumerate() {
+            for (j, &c) in self.free.iter().enumerate() {
+                put(&mut gram, i, j, f_uu(r, c));
+            }
+            let rv = f_uv(r) + (0..s_n).filter(fixed).map(|c| alpha * f_uu(r, c)).sum::<Complex<f64>>();
+            put(&mut gram, i, k, rv);
+            put(&mut gram, k, i, rv.conj());
+            let g = g_u(r);
+            rhs[i] = g.re;
+            rhs[i + k + 1] = g.im;
+        }
+        let mut vv2 = vv;
+        for r in (0..s_n).filter(fixed) {
+            vv2 += 2.0 * (alpha * f_uv(r).conj()).re;
+            for c in (0..s_n).filter(fixed) {
+                vv2 += (alpha.conj() * alpha * f_uu(r, c)).re;
+            }
+        }
+        put(&mut gram, k, k, Complex::new(vv2, 0.0));
+        let gv = g_v + (0..s_n).filter(fixed).map(|r| alpha.conj() * g_u(r)).sum::<Complex<f64>>();
+        rhs[k] = gv.re;
+        rhs[2 * k + 1] = gv.im;
+        if cholesky_in_place(&mut gram[..n2 * n2], n2) {
+            cholesky_solve(&gram[..n2 * n2], n2, &mut rhs[..n2]);
+            let cv = Complex::new(rhs[k], rhs[2 * k + 1]);
+            let factor = |i: usize| Complex::new(rhs[i], rhs[i + k + 1]) / cv;
+            if (0..k).all(|i| within(factor(i))) {
+                for (i, &r) in self.free.iter().enumerate() {
+                    factors[r] = factor(i) / alpha;
+                }
+            }
+        }
+        self.gram = gram;
+        self.rhs = rhs;
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,5 +417,93 @@ mod tests {
         assert_relative_eq!(along[0], 0.0, epsilon = 1e-12);
         assert_relative_eq!(along[1], 1.0, epsilon = 1e-12);
         assert_relative_eq!(y[2] - src3[1][2], 1.0, epsilon = 1e-12);
+    }
+
+    /// A wavy 2D stroke sampled at 201 times on [0, 10], its via-points at five of them.
+    fn wavy() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<Vec3>) {
+        let grid: Vec<f64> = (0..=200).map(|i| i as f64 * 0.05).collect();
+        let xs: Vec<f64> = grid.iter().flat_map(|&t| [t + 0.8 * (1.3 * t).sin(), 2.0 * (0.9 * t).cos() + 0.3 * t]).collect();
+        let via_times = vec![0.0, 2.5, 5.0, 7.5, 10.0];
+        let via = via_times.iter().map(|&t: &f64| [t + 0.8 * (1.3 * t).sin(), 2.0 * (0.9 * t).cos() + 0.3 * t, 0.0]).collect();
+        (grid, xs, via_times, via)
+    }
+
+    /// 1 − |⟨R_c, x_c⟩|² / (‖R_c‖² ‖x_c‖²): the proper-similarity Procrustes disparity, in
+    /// complex form, computed sample by sample.
+    fn disparity(r: &[Complex<f64>], x: &[Complex<f64>]) -> f64 {
+        let n = r.len() as f64;
+        let (rm, xm) = (r.iter().sum::<Complex<f64>>() / n, x.iter().sum::<Complex<f64>>() / n);
+        let dot: Complex<f64> = r.iter().zip(x).map(|(a, b)| (a - rm).conj() * (b - xm)).sum();
+        let (rr, xx): (f64, f64) = (r.iter().map(|a| (a - rm).norm_sqr()).sum(), x.iter().map(|b| (b - xm).norm_sqr()).sum());
+        1.0 - dot.norm_sqr() / (rr * xx)
+    }
+
+    #[test]
+    fn the_shape_optimal_alignment_beats_every_other_detail_similarity() {
+        let (grid, xs, via_times, via) = wavy();
+        let mut moments = ShapeMoments::new(2, &grid, &xs, &via_times, &via).unwrap();
+        let mut target = via.clone();
+        target[1][0] += 0.9;
+        target[3][1] -= 1.2;
+        target[4][0] += 0.5;
+        let ls = fit(2, &via, &target, 12.0).unwrap();
+        let mut factors = vec![Complex::new(0.0, 0.0); 4];
+        let opt = moments.refine(ls, &target, &mut factors);
+        // R(t) = W_s u(t) + Σ φ_m q_m, built sample by sample.
+        let x: Vec<Complex<f64>> = xs.chunks_exact(2).map(|p| Complex::new(p[0], p[1])).collect();
+        let c = |p: &Vec3| Complex::new(p[0], p[1]);
+        let result = |w: &dyn Fn(usize) -> Complex<f64>| -> Vec<Complex<f64>> {
+            grid.iter()
+                .zip(&x)
+                .map(|(&t, &xt)| {
+                    let (s, l) = hat(&via_times, t);
+                    let u = xt - c(&via[s]) * (1.0 - l) - c(&via[s + 1]) * l;
+                    w(s) * u + c(&target[s]) * (1.0 - l) + c(&target[s + 1]) * l
+                })
+                .collect()
+        };
+        let alpha = Complex::new(opt.map.g[0][0], opt.map.g[1][0]);
+        let best = disparity(&result(&|_| alpha), &x);
+        let least_squares = disparity(&result(&|_| Complex::new(ls.map.g[0][0], ls.map.g[1][0])), &x);
+        assert!(best < least_squares, "{best} vs the least-squares alignment's {least_squares}");
+        // A search over scale and angle around α finds nothing better.
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let w = alpha * Complex::from_polar(0.8 + 0.01 * i as f64, -0.2 + 0.01 * j as f64);
+                assert!(disparity(&result(&|_| w), &x) >= best - 1e-12, "scale {i}, angle {j}");
+            }
+        }
+        // The per-segment factors bring it closer still, and each of them is optimal given the others.
+        let per_segment = |s: usize| alpha * factors[s];
+        let closer = disparity(&result(&per_segment), &x);
+        assert!(factors.iter().any(|f| (f - Complex::new(1.0, 0.0)).norm() > 1e-3), "{factors:?}");
+        assert!(closer < best, "{closer} vs {best}");
+        for seg in 0..4 {
+            for step in [Complex::new(1.01, 0.0), Complex::new(0.99, 0.0), Complex::from_polar(1.0, 0.01), Complex::from_polar(1.0, -0.01)]
+            {
+                let nudged = disparity(&result(&|s| if s == seg { per_segment(s) * step } else { per_segment(s) }), &x);
+                assert!(nudged >= closer - 1e-12, "segment {seg}: {nudged} < {closer}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_target_that_is_a_similarity_of_the_source_keeps_the_alignment() {
+        let (grid, xs, via_times, via) = wavy();
+        let mut moments = ShapeMoments::new(2, &grid, &xs, &via_times, &via).unwrap();
+        let (co, si) = (0.6f64.cos() * 1.4, 0.6f64.sin() * 1.4);
+        let target: Vec<Vec3> = via.iter().map(|p| [co * p[0] - si * p[1] + 3.0, si * p[0] + co * p[1] - 2.0, 0.0]).collect();
+        let ls = fit(2, &via, &target, 12.0).unwrap();
+        let mut factors = vec![Complex::new(0.0, 0.0); 4];
+        let opt = moments.refine(ls, &target, &mut factors);
+        for i in 0..2 {
+            for j in 0..2 {
+                assert_relative_eq!(opt.map.g[i][j], ls.map.g[i][j], epsilon = 1e-9);
+            }
+        }
+        for f in &factors {
+            assert_relative_eq!(f.re, 1.0, epsilon = 1e-9);
+            assert_relative_eq!(f.im, 0.0, epsilon = 1e-9);
+        }
     }
 }

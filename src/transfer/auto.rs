@@ -28,6 +28,7 @@
 //! time-shear fallback). Each segment's mode goes into the knowledge output, and each switch
 //! into a `mode_switched` warning naming the segment and the reason.
 
+use nalgebra::Complex;
 use serde::Serialize;
 
 use super::map::{norm, sub, ComponentMap, Vec3, MAX_D};
@@ -122,17 +123,27 @@ pub fn residual_fraction(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3) -
     }
 }
 
-/// The residual shear of a segment: x' = q_a + (x − p_a) + h (t − t_a) with
-/// h = ((q_b − q_a) − (p_b − p_a)) / (t_b − t_a), so (t_a, p_a) ↦ q_a and (t_b, p_b) ↦ q_b
+/// The residual shear of a segment: x' = q_a + W (x − p_a) + h (t − t_a) with
+/// h = ((q_b − q_a) − W (p_b − p_a)) / (t_b − t_a), so (t_a, p_a) ↦ q_a and (t_b, p_b) ↦ q_b
 /// and the stroke keeps its shape (the Case-1 time-shear of a degenerate axis, on every axis).
-pub fn residual_shear(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, ta: f64, tb: f64) -> ComponentMap {
-    let mut h = [0.0; MAX_D];
+/// W is the identity, or in the plane the rotation and scale of the complex factor `detail`
+/// (the shape-optimal per-segment factor of [`super::alignment::ShapeMoments::refine`]).
+#[allow(clippy::too_many_arguments)]
+pub fn residual_shear(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, ta: f64, tb: f64, detail: Complex<f64>) -> ComponentMap {
+    let mut map = ComponentMap::diagonal(d, &[1.0; MAX_D], &[0.0; MAX_D], pa, qa, ta);
+    if d >= 2 {
+        map.g[0][0] = detail.re;
+        map.g[0][1] = -detail.im;
+        map.g[1][0] = detail.im;
+        map.g[1][1] = detail.re;
+    }
+    let step = map.apply_direction(d, 0.0, &sub(pb, pa));
     if tb > ta {
         for i in 0..d {
-            h[i] = ((qb[i] - qa[i]) - (pb[i] - pa[i])) / (tb - ta);
+            map.h[i] = ((qb[i] - qa[i]) - step[i]) / (tb - ta);
         }
     }
-    ComponentMap::diagonal(d, &[1.0; MAX_D], &h, pa, qa, ta)
+    map
 }
 
 /// The motion's orientation o_d per axis from the source and target via-points.

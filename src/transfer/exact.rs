@@ -182,13 +182,23 @@ impl ExactRefinement {
 
     /// max_k ‖δ_k‖ (the largest mean shift).
     pub fn max_shift(&self, d: usize) -> f64 {
-        self.shift.iter().map(|s| s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+        max_shift(d, &self.shift)
     }
 
     /// max_k σ_t,k ‖ε_k‖ (the largest slope shift, as a displacement one time σ away).
     pub fn max_slope_shift(&self, d: usize) -> f64 {
-        self.slope_shift.iter().zip(&self.sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+        max_slope_shift(d, &self.slope_shift, &self.sigma_t)
     }
+}
+
+/// max_k ‖δ_k‖ over the first `d` axes.
+pub(super) fn max_shift(d: usize, shift: &[Vec3]) -> f64 {
+    shift.iter().map(|s| s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}
+
+/// max_k σ_t,k ‖ε_k‖ over the first `d` axes.
+pub(super) fn max_slope_shift(d: usize, slope_shift: &[Vec3], sigma_t: &[f64]) -> f64 {
+    slope_shift.iter().zip(sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
 }
 
 /// The refinement applied to a whole mixture: `gmm` shifted (means and time-shears as in
@@ -247,7 +257,7 @@ pub fn refine_gmm(gmm: &crate::gmm::Gmm, via_times: &[f64], targets: &[Vec<f64>]
 
 /// Lower Cholesky factor of the row-major `n × n` SPD matrix `a`, in place (upper part left
 /// as is). `false` if a pivot is not positive.
-fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+pub(super) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut s = a[j * n + j];
         for p in 0..j {
@@ -270,7 +280,7 @@ fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
 }
 
 /// Solves L Lᵀ x = b in place with the factor of [`cholesky_in_place`].
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+pub(super) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut v = b[i];
         for p in 0..i {

@@ -16,9 +16,9 @@
 //! (no hysteresis, reproducible), and the cost stays small (K ≤ 15 variables, a few dozen BFGS
 //! iterations over M + pseudo via-points; see the `transfer` benchmark for the measured time).
 
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix};
 
-use super::alignment::{self, GlobalAlignment};
+use super::alignment::{self, GlobalAlignment, ShapeMoments};
 use super::auto::{choose, orientation, residual_fraction, residual_shear, SegmentMode, RESIDUAL_BOUND};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
@@ -29,6 +29,7 @@ use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
+use super::shape_fit::ShapeFit;
 use super::similarity::similarity_map;
 use super::split::split_for_segments;
 use super::via::source_via_times;
@@ -88,6 +89,17 @@ pub struct InteractiveTransfer {
     modes: Vec<SegmentMode>,
     /// `auto`'s global similarity of the current targets ([`alignment`]), if one applies.
     alignment: Option<GlobalAlignment>,
+    /// `auto`'s moments of the source for the shape-optimal alignment (2D).
+    shape: Option<ShapeMoments>,
+    /// The detail factor w_s of the shape-optimal alignment on each segment (1 without one).
+    detail: Vec<Complex<f64>>,
+    /// `auto`'s shape fit (2D, exact).
+    shape_fit: Option<ShapeFit>,
+    /// The planar map W_s = w_s W of each segment's detail, for the shape fit.
+    segment_planar: Vec<[[f64; 2]; 2]>,
+    /// The largest mean and slope shifts of the refinements (the `correction` metrics, before
+    /// dividing by the size).
+    correction: (f64, f64),
     saved_via: Vec<Vec3>,
     saved_pseudo: Vec<Vec3>,
     pseudo: Vec<Pseudo>,
@@ -105,6 +117,21 @@ pub struct InteractiveTransfer {
     buf_g: Vec<f64>,
     buf_w: Vec<f64>,
     gammas: Vec<Vec3>,
+}
+
+/// Shifts each component's mean by δ_k and its slope by ε_k, folded into its map as a
+/// translation and a time-shear about μ_t,k (the refinements of [`super::exact`] and
+/// [`super::shape_fit`]).
+fn shift_components(d: usize, maps: &mut [ComponentMap], mu: &mut [Vec3], slope: &mut [Vec3], mu_t: &[f64], delta: &[Vec3], eps: &[Vec3]) {
+    for c in 0..maps.len() {
+        let map = &mut maps[c];
+        for i in 0..d {
+            map.anchor_tar[i] += delta[c][i] - eps[c][i] * (mu_t[c] - map.t0);
+            map.h[i] += eps[c][i];
+            mu[c][i] += delta[c][i];
+            slope[c][i] += eps[c][i];
+        }
+    }
 }
 
 fn log_gauss(t: f64, mu: f64, s: f64) -> f64 {
@@ -225,6 +252,13 @@ impl InteractiveTransfer {
             let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
             ExactRefinement::new(&via_times, &source.time_means(), &var_t)
         });
+        let shape = if task.method == Method::Auto { ShapeMoments::new(d, &grid, &xs, &via_times, &source_via) } else { None };
+        let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
+            .then(|| {
+                let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
+                ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors())
+            })
+            .flatten();
         let mut this = Self {
             method: task.method,
             energy: task.scale_energy(),
@@ -238,6 +272,11 @@ impl InteractiveTransfer {
             target_via,
             modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             alignment: None,
+            shape,
+            detail: vec![Complex::new(1.0, 0.0); m.saturating_sub(1)],
+            shape_fit,
+            segment_planar: vec![[[1.0, 0.0], [0.0, 1.0]]; m.saturating_sub(1)],
+            correction: (0.0, 0.0),
             saved_via: vec![[0.0; MAX_D]; m],
             saved_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
             segments,
@@ -427,7 +466,10 @@ impl InteractiveTransfer {
             self.tar_mu_s[c] = self.maps[c].apply(d, comp.mu_t, &comp.mu_s);
             self.tar_slope[c] = self.maps[c].apply_direction(d, 1.0, &comp.slope);
         }
-        if self.method.is_mkt() {
+        // `auto`'s shape fit applies when every segment is sheared (2D, exact): it works at the
+        // source priors and hits the via-points itself, so Eq. 10 is not needed then.
+        let fit_shape = self.shape_fit.is_some() && self.alignment.is_some() && self.modes.iter().all(|m| *m == SegmentMode::Shear);
+        if self.method.is_mkt() && !fit_shape {
             self.optimise_priors();
         } else {
             self.priors.copy_from_slice(self.source.priors());
@@ -435,7 +477,28 @@ impl InteractiveTransfer {
                 *z = p.ln();
             }
         }
+        self.correction = (0.0, 0.0);
+        if fit_shape {
+            self.fit_shape();
+        }
         self.refine_exact();
+    }
+
+    /// `auto`'s shape fit ([`super::shape_fit`]): the shifts that hit the via-points with the
+    /// GMR mean closest to the shape-kept deformation of the source, folded into the maps.
+    fn fit_shape(&mut self) {
+        let (Some(fit), Some(global)) = (self.shape_fit.as_mut(), self.alignment) else { return };
+        let g = global.map.g;
+        for (w, f) in self.segment_planar.iter_mut().zip(&self.detail) {
+            // W_s = w_s W (complex factor times the alignment's planar part).
+            for j in 0..2 {
+                w[0][j] = f.re * g[0][j] - f.im * g[1][j];
+                w[1][j] = f.im * g[0][j] + f.re * g[1][j];
+            }
+        }
+        fit.solve(&self.tar_mu_s, &self.tar_slope, &self.segment_planar, &self.target_via);
+        shift_components(self.d, &mut self.maps, &mut self.tar_mu_s, &mut self.tar_slope, &self.mu_t, &fit.shift, &fit.slope_shift);
+        self.correction = (fit.max_shift(self.d), fit.max_slope_shift(self.d));
     }
 
     /// The exact via-point refinement ([`super::exact`]): at the final priors, shift each
@@ -448,23 +511,25 @@ impl InteractiveTransfer {
         if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, &self.target_via) {
             return;
         }
-        for c in 0..self.comps.len() {
-            let (delta, eps) = (exact.shift[c], exact.slope_shift[c]);
-            let map = &mut self.maps[c];
-            for i in 0..d {
-                map.anchor_tar[i] += delta[i] - eps[i] * (mu_t[c] - map.t0);
-                map.h[i] += eps[i];
-                self.tar_mu_s[c][i] += delta[i];
-                self.tar_slope[c][i] += eps[i];
-            }
-        }
+        shift_components(d, &mut self.maps, &mut self.tar_mu_s, &mut self.tar_slope, mu_t, &exact.shift, &exact.slope_shift);
+        self.correction.0 = self.correction.0.max(exact.max_shift(d));
+        self.correction.1 = self.correction.1.max(exact.max_slope_shift(d));
     }
 
     /// The segment maps; for `auto`, from the globally aligned source S(p) ([`alignment`]), then
     /// composed with S.
     fn segment_maps(&mut self) {
         let d = self.d;
-        self.alignment = if self.method == Method::Auto { alignment::fit(d, &self.source_via, &self.target_via, self.size) } else { None };
+        self.alignment = if self.method == Method::Auto {
+            let fitted = alignment::fit(d, &self.source_via, &self.target_via, self.size);
+            self.detail.iter_mut().for_each(|w| *w = Complex::new(1.0, 0.0));
+            match &mut self.shape {
+                Some(shape) => fitted.map(|a| shape.refine(a, &self.target_via, &mut self.detail)),
+                None => fitted,
+            }
+        } else {
+            None
+        };
         let Some(global) = self.alignment else { return self.segment_maps_from_source() };
         // The source side in S-space; the originals wait in the buffers (no allocation).
         let tol = self.tol;
@@ -517,7 +582,7 @@ impl InteractiveTransfer {
             };
             self.modes[s] = mode;
             if mode == SegmentMode::Shear {
-                let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb);
+                let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb, self.detail[s]);
                 self.set_segment_map(plan, map);
                 continue;
             }
@@ -696,8 +761,8 @@ impl InteractiveTransfer {
             via_error_max,
             shape_distance: procrustes_disparity(&source_trajectory.mean, &target_trajectory.mean),
             jerk: normalised_jerk(&self.grid, &target_trajectory.mean),
-            correction: self.exact.as_ref().map_or(0.0, |e| e.max_shift(d) / self.size),
-            correction_slope: self.exact.as_ref().map_or(0.0, |e| e.max_slope_shift(d) / self.size),
+            correction: self.correction.0 / self.size,
+            correction_slope: self.correction.1 / self.size,
             time_ms: 0.0,
         };
         let rows = |f: &dyn Fn(&Pseudo) -> Vec3| self.pseudo.iter().map(|p| f(p)[..d].to_vec()).collect::<Vec<_>>();

@@ -54,6 +54,7 @@ pub mod priors;
 pub mod promp;
 pub mod retime;
 pub mod segments;
+pub mod shape_fit;
 pub mod similarity;
 pub mod split;
 pub mod via;
