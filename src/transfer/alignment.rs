@@ -31,6 +31,16 @@
 //! [`REFLECTION_MIN_RMS`] × size (root mean square over the via-points), so noise on a few
 //! via-points never mirrors a letter.
 //!
+//! **Shape-optimal alignment (2D).** With every segment sheared the result is, sample by
+//! sample, R(t) = W_s u(t) + Σ_m φ_m(t) q_m: the source's detail u(t) = x(t) − Σ_m φ_m(t) p_m
+//! about the piecewise-linear interpolation of its via-points (φ_m the hat functions of the via
+//! times), carried by a planar similarity W_s, plus the interpolated targets. [`ShapeMoments`]
+//! replaces the least-squares W by the one that minimises the Procrustes disparity of R to x,
+//! the maximiser of the Rayleigh quotient |cᴴ g|² / cᴴ G c over R = c₁ u + c₂ v
+//! (v = Σ_m φ_m q_m, G their Gram matrix, g their products with x; c = G⁻¹ g, W = c₁ / c₂ in
+//! complex form), then gives each segment with detail its own factor W_s = w_s W by the same
+//! quotient over the segments' details (docs/auto-method.md, "Shape-optimal alignment").
+//!
 //! **Guards.** No alignment (S = identity, the segment maps alone as before) when the source
 //! via-points have no planar spread, or in 2D when the scale s lies outside
 //! [1 / [`MAX_SCALE`], [`MAX_SCALE`]] (a short source stretched far, or target via-points piled

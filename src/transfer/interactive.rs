@@ -15,6 +15,8 @@
 //! previous solution: then a drag gives exactly what `mkt transfer` gives for the same targets
 //! (no hysteresis, reproducible), and the cost stays small (K ≤ 15 variables, a few dozen BFGS
 //! iterations over M + pseudo via-points; see the `transfer` benchmark for the measured time).
+//! The exception is `auto`'s shape fit ([`super::shape_fit`]: 2D, exact, every segment
+//! sheared), which works at the source priors and hits the via-points itself.
 
 use nalgebra::{Complex, DMatrix};
 
