@@ -64,8 +64,9 @@ pub enum SegmentMode {
     Diagonal,
     /// Rotation plus uniform scale of the segment (`mkt-similarity`).
     Similarity,
-    /// The globally aligned stroke kept, plus a displacement linear in time from the residual
-    /// at its first via-point to that at its last ([`residual_shear`]).
+    /// The globally aligned stroke kept (in 2D turned and scaled by the segment's factor of the
+    /// shape-optimal alignment, [`super::alignment::ShapeMoments`]), plus a displacement linear
+    /// in time from the residual at its first via-point to that at its last ([`residual_shear`]).
     Shear,
 }
 
