@@ -79,13 +79,10 @@ impl ExactRefinement {
         let mut activation = vec![0.0; m * k];
         let mut tau = vec![0.0; m * k];
         for (j, &t) in via_times.iter().enumerate() {
-            let row = &mut activation[j * k..(j + 1) * k];
+            scaled_activations(t, mu_t, var_t, &mut activation[j * k..(j + 1) * k]);
             for c in 0..k {
-                row[c] = -0.5 * var_t[c].ln() - 0.5 * (t - mu_t[c]).powi(2) / var_t[c];
                 tau[j * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
             }
-            let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            row.iter_mut().for_each(|v| *v = (*v - mx).exp());
         }
         Self {
             m,
@@ -199,6 +196,29 @@ pub(super) fn max_shift(d: usize, shift: &[Vec3]) -> f64 {
 /// max_k σ_t,k ‖ε_k‖ over the first `d` axes.
 pub(super) fn max_slope_shift(d: usize, slope_shift: &[Vec3], sigma_t: &[f64]) -> f64 {
     slope_shift.iter().zip(sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}
+
+/// N(t; μ_t,k, σ²_t,k) / max_c N(t; μ_t,c, σ²_t,c) for every component, into `row` (scaled in
+/// log space, so never all 0).
+pub(super) fn scaled_activations(t: f64, mu_t: &[f64], var_t: &[f64], row: &mut [f64]) {
+    for c in 0..mu_t.len() {
+        row[c] = -0.5 * var_t[c].ln() - 0.5 * (t - mu_t[c]).powi(2) / var_t[c];
+    }
+    let mx = row[..mu_t.len()].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    row[..mu_t.len()].iter_mut().for_each(|v| *v = (*v - mx).exp());
+}
+
+/// The row (β_k(t), β_k(t) τ_k) of C (the GMR mean's linear model, module docs) at time `t`,
+/// for components (μ_t, σ²_t) with `priors`, into `row` (length 2K).
+pub(super) fn design_row(t: f64, priors: &[f64], mu_t: &[f64], var_t: &[f64], row: &mut [f64]) {
+    let k = mu_t.len();
+    scaled_activations(t, mu_t, var_t, &mut row[..k]);
+    let sum: f64 = (0..k).map(|c| priors[c] * row[c]).sum();
+    for c in 0..k {
+        let beta = priors[c] * row[c] / sum;
+        row[c] = beta;
+        row[k + c] = beta * ((t - mu_t[c]) / var_t[c].sqrt());
+    }
 }
 
 /// The refinement applied to a whole mixture: `gmm` shifted (means and time-shears as in

@@ -31,7 +31,7 @@
 //! what rounding leaves at the via-points.
 
 use super::alignment::hat;
-use super::exact::{cholesky_in_place, cholesky_solve, max_shift, max_slope_shift};
+use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift};
 use super::map::{Vec3, MAX_D};
 
 /// Ridge of H, relative to its mean diagonal entry: keeps components with little support on
@@ -66,25 +66,6 @@ pub struct ShapeFit {
     pub shift: Vec<Vec3>,
     /// Shifts ε_k of the slopes (position per unit time).
     pub slope_shift: Vec<Vec3>,
-}
-
-/// The row (β_k, β_k τ_k) of A or C at time `t` for components (μ_t, σ_t²) with `priors`.
-fn design_row(t: f64, priors: &[f64], mu_t: &[f64], var_t: &[f64], row: &mut [f64]) {
-    let k = mu_t.len();
-    let mut top = f64::NEG_INFINITY;
-    for c in 0..k {
-        row[c] = priors[c].ln() - 0.5 * var_t[c].ln() - 0.5 * (t - mu_t[c]).powi(2) / var_t[c];
-        top = top.max(row[c]);
-    }
-    let mut sum = 0.0;
-    for v in row[..k].iter_mut() {
-        *v = (*v - top).exp();
-        sum += *v;
-    }
-    for c in 0..k {
-        row[c] /= sum;
-        row[k + c] = row[c] * (t - mu_t[c]) / var_t[c].sqrt();
-    }
 }
 
 impl ShapeFit {
