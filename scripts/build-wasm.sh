@@ -6,7 +6,9 @@
 # wasm-robot` → mkt_gmm_robot_bg.wasm: UR5, joint paths and exports, CSV/MAT import), each
 # through wasm-opt from npm's binaryen (the flags are in Cargo.toml,
 # [package.metadata.wasm-pack.profile.release]); then completes the package (scripts/pkg-json.mjs:
-# the entry that joins both). Quiet on success; on failure prints the build log.
+# the entry that joins both). Both modules build the mkt-gmm crate itself at opt-level "z" (for
+# size), its dependencies and the kernels crate (kernels/: the EM pass, the Eq. 10 objective,
+# the interactive GMR mean) at 3 (Cargo.toml's profile overrides); native builds stay at 3. Quiet on success; on failure prints the build log.
 # Prints the .wasm sizes (raw and gzip -9) with --size.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +17,8 @@ if [ ! -x node_modules/.bin/wasm-opt ]; then
   echo "build-wasm: node_modules/.bin/wasm-opt is missing; run scripts/setup.sh (or npm ci) first" >&2
   exit 1
 fi
+# The crate for size; Cargo.toml keeps its dependencies and the kernels at opt-level 3.
+export CARGO_PROFILE_RELEASE_OPT_LEVEL=z
 # wasm-pack looks for wasm-opt on the PATH (otherwise it tries a download, which fails offline).
 export PATH="$PWD/node_modules/.bin:$PATH"
 

@@ -15,7 +15,8 @@
 //! checks), and natively the samples are split into fixed chunks of [`CHUNK`] whose statistics
 //! are added in chunk order, on rayon's threads: the result does not depend on the thread count.
 //! Components whose responsibility for a sample is below e^−50 of the largest are skipped for
-//! it (trajectory components are local in time, so most are): see `NEGLIGIBLE`. The
+//! it (trajectory components are local in time, so most are). The
+//! per-chunk loop is [`mkt_gmm_kernels::em`] (built at opt-level 3 in every build); the
 //! exponentials use [`crate::linalg::exp_inline`] (within 1e-15 relative of libm's), which the
 //! compiler inlines and vectorises over the components.
 
@@ -24,57 +25,20 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use mkt_gmm_kernels::em::{chunk_pass_2, chunk_pass_3, chunk_pass_4, ByField, Prepared, Stats};
+
 use super::{FitError, Gmm, Samples};
-use crate::linalg::{exp_inline, symmetrize, FactoredGaussian};
+use crate::linalg::{symmetrize, FactoredGaussian};
 
 /// Samples per chunk (the unit of parallel work and of the ordered reduction).
 pub const CHUNK: usize = 4096;
 
-/// ln of the relative responsibility below which a component is skipped for a sample
-/// (e^−50 ≈ 2e-22, far below the rounding of the sums it would enter).
-const NEGLIGIBLE: f64 = 50.0;
-
-/// Most components the stack buffers hold; larger K uses a heap buffer per chunk.
-const STACK_K: usize = 32;
-
-/// A component prepared for the pass: mean, row-major lower Cholesky factor with the inverse
-/// diagonal, ln π_k + ln of the normalising constant.
-#[derive(Clone, Copy)]
-struct Prepared<const N: usize> {
-    mean: [f64; N],
-    chol: [[f64; N]; N],
-    inv_diag: [f64; N],
-    log_weight: f64,
-}
-
-/// Statistics of one component (lower triangle of S used).
-#[derive(Clone, Copy)]
-struct Stats<const N: usize> {
-    weight: f64,
-    first: [f64; N],
-    second: [[f64; N]; N],
-}
-
-impl<const N: usize> Stats<N> {
-    const ZERO: Self = Self { weight: 0.0, first: [0.0; N], second: [[0.0; N]; N] };
-
-    fn add(&mut self, o: &Self) {
-        self.weight += o.weight;
-        for i in 0..N {
-            self.first[i] += o.first[i];
-            for j in 0..=i {
-                self.second[i][j] += o.second[i][j];
-            }
-        }
-    }
-}
-
 /// Log-likelihood of `gmm` on `samples` and the next mixture (EM's M-step), in one pass.
 pub(crate) fn em_pass(samples: &Samples, gmm: &Gmm, reg: &[f64]) -> Result<(f64, Result<Gmm, FitError>), FitError> {
     match samples.dim() {
-        2 => em_pass_n::<2>(samples, gmm, reg),
-        3 => em_pass_n::<3>(samples, gmm, reg),
-        4 => em_pass_n::<4>(samples, gmm, reg),
+        2 => em_pass_n::<2>(samples, gmm, reg, chunk_pass_2),
+        3 => em_pass_n::<3>(samples, gmm, reg, chunk_pass_3),
+        4 => em_pass_n::<4>(samples, gmm, reg, chunk_pass_4),
         d => Err(FitError::InvalidParameter { name: "samples", reason: format!("dimension {d}; EM takes 1 + D = 2, 3 or 4") }),
     }
 }
@@ -101,136 +65,16 @@ fn prepare<const N: usize>(gmm: &Gmm, reg: &[f64]) -> Result<Vec<Prepared<N>>, F
         .collect()
 }
 
-/// The prepared components again, field by field (struct of arrays: K values per field), so
-/// that the loop over components in [`log_weighted_pdfs`] vectorises. Fields: the mean
-/// entries i, the factor entries (i, j) (N + N i + j, lower triangle used), the inverse
-/// diagonal entries (N + N² + i) and ln π_k + ln of the normalising constant (2N + N²).
-struct ByField<const N: usize> {
-    k: usize,
-    values: Vec<f64>,
-}
+/// The pass over one chunk, N = 1 + D ([`mkt_gmm_kernels::em::chunk_pass`] instantiated in the
+/// kernels crate, which is built at opt-level 3 whatever this crate's).
+type ChunkPass<const N: usize> = fn(&[f64], &[Prepared<N>], &ByField<N>, &mut [Stats<N>], &mut Vec<f64>) -> f64;
 
-impl<const N: usize> ByField<N> {
-    const FIELDS: usize = 2 * N + N * N + 1;
-
-    fn new(comps: &[Prepared<N>]) -> Self {
-        let k = comps.len();
-        let mut values = vec![0.0; Self::FIELDS * k];
-        for (c, p) in comps.iter().enumerate() {
-            for i in 0..N {
-                values[i * k + c] = p.mean[i];
-                for j in 0..N {
-                    values[(N + N * i + j) * k + c] = p.chol[i][j];
-                }
-                values[(N + N * N + i) * k + c] = p.inv_diag[i];
-            }
-            values[(2 * N + N * N) * k + c] = p.log_weight;
-        }
-        Self { k, values }
-    }
-
-    /// Field `f`: K values.
-    fn field(&self, f: usize) -> &[f64] {
-        &self.values[f * self.k..][..self.k]
-    }
-}
-
-/// The fields of a [`ByField`] as slices of length K, made once per chunk.
-struct Fields<'a, const N: usize> {
-    mean: [&'a [f64]; N],
-    chol: [[&'a [f64]; N]; N],
-    inv_diag: [&'a [f64]; N],
-    log_weight: &'a [f64],
-}
-
-impl<'a, const N: usize> Fields<'a, N> {
-    fn new(b: &'a ByField<N>) -> Self {
-        Self {
-            mean: std::array::from_fn(|i| b.field(i)),
-            chol: std::array::from_fn(|i| std::array::from_fn(|j| b.field(N + N * i + j))),
-            inv_diag: std::array::from_fn(|i| b.field(N + N * N + i)),
-            log_weight: b.field(2 * N + N * N),
-        }
-    }
-}
-
-/// ln π_k N(x; μ_k, Σ_k) for every k into `out` (length K): forward substitution L z = x − μ
-/// (Eq. (2) of ALGORITHM.md §2 in log form), component by component in the same order of
-/// operations as a per-component solve.
-#[inline(always)]
-fn log_weighted_pdfs<const N: usize>(f: &Fields<'_, N>, x: &[f64; N], out: &mut [f64]) {
-    let out = &mut out[..f.log_weight.len()];
-    for (c, o) in out.iter_mut().enumerate() {
-        let mut z = [0.0; N];
-        let mut maha = 0.0;
-        for i in 0..N {
-            let mut s = x[i] - f.mean[i][c];
-            for j in 0..i {
-                s -= f.chol[i][j][c] * z[j];
-            }
-            z[i] = s * f.inv_diag[i][c];
-            maha += z[i] * z[i];
-        }
-        *o = f.log_weight[c] - 0.5 * maha;
-    }
-}
-
-/// The pass over one chunk: its log-likelihood, and its statistics added into `stats`.
-fn chunk_pass<const N: usize>(
-    rows: &[f64],
-    comps: &[Prepared<N>],
-    by_field: &ByField<N>,
-    stats: &mut [Stats<N>],
-    heap: &mut Vec<f64>,
-) -> f64 {
-    let k = comps.len();
-    let fields = Fields::new(by_field);
-    let mut stack = [0.0f64; STACK_K];
-    let r: &mut [f64] = if k <= STACK_K {
-        &mut stack[..k]
-    } else {
-        heap.resize(k, 0.0);
-        &mut heap[..]
-    };
-    let mut total = 0.0;
-    for row in rows.chunks_exact(N) {
-        let x: &[f64; N] = row.try_into().expect("rows of N values");
-        log_weighted_pdfs(&fields, x, r);
-        let max = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // Log-sum-exp; r becomes the responsibilities. A component more than NEGLIGIBLE below
-        // the largest has r < e^−NEGLIGIBLE relative to it: it is set to exactly 0 and skipped
-        // (no exp, no statistics), which changes no sum by more than ~1e-22 of its terms.
-        // Two loops: the first (branch-free, inlined exp) vectorises; the sum keeps its order.
-        for rc in r.iter_mut() {
-            let a = *rc - max;
-            *rc = if a < -NEGLIGIBLE { 0.0 } else { exp_inline(a) };
-        }
-        let sum: f64 = r.iter().sum();
-        total += max + sum.ln();
-        let inv = 1.0 / sum;
-        for ((rc, p), s) in r.iter().zip(comps).zip(stats.iter_mut()) {
-            if *rc == 0.0 {
-                continue;
-            }
-            let w = rc * inv;
-            let mut d = [0.0; N];
-            for i in 0..N {
-                d[i] = x[i] - p.mean[i];
-            }
-            s.weight += w;
-            for i in 0..N {
-                let wd = w * d[i];
-                s.first[i] += wd;
-                for j in 0..=i {
-                    s.second[i][j] += wd * d[j];
-                }
-            }
-        }
-    }
-    total
-}
-
-fn em_pass_n<const N: usize>(samples: &Samples, gmm: &Gmm, reg: &[f64]) -> Result<(f64, Result<Gmm, FitError>), FitError> {
+fn em_pass_n<const N: usize>(
+    samples: &Samples,
+    gmm: &Gmm,
+    reg: &[f64],
+    chunk_pass: ChunkPass<N>,
+) -> Result<(f64, Result<Gmm, FitError>), FitError> {
     let comps = prepare::<N>(gmm, reg)?;
     let by_field = ByField::new(&comps);
     let k = comps.len();

@@ -354,7 +354,8 @@ impl InteractiveTransfer {
     }
 
     /// The GMR mean of the target at the output samples, row-major `n × D`, into `out`.
-    /// Allocation-free: K + K·D multiply-adds per sample.
+    /// Allocation-free: K + K·D multiply-adds per sample (the loop is
+    /// [`mkt_gmm_kernels::mixture_mean`], built at opt-level 3 in every build).
     ///
     /// # Errors
     /// [`TransferError::BufferLength`] unless `out.len() == n · D`.
@@ -367,34 +368,15 @@ impl InteractiveTransfer {
             out.iter_mut().for_each(|v| *v = 0.0);
             return Ok(());
         }
-        match d {
-            1 => self.trajectory_into_d::<1>(out),
-            2 => self.trajectory_into_d::<2>(out),
-            _ => self.trajectory_into_d::<3>(out),
-        }
+        let mixture = mkt_gmm_kernels::mixture_mean::Mixture {
+            d,
+            priors: &self.priors[..k],
+            mu_t: &self.mu_t,
+            mu: &self.tar_mu_s[..k],
+            slope: &self.tar_slope[..k],
+        };
+        mixture.mean_into(&self.grid, &self.grid_activation, out);
         Ok(())
-    }
-
-    /// [`InteractiveTransfer::trajectory_into`] for D = `D` (fixed-size rows, no bounds checks
-    /// in the loop; the same operations in the same order whatever D).
-    fn trajectory_into_d<const D: usize>(&self, out: &mut [f64]) {
-        let k = self.comps.len();
-        let components = self.priors[..k].iter().zip(&self.comps).zip(&self.tar_mu_s[..k]).zip(&self.tar_slope[..k]);
-        for ((o, &t), e) in out.chunks_exact_mut(D).zip(&self.grid).zip(self.grid_activation.chunks_exact(k)) {
-            // β_k(t) = π_k N_k(t) / Σ_j π_j N_j(t), with N_k(t) / max_j N_j(t) precomputed: no
-            // exponential here, and no 0/0 (the largest term is π_max-weighted 1).
-            let sum: f64 = self.priors[..k].iter().zip(e).map(|(p, e)| p * e).sum();
-            o.iter_mut().for_each(|v| *v = 0.0);
-            for ((((&p, comp), mu), sl), &ec) in components.clone().zip(e) {
-                let b = p * ec / sum;
-                if b > 0.0 {
-                    let dt = t - comp.mu_t;
-                    for j in 0..D {
-                        o[j] += b * (mu[j] + sl[j] * dt);
-                    }
-                }
-            }
-        }
     }
 
     fn warn(&mut self, kind: WarningKind) {

@@ -30,6 +30,8 @@
 //! than [`VALUE_TOLERANCE`] relative, or after [`MAX_ITERATIONS`] iterations. Every iterate
 //! lowers F, so the result is never worse than π^src on Eq. 10's objective.
 
+use mkt_gmm_kernels::priors::Objective;
+
 /// ε of the smoothed norm, relative to the source's size.
 pub const SMOOTHING: f64 = 1e-4;
 /// Ridge weight on ‖z − z₀‖², relative to the source's size.
@@ -108,65 +110,21 @@ impl PriorProblem {
         }
     }
 
-    /// F(z) and its gradient into `grad`.
+    /// F(z) and its gradient into `grad` (the loop is [`mkt_gmm_kernels::priors`], built at
+    /// opt-level 3 in every build; `beta` is a buffer of K).
     pub fn value_and_gradient(&self, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
-        match self.d {
-            1 => self.value_and_gradient_d::<1>(z, grad, beta),
-            2 => self.value_and_gradient_d::<2>(z, grad, beta),
-            _ => self.value_and_gradient_d::<3>(z, grad, beta),
-        }
-    }
-
-    /// [`PriorProblem::value_and_gradient`] for D = `D` (1 ≤ D ≤ 3, fixed-size rows: no
-    /// bounds checks or loops over D in the inner loops). The same operations in the same
-    /// order as the formulas in the module docs, so the same bits whatever D.
-    fn value_and_gradient_d<const D: usize>(&self, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
-        let k = self.k;
-        let (z, grad, beta, z0) = (&z[..k], &mut grad[..k], &mut beta[..k], &self.z0[..k]);
-        let mut f = 0.0;
-        for ((g, &zj), &z0j) in grad.iter_mut().zip(z).zip(z0) {
-            let dz = zj - z0j;
-            f += self.ridge * dz * dz;
-            *g = 2.0 * self.ridge * dz;
-        }
-        debug_assert!(
-            self.log_activation.len() == self.e * k && self.cond_mean.len() == self.e * k * D && self.targets.len() == self.e * D
-        );
-        // (K ≥ 1 for any mixture; `max` only keeps the chunk size legal.)
-        let rows =
-            self.log_activation.chunks_exact(k.max(1)).zip(self.cond_mean.chunks_exact(k.max(1) * D)).zip(self.targets.chunks_exact(D));
-        for ((la, cm), target) in rows.take(self.e) {
-            let mut m = f64::NEG_INFINITY;
-            for ((b, &zj), &l) in beta.iter_mut().zip(z).zip(la) {
-                *b = zj + l;
-                m = m.max(*b);
-            }
-            let mut sum = 0.0;
-            for b in beta.iter_mut() {
-                *b = (*b - m).exp();
-                sum += *b;
-            }
-            beta.iter_mut().for_each(|b| *b /= sum);
-            let mut xi = [0.0; D];
-            for (&b, row) in beta.iter().zip(cm.chunks_exact(D)) {
-                for a in 0..D {
-                    xi[a] += b * row[a];
-                }
-            }
-            let mut r = [0.0; D];
-            let mut r2 = 0.0;
-            for a in 0..D {
-                r[a] = target[a] - xi[a];
-                r2 += r[a] * r[a];
-            }
-            let rho = (r2 + self.eps * self.eps).sqrt();
-            f += rho;
-            for ((g, &b), row) in grad.iter_mut().zip(beta.iter()).zip(cm.chunks_exact(D)) {
-                let dot: f64 = (0..D).map(|a| r[a] * (row[a] - xi[a])).sum();
-                *g -= b * dot / rho;
-            }
-        }
-        f
+        let objective = Objective {
+            k: self.k,
+            e: self.e,
+            d: self.d,
+            log_activation: &self.log_activation,
+            cond_mean: &self.cond_mean,
+            targets: &self.targets,
+            z0: &self.z0,
+            eps: self.eps,
+            ridge: self.ridge,
+        };
+        objective.value_and_gradient(z, grad, beta)
     }
 
     /// Minimises F from `z` (updated in place) by BFGS. Allocation-free. (Kept out of line, so
