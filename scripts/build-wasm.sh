@@ -6,9 +6,11 @@
 # wasm-robot` → mkt_gmm_robot_bg.wasm: UR5, joint paths and exports, CSV/MAT import), each
 # through wasm-opt from npm's binaryen (the flags are in Cargo.toml,
 # [package.metadata.wasm-pack.profile.release]); then completes the package (scripts/pkg-json.mjs:
-# the entry that joins both). Both modules build the mkt-gmm crate itself at opt-level "z" (for
-# size), its dependencies and the kernels crate (kernels/: the EM pass, the Eq. 10 objective,
-# the interactive GMR mean) at 3 (Cargo.toml's profile overrides); native builds stay at 3. Quiet on success; on failure prints the build log.
+# the entry that joins both). The start module is built at opt-level "z" (for size: its budget
+# is 250 KB gzipped) but for the kernels crate (kernels/: the EM pass, the Eq. 10 objective, the
+# interactive GMR mean), which Cargo.toml keeps at 3; the robot module stays at 3 (at "z" it is
+# 17 KB smaller and plans joint paths 2.3× slower: README, "WebAssembly package", Size); native
+# builds are at 3. Quiet on success; on failure prints the build log.
 # Prints the .wasm sizes (raw and gzip -9) with --size.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,17 +19,15 @@ if [ ! -x node_modules/.bin/wasm-opt ]; then
   echo "build-wasm: node_modules/.bin/wasm-opt is missing; run scripts/setup.sh (or npm ci) first" >&2
   exit 1
 fi
-# The crate for size; Cargo.toml keeps its dependencies and the kernels at opt-level 3.
-export CARGO_PROFILE_RELEASE_OPT_LEVEL=z
 # wasm-pack looks for wasm-opt on the PATH (otherwise it tries a download, which fails offline).
 export PATH="$PWD/node_modules/.bin:$PATH"
 
 log=$(mktemp)
 robot=$(mktemp -d)
 trap 'rm -rf "$log" "$robot"' EXIT
-# build OUT_DIR OUT_NAME FEATURE
+# build OUT_DIR OUT_NAME FEATURE OPT_LEVEL (the release profile's, for every crate but the kernels)
 build() {
-  if ! wasm-pack build --release --target web --out-dir "$1" --out-name "$2" -- --no-default-features --features "$3" >"$log" 2>&1; then
+  if ! CARGO_PROFILE_RELEASE_OPT_LEVEL="$4" wasm-pack build --release --target web --out-dir "$1" --out-name "$2" -- --no-default-features --features "$3" >"$log" 2>&1; then
     cat "$log" >&2
     echo "build-wasm: wasm-pack build ($3) failed" >&2
     exit 1
@@ -38,8 +38,8 @@ build() {
     exit 1
   fi
 }
-build "$robot" mkt_gmm_robot wasm-robot
-build pkg mkt_gmm wasm-core
+build "$robot" mkt_gmm_robot wasm-robot 3
+build pkg mkt_gmm wasm-core z
 for f in mkt_gmm_robot.js mkt_gmm_robot.d.ts mkt_gmm_robot_bg.wasm mkt_gmm_robot_bg.wasm.d.ts; do
   if [ -f "$robot/$f" ]; then cp "$robot/$f" pkg/; fi
 done
