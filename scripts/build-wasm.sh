@@ -7,8 +7,8 @@
 # through wasm-opt from npm's binaryen (the flags are in Cargo.toml,
 # [package.metadata.wasm-pack.profile.release]); then completes the package (scripts/pkg-json.mjs:
 # the entry that joins both). The start module is built at opt-level "z" (for size: its budget
-# is 250 KB gzipped) but for the kernels crate (kernels/: the EM pass, the Eq. 10 objective, the
-# interactive GMR mean), which Cargo.toml keeps at 3; the robot module stays at 3 (at "z" it is
+# is 250 KB gzipped) but for the kernels crate (kernels/: the EM pass, the Eq. 10 objective,
+# GMR, the interactive GMR mean), which Cargo.toml keeps at 3; the robot module stays at 3 (at "z" it is
 # 17 KB smaller and plans joint paths 2.3× slower: README, "WebAssembly package", Size); native
 # builds are at 3. Quiet on success; on failure prints the build log.
 # Prints the .wasm sizes (raw and gzip -9) with --size.

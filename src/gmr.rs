@@ -12,13 +12,16 @@
 //!
 //! β is computed in log space (log-sum-exp): far from every component the plain form
 //! underflows to 0/0. [`Gmr`] precomputes everything that does not depend on t, so one query
-//! costs O(K D²) with no allocation. The exponentials of β use [`crate::linalg::exp_inline`]
-//! (within 1e-15 relative of libm's; inlined, so the loop over components vectorises).
+//! costs O(K D²) with no allocation. β and ξ̂ are evaluated by [`mkt_gmm_kernels::gmr`] (built at
+//! opt-level 3 in every build), whose exponentials are [`crate::linalg::exp_inline`] (within
+//! 1e-15 relative of libm's; inlined, so the loop over components vectorises).
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::gmm::Gmm;
-use crate::linalg::{exp_inline, LN_2PI};
+use mkt_gmm_kernels::gmr::TimeConditionals;
+
+use crate::linalg::LN_2PI;
 
 /// One component conditioned on time.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,13 +111,21 @@ impl Gmr {
         self.spatial_dim
     }
 
-    /// ln(π_k N(t; μ_t,k, s_k)) for every k, written into `out` (length K).
-    #[inline]
-    pub fn log_activations_into(&self, t: f64, out: &mut [f64]) {
-        for (((o, &mu_t), &inv_s), &log_weight) in out.iter_mut().zip(&self.mu_t).zip(&self.inv_s).zip(&self.log_weight) {
-            let dt = t - mu_t;
-            *o = log_weight - 0.5 * dt * dt * inv_s;
+    /// The per-query fields, for the kernels crate (built at opt-level 3 in every build).
+    fn conditionals(&self) -> TimeConditionals<'_> {
+        TimeConditionals {
+            d: self.spatial_dim,
+            mu_t: &self.mu_t,
+            inv_s: &self.inv_s,
+            log_weight: &self.log_weight,
+            mu_s: &self.mu_s,
+            slope: &self.slope,
         }
+    }
+
+    /// ln(π_k N(t; μ_t,k, s_k)) for every k, written into `out` (length K).
+    pub fn log_activations_into(&self, t: f64, out: &mut [f64]) {
+        self.conditionals().log_activations_into(t, out);
     }
 
     /// β_k(t) for every k, written into `out` (length K); they sum to 1.
@@ -123,30 +134,8 @@ impl Gmr {
     /// far from every component, in its standard deviations, that (t − μ_t,k)² / s_k overflows),
     /// β is the limit of the formula there: all weight on the component nearest to t in
     /// standard deviations.
-    #[inline]
     pub fn beta_into(&self, t: f64, out: &mut [f64]) {
-        self.log_activations_into(t, out);
-        let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if !m.is_finite() {
-            let nearest =
-                (0..self.parts.len()).min_by(|&a, &b| self.standard_distance(a, t).total_cmp(&self.standard_distance(b, t))).unwrap_or(0);
-            out.iter_mut().enumerate().for_each(|(k, v)| *v = if k == nearest { 1.0 } else { 0.0 });
-            return;
-        }
-        // Separate loops so that the exponentials (inlined, branch-free) vectorise.
-        for v in out.iter_mut() {
-            *v = exp_inline(*v - m);
-        }
-        let inv_sum = 1.0 / out.iter().sum::<f64>();
-        for v in out.iter_mut() {
-            *v *= inv_sum;
-        }
-    }
-
-    /// |t − μ_t,k| / √s_k.
-    fn standard_distance(&self, k: usize, t: f64) -> f64 {
-        let p = &self.parts[k];
-        (t - p.mu_t).abs() * p.inv_s.sqrt()
+        self.conditionals().beta_into(t, out);
     }
 
     /// Conditional mean m_k(t) of component k, written into `out` (length D).
@@ -160,17 +149,8 @@ impl Gmr {
     }
 
     /// ξ̂(t), written into `out` (length D); `beta` is scratch space of length K.
-    #[inline]
     pub fn mean_into(&self, t: f64, beta: &mut [f64], out: &mut [f64]) {
-        self.beta_into(t, beta);
-        out.iter_mut().for_each(|o| *o = 0.0);
-        let d = self.spatial_dim;
-        for (((&b, &mu_t), mu_s), slope) in beta.iter().zip(&self.mu_t).zip(self.mu_s.chunks_exact(d)).zip(self.slope.chunks_exact(d)) {
-            let dt = t - mu_t;
-            for ((o, &m), &sl) in out.iter_mut().zip(mu_s).zip(slope) {
-                *o += b * (m + sl * dt);
-            }
-        }
+        self.conditionals().mean_into(t, beta, out);
     }
 
     /// ξ̂(t) at one time.
@@ -183,11 +163,8 @@ impl Gmr {
 
     /// Means at many times, row-major `n × D`, into `out` (length n·D).
     pub fn means_into(&self, times: &[f64], out: &mut [f64]) {
-        let d = self.spatial_dim;
         let mut beta = vec![0.0; self.parts.len()];
-        for (t, o) in times.iter().zip(out.chunks_exact_mut(d)) {
-            self.mean_into(*t, &mut beta, o);
-        }
+        self.conditionals().means_into(times, &mut beta, out);
     }
 
     /// ξ̂(t) and Σ̂(t) at one time, with no allocation: `beta` (length K) receives β(t),

@@ -1,7 +1,7 @@
 //! The hot loops of mkt-gmm, in a crate of their own so that they are always built at
 //! `opt-level = 3` (Cargo.toml: `[profile.release.package.mkt-gmm-kernels]`), also when the
-//! rest of the WebAssembly start module is built for size (scripts/build-wasm.sh builds the
-//! `mkt-gmm` crate itself at `opt-level = "z"`, which makes these loops 2–3× slower: no
+//! rest of the WebAssembly start module is built for size (scripts/build-wasm.sh builds every
+//! other crate of it at `opt-level = "z"`, which would make these loops 2–3× slower: no
 //! unrolling, and the iterator adapters and small helpers are not inlined).
 //!
 //! Each kernel is the inner loop of one step of the method, over plain slices; the caller in
@@ -11,16 +11,20 @@
 //!   log-sum-exp, M-step statistics about the current means) — `mkt_gmm::gmm::pass`;
 //! - [`priors`]: the Eq. 10 objective F(z) of the target priors and its gradient —
 //!   `mkt_gmm::transfer::priors`;
+//! - [`gmr`]: the GMR activations β_k(t) and mean ξ̂(t) of a fitted model — `mkt_gmm::gmr`;
 //! - [`mixture_mean`]: the GMR mean Σ_k β_k(t) (μ_k + slope_k (t − μ_t,k)) of the interactive
 //!   transfer on its output grid — `mkt_gmm::transfer::interactive`;
-//! - [`exp_inline`]: e^x, inlined, for the loops above and GMR.
+//! - [`exp_inline`]: e^x, inlined, for the loops above.
 //!
 //! The generic kernels are instantiated here for every dimension the method uses (non-generic
 //! entry points such as [`em::chunk_pass_2`], or a runtime dimension): code generic over the
-//! dimension would otherwise be compiled in the calling crate, at its opt-level.
+//! dimension would otherwise be compiled in the calling crate, at its opt-level. For the same
+//! reason the entry points carry no `#[inline]` (an inline function is compiled where it is
+//! called); only [`exp_inline`], which is called from here, does.
 #![warn(missing_docs, missing_debug_implementations, rust_2018_idioms)]
 
 pub mod em;
+pub mod gmr;
 pub mod mixture_mean;
 pub mod priors;
 
