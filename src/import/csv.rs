@@ -1,7 +1,7 @@
 //! CSV: one demo per file, a header naming the columns, then one sample per line.
 //!
 //! The header is `t,x,y` or `t,x,y,z`, or the same without `t` (then the sample index is the
-//! time). Names are case-insensitive and may carry spaces (`T, X, Y`); columns may come in any
+//! time). Names are ASCII-case-insensitive and may carry spaces (`T, X, Y`); columns may come in any
 //! order. Cells are trimmed; blank lines (empty or only spaces) are skipped; a UTF-8 byte-order mark is ignored. Several
 //! files make one set: the caller joins them with [`DemoSet::concat`].
 
@@ -99,7 +99,7 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
 
 /// Maps the header's names to columns; a reason with the expected header otherwise.
 fn parse_header(header: &csv::ByteRecord) -> Result<Columns, String> {
-    let names: Vec<String> = header.iter().map(|n| String::from_utf8_lossy(n).trim().to_lowercase()).collect();
+    let names: Vec<String> = header.iter().map(|n| String::from_utf8_lossy(n).trim().to_ascii_lowercase()).collect();
     let shown = names.join(",");
     if names.iter().any(|n| n.parse::<f64>().is_ok()) {
         return Err(format!("the first line `{shown}` holds numbers, not a header; add a first line {EXPECTED_HEADER}"));
@@ -157,6 +157,14 @@ mod tests {
             assert!(reason.contains("`t,x,y`"), "{text:?}: {reason}");
             assert!(line <= 1, "{text:?}: line {line}");
         }
+    }
+
+    #[test]
+    fn header_names_ignore_ascii_case_only_and_are_quoted_as_written() {
+        // Only t, x, y, z in any ASCII case name columns; other letters are not case-folded (no
+        // Unicode case tables in the WebAssembly module), so an error quotes them as written.
+        let (_, reason) = csv_err("T,X,Y,Ÿ\n0,1,2,3\n");
+        assert!(reason.contains("unknown column `Ÿ`") && reason.contains("`t,x,y,Ÿ`"), "{reason}");
     }
 
     #[test]

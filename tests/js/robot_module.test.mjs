@@ -79,3 +79,14 @@ test("planPickPlace across the two modules equals its halves: the scene's transf
   assert.throws(() => mkt.planPickPlacePartial(scene, pick, place, "auto", { speeed: 1 }), (e) => e.code === "invalid_options" && /planPickPlacePartial options/.test(e.message));
   for (const h of [joined, partial, halves, transfer, model, scene, set]) h.free();
 });
+
+test("the robot module reads CSV and MAT only: JSON is the start module's (so the robot module carries no JSON parser)", async () => {
+  const robotRaw = await import(new URL("mkt_gmm_robot_raw.js", pkg)); // the instance loadRobotSync set up
+  assert.equal(JSON.parse(robotRaw._importDemosJson("a.csv", csv)).demos[0].x.length, 4);
+  assert.throws(() => robotRaw._importDemosJson("W.json", bytes("data/letters/W.json")), (e) => e.code === "invalid_argument" && /W\.json is a JSON file; importDemos reads it/.test(e.message));
+  // Through the package, both formats still come back as DemoSets.
+  for (const set of [mkt.importDemos("W.json", bytes("data/letters/W.json")), mkt.importDemos("a.csv", csv)]) {
+    assert.ok(set.demoCount >= 1);
+    set.free();
+  }
+});
