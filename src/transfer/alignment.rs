@@ -68,7 +68,8 @@ pub const DETAIL_FRACTION: f64 = 0.01;
 /// The shape-optimal scale stays within this factor of the least-squares one.
 pub const REFINE_SCALE: f64 = 2.0;
 
-/// The similarity S fitted to the via-points.
+/// The similarity S of the alignment: fitted to the via-points by least squares, in 2D then
+/// with the planar part of [`ShapeMoments::refine`] where that applies.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GlobalAlignment {
     /// Planar scale s (1 in 3D, where the alignment is rigid).
@@ -167,6 +168,7 @@ pub struct ShapeMoments {
 /// The segment s and its hat weight λ at time `t` (φ_s = 1 − λ, φ_s+1 = λ; linear past the
 /// ends).
 pub(super) fn hat(via_times: &[f64], t: f64) -> (usize, f64) {
+    debug_assert!(via_times.len() >= 2, "hat functions need two via times");
     let last = via_times.len() - 2;
     let s = via_times[1..=last].iter().take_while(|&&v| v <= t).count();
     let (ta, tb) = (via_times[s], via_times[s + 1]);
@@ -179,7 +181,7 @@ impl ShapeMoments {
     /// more, or when the source has no detail (straight strokes: nothing to steer).
     pub fn new(d: usize, grid: &[f64], xs: &[f64], via_times: &[f64], source: &[Vec3]) -> Option<Self> {
         let m = via_times.len();
-        if d != 2 || m < 2 || grid.is_empty() || source.len() != m {
+        if d != 2 || m < 2 || grid.is_empty() || source.len() != m || xs.len() != d * grid.len() {
             return None;
         }
         let n = grid.len() as f64;
@@ -293,6 +295,9 @@ impl ShapeMoments {
         }
         let alpha = (g1 * vv - wv * g_v) / (g_v * ww - wv.conj() * g1);
         let ls_scale = a.map.g[0][0].hypot(a.map.g[1][0]);
+        // Outside the guard band (or undetermined: 0, ∞, NaN) the least-squares W is kept. (Clamping
+        // the scale into the band instead, which would avoid the jump at its edge during a drag,
+        // gave more self-crossings: docs/auto-method.md.)
         let within = |w: Complex<f64>| {
             let s = w.norm();
             s.is_finite() && s * REFINE_SCALE >= ls_scale && s <= REFINE_SCALE * ls_scale && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&s)
@@ -354,6 +359,7 @@ impl ShapeMoments {
             cholesky_solve(&gram[..n2 * n2], n2, &mut rhs[..n2]);
             let cv = Complex::new(rhs[k], rhs[2 * k + 1]);
             let factor = |i: usize| Complex::new(rhs[i], rhs[i + k + 1]) / cv;
+            // One factor outside the band keeps α for every segment.
             if (0..k).all(|i| within(factor(i))) {
                 for (i, &r) in self.free.iter().enumerate() {
                     factors[r] = factor(i) / alpha;
@@ -439,27 +445,38 @@ mod tests {
     }
 
     /// 1 − |⟨R_c, x_c⟩|² / (‖R_c‖² ‖x_c‖²): the proper-similarity Procrustes disparity, in
-    /// complex form, computed sample by sample.
-    fn disparity(r: &[Complex<f64>], x: &[Complex<f64>]) -> f64 {
+    /// complex form, computed sample by sample (with `mirror`, |Σ R_c x_c|: the disparity to
+    /// the mirrored source).
+    fn disparity_of(r: &[Complex<f64>], x: &[Complex<f64>], mirror: bool) -> f64 {
         let n = r.len() as f64;
         let (rm, xm) = (r.iter().sum::<Complex<f64>>() / n, x.iter().sum::<Complex<f64>>() / n);
-        let dot: Complex<f64> = r.iter().zip(x).map(|(a, b)| (a - rm).conj() * (b - xm)).sum();
+        let dot: Complex<f64> = r.iter().zip(x).map(|(a, b)| if mirror { (a - rm) * (b - xm) } else { (a - rm).conj() * (b - xm) }).sum();
         let (rr, xx): (f64, f64) = (r.iter().map(|a| (a - rm).norm_sqr()).sum(), x.iter().map(|b| (b - xm).norm_sqr()).sum());
         1.0 - dot.norm_sqr() / (rr * xx)
     }
 
     #[test]
     fn the_shape_optimal_alignment_beats_every_other_detail_similarity() {
-        let (grid, xs, via_times, via) = wavy();
-        let mut moments = ShapeMoments::new(2, &grid, &xs, &via_times, &via).unwrap();
+        let (_, _, _, via) = wavy();
         let mut target = via.clone();
         target[1][0] += 0.9;
         target[3][1] -= 1.2;
         target[4][0] += 0.5;
-        let ls = fit(2, &via, &target, 12.0).unwrap();
+        shape_optimal_beats_its_neighbours(&target, false);
+        // Mirrored (x ↦ −x) and moved: the same, with conj u as the detail and the mirrored metric.
+        let mirrored: Vec<Vec3> = target.iter().map(|p| [-p[0], p[1], 0.0]).collect();
+        shape_optimal_beats_its_neighbours(&mirrored, true);
+    }
+
+    fn shape_optimal_beats_its_neighbours(target: &[Vec3], mirror: bool) {
+        let (grid, xs, via_times, via) = wavy();
+        let mut moments = ShapeMoments::new(2, &grid, &xs, &via_times, &via).unwrap();
+        let disparity = |r: &[Complex<f64>], x: &[Complex<f64>]| disparity_of(r, x, mirror);
+        let ls = fit(2, &via, target, 12.0).unwrap();
+        assert_eq!(ls.reflected, mirror);
         let mut factors = vec![Complex::new(0.0, 0.0); 4];
-        let opt = moments.refine(ls, &target, &mut factors);
-        // R(t) = W_s u(t) + Σ φ_m q_m, built sample by sample.
+        let opt = moments.refine(ls, target, &mut factors);
+        // R(t) = W_s u(t) + Σ φ_m q_m (W_s u = α_s conj u when mirrored), built sample by sample.
         let x: Vec<Complex<f64>> = xs.chunks_exact(2).map(|p| Complex::new(p[0], p[1])).collect();
         let c = |p: &Vec3| Complex::new(p[0], p[1]);
         let result = |w: &dyn Fn(usize) -> Complex<f64>| -> Vec<Complex<f64>> {
@@ -468,7 +485,7 @@ mod tests {
                 .map(|(&t, &xt)| {
                     let (s, l) = hat(&via_times, t);
                     let u = xt - c(&via[s]) * (1.0 - l) - c(&via[s + 1]) * l;
-                    w(s) * u + c(&target[s]) * (1.0 - l) + c(&target[s + 1]) * l
+                    w(s) * if mirror { u.conj() } else { u } + c(&target[s]) * (1.0 - l) + c(&target[s + 1]) * l
                 })
                 .collect()
         };

@@ -1,5 +1,7 @@
 //! The `auto` method (beyond the paper; docs/auto-method.md). The source is first aligned to
-//! the via-points by one least-squares similarity S ([`super::alignment`]); then each segment,
+//! the via-points by one least-squares similarity S ([`super::alignment`]; in 2D its planar
+//! part, and a factor per segment, then replaced by the shape-optimal ones of
+//! [`super::alignment::ShapeMoments`]); then each segment,
 //! from (S p_a, S p_b) to (q_a, q_b), is mapped by the residual shear ([`residual_shear`]) where
 //! its residual fraction ([`residual_fraction`]) is at most [`RESIDUAL_BOUND`] (in 3D always),
 //! and otherwise, by the rule below, by the paper's diagonal A_k where it is well conditioned

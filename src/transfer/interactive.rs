@@ -10,7 +10,7 @@
 //! writes the GMR mean at the output samples (no exponential: the scaled activations are
 //! precomputed, so a sample costs K multiplications for β and K·D multiply-adds).
 //!
-//! **Eq. 10 runs on every move**, because π^tar depends on the target positions (it is part of
+//! **Eq. 10 runs on every move** (except under `auto`'s shape fit, below), because π^tar depends on the target positions (it is part of
 //! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
 //! previous solution: then a drag gives exactly what `mkt transfer` gives for the same targets
 //! (no hysteresis, reproducible), and the cost stays small (K ≤ 15 variables, a few dozen BFGS

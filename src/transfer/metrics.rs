@@ -15,7 +15,11 @@
 //!   difference of the uniformly sampled trajectory and the integral the rectangle rule.
 //! - **Correction** (with `exact`): max_k ‖Δμ_k‖ / size of the exact refinement's mean
 //!   shifts, and `correction_slope`, max_k σ_t,k ‖Δb_k‖ / size of its slope shifts
-//!   (size = the bounding-box diagonal of the source reproduction).
+//!   (size = the bounding-box diagonal of the source reproduction). For `auto` with its shape
+//!   fit (docs/auto-method.md) these are the shape fit's shifts, which also reshape the motion
+//!   towards the shape-kept deformation, so they are larger than a minimum-norm correction and
+//!   not comparable with other methods' (the larger of the fit's and the polish's, which is at
+//!   rounding level).
 //! - **Run time** in milliseconds, measured by the caller (CLI, bindings): the core reads no
 //!   clock (`std::time::Instant` panics on wasm32-unknown-unknown).
 

@@ -19,8 +19,9 @@
 //! Beyond the paper, each its own step (docs/exact-transfer.md, docs/auto-method.md):
 //! [`split`] (a segment without a component gets one by splitting, so via-points may lie
 //! anywhere), [`alignment`] (`auto`'s global least-squares similarity of the source onto the
-//! via-points), [`auto`] (the default method: after the alignment, per segment the residual
-//! shear, the diagonal A_k or the similarity),
+//! via-points, in 2D then the shape-optimal one), [`auto`] (the default method: after the
+//! alignment, per segment the residual shear, the diagonal A_k or the similarity),
+//! [`shape_fit`] (`auto`'s exact refinement when every segment is sheared, 2D),
 //! [`exact`] (`"exact": true`, the default except for `direct`: a minimum-norm shift of the
 //! component means and slopes at fixed β so that the GMR passes through every via-point).
 //! `"method": "mkt", "exact": false` is the paper bit for bit (tests/transfer_golden.rs).

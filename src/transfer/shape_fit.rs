@@ -31,7 +31,7 @@
 //! what rounding leaves at the via-points.
 
 use super::alignment::hat;
-use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift};
+use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, RIDGE as EXACT_RIDGE};
 use super::map::{Vec3, MAX_D};
 
 /// Ridge of H, relative to its mean diagonal entry: keeps components with little support on
@@ -125,6 +125,12 @@ impl ShapeFit {
                 s_factor[i * m + j] = (0..k2).map(|q| c[i * k2 + q] * h_ct[q * m + j]).sum();
             }
         }
+        // The ridge of the minimum-norm refinement (via times close together make C H⁻¹ Cᵀ
+        // near singular); that refinement's polish then removes what the ridge leaves.
+        let top = (0..m).map(|i| s_factor[i * m + i]).fold(0.0, f64::max);
+        for i in 0..m {
+            s_factor[i * m + i] += EXACT_RIDGE * top;
+        }
         if !cholesky_in_place(&mut s_factor, m) {
             return None;
         }
@@ -154,6 +160,7 @@ impl ShapeFit {
     /// target via-points `targets` (see the module docs).
     pub fn solve(&mut self, mu: &[Vec3], slope: &[Vec3], w: &[[[f64; 2]; 2]], targets: &[Vec3]) {
         let (k, m) = (self.k, self.m);
+        debug_assert!(mu.len() == k && slope.len() == k && w.len() == m - 1 && targets.len() == m, "shape fit: inputs of the wrong length");
         let k2 = 2 * k;
         for axis in 0..2 {
             // f = Aᵀ R − AᵀA z_c.
