@@ -175,6 +175,14 @@ pub(super) fn hat(via_times: &[f64], t: f64) -> (usize, f64) {
     (s, if tb > ta { (t - ta) / (tb - ta) } else { 0.0 })
 }
 
+/// The segment s, the hat weight λ and the detail u(t) = x(t) − ((1 − λ) p_s + λ p_s+1) of the
+/// source sample `x` at time `t` (see [`ShapeMoments`]).
+pub(super) fn detail(via_times: &[f64], source: &[Vec3], t: f64, x: &[f64]) -> (usize, f64, [f64; 2]) {
+    let (s, l) = hat(via_times, t);
+    let (pa, pb) = (&source[s], &source[s + 1]);
+    (s, l, [x[0] - (1.0 - l) * pa[0] - l * pb[0], x[1] - (1.0 - l) * pa[1] - l * pb[1]])
+}
+
 impl ShapeMoments {
     /// The moments of the source reproduction `xs` (row-major n × `d`) at `grid`, with the
     /// source via-points `source` at `via_times`; `None` unless in 2D with two via-points or
@@ -186,29 +194,23 @@ impl ShapeMoments {
         }
         let n = grid.len() as f64;
         let zero = Complex::new(0.0, 0.0);
-        let c = |v: &[f64]| Complex::new(v[0], v[1]);
-        let x: Vec<Complex<f64>> = xs.chunks_exact(d).map(c).collect();
-        let x_mean = x.iter().sum::<Complex<f64>>() / n;
+        let x_mean = xs.chunks_exact(d).map(|v| Complex::new(v[0], v[1])).sum::<Complex<f64>>() / n;
         let segments = m - 1;
         let mut e_mean = vec![zero; segments];
         let mut phi_mean = vec![0.0; m];
-        let mut detail = Vec::with_capacity(x.len());
-        for (&t, &xt) in grid.iter().zip(&x) {
-            let (s, l) = hat(via_times, t);
-            let u = xt - c(&source[s]) * (1.0 - l) - c(&source[s + 1]) * l;
-            detail.push((s, l, u));
-            e_mean[s] += u / n;
-            phi_mean[s] += (1.0 - l) / n;
-            phi_mean[s + 1] += l / n;
-        }
         let mut xx = 0.0;
         let mut ee = vec![zero; segments * segments];
         let mut ex = vec![zero; segments];
         let mut ep = vec![zero; segments * m];
         let mut px = vec![zero; m];
         let mut pp = vec![0.0; m * m];
-        for (&(s, l, u), &xt) in detail.iter().zip(&x) {
-            let xc = xt - x_mean;
+        for (&t, xt) in grid.iter().zip(xs.chunks_exact(d)) {
+            let (s, l, u) = detail(via_times, source, t, xt);
+            let u = Complex::new(u[0], u[1]);
+            e_mean[s] += u / n;
+            phi_mean[s] += (1.0 - l) / n;
+            phi_mean[s + 1] += l / n;
+            let xc = Complex::new(xt[0], xt[1]) - x_mean;
             xx += xc.norm_sqr();
             ee[s * segments + s] += u.norm_sqr();
             ex[s] += u.conj() * xc;

@@ -110,13 +110,10 @@ impl ExactRefinement {
         let (m, k) = (self.m, self.k);
         let k2 = 2 * k;
         for j in 0..m {
-            let a = &self.activation[j * k..(j + 1) * k];
-            let sum: f64 = (0..k).map(|c| priors[c] * a[c]).sum();
-            for c in 0..k {
-                let beta = priors[c] * a[c] / sum;
-                self.c[j * k2 + c] = beta;
-                self.c[j * k2 + k + c] = beta * self.tau[j * k + c];
-            }
+            let row = &mut self.c[j * k2..(j + 1) * k2];
+            row[..k].copy_from_slice(&self.activation[j * k..(j + 1) * k]);
+            row[k..].copy_from_slice(&self.tau[j * k..(j + 1) * k]);
+            weight_by_priors(priors, row);
         }
         // Gram C Cᵀ (symmetric, M × M).
         let mut top = 0.0f64;
@@ -213,11 +210,21 @@ pub(super) fn scaled_activations(t: f64, mu_t: &[f64], var_t: &[f64], row: &mut 
 pub(super) fn design_row(t: f64, priors: &[f64], mu_t: &[f64], var_t: &[f64], row: &mut [f64]) {
     let k = mu_t.len();
     scaled_activations(t, mu_t, var_t, &mut row[..k]);
+    for c in 0..k {
+        row[k + c] = (t - mu_t[c]) / var_t[c].sqrt();
+    }
+    weight_by_priors(priors, row);
+}
+
+/// Turns a row (scaled activations N_k, τ_k) into (β_k, β_k τ_k), β_k = π_k N_k / Σ_j π_j N_j,
+/// in place.
+fn weight_by_priors(priors: &[f64], row: &mut [f64]) {
+    let k = priors.len();
     let sum: f64 = (0..k).map(|c| priors[c] * row[c]).sum();
     for c in 0..k {
         let beta = priors[c] * row[c] / sum;
         row[c] = beta;
-        row[k + c] = beta * ((t - mu_t[c]) / var_t[c].sqrt());
+        row[k + c] *= beta;
     }
 }
 

@@ -250,16 +250,11 @@ impl InteractiveTransfer {
             let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             row.iter_mut().for_each(|v| *v = (*v - mx).exp()); // scaled in log space, so never all 0
         }
-        let exact = task.is_exact().then(|| {
-            let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
-            ExactRefinement::new(&via_times, &source.time_means(), &var_t)
-        });
+        let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
+        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.time_means(), &var_t));
         let shape = if task.method == Method::Auto { ShapeMoments::new(d, &grid, &xs, &via_times, &source_via) } else { None };
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
-            .then(|| {
-                let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
-                ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors())
-            })
+            .then(|| ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors()))
             .flatten();
         let mut this = Self {
             method: task.method,

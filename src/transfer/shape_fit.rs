@@ -30,7 +30,7 @@
 //! costs O(K (K + S + M)) per axis, with no allocation. The minimum-norm refinement then polishes
 //! what rounding leaves at the via-points.
 
-use super::alignment::hat;
+use super::alignment::detail;
 use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, RIDGE as EXACT_RIDGE};
 use super::map::{Vec3, MAX_D};
 
@@ -85,9 +85,7 @@ impl ShapeFit {
         let mut a_phi = vec![0.0; m * k2];
         for (&t, x) in grid.iter().zip(xs.chunks_exact(2)) {
             design_row(t, priors, mu_t, var_t, &mut row);
-            let (s, l) = hat(via_times, t);
-            let (pa, pb) = (&source[s], &source[s + 1]);
-            let u = [x[0] - (1.0 - l) * pa[0] - l * pb[0], x[1] - (1.0 - l) * pa[1] - l * pb[1]];
+            let (s, l, u) = detail(via_times, source, t, x);
             for i in 0..k2 {
                 for j in 0..k2 {
                     ata[i * k2 + j] += row[i] * row[j];
