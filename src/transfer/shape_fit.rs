@@ -87,13 +87,19 @@ impl ShapeFit {
             design_row(t, priors, mu_t, var_t, &mut row);
             let (s, l, u) = detail(via_times, source, t, x);
             for i in 0..k2 {
-                for j in 0..k2 {
+                for j in 0..=i {
                     ata[i * k2 + j] += row[i] * row[j];
                 }
                 a_ux[s * k2 + i] += row[i] * u[0];
                 a_uy[s * k2 + i] += row[i] * u[1];
                 a_phi[s * k2 + i] += row[i] * (1.0 - l);
                 a_phi[(s + 1) * k2 + i] += row[i] * l;
+            }
+        }
+        // AᵀA is symmetric: the lower triangle was summed, the upper is its mirror.
+        for i in 0..k2 {
+            for j in 0..i {
+                ata[j * k2 + i] = ata[i * k2 + j];
             }
         }
         let ridge = RIDGE * (0..k2).map(|i| ata[i * k2 + i]).sum::<f64>() / k2 as f64;
