@@ -10,6 +10,7 @@
 // - every call before `init()`/`initSync()` throws an Error (code "not_initialised") saying
 //   what to do, instead of "Cannot read properties of undefined"; every robot call before
 //   `loadRobot()` throws one with code "robot_not_loaded";
+// - `memoryBytes` adds up both modules' memories;
 // - `importDemos` reads CSV and MAT files with the robot module when it is loaded (the start
 //   module reads JSON only), and `planPickPlace` / `planPickPlacePartial` run the transfer in
 //   the start module and the joint path in the robot module;
@@ -203,6 +204,10 @@ export function wrap(raw, robotRaw) {
     };
     /** Whether the robot module is loaded. */
     api.robotLoaded = () => robotReady;
+    /** Both modules' memories (each module's `memoryBytes` measures its own). */
+    api.memoryBytes = guard("memoryBytes", function memoryBytes() {
+      return raw.memoryBytes() + (robotReady ? robotRaw.memoryBytes() : 0);
+    });
   }
 
   api.fit = guard("fit", function fit(demos, options) {

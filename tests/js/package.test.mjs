@@ -7,6 +7,9 @@ import { execFileSync } from "node:child_process";
 import { readFileSync } from "node:fs";
 import { fileURLToPath } from "node:url";
 import { mkt, loadSet, root, validCall } from "./helpers.mjs";
+// The wasm-bindgen modules under the package's wrapper (the same instances helpers.mjs loaded).
+import * as raw from "../../pkg/mkt_gmm_raw.js";
+import * as robotRaw from "../../pkg/mkt_gmm_robot_raw.js";
 
 const model = mkt.fit(loadSet("data/letters/W.json"), { k: 4, samples: 100 });
 const source = model.reproduceEvenly(200).mean;
@@ -28,10 +31,31 @@ function thrown(call, code, pattern) {
 }
 
 test("memory: 10 000 Transfers without free() keep the WASM memory ≤ 16 MB (gc every 100)", () => {
-  const script = fileURLToPath(new URL("tests/js/memory-loop.mjs", root));
-  const { before, after } = JSON.parse(execFileSync(process.execPath, ["--expose-gc", script], { encoding: "utf8" }));
+  const { before, after } = memoryLoop("transfer");
   assert.ok(before > 0 && before % 65536 === 0, `memoryBytes() = ${before} is not a whole number of 64 KiB pages`);
   assert.ok(after <= 16 * 1024 * 1024, `WASM memory grew from ${before} to ${after} bytes`);
+});
+
+test("memory: 10 000 JointPaths without free() do not leak: no growth over the last 5 000 (gc every 100)", () => {
+  // A JointPath holds its samples (about 200 B each; this 10 s path has 1256), so the garbage
+  // waiting for the collector between two gc() calls is tens of MB: the bound is on growth.
+  const { before, mid, after } = memoryLoop("path");
+  assert.ok(after - mid <= 1024 * 1024, `WASM memory grew from ${mid} to ${after} bytes over the last 5 000 paths (from ${before} at the start)`);
+  assert.ok(after <= 64 * 1024 * 1024, `WASM memory grew from ${before} to ${after} bytes`);
+});
+
+/** Runs tests/js/memory-loop.mjs with `kind` in a fresh `node --expose-gc`; its JSON. */
+function memoryLoop(kind) {
+  const script = fileURLToPath(new URL("tests/js/memory-loop.mjs", root));
+  return JSON.parse(execFileSync(process.execPath, ["--expose-gc", script, kind], { encoding: "utf8" }));
+}
+
+test("memoryBytes() counts both modules' memories once the robot module is loaded", () => {
+  assert.equal(typeof raw.memoryBytes, "function");
+  assert.equal(typeof robotRaw.memoryBytes, "function", "the robot module has no memoryBytes");
+  const [start, robot] = [raw.memoryBytes(), robotRaw.memoryBytes()];
+  assert.ok(start > 0 && robot > 0);
+  assert.equal(mkt.memoryBytes(), start + robot);
 });
 
 test("memoryBytes() is the size of the module's memory; results are plain data, not handles", () => {
