@@ -101,7 +101,7 @@ fn run_case(case: &Value) -> Result<(), String> {
     let o = mkt(&args, &out);
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     let left: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    let expect = case["expect"].as_str().unwrap();
+    let expect = case.get("cli_expect").unwrap_or(&case["expect"]).as_str().unwrap();
     if case.get("outcome").and_then(Value::as_str) == Some("ok") {
         if !o.status.success() {
             return Err(format!("expected success, got {:?}: {stderr}", o.status.code()));

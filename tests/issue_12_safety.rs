@@ -146,7 +146,7 @@ fn press_beyond_the_maximum_and_planes_under_the_table_are_errors_naming_the_fix
         p.placement = Placement::Pose { translation: [0.97, -0.25, -0.6], yaw: 0.0 };
     }
     let e = plan_path(&Robot::UR5, &pp, &MotionParams::default(), &t3, &x3).unwrap_err();
-    assert!(matches!(e, KinematicsError::InvalidParam { name: "task-pose", .. }) && e.to_string().contains("raise the task pose"), "{e}");
+    assert!(matches!(e, KinematicsError::InvalidParam { name: "taskPose", .. }) && e.to_string().contains("raise the task pose"), "{e}");
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn an_impossible_clearance_is_refused_and_a_wall_is_respected() {
     for margin in [-0.01, f64::NAN, 2.0] {
         let s = Safety { link_margin: margin, ..Safety::default() };
         let e = plan_path_safe(&Robot::UR5, &task, &m, &s, &t, &x).unwrap_err();
-        assert!(matches!(e, KinematicsError::InvalidParam { name: "link-clearance", .. }), "{e}");
+        assert!(matches!(e, KinematicsError::InvalidParam { name: "linkClearance", .. }), "{e}");
     }
     // A clearance no branch can keep over a letter on the table: refused, with time and link.
     let s = Safety { link_margin: 0.3, ..Safety::default() };

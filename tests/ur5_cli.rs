@@ -158,6 +158,31 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
 }
 
 #[test]
+fn warnings_name_the_flags_that_set_the_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = write_w(dir.path(), false);
+    let out_file = dir.path().join("w.script");
+    let out = mkt(&[
+        "ur5",
+        "path",
+        "--trajectory",
+        &traj,
+        "--task",
+        "writing",
+        "--payload",
+        "0.5",
+        "--format",
+        "urscript",
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("warning: `--gripper` and `--payload` act at the grasp and the release"), "{err}");
+    assert!(err.contains("as `--tool-payload`"), "{err}");
+}
+
+#[test]
 fn failures_exit_2_and_leave_no_output_file() {
     let dir = tempfile::tempdir().unwrap();
     let traj = write_w(dir.path(), false);
@@ -166,15 +191,15 @@ fn failures_exit_2_and_leave_no_output_file() {
     let cases: [(Vec<&str>, &str); 14] = [
         (vec!["--task", "writing", "--plane=-0.85,-0.10,0,0,0,0"], "cannot be reached"),
         (vec!["--task", "pick-place"], "3D positions"),
-        (vec!["--task", "writing", "--amax", "8"], "--force"),
+        (vec!["--task", "writing", "--amax", "8"], "set `--force` to allow it"),
         (vec!["--task", "writing", "--rate", "1000"], "controller rate"),
-        (vec!["--task", "writing", "--servo-gain", "5000", "--format", "urscript"], "servo-gain"),
+        (vec!["--task", "writing", "--servo-gain", "5000", "--format", "urscript"], "invalid parameter `--servo-gain`"),
         (vec!["--task", "writing", "--rate", "1"], "use a rate of at least"),
         (vec!["--task", "writing", "--ros-rate", "0.001", "--format", "ros-json"], "use at least"),
         (vec!["--task", "writing", "--ros-start", "0", "--format", "ros-yaml"], "the joint move from the start configuration"),
         (vec!["--task", "writing", "--program-name", "end", "--format", "urscript"], "reserved URScript word"),
-        (vec!["--task", "writing", "--payload", "-0.5", "--format", "urscript"], "invalid parameter `payload`"),
-        (vec!["--task", "writing", "--payload", "nan", "--format", "urscript-cartesian"], "invalid parameter `payload`"),
+        (vec!["--task", "writing", "--payload", "-0.5", "--format", "urscript"], "invalid parameter `--payload`"),
+        (vec!["--task", "writing", "--payload", "nan", "--format", "urscript-cartesian"], "invalid parameter `--payload`"),
         (vec!["--task", "writing", "--gripper", "vacuum:1", "--format", "urscript"], "digital-out:N"),
         (vec!["--task", "writing", "--waypoints", "1", "--format", "urscript"], "needs at least"),
         (vec!["--task", "writing", "--tolerance", "0", "--format", "urscript"], "use 0.01 to 100 mm"),

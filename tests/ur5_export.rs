@@ -292,11 +292,11 @@ fn exporters_refuse_bad_options_and_non_finite_paths() {
     assert!(export::urscript(&path, &UrScriptOptions { gain: 50.0, ..UrScriptOptions::default() })
         .unwrap_err()
         .to_string()
-        .contains("servo-gain"));
+        .contains("servoGain"));
     assert!(export::urscript(&path, &UrScriptOptions { lookahead_time: 0.5, ..UrScriptOptions::default() })
         .unwrap_err()
         .to_string()
-        .contains("servo-lookahead"));
+        .contains("servoLookahead"));
     assert!(export::urscript(&path, &UrScriptOptions { program_name: "1 bad".into(), ..UrScriptOptions::default() }).is_err());
     assert!(export::ros_json(&path, &RosOptions { rate_hz: 0.0, ..RosOptions::default() }).is_err());
     assert!(export::urscript_cartesian(
@@ -398,7 +398,7 @@ fn ros_start_must_cover_the_joint_move_from_the_start_configuration() {
     let by_hand = if d * a >= v * v { d / v + v / a } else { 2.0 * (d / a).sqrt() };
     assert!((need - by_hand).abs() < 1e-12 && need > 0.5, "{need} vs {by_hand}");
     let e = export::ros_json(&path, &RosOptions { start_time: 0.0, ..RosOptions::default() }).unwrap_err().to_string();
-    assert!(e.contains("ros-start") && e.contains(&format!("{need:.3} s")), "{e}");
+    assert!(e.contains("rosStart") && e.contains(&format!("{need:.3} s")), "{e}");
     assert!(export::ros_yaml(&path, &RosOptions { start_time: need * 0.99, ..RosOptions::default() }).is_err());
     assert!(export::ros_yaml(&path, &RosOptions { start_time: need, ..RosOptions::default() }).is_ok());
     // Already at the first point: nothing to travel, 0 is fine.
@@ -409,7 +409,7 @@ fn ros_start_must_cover_the_joint_move_from_the_start_configuration() {
 fn ros_rates_too_coarse_for_the_chord_tolerance_are_refused_naming_the_smallest() {
     let path = letter_w(&Robot::UR5);
     let e = export::ros_json(&path, &RosOptions { rate_hz: 0.001, ..RosOptions::default() }).unwrap_err().to_string();
-    assert!(e.contains("ros-rate") && e.contains("tolerance 0.5 mm"), "{e}");
+    assert!(e.contains("rosRate") && e.contains("tolerance 0.5 mm"), "{e}");
     let min: f64 = e.rsplit("use at least ").next().unwrap().trim_end_matches(" Hz").parse().unwrap();
     assert!(min > 0.001 && min < 50.0, "{min}");
     // The named rate passes, and every exported point pair keeps within the tolerance.
@@ -522,7 +522,7 @@ fn long_programs_warn_and_tolerance_or_waypoints_decimate_within_the_tolerance()
     let full = opts.export(&path, ExportFormat::UrScript).unwrap();
     assert!(full.lines().count() > export::URSCRIPT_LINE_WARNING, "{} lines", full.lines().count());
     let warnings = opts.export_warnings(&path, ExportFormat::UrScript, &full);
-    assert!(warnings.iter().any(|w| w.contains("over 2000") && w.contains("--waypoints")), "{warnings:?}");
+    assert!(warnings.iter().any(|w| w.contains("over 2000") && w.contains("`waypoints`")), "{warnings:?}");
     // --tolerance 0.5 (mm).
     let (opts, path) = pick_place_ur5e(", \"tolerance\": 0.5");
     let script = opts.export(&path, ExportFormat::UrScript).unwrap();
@@ -627,7 +627,7 @@ fn gripper_and_payload_lines_come_at_the_grasp_and_the_release_in_order() {
 fn bad_payloads_and_unknown_gripper_forms_are_refused() {
     let path = pick_place();
     for (payload, tool, needle) in
-        [(-0.1, 0.0, "payload"), (f64::NAN, 0.0, "payload"), (0.5, -1.0, "tool-payload"), (4.5, 1.0, "rated payload")]
+        [(-0.1, 0.0, "payload"), (f64::NAN, 0.0, "payload"), (0.5, -1.0, "toolPayload"), (4.5, 1.0, "rated payload")]
     {
         let opts = UrScriptOptions { payload: Some(payload), tool_payload: tool, ..UrScriptOptions::default() };
         let e = export::urscript(&path, &opts).unwrap_err().to_string();

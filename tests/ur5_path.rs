@@ -248,8 +248,8 @@ fn bad_input_is_refused_with_a_named_reason() {
             "increase strictly",
         ),
         (Box::new(|| plan_path(&r, &task, &MotionParams { rate_hz: Some(500.0), ..m }, &t, &x)), "controller rate"),
-        (Box::new(|| plan_path(&r, &task, &MotionParams { a_max: 6.0, ..m }, &t, &x)), "--force"),
-        (Box::new(|| plan_path(&r, &task, &MotionParams { speed_fraction: 1.5, ..m }, &t, &x)), "vmax-scale"),
+        (Box::new(|| plan_path(&r, &task, &MotionParams { a_max: 6.0, ..m }, &t, &x)), "set `force`"),
+        (Box::new(|| plan_path(&r, &task, &MotionParams { speed_fraction: 1.5, ..m }, &t, &x)), "vmaxScale"),
         (Box::new(|| plan_path(&r, &task, &MotionParams { branch: Some(9), ..m }, &t, &x)), "0..7"),
         (
             Box::new(|| {
@@ -259,7 +259,7 @@ fn bad_input_is_refused_with_a_named_reason() {
                 }
                 plan_path(&r, &task, &m, &t, &x)
             }),
-            "letter-height",
+            "letterHeight",
         ),
     ];
     for (run, needle) in cases {

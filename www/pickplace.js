@@ -801,13 +801,14 @@ function intervalWords(iv) {
   }
 }
 
-// A core message without the command line's vocabulary.
+// A core message in the app's words: the core names options as the JS API spells them
+// (`duration`), which the app shows as its own controls.
 function inAppWords(msg) {
   return String(msg)
     .replace(/the writing plane or the task/g, "the pick and place")
     .replace(/writing plane/g, "task")
-    .replace(/,? ?or (try|choose) another --branch/g, "")
-    .replace(/--branch/g, "another arm configuration")
-    .replace(/a longer --duration, a lower --speed or a larger --max-time-scale/g, "pick and place points closer together")
-    .replace(/--duration|--speed|--max-time-scale|--task-pose|--plane|--press|--link-clearance/g, "the settings");
+    .replace(/,? ?or (try|choose) another `branch`/g, "")
+    .replace(/`branch`/g, "another arm configuration")
+    .replace(/a longer `duration`, a lower `speed` or a larger `maxTimeScale`/g, "pick and place points closer together")
+    .replace(/`(duration|speed|maxTimeScale|taskPose|plane|press|linkClearance)`/g, "the settings");
 }

@@ -90,7 +90,7 @@ impl std::str::FromStr for Gripper {
             bad(
                 "gripper",
                 format!(
-                    "`{s}`; the accepted form is `digital-out:N` (N = 0..7, a standard digital output); for any other gripper use --grasp-script and --release-script"
+                    "`{s}`; the accepted form is `digital-out:N` (N = 0..7, a standard digital output); for any other gripper give `graspScript` and `releaseScript`"
                 ),
             )
         })
@@ -329,9 +329,9 @@ fn check_program_name(name: &str) -> Result<(), KinematicsError> {
     let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     if !ok {
-        Err(bad("program-name", format!("`{name}`: use letters, digits and `_`, not starting with a digit")))
+        Err(bad("programName", format!("`{name}`: use letters, digits and `_`, not starting with a digit")))
     } else if URSCRIPT_RESERVED.contains(&name) {
-        Err(bad("program-name", format!("`{name}` is a reserved URScript word; choose another name (e.g. `{name}_path`)")))
+        Err(bad("programName", format!("`{name}` is a reserved URScript word; choose another name (e.g. `{name}_path`)")))
     } else {
         Ok(())
     }
@@ -361,8 +361,8 @@ impl Script {
     /// then the free-text lines (or a comment asking for them).
     fn snippet(&mut self, phase: Phase, opts: &UrScriptOptions) {
         let (text, default, close) = match phase {
-            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (--grasp-script)", true),
-            _ => (&opts.release_script, "# release: insert your gripper's open command here (--release-script)", false),
+            Phase::Grasp => (&opts.grasp_script, "# grasp: insert your gripper's close command here (or give a grasp script)", true),
+            _ => (&opts.release_script, "# release: insert your gripper's open command here (or give a release script)", false),
         };
         if let Some(Gripper::DigitalOut(n)) = opts.gripper {
             self.line(&format!("set_standard_digital_out({n}, {})", if close { "True" } else { "False" }));
@@ -409,15 +409,15 @@ fn phase_comment(phase: Phase) -> &'static str {
 
 fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
     if !(0.03..=0.2).contains(&opts.lookahead_time) {
-        return Err(bad("servo-lookahead", format!("{} s; servoj accepts 0.03 to 0.2 s", opts.lookahead_time)));
+        return Err(bad("servoLookahead", format!("{} s; servoj accepts 0.03 to 0.2 s", opts.lookahead_time)));
     }
     if !(100.0..=2000.0).contains(&opts.gain) {
-        return Err(bad("servo-gain", format!("{}; servoj accepts 100 to 2000", opts.gain)));
+        return Err(bad("servoGain", format!("{}; servoj accepts 100 to 2000", opts.gain)));
     }
     if !(opts.movej_a.is_finite() && opts.movej_a > 0.0 && opts.movej_v.is_finite() && opts.movej_v > 0.0) {
         return Err(bad("movej", "acceleration and speed must be positive".into()));
     }
-    for (name, m) in [("payload", opts.payload.unwrap_or(0.0)), ("tool-payload", opts.tool_payload)] {
+    for (name, m) in [("payload", opts.payload.unwrap_or(0.0)), ("toolPayload", opts.tool_payload)] {
         if !(m.is_finite() && m >= 0.0) {
             return Err(bad(name, format!("{m} kg; give a mass of 0 kg or more")));
         }
@@ -558,7 +558,7 @@ pub fn long_program_warning(text: &str) -> Option<String> {
     let lines = text.lines().count();
     (lines > URSCRIPT_LINE_WARNING).then(|| {
         format!(
-            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write a decimated movel program with --waypoints N or --tolerance MM"
+            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write a decimated movel program with `waypoints` (a count) or `tolerance` (mm)"
         )
     })
 }
@@ -741,16 +741,16 @@ fn strided(path: &JointPath, stride: usize) -> Vec<usize> {
 /// move from `start_from` to the first point.
 fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, KinematicsError> {
     if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
-        return Err(bad("ros-rate", format!("{} Hz must be positive", opts.rate_hz)));
+        return Err(bad("rosRate", format!("{} Hz must be positive", opts.rate_hz)));
     }
     if !(opts.start_time.is_finite() && opts.start_time >= 0.0 && opts.start_time < 3600.0) {
-        return Err(bad("ros-start", format!("{} s; use 0 to 3600 s", opts.start_time)));
+        return Err(bad("rosStart", format!("{} s; use 0 to 3600 s", opts.start_time)));
     }
     if let Some(from) = &opts.start_from {
         let need = joint_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
         if opts.start_time + 1e-9 < need {
             return Err(bad(
-                "ros-start",
+                "rosStart",
                 format!(
                     "{} s is shorter than the {need:.3} s the joint move from the start configuration to the first point needs at the planning limits ({:.3} rad/s, {} rad/s²); use at least {:.2} s",
                     opts.start_time,
@@ -777,7 +777,7 @@ fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, Kinemat
         }
         let min_rate = 1.0 / (ok as f64 * path.dt);
         return Err(bad(
-            "ros-rate",
+            "rosRate",
             format!(
                 "{} Hz: the TCP path strays up to {:.2} mm from the straight line between consecutive points (tolerance {} mm); use at least {} Hz",
                 opts.rate_hz,

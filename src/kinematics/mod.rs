@@ -52,7 +52,8 @@ pub enum KinematicsError {
     /// A parameter outside its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParam {
-        /// The parameter (as on the command line).
+        /// The parameter, as the options documents and the JS API name it ([`PathOptions::FIELDS`];
+        /// the CLI shows it as its flag).
         name: &'static str,
         /// What is wrong and how to fix it.
         reason: String,

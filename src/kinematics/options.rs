@@ -590,7 +590,7 @@ impl PathOptions {
         };
         let decimation = match (self.waypoints, self.tolerance) {
             (Some(_), Some(_)) => {
-                return Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give --waypoints or --tolerance, not both".into() })
+                return Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give `waypoints` or `tolerance`, not both".into() })
             }
             (Some(n), None) => Some(Decimation::Waypoints(n)),
             (None, Some(mm)) => Some(Decimation::Tolerance(mm * 1e-3)),
@@ -636,10 +636,13 @@ impl PathOptions {
         if matches!(format, ExportFormat::UrScript | ExportFormat::UrScriptCartesian) {
             w.extend(export::long_program_warning(text));
             if (self.gripper.is_some() || self.payload.is_some()) && !path.phase.contains(&super::path::Phase::Grasp) {
-                w.push("--gripper and --payload act at the grasp and the release, and this path has none (use --task pick-place)".into());
+                w.push(
+                    "`gripper` and `payload` act at the grasp and the release, and this path has none: they are for the pick-place task"
+                        .into(),
+                );
             }
             if self.payload.is_some() && self.tool_payload == 0.0 {
-                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with --tool-payload".into());
+                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) as `toolPayload`".into());
             }
         }
         w

@@ -468,7 +468,7 @@ fn time_scaled(
             return Err(KinematicsError::InvalidParam {
                 name: "duration",
                 reason: format!(
-                    "the path would last {:.0} s, {wanted:.0} samples at {:.0} Hz, over the limit of {MAX_PATH_SAMPLES} samples; give a shorter --duration or a higher --speed",
+                    "the path would last {:.0} s, {wanted:.0} samples at {:.0} Hz, over the limit of {MAX_PATH_SAMPLES} samples; give a shorter `duration` or a higher `speed`",
                     nominal * scale,
                     1.0 / dt
                 ),
@@ -513,7 +513,7 @@ fn time_scaled(
                 needed: need,
                 max_time_scale: motion.max_time_scale,
                 samples: issues,
-                hint: "either a joint jumps there (a jump in the trajectory itself, or a flip near a singularity, which slowing down cannot fix: smooth the trajectory, move the task away from the singular region, or choose another --branch) or the path is only fast (give a longer --duration, a lower --speed or a larger --max-time-scale)".into(),
+                hint: "either a joint jumps there (a jump in the trajectory itself, or a flip near a singularity, which slowing down cannot fix: smooth the trajectory, move the task away from the singular region, or choose another `branch`) or the path is only fast (give a longer `duration`, a lower `speed` or a larger `maxTimeScale`)".into(),
             });
         }
         scale = next;
@@ -529,7 +529,7 @@ fn validate_motion(robot: &Robot, m: &MotionParams) -> Result<f64, KinematicsErr
     }
     if !(m.speed_fraction.is_finite() && m.speed_fraction > 0.0 && m.speed_fraction <= 1.0) {
         return bad(
-            "vmax-scale",
+            "vmaxScale",
             format!("{}; use a fraction in (0, 1] of the {} rad/s joint speed limit", m.speed_fraction, robot.limits.velocity[0]),
         );
     }
@@ -537,7 +537,7 @@ fn validate_motion(robot: &Robot, m: &MotionParams) -> Result<f64, KinematicsErr
         return bad("amax", format!("{} rad/s² must be positive", m.a_max));
     }
     if m.a_max > HARD_ACCELERATION && !m.force {
-        return bad("amax", format!("{} rad/s² is above {HARD_ACCELERATION} rad/s² (no UR acceleration limit is published; 5 is the UR ROS 2 default); pass --force to allow it", m.a_max));
+        return bad("amax", format!("{} rad/s² is above {HARD_ACCELERATION} rad/s² (no UR acceleration limit is published; 5 is the UR ROS 2 default); set `force` to allow it", m.a_max));
     }
     if let Some(b) = m.branch {
         if b >= 8 {
@@ -548,7 +548,7 @@ fn validate_motion(robot: &Robot, m: &MotionParams) -> Result<f64, KinematicsErr
         return bad("seed", "every joint value must be a finite number".into());
     }
     if !(m.max_time_scale.is_finite() && m.max_time_scale >= 1.0) {
-        return bad("max-time-scale", format!("{} must be ≥ 1", m.max_time_scale));
+        return bad("maxTimeScale", format!("{} must be ≥ 1", m.max_time_scale));
     }
     Ok(1.0 / rate)
 }
@@ -724,7 +724,7 @@ fn unreachable(total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
         KinematicsError::Unreachable {
             total,
             samples,
-            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another --branch".into(),
+            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`".into(),
         }
     }
 }

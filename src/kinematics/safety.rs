@@ -108,12 +108,12 @@ impl SafetyPlane {
     /// A plane through `point` with normal `normal` (normalised here).
     ///
     /// # Errors
-    /// [`KinematicsError::InvalidParam`] (`safety-plane`) for a non-finite value or a zero normal.
+    /// [`KinematicsError::InvalidParam`] (`safetyPlanes`) for a non-finite value or a zero normal.
     pub fn new(point: [f64; 3], normal: [f64; 3]) -> Result<Self, KinematicsError> {
         let (p, n) = (Vector3::from(point), Vector3::from(normal));
         if !(p.iter().chain(n.iter()).all(|x| x.is_finite())) || n.norm() < 1e-9 {
             return Err(KinematicsError::InvalidParam {
-                name: "safety-plane",
+                name: "safetyPlanes",
                 reason: format!("point {point:?}, normal {normal:?}: give six finite numbers px,py,pz,nx,ny,nz with a non-zero normal"),
             });
         }
@@ -210,20 +210,20 @@ impl Safety {
     pub fn validate(&self) -> Result<(), KinematicsError> {
         if !(self.link_margin.is_finite() && (0.0..=MAX_LINK_MARGIN).contains(&self.link_margin)) {
             return Err(KinematicsError::InvalidParam {
-                name: "link-clearance",
+                name: "linkClearance",
                 reason: format!("{} m; use 0 to {MAX_LINK_MARGIN} m (default {DEFAULT_LINK_MARGIN} m)", self.link_margin),
             });
         }
         if !(self.tool_radius.is_finite() && (0.0..=0.2).contains(&self.tool_radius)) {
             return Err(KinematicsError::InvalidParam {
-                name: "tool-radius",
+                name: "toolRadius",
                 reason: format!("{} m; use 0 to 0.2 m (default {DEFAULT_TOOL_RADIUS} m)", self.tool_radius),
             });
         }
         for (i, p) in self.planes.iter().enumerate() {
             if !(p.point.iter().chain(p.normal.iter()).all(|x| x.is_finite())) || (p.normal.norm() - 1.0).abs() > 1e-9 {
                 return Err(KinematicsError::InvalidParam {
-                    name: "safety-plane",
+                    name: "safetyPlanes",
                     reason: format!("plane {}: give a finite point and a unit normal (SafetyPlane::new normalises it)", i + 1),
                 });
             }
@@ -231,7 +231,7 @@ impl Safety {
             let shoulder = p.distance(&Vector3::zeros());
             if shoulder < self.link_margin {
                 return Err(KinematicsError::InvalidParam {
-                    name: "safety-plane",
+                    name: "safetyPlanes",
                     reason: format!(
                         "plane {} passes {shoulder:.3} m from the robot base (the base must be on its free side by at least the {:.3} m link clearance); point its normal towards the robot or move it away",
                         i + 1,

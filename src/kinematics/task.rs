@@ -394,21 +394,21 @@ impl TaskParams {
                 check_pose("plane", &w.plane)?;
                 match w.scale {
                     Scale::Fit { height, width } => {
-                        check_positive("letter-height", height)?;
+                        check_positive("letterHeight", height)?;
                         if let Some(width) = width {
-                            check_positive("letter-width", width)?;
+                            check_positive("letterWidth", width)?;
                         }
                     }
                     Scale::Fixed(s) => check_positive("scale", s)?,
                 }
-                check_finite("pen-yaw", &[w.pen_yaw])?;
+                check_finite("penYaw", &[w.pen_yaw])?;
                 check_non_negative("hover", w.hover)?;
                 check_non_negative("press", w.press)?;
                 if w.press > super::safety::MAX_PRESS {
                     return Err(KinematicsError::InvalidParam {
                         name: "press",
                         reason: format!(
-                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): give --press 0 to {}",
+                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): give a `press` of 0 to {}",
                             w.press,
                             w.press * 1e3,
                             super::safety::MAX_PRESS,
@@ -426,7 +426,7 @@ impl TaskParams {
                         ),
                     });
                 }
-                check_positive("approach-speed", w.approach_speed)?;
+                check_positive("approachSpeed", w.approach_speed)?;
                 check_positive("speed", w.speed)?;
                 if let Some(d) = w.duration {
                     check_positive("duration", d)?;
@@ -434,16 +434,16 @@ impl TaskParams {
             }
             Task::PickPlace(p) => {
                 if let Placement::Pose { translation, yaw } = p.placement {
-                    check_finite("task-pose", &[translation[0], translation[1], translation[2], yaw])?;
+                    check_finite("taskPose", &[translation[0], translation[1], translation[2], yaw])?;
                 }
                 for (name, v) in [("pick", p.pick), ("place", p.place)] {
                     if let Some(v) = v {
                         check_finite(name, &v)?;
                     }
                 }
-                check_finite("tool-yaw", &[p.tool_yaw])?;
-                check_non_negative("approach-height", p.approach_height)?;
-                check_positive("approach-speed", p.approach_speed)?;
+                check_finite("toolYaw", &[p.tool_yaw])?;
+                check_non_negative("approachHeight", p.approach_height)?;
+                check_positive("approachSpeed", p.approach_speed)?;
                 check_non_negative("dwell", p.dwell)?;
                 check_positive("speed", p.speed)?;
                 if let Some(d) = p.duration {
@@ -548,7 +548,7 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                     let s = by_height.min(by_width);
                     if !s.is_finite() {
                         return Err(KinematicsError::InvalidTrajectory {
-                            reason: "the letter has no height (and no width limit applies), so it cannot be scaled to fit; give a fixed --scale or --letter-width".into(),
+                            reason: "the letter has no height (and no width limit applies), so it cannot be scaled to fit; give a fixed `scale` or a `letterWidth`".into(),
                         });
                     }
                     ([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])], s)
@@ -635,7 +635,7 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
                 Placement::Fit => "the path is taller than the workspace: scale it down",
             };
-            below_table("task-pose", &points, times, 0.0, fix)?;
+            below_table("taskPose", &points, times, 0.0, fix)?;
             if let Some(o) = super::pick_place::out_of_workspace_points(points.iter().map(|p| [p.x, p.y, p.z])) {
                 warnings.push(o.message);
             }

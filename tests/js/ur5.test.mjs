@@ -229,6 +229,51 @@ test("pick-and-place exports: the gripper output and payload lines in order, a d
   for (const h of [full, short, model, moved, set]) h.free();
 });
 
+test("errors and warnings name the options as JS spells them (`maxTimeScale`), never by a CLI flag", () => {
+  const model = mkt.fit(loadSet("data/letters/W.json"), { k: 4, samples: 100 });
+  const r = model.reproduceEvenly(120);
+  const messageOf = (call) => {
+    try {
+      call();
+    } catch (e) {
+      return e.message;
+    }
+    assert.fail(`no error from ${call}`);
+  };
+  const messages = {
+    force: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { amax: 6 })),
+    vmaxScale: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { vmaxScale: 2 })),
+    maxTimeScale: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { duration: 0.05, maxTimeScale: 1 })),
+    letterWidth: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { press: 0.5 })),
+    graspScript: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { gripper: "vacuum" }).export("urscript")),
+    tolerance: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { waypoints: 10, tolerance: 1 }).export("urscript")),
+    linkClearance: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { linkClearance: 5 })),
+  };
+  const path = mkt.ur5Path(r.t, r.mean, "writing", { payload: 0.5, duration: 40 });
+  const warnings = path.exportWarnings("urscript");
+  assert.equal(warnings.length, 3, JSON.stringify(warnings));
+  [messages.waypoints, messages.gripper, messages.toolPayload] = warnings;
+  const expected = {
+    force: "`force`",
+    vmaxScale: "`vmaxScale`",
+    maxTimeScale: "`maxTimeScale`",
+    letterWidth: "`press`",
+    graspScript: "`graspScript` and `releaseScript`",
+    tolerance: "give `waypoints` or `tolerance`, not both",
+    linkClearance: "`linkClearance`",
+    gripper: "`gripper` and `payload`",
+    toolPayload: "`toolPayload`",
+    waypoints: "`waypoints` (a count) or `tolerance` (mm)",
+  };
+  for (const [what, text] of Object.entries(messages)) {
+    assert.ok(text.includes(expected[what]), `${what}: ${JSON.stringify(text)} lacks ${expected[what]}`);
+    assert.doesNotMatch(text, /--[a-z]/, `${what} names a CLI flag`);
+  }
+  assert.doesNotMatch(path.export("urscript"), /--[a-z]/);
+  path.free();
+  model.free();
+});
+
 /** `call` throws a plain Error matching `pattern`; a valid UR5 call right after works. */
 function rejects(call, pattern) {
   assertRejects(call, pattern, () => {
@@ -262,17 +307,17 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   rejects(() => mkt.ur5Path(t2, x2.map((v, i) => (i === 7 ? NaN : v)), "writing"), /not a finite number/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { letterHieght: 0.1 }), /unknown field `letterHieght`/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { robot: "ur3" }), /unknown robot `ur3`/);
-  rejects(() => mkt.ur5Path(t2, x2, "writing", { letterHeight: -1 }), /invalid parameter `letter-height`/);
+  rejects(() => mkt.ur5Path(t2, x2, "writing", { letterHeight: -1 }), /invalid parameter `letterHeight`/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { tcp: [0, 0, NaN] }), /tcp/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { plane: [5, 0, 0, 0, 0, 0] }), /samples cannot be reached: t = /);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { rate: 1000 }), /invalid parameter `rate`: 1000 Hz/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 0.001, maxTimeScale: 1 }), /exceed the joint limits at time scale/);
-  rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 1e9 }), /over the limit of 1000000 samples; give a shorter --duration/);
+  rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 1e9 }), /over the limit of 1000000 samples; give a shorter `duration` or a higher `speed`/);
   const ok = mkt.ur5Path(t2, x2, "writing");
   rejects(() => ok.export("pdf"), /invalid parameter `format`: `pdf`; use one of urscript/);
   rejects(() => ok.exportMeta("docx"), /`docx`/);
   const bad = mkt.ur5Path(t2, x2, "writing", { servoGain: 5 });
-  rejects(() => bad.export("urscript"), /gain/);
+  rejects(() => bad.export("urscript"), /invalid parameter `servoGain`: 5; servoj accepts 100 to 2000/);
   assert.ok(ok.export("csv").length > 0, "the path still exports after the errors");
   ok.free();
   bad.free();

@@ -10,6 +10,8 @@ mod eval;
 #[cfg(not(target_arch = "wasm32"))]
 mod fit;
 #[cfg(not(target_arch = "wasm32"))]
+mod flags;
+#[cfg(not(target_arch = "wasm32"))]
 mod io;
 #[cfg(not(target_arch = "wasm32"))]
 mod transfer;
@@ -74,7 +76,7 @@ fn main() {
         Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
-        eprintln!("{e}");
+        eprintln!("{}", flags::in_cli_words(&e.to_string()));
         std::process::exit(e.exit_code());
     }
 }

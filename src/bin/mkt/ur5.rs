@@ -503,7 +503,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
     }
     report(&planned);
     for w in export_warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", crate::flags::in_cli_words(&w));
     }
     Ok(())
 }
@@ -526,7 +526,7 @@ fn report(p: &JointPath) {
         p.acceleration_limit
     );
     for w in &p.warnings {
-        eprintln!("warning: {}", w.message);
+        eprintln!("warning: {}", crate::flags::in_cli_words(&w.message));
     }
 }
 
