@@ -5,7 +5,7 @@
 // pick-and-place scenes) and the robot module (mkt_gmm_robot_raw.js + mkt_gmm_robot_bg.wasm:
 // UR5 kinematics, joint paths and their exports, the CSV and MAT readers), which `init()` does
 // not load: `loadRobot()` / `loadRobotSync()` do (the Node entry loads both). Data cross
-// between the modules only as plain values (typed arrays, JSON text). Exports whose name starts
+// between the modules only as plain values (typed arrays, numbers, strings). Exports whose name starts
 // with `_` are the modules' internal steps and are not re-exported. `wrap` adds:
 // - every call before `init()`/`initSync()` throws an Error (code "not_initialised") saying
 //   what to do, instead of "Cannot read properties of undefined"; every robot call before
@@ -159,15 +159,15 @@ export function wrap(raw, robotRaw) {
   }
 
   if (robotRaw) {
-    const encoder = new TextEncoder();
     api.importDemos = guard("importDemos", function importDemos(name, bytes) {
       try {
         return raw.importDemos(name, bytes);
       } catch (e) {
         if (e?.code !== "needs_robot" || !robotReady) throw e;
       }
-      // A CSV or MAT file: read by the robot module, handed over as demonstration-set JSON.
-      return raw.importDemos(name, encoder.encode(robotRaw._importDemosJson(name, bytes)));
+      // A CSV or MAT file: read by the robot module, handed over as typed arrays.
+      const set = robotRaw._importDemosArrays(name, bytes);
+      return raw.DemoSet.fromArrays(set.name, set.dim, set.lengths, set.points, set.times, set.dt);
     });
     /** Step 1 (the transfer) in the start module, step 2 (the joint path) in the robot module. */
     const planPickPlace = (what, partial) =>

@@ -179,7 +179,13 @@ fn warnings_name_the_flags_that_set_the_options() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(err.contains("warning: `--gripper` and `--payload` act at the grasp and the release"), "{err}");
-    assert!(err.contains("as `--tool-payload`"), "{err}");
+    assert!(err.contains("with `--tool-payload`"), "{err}");
+    // Only the joint-path messages are rewritten: a file's own field named like an option is not.
+    let demos = dir.path().join("speed.json");
+    std::fs::write(&demos, r#"{"demos": [{"x": [[0, 0], [1, 1], [2, 0]], "speed": 1}]}"#).unwrap();
+    let out = mkt(&["fit", "--demos", demos.to_str().unwrap(), "--k", "1", "--out", dir.path().join("m.json").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown field `speed`"), "{err}");
 }
 
 #[test]

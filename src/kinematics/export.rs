@@ -958,7 +958,59 @@ pub fn meta_json(path: &JointPath, format: &str, columns: &[String]) -> Result<S
         "frames": {"base": "UR controller Base frame (ROS `base`, not `base_link`)", "end": "tool flange (ROS `tool0`)", "tcp": "flange → TCP offset as a UR pose"},
         "warnings": warnings,
     });
-    Ok(serde_json::to_string_pretty(&meta).unwrap_or_default() + "\n")
+    Ok(pretty_json(&meta) + "\n")
+}
+
+/// `value` as indented JSON (as `serde_json::to_string_pretty`), its numbers in their shortest
+/// round-trip form written by `core::fmt` (`{:?}`: `0.008`, `125.0`, `1e-7`), which the
+/// exporters use anyway, instead of serde_json's own float formatter: that one brings a 17 KB
+/// table of powers of ten into the robot module, whose only JSON this is.
+fn pretty_json(value: &serde_json::Value) -> String {
+    use serde::Serialize as _;
+    let mut out = Vec::new();
+    let mut serializer = serde_json::Serializer::with_formatter(&mut out, CoreFloats(serde_json::ser::PrettyFormatter::new()));
+    // Writing a Value of finite numbers into a Vec cannot fail (check_path refused the others).
+    let _ = value.serialize(&mut serializer);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// serde_json's pretty formatter with floats written by `core::fmt` ([`pretty_json`]).
+struct CoreFloats(serde_json::ser::PrettyFormatter<'static>);
+
+impl serde_json::ser::Formatter for CoreFloats {
+    fn write_f64<W: ?Sized + std::io::Write>(&mut self, writer: &mut W, value: f64) -> std::io::Result<()> {
+        write!(writer, "{value:?}")
+    }
+    fn write_f32<W: ?Sized + std::io::Write>(&mut self, writer: &mut W, value: f32) -> std::io::Result<()> {
+        write!(writer, "{value:?}")
+    }
+    fn begin_array<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.begin_array(writer)
+    }
+    fn end_array<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.end_array(writer)
+    }
+    fn begin_array_value<W: ?Sized + std::io::Write>(&mut self, writer: &mut W, first: bool) -> std::io::Result<()> {
+        self.0.begin_array_value(writer, first)
+    }
+    fn end_array_value<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.end_array_value(writer)
+    }
+    fn begin_object<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.begin_object(writer)
+    }
+    fn end_object<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.end_object(writer)
+    }
+    fn begin_object_key<W: ?Sized + std::io::Write>(&mut self, writer: &mut W, first: bool) -> std::io::Result<()> {
+        self.0.begin_object_key(writer, first)
+    }
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.begin_object_value(writer)
+    }
+    fn end_object_value<W: ?Sized + std::io::Write>(&mut self, writer: &mut W) -> std::io::Result<()> {
+        self.0.end_object_value(writer)
+    }
 }
 
 /// Column names of a CSV export (for the sidecar).
@@ -985,6 +1037,20 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn the_sidecar_json_keeps_every_float_and_serde_jsons_layout() {
+        let floats = [0.1, 125.0, 0.008, -0.425, 1e-7, 1e16, 1.5e300, -0.0, 5e-324, 123456.789, f64::MAX];
+        let value = serde_json::json!({ "b": floats, "a": { "x": 1, "y": [] , "z": {} }, "s": "text" });
+        let text = pretty_json(&value);
+        let back: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for (got, want) in back["b"].as_array().unwrap().iter().zip(floats) {
+            assert_eq!(got.as_f64().unwrap().to_bits(), want.to_bits(), "{text}");
+        }
+        // The same text as serde_json's pretty printer where both write a number the same way.
+        let plain = serde_json::json!({ "b": [0.1, 125.0, 0.008, -0.425, 123456.789], "a": { "x": 1, "y": [], "z": {} }, "s": "text" });
+        assert_eq!(pretty_json(&plain), serde_json::to_string_pretty(&plain).unwrap());
+    }
 
     #[test]
     fn nine_decimals_without_negative_zero() {

@@ -642,7 +642,7 @@ impl PathOptions {
                 );
             }
             if self.payload.is_some() && self.tool_payload == 0.0 {
-                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) as `toolPayload`".into());
+                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with `toolPayload`".into());
             }
         }
         w

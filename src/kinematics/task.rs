@@ -408,7 +408,7 @@ impl TaskParams {
                     return Err(KinematicsError::InvalidParam {
                         name: "press",
                         reason: format!(
-                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): give a `press` of 0 to {}",
+                            "{} m drives the pen {} mm into the surface; the largest press is {} m ({} mm): use 0 to {} m",
                             w.press,
                             w.press * 1e3,
                             super::safety::MAX_PRESS,
@@ -548,7 +548,7 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                     let s = by_height.min(by_width);
                     if !s.is_finite() {
                         return Err(KinematicsError::InvalidTrajectory {
-                            reason: "the letter has no height (and no width limit applies), so it cannot be scaled to fit; give a fixed `scale` or a `letterWidth`".into(),
+                            reason: "the letter has no height (and no width limit applies), so it cannot be scaled to fit; give `scale` or `letterWidth`".into(),
                         });
                     }
                     ([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])], s)

@@ -80,10 +80,30 @@ test("planPickPlace across the two modules equals its halves: the scene's transf
   for (const h of [joined, partial, halves, transfer, model, scene, set]) h.free();
 });
 
+test("CSV and MAT files cross from the robot module bit for bit: the same sets as the JSON route", () => {
+  const values = [0.1, -0.5, 1e-300, 123456789.12345679, 2 ** -1074, -7.25e12];
+  const rows = values.map((v, i) => [i / 3, v, values[(i + 1) % values.length]]);
+  const csvText = "t,x,y\n" + rows.map((r) => r.join(",")).join("\n") + "\n";
+  const json = JSON.stringify({ name: "odd", dt: null, demos: [{ t: rows.map((r) => r[0]), x: rows.map((r) => [r[1], r[2]]) }] });
+  const fromCsv = mkt.importDemos("odd.csv", new TextEncoder().encode(csvText));
+  const fromJson = mkt.importDemos("odd.json", new TextEncoder().encode(json));
+  assert.equal(fromCsv.toJson(), fromJson.toJson());
+  // Each MAT fixture: its demos, re-read from the set's own JSON, are the same set.
+  for (const file of ["letters-z.mat", "dsopt-z.mat", "lasa-plain.mat"]) {
+    const set = mkt.importDemos(file, bytes(`tests/fixtures/mat/${file}`));
+    const again = mkt.importDemos(set.name + ".json", new TextEncoder().encode(set.toJson()));
+    assert.equal(again.toJson(), set.toJson(), file);
+    assert.ok(set.demoCount >= 1 && (set.dim === 2 || set.dim === 3), file);
+    for (const h of [set, again]) h.free();
+  }
+  for (const h of [fromCsv, fromJson]) h.free();
+});
+
 test("the robot module reads CSV and MAT only: JSON is the start module's (so the robot module carries no JSON parser)", async () => {
   const robotRaw = await import(new URL("mkt_gmm_robot_raw.js", pkg)); // the instance loadRobotSync set up
-  assert.equal(JSON.parse(robotRaw._importDemosJson("a.csv", csv)).demos[0].x.length, 4);
-  assert.throws(() => robotRaw._importDemosJson("W.json", bytes("data/letters/W.json")), (e) => e.code === "invalid_argument" && /W\.json is a JSON file; importDemos reads it/.test(e.message));
+  const arrays = robotRaw._importDemosArrays("a.csv", csv);
+  assert.deepEqual([arrays.dim, [...arrays.lengths], arrays.points.length, arrays.times.length], [2, [4], 8, 4]);
+  assert.throws(() => robotRaw._importDemosArrays("W.json", bytes("data/letters/W.json")), (e) => e.code === "invalid_argument" && /W\.json is a JSON file; importDemos reads it/.test(e.message));
   // Through the package, both formats still come back as DemoSets.
   for (const set of [mkt.importDemos("W.json", bytes("data/letters/W.json")), mkt.importDemos("a.csv", csv)]) {
     assert.ok(set.demoCount >= 1);

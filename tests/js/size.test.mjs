@@ -37,7 +37,7 @@ test("the start module holds no UR5, joint-path or CSV/MAT binding; the robot mo
     assert.ok(start.includes(name), `the start module lacks ${name}`);
     assert.ok(!robot.includes(name), `the robot module has ${name}`);
   }
-  for (const name of ["ur5Fk", "ur5Path", "ur5PathPartial", "_planPickPlacePath", "_importDemosJson", "jointpath_export"]) {
+  for (const name of ["ur5Fk", "ur5Path", "ur5PathPartial", "_planPickPlacePath", "_importDemosArrays", "jointpath_export"]) {
     assert.ok(robot.includes(name), `the robot module lacks ${name}`);
     assert.ok(!start.includes(name), `the start module has ${name}`);
   }

@@ -3,7 +3,10 @@
 //! The core names a joint-path option in an error, a warning or a hint as the options documents
 //! and the JS API spell it, in backticks (`` `maxTimeScale` ``, one of
 //! [`PathOptions::FIELDS`], and `` `task` `` / `` `format` ``); it knows no front end. The CLI
-//! shows the flag that sets it instead (`` `--max-time-scale` ``), here and nowhere else.
+//! shows the flag that sets it instead (`` `--max-time-scale` ``), here and nowhere else:
+//! `mkt ur5 path` passes its errors and warnings (the core's joint-path messages) through
+//! [`in_cli_words`], before it prefixes a file name, so that a file name or any other
+//! command's message (an unknown field `speed` in a demonstration file) is never rewritten.
 
 use mkt_gmm::kinematics::PathOptions;
 

@@ -76,7 +76,7 @@ fn main() {
         Command::Ur5(a) => ur5::run(a),
     };
     if let Err(e) = result {
-        eprintln!("{}", flags::in_cli_words(&e.to_string()));
+        eprintln!("{e}");
         std::process::exit(e.exit_code());
     }
 }

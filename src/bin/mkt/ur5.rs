@@ -9,6 +9,7 @@ use mkt_gmm::gmr::TrajectoryJson;
 use mkt_gmm::kinematics::options::{self, ExportFormat, PathOptions, TaskKind};
 use mkt_gmm::kinematics::{fk, ik, JointPath, Placement, Pose, Robot};
 
+use crate::flags::in_cli_words;
 use crate::io::{read_text, to_json_line, write_atomic, write_output, CliError, CliResult};
 
 /// `mkt ur5`.
@@ -478,8 +479,10 @@ fn path(a: &PathArgs) -> CliResult<()> {
     let traj = find_trajectory(&a.trajectory, &read_text(&a.trajectory)?)?;
     let options = path_options(a);
     let format = export_format(a.format);
-    let planned = options.plan(task_kind(a.task), &traj.t, &traj.x).map_err(|e| CliError::BadInput(format!("{shown}: {e}")))?;
-    let text = options.export(&planned, format).map_err(CliError::bad)?;
+    let planned = options
+        .plan(task_kind(a.task), &traj.t, &traj.x)
+        .map_err(|e| CliError::BadInput(format!("{shown}: {}", in_cli_words(&e.to_string()))))?;
+    let text = options.export(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?;
     let meta_path = a.meta.clone().or_else(|| {
         if format.is_csv() {
             a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display())))
@@ -488,7 +491,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
         }
     });
     let meta = match &meta_path {
-        Some(_) => Some(options.export_meta(&planned, format).map_err(CliError::bad)?),
+        Some(_) => Some(options.export_meta(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?),
         None => None,
     };
     let export_warnings = options.export_warnings(&planned, format, &text);
@@ -503,7 +506,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
     }
     report(&planned);
     for w in export_warnings {
-        eprintln!("warning: {}", crate::flags::in_cli_words(&w));
+        eprintln!("warning: {}", in_cli_words(&w));
     }
     Ok(())
 }
@@ -526,7 +529,7 @@ fn report(p: &JointPath) {
         p.acceleration_limit
     );
     for w in &p.warnings {
-        eprintln!("warning: {}", crate::flags::in_cli_words(&w.message));
+        eprintln!("warning: {}", in_cli_words(&w.message));
     }
 }
 
