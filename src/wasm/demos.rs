@@ -26,8 +26,8 @@ pub struct DemoSetHandle {
 ///
 /// In the package's start module (built without the `wasm-robot` feature) only JSON is read
 /// here: CSV and MAT files throw code `"needs_robot"`, and the package's entry then reads them
-/// with the robot module's `_importDemosJson` (its CSV and MAT readers) and passes the
-/// result back as JSON.
+/// with the robot module's `_importDemosArrays` (its CSV and MAT readers) and builds the set
+/// from the numbers with `DemoSet.fromArrays`.
 #[wasm_bindgen(js_name = importDemos)]
 pub fn import_demos(name: &str, bytes: &[u8]) -> Result<DemoSetHandle, JsError> {
     #[cfg(feature = "wasm-robot")]
