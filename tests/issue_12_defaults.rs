@@ -167,3 +167,41 @@ fn the_partial_pipeline_equals_the_whole_one_where_feasible_and_reports_an_unrea
     assert!(p.out_of_workspace.is_some());
     assert!(p.partial.path.q.iter().flatten().all(|v| v.is_finite()));
 }
+
+/// A `duration` shorter than the joints allow slows only the transfer move it times: the
+/// approach and retreat moves keep their own speed, so asking for less time gives about the
+/// fastest path, within 10 % of the default speed's (the slowed move keeps its ramps'
+/// proportions and a 2 % margin per step); a uniform slow-down of every move made 0.5 s take
+/// 145 s here, against 18 s at the default speed.
+#[test]
+fn a_too_short_duration_slows_only_the_move_it_times() {
+    let demos = import_bytes(
+        "3D-pick-box.json",
+        &std::fs::read(format!("{}/data/pick-place/3D-pick-box.json", env!("CARGO_MANIFEST_DIR"))).unwrap(),
+    )
+    .unwrap();
+    let scene = pick_place_scene(&demos).unwrap();
+    let (pick, place) = (scene.picks[1], scene.places[1]);
+    let plan = |options: PathOptions| plan_pick_place(&scene, Method::Auto, pick, place, &options).unwrap().path;
+    let default = plan(PathOptions::default());
+    let duration_of =
+        |path: &mkt_gmm::kinematics::JointPath, phase: Phase| path.phase.iter().filter(|&&p| p == phase).count() as f64 * path.dt;
+    for asked in [0.5, 2.0] {
+        let short = plan(PathOptions { duration: Some(asked), ..PathOptions::default() });
+        assert!(
+            short.duration() <= 1.1 * default.duration(),
+            "duration {asked}: {} s, against {} s at the default speed",
+            short.duration(),
+            default.duration()
+        );
+        for phase in [Phase::Approach, Phase::Retreat] {
+            let (a, b) = (duration_of(&short, phase), duration_of(&default, phase));
+            assert!((a - b).abs() <= 2.0 * short.dt, "duration {asked}: the {phase:?} moves take {a} s, {b} s at the default speed");
+        }
+        assert!(short.time_scale > 1.0, "duration {asked}: the transfer move was not slowed");
+    }
+    // A path over the sample limit names what made it long, with its whole length.
+    let e =
+        plan_pick_place(&scene, Method::Auto, pick, place, &PathOptions { dwell: 1e6, ..PathOptions::default() }).unwrap_err().to_string();
+    assert!(e.contains("invalid parameter `dwell`: the path would last 2000") && e.ends_with("give a shorter `dwell`"), "{e}");
+}

@@ -810,7 +810,7 @@ function inAppWords(msg) {
     .replace(/,? ?or (try|choose) another `branch`/g, "")
     .replace(/`branch`/g, "another arm configuration")
     .replace(/a longer `duration`, a lower `speed` or a larger `maxTimeScale`/g, "pick and place points closer together")
-    .replace(/give a shorter `duration` or a higher `speed`/g, "bring the pick and place points closer together")
+    .replace(/give a shorter `duration`|give a higher `speed`/g, "bring the pick and place points closer together")
     .replace(/invalid parameter `\w+`: /g, "")
     .replace(/`(duration|speed|maxTimeScale|taskPose|plane|press|linkClearance)`/g, "the settings");
 }

@@ -252,7 +252,7 @@ pub struct PathOptions {
     pub amax: f64,
     /// Allow `amax` above 5 rad/s².
     pub force: bool,
-    /// Largest uniform slow-down before giving up; default 20.
+    /// Largest slow-down of a move before giving up; default 20.
     pub max_time_scale: f64,
     /// Extra safety planes `[px, py, pz, nx, ny, nz]` (point, normal towards the robot) besides
     /// the table (docs/safety.md); default none.

@@ -37,7 +37,7 @@ use super::ik::{ik, ik_branch, BranchFailure};
 use super::robot::{Pose, Robot, HOME};
 use super::safety::{Safety, Violation};
 use super::singularity::{proximity, SingularityKind, SingularityThresholds};
-use super::task::{build_plan, check_trajectory, CartesianPlan, TaskParams, TaskSummary};
+use super::task::{build_plan, check_trajectory, CartesianPlan, Task, TaskParams, TaskSummary};
 use super::KinematicsError;
 
 /// What the robot is doing at a sample.
@@ -96,7 +96,7 @@ pub struct MotionParams {
     pub branch_policy: BranchPolicy,
     /// Joint vector the first sample is chosen near (rad); default the tool-down home.
     pub seed: [f64; 6],
-    /// Largest uniform slow-down allowed before giving up (default 20).
+    /// Largest slow-down of a move allowed before giving up (default 20).
     pub max_time_scale: f64,
 }
 
@@ -311,7 +311,8 @@ pub struct JointPath {
     pub tcp_rotation: nalgebra::Matrix3<f64>,
     /// Flange → TCP transform.
     pub tcp: Pose,
-    /// Uniform slow-down applied to the nominal plan (≥ 1).
+    /// The largest slow-down of a move of the nominal plan (≥ 1): each move (a stroke, an
+    /// approach, a transfer) is slowed by its own factor, only as much as its joint limits need.
     pub time_scale: f64,
     /// Planning speed limit per joint (rad/s).
     pub velocity_limit: [f64; 6],
@@ -443,7 +444,16 @@ pub fn plan_path_safe(
     Err(best.expect("branch_order returns at least one branch"))
 }
 
-/// Plans on the branch fixed in `motion`, slowing down uniformly until within the limits.
+/// Plans on the branch fixed in `motion`, slowing down each move that breaks a limit until
+/// every sample is within them.
+///
+/// Every move of a plan starts and ends at rest (minimum-jerk lines, strokes with smoothstep
+/// ramps), so each can be slowed by its own factor f_s ≥ 1 without a jump at the junctions:
+/// a move whose samples need `need_s` > 1 (the largest ratio of joint speed to its limit, or
+/// the square root of acceleration to its limit) gets f_s ← f_s · need_s · 1.02, the others
+/// keep theirs. So a too-short `duration` slows the stroke or transfer move it times, not the
+/// approach and retreat moves, which keep their own speed. Holds (the gripper dwell) keep
+/// their seconds.
 #[allow(clippy::too_many_arguments)]
 fn time_scaled(
     robot: &Robot,
@@ -456,41 +466,26 @@ fn time_scaled(
     mut warnings: Vec<PathWarning>,
 ) -> Result<JointPath, KinematicsError> {
     let v_plan = *v_plan;
-    // Holds (the gripper dwell) keep their seconds; the motion segments are scaled.
-    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
-    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
-    let mut scale = 1.0_f64;
+    let mut factors = vec![1.0_f64; plan.segments.len()];
     let mut attempt = 0;
     loop {
-        // Uniform grid: round the scaled duration up to whole samples.
-        let wanted = (nominal * scale + held) / dt;
-        if wanted.is_nan() || wanted > MAX_PATH_SAMPLES as f64 {
-            return Err(KinematicsError::InvalidParam {
-                name: "duration",
-                reason: format!(
-                    "the path would last {:.0} s, {wanted:.0} samples at {:.0} Hz, over the limit of {MAX_PATH_SAMPLES} samples; give a shorter `duration` or a higher `speed`",
-                    nominal * scale,
-                    1.0 / dt
-                ),
-            });
-        }
-        let steps = (wanted - 1e-9).ceil().max(1.0) as usize;
-        let actual_scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
-        let (mut path, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, steps, actual_scale);
+        let timing = Timing::new(plan, &factors, dt, task)?;
+        let (mut path, segment_of, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, &timing);
         if !issues.is_empty() {
             return Err(unreachable(path.len(), issues));
         }
         differentiate(&mut path);
+        let slowest = timing.largest_factor();
         let (need, issues) = limit_check(&path, &v_plan, motion.a_max);
         if need <= 1.0 + 1e-9 {
-            if actual_scale > 1.001 {
+            if slowest > 1.001 {
                 warnings.push(PathWarning {
                     t_start: 0.0,
                     t_end: path.duration(),
                     samples: path.len(),
                     singularity: None,
                     message: format!(
-                        "time scaled by {actual_scale:.3} to keep joint speed ≤ {:.3} rad/s and acceleration ≤ {} rad/s²; duration {:.3} s",
+                        "time scaled by up to {slowest:.3} to keep joint speed ≤ {:.3} rad/s and acceleration ≤ {} rad/s²; duration {:.3} s",
                         v_plan.iter().cloned().fold(f64::INFINITY, f64::min),
                         motion.a_max,
                         path.duration()
@@ -499,24 +494,123 @@ fn time_scaled(
             }
             warnings.extend(singularity_warnings(robot, &path));
             path.warnings = warnings;
-            path.time_scale = actual_scale;
+            path.time_scale = slowest;
             path.velocity_limit = v_plan;
             path.acceleration_limit = motion.a_max;
             return Ok(path);
         }
         attempt += 1;
-        let next = actual_scale * need * 1.02;
-        if next > motion.max_time_scale || attempt > 6 {
+        // Each move's own need: the worst sample within it.
+        let mut need_of = vec![0.0_f64; factors.len()];
+        for (i, &s) in segment_of.iter().enumerate() {
+            need_of[s] = need_of[s].max(sample_need(&path, i, &v_plan, motion.a_max));
+        }
+        let next: Vec<f64> = timing
+            .asked
+            .iter()
+            .zip(&need_of)
+            .zip(&plan.segments)
+            .map(|((&f, &n), segment)| if segment.scales() && n > 1.0 + 1e-9 { f * n * 1.02 } else { f })
+            .collect();
+        let next_largest = next.iter().cloned().fold(1.0, f64::max);
+        if next_largest > motion.max_time_scale || attempt > 6 {
             return Err(KinematicsError::OverLimit {
                 total: path.len(),
-                time_scale: actual_scale,
+                time_scale: slowest,
                 needed: need,
                 max_time_scale: motion.max_time_scale,
                 samples: issues,
                 hint: "either a joint jumps there (a jump in the trajectory itself, or a flip near a singularity, which slowing down cannot fix: smooth the trajectory, move the task away from the singular region, or choose another `branch`) or the path is only fast (give a longer `duration`, a lower `speed` or a larger `maxTimeScale`)".into(),
             });
         }
-        scale = next;
+        factors = next;
+    }
+}
+
+/// Sample `i`'s need for slowing down: the largest ratio of a joint's speed to its limit, or
+/// the square root of its acceleration to the limit ([`limit_check`]'s measure).
+fn sample_need(path: &JointPath, i: usize, v_plan: &[f64; 6], a_max: f64) -> f64 {
+    (0..6).map(|j| limit_ratios(path, i, j, v_plan, a_max)).fold(0.0f64, |need, (_, rv, ra)| need.max(rv).max(ra))
+}
+
+/// Joint `j` at sample `i`: its speed (the larger of the derivative and the step from the
+/// previous sample), the speed over its limit, and √(acceleration over its limit).
+fn limit_ratios(path: &JointPath, i: usize, j: usize, v_plan: &[f64; 6], a_max: f64) -> (f64, f64, f64) {
+    let step = if i > 0 { (path.q[i][j] - path.q[i - 1][j]).abs() / path.dt } else { 0.0 };
+    let v = path.qd[i][j].abs().max(step);
+    (v, v / v_plan[j], (path.qdd[i][j].abs() / a_max).sqrt())
+}
+
+/// The timing of a plan on a uniform grid of period dt. Every segment lasts a whole number of
+/// samples, so that each starts exactly on a sample (its first sample is its first point: the
+/// pen-down point, the grasp): a move slowed by its factor f_s lasts ⌈d_s f_s / dt⌉ samples
+/// (its factor grows to fit), a hold ⌈d_s / dt⌉ (at least its seconds).
+struct Timing {
+    /// The slow-down asked of each segment (≥ 1; holds 1): what the limits need.
+    asked: Vec<f64>,
+    /// The factor each segment gets (≥ `asked`: it lasts whole samples; holds exactly 1).
+    factors: Vec<f64>,
+    /// Index of the first sample of each segment.
+    starts: Vec<usize>,
+    /// Number of sample steps (samples − 1).
+    steps: usize,
+}
+
+impl Timing {
+    /// The timing for `factors` (one per segment of `plan`).
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] (`duration`, `speed` or `dwell`) for a path over
+    /// [`MAX_PATH_SAMPLES`] samples.
+    fn new(plan: &CartesianPlan, factors: &[f64], dt: f64, task: &TaskParams) -> Result<Self, KinematicsError> {
+        let moving: f64 = plan.segments.iter().zip(factors).filter(|(s, _)| s.scales()).map(|(s, f)| s.duration * f).sum();
+        let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
+        let wanted = (moving + held) / dt + plan.segments.len() as f64;
+        if wanted.is_nan() || wanted > MAX_PATH_SAMPLES as f64 {
+            // The option that set the moves' time: `duration` when given, otherwise `speed`;
+            // or the gripper dwell when the holds alone are too long.
+            let given_duration = match &task.task {
+                Task::Writing(w) => w.duration.is_some(),
+                Task::PickPlace(p) => p.duration.is_some(),
+            };
+            let (name, fix) = if held / dt > MAX_PATH_SAMPLES as f64 / 2.0 {
+                ("dwell", "give a shorter `dwell`")
+            } else if given_duration {
+                ("duration", "give a shorter `duration`")
+            } else {
+                ("speed", "give a higher `speed`")
+            };
+            return Err(KinematicsError::InvalidParam {
+                name,
+                reason: format!(
+                    "the path would last {:.0} s, {wanted:.0} samples at {:.0} Hz, over the limit of {MAX_PATH_SAMPLES} samples; {fix}",
+                    moving + held,
+                    1.0 / dt
+                ),
+            });
+        }
+        let (mut starts, mut out) = (Vec::with_capacity(factors.len()), Vec::with_capacity(factors.len()));
+        let mut at = 0usize;
+        for (s, &f) in plan.segments.iter().zip(factors) {
+            let real = if s.scales() { s.duration * f } else { s.duration };
+            let samples = (real / dt - 1e-9).ceil().max(0.0) as usize;
+            starts.push(at);
+            at += samples;
+            out.push(if s.scales() && s.duration > 0.0 { (samples as f64 * dt / s.duration).max(f) } else { 1.0 });
+        }
+        Ok(Self { asked: factors.to_vec(), factors: out, starts, steps: at.max(1) })
+    }
+
+    /// A uniform timing: every move slowed by `scale` (the partial planner's).
+    fn uniform(plan: &CartesianPlan, scale: f64, dt: f64, task: &TaskParams) -> Result<Self, KinematicsError> {
+        let factors: Vec<f64> = plan.segments.iter().map(|s| if s.scales() { scale } else { 1.0 }).collect();
+        Self::new(plan, &factors, dt, task)
+    }
+
+    /// The largest slow-down asked of a move (1 without moves; the rounding to whole samples
+    /// is not counted).
+    fn largest_factor(&self) -> f64 {
+        self.asked.iter().cloned().fold(1.0, f64::max)
     }
 }
 
@@ -584,10 +678,9 @@ fn sample_and_solve(
     safety: &Safety,
     plan: &CartesianPlan,
     dt: f64,
-    steps: usize,
-    scale: f64,
-) -> (JointPath, Vec<SampleIssue>) {
-    let n = steps + 1;
+    timing: &Timing,
+) -> (JointPath, Vec<usize>, Vec<SampleIssue>) {
+    let n = timing.steps + 1;
     let tcp_inv = task.tcp.inverse();
     let flange_rotation = plan.rotation * tcp_inv.rotation;
     let flange_offset = plan.rotation * tcp_inv.translation;
@@ -605,7 +698,7 @@ fn sample_and_solve(
         branch: Vec::with_capacity(n),
         tcp_rotation: plan.rotation,
         tcp: task.tcp,
-        time_scale: scale,
+        time_scale: timing.largest_factor(),
         velocity_limit: [0.0; 6],
         acceleration_limit: 0.0,
         peak_velocity: [0.0; 6],
@@ -616,29 +709,20 @@ fn sample_and_solve(
     let mut issues = Vec::new();
     let mut prev = motion.seed;
     let mut locked: Option<u8> = None;
-    let (mut seg, mut seg_start, mut held) = (0usize, 0.0f64, 0.0f64);
+    let mut segment_of = Vec::with_capacity(n);
+    let mut seg = 0usize;
     for i in 0..n {
         let t = i as f64 * dt;
-        // Nominal time of this sample, and its segment.
-        // Nominal time of this sample, and its segment. Motion segments are slowed by `scale`,
-        // holds keep their seconds: with `held` the hold time before the segment, a motion
-        // segment's nominal τ = (t − held)/scale + held, a hold's τ = start + (t − its start).
-        let t_end = if i == steps { f64::INFINITY } else { t };
-        let tau = loop {
-            let s = &plan.segments[seg];
-            let tau = if s.scales() { (t_end - held) / scale + held } else { seg_start + (t_end - ((seg_start - held) * scale + held)) };
-            if seg + 1 < plan.segments.len() && tau > seg_start + s.duration {
-                if !s.scales() {
-                    held += s.duration;
-                }
-                seg_start += s.duration;
-                seg += 1;
-            } else {
-                break tau;
-            }
-        };
+        // This sample's segment (a sample on a boundary starts the next one; the last sample
+        // ends the last one), and its local time there: the real time since the segment's
+        // first sample, over the segment's factor.
+        while seg + 1 < plan.segments.len() && i >= timing.starts[seg + 1] && i < timing.steps {
+            seg += 1;
+        }
         let segment = &plan.segments[seg];
-        let (tip, source_t) = segment.at((tau - seg_start).min(segment.duration));
+        let local = (i - timing.starts[seg]) as f64 * dt / timing.factors[seg];
+        let (tip, source_t) = segment.at(local.min(segment.duration));
+        segment_of.push(seg);
         let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };
         let wanted = if i == 0 { motion.branch } else { locked.filter(|_| motion.branch_policy == BranchPolicy::Locked) };
         // With one wanted branch (locked, or the user's at the first sample) only its closed
@@ -697,7 +781,7 @@ fn sample_and_solve(
         path.phase.push(segment.phase);
         path.branch.push(b);
     }
-    (path, issues)
+    (path, segment_of, issues)
 }
 
 /// True (and the problem recorded) when `q` breaks the safety model.
@@ -800,10 +884,7 @@ fn limit_check(path: &JointPath, v_plan: &[f64; 6], a_max: f64) -> (f64, Vec<Sam
     for i in 0..path.len() {
         let mut worst: Option<(f64, SampleProblem)> = None;
         for j in 0..6 {
-            let step = if i > 0 { (path.q[i][j] - path.q[i - 1][j]).abs() / path.dt } else { 0.0 };
-            let v = path.qd[i][j].abs().max(step);
-            let rv = v / v_plan[j];
-            let ra = (path.qdd[i][j].abs() / a_max).sqrt();
+            let (v, rv, ra) = limit_ratios(path, i, j, v_plan, a_max);
             need = need.max(rv).max(ra);
             if rv > 1.0 + 1e-9 && worst.is_none_or(|(w, _)| rv > w) {
                 worst = Some((rv, SampleProblem::Speed { joint: j, value: v, limit: v_plan[j] }));
@@ -994,13 +1075,10 @@ pub fn plan_path_partial(
     // Inputs were checked by plan_path_safe.
     let dt = validate_motion(robot, motion)?;
     let plan = build_plan(task, times, positions)?;
-    let nominal: f64 = plan.segments.iter().filter(|s| s.scales()).map(|s| s.duration).sum();
-    let held: f64 = plan.segments.iter().filter(|s| !s.scales()).map(|s| s.duration).sum();
-    let steps = ((nominal * scale + held) / dt - 1e-9).ceil().max(1.0) as usize;
-    let scale = if nominal > 0.0 { ((steps as f64 * dt - held) / nominal).max(scale) } else { 1.0 };
+    let timing = Timing::uniform(&plan, scale, dt, task)?;
     let branch = motion.branch.unwrap_or_else(|| branch_order(robot, task, motion, &plan)[0]);
     let m = MotionParams { branch: Some(branch), ..*motion };
-    let (mut path, mut issues) = sample_and_solve(robot, task, &m, safety, &plan, dt, steps, scale);
+    let (mut path, _, mut issues) = sample_and_solve(robot, task, &m, safety, &plan, dt, &timing);
     differentiate(&mut path);
     if issues.is_empty() {
         issues = limit_check(&path, &robot.limits.velocity.map(|v| v * motion.speed_fraction), motion.a_max).1;
@@ -1009,7 +1087,7 @@ pub fn plan_path_partial(
     for s in &issues {
         feasible[s.index] = false;
     }
-    path.time_scale = scale;
+    path.time_scale = timing.largest_factor();
     path.velocity_limit = robot.limits.velocity.map(|v| v * motion.speed_fraction);
     path.acceleration_limit = motion.a_max;
     let intervals = infeasible_intervals(&issues);

@@ -166,7 +166,7 @@ impl JointPathHandle {
         self.path.duration()
     }
 
-    /// The uniform slow-down applied to meet the speed and acceleration limits (≥ 1).
+    /// The largest slow-down of a move (≥ 1): each move (stroke, approach, transfer) is slowed by its own factor, only as much as the speed and acceleration limits need.
     #[wasm_bindgen(getter, js_name = timeScale)]
     pub fn time_scale(&self) -> f64 {
         self.path.time_scale
@@ -436,7 +436,7 @@ export interface PathOptions {
   /** Planning joint acceleration limit (rad/s²); default 1.4; above 5 needs `force`. */
   amax?: number;
   force?: boolean;
-  /** Largest uniform slow-down before giving up; default 20. */
+  /** Largest slow-down of a move before giving up; default 20. */
   maxTimeScale?: number;
   /** URScript servoj lookahead (s, 0.03–0.2; default 0.1) and gain (100–2000; default 300). */
   servoLookahead?: number;
@@ -493,7 +493,7 @@ export interface JointPathData {
   robot: Robot;
   /** Sample period (s). */
   dt: number;
-  /** The uniform slow-down applied (≥ 1). */
+  /** The largest slow-down of a move (≥ 1). */
   timeScale: number;
   /** Sample times (s), n. */
   times: number[];

@@ -312,7 +312,8 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   rejects(() => mkt.ur5Path(t2, x2, "writing", { plane: [5, 0, 0, 0, 0, 0] }), /samples cannot be reached: t = /);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { rate: 1000 }), /invalid parameter `rate`: 1000 Hz/);
   rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 0.001, maxTimeScale: 1 }), /exceed the joint limits at time scale/);
-  rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 1e9 }), /over the limit of 1000000 samples; give a shorter `duration` or a higher `speed`/);
+  rejects(() => mkt.ur5Path(t2, x2, "writing", { duration: 1e9 }), /invalid parameter `duration`: .* over the limit of 1000000 samples; give a shorter `duration`$/);
+  rejects(() => mkt.ur5Path(t2, x2, "writing", { speed: 1e-9 }), /invalid parameter `speed`: .* over the limit of 1000000 samples; give a higher `speed`$/);
   const ok = mkt.ur5Path(t2, x2, "writing");
   rejects(() => ok.export("pdf"), /invalid parameter `format`: `pdf`; use one of urscript/);
   rejects(() => ok.exportMeta("docx"), /`docx`/);

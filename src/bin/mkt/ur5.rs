@@ -276,7 +276,7 @@ pub struct PathArgs {
     /// Allow --amax above 5 rad/s².
     #[arg(long)]
     pub force: bool,
-    /// Largest uniform slow-down before giving up.
+    /// Largest slow-down of a move before giving up.
     #[arg(long, default_value_t = 20.0)]
     pub max_time_scale: f64,
     /// Extra safety plane px,py,pz,nx,ny,nz (a point and the normal towards the robot), besides the table z = 0; repeat for more.
