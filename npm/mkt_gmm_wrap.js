@@ -18,6 +18,9 @@
 //   Error (code "freed") naming the class; a second `free()` is a no-op;
 // - `new Model()` (and `new DemoSet()`, `new JointPath()`) throws (code "no_constructor")
 //   naming the factories;
+// - an argument of the wrong kind (a number for a string, null for an array or a handle) throws
+//   code "invalid_argument" naming the call: scripts/pkg-json.mjs adds the checks to
+//   wasm-bindgen's glue, which would otherwise trap or throw a bare TypeError;
 // - `fit` also takes plain demonstrations, `number[][][]` (demo → point → [x, y(, z)]);
 // - `fitAsync` runs `fit` in a module Worker (fit-worker.js) where there is one.
 // Errors raised by the module itself already carry a `code` (src/wasm/mod.rs, `error_code`).
@@ -80,6 +83,16 @@ export function wrap(raw, robotRaw) {
         `\`await loadRobot()\` first (browsers, bundlers, workers; in Node import "mkt-gmm", which loads it itself)`,
     );
 
+  /** `f.apply(self, args)`, with the call's name before the glue's argument errors. */
+  const named = (what, f, self, args) => {
+    try {
+      return f.apply(self, args);
+    } catch (e) {
+      if (e?.fromGlue && !e.message.startsWith(`${what}: `)) e.message = `${what}: ${e.message}`;
+      throw e;
+    }
+  };
+
   /** Refuses a call before init and any freed handle among `args`. */
   const checkCall = (what, args) => {
     if (!ready) throw notReady(what);
@@ -100,11 +113,11 @@ export function wrap(raw, robotRaw) {
       ? function (...args) {
           checkCall(what, args);
           checkRobot(what);
-          return f.apply(this, args);
+          return named(what, f, this, args);
         }
       : function (...args) {
           checkCall(what, args);
-          return f.apply(this, args);
+          return named(what, f, this, args);
         };
 
   for (const [cls, className] of classes) {
@@ -117,7 +130,7 @@ export function wrap(raw, robotRaw) {
         function (...args) {
           if (!this.__wbg_ptr) throw freed(className, what);
           checkCall(what, args);
-          return f.apply(this, args);
+          return named(what, f, this, args);
         };
       if (typeof d.value === "function") d.value = live(d.value);
       if (d.get) d.get = live(d.get);
@@ -148,7 +161,7 @@ export function wrap(raw, robotRaw) {
             throw codedError("no_constructor", `${name} has no constructor: make one with ${FACTORIES[name]}`);
           }
           checkCall(`new ${name}`, args);
-          return Reflect.construct(target, args, newTarget);
+          return named(`new ${name}`, (...a) => Reflect.construct(target, a, newTarget), null, args);
         },
       });
     } else if (typeof value === "function") {
@@ -230,6 +243,9 @@ export function wrap(raw, robotRaw) {
    */
   api.fitAsync = async function fitAsync(demos, options) {
     checkCall("fitAsync", [demos]);
+    if (!Array.isArray(demos) && !(demos instanceof raw.DemoSet)) {
+      throw codedError("invalid_argument", "fitAsync: expected a DemoSet or an array of demos, each an array of [x, y] or [x, y, z] points");
+    }
     if (typeof Worker === "undefined") {
       await new Promise((resolve) => setTimeout(resolve, 0));
       return api.fit(demos, options);
@@ -242,12 +258,32 @@ export function wrap(raw, robotRaw) {
         if (data.error) reject(codedError(data.error.code, data.error.message));
         else resolve(raw.Model.fromJson(data.model));
       };
+      // A Worker that does not load (a bundler that did not emit fit-worker.js: a 404) or dies
+      // rejects every call waiting on it, and the next call starts a new one.
+      worker.onerror = (event) => {
+        event.preventDefault?.();
+        const error = codedError(
+          "worker_failed",
+          "fitAsync: the Worker (fit-worker.js next to the package's JS) did not start or stopped" +
+            (event.message ? ` (${event.message})` : "") +
+            "; make your bundler emit it (see the package README, Bundlers), or call fit() in a Worker of your own",
+        );
+        worker.terminate();
+        worker = undefined;
+        for (const { reject } of pending.values()) reject(error);
+        pending.clear();
+      };
     }
     const id = nextId++;
     const message = Array.isArray(demos) ? { id, demos, options } : { id, demoSetJson: demos.toJson(), options };
     return new Promise((resolve, reject) => {
+      try {
+        worker.postMessage(message);
+      } catch (e) {
+        reject(codedError("invalid_options", `fitAsync: the options cannot be sent to the Worker (${e.message}); give plain data: numbers, strings, arrays`));
+        return;
+      }
       pending.set(id, { resolve, reject });
-      worker.postMessage(message);
     });
   };
 

@@ -37,6 +37,36 @@ for (const f of ["mkt_gmm_raw.js", "mkt_gmm_raw.d.ts", wasm, "mkt_gmm_robot_raw.
   if (!existsSync(new URL(f, pkgDir))) throw new Error(`pkg/${f} is missing; build the package with scripts/build-wasm.sh`);
 }
 
+// Arguments of the wrong kind: wasm-bindgen's glue copies strings and arrays into WASM memory
+// without looking at them, so a number where a string is expected traps the module ("memory
+// access out of bounds") and null where an array is expected throws a bare TypeError. Each
+// copy and the class check first test the argument and throw an Error with code
+// "invalid_argument" (marked `fromGlue`, so that npm/mkt_gmm_wrap.js prefixes the call's name).
+const ARGUMENT_CHECK = "function __mktArgumentError(";
+for (const f of ["mkt_gmm_raw.js", "mkt_gmm_robot_raw.js"]) {
+  const url = new URL(f, pkgDir);
+  let text = readFileSync(url, "utf8");
+  if (text.includes(ARGUMENT_CHECK)) continue;
+  const patch = (pattern, replacement) => {
+    const next = text.replace(pattern, replacement);
+    if (next === text) throw new Error(`pkg-json: ${f} has no ${pattern}; wasm-bindgen's glue changed, update the argument checks`);
+    text = next;
+  };
+  patch(/function passStringToWasm0\(arg, malloc, realloc\) \{\n/, (m) => `${m}    if (typeof arg !== "string") throw __mktArgumentError("a string", arg);\n`);
+  text = text.replace(/function passArray(\w+)ToWasm0\(arg, malloc\) \{\n/g, (m) => `${m}    if (arg === null || typeof arg !== "object" || typeof arg.length !== "number") throw __mktArgumentError("an array or typed array", arg);\n`);
+  if (text.includes("function _assertClass(")) {
+    patch("throw new Error(`expected instance of ${klass.name}`);", "throw __mktArgumentError(`a ${klass.name}`, instance);");
+  }
+  text +=
+    `\n${ARGUMENT_CHECK}expected, got) {\n` +
+    `    const kind = got === null ? "null" : Array.isArray(got) ? "an array" : typeof got !== "object" ? typeof got : got.constructor && got.constructor !== Object ? \`a \${got.constructor.name}\` : "an object";\n` +
+    `    const error = new Error(\`expected \${expected}, got \${kind}\`);\n` +
+    `    error.code = "invalid_argument";\n` +
+    `    Object.defineProperty(error, "fromGlue", { value: true });\n` +
+    `    return error;\n}\n`;
+  writeFileSync(url, text);
+}
+
 // The entry: every public binding of both modules, through the wrapper.
 const { publicNames } = await import(new URL("mkt_gmm_wrap.js", npmDir));
 const raw = await import(new URL("mkt_gmm_raw.js", pkgDir));

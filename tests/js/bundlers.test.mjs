@@ -142,3 +142,33 @@ document.getElementById("out").textContent = "same " + (same(a, fit(demos, { k: 
     rmSync(dir, { recursive: true, force: true });
   }
 });
+
+test("fitAsync rejects (never hangs) when its Worker cannot start or the options cannot be sent (Chromium)", { skip: missing && `missing ${missing}` }, async () => {
+  // The package without fit-worker.js, as a bundler that does not copy it serves it: a 404.
+  const dir = mkdtempSync(join(tmpdir(), "mkt-async-"));
+  try {
+    mkdirSync(join(dir, "pkg"));
+    for (const f of ["mkt_gmm.js", "mkt_gmm_raw.js", "mkt_gmm_robot_raw.js", "mkt_gmm_wrap.js", "mkt_gmm_bg.wasm"]) {
+      symlinkSync(fileURLToPath(new URL(`pkg/${f}`, root)), join(dir, "pkg", f));
+    }
+    writeFileSync(
+      join(dir, "index.html"),
+      `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module">
+import init, { fitAsync } from "./pkg/mkt_gmm.js";
+await init();
+const demos = [0, 0.2].map((phase) => Array.from({ length: 60 }, (_, i) => [i / 6, Math.sin(i / 10 + phase)]));
+const outcome = (p) => Promise.race([p.then(() => "resolved", (e) => e.code + ": " + e.message), new Promise((r) => setTimeout(() => r("pending"), 10000))]);
+const unsendable = await outcome(fitAsync(demos, { k: 3, seed: () => 1 }));
+const [a, b] = await Promise.all([outcome(fitAsync(demos, { k: 3 })), outcome(fitAsync(demos, { k: 2 }))]);
+document.getElementById("out").textContent = [unsendable, a, b].join("\\n");
+</script>\n`,
+    );
+    const { text, errors } = await runInChromium(dir);
+    assert.deepEqual(errors.filter((e) => !e.includes("fit-worker.js")), []);
+    const [unsendable, a, b] = text.split("\n");
+    assert.match(unsendable, /^invalid_options: fitAsync: the options cannot be sent to the Worker/);
+    for (const line of [a, b]) assert.match(line, /^worker_failed: fitAsync: the Worker \(fit-worker\.js next to the package's JS\) did not start/);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});

@@ -71,6 +71,26 @@ test("memoryBytes() is the size of the module's memory; results are plain data, 
   t.free();
 });
 
+test("arguments of the wrong kind are refused with code invalid_argument, naming the call (no trap, no TypeError)", () => {
+  const bytes = new TextEncoder().encode("{}");
+  const r = model.reproduceEvenly(20);
+  const cases = [
+    [() => mkt.Model.fromJson(123), /^Model\.fromJson: expected a string, got number/],
+    [() => mkt.Model.fromJson({}), /^Model\.fromJson: expected a string, got an object/],
+    [() => mkt.Model.fromJson(null), /^Model\.fromJson: expected a string, got null/],
+    [() => mkt.importDemos(123, bytes), /^importDemos: expected a string, got number/],
+    [() => mkt.importDemos("a.json", null), /^importDemos: expected an array or typed array, got null/],
+    [() => mkt.DemoSet.fromArrays(5, 2, [2], [0, 0, 1, 1]), /^DemoSet\.fromArrays: expected a string, got number/],
+    [() => mkt.ur5Robot(5), /^ur5Robot: expected a string, got number/],
+    [() => mkt.ur5Fk(5, new Float64Array(6)), /^ur5Fk: expected a string, got number/],
+    [() => mkt.ur5Fk("ur5", null), /^ur5Fk: expected an array or typed array, got null/],
+    [() => mkt.ur5Path(r.t, r.mean, 5), /^ur5Path: expected a string, got number/],
+    [() => mkt.fit(null), /^fit: expected a DemoSet, got null/],
+    [() => new mkt.Transfer(null, { sourceVia: via, targetVia: via }), /^new Transfer: expected a Model, got null/],
+  ];
+  for (const [call, pattern] of cases) thrown(call, "invalid_argument", pattern);
+});
+
 test("handles: use after free throws naming the class; a second free() is a no-op; using works", () => {
   const m = mkt.fit(loadSet("data/letters/C.json"), { k: 3, samples: 40 });
   m.free();
