@@ -384,6 +384,7 @@ impl InteractiveTransfer {
         if let Some(&value) = position.iter().find(|v| !v.is_finite()) {
             return Err(TransferError::NonFinite { list: "target_via", index, value });
         }
+        super::check_reach(self.source_via.iter().map(|p| &p[..self.d]), index, position)?;
         self.target_via[index] = vec3(position);
         self.update();
         Ok(())
@@ -812,7 +813,9 @@ fn regularise(sigma: &mut DMatrix<f64>, source: &DMatrix<f64>) {
             return;
         }
         for i in 1..=d {
-            sigma[(i, i)] += eps * source[(i, i)];
+            // Relative to the larger of the source's and the target's own variance, so that a
+            // target scaled far beyond the source (10¹⁰) gets a ridge at its own scale.
+            sigma[(i, i)] += eps * source[(i, i)].max(sigma[(i, i)]);
         }
         eps *= 100.0;
     }

@@ -127,6 +127,21 @@ pub enum TransferError {
         /// The value.
         value: f64,
     },
+    /// A target via-point so far from the source via-points, relative to their size, that the
+    /// transferred covariances (scaled by the square of the similarity) would lose all
+    /// precision in double arithmetic.
+    #[error(
+        "task: target_via[{index}] is {distance:.3e} from the source via-points, more than {MAX_RELATIVE_REACH:e} times their size ({size:.3e}); \
+         give target via-points at the motion's own scale (in the demonstrations' units)"
+    )]
+    TooFar {
+        /// Via-point index.
+        index: usize,
+        /// Its distance from the centroid of the source via-points.
+        distance: f64,
+        /// The diagonal of the source via-points' bounding box.
+        size: f64,
+    },
     /// Explicit via-point times that do not increase.
     #[error("task: source_via_times[{index}] = {time} does not come after {previous}; via-point times must increase strictly")]
     TimesNotIncreasing {
@@ -428,6 +443,9 @@ impl Task {
                 }
             }
         }
+        for (index, p) in self.target_via.iter().enumerate() {
+            check_reach(self.source_via.iter().map(Vec::as_slice), index, p)?;
+        }
         if let Some(times) = &self.source_via_times {
             if times.len() != m {
                 return Err(TransferError::InvalidField {
@@ -446,6 +464,39 @@ impl Task {
         }
         Ok(())
     }
+}
+
+/// How far a target via-point may be from the source via-points' centroid, in multiples of
+/// their bounding-box diagonal ([`TransferError::TooFar`]). A segment's similarity scales
+/// covariances by the square of its factor: beyond 10¹², next to a time variance of order 1,
+/// their condition number passes 10²⁴ and the target mixture's factorisation loses all
+/// meaning (a target at 10¹² on the letter C, 9·10¹⁰ times its via-points' size, transfers
+/// with finite outputs: the bad-input catalogue's `via-1e12`).
+pub const MAX_RELATIVE_REACH: f64 = 1e12;
+
+/// [`TransferError::TooFar`] when `position` (target via-point `index`) is more than
+/// [`MAX_RELATIVE_REACH`] times the size of the `source` via-points from their centroid.
+/// Source via-points that all coincide have no size and bound nothing.
+pub(crate) fn check_reach<'a>(
+    source: impl Iterator<Item = &'a [f64]> + Clone,
+    index: usize,
+    position: &[f64],
+) -> Result<(), TransferError> {
+    let d = position.len();
+    let count = source.clone().count().max(1) as f64;
+    let mut size2 = 0.0;
+    let mut distance2 = 0.0;
+    for j in 0..d {
+        let (lo, hi, sum) =
+            source.clone().fold((f64::INFINITY, f64::NEG_INFINITY, 0.0), |(lo, hi, sum), p| (lo.min(p[j]), hi.max(p[j]), sum + p[j]));
+        size2 += (hi - lo) * (hi - lo);
+        distance2 += (position[j] - sum / count).powi(2);
+    }
+    let (size, distance) = (size2.sqrt(), distance2.sqrt());
+    if size > 0.0 && distance > MAX_RELATIVE_REACH * size {
+        return Err(TransferError::TooFar { index, distance, size });
+    }
+    Ok(())
 }
 
 /// What kind of degenerate case a warning reports.

@@ -150,7 +150,7 @@ impl TransferHandle {
     #[wasm_bindgen(js_name = setTarget)]
     pub fn set_target(&mut self, #[wasm_bindgen(unchecked_param_type = "number")] index: JsValue, position: &[f64]) -> Result<(), JsError> {
         let index = whole_number("Transfer.setTarget: index", &index)?;
-        Ok(self.engine.set_target(index, position)?)
+        self.engine.set_target(index, position).map_err(|e| JsError::from(e).with_js_fields(TransferTask::FIELDS))
     }
 
     /// The target GMR mean at the output times `times()`: row-major n × D.

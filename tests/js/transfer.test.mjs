@@ -119,3 +119,26 @@ test("Transfer: every error path, each followed by a valid call", () => {
   t.free();
   rejects(() => t.trajectory(), /null pointer|destroyed|freed/i);
 });
+
+test("a target via-point beyond 1e12 times the source's size is refused the same way by the constructor and setTarget", () => {
+  const far = [1e14, 1e14];
+  for (const method of ["mkt", "auto", "promp"]) {
+    assert.throws(
+      () => new mkt.Transfer(model, { sourceVia, targetVia: [sourceVia[0], far, sourceVia[2]], method }),
+      (e) => e.code === "invalid_task" && /^task: targetVia\[1\] is 1\.414e14 from the source via-points, more than 1e12 times their size/.test(e.message),
+      method,
+    );
+  }
+  const transfer = new mkt.Transfer(model, { sourceVia, targetVia: moved });
+  const before = transfer.trajectory();
+  assert.throws(() => transfer.setTarget(1, Float64Array.from(far)), (e) => e.code === "invalid_task" && /targetVia\[1\] is .* more than 1e12 times/.test(e.message));
+  // The refused move changed nothing; far but allowed ones (1e10 and 1e11 × the size, which
+  // once failed with "the transferred mixture is invalid") work everywhere.
+  assert.deepEqual(transfer.trajectory(), before);
+  for (const far of [1e10 * size, 1e11 * size]) {
+    transfer.setTarget(1, Float64Array.of(far, far));
+    assert.ok(allFinite(transfer.trajectory()) && allFinite(transfer.targetTrajectory().mean), `${far}`);
+    assert.ok(transfer.result().metrics.viaErrorMax <= 1e-6 * far, `${far}: ${transfer.result().metrics.viaErrorMax}`);
+  }
+  transfer.free();
+});
