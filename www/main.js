@@ -83,11 +83,27 @@ function saveStateNow() {
   saveLocal(hash);
 }
 
-/** Back, Forward or a typed hash: switch to the view it names. */
-function onHashChange() {
+/**
+ * Back, Forward or a typed or pasted link: a hash that is not the app's own state is applied
+ * like a link opened in a new tab (letter or file, K, method, via-points, robot), then the view
+ * it names is shown. A state it cannot apply leaves the current one as it was.
+ */
+async function onHashChange() {
   if (!app.ready) return;
-  const { view } = decodeState(location.hash);
-  selectView(view || "hw");
+  const hash = location.hash.slice(1);
+  const linked = decodeState(location.hash);
+  if (hash !== currentHash() && (linked.hw || linked.pp)) {
+    app.ready = false; // no state write while the link is applied
+    try {
+      await restore(linked);
+    } catch (e) {
+      setStatus(`link not applied: ${messageOf(e)}`, true);
+    } finally {
+      app.ready = true;
+    }
+  }
+  selectView(linked.view || app.view || "hw");
+  saveStateNow();
 }
 
 /** Copies a link to this state (the URL) to the clipboard; says where it is if that fails. */

@@ -96,6 +96,26 @@ test("a reload restores the letter, K, method and edited via-points (URL and loc
   assert.deepEqual(problems, []);
 });
 
+test("a link typed or pasted into the open tab is applied (letter and K), not overwritten", async () => {
+  await chooseLetter(page, "W");
+  await page.waitForFunction(() => /letter=W/.test(location.hash));
+  const linked = (await page.evaluate(() => location.hash)).replace(/letter=W/, "letter=C").replace(/([?&])k=[^&]*/, "$1k=4");
+  await page.evaluate((h) => {
+    location.hash = h;
+  }, linked);
+  await page.waitForFunction(() => /letter=C/.test(location.hash) && /k=4/.test(location.hash));
+  await page
+    .waitForFunction(() => window.mktState?.handwriting?.source === "letter C" && window.mktState.handwriting.k === 4, null, { timeout: 30000 })
+    .catch(() => {});
+  const s = await hw();
+  assert.equal(s.source, "letter C");
+  assert.equal(s.kSetting, 4);
+  assert.equal(s.k, 4);
+  assert.match(await page.evaluate(() => location.hash), /letter=C/);
+  await chooseLetter(page, "W");
+  assert.deepEqual(problems, []);
+});
+
 test("an edit made just before a reload is kept (the tab's newest state wins over the older URL)", async () => {
   await chooseLetter(page, "W");
   const s0 = await hw();
