@@ -173,6 +173,9 @@ export function wrap(raw, robotRaw) {
 
   if (robotRaw) {
     api.importDemos = guard("importDemos", function importDemos(name, bytes) {
+      // `await response.arrayBuffer()` gives an ArrayBuffer: its bytes, as a Uint8Array.
+      if (bytes instanceof ArrayBuffer) bytes = new Uint8Array(bytes);
+      else if (ArrayBuffer.isView(bytes) && !(bytes instanceof Uint8Array)) bytes = new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength);
       try {
         return raw.importDemos(name, bytes);
       } catch (e) {

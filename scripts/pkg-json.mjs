@@ -59,7 +59,7 @@ for (const f of ["mkt_gmm_raw.js", "mkt_gmm_robot_raw.js"]) {
   }
   text +=
     `\n${ARGUMENT_CHECK}expected, got) {\n` +
-    `    const kind = got === null ? "null" : Array.isArray(got) ? "an array" : typeof got !== "object" ? typeof got : got.constructor && got.constructor !== Object ? \`a \${got.constructor.name}\` : "an object";\n` +
+    `    const kind = got === null ? "null" : Array.isArray(got) ? "an array" : typeof got !== "object" ? typeof got : got.constructor && got.constructor !== Object ? \`\${/^[AEIOU]/.test(got.constructor.name) ? "an" : "a"} \${got.constructor.name}\` : "an object";\n` +
     `    const error = new Error(\`expected \${expected}, got \${kind}\`);\n` +
     `    error.code = "invalid_argument";\n` +
     `    Object.defineProperty(error, "fromGlue", { value: true });\n` +

@@ -810,7 +810,9 @@ function inAppWords(msg) {
     .replace(/,? ?or (try|choose) another `branch`/g, "")
     .replace(/`branch`/g, "another arm configuration")
     .replace(/a longer `duration`, a lower `speed` or a larger `maxTimeScale`/g, "pick and place points closer together")
-    .replace(/give a shorter `duration`|give a higher `speed`/g, "bring the pick and place points closer together")
+    .replace(/give a shorter `duration`/g, "shorten the duration")
+    .replace(/give a higher `speed`/g, "raise the speed")
+    .replace(/give a shorter `dwell`/g, "shorten the gripper wait")
     .replace(/invalid parameter `\w+`: /g, "")
     .replace(/`(duration|speed|maxTimeScale|taskPose|plane|press|linkClearance)`/g, "the settings");
 }

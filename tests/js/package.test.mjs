@@ -91,6 +91,17 @@ test("arguments of the wrong kind are refused with code invalid_argument, naming
   for (const [call, pattern] of cases) thrown(call, "invalid_argument", pattern);
 });
 
+test("importDemos takes the file's bytes as a Uint8Array, an ArrayBuffer or another view of them", () => {
+  const bytes = readFileSync(new URL("data/letters/C.json", root));
+  const u8 = new Uint8Array(bytes);
+  const want = mkt.importDemos("C.json", u8).toJson();
+  for (const given of [u8.slice().buffer, new DataView(u8.slice().buffer), Buffer.from(u8)]) {
+    const set = mkt.importDemos("C.json", given);
+    assert.equal(set.toJson(), want, given.constructor.name);
+    set.free();
+  }
+});
+
 test("handles: use after free throws naming the class; a second free() is a no-op; using works", () => {
   const m = mkt.fit(loadSet("data/letters/C.json"), { k: 3, samples: 40 });
   m.free();
