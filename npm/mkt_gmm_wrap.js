@@ -149,6 +149,20 @@ export function wrap(raw, robotRaw) {
     }
   }
 
+  // `DemoSet.fromArrays` takes `lengths` as a Uint32Array, into which wasm-bindgen would
+  // truncate 1.5, wrap 2³² + 3 and turn "3" into 3: a plain array is checked by name first.
+  const fromArrays = raw.DemoSet.fromArrays;
+  raw.DemoSet.fromArrays = function (name, dim, lengths, ...rest) {
+    if (Array.isArray(lengths)) {
+      lengths.forEach((n, i) => {
+        if (!(Number.isInteger(n) && n >= 0 && n < 2 ** 32)) {
+          throw codedError("invalid_argument", `DemoSet.fromArrays: lengths[${i}] is ${typeof n === "number" ? n : typeof n}; give whole numbers of samples ≥ 0`);
+        }
+      });
+    }
+    return fromArrays.call(this, name, dim, lengths, ...rest);
+  };
+
   const api = {};
   // Both modules export `start` (their panic hook); the start module's is kept.
   const robotOnly = robotRaw ? publicNames(robotRaw).filter((n) => !(n in raw)) : [];

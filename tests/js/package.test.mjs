@@ -143,6 +143,12 @@ test("integers: negative, fractional and non-number counts and indices are refus
   thrown(() => model.meanInto(Float64Array.of(1), [0, 0]), "invalid_argument", /^Model\.meanInto: out is an array; give a Float64Array/);
   thrown(() => loadSet("data/letters/C.json").points(-2), "invalid_argument", /DemoSet\.points: index is -2/);
   thrown(() => mkt.trajectoryCsv(Float64Array.of(0), Float64Array.of(0, 0), 2.5), "invalid_argument", /trajectoryCsv: dim is 2\.5/);
+  const points = [0, 0, 1, 1, 2, 2];
+  for (const [lengths, shown] of [[[1.5, 1.5], "1.5"], [["3"], "string"], [[2 ** 32 + 3], "4294967299"], [[-1, 4], "-1"]]) {
+    thrown(() => mkt.DemoSet.fromArrays("x", 2, lengths, points), "invalid_argument", new RegExp(`^DemoSet\\.fromArrays: lengths\\[0\\] is ${shown.replace(".", "\\.")}; give whole numbers of samples`));
+  }
+  mkt.DemoSet.fromArrays("x", 2, [3], points).free();
+  mkt.DemoSet.fromArrays("x", 2, Uint32Array.of(3), points).free();
   t.free();
 });
 
