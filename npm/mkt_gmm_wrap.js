@@ -29,7 +29,7 @@
 const FACTORIES = {
   DemoSet: "importDemos() or DemoSet.fromArrays()",
   Model: "fit(), Model.fromJson() or Model.fromArrays()",
-  JointPath: "ur5Path()",
+  JointPath: "ur5Path(), ur5PathPartial(), planPickPlace() or planPickPlacePartial()",
   PickPlaceScene: "pickPlaceScene()",
 };
 
@@ -149,6 +149,26 @@ export function wrap(raw, robotRaw) {
     }
   }
 
+  // `scene.model` and `scene.demos` copy the scene's model and demos into a new handle; the
+  // wrapper keeps the one it made for each scene until that handle is freed, so that reading
+  // them again (in a loop, say) gives the same handle instead of piling up copies.
+  if (raw.PickPlaceScene) {
+    const proto = raw.PickPlaceScene.prototype;
+    for (const key of ["model", "demos"]) {
+      const d = Object.getOwnPropertyDescriptor(proto, key);
+      const made = new WeakMap();
+      Object.defineProperty(proto, key, {
+        ...d,
+        get() {
+          if (!this.__wbg_ptr) return d.get.call(this); // throws code "freed"
+          let handle = made.get(this);
+          if (!handle?.__wbg_ptr) made.set(this, (handle = d.get.call(this)));
+          return handle;
+        },
+      });
+    }
+  }
+
   // `DemoSet.fromArrays` takes `lengths` as a Uint32Array, into which wasm-bindgen would
   // truncate 1.5, wrap 2³² + 3 and turn "3" into 3: a plain array is checked by name first.
   const fromArrays = raw.DemoSet.fromArrays;
@@ -204,8 +224,13 @@ export function wrap(raw, robotRaw) {
       function (scene, pick, place, method, options) {
         checkCall(what, [scene]);
         checkRobot(what);
-        const trajectory = raw._pickPlaceTransfer(what, scene, pick, place, method);
-        return robotRaw._planPickPlacePath(what, trajectory.t, trajectory.mean, pick, place, options, partial);
+        for (const [name, p] of [["pick", pick], ["place", place]]) {
+          if (!Array.isArray(p) && !(p instanceof Float64Array)) {
+            throw codedError("invalid_argument", `${what}: ${name} must be 3 finite numbers [x, y, z] (m), got ${p === null ? "null" : typeof p}`);
+          }
+        }
+        const trajectory = named(what, raw._pickPlaceTransfer, null, [what, scene, pick, place, method]);
+        return named(what, robotRaw._planPickPlacePath, null, [what, trajectory.t, trajectory.mean, pick, place, options, partial]);
       };
     api.planPickPlace = planPickPlace("planPickPlace", false);
     api.planPickPlacePartial = planPickPlace("planPickPlacePartial", true);

@@ -53,18 +53,31 @@ for (const f of ["mkt_gmm_raw.js", "mkt_gmm_robot_raw.js"]) {
     text = next;
   };
   patch(/function passStringToWasm0\(arg, malloc, realloc\) \{\n/, (m) => `${m}    if (typeof arg !== "string") throw __mktArgumentError("a string", arg);\n`);
-  text = text.replace(/function passArray(\w+)ToWasm0\(arg, malloc\) \{\n/g, (m) => `${m}    if (arg === null || typeof arg !== "object" || typeof arg.length !== "number") throw __mktArgumentError("an array or typed array", arg);\n`);
+  // A plain array's items are numbers too: `set` would turn "0.4" into 0.4, null into 0 and true into 1.
+  text = text.replace(
+    /function passArray(\w+)ToWasm0\(arg, malloc\) \{\n/g,
+    (m) =>
+      `${m}    if (arg === null || typeof arg !== "object" || typeof arg.length !== "number") throw __mktArgumentError("an array or typed array", arg);\n` +
+      `    if (!ArrayBuffer.isView(arg)) for (let i = 0; i < arg.length; i++) if (typeof arg[i] !== "number") throw __mktArgumentError("numbers", arg[i], i);\n`,
+  );
   if (text.includes("function _assertClass(")) {
     patch("throw new Error(`expected instance of ${klass.name}`);", "throw __mktArgumentError(`a ${klass.name}`, instance);");
   }
   text +=
-    `\n${ARGUMENT_CHECK}expected, got) {\n` +
+    `\n${ARGUMENT_CHECK}expected, got, index) {\n` +
     `    const kind = got === null ? "null" : Array.isArray(got) ? "an array" : typeof got !== "object" ? typeof got : got.constructor && got.constructor !== Object ? \`\${/^[AEIOU]/.test(got.constructor.name) ? "an" : "a"} \${got.constructor.name}\` : "an object";\n` +
-    `    const error = new Error(\`expected \${expected}, got \${kind}\`);\n` +
+    `    const error = new Error(\`expected \${expected}, got \${kind}\${index === undefined ? "" : \` at index \${index}\`}\`);\n` +
     `    error.code = "invalid_argument";\n` +
     `    Object.defineProperty(error, "fromGlue", { value: true });\n` +
     `    return error;\n}\n`;
   writeFileSync(url, text);
+}
+
+// Array parameters are only read: accept readonly arrays too (`[x, y, z] as const`, a frozen
+// HOME), which TypeScript would not pass for wasm-bindgen's `number[]`.
+for (const f of ["mkt_gmm_raw.d.ts", "mkt_gmm_robot_raw.d.ts"]) {
+  const url = new URL(f, pkgDir);
+  writeFileSync(url, readFileSync(url, "utf8").replace(/(\w+\??: (?:Float64Array|Uint32Array|Uint8Array)) \| number\[\]/g, "$1 | readonly number[]"));
 }
 
 // The entry: every public binding of both modules, through the wrapper.
@@ -111,15 +124,18 @@ writeFileSync(
     `/** Whether the robot module is loaded. */\n` +
     `export function robotLoaded(): boolean;\n` +
     `/**\n * Transfers the scene's motion to \`pick\` → \`place\` (m, \`[x, y, z]\` each) with \`method\` (default\n` +
-    ` * \`"auto"\`, exact via-points) and plans its joint path with \`options\` (the {@link PathOptions} of\n` +
-    ` * \`ur5Path\`; the placement is as-is, the pick and the place these), as the core's\n` +
+    ` * \`"auto"\`, exact via-points; \`"promp"\` learns from the scene's demonstrations) and plans its joint\n` +
+    ` * path with \`options\` (the {@link PathOptions} of \`ur5Path\`; the placement is as-is, the pick and the\n` +
+    ` * place these: options that set \`pick\`, \`place\` or a \`taskPose\` pose are refused), as the core's\n` +
     ` * \`kinematics::pick_place::plan_pick_place\`. An arc that leaves the workspace carries an\n` +
-    ` * \`out_of_workspace\` warning. Throws like \`ur5Path\`. Needs {@link loadRobot}.\n */\n` +
-    `export function planPickPlace(scene: PickPlaceScene, pick: Float64Array | number[], place: Float64Array | number[], method?: Method | null, options?: PathOptions | null): JointPath;\n` +
+    ` * \`out_of_workspace\` warning. Throws like \`ur5Path\`; a pick or place that is not 3 finite numbers\n` +
+    ` * throws code \`"invalid_argument"\`, one below the table (z < 0) code \`"invalid_options"\`. Needs\n` +
+    ` * {@link loadRobot}.\n */\n` +
+    `export function planPickPlace(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PathOptions | null): JointPath;\n` +
     `/**\n * As {@link planPickPlace}, but a path infeasible in parts is returned rather than thrown (as\n` +
     ` * \`ur5PathPartial\`: \`feasible()\`, \`intervals()\`; it cannot be exported): the app's pick-and-place\n` +
     ` * view. Throws only on bad arguments or a failed transfer. Needs {@link loadRobot}.\n */\n` +
-    `export function planPickPlacePartial(scene: PickPlaceScene, pick: Float64Array | number[], place: Float64Array | number[], method?: Method | null, options?: PathOptions | null): JointPath;\n`,
+    `export function planPickPlacePartial(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PathOptions | null): JointPath;\n`,
 );
 for (const f of ["mkt_gmm_wrap.js", "fit-worker.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
   if (existsSync(new URL(f, npmDir))) copyFileSync(new URL(f, npmDir), new URL(f, pkgDir));

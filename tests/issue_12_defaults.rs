@@ -205,3 +205,50 @@ fn a_too_short_duration_slows_only_the_move_it_times() {
         plan_pick_place(&scene, Method::Auto, pick, place, &PathOptions { dwell: 1e6, ..PathOptions::default() }).unwrap_err().to_string();
     assert!(e.contains("invalid parameter `dwell`: the path would last 2000") && e.ends_with("give a shorter `dwell`"), "{e}");
 }
+
+/// The scene of a shipped 3D set (the app's and `pickPlaceScene`'s).
+fn scene_of(set: &str) -> mkt_gmm::kinematics::pick_place::PickPlaceScene {
+    let rel = format!("data/pick-place/{set}.json");
+    let bytes = std::fs::read(common::root().join(&rel)).unwrap();
+    pick_place_scene(&import_bytes(&rel, &bytes).unwrap()).unwrap()
+}
+
+#[test]
+fn the_promp_baseline_plans_a_pick_and_place_from_the_scene_demos_through_both_points() {
+    // Before, `promp` failed here with "learns from the demonstrations, which a model JSON does
+    // not hold; give the demos (`mkt transfer --demos` …)": the scene holds them. (On
+    // 3D-pick-box, P2 and P3 with L2 and L3 swing out of reach: that set's lift is almost
+    // vertical, so the baseline's least-squares similarity scales its (x, y) by about 7.5 — as
+    // the `affine` baseline does; the planner says so.)
+    let scene = scene_of("3D-cube-pick");
+    for (pick, place) in scene.picks.iter().zip(&scene.places) {
+        let plan = match plan_pick_place(&scene, Method::Promp, *pick, *place, &PathOptions::default()) {
+            Ok(plan) => plan,
+            Err(e) => panic!("{pick:?} → {place:?}: {}", e.to_string().chars().take(300).collect::<String>()),
+        };
+        assert_eq!(plan.transfer.method(), Method::Promp);
+        // ProMP conditions on the via-points exactly (its default observation noise is 0).
+        let mean = plan.transfer.target_mean();
+        let last = mean.nrows() - 1;
+        for d in 0..3 {
+            assert!((mean[(0, d)] - pick[d]).abs() <= 1e-6 && (mean[(last, d)] - place[d]).abs() <= 1e-6, "{pick:?} → {place:?}");
+        }
+        assert!(plan.path.q.iter().flatten().all(|q| q.is_finite()));
+    }
+}
+
+#[test]
+fn a_pick_below_the_table_and_options_the_scene_sets_are_refused_by_name() {
+    let scene = scene_of("3D-cube-pick");
+    let (pick, place) = (scene.picks[1], scene.places[1]);
+    let below = [pick[0], pick[1], -0.3];
+    let e = plan_pick_place(&scene, Method::Auto, below, place, &PathOptions::default()).unwrap_err().to_string();
+    assert!(e.starts_with("invalid parameter `pick`: is 0.300 m below the table") && !e.contains("taskPose"), "{e}");
+    let e = plan_pick_place_partial(&scene, Method::Auto, pick, [place[0], place[1], f64::NAN], &PathOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("invalid parameter `place`: is [") && e.contains("finite"), "{e}");
+    let given = PathOptions { pick: Some([0.4, 0.0, 0.1]), ..PathOptions::default() };
+    let e = plan_pick_place(&scene, Method::Auto, pick, place, &given).unwrap_err().to_string();
+    assert!(e.starts_with("invalid parameter `pick`: a pick and place of the scene sets the pick"), "{e}");
+}

@@ -58,6 +58,9 @@ pub enum KinematicsError {
         /// What is wrong and how to fix it.
         reason: String,
     },
+    /// The transfer of a pick and place failed ([`pick_place::transfer_pick_place`]).
+    #[error("transfer: {0}")]
+    Transfer(crate::transfer::TransferError),
     /// The trajectory cannot be used (shape, NaN, time stamps).
     #[error("invalid trajectory: {reason}")]
     InvalidTrajectory {

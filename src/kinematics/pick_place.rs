@@ -2,15 +2,18 @@
 //! Experiment 4): a 3D demonstration set moved into the workspace
 //! ([`super::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
 //! reproduction's start and end as the source via-points, a transfer to a pick and a place
-//! (Case 2 between them), and the joint path of the transferred trajectory (placement as-is,
+//! (Case 2 between them; or the ProMP baseline, learned from the scene's own demonstrations),
+//! and the joint path of the transferred trajectory (placement as-is,
 //! pick and place given, gripper TCP [`SCENE_TOOL_LENGTH`] along flange z).
 //!
 //! The app's offered locations are the demonstration's own start and end plus fixed offsets
 //! ([`PICK_OFFSETS`], [`PLACE_OFFSETS`]), rounded to the millimetre.
 
+use crate::align::Aligned;
 use crate::demos::DemoSet;
 use crate::model::{FitParams, Model};
-use crate::transfer::{transfer, Method, Task as TransferTask, TransferResult};
+use crate::transfer::outcome::{run_method, Outcome};
+use crate::transfer::{Method, Task as TransferTask};
 
 use super::options::{PathOptions, PlacementOption, TaskKind};
 use super::path::{JointPath, PartialPath};
@@ -37,6 +40,9 @@ pub struct PickPlaceScene {
     pub shift: [f64; 3],
     /// The fitted model.
     pub model: Model,
+    /// The demonstrations as the model was fitted on them (aligned): what the ProMP baseline
+    /// learns from.
+    pub aligned: Aligned,
     /// The reproduction's first point (the source pick, m).
     pub start: [f64; 3],
     /// The reproduction's last point (the source place, m).
@@ -58,7 +64,7 @@ fn round_mm(v: f64) -> f64 {
 pub fn pick_place_scene(set: &DemoSet) -> Result<PickPlaceScene, KinematicsError> {
     let (demos, shift) = fit_demos_to_workspace(set)?;
     let params = FitParams { k: crate::gmm::KChoice::Fixed(SCENE_K), ..FitParams::default() };
-    let (model, _) =
+    let (model, aligned) =
         Model::fit(&demos, &params).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("fitting `{}`: {e}", set.name) })?;
     let repro = model.reproduce(SCENE_SAMPLES);
     let n = repro.mean.nrows();
@@ -67,7 +73,7 @@ pub fn pick_place_scene(set: &DemoSet) -> Result<PickPlaceScene, KinematicsError
     let offset = |p: [f64; 3], o: &[f64; 3]| [round_mm(p[0] + o[0]), round_mm(p[1] + o[1]), round_mm(p[2] + o[2])];
     let picks = PICK_OFFSETS.iter().map(|o| offset(start, o)).collect();
     let places = PLACE_OFFSETS.iter().map(|o| offset(end, o)).collect();
-    Ok(PickPlaceScene { demos, shift, model, start, end, picks, places })
+    Ok(PickPlaceScene { demos, shift, model, aligned, start, end, picks, places })
 }
 
 /// The workspace a transferred pick-and-place arc should stay in: the comfortable box of
@@ -127,8 +133,8 @@ pub fn out_of_workspace_points(points: impl Iterator<Item = [f64; 3]>) -> Option
 /// The transferred trajectory and its joint path for one pick and place.
 #[derive(Debug, Clone)]
 pub struct PickPlacePlan {
-    /// The transfer (its `target_trajectory` is the path the robot follows).
-    pub transfer: TransferResult,
+    /// The transfer (its target mean is the path the robot follows).
+    pub transfer: Outcome,
     /// Set when the transferred arc leaves the workspace.
     pub out_of_workspace: Option<OutOfWorkspace>,
     /// The joint path (with the `out_of_workspace` warning of the planner when set).
@@ -146,7 +152,7 @@ pub struct PickPlacePlan {
 /// P2→L2: its per-axis scales swing the arc to 0.72 m).
 ///
 /// # Errors
-/// [`KinematicsError::InvalidTrajectory`] for a failed transfer, and every planning error.
+/// As [`transfer_pick_place`], and every planning error.
 pub fn plan_pick_place(
     scene: &PickPlaceScene,
     method: Method,
@@ -155,10 +161,9 @@ pub fn plan_pick_place(
     options: &PathOptions,
 ) -> Result<PickPlacePlan, KinematicsError> {
     let result = transfer_pick_place(scene, method, pick, place)?;
-    let traj = &result.target_trajectory;
     // The planner itself warns `out_of_workspace` for the placed path (task.rs).
-    let path = pick_place_path_options(options, pick, place).plan(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
-    let outside = out_of_workspace(&traj.mean);
+    let path = pick_place_path_options(options, pick, place)?.plan(TaskKind::PickPlace, result.times(), &rows(result.target_mean()))?;
+    let outside = out_of_workspace(result.target_mean());
     Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
 }
 
@@ -166,8 +171,8 @@ pub fn plan_pick_place(
 /// reported, not refused.
 #[derive(Debug, Clone)]
 pub struct PickPlacePartialPlan {
-    /// The transfer (its `target_trajectory` is the path the robot follows).
-    pub transfer: TransferResult,
+    /// The transfer (its target mean is the path the robot follows).
+    pub transfer: Outcome,
     /// Set when the transferred arc leaves the workspace.
     pub out_of_workspace: Option<OutOfWorkspace>,
     /// The joint path, its per-sample feasibility and its infeasible intervals.
@@ -178,7 +183,7 @@ pub struct PickPlacePartialPlan {
 /// intervals ([`PathOptions::plan_partial`]) instead of an error: what the app shows.
 ///
 /// # Errors
-/// [`KinematicsError::InvalidTrajectory`] for a failed transfer, and bad options.
+/// As [`transfer_pick_place`], and bad options.
 pub fn plan_pick_place_partial(
     scene: &PickPlaceScene,
     method: Method,
@@ -187,9 +192,9 @@ pub fn plan_pick_place_partial(
     options: &PathOptions,
 ) -> Result<PickPlacePartialPlan, KinematicsError> {
     let result = transfer_pick_place(scene, method, pick, place)?;
-    let traj = &result.target_trajectory;
-    let partial = pick_place_path_options(options, pick, place).plan_partial(TaskKind::PickPlace, &traj.t, &rows(&traj.mean))?;
-    let outside = out_of_workspace(&traj.mean);
+    let partial =
+        pick_place_path_options(options, pick, place)?.plan_partial(TaskKind::PickPlace, result.times(), &rows(result.target_mean()))?;
+    let outside = out_of_workspace(result.target_mean());
     Ok(PickPlacePartialPlan { transfer: result, out_of_workspace: outside, partial })
 }
 
@@ -199,18 +204,26 @@ fn rows(mean: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 /// The first step of [`plan_pick_place`]: the transfer of the scene's motion to `pick` →
-/// `place` with `method` (exact via-points, [`SCENE_SAMPLES`] samples); its
-/// `target_trajectory` is what the second step plans with [`pick_place_path_options`]. (The
-/// WASM package runs the two steps in its two modules.)
+/// `place` with `method` (exact via-points, [`SCENE_SAMPLES`] samples; `promp` learns from
+/// the scene's aligned demonstrations, [`PickPlaceScene::aligned`]); its target mean is what
+/// the second step plans with [`pick_place_path_options`]. (The WASM package runs the two
+/// steps in its two modules.)
 ///
 /// # Errors
-/// [`KinematicsError::InvalidTrajectory`] for a failed transfer.
-pub fn transfer_pick_place(
-    scene: &PickPlaceScene,
-    method: Method,
-    pick: [f64; 3],
-    place: [f64; 3],
-) -> Result<TransferResult, KinematicsError> {
+/// [`KinematicsError::InvalidParam`] (`pick`, `place`) for a point that is not finite or lies
+/// below the table (z < 0); [`KinematicsError::Transfer`] for a failed transfer.
+pub fn transfer_pick_place(scene: &PickPlaceScene, method: Method, pick: [f64; 3], place: [f64; 3]) -> Result<Outcome, KinematicsError> {
+    for (name, p) in [("pick", pick), ("place", place)] {
+        if p.iter().any(|v| !v.is_finite()) {
+            return Err(KinematicsError::InvalidParam { name, reason: format!("is {p:?}; give finite coordinates [x, y, z] in metres") });
+        }
+        if p[2] < 0.0 {
+            return Err(KinematicsError::InvalidParam {
+                name,
+                reason: format!("is {:.3} m below the table (z = {:.3} m); give a point on or above the table (z ≥ 0)", -p[2], p[2]),
+            });
+        }
+    }
     let (t0, t1) = scene.model.time_range;
     let task = TransferTask {
         samples: SCENE_SAMPLES,
@@ -220,15 +233,30 @@ pub fn transfer_pick_place(
         target_via: vec![pick.to_vec(), place.to_vec()],
         ..TransferTask::from_json(r#"{"source_via": [], "target_via": []}"#).expect("a valid empty task")
     };
-    transfer(&scene.model, &task).map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("transfer: {e}") })
+    run_method(&scene.model, Some(&scene.aligned), &task, method).map_err(KinematicsError::Transfer)
 }
 
 /// The second step of [`plan_pick_place`]: the options its joint path is planned with,
 /// `options` with the placement forced to as-is and the pick and the place to these.
-pub fn pick_place_path_options(options: &PathOptions, pick: [f64; 3], place: [f64; 3]) -> PathOptions {
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] when `options` set `pick`, `place` or a `taskPose` pose:
+/// the scene's planning sets them itself, and one given would be overridden without a word.
+pub fn pick_place_path_options(options: &PathOptions, pick: [f64; 3], place: [f64; 3]) -> Result<PathOptions, KinematicsError> {
+    let given = [
+        ("pick", options.pick.is_some()),
+        ("place", options.place.is_some()),
+        ("taskPose", matches!(options.task_pose.0, Placement::Pose { .. })),
+    ];
+    if let Some((name, _)) = given.into_iter().find(|(_, set)| *set) {
+        return Err(KinematicsError::InvalidParam {
+            name,
+            reason: "a pick and place of the scene sets the pick, the place and the placement itself (the trajectory as it is); give the pick and the place as the arguments, and drop this option".into(),
+        });
+    }
     let mut opts = options.clone();
     opts.task_pose = PlacementOption(Placement::AsIs);
     opts.pick = Some(pick);
     opts.place = Some(place);
-    opts
+    Ok(opts)
 }

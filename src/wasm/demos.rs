@@ -114,7 +114,7 @@ impl DemoSetHandle {
     }
 
     /// Spatial dimension D (2 or 3).
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "2 | 3")]
     pub fn dim(&self) -> usize {
         self.set.dim()
     }

@@ -132,11 +132,13 @@ pub fn error_code(e: &crate::Error) -> &'static str {
         Error::Fit(FitError::InvalidMixture(_)) | Error::Model(_) => "invalid_model",
         Error::Fit(FitError::ZeroComponents | FitError::TooManyComponents { .. } | FitError::InvalidParameter { .. }) => "invalid_options",
         Error::Fit(_) => "fit_failed",
-        Error::Transfer(TransferError::EmptySegment { .. }) => "empty_segment",
-        Error::Transfer(TransferError::IndexOutOfRange { .. } | TransferError::BufferLength { .. }) => "invalid_argument",
-        Error::Transfer(TransferError::InvalidTarget(_)) => "transfer_failed",
-        Error::Transfer(TransferError::NeedsDemos { .. }) => "needs_demos",
-        Error::Transfer(_) => "invalid_task",
+        Error::Transfer(e) | Error::Kinematics(KinematicsError::Transfer(e)) => match e {
+            TransferError::EmptySegment { .. } => "empty_segment",
+            TransferError::IndexOutOfRange { .. } | TransferError::BufferLength { .. } => "invalid_argument",
+            TransferError::InvalidTarget(_) => "transfer_failed",
+            TransferError::NeedsDemos { .. } => "needs_demos",
+            _ => "invalid_task",
+        },
         Error::Kinematics(KinematicsError::Unreachable { .. }) => "unreachable",
         Error::Kinematics(KinematicsError::OverLimit { .. }) => "over_limit",
         Error::Kinematics(KinematicsError::Unsafe { .. }) => "unsafe",
@@ -269,13 +271,12 @@ pub(crate) fn js_number(v: f64) -> String {
 
 /// A point `[x, y, z]` (m) given as `name` to `what`: 3 finite numbers.
 pub(crate) fn point3(what: &str, name: &str, p: &[f64]) -> Result<[f64; 3], JsError> {
-    match p {
-        [x, y, z] if p.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
-        _ => Err(JsError::with_code(
-            "invalid_options",
-            format!("{what}: {name} must be 3 finite numbers [x, y, z] (m), got {} numbers", p.len()),
-        )),
-    }
+    let got = match p {
+        [x, y, z] if p.iter().all(|v| v.is_finite()) => return Ok([*x, *y, *z]),
+        [_, _, _] => format!("{p:?}"),
+        _ => format!("{} numbers", p.len()),
+    };
+    Err(JsError::with_code("invalid_argument", format!("{what}: {name} must be 3 finite numbers [x, y, z] (m), got {got}")))
 }
 
 /// Checks that a result of `count` values may be allocated.
@@ -460,8 +461,8 @@ export interface Trajectory {
   beta: Float64Array;
   /** Number of times n. */
   n: number;
-  /** Spatial dimension D. */
-  dim: number;
+  /** Spatial dimension D (2 or 3). */
+  dim: 2 | 3;
   /** Number of components K. */
   k: number;
 }

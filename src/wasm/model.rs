@@ -213,7 +213,7 @@ impl ModelHandle {
     }
 
     /// Spatial dimension D (2 or 3).
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "2 | 3")]
     pub fn dim(&self) -> usize {
         self.model.dim()
     }
@@ -326,7 +326,7 @@ impl ModelHandle {
         #[wasm_bindgen(unchecked_param_type = "number[]")] priors: JsValue,
         #[wasm_bindgen(unchecked_param_type = "number[][]")] means: JsValue,
         #[wasm_bindgen(unchecked_param_type = "number[][][]")] covariances: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "[number, number]")] time_range: Option<Vec<f64>>,
+        #[wasm_bindgen(js_name = timeRange, unchecked_optional_param_type = "[number, number]")] time_range: Option<Vec<f64>>,
     ) -> Result<ModelHandle, JsError> {
         fn read<T: serde::de::DeserializeOwned>(what: &str, shape: &str, value: JsValue) -> Result<T, JsError> {
             serde_wasm_bindgen::from_value(value)

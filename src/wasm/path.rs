@@ -101,6 +101,7 @@ struct IntervalJs {
     last: usize,
     phase: &'static str,
     reason: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
     part: Option<&'static str>,
     message: String,
 }
@@ -111,6 +112,7 @@ struct WarningJs {
     t: f64,
     t_end: f64,
     samples: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
     singularity: Option<&'static str>,
     message: String,
 }
@@ -239,9 +241,9 @@ impl JointPathHandle {
 
     /// The infeasible runs (empty from `ur5Path`): `[{t, tEnd (s), first, last (sample
     /// indices), phase, reason: "unreachable" | "limit" | "clearance" | "speed", part (the
-    /// joint or link, or null), message}]`.
+    /// joint or link; absent when the reason names none), message}]`.
     #[wasm_bindgen(
-        unchecked_return_type = "{ t: number; tEnd: number; first: number; last: number; phase: string; reason: \"unreachable\" | \"limit\" | \"clearance\" | \"speed\"; part: string | null; message: string }[]"
+        unchecked_return_type = "{ t: number; tEnd: number; first: number; last: number; phase: \"approach\" | \"task\" | \"retreat\" | \"grasp\" | \"release\"; reason: \"unreachable\" | \"limit\" | \"clearance\" | \"speed\"; part?: string; message: string }[]"
     )]
     pub fn intervals(&self) -> Result<JsValue, JsError> {
         let v: Vec<IntervalJs> = self
@@ -558,7 +560,7 @@ pub fn plan_pick_place_path(
         return Err(js_error(format!("{what}: the trajectory holds {} numbers for {} times; give n × 3", mean.len(), t.len())));
     }
     let rows: Vec<Vec<f64>> = mean.chunks(3).map(<[f64]>::to_vec).collect();
-    let opts = crate::kinematics::pick_place::pick_place_path_options(&options, pick, place);
+    let opts = crate::kinematics::pick_place::pick_place_path_options(&options, pick, place)?;
     if partial {
         let partial = opts.plan_partial(TaskKind::PickPlace, t, &rows)?;
         Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })

@@ -12,7 +12,6 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
-use super::model::trajectory_object;
 use super::{to_js, JsError, TrajectoryJs};
 
 /// A 3D demonstration set moved by one translation (no scaling, times unchanged) into the
@@ -75,13 +74,15 @@ impl PickPlaceSceneHandle {
         })
     }
 
-    /// The demonstrations, moved into the workspace (a new handle).
+    /// The demonstrations, moved into the workspace: a copy in a handle of its own, made on the
+    /// first read and returned again until it is freed.
     #[wasm_bindgen(getter)]
     pub fn demos(&self) -> DemoSetHandle {
         DemoSetHandle { set: self.scene.demos.clone() }
     }
 
-    /// The fitted model (a new handle).
+    /// The fitted model: a copy in a handle of its own, made on the first read and returned again
+    /// until it is freed.
     #[wasm_bindgen(getter)]
     pub fn model(&self) -> super::model::ModelHandle {
         super::model::ModelHandle::new(self.scene.model.clone())
@@ -91,8 +92,9 @@ impl PickPlaceSceneHandle {
 /// Step 1 of the package's `planPickPlace` / `planPickPlacePartial` (`what`, for error
 /// messages): transfers the scene's motion to `pick` → `place` (m, `[x, y, z]` each) with
 /// `method` (default `"auto"`, exact via-points) and returns the target trajectory, which the
-/// robot module's `_planPickPlacePath` plans. Throws on bad arguments and a failed transfer
-/// (code `"invalid_trajectory"`, as `planPickPlace` always did).
+/// robot module's `_planPickPlacePath` plans (for `"promp"`: only `t`, `mean`, `n`, `dim`).
+/// Throws on bad arguments (a `pick` or `place` below the table: code `"invalid_options"`) and
+/// a failed transfer (the transfer's own code, as `new Transfer` gives it).
 #[wasm_bindgen(js_name = _pickPlaceTransfer)]
 pub fn pick_place_transfer(
     what: &str,
@@ -116,8 +118,8 @@ pub fn pick_place_transfer(
             )
         })?,
     };
-    let result = crate::kinematics::pick_place::transfer_pick_place(&scene.scene, method, pick, place)?;
-    trajectory_object(&result.target_trajectory)
+    let outcome = crate::kinematics::pick_place::transfer_pick_place(&scene.scene, method, pick, place)?;
+    Ok(super::transfer::outcome_trajectory(&outcome)?.into())
 }
 
 #[wasm_bindgen]
@@ -132,18 +134,18 @@ const PICK_PLACE_TYPES: &'static str = r#"
 /** The plain form of a {@link PickPlaceScene}. */
 export interface PickPlaceSceneData {
   /** The translation that moved the demos into the workspace (m). */
-  shift: number[];
+  shift: [number, number, number];
   /** The reproduction's first point: the source pick (m). */
-  start: number[];
+  start: [number, number, number];
   /** The reproduction's last point: the source place (m). */
-  end: number[];
+  end: [number, number, number];
   /** The offered pick locations P1–P3 (m). */
-  picks: number[][];
+  picks: [number, number, number][];
   /** The offered place locations L1–L3 (m). */
-  places: number[][];
+  places: [number, number, number][];
   /** Components of the model. */
   k: number;
   /** The model's time range `[t0, t1]`. */
-  timeRange: number[];
+  timeRange: [number, number];
 }
 "#;

@@ -173,7 +173,7 @@ impl TransferHandle {
     }
 
     /// Spatial dimension D.
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "2 | 3")]
     pub fn dim(&self) -> usize {
         self.engine.dim()
     }
@@ -310,6 +310,27 @@ fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::al
     compare_all(model, aligned, &task).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
 }
 
+/// The target trajectory of one method's outcome as the JS `Trajectory` object: a mixture
+/// method's whole GMR reproduction; the ProMP baseline's only `t`, `mean`, `n` and `dim` (it
+/// has no mixture, so no covariance by component nor activations).
+pub(crate) fn outcome_trajectory(outcome: &Outcome) -> Result<JsValue, JsError> {
+    match outcome {
+        Outcome::Mixture(r) => Ok(trajectory_object(&r.target_trajectory)?.into()),
+        Outcome::Promp(r) => {
+            let d = r.trajectory.ncols();
+            let mean: Vec<f64> = r.trajectory.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
+            let obj = js_sys::Object::new();
+            let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
+            put("t", &js_sys::Float64Array::from(&r.times[..]).into())
+                .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
+                .and_then(|_| put("n", &JsValue::from(r.times.len() as u32)))
+                .and_then(|_| put("dim", &JsValue::from(d as u32)))
+                .map_err(|_| js_error("could not build the ProMP trajectory"))?;
+            Ok(obj.into())
+        }
+    }
+}
+
 /// Every method on `task` (and `"promp"` when the aligned demos are given), as
 /// `compareMethods` returns them.
 fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, task: &Task) -> Result<JsValue, JsError> {
@@ -321,21 +342,7 @@ fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, tas
         let outcome = run_method(&model.model, aligned, task, method)?;
         let mut metrics = *outcome.metrics();
         metrics.time_ms = performance_now() - start;
-        let trajectory: JsValue = match &outcome {
-            Outcome::Mixture(r) => trajectory_object(&r.target_trajectory)?.into(),
-            Outcome::Promp(r) => {
-                let d = r.trajectory.ncols();
-                let mean: Vec<f64> = r.trajectory.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
-                let obj = js_sys::Object::new();
-                let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
-                put("t", &js_sys::Float64Array::from(&r.times[..]).into())
-                    .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
-                    .and_then(|_| put("n", &JsValue::from(r.times.len() as u32)))
-                    .and_then(|_| put("dim", &JsValue::from(d as u32)))
-                    .map_err(|_| js_error("compareMethods: could not build the ProMP trajectory"))?;
-                obj.into()
-            }
-        };
+        let trajectory = outcome_trajectory(&outcome)?;
         let (metrics, warnings) = (to_js(&metrics)?, to_js(&outcome.warnings())?);
         let row = js_sys::Object::new();
         let set = |key: &str, value: &JsValue| js_sys::Reflect::set(&row, &key.into(), value).map(drop);

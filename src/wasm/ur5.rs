@@ -188,7 +188,7 @@ pub fn ur5_singularities(
         elbow: t.elbow.unwrap_or(d.elbow),
         shoulder_m: t.shoulder.unwrap_or(d.shoulder_m),
     };
-    check_finite("ur5Singularities thresholds", &[th.wrist, th.elbow, th.shoulder_m], 3)?;
+    th.validate().map_err(|e| JsError::with_code("invalid_options", format!("ur5Singularities thresholds: {e}")))?;
     let p = proximity(&robot.dh, &q);
     let out = SingularityJs {
         kinds: p.kinds(&th).map(|k| k.name()).collect(),

@@ -65,8 +65,8 @@ test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid 
   const set = loadSet("data/pick-place/3D-cube-pick.json");
   const scene = mkt.pickPlaceScene(set);
   const { picks, places } = scene.toJSON();
-  assert.throws(() => mkt.planPickPlace(scene, [0.3, 0.1], places[0]), (e) => e.code === "invalid_options" && /pick must be 3 finite numbers/.test(e.message));
-  assert.throws(() => mkt.planPickPlace(scene, picks[0], [0.3, NaN, 0.1]), (e) => e.code === "invalid_options" && /place/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, [0.3, 0.1], places[0]), (e) => e.code === "invalid_argument" && /^planPickPlace: pick must be 3 finite numbers .* got 2 numbers/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, picks[0], [0.3, NaN, 0.1]), (e) => e.code === "invalid_argument" && /^planPickPlace: place must be 3 finite numbers .* got \[0\.3, NaN, 0\.1\]/.test(e.message));
   assert.throws(() => mkt.planPickPlace(scene, picks[0], places[0], "mtk"), (e) => e.code === "invalid_options" && /unknown method `mtk`.*auto/.test(e.message));
   assert.throws(() => mkt.planPickPlace(scene, picks[0], places[0], undefined, { robto: "ur5" }), /unknown field `robto`/);
   // A place far beyond the arm's reach.
@@ -75,10 +75,14 @@ test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid 
   const partial = mkt.planPickPlacePartial(scene, picks[0], [2.5, 0, 0.1]);
   const intervals = partial.intervals();
   assert.ok(intervals.length > 0 && intervals.every((iv) => iv.message.length > 0 && iv.t <= iv.tEnd));
+  // `part` is a string where the reason names a joint or a link, and absent otherwise (the
+  // types said `string | null`; the value was an own key set to undefined).
+  assert.ok(intervals.some((iv) => iv.reason === "unreachable"));
+  assert.ok(intervals.every((iv) => ("part" in iv ? typeof iv.part === "string" : iv.reason === "unreachable" || iv.reason === "speed")), JSON.stringify(intervals));
   assert.ok(partial.joints().every(Number.isFinite));
   assert.throws(() => partial.export("urscript"), /cannot be exported/);
   partial.free();
-  assert.throws(() => mkt.planPickPlacePartial(scene, [0.3], places[0]), (e) => e.code === "invalid_options" && /^planPickPlacePartial: pick/.test(e.message));
+  assert.throws(() => mkt.planPickPlacePartial(scene, [0.3], places[0]), (e) => e.code === "invalid_argument" && /^planPickPlacePartial: pick/.test(e.message));
   const whole = mkt.planPickPlacePartial(scene, picks[1], places[1], "auto", { robot: "ur5e" });
   assert.deepEqual(whole.intervals(), []);
   whole.free();
@@ -118,4 +122,81 @@ test("planPickPlace equals the app's own composition (fitDemosToWorkspace, fit K
   assert.ok(worst <= 1e-9, `joints differ by ${worst} rad`);
   assert.ok(core.duration <= 30, `${core.duration} s`);
   [app, core, transfer, model, demos, scene, raw].forEach((h) => h.free());
+});
+
+test("planPickPlace: the ProMP baseline learns from the scene's own demos and plans through pick and place", () => {
+  // Before, "promp" (declared as a method of planPickPlace) threw code invalid_trajectory with
+  // advice for the CLI ("give the demos (`mkt transfer --demos` …)"), though the scene holds them.
+  const set = loadSet("data/pick-place/3D-cube-pick.json");
+  const scene = mkt.pickPlaceScene(set);
+  const { picks, places } = scene.toJSON();
+  for (const [pick, place] of [[picks[0], places[0]], [picks[1], places[1]], [picks[2], places[2]]]) {
+    const path = mkt.planPickPlace(scene, pick, place, "promp");
+    const tcp = path.tcpPositions();
+    assert.ok(miss(tcp, pick) <= 5e-4 && miss(tcp, place) <= 5e-4, `${pick} → ${place}`);
+    assert.ok(path.joints().every(Number.isFinite));
+    path.free();
+  }
+  scene.free();
+  set.free();
+});
+
+test("planPickPlace: each bad pick, place or option is named, with a fix that works and a stable code", () => {
+  const set = loadSet("data/pick-place/3D-cube-pick.json");
+  const scene = mkt.pickPlaceScene(set);
+  const { picks, places } = scene.toJSON();
+  const [P, L] = [picks[1], places[1]];
+  // Below the table: before, the error named `taskPose` (never given) and advised the `fit`
+  // placement, which planPickPlace does not use.
+  const below = (e) => e.code === "invalid_options" && /`pick`: is 0\.300 m below the table .*\(z ≥ 0\)/.test(e.message) && !/taskPose|fit/.test(e.message);
+  assert.throws(() => mkt.planPickPlace(scene, [P[0], P[1], -0.3], L), below);
+  assert.throws(() => mkt.planPickPlacePartial(scene, [P[0], P[1], -0.3], L), below);
+  assert.throws(() => mkt.planPickPlace(scene, P, [L[0], L[1], -0.01]), (e) => e.code === "invalid_options" && /`place`: is 0\.010 m below the table/.test(e.message));
+  // Options the scene sets itself are refused, not dropped without a word.
+  for (const options of [{ taskPose: [0.1, 0.1, 0.1] }, { pick: [0.4, 0, 0.1] }, { place: [0.4, 0, 0.1] }]) {
+    const name = Object.keys(options)[0];
+    assert.throws(
+      () => mkt.planPickPlace(scene, P, L, undefined, options),
+      (e) => e.code === "invalid_options" && e.message.includes(`\`${name}\`: a pick and place of the scene sets`) && /drop this option/.test(e.message),
+      name,
+    );
+  }
+  // Not numbers: before, "0.4" became 0.4, null 0 and true 1 (a plan to a point never given).
+  for (const [pick, got] of [[["0.4", "0", "0.1"], "string at index 0"], [[null, P[1], P[2]], "null at index 0"], [[P[0], true, P[2]], "boolean at index 1"]]) {
+    assert.throws(() => mkt.planPickPlace(scene, pick, L), (e) => e.code === "invalid_argument" && e.message === `planPickPlace: expected numbers, got ${got}`, got);
+  }
+  assert.throws(() => mkt.ur5Fk("ur5", [null, 0, 0, 0, 0, 0]), (e) => e.code === "invalid_argument" && e.message === "ur5Fk: expected numbers, got null at index 0");
+  // The argument is named when it is not an array at all, and the call when the scene is missing.
+  assert.throws(() => mkt.planPickPlace(scene, "x", L), (e) => e.code === "invalid_argument" && /^planPickPlace: pick must be 3 finite numbers .* got string$/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, P, null), (e) => e.code === "invalid_argument" && /^planPickPlace: place .* got null$/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(undefined, P, L), (e) => e.code === "invalid_argument" && /^planPickPlace: expected a PickPlaceScene, got undefined$/.test(e.message));
+  const ok = mkt.planPickPlace(scene, P, L);
+  assert.ok(ok.sampleCount > 0);
+  ok.free();
+  scene.free();
+  set.free();
+});
+
+test("scene.model and scene.demos: one handle per scene, read as often as wanted without freeing", () => {
+  // Before, every read copied the model or the demos into a new handle: 10 000 reads of
+  // scene.demos.dim with gc() took the module's memory from 2.4 MB to 688 MB.
+  const set = loadSet("data/pick-place/3D-pick-box.json");
+  const scene = mkt.pickPlaceScene(set);
+  assert.equal(scene.model, scene.model);
+  assert.equal(scene.demos, scene.demos);
+  const before = mkt.memoryBytes();
+  for (let i = 0; i < 2000; i++) assert.equal(scene.demos.dim + scene.model.dim, 6);
+  assert.ok(mkt.memoryBytes() - before <= 1 << 20, `${mkt.memoryBytes() - before} bytes more`);
+  // Freeing it is allowed: the next read makes a new one.
+  const first = scene.model;
+  first.free();
+  const second = scene.model;
+  assert.notEqual(second, first);
+  assert.equal(second.componentCount, 6);
+  scene.free();
+  assert.throws(() => scene.model, (e) => e.code === "freed" && /PickPlaceScene\.model/.test(e.message));
+  assert.throws(() => new mkt.JointPath(), (e) => e.code === "no_constructor" && /ur5PathPartial\(\), planPickPlace\(\) or planPickPlacePartial\(\)/.test(e.message));
+  assert.equal(second.componentCount, 6, "a model read from a scene outlives the scene");
+  second.free();
+  set.free();
 });

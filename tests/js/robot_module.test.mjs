@@ -74,7 +74,7 @@ test("planPickPlace across the two modules equals its halves: the scene's transf
   const partial = mkt.planPickPlacePartial(scene, pick, place, "auto", options);
   assert.deepEqual(partial.joints(), halves.joints());
   // Bad arguments of either half are named after the public call.
-  assert.throws(() => mkt.planPickPlace(scene, [0, 0], place), (e) => e.code === "invalid_options" && /planPickPlace: pick/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, [0, 0], place), (e) => e.code === "invalid_argument" && /planPickPlace: pick/.test(e.message));
   assert.throws(() => mkt.planPickPlace(scene, pick, place, "nope"), (e) => e.code === "invalid_options" && /unknown method/.test(e.message));
   assert.throws(() => mkt.planPickPlacePartial(scene, pick, place, "auto", { speeed: 1 }), (e) => e.code === "invalid_options" && /planPickPlacePartial options/.test(e.message));
   for (const h of [joined, partial, halves, transfer, model, scene, set]) h.free();

@@ -67,6 +67,14 @@ function typeMismatches(v, type, path) {
   if (literals.every((l) => /^\d+$/.test(l))) return literals.includes(String(v)) ? [] : [`${path}: ${v} is not ${type}`];
   if (["number", "string", "boolean"].includes(type)) return typeof v === type ? [] : [`${path}: ${typeof v} is not ${type}`];
   if (type === "Float64Array") return v instanceof Float64Array ? [] : [`${path}: not a Float64Array`];
+  const tuple = type.match(/^\[(\w+(?:, \w+)*)\]$/);
+  if (tuple) {
+    const items = tuple[1].split(", ");
+    if (!Array.isArray(v) || v.length !== items.length) return [`${path}: not a ${type}`];
+    return v.flatMap((item, i) => typeMismatches(item, items[i], `${path}[${i}]`));
+  }
+  const tuples = type.match(/^(\[\w+(?:, \w+)*\])\[\]$/);
+  if (tuples) return Array.isArray(v) ? v.flatMap((item, i) => typeMismatches(item, tuples[1], `${path}[${i}]`)) : [`${path}: not an array`];
   const array = type.match(/^(\w+)\[\]$/);
   if (array) {
     if (!Array.isArray(v)) return [`${path}: not an array`];

@@ -97,6 +97,11 @@ test("ur5Singularities reports the kinds of the public vectors", () => {
   // The upright pose is singular in all three ways.
   assert.deepEqual(mkt.ur5Singularities("ur5", Float64Array.from(fixture.vectors[1].q)).kinds, ["shoulder", "elbow", "wrist"]);
   assert.deepEqual(mkt.ur5Singularities("ur5", Float64Array.from(fixture.vectors[2].q), { wrist: 0, elbow: 0, shoulder: 0 }).kinds, []);
+  // A negative threshold would never warn: refused by name (before, it gave a report).
+  assert.throws(
+    () => mkt.ur5Singularities("ur5", Float64Array.from(fixture.vectors[1].q), { wrist: -1 }),
+    (e) => e.code === "invalid_options" && e.message === "ur5Singularities thresholds: invalid parameter `wrist`: is -1; give a finite threshold ≥ 0",
+  );
 });
 
 test("ur5LinkFrames: 7 rigid frames, base identity, the last equal to ur5Fk", () => {
@@ -297,7 +302,7 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   rejects(() => mkt.ur5Ik("ur5", Float64Array.of(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, Infinity)), /not a finite number/);
   rejects(() => mkt.ur5Ik("ur5", Float64Array.from(fixture.vectors[2].T.flat()), { q6: NaN }), /q6 is not a finite number/);
   rejects(() => mkt.ur5LinkFrames("ur5", Float64Array.of(1)), /q has 1 values/);
-  rejects(() => mkt.ur5Singularities("ur5", home, { wrist: NaN }), /not a finite number/);
+  rejects(() => mkt.ur5Singularities("ur5", home, { wrist: NaN }), /`wrist`: is NaN; give a finite threshold ≥ 0/);
   rejects(() => mkt.ur5Robot("abb"), /unknown robot `abb`/);
   rejects(() => mkt.ur5Path(t2, x2, "drawing"), /invalid parameter `task`: `drawing`; use `writing` or `pick-place`/);
   rejects(() => mkt.ur5Path(t2, x2, "pick-place"), /x\[0\] has 2 values; the pick-place task takes 3D positions/);

@@ -24,5 +24,9 @@ export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarn
   const e: number = new Transfer(model, { sourceVia: [], targetVia: [] }).result().metrics.via_error_max;
   // @ts-expect-error: the output buffer is a Float64Array
   model.meanInto(Float64Array.of(0), [0, 0]);
-  void [c, s, e];
+  // @ts-expect-error: the dimension is 2 | 3
+  const d: 4 = model.dim;
+  // @ts-expect-error: the scene's points are [x, y, z]
+  const [, , , w] = pickPlaceScene(importDemos("3D-cube-pick.json", bytes)).toJSON().start;
+  void [c, s, e, d, w];
 }

@@ -12,6 +12,8 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const plain = fit([[[0, 0], [1, 1], [2, 0]]], { k: { min: 2, max: 4 } });
   const data = model.toJSON();
   const copy = Model.fromArrays(data.priors, data.means, data.covariances, data.timeRange);
+  const spread = Model.fromArrays(data.priors, data.means, data.covariances); // timeRange is optional
+  const dims: 2 | 3 = copy.dim + spread.dim > 4 ? model.dim : plain.dim;
   const via = [[0, 0], [1, 1]];
   const transfer = new Transfer(model, { sourceVia: via, targetVia: via, method: "mkt-similarity" });
   transfer.setTarget(1, Float64Array.of(1, 2));
@@ -22,6 +24,8 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const which: 1 | 2 | undefined = k?.case;
   const robot: Robot = ur5Robot("ur5e").name;
   const pose: Float64Array = ur5Fk(robot, Float64Array.of(0, 0, 0, 0, 0, 0));
+  const home: readonly number[] = Object.freeze([0, -1.57, 1.57, -1.57, -1.57, 0]);
+  const posed: Float64Array = ur5Fk(robot, home); // array arguments are only read: readonly ones pass
   {
     using scoped = new Transfer(model, { sourceVia: via, targetVia: via });
     scoped.trajectory();
@@ -29,7 +33,9 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const report = model.fitReport();
   const scene = pickPlaceScene(importDemos("3D-cube-pick.json", bytes));
   const sceneData: PickPlaceSceneData = scene.toJSON();
-  const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e" }).duration;
-  [plain, copy, transfer].forEach((h) => h.free());
-  return metrics.viaErrorMax + (which ?? 0) + pose[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
+  const [t0, t1]: [number, number] = sceneData.timeRange;
+  const [sx, sy, sz]: [number, number, number] = sceneData.start;
+  const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e" }).duration + planPickPlace(scene, [0.3, 0, 0.1] as const, sceneData.places[0], "promp").duration;
+  [plain, copy, spread, transfer].forEach((h) => h.free());
+  return dims + t1 - t0 + sx + sy + sz + metrics.viaErrorMax + (which ?? 0) + pose[0] + posed[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
 }
