@@ -181,12 +181,14 @@ impl JointPathHandle {
     }
 
     /// The path's data for `JSON.stringify(path)`: `{ robot, dt, timeScale, times (n),
-    /// joints (n rows of q1..q6, rad), warnings, summary }`.
+    /// joints (n rows of q1..q6, rad), warnings, summary, feasible, intervals }` (`feasible`
+    /// is false for a path of `ur5PathPartial` / `planPickPlacePartial` with infeasible
+    /// stretches, which `intervals` lists: such a path is for display, not for a robot).
     #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "JointPathData")]
     pub fn to_plain(&self) -> Result<JsValue, JsError> {
         let data = js_sys::Object::new();
         let joints: Vec<Vec<f64>> = self.path.q.iter().map(|q| q.to_vec()).collect();
-        let fields: [(&str, JsValue); 7] = [
+        let fields: [(&str, JsValue); 9] = [
             ("robot", self.robot().into()),
             ("dt", self.dt().into()),
             ("timeScale", self.time_scale().into()),
@@ -194,6 +196,8 @@ impl JointPathHandle {
             ("joints", to_js(&joints)?),
             ("warnings", self.warnings()?),
             ("summary", self.summary()?),
+            ("feasible", self.intervals.is_empty().into()),
+            ("intervals", self.intervals()?),
         ];
         for (key, value) in fields {
             // A fresh plain object: setting a field cannot fail.
@@ -242,9 +246,7 @@ impl JointPathHandle {
     /// The infeasible runs (empty from `ur5Path`): `[{t, tEnd (s), first, last (sample
     /// indices), phase, reason: "unreachable" | "limit" | "clearance" | "speed", part (the
     /// joint or link; absent when the reason names none), message}]`.
-    #[wasm_bindgen(
-        unchecked_return_type = "{ t: number; tEnd: number; first: number; last: number; phase: \"approach\" | \"task\" | \"retreat\" | \"grasp\" | \"release\"; reason: \"unreachable\" | \"limit\" | \"clearance\" | \"speed\"; part?: string; message: string }[]"
-    )]
+    #[wasm_bindgen(unchecked_return_type = "PathInterval[]")]
     pub fn intervals(&self) -> Result<JsValue, JsError> {
         let v: Vec<IntervalJs> = self
             .intervals
@@ -340,15 +342,7 @@ impl JointPathHandle {
     /// `"ros-yaml"` (JointTrajectory), `"csv"` (t + six joints) or `"csv-rtde"`.
     pub fn export(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
-        if let Some(first) = self.intervals.first() {
-            return Err(js_error(format!(
-                "JointPath.export: this path is infeasible in {} stretch(es), the first at t = {:.3}–{:.3} s ({}); it cannot be exported",
-                self.intervals.len(),
-                first.t_start,
-                first.t_end,
-                first.message
-            )));
-        }
+        self.check_exportable("JointPath.export")?;
         check_output_size("JointPath.export", self.path.len().checked_mul(64))?;
         Ok(self.options.export(&self.path, format)?)
     }
@@ -359,6 +353,7 @@ impl JointPathHandle {
     #[wasm_bindgen(js_name = exportWarnings)]
     pub fn export_warnings(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<Vec<String>, JsError> {
         let format: ExportFormat = format.parse()?;
+        self.check_exportable("JointPath.exportWarnings")?;
         check_output_size("JointPath.exportWarnings", self.path.len().checked_mul(64))?;
         let text = self.options.export(&self.path, format)?;
         Ok(self.options.export_warnings(&self.path, format, &text))
@@ -369,7 +364,31 @@ impl JointPathHandle {
     #[wasm_bindgen(js_name = exportMeta)]
     pub fn export_meta(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
+        self.check_exportable("JointPath.exportMeta")?;
         Ok(self.options.export_meta(&self.path, format)?)
+    }
+}
+
+impl JointPathHandle {
+    /// Refuses every export of a path with infeasible stretches (`ur5PathPartial`,
+    /// `planPickPlacePartial`), with the code `ur5Path` throws for the first one's reason.
+    fn check_exportable(&self, what: &str) -> Result<(), JsError> {
+        let Some(first) = self.intervals.first() else { return Ok(()) };
+        let code = match first.reason.name() {
+            "unreachable" => "unreachable",
+            "clearance" => "unsafe",
+            _ => "over_limit",
+        };
+        Err(JsError::with_code(
+            code,
+            format!(
+                "{what}: this path is infeasible in {} stretch(es), the first at t = {:.3}–{:.3} s ({}); it cannot be exported: move the stretch's points or plan with ur5Path",
+                self.intervals.len(),
+                first.t_start,
+                first.t_end,
+                first.message
+            ),
+        ))
     }
 }
 
@@ -489,6 +508,26 @@ export interface PathWarning {
   message: string;
 }
 
+/** An infeasible stretch of a joint path ({@link JointPath.intervals}). */
+export interface PathInterval {
+  /** Start (s) on the path's clock. */
+  t: number;
+  /** End (s). */
+  tEnd: number;
+  /** First sample index. */
+  first: number;
+  /** Last sample index. */
+  last: number;
+  /** The phase of the path it lies in. */
+  phase: "approach" | "task" | "retreat" | "grasp" | "release";
+  /** Why it is infeasible. */
+  reason: "unreachable" | "limit" | "clearance" | "speed";
+  /** The joint or link at fault; absent when the reason names none. */
+  part?: string;
+  /** What is wrong there, in words. */
+  message: string;
+}
+
 /** A joint path's data (`JointPath.toJSON()`). */
 export interface JointPathData {
   /** The robot. */
@@ -505,6 +544,10 @@ export interface JointPathData {
   warnings: PathWarning[];
   /** What the task mapping did. */
   summary: TaskSummary;
+  /** False for a path of `ur5PathPartial` / `planPickPlacePartial` with infeasible stretches: for display only. */
+  feasible: boolean;
+  /** Its infeasible stretches (empty when `feasible`). */
+  intervals: PathInterval[];
 }
 
 /** A task of {@link ur5Path}. */

@@ -98,6 +98,7 @@ test("every result shape agrees with its declared interface", () => {
   const q = Float64Array.of(0.1, -1.2, 1.1, -1.5, -1.57, 0);
   const cube = loadSet("data/pick-place/3D-cube-pick.json");
   const scene = mkt.pickPlaceScene(cube);
+  const partial = mkt.planPickPlacePartial(scene, scene.toJSON().picks[0], [2.5, 0, 0.1]);
   const shapes = [
     [r, "Trajectory"],
     [model.fitReport(), "FitReport"],
@@ -115,8 +116,11 @@ test("every result shape agrees with its declared interface", () => {
     ...path.warnings().map((w) => [w, "PathWarning"]),
     [path.summary(), "TaskSummary"],
     [scene.toJSON(), "PickPlaceSceneData"],
+    [partial.toJSON(), "JointPathData"],
+    ...partial.intervals().map((iv) => [iv, "PathInterval"]),
   ];
+  assert.ok(partial.intervals().length > 0);
   assert.ok(result.target.knowledge.length === 4);
   assert.deepEqual(shapes.flatMap(([value, name]) => mismatches(value, name)), []);
-  [path, transfer, model, set, scene, cube].forEach((h) => h.free());
+  [path, partial, transfer, model, set, scene, cube].forEach((h) => h.free());
 });

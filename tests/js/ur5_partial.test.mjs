@@ -34,9 +34,20 @@ test("an unreachable approach and retreat come back as intervals, the carried pa
   phases.forEach((ph, i) => { if (ph === "task") assert.equal(feasible[i], 1, `sample ${i}`); });
   assert.ok(p.joints().every(Number.isFinite));
   assert.throws(() => p.export("urscript"), /cannot be exported/);
+  // Every export is refused, with the code ur5Path throws for the first stretch (before,
+  // exportMeta and exportWarnings answered, and export threw code invalid_argument), and the
+  // plain data says it is infeasible (before, JSON.stringify(path) looked like a runnable path).
+  const code = { unreachable: "unreachable", clearance: "unsafe", limit: "over_limit", speed: "over_limit" }[intervals[0].reason];
+  for (const call of [() => p.export("csv"), () => p.exportMeta("csv"), () => p.exportWarnings("urscript")]) {
+    assert.throws(call, (e) => e.code === code && /^JointPath\.export\w*: this path is infeasible in \d+ stretch\(es\)/.test(e.message));
+  }
+  const data = JSON.parse(JSON.stringify(p));
+  assert.equal(data.feasible, false);
+  assert.deepEqual(data.intervals, intervals);
   p.free();
   const ok = mkt.ur5PathPartial(t, x, "pick-place", { taskPose: "as-is" });
   assert.deepEqual(ok.intervals(), []);
+  assert.equal(ok.toJSON().feasible, true);
   assert.ok(ok.feasible().every((f) => f === 1));
   assert.ok(ok.export("urscript").startsWith("def "));
   ok.free();
