@@ -252,3 +252,22 @@ fn a_pick_below_the_table_and_options_the_scene_sets_are_refused_by_name() {
     let e = plan_pick_place(&scene, Method::Auto, pick, place, &given).unwrap_err().to_string();
     assert!(e.starts_with("invalid parameter `pick`: a pick and place of the scene sets the pick"), "{e}");
 }
+
+#[test]
+fn export_options_its_urscript_would_refuse_are_refused_when_the_path_is_planned() {
+    // Before, `gripper: "digital-out:9"` planned a path and failed only at its export.
+    let scene = scene_of("3D-cube-pick");
+    let (pick, place) = (scene.picks[0], scene.places[0]);
+    for (options, name) in [
+        (PathOptions { gripper: Some("digital-out:9".into()), ..PathOptions::default() }, "`gripper`"),
+        (PathOptions { servo_gain: 5000.0, ..PathOptions::default() }, "`servoGain`"),
+        (PathOptions { waypoints: Some(10), tolerance: Some(1.0), ..PathOptions::default() }, "`waypoints`"),
+    ] {
+        for e in [
+            plan_pick_place(&scene, Method::Auto, pick, place, &options).map(drop).unwrap_err(),
+            plan_pick_place_partial(&scene, Method::Auto, pick, place, &options).map(drop).unwrap_err(),
+        ] {
+            assert!(e.to_string().starts_with(&format!("invalid parameter {name}")), "{e}");
+        }
+    }
+}

@@ -539,8 +539,14 @@ fn long_programs_warn_and_tolerance_or_waypoints_decimate_within_the_tolerance()
     // Too few waypoints, both options, or decimation of a non-URScript format: refused.
     let (opts, path) = pick_place_ur5e(", \"waypoints\": 2");
     assert!(opts.export(&path, ExportFormat::UrScript).unwrap_err().to_string().contains("needs at least"));
-    let (opts, path) = pick_place_ur5e(", \"waypoints\": 20, \"tolerance\": 1");
+    // Both: refused by the export, and already when the path is planned.
+    let (mut opts, path) = pick_place_ur5e(", \"tolerance\": 1");
+    opts.waypoints = Some(20);
     assert!(opts.export(&path, ExportFormat::UrScript).unwrap_err().to_string().contains("not both"));
+    let times: Vec<f64> = (0..10).map(|i| f64::from(i) * 0.1).collect();
+    let rows: Vec<Vec<f64>> = (0..10).map(|i| vec![-0.5, -0.3 + 0.01 * f64::from(i), 0.4]).collect();
+    let planned = opts.plan(mkt_gmm::kinematics::TaskKind::PickPlace, &times, &rows);
+    assert!(planned.unwrap_err().to_string().contains("not both"));
     let (opts, path) = pick_place_ur5e(", \"tolerance\": 1");
     assert!(opts.export(&path, ExportFormat::RosJson).unwrap_err().to_string().contains("URScript formats"));
 }

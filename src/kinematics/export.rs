@@ -407,6 +407,18 @@ fn phase_comment(phase: Phase) -> &'static str {
     }
 }
 
+/// Checks the URScript options as every URScript export does: the program name (unless
+/// body-only), servoj's lookahead and gain, movej's speed and acceleration, the payloads.
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] naming the first bad option.
+pub fn check_urscript_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
+    if !opts.body_only {
+        check_program_name(&opts.program_name)?;
+    }
+    check_script_options(opts)
+}
+
 fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
     if !(0.03..=0.2).contains(&opts.lookahead_time) {
         return Err(bad("servoLookahead", format!("{} s; servoj accepts 0.03 to 0.2 s", opts.lookahead_time)));

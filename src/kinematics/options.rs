@@ -491,11 +491,13 @@ impl PathOptions {
     /// dimension, 2 for writing, 3 for pick-and-place).
     ///
     /// # Errors
-    /// [`KinematicsError::InvalidTrajectory`] naming the first row of the wrong length, and every
-    /// error of [`plan_path_safe`] (bad parameters, unreachable, singular or over-limit samples with
-    /// their times).
+    /// [`KinematicsError::InvalidTrajectory`] naming the first row of the wrong length,
+    /// [`KinematicsError::InvalidParam`] for an export option its URScript export would refuse,
+    /// and every error of [`plan_path_safe`] (bad parameters, unreachable, singular or over-limit
+    /// samples with their times).
     pub fn plan(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<JointPath, KinematicsError> {
         let robot = self.robot()?;
+        self.check_export_options()?;
         let dim = kind.dim();
         if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
             return Err(KinematicsError::InvalidTrajectory {
@@ -557,9 +559,10 @@ impl PathOptions {
     /// intervals ([`plan_path_partial`]) rather than as an error.
     ///
     /// # Errors
-    /// Bad options or a bad trajectory.
+    /// Bad options (the export options too, as [`PathOptions::plan`]) or a bad trajectory.
     pub fn plan_partial(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<PartialPath, KinematicsError> {
         let robot = self.robot()?;
+        self.check_export_options()?;
         let dim = kind.dim();
         if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
             return Err(KinematicsError::InvalidTrajectory {
@@ -576,26 +579,8 @@ impl PathOptions {
     /// [`KinematicsError::InvalidParam`] for a bad export option (program name, lookahead,
     /// gain, spacing, ROS rate, ...).
     pub fn export(&self, path: &JointPath, format: ExportFormat) -> Result<String, KinematicsError> {
-        let script = UrScriptOptions {
-            program_name: self.program_name.clone(),
-            body_only: self.body_only,
-            lookahead_time: self.servo_lookahead,
-            gain: self.servo_gain,
-            grasp_script: self.grasp_script.clone(),
-            release_script: self.release_script.clone(),
-            gripper: self.gripper.as_deref().map(str::parse::<Gripper>).transpose()?,
-            payload: self.payload,
-            tool_payload: self.tool_payload,
-            ..UrScriptOptions::default()
-        };
-        let decimation = match (self.waypoints, self.tolerance) {
-            (Some(_), Some(_)) => {
-                return Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give `waypoints` or `tolerance`, not both".into() })
-            }
-            (Some(n), None) => Some(Decimation::Waypoints(n)),
-            (None, Some(mm)) => Some(Decimation::Tolerance(mm * 1e-3)),
-            (None, None) => None,
-        };
+        let script = self.urscript_options()?;
+        let decimation = self.decimation()?;
         if let Some(d) = decimation {
             return match format {
                 ExportFormat::UrScript | ExportFormat::UrScriptCartesian => {
@@ -626,6 +611,46 @@ impl PathOptions {
             ExportFormat::Csv => export::csv_plain(path, self.velocities),
             ExportFormat::CsvRtde => export::csv_rtde(path, self.velocities),
         }
+    }
+
+    /// The URScript options of this document.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] for an unknown `gripper` form.
+    fn urscript_options(&self) -> Result<UrScriptOptions, KinematicsError> {
+        Ok(UrScriptOptions {
+            program_name: self.program_name.clone(),
+            body_only: self.body_only,
+            lookahead_time: self.servo_lookahead,
+            gain: self.servo_gain,
+            grasp_script: self.grasp_script.clone(),
+            release_script: self.release_script.clone(),
+            gripper: self.gripper.as_deref().map(str::parse::<Gripper>).transpose()?,
+            payload: self.payload,
+            tool_payload: self.tool_payload,
+            ..UrScriptOptions::default()
+        })
+    }
+
+    /// The URScript decimation asked for (`waypoints` or `tolerance`, mm), if any.
+    fn decimation(&self) -> Result<Option<Decimation>, KinematicsError> {
+        match (self.waypoints, self.tolerance) {
+            (Some(_), Some(_)) => {
+                Err(KinematicsError::InvalidParam { name: "waypoints", reason: "give `waypoints` or `tolerance`, not both".into() })
+            }
+            (Some(n), None) => Ok(Some(Decimation::Waypoints(n))),
+            (None, Some(mm)) => Ok(Some(Decimation::Tolerance(mm * 1e-3))),
+            (None, None) => Ok(None),
+        }
+    }
+
+    /// Refuses, when a path is planned, the URScript options its export would refuse (a
+    /// `gripper` form, the program name, servoj's lookahead and gain, the payloads, both
+    /// `waypoints` and `tolerance`), so that a bad one is named at once rather than after
+    /// the plan.
+    fn check_export_options(&self) -> Result<(), KinematicsError> {
+        export::check_urscript_options(&self.urscript_options()?)?;
+        self.decimation().map(drop)
     }
 
     /// Warnings about an export `text` of `path` in `format`: a URScript program over

@@ -161,6 +161,8 @@ test("planPickPlace: each bad pick, place or option is named, with a fix that wo
       name,
     );
   }
+  // An export option its URScript would refuse: named when planning (before, only at the export).
+  assert.throws(() => mkt.planPickPlace(scene, P, L, undefined, { gripper: "digital-out:9" }), (e) => e.code === "invalid_options" && /^invalid parameter `gripper`/.test(e.message));
   // Not numbers: before, "0.4" became 0.4, null 0 and true 1 (a plan to a point never given).
   for (const [pick, got] of [[["0.4", "0", "0.1"], "string at index 0"], [[null, P[1], P[2]], "null at index 0"], [[P[0], true, P[2]], "boolean at index 1"]]) {
     assert.throws(() => mkt.planPickPlace(scene, pick, L), (e) => e.code === "invalid_argument" && e.message === `planPickPlace: expected numbers, got ${got}`, got);

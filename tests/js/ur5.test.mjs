@@ -227,9 +227,8 @@ test("pick-and-place exports: the gripper output and payload lines in order, a d
     [{ gripper: "vacuum" }, /digital-out:N/],
     [{ programName: "end" }, /reserved URScript word/],
   ]) {
-    const bad = mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, ...extra });
-    rejects(() => bad.export("urscript"), pattern);
-    bad.free();
+    // Refused when the path is planned (before, ur5Path accepted them and the export threw).
+    rejects(() => mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, ...extra }), pattern);
   }
   for (const h of [full, short, model, moved, set]) h.free();
 });
@@ -322,11 +321,9 @@ test("every UR5 error path throws the core's text, and the next call works", () 
   const ok = mkt.ur5Path(t2, x2, "writing");
   rejects(() => ok.export("pdf"), /invalid parameter `format`: `pdf`; use one of urscript/);
   rejects(() => ok.exportMeta("docx"), /`docx`/);
-  const bad = mkt.ur5Path(t2, x2, "writing", { servoGain: 5 });
-  rejects(() => bad.export("urscript"), /invalid parameter `servoGain`: 5; servoj accepts 100 to 2000/);
+  rejects(() => mkt.ur5Path(t2, x2, "writing", { servoGain: 5 }), /invalid parameter `servoGain`: 5; servoj accepts 100 to 2000/);
   assert.ok(ok.export("csv").length > 0, "the path still exports after the errors");
   ok.free();
-  bad.free();
   const set = loadSet("data/letters/C.json");
   rejects(() => mkt.fitDemosToWorkspace(set), /pick-and-place needs 3D demonstrations/);
   set.free();
