@@ -416,7 +416,8 @@ function pathView(p) {
     handle: p,
     t: p.times(),
     q: p.joints(),
-    // {t, t_end, kind, message}: kind is the singularity ("shoulder" | "elbow" | "wrist") or "path".
+    // {t, t_end, kind, message}: kind is the singularity ("shoulder" | "elbow" | "wrist") or "path";
+    // t and t_end are undefined for a warning about the whole plan (the task mapping's).
     warnings: p.warnings().map((w) => ({ t: w.t, t_end: w.tEnd, kind: w.singularity ?? "path", message: w.message })),
     timeScale: p.timeScale,
     events: p.events(),

@@ -537,7 +537,9 @@ export class PickPlaceView {
     }
     for (const w of (s.path && s.path.warnings) || []) {
       const t = w.t ?? w.time;
-      items.push({ text: `t = ${fmt(t, 2)} s: ${w.message || w.kind}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(t - (s.path.t[0] || 0)); } });
+      // A warning about the whole plan (the task mapping's) has no time: no "go" button.
+      if (t === undefined) items.push({ text: w.message || w.kind });
+      else items.push({ text: `t = ${fmt(t, 2)} s: ${w.message || w.kind}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(t - (s.path.t[0] || 0)); } });
     }
     warningsList($("pp-warnings"), items, s.path ? "Reachable, within joint limits and speeds." : "");
   }
@@ -553,7 +555,7 @@ export class PickPlaceView {
     const t0 = p.t[0];
     const t = Array.from(p.t, (v) => v - t0);
     const series = JOINT_COLOURS.map((colour, j) => ({ x: t, y: t.map((_, i) => p.q[6 * i + j]), colour }));
-    const marks = (p.warnings || []).map((w) => ({ x: (w.t ?? w.time) - t0, colour: "rgba(210,0,0,.7)", dash: [2, 2] }));
+    const marks = (p.warnings || []).filter((w) => (w.t ?? w.time) !== undefined).map((w) => ({ x: (w.t ?? w.time) - t0, colour: "rgba(210,0,0,.7)", dash: [2, 2] }));
     // Infeasible stretches: red bands over the joint plot.
     const bands = (p.intervals || []).map((iv) => ({ x0: iv.t - t0, x1: iv.tEnd - t0, colour: "rgba(210,0,0,.25)" }));
     linePlot(canvas, { series, marks, bands, xLabel: "t (s)", cursor: s.time });

@@ -32,7 +32,7 @@ pub use ik::{ik, ik_branch, BranchFailure, IkSolution, IkSolutions};
 pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
 pub use path::{
     plan_path, plan_path_partial, plan_path_safe, BranchPolicy, InfeasibleInterval, InfeasibleReason, JointPath, MotionParams, PartialPath,
-    PathWarning, Phase, SampleIssue, SampleProblem,
+    PathWarning, Phase, SampleIssue, SampleProblem, WarningSpan,
 };
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
 pub use safety::{Link, Safety, SafetyPlane, Violation, DEFAULT_LINK_MARGIN, MAX_PRESS};

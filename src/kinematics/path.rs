@@ -264,19 +264,27 @@ pub(crate) fn describe_issues(samples: &[SampleIssue]) -> String {
     out
 }
 
-/// A warning attached to a time range of the path.
+/// A warning about a path: a stretch of it ([`WarningSpan`]) or the whole plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathWarning {
+    /// The stretch of the path it concerns; `None` for a warning about the whole plan (the
+    /// task mapping's, a planning acceleration above the default).
+    pub span: Option<WarningSpan>,
+    /// The singularity, when the warning is about one.
+    pub singularity: Option<SingularityKind>,
+    /// What and why.
+    pub message: String,
+}
+
+/// The stretch of a path a [`PathWarning`] concerns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarningSpan {
     /// First time (s).
     pub t_start: f64,
     /// Last time (s).
     pub t_end: f64,
     /// Number of samples concerned.
     pub samples: usize,
-    /// The singularity, when the warning is about one.
-    pub singularity: Option<SingularityKind>,
-    /// What and why.
-    pub message: String,
 }
 
 /// A planned joint path, uniformly sampled.
@@ -407,15 +415,13 @@ pub fn plan_path_safe(
     let mut warnings = Vec::new();
     if motion.a_max > DEFAULT_ACCELERATION {
         warnings.push(PathWarning {
-            t_start: 0.0,
-            t_end: 0.0,
-            samples: 0,
+            span: None,
             singularity: None,
             message: format!("planning acceleration {} rad/s² is above the {DEFAULT_ACCELERATION} rad/s² default", motion.a_max),
         });
     }
     for message in &plan.summary.warnings {
-        warnings.push(PathWarning { t_start: 0.0, t_end: 0.0, samples: 0, singularity: None, message: message.clone() });
+        warnings.push(PathWarning { span: None, singularity: None, message: message.clone() });
     }
     if motion.branch.is_some() {
         return time_scaled(robot, task, motion, safety, &plan, dt, &v_plan, warnings);
@@ -480,9 +486,7 @@ fn time_scaled(
         if need <= 1.0 + 1e-9 {
             if slowest > 1.001 {
                 warnings.push(PathWarning {
-                    t_start: 0.0,
-                    t_end: path.duration(),
-                    samples: path.len(),
+                    span: Some(WarningSpan { t_start: 0.0, t_end: path.duration(), samples: path.len() }),
                     singularity: None,
                     message: format!(
                         "time scaled by up to {slowest:.3} to keep joint speed ≤ {:.3} rad/s and acceleration ≤ {} rad/s²; duration {:.3} s",
@@ -925,9 +929,7 @@ fn singularity_warnings(robot: &Robot, path: &JointPath) -> Vec<PathWarning> {
                     SingularityKind::Wrist => format!("|sin q5| down to {worst:.3} (warn below {})", th.wrist),
                 };
                 out.push(PathWarning {
-                    t_start: path.t[a],
-                    t_end: path.t[b],
-                    samples: b - a + 1,
+                    span: Some(WarningSpan { t_start: path.t[a], t_end: path.t[b], samples: b - a + 1 }),
                     singularity: Some(kind),
                     message: format!("near the {} singularity at t = {:.3}–{:.3} s: {measure}", kind.name(), path.t[a], path.t[b]),
                 });

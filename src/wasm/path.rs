@@ -109,9 +109,12 @@ struct IntervalJs {
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
 struct WarningJs {
-    t: f64,
-    t_end: f64,
-    samples: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    t: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    t_end: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    samples: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     singularity: Option<&'static str>,
     message: String,
@@ -119,7 +122,9 @@ struct WarningJs {
 
 #[derive(Serialize)]
 struct EventsJs {
+    #[serde(skip_serializing_if = "Option::is_none")]
     grasp: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     release: Option<f64>,
 }
 
@@ -128,10 +133,17 @@ struct EventsJs {
 struct SummaryJs<'a> {
     kind: &'static str,
     scale: f64,
+    // The optional members are absent when unset (not own keys set to undefined), as the
+    // `.d.ts` declares them: `"plane" in summary` tells the writing task from pick-and-place.
+    #[serde(skip_serializing_if = "Option::is_none")]
     plane: Option<[f64; 6]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     translation: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     yaw: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pick: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     place: Option<[f64; 3]>,
     path_length: f64,
     source_time: [f64; 2],
@@ -289,7 +301,8 @@ impl JointPathHandle {
     }
 
     /// What the path passed near and what was adjusted, at the times it happens:
-    /// `[{t, tEnd (s), samples, singularity?: "shoulder" | "elbow" | "wrist", message}]`.
+    /// `[{t?, tEnd? (s), samples?, singularity?: "shoulder" | "elbow" | "wrist", message}]`
+    /// (no times for a warning about the whole plan, such as the task mapping's).
     #[wasm_bindgen(unchecked_return_type = "PathWarning[]")]
     pub fn warnings(&self) -> Result<JsValue, JsError> {
         let w: Vec<WarningJs> = self
@@ -297,9 +310,9 @@ impl JointPathHandle {
             .warnings
             .iter()
             .map(|w| WarningJs {
-                t: w.t_start,
-                t_end: w.t_end,
-                samples: w.samples,
+                t: w.span.map(|s| s.t_start),
+                t_end: w.span.map(|s| s.t_end),
+                samples: w.span.map(|s| s.samples),
                 singularity: w.singularity.map(|s| s.name()),
                 message: w.message.clone(),
             })
@@ -308,7 +321,7 @@ impl JointPathHandle {
     }
 
     /// Gripper events of a pick-and-place path (s): `{grasp, release}`, the end of the grasp
-    /// wait and the start of the release wait (`undefined` on a writing path).
+    /// wait and the start of the release wait (both absent on a writing path).
     #[wasm_bindgen(unchecked_return_type = "{ grasp?: number; release?: number }")]
     pub fn events(&self) -> Result<JsValue, JsError> {
         let p = &self.path;
@@ -496,12 +509,12 @@ export type ExportFormat = "urscript" | "urscript-cartesian" | "ros-json" | "ros
 
 /** A path warning, at the time it happens. */
 export interface PathWarning {
-  /** Start (s) on the path's clock. */
-  t: number;
-  /** End (s) on the path's clock. */
-  tEnd: number;
-  /** Number of samples concerned. */
-  samples: number;
+  /** Start (s) on the path's clock; absent for a warning about the whole plan (the task mapping's). */
+  t?: number;
+  /** End (s) on the path's clock; absent with `t`. */
+  tEnd?: number;
+  /** Number of samples concerned; absent with `t`. */
+  samples?: number;
   /** The singularity passed near; absent for other warnings. */
   singularity?: "shoulder" | "elbow" | "wrist";
   /** What happened and what was done. */

@@ -72,11 +72,17 @@ for (const dataset of DATASETS) {
             continue;
           }
           assert.ok(planned.duration > 0, `${pair}: the path has a duration`);
-          // The warnings list says what the path's warnings say: one "t = …" line per warning,
-          // none otherwise (then the "reachable" line, or only the transfer's own notes).
+          // The warnings list says what the path's warnings say: one "t = …" line per warning
+          // about a stretch, its bare message for one about the whole plan (no time: before,
+          // those were listed at "t = 0.00 s"), none otherwise (then the "reachable" line, or
+          // only the transfer's own notes).
           const items = await warningItems();
           const timed = items.filter((w) => /^t = /.test(w.text));
-          assert.equal(timed.length, planned.warnings.length, `${pair}: one listed line per path warning (${JSON.stringify(items)})`);
+          const stretch = planned.warnings.filter((w) => w.t !== undefined && w.t !== null);
+          assert.equal(timed.length, stretch.length, `${pair}: one listed line per path warning (${JSON.stringify(items)})`);
+          for (const w of planned.warnings.filter((w) => w.t === undefined || w.t === null)) {
+            assert.ok(items.some((item) => item.text === w.message), `${pair}: the whole-plan warning is listed as it is (${w.message})`);
+          }
           if (!items.length) failures.push(`${pair}: the warnings list is empty (neither warnings nor the reachable line)`);
           assert.equal(items.some((w) => w.ok), items.length === 1 && !planned.warnings.length && items[0].ok, `${pair}: "reachable" only when nothing is listed`);
           // Scrub to 95 % (as a user drags the time slider), then play: the app's animation

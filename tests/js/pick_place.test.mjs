@@ -202,3 +202,20 @@ test("scene.model and scene.demos: one handle per scene, read as often as wanted
   second.free();
   set.free();
 });
+
+test("a warning about the whole plan has no time; one about a stretch has its times", () => {
+  // Before, the task mapping's warnings (out_of_workspace, a raised carry) came with t = tEnd = 0
+  // and samples = 0, so a timeline put them at the start of the path.
+  const set = loadSet("data/pick-place/3D-cube-pick.json");
+  const scene = mkt.pickPlaceScene(set);
+  const { picks, places } = scene.toJSON();
+  const path = mkt.planPickPlacePartial(scene, picks[2], places[0], "mkt");
+  const warnings = path.warnings();
+  const whole = warnings.filter((w) => w.message.startsWith("out_of_workspace"));
+  assert.ok(whole.length > 0, JSON.stringify(warnings.map((w) => w.message)));
+  for (const w of whole) assert.ok(!("t" in w) && !("tEnd" in w) && !("samples" in w), JSON.stringify(w));
+  for (const w of warnings.filter((w) => "t" in w)) assert.ok(w.t <= w.tEnd && w.samples > 0 && w.tEnd <= path.duration + 1e-9, JSON.stringify(w));
+  path.free();
+  scene.free();
+  set.free();
+});

@@ -1,7 +1,7 @@
 // The declared types against the runtime: `tsc --strict --noEmit` over tests/types/ (valid.ts
 // must compile; every line of invalid.ts marked `@ts-expect-error` must fail), and every result
 // shape compared, member by member, with its interface in the package's .d.ts (required
-// members present, optional ones absent or set, never null, no undeclared member, primitive
+// members present, optional ones absent (no own key set to undefined) or set, never null, no undeclared member, primitive
 // types and literal unions as declared).
 import { test } from "node:test";
 import assert from "node:assert/strict";
@@ -53,6 +53,9 @@ function mismatches(value, name, path = name) {
     const v = value[key];
     if (v === undefined) {
       if (!optional) found.push(`${path}.${key}: missing`);
+      // An optional member is absent, not an own key set to undefined (`"plane" in summary`,
+      // exactOptionalPropertyTypes).
+      else if (key in value) found.push(`${path}.${key}: an own key set to undefined`);
       continue;
     }
     if (v === null) found.push(`${path}.${key}: null`);
