@@ -224,6 +224,9 @@ export function wrap(raw, robotRaw) {
       function (scene, pick, place, method, options) {
         checkCall(what, [scene]);
         checkRobot(what);
+        if (!(scene instanceof raw.PickPlaceScene)) {
+          throw codedError("invalid_argument", `${what}: expected a PickPlaceScene (from pickPlaceScene()), got ${scene === null ? "null" : typeof scene}`);
+        }
         for (const [name, p] of [["pick", pick], ["place", place]]) {
           if (!Array.isArray(p) && !(p instanceof Float64Array)) {
             throw codedError("invalid_argument", `${what}: ${name} must be 3 finite numbers [x, y, z] (m), got ${p === null ? "null" : typeof p}`);

@@ -248,6 +248,13 @@ fn a_pick_below_the_table_and_options_the_scene_sets_are_refused_by_name() {
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("invalid parameter `place`: is [") && e.contains("finite"), "{e}");
+    // On the table (z = 0) is allowed: before, the carry floor 5 mm under the pick and place
+    // went below the table and the plan was refused as "`taskPose`: … below the mounting plane".
+    for (p, q) in [([pick[0], pick[1], 0.0], [place[0], place[1], 0.0]), ([pick[0], pick[1], 0.002], place)] {
+        if let Err(e) = plan_pick_place(&scene, Method::Auto, p, q, &PathOptions::default()) {
+            panic!("{p:?} → {q:?}: {}", e.to_string().chars().take(300).collect::<String>());
+        }
+    }
     let given = PathOptions { pick: Some([0.4, 0.0, 0.1]), ..PathOptions::default() };
     let e = plan_pick_place(&scene, Method::Auto, pick, place, &given).unwrap_err().to_string();
     assert!(e.starts_with("invalid parameter `pick`: a pick and place of the scene sets the pick"), "{e}");
@@ -262,6 +269,10 @@ fn export_options_its_urscript_would_refuse_are_refused_when_the_path_is_planned
         (PathOptions { gripper: Some("digital-out:9".into()), ..PathOptions::default() }, "`gripper`"),
         (PathOptions { servo_gain: 5000.0, ..PathOptions::default() }, "`servoGain`"),
         (PathOptions { waypoints: Some(10), tolerance: Some(1.0), ..PathOptions::default() }, "`waypoints`"),
+        (PathOptions { tolerance: Some(1000.0), ..PathOptions::default() }, "`tolerance`"),
+        (PathOptions { spacing: 0.0, ..PathOptions::default() }, "`spacing`"),
+        (PathOptions { ros_rate: -5.0, ..PathOptions::default() }, "`rosRate`"),
+        (PathOptions { ros_start: -1.0, ..PathOptions::default() }, "`rosStart`"),
     ] {
         for e in [
             plan_pick_place(&scene, Method::Auto, pick, place, &options).map(drop).unwrap_err(),

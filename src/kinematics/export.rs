@@ -407,6 +407,50 @@ fn phase_comment(phase: Phase) -> &'static str {
     }
 }
 
+/// Checks the Cartesian export's options: a spacing of 0.5–50 mm, a blend of at most half of
+/// it, a positive acceleration.
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] naming the first bad option.
+pub fn check_cartesian_options(cart: &CartesianOptions) -> Result<(), KinematicsError> {
+    if !(0.0005..=0.05).contains(&cart.spacing) {
+        return Err(bad("spacing", format!("{} m; use 0.0005 to 0.05 m (2–5 mm recommended)", cart.spacing)));
+    }
+    if !(cart.blend >= 0.0 && cart.blend <= 0.5 * cart.spacing) {
+        return Err(bad("blend", format!("{} m; use 0 to half the spacing ({} m)", cart.blend, 0.5 * cart.spacing)));
+    }
+    if !(cart.acceleration.is_finite() && cart.acceleration > 0.0) {
+        return Err(bad("acceleration", format!("{} m/s² must be positive", cart.acceleration)));
+    }
+    Ok(())
+}
+
+/// Checks a decimation tolerance `tol` (m): 0.01 to 100 mm.
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] (`tolerance`) outside that range.
+pub fn check_tolerance(tol: f64) -> Result<(), KinematicsError> {
+    if tol.is_finite() && (1e-5..=0.1).contains(&tol) {
+        Ok(())
+    } else {
+        Err(bad("tolerance", format!("{} mm; use 0.01 to 100 mm", tol * 1e3)))
+    }
+}
+
+/// Checks the ROS exports' rate (positive) and start time (0 to 3600 s).
+///
+/// # Errors
+/// [`KinematicsError::InvalidParam`] (`rosRate`, `rosStart`) naming the bad one.
+pub fn check_ros_options(opts: &RosOptions) -> Result<(), KinematicsError> {
+    if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
+        return Err(bad("rosRate", format!("{} Hz must be positive", opts.rate_hz)));
+    }
+    if !(opts.start_time.is_finite() && opts.start_time >= 0.0 && opts.start_time < 3600.0) {
+        return Err(bad("rosStart", format!("{} s; use 0 to 3600 s", opts.start_time)));
+    }
+    Ok(())
+}
+
 /// Checks the URScript options as every URScript export does: the program name (unless
 /// body-only), servoj's lookahead and gain, movej's speed and acceleration, the payloads.
 ///
@@ -492,15 +536,7 @@ pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, Kine
 pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &CartesianOptions) -> Result<String, KinematicsError> {
     check_path(path)?;
     check_script_options(opts)?;
-    if !(0.0005..=0.05).contains(&cart.spacing) {
-        return Err(bad("spacing", format!("{} m; use 0.0005 to 0.05 m (2–5 mm recommended)", cart.spacing)));
-    }
-    if !(cart.blend >= 0.0 && cart.blend <= 0.5 * cart.spacing) {
-        return Err(bad("blend", format!("{} m; use 0 to half the spacing ({} m)", cart.blend, 0.5 * cart.spacing)));
-    }
-    if !(cart.acceleration.is_finite() && cart.acceleration > 0.0) {
-        return Err(bad("acceleration", format!("{} m/s² must be positive", cart.acceleration)));
-    }
+    check_cartesian_options(cart)?;
     let mut s = Script::new(opts)?;
     s.line(&format!("# {}", header_comment(path, "Cartesian movel/movep; the controller does the IK, timing is approximate")));
     s.line(&format!("set_tcp({})", ur_pose(&path.tcp.to_ur_pose())));
@@ -656,9 +692,7 @@ pub fn urscript_decimated(
     let count = |eps: f64| decimate(path, eps).iter().map(Vec::len).sum::<usize>();
     let eps = match target {
         Decimation::Tolerance(tol) => {
-            if !(tol.is_finite() && (1e-5..=0.1).contains(&tol)) {
-                return Err(bad("tolerance", format!("{} mm; use 0.01 to 100 mm", tol * 1e3)));
-            }
+            check_tolerance(tol)?;
             0.5 * tol
         }
         Decimation::Waypoints(n) => {
@@ -752,12 +786,7 @@ fn strided(path: &JointPath, stride: usize) -> Vec<usize> {
 /// rate whose chord error exceeds [`CHORD_TOLERANCE`] and a start time shorter than the joint
 /// move from `start_from` to the first point.
 fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, KinematicsError> {
-    if !(opts.rate_hz.is_finite() && opts.rate_hz > 0.0) {
-        return Err(bad("rosRate", format!("{} Hz must be positive", opts.rate_hz)));
-    }
-    if !(opts.start_time.is_finite() && opts.start_time >= 0.0 && opts.start_time < 3600.0) {
-        return Err(bad("rosStart", format!("{} s; use 0 to 3600 s", opts.start_time)));
-    }
+    check_ros_options(opts)?;
     if let Some(from) = &opts.start_from {
         let need = joint_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
         if opts.start_time + 1e-9 < need {

@@ -592,20 +592,10 @@ impl PathOptions {
                 }),
             };
         }
-        let ros = RosOptions {
-            ros1: self.ros1,
-            rate_hz: self.ros_rate,
-            start_time: self.ros_start,
-            frame_id: self.frame_id.clone(),
-            start_from: Some(self.seed.unwrap_or(HOME)),
-        };
+        let ros = self.ros_options();
         match format {
             ExportFormat::UrScript => export::urscript(path, &script),
-            ExportFormat::UrScriptCartesian => export::urscript_cartesian(
-                path,
-                &script,
-                &CartesianOptions { spacing: self.spacing, blend: self.blend, ..CartesianOptions::default() },
-            ),
+            ExportFormat::UrScriptCartesian => export::urscript_cartesian(path, &script, &self.cartesian_options()),
             ExportFormat::RosJson => export::ros_json(path, &ros),
             ExportFormat::RosYaml => export::ros_yaml(path, &ros),
             ExportFormat::Csv => export::csv_plain(path, self.velocities),
@@ -632,6 +622,22 @@ impl PathOptions {
         })
     }
 
+    /// The ROS exports' options of this document.
+    fn ros_options(&self) -> RosOptions {
+        RosOptions {
+            ros1: self.ros1,
+            rate_hz: self.ros_rate,
+            start_time: self.ros_start,
+            frame_id: self.frame_id.clone(),
+            start_from: Some(self.seed.unwrap_or(HOME)),
+        }
+    }
+
+    /// The Cartesian URScript export's options of this document.
+    fn cartesian_options(&self) -> CartesianOptions {
+        CartesianOptions { spacing: self.spacing, blend: self.blend, ..CartesianOptions::default() }
+    }
+
     /// The URScript decimation asked for (`waypoints` or `tolerance`, mm), if any.
     fn decimation(&self) -> Result<Option<Decimation>, KinematicsError> {
         match (self.waypoints, self.tolerance) {
@@ -644,13 +650,18 @@ impl PathOptions {
         }
     }
 
-    /// Refuses, when a path is planned, the URScript options its export would refuse (a
-    /// `gripper` form, the program name, servoj's lookahead and gain, the payloads, both
-    /// `waypoints` and `tolerance`), so that a bad one is named at once rather than after
-    /// the plan.
+    /// Refuses, when a path is planned, the export options its exports would refuse whatever
+    /// the path (a `gripper` form, the program name, servoj's lookahead and gain, the payloads,
+    /// both `waypoints` and `tolerance`, a `tolerance` out of range, the Cartesian `spacing` and
+    /// `blend`, `rosRate`, `rosStart`), so that a bad one is named at once rather than after the
+    /// plan. (What depends on the path, such as too few `waypoints`, is checked by its export.)
     fn check_export_options(&self) -> Result<(), KinematicsError> {
         export::check_urscript_options(&self.urscript_options()?)?;
-        self.decimation().map(drop)
+        if let Some(Decimation::Tolerance(tol)) = self.decimation()? {
+            export::check_tolerance(tol)?;
+        }
+        export::check_cartesian_options(&self.cartesian_options())?;
+        export::check_ros_options(&self.ros_options())
     }
 
     /// Warnings about an export `text` of `path` in `format`: a URScript program over

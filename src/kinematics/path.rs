@@ -412,17 +412,7 @@ pub fn plan_path_safe(
     check_trajectory(times, positions, task.task.dim(), task.task.name())?;
     let plan = build_plan(task, times, positions)?;
     let v_plan = robot.limits.velocity.map(|v| v * motion.speed_fraction);
-    let mut warnings = Vec::new();
-    if motion.a_max > DEFAULT_ACCELERATION {
-        warnings.push(PathWarning {
-            span: None,
-            singularity: None,
-            message: format!("planning acceleration {} rad/s² is above the {DEFAULT_ACCELERATION} rad/s² default", motion.a_max),
-        });
-    }
-    for message in &plan.summary.warnings {
-        warnings.push(PathWarning { span: None, singularity: None, message: message.clone() });
-    }
+    let warnings = plan_warnings(motion, &plan);
     if motion.branch.is_some() {
         return time_scaled(robot, task, motion, safety, &plan, dt, &v_plan, warnings);
     }
@@ -478,7 +468,7 @@ fn time_scaled(
         let timing = Timing::new(plan, &factors, dt, task)?;
         let (mut path, segment_of, issues) = sample_and_solve(robot, task, motion, safety, plan, dt, &timing);
         if !issues.is_empty() {
-            return Err(unreachable(path.len(), issues));
+            return Err(unreachable(task, path.len(), issues));
         }
         differentiate(&mut path);
         let slowest = timing.largest_factor();
@@ -799,9 +789,26 @@ fn safety_violation(safety: &Safety, robot: &Robot, q: &[f64; 6], tcp: &Pose, hi
     }
 }
 
-/// The error for failed samples: [`KinematicsError::Unsafe`] when every one fails only the
-/// safety model, else [`KinematicsError::Unreachable`].
-fn unreachable(total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
+/// The warnings about the whole plan ([`PathWarning::span`] `None`): a planning acceleration
+/// above the default, and the task mapping's (`out_of_workspace`, a raised carry, …).
+fn plan_warnings(motion: &MotionParams, plan: &CartesianPlan) -> Vec<PathWarning> {
+    let mut warnings = Vec::new();
+    if motion.a_max > DEFAULT_ACCELERATION {
+        warnings.push(PathWarning {
+            span: None,
+            singularity: None,
+            message: format!("planning acceleration {} rad/s² is above the {DEFAULT_ACCELERATION} rad/s² default", motion.a_max),
+        });
+    }
+    for message in &plan.summary.warnings {
+        warnings.push(PathWarning { span: None, singularity: None, message: message.clone() });
+    }
+    warnings
+}
+
+/// The error for failed samples of `task`: [`KinematicsError::Unsafe`] when every one fails
+/// only the safety model, else [`KinematicsError::Unreachable`], with a fix in the task's terms.
+fn unreachable(task: &TaskParams, total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
     if samples.iter().all(|s| matches!(s.problem, SampleProblem::Clearance(_))) {
         KinematicsError::Unsafe {
             total,
@@ -812,7 +819,11 @@ fn unreachable(total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
         KinematicsError::Unreachable {
             total,
             samples,
-            hint: "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`".into(),
+            hint: match task.task {
+                Task::Writing(_) => "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`",
+                Task::PickPlace(_) => "move the pick and the place (or the task pose) closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), or try another `branch`",
+            }
+            .into(),
         }
     }
 }
@@ -1092,6 +1103,8 @@ pub fn plan_path_partial(
     path.time_scale = timing.largest_factor();
     path.velocity_limit = robot.limits.velocity.map(|v| v * motion.speed_fraction);
     path.acceleration_limit = motion.a_max;
+    // The whole plan's warnings (out_of_workspace …), as the feasible path carries them.
+    path.warnings = plan_warnings(motion, &plan);
     let intervals = infeasible_intervals(&issues);
     Ok(PartialPath { path, feasible, intervals })
 }

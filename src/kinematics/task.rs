@@ -18,8 +18,8 @@
 //! UR5.md §9.2: horizontal radius 0.30–0.65 m from the base axis, TCP height 0–0.30 m. The tool
 //! points down (R_tcp = Rx(π) · Rz(yaw)). Sequence with approach: above(pick) → pick → grasp →
 //! the path → place → release → above(place), straight lines along base z at `approach_speed`.
-//! The carried path never goes below f = min(z_pick, z_place) − w ([`CARRY_TOLERANCE`] w =
-//! 5 mm): lower points get the smooth (C¹) floor z ← f + w·exp((z − f)/w − 1) for z < f + w
+//! The carried path never goes below f = max(0, min(z_pick, z_place) − w) ([`CARRY_TOLERANCE`] w =
+//! 5 mm; never below the table): lower stretches are raised smoothly (C¹, docs/safety.md)
 //! (a warning says by how much); the pick and place themselves are not moved. No placed point
 //! may be below the table z = 0 (an error naming the fix).
 //!
@@ -614,9 +614,12 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             let mut points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
             // The carried object never goes lower than the pick and the place, minus a
-            // tolerance: f = min(z_pick, z_place) − CARRY_TOLERANCE, deficit d_i = max(0, f − z_i),
-            // raised by a smooth D ≥ d (see [`smooth_lift`]).
-            let floor = pick.z.min(place.z) - CARRY_TOLERANCE;
+            // tolerance: f = max(0, min(z_pick, z_place) − CARRY_TOLERANCE), deficit
+            // d_i = max(0, f − z_i), raised by a smooth D ≥ d (see [`smooth_lift`]). The max
+            // keeps f on the table for a pick or place on it (z < CARRY_TOLERANCE), which the
+            // table check below would refuse; one under the table keeps its f and is refused.
+            let lowest = pick.z.min(place.z);
+            let floor = if lowest >= 0.0 { (lowest - CARRY_TOLERANCE).max(0.0) } else { lowest - CARRY_TOLERANCE };
             let deficit: Vec<f64> = points.iter().map(|q| (floor - q.z).max(0.0)).collect();
             let dip = deficit.iter().copied().fold(0.0f64, f64::max);
             if dip > 0.0 {

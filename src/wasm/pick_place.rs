@@ -113,7 +113,12 @@ pub fn pick_place_transfer(
                 format!(
                     "{what}: unknown method {}; the methods are {}",
                     m.as_string().map_or_else(|| "(not a string)".to_owned(), |m| format!("`{m}`")),
-                    crate::transfer::Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+                    crate::transfer::Method::ALL
+                        .iter()
+                        .chain(&crate::transfer::Method::NEEDS_DEMOS)
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             )
         })?,

@@ -171,7 +171,14 @@ test("planPickPlace: each bad pick, place or option is named, with a fix that wo
   // The argument is named when it is not an array at all, and the call when the scene is missing.
   assert.throws(() => mkt.planPickPlace(scene, "x", L), (e) => e.code === "invalid_argument" && /^planPickPlace: pick must be 3 finite numbers .* got string$/.test(e.message));
   assert.throws(() => mkt.planPickPlace(scene, P, null), (e) => e.code === "invalid_argument" && /^planPickPlace: place .* got null$/.test(e.message));
-  assert.throws(() => mkt.planPickPlace(undefined, P, L), (e) => e.code === "invalid_argument" && /^planPickPlace: expected a PickPlaceScene, got undefined$/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(undefined, P, L), (e) => e.code === "invalid_argument" && /^planPickPlace: expected a PickPlaceScene \(from pickPlaceScene\(\)\), got undefined$/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(), (e) => e.code === "invalid_argument" && /^planPickPlace: expected a PickPlaceScene/.test(e.message));
+  assert.throws(() => mkt.planPickPlace(scene, P, L, "bogus"), (e) => e.code === "invalid_options" && /the methods are auto, .*, promp$/.test(e.message));
+  // A pick and a place on the table (z = 0): before, the carry floor (5 mm below them) went
+  // under the table and the plan was refused with "`taskPose`: … below the mounting plane".
+  const onTable = mkt.planPickPlace(scene, [P[0], P[1], 0], [L[0], L[1], 0]);
+  assert.ok(miss(onTable.tcpPositions(), [P[0], P[1], 0]) <= 5e-4 && miss(onTable.tcpPositions(), [L[0], L[1], 0]) <= 5e-4);
+  onTable.free();
   const ok = mkt.planPickPlace(scene, P, L);
   assert.ok(ok.sampleCount > 0);
   ok.free();
@@ -216,6 +223,13 @@ test("a warning about the whole plan has no time; one about a stretch has its ti
   for (const w of whole) assert.ok(!("t" in w) && !("tEnd" in w) && !("samples" in w), JSON.stringify(w));
   for (const w of warnings.filter((w) => "t" in w)) assert.ok(w.t <= w.tEnd && w.samples > 0 && w.tEnd <= path.duration + 1e-9, JSON.stringify(w));
   path.free();
+  // A path infeasible in parts keeps the whole plan's warnings too (before, warnings() was []
+  // there, though summary().warnings held out_of_workspace: the case the warning is for).
+  const far = mkt.planPickPlacePartial(scene, picks[0], [2.5, 0, 0.1]);
+  assert.ok(far.intervals().length > 0);
+  const listed = far.warnings().map((w) => w.message);
+  assert.ok(far.summary().warnings.length > 0 && far.summary().warnings.every((m) => listed.includes(m)), JSON.stringify(listed));
+  far.free();
   scene.free();
   set.free();
 });
