@@ -113,7 +113,7 @@ writeFileSync(
     `import type { JointPath, PathOptions } from "./mkt_gmm_robot_raw.js";\n` +
     `/**\n * \`fit\` off the main thread: in a page or a worker it runs in a module Worker (fit-worker.js);\n` +
     ` * without \`Worker\` (Node) on a later turn of the event loop. Rejects as \`fit\` throws.\n */\n` +
-    `export function fitAsync(demos: DemoSet | number[][][], options?: FitOptions): Promise<Model>;\n` +
+    `export function fitAsync(demos: DemoSet | readonly (readonly (readonly number[])[])[], options?: FitOptions): Promise<Model>;\n` +
     `/**\n * Loads the package's robot module (mkt_gmm_robot_bg.wasm: UR5 kinematics, joint paths and their\n` +
     ` * exports, pick-and-place planning, the CSV and MAT readers), which \`init()\` does not load; call it\n` +
     ` * before those (they throw code \`"robot_not_loaded"\` until then). \`input\` as \`init\` takes it; by default\n` +

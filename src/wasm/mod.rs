@@ -473,17 +473,17 @@ export type Method = "auto" | "mkt" | "mkt-similarity" | "direct" | "affine" | "
 /** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
 export interface TransferTask {
   /** M ≥ 2 via-points on the source motion (start, end, and any in between), in time order. */
-  sourceVia: number[][];
+  sourceVia: readonly (readonly number[])[];
   /** Where each of them should go: M points. */
-  targetVia: number[][];
+  targetVia: readonly (readonly number[])[];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
-  sourceViaTimes?: number[];
+  sourceViaTimes?: readonly number[];
   /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (`"promp"` only in `compareMethodsWithDemos`). */
   method?: Method;
   /** Output samples over the model's time range (default 200). */
   samples?: number;
   /** New times for the target via-points (M, strictly increasing): re-times the target piecewise linearly. */
-  targetViaTimes?: number[];
+  targetViaTimes?: readonly number[];
   /** `"none"` (default) or `"arc-length"`: each segment's duration scaled by its target/source path-length ratio. */
   retime?: "none" | "arc-length";
   /** Exact via-points: the target passes through every via-point (default: true except for `"direct"`). */

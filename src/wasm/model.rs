@@ -148,7 +148,7 @@ fn check_fit_size(set: &DemoSetHandle, params: &FitParams) -> Result<(), JsError
 /// data, or data EM cannot fit (the message says which and what to change).
 #[wasm_bindgen]
 pub fn fit(
-    #[wasm_bindgen(unchecked_param_type = "DemoSet | number[][][]")] demos: &DemoSetHandle,
+    #[wasm_bindgen(unchecked_param_type = "DemoSet | readonly (readonly (readonly number[])[])[]")] demos: &DemoSetHandle,
     options: Option<FitOptionsJs>,
 ) -> Result<ModelHandle, JsError> {
     let options: FitOptions = options_from("fit options", options.map_or(JsValue::UNDEFINED, Into::into), FitOptions::FIELDS)?;
@@ -323,9 +323,9 @@ impl ModelHandle {
     /// defaults to the time means ± 2 standard deviations. Throws naming the invalid part.
     #[wasm_bindgen(js_name = fromArrays)]
     pub fn from_arrays(
-        #[wasm_bindgen(unchecked_param_type = "number[]")] priors: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "number[][]")] means: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "number[][][]")] covariances: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "readonly number[] | Float64Array")] priors: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "readonly (readonly number[] | Float64Array)[]")] means: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "readonly (readonly (readonly number[] | Float64Array)[])[]")] covariances: JsValue,
         #[wasm_bindgen(js_name = timeRange, unchecked_optional_param_type = "[number, number]")] time_range: Option<Vec<f64>>,
     ) -> Result<ModelHandle, JsError> {
         fn read<T: serde::de::DeserializeOwned>(what: &str, shape: &str, value: JsValue) -> Result<T, JsError> {

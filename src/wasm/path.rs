@@ -424,7 +424,7 @@ export interface PathOptions {
   /** Sample rate (Hz), at most the controller's; `"auto"` (default) = 125 Hz UR5, 500 Hz UR5e. */
   rate?: number | "auto";
   /** Flange → TCP offset `[x, y, z]` or `[x, y, z, rx, ry, rz]`; default `[0, 0, 0.15]`. */
-  tcp?: number[];
+  tcp?: readonly number[];
   /** Mean TCP speed along the trajectory (m/s); default 0.05 writing, 0.15 pick-place. */
   speed?: number;
   /** Duration of the trajectory part (s), instead of `speed`. */
@@ -432,7 +432,7 @@ export interface PathOptions {
   /** Peak speed of pen down/up and approach/retreat moves (m/s); default 0.02 / 0.05. */
   approachSpeed?: number;
   /** Writing: plane pose in the base frame; default `[-0.45, -0.10, 0, 0, 0, 0]`. */
-  plane?: number[];
+  plane?: readonly number[];
   /** Writing: letter height when fitting (m); default 0.10. */
   letterHeight?: number;
   /** Writing: largest letter width when fitting (m). */
@@ -446,11 +446,11 @@ export interface PathOptions {
   /** Writing: pen yaw (rad); default −π/2. */
   penYaw?: number;
   /** Pick-place: `"fit"` (default, into the comfortable box), `"as-is"` or `[x, y, z(, yaw)]`. */
-  taskPose?: "fit" | "as-is" | number[];
+  taskPose?: "fit" | "as-is" | readonly number[];
   /** Pick-place: grasp point in the trajectory's frame; default its first point. */
-  pick?: number[];
+  pick?: readonly number[];
   /** Pick-place: release point in the trajectory's frame; default its last point. */
-  place?: number[];
+  place?: readonly number[];
   /** Pick-place: approach/retreat height above pick and place (m); default 0.10. */
   approachHeight?: number;
   /** Pick-place: approach and retreat moves; default `"auto"`. */
@@ -464,7 +464,7 @@ export interface PathOptions {
   /** Allow branch changes along the path (default false). */
   freeBranch?: boolean;
   /** Joint vector (rad) the first sample is chosen near; default the tool-down home. */
-  seed?: number[];
+  seed?: readonly number[];
   /** Fraction of the π rad/s joint speed limit to plan with; default 0.5. */
   vmaxScale?: number;
   /** Planning joint acceleration limit (rad/s²); default 1.4; above 5 needs `force`. */

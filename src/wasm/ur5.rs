@@ -287,7 +287,7 @@ export type Robot = "ur5" | "ur5e";
 /** Options of {@link ur5Fk} (`tcp`) and {@link ur5Ik} (`tcp`, `q6`). */
 export interface Ur5Options {
   /** Flange → TCP offset: `[x, y, z]` (m) or `[x, y, z, rx, ry, rz]` (rotation vector, rad). */
-  tcp?: number[];
+  tcp?: readonly number[];
   /** IK only: the free wrist-3 angle (rad) at an exact wrist singularity (default 0). */
   q6?: number;
 }

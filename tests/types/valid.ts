@@ -15,6 +15,11 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const spread = Model.fromArrays(data.priors, data.means, data.covariances); // timeRange is optional
   const dims: 2 | 3 = copy.dim + spread.dim > 4 ? model.dim : plain.dim;
   const via = [[0, 0], [1, 1]];
+  // Inputs are only read: readonly arrays (as const) pass everywhere.
+  const constVia = [[0, 0], [1, 1]] as const;
+  const frozen = new Transfer(fit([[[0, 0], [1, 1], [2, 0]]] as const), { sourceVia: constVia, targetVia: constVia, sourceViaTimes: [0, 1] as const });
+  frozen.free();
+  const constPath = ur5Fk("ur5", Float64Array.of(0, 0, 0, 0, 0, 0), { tcp: [0, 0, 0.1] as const });
   const transfer = new Transfer(model, { sourceVia: via, targetVia: via, method: "mkt-similarity" });
   transfer.setTarget(1, Float64Array.of(1, 2));
   const method: Method = transfer.method;
@@ -37,5 +42,5 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const [sx, sy, sz]: [number, number, number] = sceneData.start;
   const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e" }).duration + planPickPlace(scene, [0.3, 0, 0.1] as const, sceneData.places[0], "promp").duration;
   [plain, copy, spread, transfer].forEach((h) => h.free());
-  return dims + t1 - t0 + sx + sy + sz + metrics.viaErrorMax + (which ?? 0) + pose[0] + posed[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
+  return dims + t1 - t0 + sx + sy + sz + metrics.viaErrorMax + (which ?? 0) + pose[0] + posed[0] + constPath[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
 }
