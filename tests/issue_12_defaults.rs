@@ -270,6 +270,8 @@ fn export_options_its_urscript_would_refuse_are_refused_when_the_path_is_planned
         (PathOptions { servo_gain: 5000.0, ..PathOptions::default() }, "`servoGain`"),
         (PathOptions { waypoints: Some(10), tolerance: Some(1.0), ..PathOptions::default() }, "`waypoints`"),
         (PathOptions { tolerance: Some(1000.0), ..PathOptions::default() }, "`tolerance`"),
+        // The export checks the program name even for a body-only program.
+        (PathOptions { body_only: true, program_name: "end".into(), ..PathOptions::default() }, "`programName`"),
         (PathOptions { spacing: 0.0, ..PathOptions::default() }, "`spacing`"),
         (PathOptions { ros_rate: -5.0, ..PathOptions::default() }, "`rosRate`"),
         (PathOptions { ros_start: -1.0, ..PathOptions::default() }, "`rosStart`"),

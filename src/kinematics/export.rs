@@ -451,15 +451,14 @@ pub fn check_ros_options(opts: &RosOptions) -> Result<(), KinematicsError> {
     Ok(())
 }
 
-/// Checks the URScript options as every URScript export does: the program name (unless
-/// body-only), servoj's lookahead and gain, movej's speed and acceleration, the payloads.
+/// Checks the URScript options as every URScript export does: the program name (checked even
+/// for a body-only program, as [`Script::new`] does), servoj's lookahead and gain, movej's
+/// speed and acceleration, the payloads.
 ///
 /// # Errors
 /// [`KinematicsError::InvalidParam`] naming the first bad option.
 pub fn check_urscript_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
-    if !opts.body_only {
-        check_program_name(&opts.program_name)?;
-    }
+    check_program_name(&opts.program_name)?;
     check_script_options(opts)
 }
 
