@@ -148,6 +148,18 @@ pub fn error_code(e: &crate::Error) -> &'static str {
     }
 }
 
+/// The code of an infeasible stretch of a partial path ([`crate::kinematics::InfeasibleReason`]):
+/// the one [`error_code`] gives the error `ur5Path` throws for it (no IK solution →
+/// `"unreachable"`, a link too close → `"unsafe"`, a joint limit or speed → `"over_limit"`).
+pub fn infeasible_code(reason: crate::kinematics::InfeasibleReason) -> &'static str {
+    use crate::kinematics::InfeasibleReason;
+    match reason {
+        InfeasibleReason::Unreachable => "unreachable",
+        InfeasibleReason::Clearance => "unsafe",
+        InfeasibleReason::Limit | InfeasibleReason::Speed => "over_limit",
+    }
+}
+
 impl From<crate::Error> for JsError {
     fn from(e: crate::Error) -> Self {
         Self::with_code(error_code(&e), &e)

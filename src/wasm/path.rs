@@ -387,13 +387,8 @@ impl JointPathHandle {
     /// `planPickPlacePartial`), with the code `ur5Path` throws for the first one's reason.
     fn check_exportable(&self, what: &str) -> Result<(), JsError> {
         let Some(first) = self.intervals.first() else { return Ok(()) };
-        let code = match first.reason.name() {
-            "unreachable" => "unreachable",
-            "clearance" => "unsafe",
-            _ => "over_limit",
-        };
         Err(JsError::with_code(
-            code,
+            super::infeasible_code(first.reason),
             format!(
                 "{what}: this path is infeasible in {} stretch(es), the first at t = {:.3}–{:.3} s ({}); it cannot be exported: move the stretch's points or plan with ur5Path",
                 self.intervals.len(),
