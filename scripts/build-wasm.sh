@@ -25,9 +25,22 @@ export PATH="$PWD/node_modules/.bin:$PATH"
 log=$(mktemp)
 robot=$(mktemp -d)
 trap 'rm -rf "$log" "$robot"' EXIT
+# The standard library is rebuilt with the crate (-Zbuild-std, from the rust-src component that
+# scripts/setup.sh adds), so that LTO, the opt-level and the size settings reach it too: its
+# size-optimised algorithms (the optimize_for_size feature) and no file/line/column records for
+# panics (location-detail=none: a panic, which no input reaches (tests/js/bad_inputs.test.mjs,
+# fuzz/), still prints its message through console_error_panic_hook, without the place). These
+# are unstable flags of the stable 1.95 compiler, enabled for this build only by
+# RUSTC_BOOTSTRAP=1: the same compiler as every other build and test, no nightly toolchain.
+# They take 15.8 KB gzipped off the start module and 6.7 KB off the robot module (README,
+# "WebAssembly package", Size).
+BUILD_STD="-Zbuild-std=std,panic_abort -Zbuild-std-features=optimize_for_size"
+SIZE_RUSTFLAGS="-Zlocation-detail=none"
 # build OUT_DIR OUT_NAME FEATURE OPT_LEVEL (the release profile's, for every crate but the kernels)
 build() {
-  if ! CARGO_PROFILE_RELEASE_OPT_LEVEL="$4" wasm-pack build --release --target web --out-dir "$1" --out-name "$2" -- --no-default-features --features "$3" >"$log" 2>&1; then
+  if ! RUSTC_BOOTSTRAP=1 RUSTFLAGS="$SIZE_RUSTFLAGS" CARGO_PROFILE_RELEASE_OPT_LEVEL="$4" \
+    wasm-pack build --release --target web --out-dir "$1" --out-name "$2" -- \
+    --no-default-features --features "$3" $BUILD_STD >"$log" 2>&1; then
     cat "$log" >&2
     echo "build-wasm: wasm-pack build ($3) failed" >&2
     exit 1

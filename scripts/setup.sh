@@ -16,6 +16,13 @@ if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
   rustup target add wasm32-unknown-unknown
 fi
 
+# The package's .wasm files are built with the standard library rebuilt for size (-Zbuild-std in
+# scripts/build-wasm.sh), which needs the library's sources.
+if ! rustup component list --installed | grep -qx rust-src; then
+  log "adding the rust-src component (the package build rebuilds the standard library)"
+  rustup component add rust-src
+fi
+
 if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
   log "installing wasm-pack $WASM_PACK_VERSION (about 2 minutes)"
   cargo install wasm-pack --locked --version "$WASM_PACK_VERSION"
