@@ -236,6 +236,17 @@ pub fn transfer_pick_place(scene: &PickPlaceScene, method: Method, pick: [f64; 3
     run_method(&scene.model, Some(&scene.aligned), &task, method).map_err(KinematicsError::Transfer)
 }
 
+/// The error for an option (`pick`, `place`, `taskPose`) that a scene's planning sets itself:
+/// one given would be overridden without a word. [`pick_place_path_options`] refuses those it
+/// can see in [`PathOptions`]; a caller that knows which options were given (the WASM
+/// bindings: a `taskPose` of `"fit"`, the default, is refused only when given) refuses the rest.
+pub fn set_by_the_scene(name: &'static str) -> KinematicsError {
+    KinematicsError::InvalidParam {
+        name,
+        reason: "a pick and place of the scene sets the pick, the place and the placement itself (the trajectory as it is); give the pick and the place as the arguments, and drop this option".into(),
+    }
+}
+
 /// The second step of [`plan_pick_place`]: the options its joint path is planned with,
 /// `options` with the placement forced to as-is and the pick and the place to these.
 ///
@@ -249,10 +260,7 @@ pub fn pick_place_path_options(options: &PathOptions, pick: [f64; 3], place: [f6
         ("taskPose", matches!(options.task_pose.0, Placement::Pose { .. })),
     ];
     if let Some((name, _)) = given.into_iter().find(|(_, set)| *set) {
-        return Err(KinematicsError::InvalidParam {
-            name,
-            reason: "a pick and place of the scene sets the pick, the place and the placement itself (the trajectory as it is); give the pick and the place as the arguments, and drop this option".into(),
-        });
+        return Err(set_by_the_scene(name));
     }
     let mut opts = options.clone();
     opts.task_pose = PlacementOption(Placement::AsIs);

@@ -299,7 +299,8 @@ pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), 
     }
 }
 
-/// Deserialises a small options object (`undefined`/`null` → the defaults). `fields` lists its
+/// Deserialises a small options object (`undefined`/`null` → the defaults; a field set to
+/// `undefined` is a field not given). `fields` lists its
 /// JS field names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option
 /// would otherwise be ignored silently.
 pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
@@ -310,16 +311,24 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
         return Err(JsError::with_code("invalid_options", format!("{what}: expected an object, got {}", describe(&value))));
     }
     let object: &js_sys::Object = value.unchecked_ref();
+    // A field set to `undefined` is a field not given (as TypeScript's optional members have
+    // it: `{ rate: flags.rate }`); serde-wasm-bindgen would hand `undefined` to the field.
+    let given = js_sys::Object::new();
     for key in js_sys::Object::keys(object).iter() {
-        let key = key.as_string().unwrap_or_default();
-        if !fields.contains(&key.as_str()) {
+        let name = key.as_string().unwrap_or_default();
+        if !fields.contains(&name.as_str()) {
             return Err(JsError::with_code(
                 "invalid_options",
-                format!("{what}: unknown field `{key}`; the fields are {}", fields.join(", ")),
+                format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", ")),
             ));
         }
+        let field = js_sys::Reflect::get(object, &key).unwrap_or(JsValue::UNDEFINED);
+        if !field.is_undefined() {
+            // Setting a field on a fresh plain object cannot fail.
+            let _ = js_sys::Reflect::set(&given, &key, &field);
+        }
     }
-    serde_wasm_bindgen::from_value(value).map_err(|e| JsError::with_code("invalid_options", format!("{what}: {}", serde_message(e))))
+    serde_wasm_bindgen::from_value(given.into()).map_err(|e| JsError::with_code("invalid_options", format!("{what}: {}", serde_message(e))))
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).
@@ -479,8 +488,11 @@ export interface Trajectory {
   k: number;
 }
 
-/** A transfer method: the paper's `"mkt"`, its similarity variant, or a baseline. */
-export type Method = "auto" | "mkt" | "mkt-similarity" | "direct" | "affine" | "promp";
+/** A method a `Transfer` runs from the model alone: the paper's `"mkt"`, its similarity variant, `"auto"`, or a baseline. */
+export type TransferMethod = "auto" | "mkt" | "mkt-similarity" | "direct" | "affine";
+
+/** A transfer method: a `TransferMethod`, or `"promp"`, the ProMP baseline, which learns from the demonstrations (`compareMethodsWithDemos`, `planPickPlace`). */
+export type Method = TransferMethod | "promp";
 
 /** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
 export interface TransferTask {
@@ -490,8 +502,8 @@ export interface TransferTask {
   targetVia: readonly (readonly number[])[];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: readonly number[];
-  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (`"promp"` only in `compareMethodsWithDemos`). */
-  method?: Method;
+  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (`"promp"`, which needs the demonstrations, only in `compareMethodsWithDemos` and `planPickPlace`). */
+  method?: TransferMethod;
   /** Output samples over the model's time range (default 200). */
   samples?: number;
   /** New times for the target via-points (M, strictly increasing): re-times the target piecewise linearly. */

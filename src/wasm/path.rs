@@ -10,7 +10,7 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use super::{check_output_size, js_error, options_from, to_js, JsError};
-use crate::kinematics::{ExportFormat, InfeasibleInterval, JointPath, PathOptions, Phase, TaskKind};
+use crate::kinematics::{ExportFormat, InfeasibleInterval, JointPath, PathOptions, Phase, Placement, TaskKind};
 
 /// A planned joint path (JS class `JointPath`), with the options it was planned with (they
 /// also hold the export options). Call `.free()` when done.
@@ -605,8 +605,15 @@ pub fn plan_pick_place_path(
     partial: bool,
 ) -> Result<JointPathHandle, JsError> {
     let (pick, place) = (super::point3(what, "pick", pick)?, super::point3(what, "place", place)?);
-    let options: PathOptions =
-        options_from(&format!("{what} options"), options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let options = options.map_or(JsValue::UNDEFINED, Into::into);
+    // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
+    // overridden by the as-is placement; `"as-is"` is what is used and is accepted.
+    let task_pose_given =
+        options.is_object() && js_sys::Reflect::get(&options, &JsValue::from_str("taskPose")).is_ok_and(|v| !v.is_undefined());
+    let options: PathOptions = options_from(&format!("{what} options"), options, PathOptions::FIELDS)?;
+    if task_pose_given && options.task_pose.0 != Placement::AsIs {
+        return Err(crate::kinematics::pick_place::set_by_the_scene("taskPose").into());
+    }
     if mean.len() != 3 * t.len() {
         return Err(js_error(format!("{what}: the trajectory holds {} numbers for {} times; give n × 3", mean.len(), t.len())));
     }

@@ -190,8 +190,8 @@ impl TransferHandle {
         self.engine.n_samples()
     }
 
-    /// The method: `"mkt"`, `"mkt-similarity"`, `"direct"` or `"affine"`.
-    #[wasm_bindgen(getter, unchecked_return_type = "Method")]
+    /// The method it runs (`TransferMethod`): `"auto"`, `"mkt"`, `"mkt-similarity"`, `"direct"` or `"affine"`.
+    #[wasm_bindgen(getter, unchecked_return_type = "TransferMethod")]
     pub fn method(&self) -> String {
         self.engine.method().name().to_owned()
     }

@@ -91,6 +91,30 @@ test("arguments of the wrong kind are refused with code invalid_argument, naming
   for (const [call, pattern] of cases) thrown(call, "invalid_argument", pattern);
 });
 
+test("an option set to undefined is an option not given, in every options object", () => {
+  // Before, `{ rate: undefined }` threw 'expected "auto" or a number' and `{ tcp: undefined }`
+  // "Reflect.get called on non-object": serde-wasm-bindgen handed undefined to the field.
+  const r = model.reproduceEvenly(100);
+  const scaled = r.mean.map((v) => v * 0.01);
+  const plain = mkt.ur5Path(r.t, scaled, "writing");
+  for (const options of [{ rate: undefined }, { tcp: undefined }, { taskPose: undefined }, { letterHeight: undefined, robot: undefined }]) {
+    const path = mkt.ur5Path(r.t, scaled, "writing", options);
+    assert.deepEqual(path.joints(), plain.joints(), JSON.stringify(Object.keys(options)));
+    path.free();
+  }
+  plain.free();
+  const fitted = mkt.fit(loadSet("data/letters/W.json"), { k: 4, samples: 100, init: undefined });
+  assert.equal(fitted.toJson(), model.toJson(), "fit options");
+  fitted.free();
+  const given = new mkt.Transfer(model, { sourceVia: via, targetVia: via, method: undefined, sourceViaTimes: undefined, samples: undefined });
+  const plainTransfer = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
+  assert.deepEqual(given.trajectory().mean, plainTransfer.trajectory().mean, "Transfer task");
+  given.free();
+  plainTransfer.free();
+  // A required field set to undefined is as missing as one left out.
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: undefined }), "invalid_task", /3 source via-points but 0 target via-points/);
+});
+
 test("importDemos takes the file's bytes as a Uint8Array, an ArrayBuffer or another view of them", () => {
   const bytes = readFileSync(new URL("data/letters/C.json", root));
   const u8 = new Uint8Array(bytes);

@@ -153,14 +153,23 @@ test("planPickPlace: each bad pick, place or option is named, with a fix that wo
   assert.throws(() => mkt.planPickPlacePartial(scene, [P[0], P[1], -0.3], L), below);
   assert.throws(() => mkt.planPickPlace(scene, P, [L[0], L[1], -0.01]), (e) => e.code === "invalid_options" && /`place`: is 0\.010 m below the table/.test(e.message));
   // Options the scene sets itself are refused, not dropped without a word.
-  for (const options of [{ taskPose: [0.1, 0.1, 0.1] }, { pick: [0.4, 0, 0.1] }, { place: [0.4, 0, 0.1] }]) {
+  // `taskPose: "fit"` too: it is the default, so only the bindings see it was given (before, it
+  // was overridden by the as-is placement without a word); `"as-is"`, which is what is used, plans.
+  for (const options of [{ taskPose: [0.1, 0.1, 0.1] }, { taskPose: "fit" }, { pick: [0.4, 0, 0.1] }, { place: [0.4, 0, 0.1] }]) {
     const name = Object.keys(options)[0];
-    assert.throws(
-      () => mkt.planPickPlace(scene, P, L, undefined, options),
-      (e) => e.code === "invalid_options" && e.message.includes(`\`${name}\`: a pick and place of the scene sets`) && /drop this option/.test(e.message),
-      name,
-    );
+    for (const plan of [mkt.planPickPlace, mkt.planPickPlacePartial]) {
+      assert.throws(
+        () => plan(scene, P, L, undefined, options),
+        (e) => e.code === "invalid_options" && e.message.includes(`\`${name}\`: a pick and place of the scene sets`) && /drop this option/.test(e.message),
+        JSON.stringify(options),
+      );
+    }
   }
+  const asIs = mkt.planPickPlace(scene, P, L, undefined, { taskPose: undefined });
+  const given = mkt.planPickPlace(scene, P, L, undefined, { taskPose: "as-is" });
+  assert.deepEqual(given.joints(), asIs.joints(), "taskPose as-is plans as the default does");
+  asIs.free();
+  given.free();
   // An export option its URScript would refuse: named when planning (before, only at the export).
   assert.throws(() => mkt.planPickPlace(scene, P, L, undefined, { gripper: "digital-out:9" }), (e) => e.code === "invalid_options" && /^invalid parameter `gripper`/.test(e.message));
   // Not numbers: before, "0.4" became 0.4, null 0 and true 1 (a plan to a point never given).

@@ -64,8 +64,11 @@ function mismatches(value, name, path = name) {
   return found;
 }
 
+/** The members of a union type, with the aliases among them expanded (`Method` = `TransferMethod | "promp"`). */
+const unionMembers = (type) => type.split(" | ").flatMap((l) => (aliases[l] ? unionMembers(aliases[l]) : [l]));
+
 function typeMismatches(v, type, path) {
-  const literals = type.split(" | ");
+  const literals = unionMembers(type);
   if (literals.every((l) => /^"[^"]*"$/.test(l))) return literals.includes(JSON.stringify(v)) ? [] : [`${path}: ${JSON.stringify(v)} is not ${type}`];
   if (literals.every((l) => /^\d+$/.test(l))) return literals.includes(String(v)) ? [] : [`${path}: ${v} is not ${type}`];
   if (["number", "string", "boolean"].includes(type)) return typeof v === type ? [] : [`${path}: ${typeof v} is not ${type}`];

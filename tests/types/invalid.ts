@@ -10,6 +10,8 @@ export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarn
   fit(importDemos("W.json", bytes), { k: "many" });
   // @ts-expect-error: unknown methods are refused
   new Transfer(model, { sourceVia: [], targetVia: [], method: "spline" });
+  // @ts-expect-error: "promp" learns from the demonstrations, which a Transfer does not have
+  new Transfer(model, { sourceVia: [], targetVia: [], method: "promp" });
   // @ts-expect-error: loadRobotSync needs the bytes or the compiled module
   loadRobotSync();
   // @ts-expect-error: planPickPlace takes the transfer methods only

@@ -1,5 +1,5 @@
 // Calls an adopter writes, which must compile under `tsc --strict` (tests/js/types.test.mjs).
-import init, { loadRobot, robotLoaded, importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, pickPlaceScene, planPickPlace, type PickPlaceSceneData, type Knowledge, type Method, type Robot, type TransferMetrics } from "mkt-gmm";
+import init, { loadRobot, robotLoaded, importDemos, fit, Model, Transfer, ur5Fk, ur5Robot, memoryBytes, pickPlaceScene, planPickPlace, type PickPlaceSceneData, type Knowledge, type Method, type TransferMethod, type Robot, type TransferMetrics } from "mkt-gmm";
 import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm";
 import robotUrl from "mkt-gmm/mkt_gmm_robot_bg.wasm";
 
@@ -22,7 +22,8 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const constPath = ur5Fk("ur5", Float64Array.of(0, 0, 0, 0, 0, 0), { tcp: [0, 0, 0.1] as const });
   const transfer = new Transfer(model, { sourceVia: via, targetVia: via, method: "mkt-similarity" });
   transfer.setTarget(1, Float64Array.of(1, 2));
-  const method: Method = transfer.method;
+  const ran: TransferMethod = transfer.method;
+  const method: Method = ran;
   const result = transfer.result();
   const metrics: TransferMetrics = result.metrics;
   const k: Knowledge | undefined = result.target.knowledge[0];
