@@ -126,16 +126,20 @@ writeFileSync(
     `/**\n * Transfers the scene's motion to \`pick\` → \`place\` (m, \`[x, y, z]\` each) with \`method\` (default\n` +
     ` * \`"auto"\`, exact via-points; \`"promp"\` learns from the scene's demonstrations) and plans its joint\n` +
     ` * path with \`options\` (the {@link PathOptions} of \`ur5Path\`; the placement is as-is, the pick and the\n` +
-    ` * place these: options that set \`pick\`, \`place\` or a \`taskPose\` pose are refused), as the core's\n` +
+    ` * place these: options that set \`pick\`, \`place\` or a \`taskPose\` other than \`"as-is"\` are refused,\n` +
+    ` * {@link PickPlaceOptions}), as the core's\n` +
     ` * \`kinematics::pick_place::plan_pick_place\`. An arc that leaves the workspace carries an\n` +
     ` * \`out_of_workspace\` warning. Throws like \`ur5Path\`; a pick or place that is not 3 finite numbers\n` +
     ` * throws code \`"invalid_argument"\`, one below the table (z < 0) code \`"invalid_options"\`. Needs\n` +
     ` * {@link loadRobot}.\n */\n` +
-    `export function planPickPlace(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PathOptions | null): JointPath;\n` +
+    `export function planPickPlace(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PickPlaceOptions | null): JointPath;\n` +
     `/**\n * As {@link planPickPlace}, but a path infeasible in parts is returned rather than thrown (as\n` +
     ` * \`ur5PathPartial\`: \`feasible()\`, \`intervals()\`; it cannot be exported): the app's pick-and-place\n` +
     ` * view. Throws only on bad arguments or a failed transfer. Needs {@link loadRobot}.\n */\n` +
-    `export function planPickPlacePartial(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PathOptions | null): JointPath;\n`,
+    `export function planPickPlacePartial(scene: PickPlaceScene, pick: Float64Array | readonly number[], place: Float64Array | readonly number[], method?: Method | null, options?: PickPlaceOptions | null): JointPath;\n` +
+    `/**\n * The options of {@link planPickPlace}: the {@link PathOptions} but those the scene sets itself (the\n` +
+    ` * pick, the place and the placement; a \`taskPose\` of \`"as-is"\`, the one it uses, is allowed).\n */\n` +
+    `export type PickPlaceOptions = Omit<PathOptions, "taskPose" | "pick" | "place"> & { taskPose?: "as-is" };\n`,
 );
 for (const f of ["mkt_gmm_wrap.js", "fit-worker.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
   if (existsSync(new URL(f, npmDir))) copyFileSync(new URL(f, npmDir), new URL(f, pkgDir));

@@ -300,7 +300,7 @@ pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), 
 }
 
 /// Deserialises a small options object (`undefined`/`null` → the defaults; a field set to
-/// `undefined` is a field not given). `fields` lists its
+/// `undefined` or `null` is a field not given). `fields` lists its
 /// JS field names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option
 /// would otherwise be ignored silently.
 pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
@@ -310,10 +310,13 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
     if !value.is_object() || js_sys::Array::is_array(&value) {
         return Err(JsError::with_code("invalid_options", format!("{what}: expected an object, got {}", describe(&value))));
     }
+    if value.is_instance_of::<js_sys::Map>() {
+        return Err(JsError::with_code(
+            "invalid_options",
+            format!("{what}: expected a plain object, got a Map; give {{ field: value, … }}"),
+        ));
+    }
     let object: &js_sys::Object = value.unchecked_ref();
-    // A field set to `undefined` is a field not given (as TypeScript's optional members have
-    // it: `{ rate: flags.rate }`); serde-wasm-bindgen would hand `undefined` to the field.
-    let given = js_sys::Object::new();
     for key in js_sys::Object::keys(object).iter() {
         let name = key.as_string().unwrap_or_default();
         if !fields.contains(&name.as_str()) {
@@ -322,8 +325,15 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
                 format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", ")),
             ));
         }
+    }
+    // Each field is read as JS reads `options.field` (own, inherited or a getter); one set to
+    // `undefined` or `null` is a field not given (`{ rate: flags.rate }`), which
+    // serde-wasm-bindgen would otherwise hand to the field.
+    let given = js_sys::Object::new();
+    for name in fields {
+        let key = JsValue::from_str(name);
         let field = js_sys::Reflect::get(object, &key).unwrap_or(JsValue::UNDEFINED);
-        if !field.is_undefined() {
+        if !field.is_undefined() && !field.is_null() {
             // Setting a field on a fresh plain object cannot fail.
             let _ = js_sys::Reflect::set(&given, &key, &field);
         }

@@ -91,18 +91,19 @@ test("arguments of the wrong kind are refused with code invalid_argument, naming
   for (const [call, pattern] of cases) thrown(call, "invalid_argument", pattern);
 });
 
-test("an option set to undefined is an option not given, in every options object", () => {
-  // Before, `{ rate: undefined }` threw 'expected "auto" or a number' and `{ tcp: undefined }`
-  // "Reflect.get called on non-object": serde-wasm-bindgen handed undefined to the field.
+test("an option set to undefined or null is an option not given; options are read as JS reads them", () => {
+  // Before, `{ rate: undefined }` threw 'expected "auto" or a number', `{ tcp: undefined }`
+  // "Reflect.get called on non-object" and `{ hover: null }` "invalid type: unit value, expected
+  // f64": serde-wasm-bindgen handed undefined and null to the field.
   const r = model.reproduceEvenly(100);
   const scaled = r.mean.map((v) => v * 0.01);
   const plain = mkt.ur5Path(r.t, scaled, "writing");
-  for (const options of [{ rate: undefined }, { tcp: undefined }, { taskPose: undefined }, { letterHeight: undefined, robot: undefined }]) {
+  const nulls = [{ rate: null }, { tcp: null }, { hover: null, plane: null }, { addApproach: null, branch: null }];
+  for (const options of [{ rate: undefined }, { tcp: undefined }, { taskPose: undefined }, { letterHeight: undefined, robot: undefined }, ...nulls]) {
     const path = mkt.ur5Path(r.t, scaled, "writing", options);
     assert.deepEqual(path.joints(), plain.joints(), JSON.stringify(Object.keys(options)));
     path.free();
   }
-  plain.free();
   const fitted = mkt.fit(loadSet("data/letters/W.json"), { k: 4, samples: 100, init: undefined });
   assert.equal(fitted.toJson(), model.toJson(), "fit options");
   fitted.free();
@@ -111,6 +112,22 @@ test("an option set to undefined is an option not given, in every options object
   assert.deepEqual(given.trajectory().mean, plainTransfer.trajectory().mean, "Transfer task");
   given.free();
   plainTransfer.free();
+  // Inherited fields and getters are read, as `options.k` reads them (before, they were
+  // ignored without a word); a Map, whose entries are not fields, is refused.
+  const inherited = mkt.fit(loadSet("data/letters/W.json"), Object.create({ k: 4, samples: 100 }));
+  const getter = mkt.fit(loadSet("data/letters/W.json"), new (class { get k() { return 4; } get samples() { return 100; } })());
+  assert.equal(inherited.toJson(), model.toJson(), "inherited fit options");
+  assert.equal(getter.toJson(), model.toJson(), "fit options from getters");
+  inherited.free();
+  getter.free();
+  const slow = mkt.ur5Path(r.t, scaled, "writing", Object.create({ duration: 40 }));
+  const own = mkt.ur5Path(r.t, scaled, "writing", { duration: 40 });
+  assert.ok(own.duration > plain.duration + 10, `the duration option takes effect: ${own.duration} vs ${plain.duration}`);
+  assert.equal(slow.duration, own.duration, "an inherited duration");
+  slow.free();
+  own.free();
+  plain.free();
+  thrown(() => mkt.fit(loadSet("data/letters/W.json"), new Map([["k", 3]])), "invalid_options", /^fit options: expected a plain object, got a Map/);
   // A required field set to undefined is as missing as one left out.
   thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: undefined }), "invalid_task", /3 source via-points but 0 target via-points/);
 });

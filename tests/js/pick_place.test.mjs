@@ -155,8 +155,8 @@ test("planPickPlace: each bad pick, place or option is named, with a fix that wo
   // Options the scene sets itself are refused, not dropped without a word.
   // `taskPose: "fit"` too: it is the default, so only the bindings see it was given (before, it
   // was overridden by the as-is placement without a word); `"as-is"`, which is what is used, plans.
-  for (const options of [{ taskPose: [0.1, 0.1, 0.1] }, { taskPose: "fit" }, { pick: [0.4, 0, 0.1] }, { place: [0.4, 0, 0.1] }]) {
-    const name = Object.keys(options)[0];
+  for (const options of [{ taskPose: [0.1, 0.1, 0.1] }, { taskPose: "fit" }, Object.create({ taskPose: "fit" }), { pick: [0.4, 0, 0.1] }, Object.create({ place: [0.4, 0, 0.1] })]) {
+    const name = ["taskPose", "pick", "place"].find((key) => options[key] !== undefined);
     for (const plan of [mkt.planPickPlace, mkt.planPickPlacePartial]) {
       assert.throws(
         () => plan(scene, P, L, undefined, options),
@@ -168,6 +168,11 @@ test("planPickPlace: each bad pick, place or option is named, with a fix that wo
   const asIs = mkt.planPickPlace(scene, P, L, undefined, { taskPose: undefined });
   const given = mkt.planPickPlace(scene, P, L, undefined, { taskPose: "as-is" });
   assert.deepEqual(given.joints(), asIs.joints(), "taskPose as-is plans as the default does");
+  for (const options of [{ taskPose: null }, Object.create({ taskPose: "as-is" })]) {
+    const same = mkt.planPickPlace(scene, P, L, undefined, options);
+    assert.deepEqual(same.joints(), asIs.joints(), "taskPose null or an inherited as-is");
+    same.free();
+  }
   asIs.free();
   given.free();
   // An export option its URScript would refuse: named when planning (before, only at the export).

@@ -16,6 +16,10 @@ export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarn
   loadRobotSync();
   // @ts-expect-error: planPickPlace takes the transfer methods only
   planPickPlace(pickPlaceScene(importDemos("3D-cube-pick.json", bytes)), [0.3, 0, 0.1], [0.4, 0, 0.1], "spline");
+  // @ts-expect-error: the scene sets the placement itself; only "as-is" may be given
+  planPickPlace(pickPlaceScene(importDemos("3D-cube-pick.json", bytes)), [0.3, 0, 0.1], [0.4, 0, 0.1], "mkt", { taskPose: "fit" });
+  // @ts-expect-error: the pick is an argument, not an option
+  planPickPlace(pickPlaceScene(importDemos("3D-cube-pick.json", bytes)), [0.3, 0, 0.1], [0.4, 0, 0.1], "mkt", { pick: [0.3, 0, 0.1] });
   // @ts-expect-error: Model has no public constructor
   new Model();
   // @ts-expect-error: case is 1 | 2, not a string

@@ -41,7 +41,7 @@ export async function main(bytes: Uint8Array): Promise<number> {
   const sceneData: PickPlaceSceneData = scene.toJSON();
   const [t0, t1]: [number, number] = sceneData.timeRange;
   const [sx, sy, sz]: [number, number, number] = sceneData.start;
-  const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e" }).duration + planPickPlace(scene, [0.3, 0, 0.1] as const, sceneData.places[0], "promp").duration;
+  const duration = planPickPlace(scene, sceneData.picks[0], sceneData.places[0]).duration + planPickPlace(scene, sceneData.picks[1], sceneData.places[1], "mkt", { robot: "ur5e", taskPose: "as-is" }).duration + planPickPlace(scene, [0.3, 0, 0.1] as const, sceneData.places[0], "promp").duration;
   [plain, copy, spread, transfer].forEach((h) => h.free());
   return dims + t1 - t0 + sx + sy + sz + metrics.viaErrorMax + (which ?? 0) + pose[0] + posed[0] + constPath[0] + (report?.k ?? 0) + memoryBytes() + method.length + duration;
 }
