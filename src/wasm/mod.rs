@@ -338,7 +338,27 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
             let _ = js_sys::Reflect::set(&given, &key, &field);
         }
     }
-    serde_wasm_bindgen::from_value(given.into()).map_err(|e| JsError::with_code("invalid_options", format!("{what}: {}", serde_message(e))))
+    let given: JsValue = given.into();
+    serde_wasm_bindgen::from_value(given.clone()).map_err(|e| {
+        // serde-wasm-bindgen's message does not say where the bad value is: the first field
+        // that fails by itself (the others left to their defaults) is named. (serde_path_to_error
+        // would name nested places too, for 9.6 KB gzipped of the start module.) Only where
+        // every field has a default, so that a field alone can be tried.
+        let defaults = serde_wasm_bindgen::from_value::<T>(js_sys::Object::new().into()).is_ok();
+        let field = fields.iter().filter(|_| defaults).find(|name| {
+            let alone = js_sys::Object::new();
+            let key = JsValue::from_str(name);
+            match js_sys::Reflect::get(&given, &key) {
+                Ok(value) if !value.is_undefined() => {
+                    let _ = js_sys::Reflect::set(&alone, &key, &value);
+                    serde_wasm_bindgen::from_value::<T>(alone.into()).is_err()
+                }
+                _ => false,
+            }
+        });
+        let place = field.map_or_else(String::new, |name| format!("`{name}`: "));
+        JsError::with_code("invalid_options", format!("{what}: {place}{}", serde_message(e)))
+    })
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).

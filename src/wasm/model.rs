@@ -154,7 +154,8 @@ pub fn fit(
     let options: FitOptions = options_from("fit options", options.map_or(JsValue::UNDEFINED, Into::into), FitOptions::FIELDS)?;
     let params = options.params();
     check_fit_size(demos, &params)?;
-    let (model, _aligned) = Model::fit(&demos.set, &params)?;
+    // The core names its parameters in snake case (`max_iterations`); JS users wrote camelCase.
+    let (model, _aligned) = Model::fit(&demos.set, &params).map_err(|e| JsError::from(e).with_js_fields(FitOptions::FIELDS))?;
     Ok(ModelHandle::new(model))
 }
 

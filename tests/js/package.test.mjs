@@ -128,6 +128,10 @@ test("an option set to undefined or null is an option not given; options are rea
   own.free();
   plain.free();
   thrown(() => mkt.fit(loadSet("data/letters/W.json"), new Map([["k", 3]])), "invalid_options", /^fit options: expected a plain object, got a Map/);
+  // The field a bad value sits in is named, in every options object.
+  thrown(() => mkt.ur5Path(r.t, scaled, "writing", { hover: "high" }), "invalid_options", /^ur5Path options: `hover`: invalid type: string "high", expected f64$/);
+  thrown(() => mkt.ur5Path(r.t, scaled, "writing", { tcp: { x: 0 } }), "invalid_options", /^ur5Path options: `tcp`: /);
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: [[0, 0], [null, 1], [2, 2]] }), "invalid_options", /^Transfer task: `targetVia`: /);
   // A required field set to undefined is as missing as one left out.
   thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: undefined }), "invalid_task", /3 source via-points but 0 target via-points/);
 });
