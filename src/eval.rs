@@ -106,12 +106,7 @@ pub struct EvalParams {
 
 impl Default for EvalParams {
     fn default() -> Self {
-        Self {
-            trials: 4,
-            seed: 0,
-            methods: Method::ALL.iter().chain(&Method::NEEDS_DEMOS).copied().collect(),
-            perturbations: Perturbation::ALL.to_vec(),
-        }
+        Self { trials: 4, seed: 0, methods: Method::every().collect(), perturbations: Perturbation::ALL.to_vec() }
     }
 }
 

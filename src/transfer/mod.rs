@@ -279,6 +279,11 @@ impl Method {
     /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
     pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
+    /// Every method: [`Method::ALL`], then [`Method::NEEDS_DEMOS`].
+    pub fn every() -> impl Iterator<Item = Method> {
+        Self::ALL.into_iter().chain(Self::NEEDS_DEMOS)
+    }
+
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
     pub fn is_mkt(self) -> bool {
         matches!(self, Self::Auto | Self::Mkt | Self::MktSimilarity)

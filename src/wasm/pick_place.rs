@@ -113,12 +113,7 @@ pub fn pick_place_transfer(
                 format!(
                     "{what}: unknown method {}; the methods are {}",
                     m.as_string().map_or_else(|| "(not a string)".to_owned(), |m| format!("`{m}`")),
-                    crate::transfer::Method::ALL
-                        .iter()
-                        .chain(&crate::transfer::Method::NEEDS_DEMOS)
-                        .map(|m| m.name())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    crate::transfer::Method::every().map(crate::transfer::Method::name).collect::<Vec<_>>().join(", ")
                 ),
             )
         })?,
