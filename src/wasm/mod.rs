@@ -299,8 +299,9 @@ pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), 
     }
 }
 
-/// Deserialises a small options object (`undefined`/`null` → the defaults; a field set to
-/// `undefined` or `null` is a field not given). `fields` lists its
+/// Deserialises a small options object (`undefined`/`null` → the defaults; each field read by
+/// [`option_field`]: inherited fields and getters count, `undefined` and `null` are not
+/// given). `fields` lists its
 /// JS field names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option
 /// would otherwise be ignored silently.
 pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
@@ -326,16 +327,12 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
             ));
         }
     }
-    // Each field is read as JS reads `options.field` (own, inherited or a getter); one set to
-    // `undefined` or `null` is a field not given (`{ rate: flags.rate }`), which
-    // serde-wasm-bindgen would otherwise hand to the field.
+    // serde-wasm-bindgen would hand a field set to `undefined` or `null` to the field.
     let given = js_sys::Object::new();
     for name in fields {
-        let key = JsValue::from_str(name);
-        let field = js_sys::Reflect::get(object, &key).unwrap_or(JsValue::UNDEFINED);
-        if !field.is_undefined() && !field.is_null() {
+        if let Some(field) = option_field(&value, name) {
             // Setting a field on a fresh plain object cannot fail.
-            let _ = js_sys::Reflect::set(&given, &key, &field);
+            let _ = js_sys::Reflect::set(&given, &JsValue::from_str(name), &field);
         }
     }
     let given: JsValue = given.into();
@@ -346,19 +343,25 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
         // every field has a default, so that a field alone can be tried.
         let defaults = serde_wasm_bindgen::from_value::<T>(js_sys::Object::new().into()).is_ok();
         let field = fields.iter().filter(|_| defaults).find(|name| {
-            let alone = js_sys::Object::new();
-            let key = JsValue::from_str(name);
-            match js_sys::Reflect::get(&given, &key) {
-                Ok(value) if !value.is_undefined() => {
-                    let _ = js_sys::Reflect::set(&alone, &key, &value);
-                    serde_wasm_bindgen::from_value::<T>(alone.into()).is_err()
-                }
-                _ => false,
-            }
+            option_field(&given, name).is_some_and(|value| {
+                let alone = js_sys::Object::new();
+                let _ = js_sys::Reflect::set(&alone, &JsValue::from_str(name), &value);
+                serde_wasm_bindgen::from_value::<T>(alone.into()).is_err()
+            })
         });
         let place = field.map_or_else(String::new, |name| format!("`{name}`: "));
         JsError::with_code("invalid_options", format!("{what}: {place}{}", serde_message(e)))
     })
+}
+
+/// The field `name` of an options object as [`options_from`] reads it: as JS reads
+/// `options.name` (own, inherited or a getter), `None` when it is not given (`undefined` or
+/// `null`: `{ rate: flags.rate }`) or `options` is not an object.
+pub(crate) fn option_field(options: &JsValue, name: &str) -> Option<JsValue> {
+    if !options.is_object() {
+        return None;
+    }
+    js_sys::Reflect::get(options, &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined() && !v.is_null())
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).

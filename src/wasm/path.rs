@@ -607,10 +607,8 @@ pub fn plan_pick_place_path(
     let (pick, place) = (super::point3(what, "pick", pick)?, super::point3(what, "place", place)?);
     let options = options.map_or(JsValue::UNDEFINED, Into::into);
     // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
-    // overridden by the as-is placement; `"as-is"` is what is used and is accepted. Read as
-    // `options_from` reads every field (`undefined` and `null` are not given).
-    let task_pose_given = options.is_object()
-        && js_sys::Reflect::get(&options, &JsValue::from_str("taskPose")).is_ok_and(|v| !v.is_undefined() && !v.is_null());
+    // overridden by the as-is placement; `"as-is"` is what is used and is accepted.
+    let task_pose_given = super::option_field(&options, "taskPose").is_some();
     let options: PathOptions = options_from(&format!("{what} options"), options, PathOptions::FIELDS)?;
     if task_pose_given && options.task_pose.0 != Placement::AsIs {
         return Err(crate::kinematics::pick_place::set_by_the_scene("taskPose").into());
