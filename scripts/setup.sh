@@ -40,6 +40,15 @@ if [ ! -x node_modules/.bin/wasm-opt ] || [ package.json -nt node_modules/.packa
   if [ -f package-lock.json ]; then npm ci --no-audit --no-fund; else npm install --no-audit --no-fund; fi
 fi
 
+# Debian's binaryen: wasm-split (and its wasm-dis), which scripts/split-wasm.mjs uses to split
+# the package's .wasm into the start and robot modules; npm's binaryen does not ship wasm-split.
+if ! command -v wasm-split >/dev/null; then
+  log "installing Debian's binaryen (wasm-split)"
+  if [ "$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq binaryen >/dev/null
+fi
+
 if [ "$NEED_BROWSER" = 1 ] && [ ! -x /usr/bin/chromium ]; then
   log "installing Debian's chromium (headless browser tests)"
   if [ "$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi

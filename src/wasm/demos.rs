@@ -24,15 +24,12 @@ pub struct DemoSetHandle {
 ///
 /// Throws an `Error` naming the file, the place in it and a fix when the bytes are not usable.
 ///
-/// In the package's start module (built without the `wasm-robot` feature) only JSON is read
-/// here: CSV and MAT files throw code `"needs_robot"`, and the package's entry then reads them
-/// with the robot module's `_importDemosArrays` (its CSV and MAT readers) and builds the set
-/// from the numbers with `DemoSet.fromArrays`.
+/// Only JSON is read here (this is the start module's code, which must not call the robot
+/// module's): CSV and MAT files throw code `"needs_robot"`, and the package's entry then reads
+/// them with the robot module's `_importDemosArrays` (its CSV and MAT readers) and builds the
+/// set from the numbers with `DemoSet.fromArrays`.
 #[wasm_bindgen(js_name = importDemos)]
 pub fn import_demos(name: &str, bytes: &[u8]) -> Result<DemoSetHandle, JsError> {
-    #[cfg(feature = "wasm-robot")]
-    let set = crate::import::import_bytes(name, bytes)?;
-    #[cfg(not(feature = "wasm-robot"))]
     let set = match crate::import::check_size(name, bytes).map(|()| crate::import::Format::detect(name, bytes))? {
         None => return Err(crate::import::ImportError::UnknownFormat { file: name.to_owned() }.into()),
         Some(crate::import::Format::Json) => crate::import::from_json(name, bytes)?,

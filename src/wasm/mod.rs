@@ -23,12 +23,15 @@
 //! its transfer), [`ur5`] (UR5 / UR5e FK, IK, singularities, link frames), [`path`] (joint
 //! paths and their export), [`import`] (the CSV and MAT readers).
 //!
-//! **Two modules.** The package ships two `.wasm` files built from this crate with different
-//! features (scripts/build-wasm.sh): the start module (`wasm-core`: every file above but the
-//! last three) and the robot module (`wasm-robot`: [`ur5`], [`path`], [`import`]), which the
-//! page loads only when it needs it (`loadRobot()` in the package's entry). Data cross between
-//! them only as plain JS values (typed arrays, JSON text). The default features build both
-//! sets into one module (the `wasm-pack test` build).
+//! **Two modules.** The package ships two `.wasm` files split out of one build of this crate
+//! (scripts/build-wasm.sh, scripts/split-wasm.mjs): the start module (every file above but
+//! [`ur5`], [`path`], [`import`]) and the robot module (those three), which the page loads only
+//! when it needs it (`loadRobot()` in the package's entry). They share one memory, one function
+//! table and the code both need; the start module never calls robot code (its `importDemos`
+//! reads JSON only: the entry hands CSV and MAT files to the robot module's reader), so the
+//! features `wasm-core` and `wasm-robot` select the bindings of each, and a build of
+//! `wasm-core` alone shows the splitter what the start module needs. The default features
+//! build both (the package build and the `wasm-pack test` build).
 #![cfg(target_arch = "wasm32")]
 // Built with one feature, some shared helpers of this file serve only the other module.
 #![cfg_attr(not(all(feature = "wasm-core", feature = "wasm-robot")), allow(dead_code, unused_imports))]

@@ -22,7 +22,7 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
     const files = packed.files.map((f) => f.path).sort();
     // Exactly the package's files: entries, bindings, types, both .wasm modules, the npm README, licences.
     const expected = ["LICENSE-APACHE", "LICENSE-MIT", "README.md", "fit-worker.js", "mkt_gmm.d.ts", "mkt_gmm.js", "mkt_gmm_bg.wasm", "mkt_gmm_bg.wasm.d.ts",
-      "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_robot_bg.wasm", "mkt_gmm_robot_bg.wasm.d.ts", "mkt_gmm_robot_raw.d.ts", "mkt_gmm_robot_raw.js",
+      "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_robot_bg.wasm", "mkt_gmm_robot_raw.d.ts", "mkt_gmm_robot_raw.js",
       "mkt_gmm_wrap.js", "node.d.ts", "node.js", "package.json", "wasm-url.d.ts"];
     assert.deepEqual(files, expected);
     const readme = packed.files.find((f) => f.path === "README.md");
@@ -38,7 +38,7 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
     assert.equal(meta.license, "MIT OR Apache-2.0");
     assert.ok(meta.description && meta.repository?.url && meta.types === "mkt_gmm.d.ts");
     const entryTypes = readFileSync(join(project, "node_modules/mkt-gmm", meta.types), "utf8");
-    assert.ok(entryTypes.includes('} from "./mkt_gmm_raw.js"') && entryTypes.includes('} from "./mkt_gmm_robot_raw.js"'));
+    assert.ok(entryTypes.includes('} from "./mkt_gmm_raw.js"'));
     assert.ok(/^ {2}ur5Path,$/m.test(entryTypes) && /^ {2}fit,$/m.test(entryTypes) && !entryTypes.includes("_pickPlaceTransfer"));
     assert.ok(readFileSync(join(project, "node_modules/mkt-gmm/mkt_gmm_raw.d.ts"), "utf8").includes("export function fit("));
     // The "node" condition loads the .wasm itself: no init call needed.

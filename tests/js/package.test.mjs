@@ -50,12 +50,15 @@ function memoryLoop(kind) {
   return JSON.parse(execFileSync(process.execPath, ["--expose-gc", script, kind], { encoding: "utf8" }));
 }
 
-test("memoryBytes() counts both modules' memories once the robot module is loaded", () => {
+test("memoryBytes() is the one memory both modules share: the robot module has none of its own", () => {
   assert.equal(typeof raw.memoryBytes, "function");
-  assert.equal(typeof robotRaw.memoryBytes, "function", "the robot module has no memoryBytes");
-  const [start, robot] = [raw.memoryBytes(), robotRaw.memoryBytes()];
-  assert.ok(start > 0 && robot > 0);
-  assert.equal(mkt.memoryBytes(), start + robot);
+  assert.equal(robotRaw.memoryBytes, undefined, "the robot module's loader re-exports a memoryBytes of its own");
+  const robot = new WebAssembly.Module(readFileSync(new URL("../../pkg/mkt_gmm_robot_bg.wasm", import.meta.url)));
+  const memories = (list) => list.filter((e) => e.kind === "memory");
+  assert.deepEqual(memories(WebAssembly.Module.exports(robot)), []);
+  assert.deepEqual(memories(WebAssembly.Module.imports(robot)).map((i) => i.module), ["primary"]);
+  assert.ok(raw.memoryBytes() > 0);
+  assert.equal(mkt.memoryBytes(), raw.memoryBytes());
 });
 
 test("memoryBytes() is the size of the module's memory; results are plain data, not handles", () => {

@@ -8,6 +8,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
+import { execFileSync } from "node:child_process";
 
 const root = new URL("../../", import.meta.url);
 const pkg = new URL("pkg/", root);
@@ -30,6 +31,24 @@ test("before loadRobot: robot calls throw robot_not_loaded, CSV/MAT import throw
   assert.throws(() => mkt.planPickPlacePartial(scene, picks[0], places[0]), (e) => e.code === "robot_not_loaded");
   scene.free();
   set.free();
+});
+
+test("loadRobot before init is refused with code not_initialised (the robot module imports the start module's exports), and works after it", () => {
+  // A fresh package in a child process: here the start module is already initialised.
+  const script = `
+    import { readFileSync } from "node:fs";
+    const mkt = await import(${JSON.stringify(new URL("mkt_gmm.js", pkg).href)});
+    const robot = readFileSync(new URL("mkt_gmm_robot_bg.wasm", ${JSON.stringify(pkg.href)}));
+    const seen = [];
+    await mkt.loadRobot({ module_or_path: robot }).catch((e) => seen.push(e.code, /init\\(\\)/.test(e.message)));
+    try { mkt.loadRobotSync({ module: robot }); } catch (e) { seen.push(e.code); }
+    seen.push(mkt.robotLoaded());
+    mkt.initSync({ module: readFileSync(new URL("mkt_gmm_bg.wasm", ${JSON.stringify(pkg.href)})) });
+    await mkt.loadRobot({ module_or_path: robot });
+    seen.push(mkt.robotLoaded(), mkt.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length);
+    console.log(JSON.stringify(seen));`;
+  const out = execFileSync(process.execPath, ["--input-type=module", "-e", script], { encoding: "utf8" });
+  assert.deepEqual(JSON.parse(out), ["not_initialised", true, "not_initialised", false, true, 16]);
 });
 
 test("after loadRobotSync: CSV and MAT files are read (through the robot module) into start-module DemoSets", async () => {

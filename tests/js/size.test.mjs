@@ -1,12 +1,13 @@
 // The package's .wasm sizes against issue 13's budget (the start module ≤ 250 000 B gzip -9,
-// both modules ≤ 330 000 B), and the split itself: the start module exports none of the robot
-// module's bindings and the robot module none of the start module's. The start module's budget
+// both modules ≤ 330 000 B), and the split itself (scripts/split-wasm.mjs): the robot module's
+// code runs only once it is loaded, the start module's without it. The start module's budget
 // is met and asserted (gzip level 9 of the built file, as `scripts/build-wasm.sh --size`); the
 // total is not met yet (README, "WebAssembly package", Size), so it is printed, not asserted.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { gzipSync } from "node:zlib";
+import { execFileSync } from "node:child_process";
 
 const pkg = new URL("../../pkg/", import.meta.url);
 const START_BUDGET = 250_000;
@@ -29,16 +30,36 @@ test("the two modules' sizes (gzip -9): the start module within its budget, the 
     "see README, WebAssembly package, Size (scripts/build-wasm.sh builds for size; the hot loops belong in kernels/)");
 });
 
-test("the start module holds no UR5, joint-path or CSV/MAT binding; the robot module no fit, GMR or transfer", () => {
-  const start = exportsOf(read("mkt_gmm_bg.wasm"));
-  const robot = exportsOf(read("mkt_gmm_robot_bg.wasm"));
-  // wasm-bindgen names a free function's export after its JS name, a method `class_method`.
-  for (const name of ["fit", "importDemos", "pickPlaceScene", "_pickPlaceTransfer", "transfer_new", "model_reproduce"]) {
-    assert.ok(start.includes(name), `the start module lacks ${name}`);
-    assert.ok(!robot.includes(name), `the robot module has ${name}`);
-  }
-  for (const name of ["ur5Fk", "ur5Path", "ur5PathPartial", "_planPickPlacePath", "_importDemosArrays", "jointpath_export"]) {
-    assert.ok(robot.includes(name), `the robot module lacks ${name}`);
-    assert.ok(!start.includes(name), `the start module has ${name}`);
+test("the split: the robot code is in the robot module alone, which fills the start module's table and shares its memory", () => {
+  // A fresh start module without the robot module (in a child process: the glue is a singleton).
+  const script = `
+    import { readFileSync } from "node:fs";
+    import * as raw from ${JSON.stringify(new URL("mkt_gmm_raw.js", pkg).href)};
+    import * as robot from ${JSON.stringify(new URL("mkt_gmm_robot_raw.js", pkg).href)};
+    raw.initSync({ module: readFileSync(new URL("mkt_gmm_bg.wasm", ${JSON.stringify(pkg.href)})) });
+    const codes = [];
+    for (const call of [() => raw.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]), () => raw._importDemosArrays("d.csv", new TextEncoder().encode("t,x,y\\n0,0,0\\n1,1,1\\n"))]) {
+      try { call(); codes.push("ran"); } catch (e) { codes.push(e.code); }
+    }
+    const model = raw.fit(raw.DemoSet.fromArrays("d", 2, new Uint32Array([3]), new Float64Array([0, 0, 1, 1, 2, 0])), { k: 1 });
+    codes.push(model.componentCount);
+    robot.initSync({ module: readFileSync(new URL("mkt_gmm_robot_bg.wasm", ${JSON.stringify(pkg.href)})) });
+    codes.push(raw.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length);
+    console.log(JSON.stringify(codes));`;
+  const out = execFileSync(process.execPath, ["--input-type=module", "-e", script], { encoding: "utf8" });
+  // Before loadRobot the robot functions are placeholders (code "internal": the entry refuses
+  // these calls itself, with code "robot_not_loaded"), while the start module works; after it,
+  // the same binding runs the robot module's code.
+  assert.deepEqual(JSON.parse(out), ["internal", "internal", 1, 16]);
+
+  const robot = new WebAssembly.Module(read("mkt_gmm_robot_bg.wasm"));
+  assert.deepEqual(WebAssembly.Module.exports(robot), [], "the robot module exports nothing: its code is reached through the start module's table");
+  const imported = WebAssembly.Module.imports(robot);
+  assert.ok(imported.every((i) => i.module === "primary"), "the robot module imports from the start module alone");
+  assert.deepEqual(imported.filter((i) => i.kind !== "function").map((i) => i.kind).sort(), ["global", "global", "global", "memory", "table", "table"]);
+  const start = new WebAssembly.Module(read("mkt_gmm_bg.wasm"));
+  assert.ok(WebAssembly.Module.imports(start).some((i) => i.module === "placeholder"));
+  for (const name of ["fit", "importDemos", "pickPlaceScene", "_pickPlaceTransfer", "transfer_new", "model_reproduce", "ur5Fk", "jointpath_export"]) {
+    assert.ok(exportsOf(read("mkt_gmm_bg.wasm")).includes(name), `the start module lacks the export ${name}`);
   }
 });
