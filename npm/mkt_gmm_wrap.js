@@ -236,12 +236,14 @@ export function wrap(raw, robotRaw) {
     api.planPickPlacePartial = planPickPlace("planPickPlacePartial", true);
     /**
      * Loads the robot module (`input` as `init` takes it; default: mkt_gmm_robot_bg.wasm next to
-     * the package's JS). A second call does nothing.
+     * the package's JS), once the start module is (it imports the start module's exports: an
+     * `init()` still under way is awaited; without one it rejects with code "not_initialised").
+     * A second call does nothing.
      */
     let loading = null;
     api.loadRobot = function loadRobot(input) {
       if (robotReady) return Promise.resolve();
-      loading ??= robotRaw.default(input).then(
+      loading ??= (initializing ?? Promise.resolve()).then(() => robotRaw.default(input)).then(
         () => {
           robotReady = true;
         },
@@ -254,6 +256,9 @@ export function wrap(raw, robotRaw) {
     };
     /** `loadRobot` from bytes or a compiled `WebAssembly.Module` (`{ module }`), synchronously. */
     api.loadRobotSync = function loadRobotSync(input) {
+      if (input === undefined || input === null) {
+        throw codedError("invalid_argument", "loadRobotSync: give { module } (the bytes of mkt_gmm_robot_bg.wasm or its WebAssembly.Module); loadRobot() fetches it");
+      }
       if (!robotReady) robotRaw.initSync(input);
       robotReady = true;
     };
@@ -325,10 +330,14 @@ export function wrap(raw, robotRaw) {
     });
   };
 
-  api.default = async function init(input) {
-    const exports = await raw.default(input);
-    ready = true;
-    return exports;
+  let initializing = null; // the pending init(), which loadRobot() waits for
+  api.default = function init(input) {
+    const started = raw.default(input).then((exports) => {
+      ready = true;
+      return exports;
+    });
+    initializing = started.catch(() => {});
+    return started;
   };
   api.initSync = function initSync(input) {
     const exports = raw.initSync(input);

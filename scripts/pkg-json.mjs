@@ -84,7 +84,7 @@ const ARGUMENT_CHECK = "function __mktArgumentError(";
       /\n        "\.\/mkt_gmm_bg\.js": import0,\n    \};/,
       (m) =>
         `\n        "./mkt_gmm_bg.js": import0,\n` +
-        `        placeholder: new Proxy({}, { get: (_, slot) => () => { const e = new Error(\`mkt-gmm: internal error: the start module called robot code (table slot \${String(slot)}) before loadRobot(); please report it\`); e.code = "internal"; throw e; } }),\n    };`,
+        `        placeholder: new Proxy({}, { get: (_, slot) => () => { const e = new Error(\`mkt-gmm: internal error: the start module called robot code (table slot \${String(slot)}) before loadRobot(); this instance is now unusable (reload the page or the process), and please report it\`); e.code = "internal"; throw e; } }),\n    };`,
     );
     text += `\n/** The start module's exports, which the robot module imports (undefined before init). */\nexport function __mktPrimary() {\n    return wasm;\n}\n`;
     writeFileSync(url, text);

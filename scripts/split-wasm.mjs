@@ -32,18 +32,24 @@ import { mkdtempSync, readFileSync, writeFileSync, rmSync } from "node:fs";
 import { createHash } from "node:crypto";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
+import { fileURLToPath } from "node:url";
 
 const [combinedPath, startPath, primaryPath, secondaryPath] = process.argv.slice(2);
 if (!secondaryPath) {
   console.error("usage: node scripts/split-wasm.mjs COMBINED.wasm START.wasm PRIMARY.wasm SECONDARY.wasm");
   process.exit(2);
 }
-const bin = new URL("../node_modules/.bin/", import.meta.url).pathname;
-// Debian's binaryen (wasm-split, and its wasm-dis, whose text this script parses: names escaped
-// as \hh rather than quoted); the first wasm-split on the PATH that is not npm's.
+const bin = fileURLToPath(new URL("../node_modules/.bin/", import.meta.url));
+// Debian's binaryen 108 (wasm-split, and its wasm-dis, whose text this script parses: names
+// escaped as \hh, not quoted as newer versions print them), the first wasm-split on the PATH.
+const BINARYEN_VERSION = "108";
 const binaryen = (() => {
   const found = execFileSync("sh", ["-c", "command -v wasm-split || true"], { encoding: "utf8" }).trim();
   if (!found) throw new Error("split-wasm: wasm-split is missing; run scripts/setup.sh (it installs Debian's binaryen)");
+  const version = execFileSync(found, ["--version"], { encoding: "utf8" }).trim();
+  if (!new RegExp(`version ${BINARYEN_VERSION}\\b`).test(version)) {
+    throw new Error(`split-wasm: ${found} is "${version}"; this script reads the text of binaryen ${BINARYEN_VERSION}'s wasm-dis (Debian bookworm's binaryen package)`);
+  }
   return found.slice(0, found.lastIndexOf("/"));
 })();
 const FEATURES = [
@@ -55,7 +61,9 @@ const FEATURES = [
   "--enable-multivalue",
 ];
 const ROBOT_CODE =
-  /csv|miniz_oxide|mkt_gmm\[[0-9a-f]+\]::(kinematics::(path|export|options|ik|task|robot|fk|safety)|import::(csv|mat)|wasm::(ur5|path|import))/;
+  /\b(csv|csv_core|miniz_oxide)\[[0-9a-f]+\]::|\bmkt_gmm\[[0-9a-f]+\]::(kinematics::(path|export|options|ik|task|robot|fk|safety)|import::(csv|mat)|wasm::(ur5|path|import))::/;
+// A name in wasm-dis's text: escaped, so it holds no space or parenthesis (`(call $f)`).
+const NAME = String.raw`\$([^\s()]+)`;
 
 const temp = mkdtempSync(join(tmpdir(), "mkt-split-"));
 try {
@@ -68,20 +76,24 @@ try {
     const text = readFileSync(wat, "utf8");
     const functions = []; // [name, body] in index order (defined functions only)
     for (const chunk of text.split(/\n(?= \()/)) {
-      const m = /^ \(func \$(\S+)([\s\S]*)$/.exec(chunk);
+      const m = new RegExp(String.raw`^ \(func ${NAME}([\s\S]*)$`).exec(chunk);
       if (m) functions.push([unescape(m[1]), m[2]]);
     }
-    const exports = new Map([...text.matchAll(/^ \(export "([^"]*)" \(func \$(\S+)\)\)/gm)].map((m) => [m[1], unescape(m[2])]));
-    const table = (/^ \(elem \(table \$0\) \(i32\.const 1\) func (.*)\)$/m.exec(text)?.[1] ?? "").split(" ").filter(Boolean).map((n) => unescape(n.slice(1)));
-    const start = [...text.matchAll(/^ \(start \$(\S+)\)/gm)].map((m) => unescape(m[1]));
+    const exports = new Map([...text.matchAll(new RegExp(String.raw`^ \(export "([^"]*)" \(func ${NAME}\)\)`, "gm"))].map((m) => [m[1], unescape(m[2])]));
+    // Every function in an element segment of the function table (the entries `call_indirect` reaches).
+    const segments = [...text.matchAll(/^ \(elem [^\n]*?\bfunc ((?:\$[^\s()]+ ?)+)\)$/gm)];
+    if (!segments.length) throw new Error(`split-wasm: no element segment found in ${path}; wasm-dis's format changed?`);
+    const table = segments.flatMap((m) => m[1].split(" ").filter(Boolean).map((n) => unescape(n.slice(1))));
+    const start = [...text.matchAll(new RegExp(String.raw`^ \(start ${NAME}\)`, "gm"))].map((m) => unescape(m[1]));
     return { functions, exports, table, start };
   };
   // wasm-dis escapes the bytes of a name that are not identifier characters as \hh.
   const unescape = (name) => Buffer.from(name.replace(/\\([0-9a-f]{2})/g, (_, h) => String.fromCharCode(parseInt(h, 16))), "latin1").toString("utf8");
   /** A name without its crate hashes (`mkt_gmm[530bf03427efd98e]::…`, `::h0123…`), which differ between the builds. */
   const normal = (name) => name.replace(/\[[0-9a-f]{8,}\]/g, "").replace(/::h[0-9a-f]{16}$/, "");
-  const calls = (body) => [...body.matchAll(/\((?:call|return_call|ref\.func) \$(\S+)/g)].map((m) => unescape(m[1]));
-  const bodyKey = (body) => createHash("sha1").update(body.replace(/\$(\S+)/g, (_, n) => `$${normal(unescape(n))}`)).digest("hex");
+  const calls = (body) => [...body.matchAll(new RegExp(String.raw`\((?:call|return_call|ref\.func) ${NAME}`, "g"))].map((m) => unescape(m[1]));
+  const bodyKey = (body) => createHash("sha1").update(body.replace(new RegExp(NAME, "g"), (_, n) => `$${normal(unescape(n))}`)).digest("hex");
+
 
   const combined = parse(combinedPath);
   const start = parse(startPath);
@@ -104,17 +116,27 @@ try {
     keep.add(name);
     todo.push(...calls(bodies.get(name)));
   }
-  // wasm-opt --strip-debug keeps the functions' order: after it, function i is named "i".
+  // wasm-opt --strip-debug keeps the functions' order: after it, function i is named "i"
+  // (checked: the same number of functions, each calling the same functions by index).
+  const stripped = join(temp, "stripped.wasm");
+  run(join(bin, "wasm-opt"), ["--strip-debug", ...FEATURES, combinedPath, "-o", stripped]);
+  const unnamed = parse(stripped).functions;
+  const index = new Map(combined.functions.map(([n], i) => [n, String(i)]));
+  const callees = (body, name) => calls(body).flatMap((c) => (name(c) === undefined ? [] : [name(c)])).sort().join(" ");
+  const moved = (i) =>
+    unnamed[i][0] !== String(i) ||
+    callees(unnamed[i][1], (c) => (/^\d+$/.test(c) ? c : undefined)) !== callees(combined.functions[i][1], (c) => index.get(c));
+  if (unnamed.length !== combined.functions.length || unnamed.some((_, i) => moved(i))) {
+    throw new Error("split-wasm: stripping the names changed the functions' order; the keep list would name the wrong functions");
+  }
   const kept = combined.functions.flatMap(([n], i) => (keep.has(n) ? [String(i)] : []));
   const list = join(temp, "keep.txt");
   writeFileSync(list, kept.join("\n") + "\n");
-  const stripped = join(temp, "stripped.wasm");
-  run(join(bin, "wasm-opt"), ["--strip-debug", ...FEATURES, combinedPath, "-o", stripped]);
   run(join(binaryen, "wasm-split"), ["--split", ...FEATURES, stripped, `--keep-funcs=@${list}`, "-o1", primaryPath, "-o2", secondaryPath, "--export-prefix=%"]);
   fixExternrefExport(primaryPath);
 
-  // Checks: the primary exports what the start module's glue calls, and the robot module's
-  // exports all became calls through the table (their code is in the secondary).
+  // Checks: the primary exports every binding of the glue (the robot module's as calls through
+  // the table), and the two modules link (the robot module's imports are the primary's exports).
   const primary = new WebAssembly.Module(readFileSync(primaryPath));
   const exported = new Set(WebAssembly.Module.exports(primary).map((e) => e.name));
   for (const e of [...combined.exports.keys(), "__wbindgen_externrefs", "memory"]) {
@@ -122,7 +144,10 @@ try {
   }
   const placeholders = WebAssembly.Module.imports(primary).filter((i) => i.module === "placeholder").length;
   const secondary = new WebAssembly.Module(readFileSync(secondaryPath));
-  const fromPrimary = WebAssembly.Module.imports(secondary).filter((i) => i.module === "primary").length;
+  const imports = WebAssembly.Module.imports(secondary);
+  const unknown = imports.filter((i) => i.module !== "primary" || !exported.has(i.name));
+  if (unknown.length) throw new Error(`split-wasm: the robot module imports what the start module does not export: ${unknown.map((i) => `${i.module}.${i.name}`).join(", ")}`);
+  const fromPrimary = imports.length;
   console.error(
     `split-wasm: ${kept.length} of ${combined.functions.length} functions in the start module, ` +
       `${combined.functions.length - kept.length} in the robot module (${placeholders} table slots to fill, ${fromPrimary} imports from the start module)`,

@@ -224,10 +224,9 @@ pub(crate) fn js_error(message: impl std::fmt::Display) -> JsError {
     JsError::with_code("invalid_argument", message)
 }
 
-/// The current size of the package's WASM linear memory in bytes: the start module's, plus the
-/// robot module's once it is loaded (each grows, never shrinks: the high-water mark of what the
-/// modules have needed). For leak checks and memory budgets. (Both modules export this, each
-/// for its own memory; the package's entry adds them up.)
+/// The current size of the package's WASM linear memory in bytes, which the start module and
+/// the robot module share (it grows, never shrinks: the high-water mark of what the package
+/// has needed). For leak checks and memory budgets.
 #[wasm_bindgen(js_name = memoryBytes)]
 pub fn memory_bytes() -> f64 {
     (core::arch::wasm32::memory_size(0) * 65536) as f64

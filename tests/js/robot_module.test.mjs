@@ -33,7 +33,7 @@ test("before loadRobot: robot calls throw robot_not_loaded, CSV/MAT import throw
   set.free();
 });
 
-test("loadRobot before init is refused with code not_initialised (the robot module imports the start module's exports), and works after it", () => {
+test("loadRobot before init is refused with code not_initialised (the robot module imports the start module's exports); with an init under way it waits for it", () => {
   // A fresh package in a child process: here the start module is already initialised.
   const script = `
     import { readFileSync } from "node:fs";
@@ -43,8 +43,9 @@ test("loadRobot before init is refused with code not_initialised (the robot modu
     await mkt.loadRobot({ module_or_path: robot }).catch((e) => seen.push(e.code, /init\\(\\)/.test(e.message)));
     try { mkt.loadRobotSync({ module: robot }); } catch (e) { seen.push(e.code); }
     seen.push(mkt.robotLoaded());
-    mkt.initSync({ module: readFileSync(new URL("mkt_gmm_bg.wasm", ${JSON.stringify(pkg.href)})) });
-    await mkt.loadRobot({ module_or_path: robot });
+    // Both started together: loadRobot waits for the init under way.
+    const start = readFileSync(new URL("mkt_gmm_bg.wasm", ${JSON.stringify(pkg.href)}));
+    await Promise.all([mkt.default({ module_or_path: start }), mkt.loadRobot({ module_or_path: robot })]);
     seen.push(mkt.robotLoaded(), mkt.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length);
     console.log(JSON.stringify(seen));`;
   const out = execFileSync(process.execPath, ["--input-type=module", "-e", script], { encoding: "utf8" });
