@@ -113,8 +113,9 @@ const list = (names) => names.map((n) => `  ${n},`).join("\n");
 // its loader, which instantiates mkt_gmm_robot_bg.wasm against the start module's exports
 // (filling the start module's function table with the robot functions).
 const startOnly = await import(new URL("mkt_gmm.js", startDir));
-const robotBindings = Object.keys(raw).filter((n) => !(n in startOnly) && n !== "__mktPrimary" && !n.startsWith("__mkt"));
-const robotTypes = declared(new URL("mkt_gmm_raw.d.ts", pkgDir)).filter((n) => !declared(new URL("mkt_gmm.d.ts", startDir)).includes(n) && !robotBindings.includes(n));
+const robotBindings = Object.keys(raw).filter((n) => !(n in startOnly) && !n.startsWith("__mkt"));
+const startTypes = new Set(declared(new URL("mkt_gmm.d.ts", startDir)));
+const robotTypes = declared(new URL("mkt_gmm_raw.d.ts", pkgDir)).filter((n) => !startTypes.has(n) && !robotBindings.includes(n));
 for (const needed of ["ur5Fk", "ur5Path", "JointPath", "_importDemosArrays", "_planPickPlacePath"]) {
   if (!robotBindings.includes(needed)) throw new Error(`pkg-json: the robot module's bindings lack ${needed} (START_BUILD_DIR is not the start module's build?)`);
 }

@@ -94,7 +94,6 @@ try {
   const calls = (body) => [...body.matchAll(new RegExp(String.raw`\((?:call|return_call|ref\.func) ${NAME}`, "g"))].map((m) => unescape(m[1]));
   const bodyKey = (body) => createHash("sha1").update(body.replace(new RegExp(NAME, "g"), (_, n) => `$${normal(unescape(n))}`)).digest("hex");
 
-
   const combined = parse(combinedPath);
   const start = parse(startPath);
   const startNames = new Set(start.functions.map(([n]) => normal(n)));
@@ -102,7 +101,7 @@ try {
   const bodies = new Map(combined.functions);
 
   const missing = [...start.exports.keys()].filter((e) => !combined.exports.has(e));
-  if (missing.length) throw new Error(`the combined build lacks the start module's exports ${missing.join(", ")}`);
+  if (missing.length) throw new Error(`split-wasm: the combined build lacks the start module's exports ${missing.join(", ")}`);
   const roots = [
     ...[...start.exports.keys()].map((e) => combined.exports.get(e)),
     ...combined.start,
@@ -140,7 +139,7 @@ try {
   const primary = new WebAssembly.Module(readFileSync(primaryPath));
   const exported = new Set(WebAssembly.Module.exports(primary).map((e) => e.name));
   for (const e of [...combined.exports.keys(), "__wbindgen_externrefs", "memory"]) {
-    if (!exported.has(e)) throw new Error(`the split start module does not export ${e}`);
+    if (!exported.has(e)) throw new Error(`split-wasm: the split start module does not export ${e}`);
   }
   const placeholders = WebAssembly.Module.imports(primary).filter((i) => i.module === "placeholder").length;
   const secondary = new WebAssembly.Module(readFileSync(secondaryPath));
