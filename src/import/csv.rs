@@ -1,9 +1,11 @@
 //! CSV: one demo per file, a header naming the columns, then one sample per line.
 //!
 //! The header is `t,x,y` or `t,x,y,z`, or the same without `t` (then the sample index is the
-//! time). Names are ASCII-case-insensitive and may carry spaces (`T, X, Y`); columns may come in any
-//! order. Cells are trimmed; blank lines (empty or only spaces) are skipped; a UTF-8 byte-order mark is ignored. Several
-//! files make one set: the caller joins them with [`DemoSet::concat`].
+//! time). Names are ASCII-case-insensitive and may carry spaces (`T, X, Y`); columns may come in
+//! any order. Cells are trimmed and hold numbers in the syntax of Rust's `f64::from_str` (`1.5`,
+//! `-2e-3`, `.5`, `nan`: [`number`]); blank lines (empty or only spaces) are skipped; a UTF-8
+//! byte-order mark is ignored. Several files make one set: the caller joins them with
+//! [`DemoSet::concat`].
 
 use super::{check_size, demos_error, stem, strip_bom, ImportError};
 use crate::demos::{DemoSet, RawDemo, MIN_SAMPLES_PER_DEMO};
@@ -68,8 +70,8 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
             ));
         }
         let cell = |i: usize| -> Result<f64, ImportError> {
-            let text = String::from_utf8_lossy(&record[i]);
-            text.parse::<f64>().map_err(|_| {
+            number(&record[i]).ok_or_else(|| {
+                let text = String::from_utf8_lossy(&record[i]);
                 let shown =
                     if text.is_empty() { "an empty cell".to_owned() } else { format!("`{}`", text.chars().take(40).collect::<String>()) };
                 fail(
@@ -97,11 +99,63 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
     DemoSet::new(stem(source), None, vec![raw]).map_err(demos_error(source))
 }
 
+/// The number a cell holds, in the syntax of the standard library's `f64::from_str`: an
+/// optional sign, then `inf`, `infinity` or `nan` (any ASCII case), or digits with an optional
+/// point (`1`, `1.5`, `.5`, `5.`, `007`) and an optional exponent (`e-3`, `E+7`); values beyond
+/// `f64::MAX` are infinite, as there. `None` for anything else.
+///
+/// The decimal is rewritten in JSON's stricter syntax (no `+`, no leading zeros, digits on both
+/// sides of the point) and read by serde_json, whose parser (with its `float_roundtrip` feature)
+/// rounds correctly, as the standard library's does: the JSON import already links it, while the
+/// standard library's would add its code and 10 KB of tables to the WebAssembly package (README,
+/// Size). `tests::numbers_read_as_the_standard_library_reads_them` compares the two.
+fn number(cell: &[u8]) -> Option<f64> {
+    let (negative, body) = match cell {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        rest => (false, rest),
+    };
+    let infinity = if negative { f64::NEG_INFINITY } else { f64::INFINITY };
+    if body.eq_ignore_ascii_case(b"nan") {
+        return Some(f64::NAN);
+    }
+    if body.eq_ignore_ascii_case(b"inf") || body.eq_ignore_ascii_case(b"infinity") {
+        return Some(infinity);
+    }
+    let digits = |s: &[u8]| s.iter().position(|b| !b.is_ascii_digit()).unwrap_or(s.len());
+    let (integer, rest) = body.split_at(digits(body));
+    let (fraction, exponent) = match rest {
+        [b'.', rest @ ..] => rest.split_at(digits(rest)),
+        rest => (&rest[..0], rest),
+    };
+    if integer.is_empty() && fraction.is_empty() {
+        return None;
+    }
+    match exponent {
+        [] => {}
+        [b'e' | b'E', b'+' | b'-', power @ ..] | [b'e' | b'E', power @ ..] if !power.is_empty() && digits(power) == power.len() => {}
+        _ => return None,
+    }
+    let integer = &integer[integer.iter().position(|&b| b != b'0').unwrap_or(integer.len())..];
+    let mut json = Vec::with_capacity(cell.len() + 2);
+    if negative {
+        json.push(b'-');
+    }
+    json.extend_from_slice(if integer.is_empty() { b"0" } else { integer });
+    if !fraction.is_empty() {
+        json.push(b'.');
+        json.extend_from_slice(fraction);
+    }
+    json.extend_from_slice(exponent);
+    // serde_json refuses only a decimal beyond f64::MAX here (it reads underflow as zero).
+    Some(serde_json::from_slice::<f64>(&json).unwrap_or(infinity))
+}
+
 /// Maps the header's names to columns; a reason with the expected header otherwise.
 fn parse_header(header: &csv::ByteRecord) -> Result<Columns, String> {
     let names: Vec<String> = header.iter().map(|n| String::from_utf8_lossy(n).trim().to_ascii_lowercase()).collect();
     let shown = names.join(",");
-    if names.iter().any(|n| n.parse::<f64>().is_ok()) {
+    if names.iter().any(|n| number(n.as_bytes()).is_some()) {
         return Err(format!("the first line `{shown}` holds numbers, not a header; add a first line {EXPECTED_HEADER}"));
     }
     let position = |wanted: &str| -> Result<Option<usize>, String> {
@@ -195,6 +249,100 @@ mod tests {
         assert!(err.to_string().starts_with("n.csv: demo 0, sample 1: x is NaN"), "{err}");
         let err = from_csv("n.csv", b"t,x,y\n0,1,2\ninf,1,2\n").unwrap_err();
         assert!(matches!(err, ImportError::Demos { error: DemoError::NonFinite { field: "t", .. }, .. }), "{err}");
+    }
+
+    /// `number` and `str::parse::<f64>` agree on `text`: the same value, bit for bit (NaN as NaN),
+    /// or both refuse it.
+    fn reads_as_std(text: &str) -> Result<(), String> {
+        let (ours, std) = (number(text.as_bytes()), text.parse::<f64>().ok());
+        let same = match (ours, std) {
+            (Some(a), Some(b)) => a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+            (a, b) => a.is_none() && b.is_none(),
+        };
+        if same {
+            Ok(())
+        } else {
+            Err(format!("{text:?}: number gives {ours:?}, f64::from_str {std:?}"))
+        }
+    }
+
+    #[test]
+    fn numbers_read_as_the_standard_library_reads_them() {
+        let cases = [
+            "0",
+            "-0",
+            "+0",
+            "1",
+            "-1.5",
+            "+2.25",
+            ".5",
+            "-.5",
+            "5.",
+            "5.e3",
+            "007",
+            "-007.50",
+            "1e5",
+            "1E+5",
+            "2.5e-3",
+            "1e400",
+            "-1e400",
+            "1e-400",
+            "0e99999",
+            "1e99999999999999999999",
+            "4.9406564584124654e-324",
+            "2.2250738585072011e-308",
+            "1.7976931348623157e308",
+            "1.7976931348623159e308",
+            "0.1",
+            "0.30000000000000004",
+            "123456789012345678901234567890",
+            "nan",
+            "NaN",
+            "-nan",
+            "+NAN",
+            "inf",
+            "-inf",
+            "+Infinity",
+            "INFINITY",
+            "",
+            "+",
+            "-",
+            ".",
+            "e5",
+            ".e5",
+            "1e",
+            "1e+",
+            "1.2.3",
+            "1_000",
+            "0x10",
+            "1,5",
+            "1 ",
+            " 1",
+            "in",
+            "infinit",
+            "nana",
+            "--1",
+            "+-1",
+            "1e5.5",
+            "١",
+        ];
+        for text in cases {
+            reads_as_std(text).unwrap();
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn decimals_read_as_the_standard_library_reads_them(
+            text in r"[+-]?[0-9]{0,30}(\.[0-9]{0,30})?([eE][+-]?[0-9]{1,5})?"
+        ) {
+            reads_as_std(&text).map_err(proptest::test_runner::TestCaseError::fail)?;
+        }
+
+        #[test]
+        fn any_text_reads_as_the_standard_library_reads_it(text in r"[0-9eE.+\-a-zA-Z ]{0,12}") {
+            reads_as_std(&text).map_err(proptest::test_runner::TestCaseError::fail)?;
+        }
     }
 
     #[test]

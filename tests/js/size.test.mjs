@@ -1,8 +1,8 @@
 // The package's .wasm sizes against issue 13's budget (the start module ≤ 250 000 B gzip -9,
 // both modules ≤ 330 000 B), and the split itself (scripts/split-wasm.mjs): the robot module's
-// code runs only once it is loaded, the start module's without it. The start module's budget
-// is met and asserted (gzip level 9 of the built file, as `scripts/build-wasm.sh --size`); the
-// total is not met yet (README, "WebAssembly package", Size), so it is printed, not asserted.
+// code runs only once it is loaded, the start module's without it. Both budgets are asserted, on
+// gzip level 9 of the built files, as `scripts/build-wasm.sh --size` prints them (README,
+// "WebAssembly package", Size).
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -16,18 +16,18 @@ const TOTAL_BUDGET = 330_000;
 const read = (name) => readFileSync(new URL(name, pkg));
 const exportsOf = (bytes) => WebAssembly.Module.exports(new WebAssembly.Module(bytes)).map((e) => e.name);
 
-test("the two modules' sizes (gzip -9): the start module within its budget, the total printed", () => {
+test("the two modules' sizes (gzip -9): the start module and both together within their budgets", () => {
   const sizes = ["mkt_gmm_bg.wasm", "mkt_gmm_robot_bg.wasm"].map((name) => {
     const bytes = read(name);
     return { name, raw: bytes.length, gzip: gzipSync(bytes, { level: 9 }).length };
   });
   for (const s of sizes) console.log(`${s.name}: ${s.raw} B raw, ${s.gzip} B gzip -9`);
   const total = sizes[0].gzip + sizes[1].gzip;
-  console.log(`start module ${sizes[0].gzip} B (budget ${START_BUDGET}), both ${total} B (budget ${TOTAL_BUDGET}): ` +
-    (total <= TOTAL_BUDGET ? "both within budget" : "the total over budget"));
+  console.log(`start module ${sizes[0].gzip} B (budget ${START_BUDGET}), both ${total} B (budget ${TOTAL_BUDGET})`);
+  const help = "see README, WebAssembly package, Size (scripts/build-wasm.sh builds for size; the hot loops belong in kernels/)";
   assert.ok(sizes[0].gzip <= START_BUDGET,
-    `the start module is ${sizes[0].gzip} B gzip -9, over its budget of ${START_BUDGET} B: ` +
-    "see README, WebAssembly package, Size (scripts/build-wasm.sh builds for size; the hot loops belong in kernels/)");
+    `the start module is ${sizes[0].gzip} B gzip -9, over its budget of ${START_BUDGET} B: ${help}`);
+  assert.ok(total <= TOTAL_BUDGET, `both modules are ${total} B gzip -9, over their budget of ${TOTAL_BUDGET} B: ${help}`);
 });
 
 test("the split: the robot code is in the robot module alone, which fills the start module's table and shares its memory", () => {
