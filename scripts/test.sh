@@ -4,6 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The property tests draw their cases from this seed, so that a run is repeatable (without it
+# proptest seeds itself from the OS; PROPTEST_RNG_SEED=... scripts/test.sh explores others).
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261222}"
 cargo test --all-targets
 # The WASM package: wasm-pack test --node, the release build, node --test tests/js/.
 scripts/test-wasm.sh

@@ -204,3 +204,67 @@ proptest! {
         }
     }
 }
+
+/// The case the property test above found (seeded runs did not: a random one did): a flat x
+/// axis (1e-13 against 1e-3 on y), K = 2, both target via-points at the start, `mkt-similarity`.
+/// The similarity's scale of about 1e-22 left spatial variances of 1e-67 that Cholesky accepted,
+/// and GMR covariances that it did not; a collapsed axis now gets a ridge (transfer::interactive,
+/// `regularise`).
+#[test]
+fn coincident_targets_on_a_flat_axis_keep_gmr_covariances_positive_definite() {
+    const DEMOS: [&[[f64; 2]]; 2] = [
+        &[
+            [-6.350761983543389e-15, 5.773848590224403e-06],
+            [-1.304910394752901e-13, 0.00015415608988279177],
+            [-2.065600914133115e-13, 0.00024703903950196437],
+            [-2.6970808742584665e-13, 0.00028309229068859774],
+            [-2.618401811548223e-13, 0.00027422623589750463],
+            [-2.1322684606510727e-13, 0.00012911169462993837],
+            [-5.710577718947078e-14, -8.224324843885024e-05],
+            [1.0842067613877435e-13, -0.00039435375782153524],
+            [2.822368828338609e-13, -0.0007824899856217485],
+            [4.855726567335947e-13, -0.0011773037907545708],
+            [6.169357610616541e-13, -0.0016217885867982158],
+            [7.279049966820964e-13, -0.0019977444106811185],
+            [7.701585800413515e-13, -0.0023322401885392803],
+        ],
+        &[
+            [-1.5945575430394857e-15, 5.022186150947671e-06],
+            [-1.3199160784941995e-13, 0.00015982920943966158],
+            [-2.2966699314982973e-13, 0.0002373941144894571],
+            [-2.499405231215235e-13, 0.0003092407159077572],
+            [-2.8228329575858064e-13, 0.0002508006173599392],
+            [-1.829560900408006e-13, 0.00014800786179800245],
+            [-7.668549825360167e-14, -0.00010922242870243905],
+            [8.328467472503605e-14, -0.0003897065871653712],
+            [2.6422833285325684e-13, -0.000778589451855816],
+            [4.569839711183148e-13, -0.0011730142036118758],
+            [6.336174954566376e-13, -0.0016198115518050891],
+            [7.265728375989642e-13, -0.0019889405398776164],
+            [7.881700743926991e-13, -0.002347681980993301],
+        ],
+    ];
+    let raw = DEMOS.iter().map(|rows| RawDemo { t: None, x: rows.iter().map(|r| r.to_vec()).collect() }).collect();
+    let d = Demos { set: DemoSet::new("random", Some(0.01), raw).unwrap(), scale: 1e-3 };
+    let model = fit(&d, 2).unwrap();
+    let ends = model.reproduce(2);
+    let a: Vec<f64> = ends.mean.row(0).iter().copied().collect();
+    let b: Vec<f64> = ends.mean.row(1).iter().copied().collect();
+    let task = Task {
+        k: TaskK::Fixed(2),
+        init: mkt_gmm::gmm::Init::Time,
+        seed: 0,
+        samples: 80,
+        method: Method::MktSimilarity,
+        source_via: vec![a.clone(), b.clone()],
+        source_via_times: None,
+        target_via: target_points(&a, &b, d.scale, Targets::Coincident),
+        target_via_times: None,
+        retime: Default::default(),
+        exact: None,
+        scale_energy: None,
+    };
+    let r = transfer(&model, &task).unwrap();
+    check_gmm("target mixture", &r.target).unwrap();
+    check_reproduction("target reproduction", &r.target_trajectory).unwrap();
+}

@@ -803,10 +803,22 @@ impl InteractiveTransfer {
 }
 
 /// Keeps Σ^tar positive definite when a scale collapses an axis (γ = 0, coincident target
-/// via-points): adds ε_d = 1e-9 Σ^src_dd (×100 per retry) to the spatial diagonal until the
-/// Cholesky factor exists.
+/// via-points), and so also the GMR covariances of the target mixture. An axis whose variance
+/// fell below ε_d = 1e-9 Σ^src_dd (a scale under 3e-5) gets the ridge ε_d: Σ^tar is then
+/// positive definite by a margin, and so is each conditional covariance Σ_ss − Σ_st Σ_tt⁻¹ Σ_ts,
+/// whose difference would otherwise cancel to rounding noise (a similarity of scale 1e-22 left
+/// variances of 1e-67, "positive definite" to Cholesky, with GMR covariances that were not).
+/// Then, should the factor still fail, ε_d = 1e-9 max(Σ^src_dd, Σ^tar_dd) (×100 per retry)
+/// is added to the spatial diagonal until the Cholesky factor exists. An axis that did not
+/// collapse is left as it is.
 fn regularise(sigma: &mut DMatrix<f64>, source: &DMatrix<f64>) {
     let d = sigma.nrows() - 1;
+    for i in 1..=d {
+        let ridge = 1e-9 * source[(i, i)];
+        if sigma[(i, i)] < ridge {
+            sigma[(i, i)] += ridge;
+        }
+    }
     let mut eps = 1e-9;
     for _ in 0..6 {
         if crate::linalg::cholesky_lower(sigma).is_some() && crate::linalg::is_symmetric_positive_definite(sigma) {
