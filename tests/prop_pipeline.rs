@@ -139,6 +139,29 @@ fn target_points(a: &[f64], b: &[f64], scale: f64, t: Targets) -> Vec<Vec<f64>> 
     }
 }
 
+/// The task that moves the model's reproduced ends `a`, `b` (returned with it) to `t`, fitting
+/// K = `k`; the source via-point times given or found.
+fn end_task(model: &Model, d: &Demos, k: usize, method: Method, t: Targets, explicit_times: bool) -> (Task, Vec<f64>, Vec<f64>) {
+    let ends = model.reproduce(2);
+    let a: Vec<f64> = ends.mean.row(0).iter().copied().collect();
+    let b: Vec<f64> = ends.mean.row(1).iter().copied().collect();
+    let task = Task {
+        k: TaskK::Fixed(k),
+        init: mkt_gmm::gmm::Init::Time,
+        seed: 0,
+        samples: 80,
+        method,
+        source_via: vec![a.clone(), b.clone()],
+        source_via_times: explicit_times.then(|| vec![model.time_range.0, model.time_range.1]),
+        target_via: target_points(&a, &b, d.scale, t),
+        target_via_times: None,
+        retime: Default::default(),
+        exact: None,
+        scale_energy: None,
+    };
+    (task, a, b)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -166,23 +189,7 @@ proptest! {
         explicit_times in any::<bool>(),
     ) {
         let Ok(model) = fit(&d, k) else { return Ok(()) };
-        let ends = model.reproduce(2);
-        let a: Vec<f64> = ends.mean.row(0).iter().copied().collect();
-        let b: Vec<f64> = ends.mean.row(1).iter().copied().collect();
-        let task = Task {
-            k: TaskK::Fixed(k),
-            init: mkt_gmm::gmm::Init::Time,
-            seed: 0,
-            samples: 80,
-            method,
-            source_via: vec![a.clone(), b.clone()],
-            source_via_times: explicit_times.then(|| vec![model.time_range.0, model.time_range.1]),
-            target_via: target_points(&a, &b, d.scale, t),
-            target_via_times: None,
-            retime: Default::default(),
-            exact: None,
-            scale_energy: None,
-        };
+        let (task, a, b) = end_task(&model, &d, k, method, t, explicit_times);
         let r = match transfer(&model, &task) {
             Ok(r) => r,
             Err(e) => {
@@ -247,23 +254,7 @@ fn coincident_targets_on_a_flat_axis_keep_gmr_covariances_positive_definite() {
     let raw = DEMOS.iter().map(|rows| RawDemo { t: None, x: rows.iter().map(|r| r.to_vec()).collect() }).collect();
     let d = Demos { set: DemoSet::new("random", Some(0.01), raw).unwrap(), scale: 1e-3 };
     let model = fit(&d, 2).unwrap();
-    let ends = model.reproduce(2);
-    let a: Vec<f64> = ends.mean.row(0).iter().copied().collect();
-    let b: Vec<f64> = ends.mean.row(1).iter().copied().collect();
-    let task = Task {
-        k: TaskK::Fixed(2),
-        init: mkt_gmm::gmm::Init::Time,
-        seed: 0,
-        samples: 80,
-        method: Method::MktSimilarity,
-        source_via: vec![a.clone(), b.clone()],
-        source_via_times: None,
-        target_via: target_points(&a, &b, d.scale, Targets::Coincident),
-        target_via_times: None,
-        retime: Default::default(),
-        exact: None,
-        scale_energy: None,
-    };
+    let (task, _, _) = end_task(&model, &d, 2, Method::MktSimilarity, Targets::Coincident, false);
     let r = transfer(&model, &task).unwrap();
     check_gmm("target mixture", &r.target).unwrap();
     check_reproduction("target reproduction", &r.target_trajectory).unwrap();
