@@ -259,3 +259,43 @@ fn coincident_targets_on_a_flat_axis_keep_gmr_covariances_positive_definite() {
     check_gmm("target mixture", &r.target).unwrap();
     check_reproduction("target reproduction", &r.target_trajectory).unwrap();
 }
+
+/// The spatial covariance of a component given t, Σ_ss − Σ_st Σ_ts / Σ_tt, and its eigenvalues
+/// in increasing order.
+fn conditional_eigenvalues(sigma: &DMatrix<f64>) -> Vec<f64> {
+    let d = sigma.nrows() - 1;
+    let c = DMatrix::from_fn(d, d, |i, j| sigma[(i + 1, j + 1)] - sigma[(i + 1, 0)] * sigma[(0, j + 1)] / sigma[(0, 0)]);
+    let mut e: Vec<f64> = c.symmetric_eigenvalues().iter().copied().collect();
+    e.sort_by(f64::total_cmp);
+    e
+}
+
+/// A rotation collapses nothing, so the collapse ridge (transfer::interactive, `regularise`)
+/// must leave its components as Eq. 7 maps them: a stroke along x, flat on y to 1e-6 of its
+/// length, turned by 90° at scale 1, keeps each component's conditional variances (an earlier
+/// ridge compared x with x and added 1e-9 of the source's x variance to the rotated one).
+#[test]
+fn a_rotation_keeps_the_conditional_variances_of_a_flat_stroke() {
+    let raw = (0..3)
+        .map(|k| RawDemo {
+            t: None,
+            x: (0..50)
+                .map(|i| {
+                    let s = i as f64 / 49.0;
+                    vec![s + 0.01 * (7.0 * s + k as f64).sin(), 1e-6 * ((13.0 * s + 2.0 * k as f64).sin() + 0.3 * (29.0 * s).cos())]
+                })
+                .collect(),
+        })
+        .collect();
+    let d = Demos { set: DemoSet::new("line", Some(0.01), raw).unwrap(), scale: 1.0 };
+    let model = fit(&d, 4).unwrap();
+    let (mut task, a, b) = end_task(&model, &d, 4, Method::MktSimilarity, Targets::Coincident, false);
+    task.target_via[1] = vec![a[0] - (b[1] - a[1]), a[1] + (b[0] - a[0])];
+    let r = transfer(&model, &task).unwrap();
+    for (c, (source, target)) in model.gmm.covariances().iter().zip(r.target.covariances()).enumerate() {
+        let (es, et) = (conditional_eigenvalues(source), conditional_eigenvalues(target));
+        for (s, t) in es.iter().zip(&et) {
+            assert!((t - s).abs() <= 1e-3 * s, "component {c}: conditional variances {es:?} became {et:?}");
+        }
+    }
+}

@@ -104,23 +104,30 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
 /// point (`1`, `1.5`, `.5`, `5.`, `007`) and an optional exponent (`e-3`, `E+7`); values beyond
 /// `f64::MAX` are infinite, as there. `None` for anything else.
 ///
-/// The decimal is rewritten in JSON's stricter syntax (no `+`, no leading zeros, digits on both
-/// sides of the point) and read by serde_json, whose parser (with its `float_roundtrip` feature)
-/// rounds correctly, as the standard library's does: the JSON import already links it, while the
-/// standard library's would add its code and 10 KB of tables to the WebAssembly package (README,
-/// Size). `tests::numbers_read_as_the_standard_library_reads_them` compares the two.
+/// The decimal is rewritten as JSON's integer-and-exponent form `[-]digits e power`: the digits
+/// without leading or trailing zeros (so none after the 768th significant digit is a zero: the
+/// parser's big-decimal path would count such zeros as a nonzero remainder and round a halfway
+/// value up), the power corrected for the fraction's digits and the zeros taken off (an exponent
+/// too long for `i64` saturates far beyond any `f64`). serde_json reads it, whose parser (with
+/// its `float_roundtrip` feature) rounds correctly as the standard library's does: the JSON import
+/// already links it, while the standard library's would add its code and 10 KB of tables to the
+/// WebAssembly package (README, Size). `tests::numbers_read_as_the_standard_library_reads_them`
+/// and the property tests after it compare the two bit for bit.
 fn number(cell: &[u8]) -> Option<f64> {
+    /// Where an exponent saturates: past any f64 (±1e±400 and beyond), with room for the shift
+    /// by a 64 MiB cell's digit count.
+    const POWER_LIMIT: i64 = 1_000_000_000_000;
     let (negative, body) = match cell {
         [b'-', rest @ ..] => (true, rest),
         [b'+', rest @ ..] => (false, rest),
         rest => (false, rest),
     };
-    let infinity = if negative { f64::NEG_INFINITY } else { f64::INFINITY };
+    let signed = |v: f64| if negative { -v } else { v };
     if body.eq_ignore_ascii_case(b"nan") {
-        return Some(f64::NAN);
+        return Some(signed(f64::NAN));
     }
     if body.eq_ignore_ascii_case(b"inf") || body.eq_ignore_ascii_case(b"infinity") {
-        return Some(infinity);
+        return Some(signed(f64::INFINITY));
     }
     let digits = |s: &[u8]| s.iter().position(|b| !b.is_ascii_digit()).unwrap_or(s.len());
     let (integer, rest) = body.split_at(digits(body));
@@ -131,24 +138,31 @@ fn number(cell: &[u8]) -> Option<f64> {
     if integer.is_empty() && fraction.is_empty() {
         return None;
     }
-    match exponent {
-        [] => {}
-        [b'e' | b'E', b'+' | b'-', power @ ..] | [b'e' | b'E', power @ ..] if !power.is_empty() && digits(power) == power.len() => {}
+    let (power_negative, power) = match exponent {
+        [] => (false, exponent),
+        [b'e' | b'E', b'-', power @ ..] => (true, power),
+        [b'e' | b'E', b'+', power @ ..] | [b'e' | b'E', power @ ..] => (false, power),
         _ => return None,
+    };
+    if !exponent.is_empty() && (power.is_empty() || digits(power) != power.len()) {
+        return None;
     }
-    let integer = &integer[integer.iter().position(|&b| b != b'0').unwrap_or(integer.len())..];
-    let mut json = Vec::with_capacity(cell.len() + 2);
+    let power = power.iter().fold(0i64, |p, &b| (p * 10 + i64::from(b - b'0')).min(POWER_LIMIT));
+    let mut json = Vec::with_capacity(cell.len() + 24);
     if negative {
         json.push(b'-');
     }
-    json.extend_from_slice(if integer.is_empty() { b"0" } else { integer });
-    if !fraction.is_empty() {
-        json.push(b'.');
-        json.extend_from_slice(fraction);
+    let start = json.len();
+    json.extend(integer.iter().chain(fraction).copied().skip_while(|&b| b == b'0'));
+    let trailing = json[start..].iter().rev().take_while(|&&b| b == b'0').count();
+    json.truncate(json.len() - trailing);
+    if json.len() == start {
+        return Some(signed(0.0));
     }
-    json.extend_from_slice(exponent);
+    let shift = trailing as i64 - fraction.len() as i64;
+    json.extend_from_slice(format!("e{}", if power_negative { shift - power } else { shift + power }).as_bytes());
     // serde_json refuses only a decimal beyond f64::MAX here (it reads underflow as zero).
-    Some(serde_json::from_slice::<f64>(&json).unwrap_or(infinity))
+    Some(serde_json::from_slice::<f64>(&json).unwrap_or(signed(f64::INFINITY)))
 }
 
 /// Maps the header's names to columns; a reason with the expected header otherwise.
@@ -251,15 +265,11 @@ mod tests {
         assert!(matches!(err, ImportError::Demos { error: DemoError::NonFinite { field: "t", .. }, .. }), "{err}");
     }
 
-    /// `number` and `str::parse::<f64>` agree on `text`: the same value, bit for bit (NaN as NaN),
-    /// or both refuse it.
+    /// `number` and `str::parse::<f64>` agree on `text`: the same value, bit for bit (the sign of
+    /// a NaN too), or both refuse it.
     fn reads_as_std(text: &str) -> Result<(), String> {
         let (ours, std) = (number(text.as_bytes()), text.parse::<f64>().ok());
-        let same = match (ours, std) {
-            (Some(a), Some(b)) => a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
-            (a, b) => a.is_none() && b.is_none(),
-        };
-        if same {
+        if ours.map(f64::to_bits) == std.map(f64::to_bits) {
             Ok(())
         } else {
             Err(format!("{text:?}: number gives {ours:?}, f64::from_str {std:?}"))
@@ -329,6 +339,16 @@ mod tests {
         for text in cases {
             reads_as_std(text).unwrap();
         }
+        // 2⁵³ + 1, halfway between two doubles (ties to even: 2⁵³), spelt with more than 768
+        // significant digits, all zeros after the 16th (serde_json's big-decimal path rounded
+        // these up while the zeros were left on).
+        for zeros in [752, 753, 800, 2000] {
+            let tail = "0".repeat(zeros);
+            reads_as_std(&format!("9007199254740993{tail}e-{zeros}")).unwrap();
+            reads_as_std(&format!("9007199254740993{tail}.0000000000e-{zeros}")).unwrap();
+            reads_as_std(&format!("0.{tail}9007199254740993e{}", zeros + 16)).unwrap();
+            reads_as_std(&format!("-9007199254740993{tail}E-{zeros}")).unwrap();
+        }
     }
 
     proptest::proptest! {
@@ -336,6 +356,20 @@ mod tests {
         fn decimals_read_as_the_standard_library_reads_them(
             text in r"[+-]?[0-9]{0,30}(\.[0-9]{0,30})?([eE][+-]?[0-9]{1,5})?"
         ) {
+            reads_as_std(&text).map_err(proptest::test_runner::TestCaseError::fail)?;
+        }
+
+        #[test]
+        fn halfway_values_with_long_zero_tails_read_as_the_standard_library_reads_them(
+            e in 53u32..63,
+            k in 0u64..(1 << 52),
+            zeros in 700usize..900,
+            point in proptest::bool::ANY,
+        ) {
+            // Halfway between the doubles 2^e + k ulp and 2^e + (k + 1) ulp: an integer here.
+            let ulp = 1u64 << (e - 52);
+            let halfway = (1u64 << e) + k * ulp + ulp / 2;
+            let text = format!("{halfway}{}{}e-{zeros}", "0".repeat(zeros), if point { ".000" } else { "" });
             reads_as_std(&text).map_err(proptest::test_runner::TestCaseError::fail)?;
         }
 

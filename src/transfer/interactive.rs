@@ -724,7 +724,7 @@ impl InteractiveTransfer {
         let mut covs = Vec::with_capacity(self.comps.len());
         for (c, map) in self.maps.iter().enumerate() {
             let (mu, mut sigma) = map.apply_component(&self.source.means()[c], &self.source.covariances()[c]);
-            regularise(&mut sigma, &self.source.covariances()[c]);
+            regularise(&mut sigma, &self.source.covariances()[c], map.min_gain_squared(d));
             means.push(mu);
             covs.push(sigma);
         }
@@ -802,21 +802,24 @@ impl InteractiveTransfer {
     }
 }
 
-/// Keeps Σ^tar positive definite when a scale collapses an axis (γ = 0, coincident target
-/// via-points), and so also the GMR covariances of the target mixture. An axis whose variance
-/// fell below ε_d = 1e-9 Σ^src_dd (a scale under 3e-5) gets the ridge ε_d: Σ^tar is then
-/// positive definite by a margin, and so is each conditional covariance Σ_ss − Σ_st Σ_tt⁻¹ Σ_ts,
-/// whose difference would otherwise cancel to rounding noise (a similarity of scale 1e-22 left
-/// variances of 1e-67, "positive definite" to Cholesky, with GMR covariances that were not).
-/// Then, should the factor still fail, ε_d = 1e-9 max(Σ^src_dd, Σ^tar_dd) (×100 per retry)
-/// is added to the spatial diagonal until the Cholesky factor exists. An axis that did not
-/// collapse is left as it is.
-fn regularise(sigma: &mut DMatrix<f64>, source: &DMatrix<f64>) {
+/// Below this λ_min(GᵀG) (a gain under 3e-5) a map has collapsed a direction of a component.
+const COLLAPSED_GAIN_SQUARED: f64 = 1e-9;
+
+/// Keeps Σ^tar positive definite when its map collapses a direction (coincident target
+/// via-points, γ = 0, a similarity of scale 1e-22), and so also the GMR covariances of the
+/// target mixture. The map scales the component's conditional covariance to G Σ_{x|t} Gᵀ
+/// ([`ComponentMap::min_gain_squared`]); when it shrinks a direction by more than
+/// [`COLLAPSED_GAIN_SQUARED`], each spatial axis gets the ridge ε_d = 1e-9 Σ^src_dd. Without it,
+/// variances of 1e-67 passed Cholesky while the GMR covariances Σ_ss − Σ_st Σ_tt⁻¹ Σ_ts cancelled
+/// to rounding noise and did not. The ridge is at most what such a direction's variance would be
+/// at the threshold; a map that collapses nothing (a rotation, any scale above 3e-5) leaves Σ^tar
+/// as it is. Then, should the factor still fail, ε_d = 1e-9 max(Σ^src_dd, Σ^tar_dd) (×100 per
+/// retry) is added to the spatial diagonal until the Cholesky factor exists.
+fn regularise(sigma: &mut DMatrix<f64>, source: &DMatrix<f64>, min_gain_squared: f64) {
     let d = sigma.nrows() - 1;
-    for i in 1..=d {
-        let ridge = 1e-9 * source[(i, i)];
-        if sigma[(i, i)] < ridge {
-            sigma[(i, i)] += ridge;
+    if min_gain_squared.is_nan() || min_gain_squared < COLLAPSED_GAIN_SQUARED {
+        for i in 1..=d {
+            sigma[(i, i)] += 1e-9 * source[(i, i)];
         }
     }
     let mut eps = 1e-9;

@@ -12,9 +12,11 @@
 //!
 //! Because the map is affine in ξ and keeps t, the GMR conditional mean of a mapped component is
 //! the mapped conditional mean: m'_k(t) = q^tar + G (m_k(t) − q^src) + h (t − t₀), whose slope is
-//! G Σ_st/s + h. That is what makes the interactive path cheap.
+//! G Σ_st/s + h. That is what makes the interactive path cheap. Its conditional covariance is
+//! the mapped one, Σ'_{x|t} = G Σ_{x|t} Gᵀ (the shear h moves along t only), so the least a
+//! direction's conditional variance is scaled by is λ_min(GᵀG) ([`ComponentMap::min_gain_squared`]).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3};
 
 /// Largest spatial dimension.
 pub const MAX_D: usize = 3;
@@ -99,6 +101,24 @@ impl ComponentMap {
             }
         }
         a
+    }
+
+    /// λ_min(GᵀG) of the leading D×D block: the square of G's smallest singular value, the
+    /// least factor by which the map scales a direction's conditional variance (1 for a
+    /// rotation, s² for a similarity of scale s, 0 when target via-points coincide).
+    pub fn min_gain_squared(&self, d: usize) -> f64 {
+        let g = &self.g;
+        match d {
+            1 => g[0][0] * g[0][0],
+            2 => {
+                let m = Matrix2::new(g[0][0], g[0][1], g[1][0], g[1][1]);
+                (m.transpose() * m).symmetric_eigenvalues().min()
+            }
+            _ => {
+                let m = Matrix3::from_fn(|i, j| g[i][j]);
+                (m.transpose() * m).symmetric_eigenvalues().min()
+            }
+        }
     }
 
     /// The mapped component: μ' (Eq. 9) and Σ' = A Σ Aᵀ (Eq. 7), made exactly symmetric.
