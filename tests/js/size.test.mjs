@@ -1,8 +1,8 @@
 // The package's .wasm sizes against issue 13's budget (the start module ≤ 250 000 B gzip -9,
 // both modules ≤ 330 000 B), and the split itself (scripts/split-wasm.mjs): the robot module's
-// code runs only once it is loaded, the start module's without it. Both budgets are asserted, on
-// gzip level 9 of the built files, as `scripts/build-wasm.sh --size` prints them (README,
-// "WebAssembly package", Size).
+// code runs only once it is loaded, the start module's without it. Both budgets are asserted on
+// Node's zlib at level 9, which packs a few KB less tightly than the GNU gzip -9 of
+// `scripts/build-wasm.sh --size` (README, "WebAssembly package", Size).
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
