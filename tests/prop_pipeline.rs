@@ -215,8 +215,8 @@ proptest! {
 /// The case the property test above found (seeded runs did not: a random one did): a flat x
 /// axis (1e-13 against 1e-3 on y), K = 2, both target via-points at the start, `mkt-similarity`.
 /// The similarity's scale of about 1e-22 left spatial variances of 1e-67 that Cholesky accepted,
-/// and GMR covariances that it did not; a collapsed axis now gets a ridge (transfer::interactive,
-/// `regularise`).
+/// and GMR covariances that it did not; a component whose map collapses a direction now gets a
+/// ridge (transfer::interactive, `regularise`).
 #[test]
 fn coincident_targets_on_a_flat_axis_keep_gmr_covariances_positive_definite() {
     const DEMOS: [&[[f64; 2]]; 2] = [
