@@ -78,26 +78,6 @@ impl Aligned {
     }
 }
 
-/// Resamples a demo at `n` points evenly spread over its own duration.
-pub fn resample(demo: &Demo, n: usize) -> DMatrix<f64> {
-    let (t0, dur) = (demo.t[0], demo.duration());
-    let dim = demo.dim();
-    let mut out = DMatrix::zeros(n, dim);
-    let mut j = 0;
-    for i in 0..n {
-        let target = t0 + dur * if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
-        while j + 2 < demo.len() && demo.t[j + 1] < target {
-            j += 1;
-        }
-        let (ta, tb) = (demo.t[j], demo.t[j + 1]);
-        let w = ((target - ta) / (tb - ta)).clamp(0.0, 1.0);
-        for d in 0..dim {
-            out[(i, d)] = (1.0 - w) * demo.x[(j, d)] + w * demo.x[(j + 1, d)];
-        }
-    }
-    out
-}
-
 /// Aligns a demo set.
 ///
 /// # Errors
@@ -121,7 +101,7 @@ pub fn align(set: &DemoSet, params: &AlignParams) -> Result<Aligned, FitError> {
     let demos = if params.dtw {
         crate::dtw::align_to_reference(set, params.reference, n)
     } else {
-        set.demos().iter().map(|d| resample(d, n)).collect()
+        set.demos().iter().map(|d| d.resampled(n)).collect()
     };
     Ok(Aligned { time, demos })
 }

@@ -106,6 +106,27 @@ pub struct Demo {
 }
 
 impl Demo {
+    /// The demo resampled at `n` points evenly spread over its own duration (linear
+    /// interpolation between the recorded samples).
+    pub fn resampled(&self, n: usize) -> DMatrix<f64> {
+        let (t0, dur) = (self.t[0], self.duration());
+        let dim = self.dim();
+        let mut out = DMatrix::zeros(n, dim);
+        let mut j = 0;
+        for i in 0..n {
+            let target = t0 + dur * if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
+            while j + 2 < self.len() && self.t[j + 1] < target {
+                j += 1;
+            }
+            let (ta, tb) = (self.t[j], self.t[j + 1]);
+            let w = ((target - ta) / (tb - ta)).clamp(0.0, 1.0);
+            for d in 0..dim {
+                out[(i, d)] = (1.0 - w) * self.x[(j, d)] + w * self.x[(j + 1, d)];
+            }
+        }
+        out
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

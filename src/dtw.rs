@@ -9,7 +9,6 @@
 
 use nalgebra::DMatrix;
 
-use crate::align::resample;
 use crate::demos::{Demo, DemoSet};
 use crate::linalg::argsort_by_key;
 
@@ -84,16 +83,16 @@ pub fn warp(demo: &DMatrix<f64>, reference: &DMatrix<f64>) -> DMatrix<f64> {
 pub fn align_to_reference(set: &DemoSet, reference: Option<usize>, n: usize) -> Vec<DMatrix<f64>> {
     let m = n.clamp(2, DTW_MAX_SAMPLES);
     let r = reference_index(set, reference);
-    let reference = resample(&set.demos()[r], m);
+    let reference = set.demos()[r].resampled(m);
     set.demos()
         .iter()
         .map(|d| {
-            let warped = warp(&resample(d, m), &reference);
+            let warped = warp(&d.resampled(m), &reference);
             if m == n {
                 warped
             } else {
                 let t = crate::gmr::linspace(0.0, 1.0, m);
-                resample(&Demo { t, x: warped }, n)
+                Demo { t, x: warped }.resampled(n)
             }
         })
         .collect()

@@ -3,6 +3,9 @@
 //! Every module that can fail on user input owns a small error enum whose messages name what is
 //! wrong, where, and how to fix it (they reach users verbatim: on the CLI's stderr and as the
 //! `message` of a JS `Error`). [`Error`] gathers them so that callers can use one `Result`.
+//!
+//! This module sits at the top of the crate: it depends on every module that fails, and none of
+//! them depends on it (each returns its own error type).
 
 use crate::demos::DemoError;
 use crate::gmm::FitError;
@@ -37,11 +40,3 @@ pub enum Error {
 
 /// `Result` with the crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-/// The reason of a serde_json error without its trailing ` at line L column C` (the messages
-/// that carry it give the line and column themselves, once).
-pub(crate) fn json_reason(e: &serde_json::Error) -> String {
-    let text = e.to_string();
-    let suffix = format!(" at line {} column {}", e.line(), e.column());
-    text.strip_suffix(&suffix).map_or(text.clone(), str::to_owned)
-}

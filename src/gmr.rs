@@ -179,7 +179,7 @@ impl Gmr {
         let d = self.spatial_dim;
         self.mean_into(t, beta, mean);
         covariance.iter_mut().for_each(|v| *v = 0.0);
-        let mut m = [0.0f64; crate::MAX_JOINT_DIM];
+        let mut m = [0.0f64; crate::linalg::MAX_JOINT_DIM];
         for (c, p) in self.parts.iter().enumerate() {
             self.component_mean_into(c, t, &mut m[..d]);
             for r in 0..d {

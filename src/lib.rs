@@ -27,6 +27,7 @@ pub mod eval;
 pub mod gmm;
 pub mod gmr;
 pub mod import;
+mod json_reason;
 pub mod kinematics;
 pub mod linalg;
 pub mod model;
@@ -34,6 +35,4 @@ pub mod transfer;
 pub mod wasm;
 
 pub use error::{Error, Result};
-
-/// Largest joint dimension 1 + D (D ≤ 3).
-pub const MAX_JOINT_DIM: usize = 4;
+pub use linalg::MAX_JOINT_DIM;

@@ -16,6 +16,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// Largest joint dimension 1 + D (D ≤ 3): fixed-size scratch arrays over ξ = [t; x] use it.
+pub const MAX_JOINT_DIM: usize = 4;
+
 /// ln 2π.
 pub const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
@@ -121,7 +124,7 @@ impl FactoredGaussian {
     pub fn log_pdf(&self, x: &[f64]) -> f64 {
         let dim = self.mean.len();
         // Forward substitution L z = x − μ; the Mahalanobis distance is ‖z‖².
-        let mut z = [0.0f64; crate::MAX_JOINT_DIM];
+        let mut z = [0.0f64; MAX_JOINT_DIM];
         let mut maha = 0.0;
         for i in 0..dim {
             let row = &self.chol[i * dim..i * dim + i + 1];

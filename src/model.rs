@@ -218,7 +218,7 @@ impl Model {
                         .into(),
                 );
             }
-            ModelError::Json { line: e.line(), column: e.column(), reason: crate::error::json_reason(&e) }
+            ModelError::Json { line: e.line(), column: e.column(), reason: crate::json_reason::json_reason(&e) }
         })?;
         if doc.schema_version != SCHEMA_VERSION {
             return Err(ModelError::Version(doc.schema_version));

@@ -23,7 +23,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{init, FitError, Gmm, Samples};
+use super::error::FitError;
+use super::init;
+use super::mixture::{Gmm, Samples};
 use crate::linalg::{log_sum_exp, symmetrize, FactoredGaussian};
 
 /// How the initial mixture is chosen.
@@ -405,7 +407,7 @@ pub(crate) fn m_step(samples: &Samples, resp: &[f64], k: usize, reg: &[f64]) -> 
         means[c] /= weight[c];
     }
     let mut covs = vec![DMatrix::<f64>::zeros(dim, dim); k];
-    let mut diff = [0.0f64; crate::MAX_JOINT_DIM];
+    let mut diff = [0.0f64; crate::linalg::MAX_JOINT_DIM];
     for (x, r) in samples.rows().zip(resp.chunks_exact(k)) {
         for c in 0..k {
             for d in 0..dim {

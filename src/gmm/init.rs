@@ -10,7 +10,8 @@ use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use super::{FitError, Gmm, Samples};
+use super::error::FitError;
+use super::mixture::{Gmm, Samples};
 
 /// Lloyd iterations after the k-means++ seeding.
 const LLOYD_ITERATIONS: usize = 50;

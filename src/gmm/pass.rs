@@ -27,7 +27,8 @@ use nalgebra::{DMatrix, DVector};
 
 use mkt_gmm_kernels::em::{chunk_pass_2, chunk_pass_3, chunk_pass_4, ByField, Prepared, Stats};
 
-use super::{FitError, Gmm, Samples};
+use super::error::FitError;
+use super::mixture::{Gmm, Samples};
 use crate::linalg::{symmetrize, FactoredGaussian};
 
 /// Samples per chunk (the unit of parallel work and of the ordered reduction).

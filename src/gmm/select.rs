@@ -49,7 +49,9 @@
 //!   under-estimated and the one held-out demo furthest from the rest decides the score. It
 //!   also costs (folds + 1) fits per K.
 
-use super::{em, EmParams, EmReport, FitError, Gmm, Samples};
+use super::em::{self, EmParams, EmReport};
+use super::error::FitError;
+use super::mixture::{Gmm, Samples};
 
 /// K as a user gives it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

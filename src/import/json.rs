@@ -41,7 +41,7 @@ pub fn from_json(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
         column: e.column(),
         reason: format!(
             "{}; expected {{\"name\": ..., \"dt\": seconds or null, \"demos\": [{{\"t\": [...], \"x\": [[x, y], ...]}}]}}",
-            crate::error::json_reason(&e)
+            crate::json_reason::json_reason(&e)
         ),
     })?;
     let raw = set.demos.into_iter().map(|d| RawDemo { t: d.t, x: d.x }).collect();

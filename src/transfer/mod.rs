@@ -372,7 +372,7 @@ impl Task {
         serde_json::from_slice(text.as_bytes()).map_err(|e| TransferError::Json {
             line: e.line(),
             column: e.column(),
-            reason: crate::error::json_reason(&e),
+            reason: crate::json_reason::json_reason(&e),
         })
     }
 
