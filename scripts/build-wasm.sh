@@ -36,15 +36,21 @@ trap 'rm -rf "$log" "$start" "$split"' EXIT
 # messages instead (printed by console_error_panic_hook; over the size budget), to debug one.
 # These are unstable flags of the stable 1.95 compiler, enabled for this build only by
 # RUSTC_BOOTSTRAP=1: the same compiler as every other build and test, no nightly toolchain
-# (README, "WebAssembly package", Size).
+# (docs/npm.md, Size). The compiler is pinned in rust-toolchain.toml for that reason.
+# MKT_WASM_STABLE=1 builds with stable flags only (no RUSTC_BOOTSTRAP, no -Z, the prebuilt std),
+# to measure what the unstable flags buy (over the size budget; see the README, Toolchain).
 BUILD_STD="-Zbuild-std=std,panic_abort -Zbuild-std-features=optimize_for_size"
 SIZE_RUSTFLAGS="-Zlocation-detail=none"
+BOOTSTRAP_ENV="RUSTC_BOOTSTRAP=1"
 if [ "${MKT_WASM_PANIC_MESSAGES:-0}" != 1 ]; then
   SIZE_RUSTFLAGS="$SIZE_RUSTFLAGS -Zunstable-options -Cpanic=immediate-abort"
 fi
+if [ "${MKT_WASM_STABLE:-0}" = 1 ]; then
+  BUILD_STD="" SIZE_RUSTFLAGS="" BOOTSTRAP_ENV="-u RUSTC_BOOTSTRAP"
+fi
 # build OUT_DIR FEATURES
 build() {
-  if ! RUSTC_BOOTSTRAP=1 RUSTFLAGS="$SIZE_RUSTFLAGS" CARGO_PROFILE_RELEASE_OPT_LEVEL=z \
+  if ! env $BOOTSTRAP_ENV RUSTFLAGS="$SIZE_RUSTFLAGS" CARGO_PROFILE_RELEASE_OPT_LEVEL=z \
     wasm-pack build --release --target web --out-dir "$1" --out-name mkt_gmm -- \
     --no-default-features --features "$2" $BUILD_STD >"$log" 2>&1; then
     cat "$log" >&2

@@ -11,16 +11,16 @@ NEED_BROWSER=${NEED_BROWSER:-1}
 cd "$(dirname "$0")/.."
 log() { printf 'setup: %s\n' "$*" >&2; }
 
-if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
-  log "adding the wasm32-unknown-unknown target"
-  rustup target add wasm32-unknown-unknown
-fi
-
-# The package's .wasm files are built with the standard library rebuilt for size (-Zbuild-std in
-# scripts/build-wasm.sh), which needs the library's sources.
-if ! rustup component list --installed | grep -qx rust-src; then
-  log "adding the rust-src component (the package build rebuilds the standard library)"
-  rustup component add rust-src
+# The compiler pinned in rust-toolchain.toml, with the wasm32 target and rust-src (the package's
+# .wasm files are built with the standard library rebuilt for size: -Zbuild-std in
+# scripts/build-wasm.sh needs the library's sources). rustup reads the pin; `toolchain install`
+# with no name installs the active one, components and targets included, and skips what is there.
+TOOLCHAIN=$(sed -n 's/^channel *= *"\(.*\)"/\1/p' rust-toolchain.toml)
+if ! rustup run "$TOOLCHAIN" rustc --version >/dev/null 2>&1 \
+  || ! rustup +"$TOOLCHAIN" target list --installed | grep -qx wasm32-unknown-unknown \
+  || ! rustup +"$TOOLCHAIN" component list --installed | grep -qx rust-src; then
+  log "installing the pinned Rust toolchain $TOOLCHAIN (rust-toolchain.toml) with wasm32 and rust-src"
+  rustup toolchain install
 fi
 
 if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
