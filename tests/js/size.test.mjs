@@ -2,7 +2,7 @@
 // both modules ≤ 330 000 B), and the split itself (scripts/split-wasm.mjs): the robot module's
 // code runs only once it is loaded, the start module's without it. Both budgets are asserted on
 // Node's zlib at level 9, which packs a few KB less tightly than the GNU gzip -9 of
-// `scripts/build-wasm.sh --size` (README, "WebAssembly package", Size).
+// `scripts/build-wasm.sh --size` (docs/npm.md, Size).
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -24,7 +24,7 @@ test("the two modules' sizes (gzip -9): the start module and both together withi
   for (const s of sizes) console.log(`${s.name}: ${s.raw} B raw, ${s.gzip} B gzip -9`);
   const total = sizes[0].gzip + sizes[1].gzip;
   console.log(`start module ${sizes[0].gzip} B (budget ${START_BUDGET}), both ${total} B (budget ${TOTAL_BUDGET})`);
-  const help = "see README, WebAssembly package, Size (scripts/build-wasm.sh builds for size; the hot loops belong in kernels/)";
+  const help = "see docs/npm.md, Size (scripts/build-wasm.sh builds for size; the hot loops belong in kernels/)";
   assert.ok(sizes[0].gzip <= START_BUDGET,
     `the start module is ${sizes[0].gzip} B gzip -9, over its budget of ${START_BUDGET} B: ${help}`);
   assert.ok(total <= TOTAL_BUDGET, `both modules are ${total} B gzip -9, over their budget of ${TOTAL_BUDGET} B: ${help}`);
