@@ -159,8 +159,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 #[test]
 fn autos_scale_energy_is_the_better_of_the_two_on_case2_letters() {
     use mkt_gmm::transfer::auto::AUTO_SCALE_ENERGY;
-    use mkt_gmm::transfer::case2::ScaleEnergy;
     use mkt_gmm::transfer::metrics::normalised_jerk;
+    use mkt_gmm::transfer::paper::case2::ScaleEnergy;
     let sets =
         ["data/letters/C.json", "data/letters/G.json", "data/letters/O.json", "data/letters/U.json", "data/pick-place/3D-pick-box.json"];
     let mut shape = [Vec::new(), Vec::new()];
@@ -216,7 +216,7 @@ fn autos_scale_energy_is_the_better_of_the_two_on_case2_letters() {
 /// takes the largest γ. Letter C × 3 about its start, K = 3, paper mode.
 #[test]
 fn case2_c_times_3_spreads_the_stretch_by_the_kkt_condition() {
-    use mkt_gmm::transfer::case2::scale_energy_derivative;
+    use mkt_gmm::transfer::paper::case2::scale_energy_derivative;
     let c = fit("data/letters/C.json", 3);
     let path = reproduction(&c, 200);
     let via = vec![path[0].clone(), path[199].clone()];

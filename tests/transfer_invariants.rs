@@ -190,7 +190,7 @@ proptest! {
         let gmr = Gmr::new(&r.source);
         let mut beta = vec![0.0; r.source.n_components()];
         // The Case-2 components, and the pseudo via-points between them, in time order.
-        let case2: Vec<_> = r.knowledge.iter().filter(|k| k.case == mkt_gmm::transfer::segments::Case::Two).collect();
+        let case2: Vec<_> = r.knowledge.iter().filter(|k| k.case == mkt_gmm::transfer::paper::segments::Case::Two).collect();
         prop_assert_eq!(r.target_pseudo_via.t.len(), case2.len() - 1);
         for (j, &tau) in r.source_pseudo_via.t.iter().enumerate() {
             let k = case2[j].component;

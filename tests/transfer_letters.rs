@@ -16,7 +16,7 @@
 mod common;
 
 use common::*;
-use mkt_gmm::transfer::{segments::Case, transfer, Method};
+use mkt_gmm::transfer::{paper::segments::Case, transfer, Method};
 
 const TRIALS: u64 = 24;
 

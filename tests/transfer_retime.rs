@@ -136,11 +136,11 @@ fn promp_is_re_timed_exactly() {
     let params = mkt_gmm::model::FitParams { k: mkt_gmm::gmm::KChoice::Fixed(4), ..Default::default() };
     let (model, aligned) = Model::fit(&set, &params).unwrap();
     let (plain, _) = w_task(&model, serde_json::json!({"method": "promp"}), 1.2);
-    let p = mkt_gmm::transfer::promp::PrompParams::default();
-    let base = mkt_gmm::transfer::promp::promp_transfer(&model, &aligned, &plain, &p).unwrap();
+    let p = mkt_gmm::transfer::baselines::promp::PrompParams::default();
+    let base = mkt_gmm::transfer::baselines::promp::promp_transfer(&model, &aligned, &plain, &p).unwrap();
     let new: Vec<f64> = base.via_times.iter().map(|t| t * t / 100.0 + t).collect();
     let (task, _) = w_task(&model, serde_json::json!({"method": "promp", "target_via_times": new}), 1.2);
-    let r = mkt_gmm::transfer::promp::promp_transfer(&model, &aligned, &task, &p).unwrap();
+    let r = mkt_gmm::transfer::baselines::promp::promp_transfer(&model, &aligned, &task, &p).unwrap();
     let (_, size) = extent(&reproduction(&model, 200));
     assert_eq!(r.via_times, new);
     assert!(r.metrics.via_error_max <= 1e-9 * size, "{}", r.metrics.via_error_max);

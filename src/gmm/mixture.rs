@@ -243,7 +243,7 @@ impl Gmm {
     }
 
     /// Responsibilities r_nk = π_k N(ξ_n; μ_k, Σ_k) / Σ_j π_j N(ξ_n; μ_j, Σ_j), row-major `n × K`,
-    /// computed in log space (the E-step of [`em`]).
+    /// computed in log space (the E-step of [`super::em`]).
     ///
     /// # Errors
     /// As [`Gmm::factored`].

@@ -34,7 +34,7 @@ use nalgebra::Complex;
 use serde::Serialize;
 
 use super::map::{norm, sub, ComponentMap, Vec3, MAX_D};
-use super::segments::Case;
+use super::paper::segments::Case;
 
 /// An axis whose source step is below this fraction of the planar chord counts as aligned.
 pub const ALIGNED_FRACTION: f64 = 0.15;
@@ -55,7 +55,7 @@ pub const RESIDUAL_BOUND: f64 = 2.0;
 /// The Case-2 scale energy of `auto`: measured by
 /// `tests/transfer_auto.rs::autos_scale_energy_is_the_better_of_the_two_on_case2_letters`
 /// (median shape distance over 65 Case-2 tasks: log-square 4.383e-3, lncosh 4.387e-3).
-pub const AUTO_SCALE_ENERGY: super::case2::ScaleEnergy = super::case2::ScaleEnergy::LogSquare;
+pub const AUTO_SCALE_ENERGY: super::paper::case2::ScaleEnergy = super::paper::case2::ScaleEnergy::LogSquare;
 
 /// How a segment is mapped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]

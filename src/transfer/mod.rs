@@ -1,38 +1,47 @@
 //! Motion knowledge transfer: from a source GMM and new via-points to a target GMM
 //! (paper §3.2–§3.4, Eqs. 3–14 and Appendix A; ALGORITHM.md §4–§9).
 //!
-//! The pipeline, one module per step:
+//! The layout follows the pipeline. **[`paper`]** holds the published steps, in order:
 //!
-//! 1. [`via`]: the times t_m of the source via-points, by closest approach along the source
-//!    reproduction, in order (§7), or given explicitly.
-//! 2. [`segments`]: component k belongs to the segment (p_m, p_{m+1}) that holds its time mean;
-//!    one component → Case 1, several → Case 2; an empty segment is an error naming its
-//!    via-points.
-//! 3. [`case1`]: per-axis scale γ (Eq. 5), A_k = diag(1, γ) (Eq. 6), Σ^tar = A Σ Aᵀ (Eq. 7),
-//!    κ = sign γ (Eq. 8), μ^tar = p^tar + κ λ^f 3σ^tar (Eq. 9), with the degenerate-axis time-shear.
-//! 4. [`case2`]: junction times β_k = β_{k+1} (Eq. 11, App. A), source pseudo via-points, the
-//!    scale energy (Eqs. 12–14) per axis, the target pseudo-via chain.
-//! 5. [`similarity`]: the `mkt-similarity` mode (rotation + uniform scale per segment).
-//! 6. [`priors`]: π^tar by Eq. 10, π = softmax(z), analytic gradient.
-//! 7. [`baselines`] (`direct`, global `affine`), [`metrics`], [`knowledge`] (Tables 3–5).
+//! 1. [`paper::via`]: the times t_m of the source via-points, by closest approach along the
+//!    source reproduction, in order (§7), or given explicitly.
+//! 2. [`paper::segments`]: component k belongs to the segment (p_m, p_{m+1}) that holds its
+//!    time mean; one component → Case 1, several → Case 2; an empty segment is an error naming
+//!    its via-points.
+//! 3. [`paper::case1`]: per-axis scale γ (Eq. 5), A_k = diag(1, γ) (Eq. 6), Σ^tar = A Σ Aᵀ
+//!    (Eq. 7), κ = sign γ (Eq. 8), μ^tar = p^tar + κ λ^f 3σ^tar (Eq. 9), with the degenerate-axis
+//!    time-shear.
+//! 4. [`paper::case2`]: junction times β_k = β_{k+1} (Eq. 11, App. A), source pseudo
+//!    via-points, the scale energy (Eqs. 12–14) per axis, the target pseudo-via chain.
+//! 5. [`paper::priors`]: π^tar by Eq. 10, π = softmax(z), analytic gradient.
+//! 6. [`paper::knowledge`]: the motion knowledge per component (Tables 3–5).
 //!
-//! Beyond the paper, each its own step (docs/exact-transfer.md, docs/auto-method.md):
+//! Every mode moves a component by one time-preserving affine map, [`map`] (the paper's A_k of
+//! Eq. 6 is its diagonal case).
+//!
+//! **Beyond the paper**, each a step of its own with its mathematics in `docs/`:
+//! [`similarity`] (the `mkt-similarity` mode: rotation + uniform scale per segment),
 //! [`split`] (a segment without a component gets one by splitting, so via-points may lie
 //! anywhere), [`alignment`] (`auto`'s global least-squares similarity of the source onto the
 //! via-points, in 2D then the shape-optimal one), [`auto`] (the default method: after the
 //! alignment, per segment the residual shear, the diagonal A_k or the similarity),
 //! [`shape_fit`] (`auto`'s exact refinement when every segment is sheared, 2D),
 //! [`exact`] (`"exact": true`, the default except for `direct`: a minimum-norm shift of the
-//! component means and slopes at fixed β so that the GMR passes through every via-point).
+//! component means and slopes at fixed β so that the GMR passes through every via-point),
+//! [`retime`] (`target_via_times` and `"retime": "arc-length"`).
 //! `"method": "mkt", "exact": false` is the paper bit for bit (tests/transfer_golden.rs).
 //!
-//! [`InteractiveTransfer`] holds everything that does not depend on the target positions, so
-//! moving one target via-point and re-reading the trajectory is cheap and allocation-free;
-//! [`transfer`] is the one-shot form built on it (one code path for the CLI, the browser and
-//! the tests).
+//! **[`baselines`]**: what a user would otherwise try, on the same tasks: `direct` (the source
+//! unchanged), the global `affine` map, and the ProMP baseline ([`baselines::promp`]).
 //!
-//! **Where this goes beyond the paper** (all from ALGORITHM.md): degenerate axes (time-shear),
-//! the similarity mode, the sign rule and infeasible axes of Case 2, the no-root fallback of the
+//! **Running a transfer**: [`InteractiveTransfer`] holds everything that does not depend on the
+//! target positions, so moving one target via-point and re-reading the trajectory is cheap and
+//! allocation-free; [`transfer`] is the one-shot form built on it (one code path for the CLI,
+//! the browser and the tests); [`outcome`] runs any method, mixture or ProMP, for `compare` and
+//! `eval`; [`metrics`] scores every method alike.
+//!
+//! **Where the paper's own steps go beyond it** (all from ALGORITHM.md): degenerate axes
+//! (time-shear), the sign rule and infeasible axes of Case 2, the no-root fallback of the
 //! junction, π as softmax(z), and components before the first / after the last via-point, which
 //! join the first / last segment.
 
@@ -43,22 +52,16 @@
 pub mod alignment;
 pub mod auto;
 pub mod baselines;
-pub mod case1;
-pub mod case2;
 pub mod exact;
 pub mod interactive;
-pub mod knowledge;
 pub mod map;
 pub mod metrics;
 pub mod outcome;
-pub mod priors;
-pub mod promp;
+pub mod paper;
 pub mod retime;
-pub mod segments;
 pub mod shape_fit;
 pub mod similarity;
 pub mod split;
-pub mod via;
 
 use serde::{Deserialize, Serialize};
 
@@ -66,8 +69,8 @@ use crate::gmm::{EmParams, Init, KChoice};
 use crate::model::{FitParams, GmmJson, Model};
 
 pub use interactive::InteractiveTransfer;
-pub use knowledge::Knowledge;
 pub use metrics::Metrics;
+pub use paper::knowledge::Knowledge;
 
 /// Why a transfer task cannot be run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -254,7 +257,7 @@ pub enum Method {
     /// One least-squares affine map of all components.
     #[serde(rename = "affine")]
     Affine,
-    /// The ProMP baseline ([`promp`]): learned from the demos, similarity, exact conditioning.
+    /// The ProMP baseline ([`baselines::promp`]): learned from the demos, similarity, exact conditioning.
     #[serde(rename = "promp")]
     Promp,
 }
@@ -275,7 +278,7 @@ impl Method {
         }
     }
 
-    /// The methods that need the demonstrations, not only a model ([`promp::promp_transfer`]);
+    /// The methods that need the demonstrations, not only a model ([`baselines::promp::promp_transfer`]);
     /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
     pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
@@ -352,10 +355,10 @@ pub struct Task {
     /// Absent: `true` for every method except `direct`; `false` runs each method as published.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exact: Option<bool>,
-    /// The Case-2 scale energy ([`case2::ScaleEnergy`]): `"lncosh"` (the paper's) or
+    /// The Case-2 scale energy ([`paper::case2::ScaleEnergy`]): `"lncosh"` (the paper's) or
     /// `"log-square"`. Absent: [`auto::AUTO_SCALE_ENERGY`] for `auto`, `"lncosh"` otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub scale_energy: Option<case2::ScaleEnergy>,
+    pub scale_energy: Option<paper::case2::ScaleEnergy>,
 }
 
 fn default_init() -> Init {
@@ -382,8 +385,8 @@ impl Task {
     }
 
     /// The Case-2 scale energy (the `scale_energy` field or its default).
-    pub fn scale_energy(&self) -> case2::ScaleEnergy {
-        self.scale_energy.unwrap_or(if self.method == Method::Auto { auto::AUTO_SCALE_ENERGY } else { case2::ScaleEnergy::LnCosh })
+    pub fn scale_energy(&self) -> paper::case2::ScaleEnergy {
+        self.scale_energy.unwrap_or(if self.method == Method::Auto { auto::AUTO_SCALE_ENERGY } else { paper::case2::ScaleEnergy::LnCosh })
     }
 
     /// K as the fitting pipeline takes it.

@@ -1,11 +1,11 @@
 //! One method's outcome on one task, whichever kind of method it is: a mixture method
-//! ([`super::transfer`], a target GMM) or the ProMP baseline ([`super::promp`], a conditioned
+//! ([`super::transfer`], a target GMM) or the ProMP baseline ([`super::baselines::promp`], a conditioned
 //! trajectory). `mkt compare`, `mkt eval` and `compareMethods` run every method through
 //! [`run_method`].
 
 use nalgebra::DMatrix;
 
-use super::promp::{promp_transfer, PrompParams, PrompResult};
+use super::baselines::promp::{promp_transfer, PrompParams, PrompResult};
 use super::{transfer_with, Method, Metrics, Task, TransferError, TransferResult, TransferWarning};
 use crate::align::Aligned;
 use crate::model::Model;

@@ -24,7 +24,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::segments::segment;
+use super::paper::segments::segment;
 use super::TransferError;
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;

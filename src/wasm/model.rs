@@ -12,7 +12,7 @@ use crate::align::AlignParams;
 use crate::gmm::{EmParams, Init, KChoice, KScore, Regularization};
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::{FitParams, Model};
-use crate::transfer::case2::junction_times;
+use crate::transfer::paper::case2::junction_times;
 
 /// Largest K the bindings accept (fixed or as the top of an `auto` range).
 pub const MAX_COMPONENTS: usize = 100;

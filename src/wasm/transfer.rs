@@ -13,8 +13,8 @@ use super::{
 };
 use crate::gmr::Gmr;
 use crate::model::Model;
-use crate::transfer::case2::junction_times;
 use crate::transfer::outcome::{run_method, Outcome};
+use crate::transfer::paper::case2::junction_times;
 use crate::transfer::retime::{retime_result, Retime};
 use crate::transfer::{InteractiveTransfer, Method, Task, TaskK, TransferError, TransferResult};
 
@@ -30,7 +30,7 @@ struct TransferTask {
     target_via_times: Option<Vec<f64>>,
     retime: Option<Retime>,
     exact: Option<bool>,
-    scale_energy: Option<crate::transfer::case2::ScaleEnergy>,
+    scale_energy: Option<crate::transfer::paper::case2::ScaleEnergy>,
 }
 
 impl TransferTask {

@@ -176,8 +176,8 @@ fn knowledge_table(knowledge: &[Knowledge], d: usize) -> String {
     let mut out = String::from("motion knowledge (paper Tables 3-5):\n") + &head;
     for k in knowledge {
         let case = match k.case {
-            mkt_gmm::transfer::segments::Case::One => 1,
-            mkt_gmm::transfer::segments::Case::Two => 2,
+            mkt_gmm::transfer::paper::segments::Case::One => 1,
+            mkt_gmm::transfer::paper::segments::Case::Two => 2,
         };
         out += &format!("{:>3} {:>3} {:>4} {:>10.4}", k.component, k.segment, case, k.time_mean);
         for v in k.eta.iter().chain(&k.lambda_f).chain(&k.lambda_b) {

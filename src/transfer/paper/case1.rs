@@ -12,7 +12,7 @@
 //!
 //! Since sqrt(Σ^tar_dd) = |γ_d| σ_d and λ^f = (μ^src − p^src_k)/(3σ), Eq. 9 is the per-axis
 //! scaling μ^tar_s = p^tar_k + γ ⊙ (μ^src_s − p^src_k) about the first via-point, which is how
-//! it is computed ([`super::map::ComponentMap`]); [`eq9_lambda_form`] is the paper's form, kept
+//! it is computed ([`super::super::map::ComponentMap`]); [`eq9_lambda_form`] is the paper's form, kept
 //! for the test that the two agree.
 //!
 //! **Degenerate axes (beyond the paper).** When |Δ^src_d| is below [`DEGENERATE_FRACTION`] of
@@ -21,7 +21,7 @@
 //! affine map of ξ, so the segment still carries the target's rise; the caller reports a
 //! warning.
 
-use super::map::{ComponentMap, Vec3};
+use super::super::map::{ComponentMap, Vec3};
 
 /// A segment axis is degenerate when its source extent is below this fraction of the source
 /// reproduction's extent on that axis.

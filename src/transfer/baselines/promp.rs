@@ -26,21 +26,21 @@
 //!    μ⁺ = μ_w + Σ_w Hᵀ S⁻¹ (y − H μ_w), by a Cholesky factorisation of S (a tiny diagonal
 //!    jitter, 1e-12 of its largest diagonal entry, is added only if S is numerically singular).
 //!
-//! Re-timing (`target_via_times`, `"retime"`, [`super::retime`]) reads the conditioned
+//! Re-timing (`target_via_times`, `"retime"`, [`super::super::retime`]) reads the conditioned
 //! trajectory at w⁻¹(τ) over the warped range (exact: ProMP has no mixture to warp).
 //!
 //! The via times t_j are those of the GMM methods (closest approach along the source GMR
 //! mean, or `source_via_times`), so every method is conditioned at the same times. The model
-//! JSON holds no demos: [`promp_transfer`] takes the aligned demos, and [`super::transfer`]
+//! JSON holds no demos: [`promp_transfer`] takes the aligned demos, and [`super::super::transfer`]
 //! refuses `promp` with [`TransferError::NeedsDemos`].
 
 use nalgebra::{DMatrix, DVector};
 
-use super::baselines::least_squares_similarity;
-use super::map::{vec3, Vec3};
-use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
-use super::retime::{target_times, Warp};
-use super::{Method, Task, TransferError};
+use super::super::baselines::least_squares_similarity;
+use super::super::map::{vec3, Vec3};
+use super::super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
+use super::super::retime::{target_times, Warp};
+use super::super::{Method, Task, TransferError};
 use crate::align::Aligned;
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::Model;
@@ -283,7 +283,7 @@ pub struct PrompResultJson {
     /// Metrics.
     pub metrics: Metrics,
     /// Always empty (kept for the shape of result.json).
-    pub warnings: Vec<super::TransferWarning>,
+    pub warnings: Vec<super::super::TransferWarning>,
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -329,7 +329,7 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let gmr = Gmr::new(&model.gmm);
     let source_via: Vec<Vec3> = task.source_via.iter().map(|p| vec3(p)).collect();
     let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
-    let via_times = super::via::source_via_times(&gmr, model.time_range, task, &source_via)?;
+    let via_times = super::super::paper::via::source_via_times(&gmr, model.time_range, task, &source_via)?;
     let dist = learn(aligned, model.time_range, params.basis)?;
     let n = dist.basis.len();
     // Step 4: the similarity, on every basis weight and on Σ_emp.
@@ -348,7 +348,7 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
     let source_trajectory = gmr.predict(&grid);
     let scale = (sim.g[0][0] * sim.g[0][0] + sim.g[1][0] * sim.g[1][0]).sqrt();
-    let size = (scale * super::metrics::bounding_diagonal(&source_trajectory.mean)).max(f64::MIN_POSITIVE);
+    let size = (scale * super::super::metrics::bounding_diagonal(&source_trajectory.mean)).max(f64::MIN_POSITIVE);
     let sigma_p = params.prior * size;
     for i in 0..d * n {
         prior_covariance[(i, i)] += sigma_p * sigma_p;

@@ -8,6 +8,10 @@
 //!   [`RANK_TOLERANCE`] λ_max), the least-squares similarity is used instead: in 2D a rotation and
 //!   uniform scale; in 3D a rotation about z with a uniform scale in (x, y) and a separate
 //!   least-squares scale and offset on z. Neither baseline optimises the priors.
+//! - **promp** ([`promp`]): Probabilistic Movement Primitives learned from the demonstrations,
+//!   conditioned on the via-points.
+
+pub mod promp;
 
 use nalgebra::{Matrix2, Matrix3};
 

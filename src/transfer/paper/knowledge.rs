@@ -15,7 +15,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::map::{ComponentMap, Vec3};
+use super::super::map::{ComponentMap, Vec3};
 use super::segments::Case;
 
 /// The knowledge of one component.
@@ -39,8 +39,8 @@ pub struct Knowledge {
     pub kappa: Vec<f64>,
     /// The affine matrix A_k, `(1+D) × (1+D)`, over (t, x, y[, z]).
     pub a: Vec<Vec<f64>>,
-    /// How its segment was mapped (`auto` chooses per segment; see [`super::auto`]).
-    pub mode: super::auto::SegmentMode,
+    /// How its segment was mapped (`auto` chooses per segment; see [`super::super::auto`]).
+    pub mode: super::super::auto::SegmentMode,
 }
 
 /// η, λ^f, λ^b of a source component between `q_a` and `q_b`, and κ, A of its map.
@@ -73,6 +73,6 @@ pub fn knowledge(
         lambda_b,
         kappa,
         a: a.row_iter().map(|r| r.iter().copied().collect()).collect(),
-        mode: super::auto::SegmentMode::Diagonal,
+        mode: super::super::auto::SegmentMode::Diagonal,
     }
 }
