@@ -33,7 +33,9 @@
 
 use std::fmt::Write as _;
 
+use super::decimate::{decimate, moving_runs, safe_targets};
 use super::path::{JointPath, Phase};
+use super::safety::Safety;
 use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
 use super::KinematicsError;
 
@@ -68,11 +70,18 @@ pub struct UrScriptOptions {
     /// when the grasp dwell begins, `False` when the release dwell begins (the dwell is the
     /// wait); beside the free-text lines, which follow it.
     pub gripper: Option<Gripper>,
-    /// Mass of the carried object (kg): `set_payload(tool_payload + payload)` once the grasp
-    /// dwell is over, `set_payload(tool_payload)` once the release dwell is over.
+    /// Mass of the carried object (kg): the payload becomes `tool_payload + payload` (with
+    /// centre of gravity `payload_cog`) once the grasp dwell is over, and `tool_payload` (with
+    /// `tool_payload_cog`) once the release dwell is over: `set_target_payload(m, cog)` on the
+    /// e-Series, `set_payload(m, cog)` on CB3 ([`payload_line`]).
     pub payload: Option<f64>,
     /// Mass of the tool alone (kg), as set in the robot's installation; default 0.
     pub tool_payload: f64,
+    /// Centre of gravity of the tool with the carried object, in the flange frame (m); default 0.
+    pub payload_cog: [f64; 3],
+    /// Centre of gravity of the tool alone, in the flange frame (m), as in the installation;
+    /// default 0.
+    pub tool_payload_cog: [f64; 3],
 }
 
 /// A gripper form of [`UrScriptOptions::gripper`], as `--gripper` takes it.
@@ -99,6 +108,56 @@ impl std::str::FromStr for Gripper {
 
 /// The rated payload of the UR5 and the UR5e (kg, UR5.md §1).
 pub const MAX_PAYLOAD: f64 = 5.0;
+
+/// Largest distance of a payload's centre of gravity from the flange (m): beyond it the
+/// numbers are not a tool's (a typo in millimetres, say).
+pub const MAX_COG_DISTANCE: f64 = 1.0;
+
+/// The first `def` or `end` written as a URScript keyword in `script` (a word of its own,
+/// outside comments `# …` and string literals), if any: such a line would end the program's
+/// function early or start a new one inside it. `send`, `end_force_mode()` or `# the end` are
+/// not keywords.
+pub fn structure_keyword(script: &str) -> Option<&'static str> {
+    for line in script.lines() {
+        let mut in_string: Option<char> = None;
+        let mut word = String::new();
+        let check = |word: &mut String| -> Option<&'static str> {
+            let found = ["def", "end"].into_iter().find(|k| *k == word.as_str());
+            word.clear();
+            found
+        };
+        for c in line.chars() {
+            match in_string {
+                Some(q) => {
+                    if c == q {
+                        in_string = None;
+                    }
+                    continue;
+                }
+                None if c == '"' || c == '\'' => {
+                    if let Some(k) = check(&mut word) {
+                        return Some(k);
+                    }
+                    in_string = Some(c);
+                    continue;
+                }
+                None if c == '#' => break,
+                None => {}
+            }
+            if c.is_ascii_alphanumeric() || c == '_' {
+                word.push(c);
+            } else if let Some(k) = check(&mut word) {
+                return Some(k);
+            }
+        }
+        if in_string.is_none() {
+            if let Some(k) = check(&mut word) {
+                return Some(k);
+            }
+        }
+    }
+    None
+}
 
 /// Words a URScript program may not be named (they are the language's own): the keywords of
 /// the URScript manual (CB3 3.5 and e-Series 5.8, "The URScript Programming Language" §1.3
@@ -134,8 +193,13 @@ pub const URSCRIPT_RESERVED: &[&str] = &[
     "exit_critical",
 ];
 
-/// Programs longer than this many lines get a warning ([`long_program_warning`]).
+/// Programs longer than this many lines get a warning ([`long_program_warning`]); a servoj
+/// stream longer than this is replaced by the decimated program unless asked for.
 pub const URSCRIPT_LINE_WARNING: usize = 2000;
+
+/// The tolerance (m) of the default decimated program: the TCP stays within 0.5 mm of the
+/// planned path, the [`CHORD_TOLERANCE`] the sample and ROS point rates are held to.
+pub const DEFAULT_TOLERANCE: f64 = CHORD_TOLERANCE;
 
 /// A decimated URScript program ([`urscript_decimated`]): a tolerance or a target count.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,6 +224,8 @@ impl Default for UrScriptOptions {
             gripper: None,
             payload: None,
             tool_payload: 0.0,
+            payload_cog: [0.0; 3],
+            tool_payload_cog: [0.0; 3],
         }
     }
 }
@@ -257,12 +323,28 @@ pub fn joint_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> 
         .fold(0.0, f64::max)
 }
 
+/// Shortest duration T (s) of the ROS controller's first segment, from `from` (at rest) to the
+/// first point `to` (at rest: the path starts at rest), as `joint_trajectory_controller`
+/// interpolates it with velocities given: the cubic q(s) = q_a + d·(3s² − 2s³), s = t/T, whose
+/// peak speed is 1.5·d/T (at s = ½) and peak acceleration 6·d/T² (at both ends). So per joint
+/// T ≥ max(1.5·d/v, √(6·d/a)), and the slowest joint sets the time. (A trapezoid of the same
+/// limits, [`joint_move_time`], is shorter: at its triangle's 2·√(d/a) the cubic would need
+/// 1.5·a.)
+pub fn cubic_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> f64 {
+    (0..6)
+        .map(|j| {
+            let d = (to[j] - from[j]).abs();
+            (1.5 * d / v[j]).max((6.0 * d / a).sqrt())
+        })
+        .fold(0.0, f64::max)
+}
+
 fn distance(p: &[f64; 3], q: &[f64; 3]) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
 }
 
 /// Distance of `p` from the segment `a`–`b`.
-fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+pub(crate) fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
     let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
@@ -294,6 +376,33 @@ fn f9(x: f64) -> String {
     } else {
         s
     }
+}
+
+/// A number as the shortest decimal that reads back as it, after rounding to 9 decimals (so a
+/// sum such as 0.4 + 1.5 prints `1.9`, not `1.9000000000000001`), never `-0`: the form of every
+/// option value (masses, centres of gravity, times, gains) written into a program.
+pub fn decimal(x: f64) -> String {
+    let r = (x * 1e9).round() / 1e9;
+    let r = if r == 0.0 || !r.is_finite() { if x.is_finite() { 0.0 } else { x } } else { r };
+    format!("{r}")
+}
+
+/// `[a, b, c]` of [`decimal`]s.
+fn decimal_list(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|&x| decimal(x)).collect::<Vec<_>>().join(", "))
+}
+
+/// The URScript line setting the payload to `mass` (kg) with centre of gravity `cog` (m, flange
+/// frame): `set_target_payload(m, cog)` on the e-Series (its `set_payload` is deprecated since
+/// PolyScope 5.10), `set_payload(m, cog)` on CB3 (which has no `set_target_payload`).
+pub fn payload_line(robot: &super::Robot, mass: f64, cog: &[f64; 3]) -> String {
+    let function = if is_e_series(robot) { "set_target_payload" } else { "set_payload" };
+    format!("{function}({}, {})", decimal(mass), decimal_list(cog))
+}
+
+/// An e-Series controller (500 Hz, step 0.002 s), as opposed to CB3 (125 Hz).
+fn is_e_series(robot: &super::Robot) -> bool {
+    robot.step_time < 0.005
 }
 
 fn list9(v: &[f64]) -> String {
@@ -341,12 +450,13 @@ fn check_program_name(name: &str) -> Result<(), KinematicsError> {
 struct Script {
     out: String,
     indent: &'static str,
+    robot: super::Robot,
 }
 
 impl Script {
-    fn new(opts: &UrScriptOptions) -> Result<Self, KinematicsError> {
+    fn new(opts: &UrScriptOptions, path: &JointPath) -> Result<Self, KinematicsError> {
         check_program_name(&opts.program_name)?;
-        let mut s = Self { out: String::new(), indent: if opts.body_only { "" } else { "  " } };
+        let mut s = Self { out: String::new(), indent: if opts.body_only { "" } else { "  " }, robot: path.robot };
         if !opts.body_only {
             let _ = writeln!(s.out, "def {}():", opts.program_name);
         }
@@ -374,12 +484,13 @@ impl Script {
         }
     }
 
-    /// `set_payload` once a grasp (object carried) or release (tool alone) dwell is over.
+    /// The payload line ([`payload_line`]) once a grasp (object carried) or release (tool
+    /// alone) dwell is over.
     fn payload_after(&mut self, phase: Phase, opts: &UrScriptOptions) {
         if let Some(m) = opts.payload {
             match phase {
-                Phase::Grasp => self.line(&format!("set_payload({})", opts.tool_payload + m)),
-                Phase::Release => self.line(&format!("set_payload({})", opts.tool_payload)),
+                Phase::Grasp => self.line(&payload_line(&self.robot, opts.tool_payload + m, &opts.payload_cog)),
+                Phase::Release => self.line(&payload_line(&self.robot, opts.tool_payload, &opts.tool_payload_cog)),
                 _ => {}
             }
         }
@@ -394,7 +505,7 @@ impl Script {
 }
 
 fn movej_target(path: &JointPath, opts: &UrScriptOptions) -> String {
-    format!("movej([{}], a={}, v={})", list9(&path.q[0]), opts.movej_a, opts.movej_v)
+    format!("movej([{}], a={}, v={})", list9(&path.q[0]), decimal(opts.movej_a), decimal(opts.movej_v))
 }
 
 fn phase_comment(phase: Phase) -> &'static str {
@@ -482,9 +593,28 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
             "payload",
             format!(
                 "{} kg with the tool is over the {MAX_PAYLOAD} kg rated payload of the UR5 and UR5e",
-                opts.payload.unwrap_or(0.0) + opts.tool_payload
+                decimal(opts.payload.unwrap_or(0.0) + opts.tool_payload)
             ),
         ));
+    }
+    for (name, cog) in [("payloadCog", &opts.payload_cog), ("toolPayloadCog", &opts.tool_payload_cog)] {
+        let norm = cog.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm <= MAX_COG_DISTANCE) {
+            return Err(bad(
+                name,
+                format!("{}: give the centre of gravity x,y,z in the flange frame, in metres, within {MAX_COG_DISTANCE} m of the flange", decimal_list(cog)),
+            ));
+        }
+    }
+    for (name, script) in [("graspScript", &opts.grasp_script), ("releaseScript", &opts.release_script)] {
+        if let Some(word) = script.as_deref().and_then(structure_keyword) {
+            return Err(bad(
+                name,
+                format!(
+                    "contains the URScript keyword `{word}`, which would close or open a function inside the program; give only the statements to run (a function of yours defined in the installation can be called by name)"
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -498,14 +628,14 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
 pub fn urscript(path: &JointPath, opts: &UrScriptOptions) -> Result<String, KinematicsError> {
     check_path(path)?;
     check_script_options(opts)?;
-    let mut s = Script::new(opts)?;
+    let mut s = Script::new(opts, path)?;
     s.line(&format!("# {}", header_comment(path, "servoj stream")));
     s.line("# frames: base = controller Base (ROS `base`), joints in rad, order shoulder_pan..wrist_3");
     s.line(&format!("set_tcp({})", ur_pose(&path.tcp.to_ur_pose())));
     s.line("# 1) joint move to the first sample (hover / above the pick point): not part of the task");
     s.line(&movej_target(path, opts));
-    s.line(&format!("# 2) {} samples, one servoj target per {} s", path.len(), path.dt));
-    let servo_tail = format!("t={}, lookahead_time={}, gain={})", path.dt, opts.lookahead_time, opts.gain);
+    s.line(&format!("# 2) {} samples, one servoj target per {} s", path.len(), decimal(path.dt)));
+    let servo_tail = format!("t={}, lookahead_time={}, gain={})", decimal(path.dt), decimal(opts.lookahead_time), decimal(opts.gain));
     let mut last_phase = None;
     for (q, &phase) in path.q.iter().zip(&path.phase) {
         if last_phase != Some(phase) {
@@ -536,7 +666,7 @@ pub fn urscript_cartesian(path: &JointPath, opts: &UrScriptOptions, cart: &Carte
     check_path(path)?;
     check_script_options(opts)?;
     check_cartesian_options(cart)?;
-    let mut s = Script::new(opts)?;
+    let mut s = Script::new(opts, path)?;
     s.line(&format!("# {}", header_comment(path, "Cartesian movel/movep; the controller does the IK, timing is approximate")));
     s.line(&format!("set_tcp({})", ur_pose(&path.tcp.to_ur_pose())));
     s.line("# joint move to the first sample: this fixes the arm configuration (branch) the controller keeps");
@@ -610,59 +740,6 @@ pub fn long_program_warning(text: &str) -> Option<String> {
     })
 }
 
-/// Ramer–Douglas–Peucker on a polyline: the indices kept (the first, the last, and every
-/// point farther than `eps` from the chord of its kept neighbours), so every point lies within
-/// `eps` of the polyline of the kept ones.
-fn rdp(points: &[[f64; 3]], eps: f64) -> Vec<usize> {
-    let n = points.len();
-    if n < 3 {
-        return (0..n).collect();
-    }
-    let mut keep = vec![false; n];
-    keep[0] = true;
-    keep[n - 1] = true;
-    let mut stack = vec![(0, n - 1)];
-    while let Some((a, b)) = stack.pop() {
-        let far =
-            (a + 1..b)
-                .map(|i| (i, segment_distance(&points[i], &points[a], &points[b])))
-                .fold((a, 0.0), |m, x| if x.1 > m.1 { x } else { m });
-        if far.1 > eps {
-            keep[far.0] = true;
-            stack.push((a, far.0));
-            stack.push((far.0, b));
-        }
-    }
-    (0..n).filter(|&i| keep[i]).collect()
-}
-
-/// The moving runs of a path (between the gripper dwells), as (start, end) sample indices;
-/// `start` is where the arm already is (sample 0, or the last sample of a dwell).
-fn moving_runs(path: &JointPath) -> Vec<(usize, usize)> {
-    let dwell = |i: usize| matches!(path.phase[i], Phase::Grasp | Phase::Release);
-    let mut runs = Vec::new();
-    let mut i = 0;
-    while i < path.len() {
-        if dwell(i) {
-            i += 1;
-            continue;
-        }
-        let start = i.saturating_sub(1);
-        while i + 1 < path.len() && !dwell(i + 1) {
-            i += 1;
-        }
-        runs.push((start, i));
-        i += 1;
-    }
-    runs
-}
-
-/// The kept sample indices of every moving run for the RDP threshold `eps` (without each
-/// run's start, where the arm already is).
-fn decimate(path: &JointPath, eps: f64) -> Vec<Vec<usize>> {
-    moving_runs(path).into_iter().map(|(a, b)| rdp(&path.tcp_position[a..=b], eps).into_iter().skip(1).map(|k| a + k).collect()).collect()
-}
-
 /// The decimated, blended URScript program: `set_tcp`, `movej` to sample 0, then per moving
 /// run the `movel` targets (joint vectors, so the controller keeps the planned branch and
 /// moves the TCP in straight lines) kept by Ramer–Douglas–Peucker on the TCP path with
@@ -671,17 +748,21 @@ fn decimate(path: &JointPath, eps: f64) -> Vec<Vec<usize>> {
 /// each dwell. Every straight piece stays within ε of the path and every blend within r of
 /// its target (a path point), so the TCP stays within the tolerance of the planned path.
 /// With [`Decimation::Waypoints`] the smallest ε giving at most N targets is found by
-/// bisection. Speeds per target: the planned mean TCP speed over the segment; timing is
-/// approximate.
+/// bisection. The straight lines between the targets are then checked under `safety` and
+/// refined where they fail ([`super::decimate`]), so the program may have a few more targets
+/// than asked. Speeds per target: the planned mean TCP speed over the segment; timing is
+/// approximate. This is the default URScript program of a path whose servoj stream would be
+/// over [`URSCRIPT_LINE_WARNING`] lines ([`DEFAULT_TOLERANCE`]).
 ///
 /// # Errors
-/// As [`urscript`]; also for a tolerance outside 0.01–100 mm or fewer waypoints than a
-/// 100 mm tolerance needs.
+/// As [`urscript`]; also for a tolerance outside 0.01–100 mm, fewer waypoints than a
+/// 100 mm tolerance needs, or a line between neighbouring samples that fails the checks.
 pub fn urscript_decimated(
     path: &JointPath,
     opts: &UrScriptOptions,
     target: Decimation,
     acceleration: f64,
+    safety: &Safety,
 ) -> Result<String, KinematicsError> {
     check_path(path)?;
     check_script_options(opts)?;
@@ -720,9 +801,9 @@ pub fn urscript_decimated(
             hi
         }
     };
-    let runs = decimate(path, eps);
+    let runs = safe_targets(path, eps, safety)?;
     let total: usize = runs.iter().map(Vec::len).sum();
-    let mut s = Script::new(opts)?;
+    let mut s = Script::new(opts, path)?;
     s.line(&format!("# {}", header_comment(path, "decimated movel program; the controller does the IK, timing is approximate")));
     s.line(&format!(
         "# {total} movel targets (Ramer-Douglas-Peucker on the TCP path, blends at most half the distance to a neighbour): the TCP stays within {:.3} mm of the planned path",
@@ -787,12 +868,12 @@ fn strided(path: &JointPath, stride: usize) -> Vec<usize> {
 fn ros_points(path: &JointPath, opts: &RosOptions) -> Result<Vec<usize>, KinematicsError> {
     check_ros_options(opts)?;
     if let Some(from) = &opts.start_from {
-        let need = joint_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
+        let need = cubic_move_time(from, &path.q[0], &path.velocity_limit, path.acceleration_limit);
         if opts.start_time + 1e-9 < need {
             return Err(bad(
                 "rosStart",
                 format!(
-                    "{} s is shorter than the {need:.3} s the joint move from the start configuration to the first point needs at the planning limits ({:.3} rad/s, {} rad/s²); use at least {:.2} s",
+                    "{} s is shorter than the {need:.3} s the joint move from the start configuration to the first point needs at the planning limits ({:.3} rad/s, {} rad/s²) as the controller interpolates it (a cubic from rest to rest); use at least {:.2} s",
                     opts.start_time,
                     path.velocity_limit.iter().cloned().fold(f64::INFINITY, f64::min),
                     path.acceleration_limit,

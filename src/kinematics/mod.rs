@@ -16,6 +16,7 @@
 //! Units: metres, radians, seconds. Nothing here reads files or prints; exporters return
 //! `String`s. The kinematics never allocates per sample (fixed-size arrays).
 
+pub mod decimate;
 pub mod export;
 pub mod fk;
 pub mod ik;

@@ -301,6 +301,14 @@ pub struct PathOptions {
     pub waypoints: Option<usize>,
     /// URScript: write a decimated, blended `movel` program within this tolerance (mm).
     pub tolerance: Option<f64>,
+    /// URScript: the servoj stream whatever its length. Without it (and without `waypoints`
+    /// or `tolerance`), a path whose servoj stream would be over 2 000 lines is written as the
+    /// decimated `movel` program within 0.5 mm ([`export::DEFAULT_TOLERANCE`]).
+    pub servoj: bool,
+    /// URScript: centre of gravity (m, flange frame) of the tool with the carried object.
+    pub payload_cog: [f64; 3],
+    /// URScript: centre of gravity (m, flange frame) of the tool alone, as in the installation.
+    pub tool_payload_cog: [f64; 3],
 }
 
 impl Default for PathOptions {
@@ -362,6 +370,9 @@ impl Default for PathOptions {
             tool_payload: script.tool_payload,
             waypoints: None,
             tolerance: None,
+            servoj: false,
+            payload_cog: script.payload_cog,
+            tool_payload_cog: script.tool_payload_cog,
         }
     }
 }
@@ -417,6 +428,9 @@ impl PathOptions {
         "toolPayload",
         "waypoints",
         "tolerance",
+        "servoj",
+        "payloadCog",
+        "toolPayloadCog",
     ];
 
     /// The robot named by `robot`.
@@ -498,6 +512,7 @@ impl PathOptions {
     pub fn plan(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<JointPath, KinematicsError> {
         let robot = self.robot()?;
         self.check_export_options()?;
+        self.check_risky_options(kind)?;
         let dim = kind.dim();
         if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
             return Err(KinematicsError::InvalidTrajectory {
@@ -563,6 +578,7 @@ impl PathOptions {
     pub fn plan_partial(&self, kind: TaskKind, times: &[f64], rows: &[Vec<f64>]) -> Result<PartialPath, KinematicsError> {
         let robot = self.robot()?;
         self.check_export_options()?;
+        self.check_risky_options(kind)?;
         let dim = kind.dim();
         if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != dim) {
             return Err(KinematicsError::InvalidTrajectory {
@@ -580,11 +596,24 @@ impl PathOptions {
     /// gain, spacing, ROS rate, ...).
     pub fn export(&self, path: &JointPath, format: ExportFormat) -> Result<String, KinematicsError> {
         let script = self.urscript_options()?;
-        let decimation = self.decimation()?;
+        let mut decimation = self.decimation()?;
+        if decimation.is_some() && self.servoj {
+            return Err(KinematicsError::InvalidParam {
+                name: "servoj",
+                reason: format!("asks for the servoj stream, and `{}` for a decimated movel program: give one of them", if self.waypoints.is_some() { "waypoints" } else { "tolerance" }),
+            });
+        }
+        if decimation.is_none() && format == ExportFormat::UrScript && !self.servoj {
+            let stream = export::urscript(path, &script)?;
+            if stream.lines().count() <= export::URSCRIPT_LINE_WARNING {
+                return Ok(stream);
+            }
+            decimation = Some(Decimation::Tolerance(export::DEFAULT_TOLERANCE));
+        }
         if let Some(d) = decimation {
             return match format {
                 ExportFormat::UrScript | ExportFormat::UrScriptCartesian => {
-                    export::urscript_decimated(path, &script, d, CartesianOptions::default().acceleration)
+                    export::urscript_decimated(path, &script, d, CartesianOptions::default().acceleration, &self.safety()?)
                 }
                 _ => Err(KinematicsError::InvalidParam {
                     name: if self.waypoints.is_some() { "waypoints" } else { "tolerance" },
@@ -618,6 +647,8 @@ impl PathOptions {
             gripper: self.gripper.as_deref().map(str::parse::<Gripper>).transpose()?,
             payload: self.payload,
             tool_payload: self.tool_payload,
+            payload_cog: self.payload_cog,
+            tool_payload_cog: self.tool_payload_cog,
             ..UrScriptOptions::default()
         })
     }
@@ -664,6 +695,55 @@ impl PathOptions {
         export::check_ros_options(&self.ros_options())
     }
 
+    /// Refuses options that plan without an error but would make the robot do something no one
+    /// asks for: a writing `hover` (or pick-and-place `approachHeight`, with the approach
+    /// moves on) under [`MIN_CLEARANCE_MOVE`], so the pen drags over the plane (the gripper
+    /// sweeps over the table to the pick); a `dwell` of 0 with a gripper (`gripper`,
+    /// `graspScript`, `releaseScript`), so the arm leaves before it closes; a `seed` outside the
+    /// joint limits ±2π (no configuration is there, and the nearest-seed rule would pick a
+    /// branch by a value the robot cannot have).
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] naming the option and the fix.
+    pub fn check_risky_options(&self, kind: TaskKind) -> Result<(), KinematicsError> {
+        let bad = |name: &'static str, reason: String| Err(KinematicsError::InvalidParam { name, reason });
+        match kind {
+            TaskKind::Writing if (0.0..MIN_CLEARANCE_MOVE).contains(&self.hover) => {
+                return bad(
+                    "hover",
+                    format!("{} m: the pen-up moves would drag the pen over the plane; give a height of at least {MIN_CLEARANCE_MOVE} m (default 0.02 m)", self.hover),
+                )
+            }
+            TaskKind::PickPlace if self.add_approach != AddApproachOption::Off && (0.0..MIN_CLEARANCE_MOVE).contains(&self.approach_height) => {
+                return bad(
+                    "approachHeight",
+                    format!(
+                        "{} m: the approach and retreat would start at the pick and place themselves, so the gripper would reach them sideways over the table; give at least {MIN_CLEARANCE_MOVE} m (default 0.10 m), or `addApproach` off",
+                        self.approach_height
+                    ),
+                )
+            }
+            TaskKind::PickPlace
+                if self.dwell == 0.0 && (self.gripper.is_some() || self.grasp_script.is_some() || self.release_script.is_some()) =>
+            {
+                return bad(
+                    "dwell",
+                    "0 s with a gripper: the arm would move on while the gripper closes and opens; give the time it needs (default 0.5 s)".into(),
+                )
+            }
+            _ => {}
+        }
+        if let Some(seed) = &self.seed {
+            if let Some((j, v)) = seed.iter().enumerate().find(|(_, v)| v.abs() > std::f64::consts::TAU + 1e-9) {
+                return bad(
+                    "seed",
+                    format!("joint {} is {v} rad, outside the joint limits ±2π (±6.283 rad); give the configuration the arm is in, as the pendant shows it in radians", j + 1),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Warnings about an export `text` of `path` in `format`: a URScript program over
     /// [`export::URSCRIPT_LINE_WARNING`] lines, a payload given without the tool's own mass,
     /// and gripper or payload options on a path without a grasp (writing).
@@ -678,7 +758,7 @@ impl PathOptions {
                 );
             }
             if self.payload.is_some() && self.tool_payload == 0.0 {
-                w.push("set_payload after the release uses a tool payload of 0 kg: give the tool's own mass (as in the installation) with `toolPayload`".into());
+                w.push("the payload after the release is a tool payload of 0 kg: give the tool's own mass (as in the installation) with `toolPayload`".into());
             }
         }
         w
@@ -693,6 +773,9 @@ impl PathOptions {
         export::meta_json(path, format.name(), &export::csv_columns(format == ExportFormat::CsvRtde, self.velocities))
     }
 }
+
+/// The smallest writing `hover` and pick-and-place `approachHeight` (m) accepted: 1 mm.
+pub const MIN_CLEARANCE_MOVE: f64 = 1e-3;
 
 /// The robot of a name (`ur5`, `ur5e`).
 ///

@@ -643,7 +643,7 @@ fn validate_motion(robot: &Robot, m: &MotionParams) -> Result<f64, KinematicsErr
 
 /// Lifts joint values of `s` to the 2π-equivalents nearest `prev`, within the limits; the
 /// first joint outside them otherwise.
-fn lift(s: &[f64; 6], prev: &[f64; 6], robot: &Robot) -> Result<[f64; 6], (usize, f64)> {
+pub(crate) fn lift(s: &[f64; 6], prev: &[f64; 6], robot: &Robot) -> Result<[f64; 6], (usize, f64)> {
     use std::f64::consts::TAU;
     let mut out = *s;
     for j in 0..6 {

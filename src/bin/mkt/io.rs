@@ -166,3 +166,91 @@ pub fn to_json_line<T: serde::Serialize>(value: &T) -> CliResult<String> {
 pub fn to_compact_json_line<T: serde::Serialize>(value: &T) -> CliResult<String> {
     serde_json::to_string(value).map(|s| s + "\n").map_err(|e| CliError::Internal(format!("JSON output: {e}")))
 }
+
+/// Refuses output files that would destroy an input or each other, or that are not regular
+/// files, before anything is computed or written: each of `outputs` (`(flag, path)`) must not
+/// be one of `inputs` nor another output (the same file by device and inode when both exist,
+/// by the resolved folder and name otherwise), and must not exist as anything but a regular
+/// file (a symbolic link, a FIFO, a device, a socket or a folder would be replaced by the
+/// atomic rename: as root, `--out /dev/full` replaced the device).
+///
+/// # Errors
+/// [`CliError::BadInput`] naming the flags and the fix.
+pub fn check_output_files(outputs: &[(&str, PathBuf)], inputs: &[(&str, &Path)]) -> CliResult<()> {
+    for (i, (flag, out)) in outputs.iter().enumerate() {
+        let shown = out.display();
+        if let Ok(meta) = std::fs::symlink_metadata(out) {
+            if let Some(kind) = special_kind(&meta) {
+                return Err(CliError::BadInput(format!(
+                    "{flag} {shown}: is {kind}, not a regular file, and writing would replace it by one; give the path of a regular file (or leave out --out and redirect stdout)"
+                )));
+            }
+        }
+        for (in_flag, input) in inputs {
+            if same_file(out, input) {
+                return Err(CliError::BadInput(format!(
+                    "{flag} {shown}: is the input given by {in_flag}, and writing would replace it; give another output file"
+                )));
+            }
+        }
+        for (other_flag, other) in &outputs[..i] {
+            if same_file(out, other) {
+                return Err(CliError::BadInput(format!(
+                    "{flag} and {other_flag} name the same file {shown}; give the sidecar (--meta) another name"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// What a file that is not a regular file is, for a message (`None` for a regular file).
+fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
+    }
+    if t.is_symlink() {
+        return Some("a symbolic link");
+    }
+    if t.is_dir() {
+        return Some("a folder");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return Some("a device");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("a special file")
+}
+
+/// True when `a` and `b` name the same file: the same device and inode when both exist (so a
+/// hard link or another spelling is found), else the same resolved folder and name.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return ma.dev() == mb.dev() && ma.ino() == mb.ino();
+        }
+    }
+    let resolved = |p: &Path| -> Option<PathBuf> {
+        if let Ok(c) = p.canonicalize() {
+            return Some(c);
+        }
+        let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Some(dir.canonicalize().ok()?.join(p.file_name()?))
+    };
+    match (resolved(a), resolved(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}

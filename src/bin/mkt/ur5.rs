@@ -10,7 +10,7 @@ use mkt_gmm::kinematics::options::{self, ExportFormat, PathOptions, TaskKind};
 use mkt_gmm::kinematics::{fk, ik, JointPath, Placement, Pose, Robot};
 
 use crate::flags::in_cli_words;
-use crate::io::{read_text, to_json_line, write_atomic, write_output, CliError, CliResult};
+use crate::io::{check_output_files, read_text, to_json_line, write_atomic, write_output, CliError, CliResult};
 
 /// `mkt ur5`.
 #[derive(Debug, Args)]
@@ -176,7 +176,8 @@ pub enum AddApproachArg {
     Off,
 }
 
-/// Arguments of `mkt ur5 path`.
+/// Arguments of `mkt ur5 path`: the trajectory, its task and its pick and place, then every
+/// planning and export option ([`PathOptionArgs`]).
 #[derive(Debug, Args)]
 pub struct PathArgs {
     /// Trajectory JSON: the output of `mkt reproduce` ({"t", "x"}) or of `mkt transfer` (its target.trajectory is used).
@@ -185,6 +186,25 @@ pub struct PathArgs {
     /// What the trajectory is: a 2D letter or a 3D pick-and-place path.
     #[arg(long, value_enum)]
     pub task: TaskArg,
+    /// Grasp point x,y,z in the trajectory's frame (default: its first point).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pick: Option<Numbers<3>>,
+    /// Release point x,y,z in the trajectory's frame (default: its last point).
+    #[arg(long, allow_hyphen_values = true)]
+    pub place: Option<Numbers<3>>,
+    /// The planning and export options.
+    #[command(flatten)]
+    pub export: PathOptionArgs,
+}
+
+/// The options of `mkt ur5 path` besides the trajectory, its task and its pick and place:
+/// robot, output files, planning, safety and export options. One definition for every command
+/// that plans and exports a joint path (`mkt ur5 path`, `mkt pick-place`): flatten it, fill the
+/// core's [`PathOptions`] with [`PathOptionArgs::options`], check the files with
+/// [`PathOptionArgs::check_files`] before planning, and write with [`PathOptionArgs::write`].
+/// Numbers may be negative (`--rate -5` reaches the validation, which names the option).
+#[derive(Debug, Args)]
+pub struct PathOptionArgs {
     /// Robot model.
     #[arg(long, default_value = "ur5")]
     pub robot: RobotArg,
@@ -199,38 +219,38 @@ pub struct PathArgs {
     pub meta: Option<PathBuf>,
 
     /// Sample rate: `auto` (125 Hz UR5, 500 Hz UR5e) or Hz, at most the controller rate.
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
     pub rate: AutoOr<f64>,
     /// Flange→TCP offset x,y,z[,rx,ry,rz] (m, rad): the pen or gripper.
     #[arg(long, default_value = "0,0,0.15", allow_hyphen_values = true)]
     pub tcp: TcpArg,
     /// Mean TCP speed along the trajectory (m/s); default 0.05 writing, 0.15 pick-place.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Duration of the trajectory part (s), instead of --speed.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Peak speed of pen down/up and of approach/retreat moves (m/s); default 0.02 writing, 0.05 pick-place.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub approach_speed: Option<f64>,
 
     /// Writing plane pose x,y,z,rx,ry,rz in the base frame (origin where the letter lands; rotation vector, rad).
     #[arg(long, default_value = "-0.45,-0.10,0,0,0,0", allow_hyphen_values = true)]
     pub plane: Numbers<6>,
     /// Letter height when fitting (m).
-    #[arg(long, default_value_t = 0.10)]
+    #[arg(long, default_value_t = 0.10, allow_negative_numbers = true)]
     pub letter_height: f64,
     /// Largest letter width when fitting (m).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub letter_width: Option<f64>,
     /// Fixed scale (m per trajectory unit) instead of fitting; the letter's (0,0) lands on the plane origin.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub scale: Option<f64>,
     /// Pen-up hover height above the plane (m).
-    #[arg(long, default_value_t = 0.020)]
+    #[arg(long, default_value_t = 0.020, allow_negative_numbers = true)]
     pub hover: f64,
     /// Extra pen depth into the plane when writing (m).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub press: f64,
     /// Pen yaw about its axis (rad); −π/2 keeps q6 near q1 as in the tool-down home.
     #[arg(long, default_value_t = -std::f64::consts::FRAC_PI_2, allow_hyphen_values = true)]
@@ -239,27 +259,21 @@ pub struct PathArgs {
     /// Pick-and-place placement: `fit` (translate into the comfortable box), `as-is`, or x,y,z[,yaw].
     #[arg(long, default_value = "fit", allow_hyphen_values = true)]
     pub task_pose: PlacementArg,
-    /// Grasp point x,y,z in the trajectory's frame (default: its first point).
-    #[arg(long, allow_hyphen_values = true)]
-    pub pick: Option<Numbers<3>>,
-    /// Release point x,y,z in the trajectory's frame (default: its last point).
-    #[arg(long, allow_hyphen_values = true)]
-    pub place: Option<Numbers<3>>,
     /// Height of the approach/retreat points above pick and place (m).
-    #[arg(long, default_value_t = 0.10)]
+    #[arg(long, default_value_t = 0.10, allow_negative_numbers = true)]
     pub approach_height: f64,
     /// Approach and retreat moves around pick and place.
     #[arg(long, value_enum, default_value = "auto")]
     pub add_approach: AddApproachArg,
     /// Gripper wait at grasp and release (s).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub dwell: f64,
     /// Gripper yaw about the downward tool axis (rad).
     #[arg(long, default_value_t = -std::f64::consts::FRAC_PI_2, allow_hyphen_values = true)]
     pub tool_yaw: f64,
 
     /// IK branch of the first sample: `auto` (nearest --seed) or 0..7.
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
     pub branch: AutoOr<u8>,
     /// Allow branch changes along the path (only if the speed check passes).
     #[arg(long)]
@@ -268,32 +282,32 @@ pub struct PathArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<Numbers<6>>,
     /// Fraction of the π rad/s joint speed limit to plan with.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub vmax_scale: f64,
     /// Planning joint acceleration limit (rad/s²); above 5 needs --force.
-    #[arg(long, default_value_t = 1.4)]
+    #[arg(long, default_value_t = 1.4, allow_negative_numbers = true)]
     pub amax: f64,
     /// Allow --amax above 5 rad/s².
     #[arg(long)]
     pub force: bool,
     /// Largest slow-down of a move before giving up.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     pub max_time_scale: f64,
     /// Extra safety plane px,py,pz,nx,ny,nz (a point and the normal towards the robot), besides the table z = 0; repeat for more.
     #[arg(long, allow_hyphen_values = true)]
     pub safety_plane: Vec<Numbers<6>>,
     /// Clearance of every link from the table and the safety planes (m), 0 to 0.5.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub link_clearance: f64,
     /// Radius of the tool capsule (m), 0 to 0.2.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     pub tool_radius: f64,
 
     /// servoj lookahead time (s), 0.03–0.2.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub servo_lookahead: f64,
     /// servoj gain, 100–2000.
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
     pub servo_gain: f64,
     /// URScript without `def …():`/`end`, for a PolyScope Script node.
     #[arg(long)]
@@ -308,20 +322,20 @@ pub struct PathArgs {
     #[arg(long)]
     pub release_script: Option<String>,
     /// Cartesian variant: waypoint spacing (m).
-    #[arg(long, default_value_t = 0.003)]
+    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
     pub spacing: f64,
     /// Cartesian variant: movep blend radius (m).
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     pub blend: f64,
 
     /// ROS 1 time fields (secs/nsecs, header.seq) instead of ROS 2.
     #[arg(long)]
     pub ros1: bool,
     /// ROS point rate (Hz).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     pub ros_rate: f64,
     /// time_from_start of the first ROS point (s).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub ros_start: f64,
     /// ROS header.frame_id.
     #[arg(long, default_value = "")]
@@ -340,11 +354,20 @@ pub struct PathArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub tool_payload: f64,
     /// URScript: write a decimated, blended movel program of at most N targets.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub waypoints: Option<usize>,
     /// URScript: write a decimated, blended movel program within this TCP tolerance (mm).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
+    /// URScript: write the servoj stream even when it is over 2 000 lines (then a decimated movel program within 0.5 mm is the default).
+    #[arg(long)]
+    pub servoj: bool,
+    /// URScript: centre of gravity x,y,z (m, flange frame) of the tool with the carried object, for set_target_payload / set_payload.
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
+    pub payload_cog: Numbers<3>,
+    /// URScript: centre of gravity x,y,z (m, flange frame) of the tool alone, as in the installation.
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
+    pub tool_payload_cog: Numbers<3>,
 }
 
 /// Runs `mkt ur5 ...`.
@@ -395,62 +418,126 @@ fn find_trajectory(file: &Path, text: &str) -> CliResult<TrajectoryJson> {
     })
 }
 
-/// The flags of `mkt ur5 path` as the core's option document, the one the WASM package reads
-/// from JS: the CLI only parses, the core plans and exports.
-fn path_options(a: &PathArgs) -> PathOptions {
-    PathOptions {
-        robot: a.robot.0.name.to_owned(),
-        rate: options::AutoOr(a.rate.0),
-        tcp: options::TcpOffset(a.tcp.0),
-        speed: a.speed,
-        duration: a.duration,
-        approach_speed: a.approach_speed,
-        plane: a.plane.0,
-        letter_height: a.letter_height,
-        letter_width: a.letter_width,
-        scale: a.scale,
-        hover: a.hover,
-        press: a.press,
-        pen_yaw: a.pen_yaw,
-        task_pose: options::PlacementOption(a.task_pose.0),
-        pick: a.pick.map(|p| p.0),
-        place: a.place.map(|p| p.0),
-        approach_height: a.approach_height,
-        add_approach: match a.add_approach {
-            AddApproachArg::Auto => options::AddApproachOption::Auto,
-            AddApproachArg::On => options::AddApproachOption::On,
-            AddApproachArg::Off => options::AddApproachOption::Off,
-        },
-        dwell: a.dwell,
-        tool_yaw: a.tool_yaw,
-        branch: options::AutoOr(a.branch.0),
-        free_branch: a.free_branch,
-        seed: a.seed.map(|s| s.0),
-        vmax_scale: a.vmax_scale,
-        amax: a.amax,
-        force: a.force,
-        max_time_scale: a.max_time_scale,
-        safety_planes: a.safety_plane.iter().map(|p| p.0).collect(),
-        link_clearance: a.link_clearance,
-        tool_radius: a.tool_radius,
-        servo_lookahead: a.servo_lookahead,
-        servo_gain: a.servo_gain,
-        body_only: a.body_only,
-        program_name: a.program_name.clone(),
-        grasp_script: a.grasp_script.clone(),
-        release_script: a.release_script.clone(),
-        spacing: a.spacing,
-        blend: a.blend,
-        ros1: a.ros1,
-        ros_rate: a.ros_rate,
-        ros_start: a.ros_start,
-        frame_id: a.frame_id.clone(),
-        velocities: a.velocities,
-        gripper: a.gripper.clone(),
-        payload: a.payload,
-        tool_payload: a.tool_payload,
-        waypoints: a.waypoints,
-        tolerance: a.tolerance,
+impl PathOptionArgs {
+    /// The flags as the core's option document, the one the WASM package reads from JS (the
+    /// CLI only parses, the core plans and exports), with the pick and place of the command.
+    pub fn options(&self, pick: Option<[f64; 3]>, place: Option<[f64; 3]>) -> PathOptions {
+        let a = self;
+            PathOptions {
+            robot: a.robot.0.name.to_owned(),
+            rate: options::AutoOr(a.rate.0),
+            tcp: options::TcpOffset(a.tcp.0),
+            speed: a.speed,
+            duration: a.duration,
+            approach_speed: a.approach_speed,
+            plane: a.plane.0,
+            letter_height: a.letter_height,
+            letter_width: a.letter_width,
+            scale: a.scale,
+            hover: a.hover,
+            press: a.press,
+            pen_yaw: a.pen_yaw,
+            task_pose: options::PlacementOption(a.task_pose.0),
+            pick,
+            place,
+            approach_height: a.approach_height,
+            add_approach: match a.add_approach {
+                AddApproachArg::Auto => options::AddApproachOption::Auto,
+                AddApproachArg::On => options::AddApproachOption::On,
+                AddApproachArg::Off => options::AddApproachOption::Off,
+            },
+            dwell: a.dwell,
+            tool_yaw: a.tool_yaw,
+            branch: options::AutoOr(a.branch.0),
+            free_branch: a.free_branch,
+            seed: a.seed.map(|s| s.0),
+            vmax_scale: a.vmax_scale,
+            amax: a.amax,
+            force: a.force,
+            max_time_scale: a.max_time_scale,
+            safety_planes: a.safety_plane.iter().map(|p| p.0).collect(),
+            link_clearance: a.link_clearance,
+            tool_radius: a.tool_radius,
+            servo_lookahead: a.servo_lookahead,
+            servo_gain: a.servo_gain,
+            body_only: a.body_only,
+            program_name: a.program_name.clone(),
+            grasp_script: a.grasp_script.clone(),
+            release_script: a.release_script.clone(),
+            spacing: a.spacing,
+            blend: a.blend,
+            ros1: a.ros1,
+            ros_rate: a.ros_rate,
+            ros_start: a.ros_start,
+            frame_id: a.frame_id.clone(),
+            velocities: a.velocities,
+            gripper: a.gripper.clone(),
+            payload: a.payload,
+            tool_payload: a.tool_payload,
+            waypoints: a.waypoints,
+            tolerance: a.tolerance,
+            servoj: a.servoj,
+            payload_cog: a.payload_cog.0,
+            tool_payload_cog: a.tool_payload_cog.0,
+        }
+        }
+
+    /// The metadata sidecar's path: `--meta`, or `<out>.meta.json` for the CSV formats.
+    fn meta_path(&self) -> Option<PathBuf> {
+        self.meta.clone().or_else(|| {
+            if export_format(self.format).is_csv() {
+                self.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display())))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// Refuses, before anything is planned or written, output files that would destroy an
+    /// input or each other, or that are not regular files: `--out` or the sidecar naming one
+    /// of `inputs` (`(flag, path)`: the trajectory, the demonstrations), `--meta` naming the
+    /// same file as `--out`, and an output that exists as something other than a regular file
+    /// (a FIFO, a symbolic link, a device, a folder: the atomic rename would replace it).
+    ///
+    /// # Errors
+    /// [`CliError::BadInput`] naming the options and the fix.
+    pub fn check_files(&self, inputs: &[(&str, &Path)]) -> CliResult<()> {
+        let meta_flag = if self.meta.is_some() { "--meta" } else { "the sidecar (<out>.meta.json)" };
+        let outputs: Vec<(&str, PathBuf)> =
+            self.out.iter().map(|o| ("--out", o.clone())).chain(self.meta_path().map(|m| (meta_flag, m))).collect();
+        check_output_files(&outputs, inputs)
+    }
+
+    /// Exports `planned` in `--format` with `options`, writes it (and its sidecar) and prints
+    /// the summary and the warnings. Everything is computed before anything is written, the
+    /// output and its sidecar go through temporary files, and a failed sidecar removes the
+    /// output again.
+    ///
+    /// # Errors
+    /// [`CliError::BadInput`] for an export option the export refuses, or a file that cannot be written.
+    pub fn write(&self, options: &PathOptions, planned: &JointPath) -> CliResult<()> {
+        let format = export_format(self.format);
+        let text = options.export(planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?;
+        let meta_path = self.meta_path();
+        let meta = match &meta_path {
+            Some(_) => Some(options.export_meta(planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?),
+            None => None,
+        };
+        let export_warnings = options.export_warnings(planned, format, &text);
+        write_output(self.out.as_deref(), &text)?;
+        if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
+            if let Err(e) = write_atomic(mp, meta.as_bytes()) {
+                if let Some(out) = &self.out {
+                    let _ = std::fs::remove_file(out);
+                }
+                return Err(e);
+            }
+        }
+        report(planned);
+        for w in export_warnings {
+            eprintln!("warning: {}", in_cli_words(&w));
+        }
+        Ok(())
     }
 }
 
@@ -472,43 +559,17 @@ fn export_format(f: FormatArg) -> ExportFormat {
     }
 }
 
-/// Runs `mkt ur5 path`: everything is computed before anything is written, the output and its
-/// sidecar go through temporary files, and a failed sidecar removes the output again.
+/// Runs `mkt ur5 path`: the files are checked first, then the path is planned and written
+/// ([`PathOptionArgs::write`]).
 fn path(a: &PathArgs) -> CliResult<()> {
     let shown = a.trajectory.display();
+    a.export.check_files(&[("--trajectory", &a.trajectory)])?;
     let traj = find_trajectory(&a.trajectory, &read_text(&a.trajectory)?)?;
-    let options = path_options(a);
-    let format = export_format(a.format);
+    let options = a.export.options(a.pick.map(|p| p.0), a.place.map(|p| p.0));
     let planned = options
         .plan(task_kind(a.task), &traj.t, &traj.x)
         .map_err(|e| CliError::BadInput(format!("{shown}: {}", in_cli_words(&e.to_string()))))?;
-    let text = options.export(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?;
-    let meta_path = a.meta.clone().or_else(|| {
-        if format.is_csv() {
-            a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display())))
-        } else {
-            None
-        }
-    });
-    let meta = match &meta_path {
-        Some(_) => Some(options.export_meta(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?),
-        None => None,
-    };
-    let export_warnings = options.export_warnings(&planned, format, &text);
-    write_output(a.out.as_deref(), &text)?;
-    if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
-        if let Err(e) = write_atomic(mp, meta.as_bytes()) {
-            if let Some(out) = &a.out {
-                let _ = std::fs::remove_file(out);
-            }
-            return Err(e);
-        }
-    }
-    report(&planned);
-    for w in export_warnings {
-        eprintln!("warning: {}", in_cli_words(&w));
-    }
-    Ok(())
+    a.export.write(&options, &planned)
 }
 
 /// A short summary on stderr.
@@ -550,6 +611,6 @@ mod tests {
         // The CLI's clap defaults and the core's `PathOptions::default()` (what JS gets for `{}`)
         // must agree, or the two front ends would plan differently.
         let cli = Cli::try_parse_from(["path", "--trajectory", "t.json", "--task", "writing"]).unwrap();
-        assert_eq!(path_options(&cli.path), PathOptions::default());
+        assert_eq!(cli.path.export.options(None, None), PathOptions::default());
     }
 }
