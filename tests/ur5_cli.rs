@@ -272,7 +272,8 @@ fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
     std::fs::write(&traj, serde_json::json!({"t": t, "x": x}).to_string()).unwrap();
     let traj = traj.to_str().unwrap();
     let base = ["ur5", "path", "--trajectory", traj, "--task", "pick-place", "--robot", "ur5e", "--format", "urscript"];
-    let out = mkt(&base);
+    // The servoj stream (asked for: the default past 2 000 lines is the decimated program).
+    let out = mkt(&[&base[..], &["--servoj"]].concat());
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).lines().count() > 2000);
     assert!(
@@ -287,7 +288,8 @@ fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
     let script = String::from_utf8_lossy(&out.stdout);
     assert!(script.lines().count() < 200 && !String::from_utf8_lossy(&out.stderr).contains("over 2000"));
     assert!(
-        script.contains("set_standard_digital_out(0, True)") && script.contains("set_payload(1.3)") && script.contains("set_payload(1)")
+        script.contains("set_standard_digital_out(0, True)") && script.contains("set_target_payload(1.3, [0, 0, 0])")
+            && script.contains("set_target_payload(1, [0, 0, 0])")
     );
     assert!(script.lines().filter(|l| l.trim_start().starts_with("movel([")).count() > 3);
 }

@@ -391,11 +391,12 @@ fn the_last_point_is_exactly_at_rest_in_every_export_with_velocities() {
 #[test]
 fn ros_start_must_cover_the_joint_move_from_the_start_configuration() {
     let path = letter_w(&Robot::UR5);
-    let need = export::joint_move_time(&mkt_gmm::kinematics::HOME, &path.q[0], &path.velocity_limit, path.acceleration_limit);
-    // Hand check of the trapezoid on the slowest joint.
+    let need = export::cubic_move_time(&mkt_gmm::kinematics::HOME, &path.q[0], &path.velocity_limit, path.acceleration_limit);
+    // Hand check of the controller's cubic (rest to rest) on the farthest joint: peak speed
+    // 1.5·d/T, peak acceleration 6·d/T² (the speed limits are equal on every joint).
     let (v, a) = (path.velocity_limit[0], path.acceleration_limit);
     let d = (0..6).map(|j| (path.q[0][j] - mkt_gmm::kinematics::HOME[j]).abs()).fold(0.0, f64::max);
-    let by_hand = if d * a >= v * v { d / v + v / a } else { 2.0 * (d / a).sqrt() };
+    let by_hand = (1.5 * d / v).max((6.0 * d / a).sqrt());
     assert!((need - by_hand).abs() < 1e-12 && need > 0.5, "{need} vs {by_hand}");
     let e = export::ros_json(&path, &RosOptions { start_time: 0.0, ..RosOptions::default() }).unwrap_err().to_string();
     assert!(e.contains("rosStart") && e.contains(&format!("{need:.3} s")), "{e}");
@@ -518,7 +519,7 @@ fn check_decimated(script: &str, path: &JointPath, tol: f64) -> usize {
 #[test]
 fn long_programs_warn_and_tolerance_or_waypoints_decimate_within_the_tolerance() {
     use mkt_gmm::kinematics::ExportFormat;
-    let (opts, path) = pick_place_ur5e("");
+    let (opts, path) = pick_place_ur5e(", \"servoj\": true");
     let full = opts.export(&path, ExportFormat::UrScript).unwrap();
     assert!(full.lines().count() > export::URSCRIPT_LINE_WARNING, "{} lines", full.lines().count());
     let warnings = opts.export_warnings(&path, ExportFormat::UrScript, &full);
@@ -606,14 +607,19 @@ fn gripper_and_payload_lines_come_at_the_grasp_and_the_release_in_order() {
     let extra = ", \"gripper\": \"digital-out:3\", \"payload\": 0.4, \"toolPayload\": 1.1, \"robot\": \"ur5\"";
     let (opts, path) = pick_place_ur5e(&extra.replace(", \"robot\": \"ur5\"", ""));
     for (format, decimated) in [(ExportFormat::UrScript, false), (ExportFormat::UrScriptCartesian, false), (ExportFormat::UrScript, true)] {
-        let opts = if decimated { mkt_gmm::kinematics::PathOptions { tolerance: Some(1.0), ..opts.clone() } } else { opts.clone() };
+        let opts = if decimated {
+            mkt_gmm::kinematics::PathOptions { tolerance: Some(1.0), ..opts.clone() }
+        } else {
+            mkt_gmm::kinematics::PathOptions { servoj: true, ..opts.clone() }
+        };
         let script = opts.export(&path, format).unwrap();
+        // The UR5e's payload function (e-Series), with the default centre of gravity.
         let close = line_of(&script, "set_standard_digital_out(3, True)");
-        let loaded = line_of(&script, "set_payload(1.5)");
+        let loaded = line_of(&script, "set_target_payload(1.5, [0, 0, 0])");
         let open = line_of(&script, "set_standard_digital_out(3, False)");
-        let unloaded = line_of(&script, "set_payload(1.1)");
+        let unloaded = line_of(&script, "set_target_payload(1.1, [0, 0, 0])");
         assert!(close < loaded && loaded < open && open < unloaded, "{format:?}: {close} {loaded} {open} {unloaded}");
-        assert_eq!(script.matches("set_payload(").count(), 2);
+        assert_eq!(script.matches("set_target_payload(").count(), 2);
         // The free-text hooks' placeholder comments are replaced by the digital output.
         assert!(!script.contains("insert your gripper's"));
         if format == ExportFormat::UrScript && !decimated {
@@ -624,7 +630,11 @@ fn gripper_and_payload_lines_come_at_the_grasp_and_the_release_in_order() {
             assert_eq!(servos, path.phase.iter().filter(|&&p| p == Phase::Grasp).count());
         } else {
             let lines: Vec<&str> = script.lines().map(str::trim).collect();
-            assert!(lines[close + 1].starts_with("sleep(") && lines[close + 2] == "set_payload(1.5)", "{:?}", &lines[close..close + 3]);
+            assert!(
+                lines[close + 1].starts_with("sleep(") && lines[close + 2] == "set_target_payload(1.5, [0, 0, 0])",
+                "{:?}",
+                &lines[close..close + 3]
+            );
         }
     }
 }

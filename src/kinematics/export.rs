@@ -22,7 +22,7 @@
 //!   TCP path (ε = tolerance/2), blends r_k = min(ε, ½|p_k − p_{k−1}|, ½|p_{k+1} − p_k|), so the
 //!   TCP stays within the tolerance; [`long_program_warning`] over 2 000 lines.
 //! - The last point of every export with velocities is exactly at rest (q̇ = 0; ROS 2 Jazzy
-//!   refuses more than 1.19e-7); the ROS start time must cover [`joint_move_time`] from the
+//!   refuses more than 1.19e-7); the ROS start time must cover [`cubic_move_time`] from the
 //!   start configuration; ROS point rates whose chord error exceeds [`CHORD_TOLERANCE`]
 //!   (0.5 mm) are refused, and [`sample_chord_error`] estimates it for the sample rate.
 //! - Gripper ([`Gripper::DigitalOut`]: `set_standard_digital_out`) and `set_payload` lines at
@@ -261,7 +261,7 @@ pub struct RosOptions {
     pub frame_id: String,
     /// The joint configuration the robot is in when the trajectory starts (default the
     /// tool-down [`HOME`]); `start_time` must be at least the joint move from it to the first
-    /// point at the path's limits ([`joint_move_time`]). `None` skips the check.
+    /// point at the path's limits as the controller interpolates it ([`cubic_move_time`]). `None` skips the check.
     pub start_from: Option<[f64; 6]>,
 }
 
@@ -307,29 +307,13 @@ fn export_velocity(path: &JointPath, i: usize) -> [f64; 6] {
     }
 }
 
-/// Shortest time (s) of a joint move from `from` to `to` with every joint within its speed
-/// limit `v` (rad/s) and the acceleration limit `a` (rad/s²): per joint a trapezoidal profile,
-/// t = d/v + v/a when d ≥ v²/a, else the triangle 2·√(d/a); the slowest joint sets the time.
-pub fn joint_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> f64 {
-    (0..6)
-        .map(|j| {
-            let d = (to[j] - from[j]).abs();
-            if d * a >= v[j] * v[j] {
-                d / v[j] + v[j] / a
-            } else {
-                2.0 * (d / a).sqrt()
-            }
-        })
-        .fold(0.0, f64::max)
-}
-
 /// Shortest duration T (s) of the ROS controller's first segment, from `from` (at rest) to the
 /// first point `to` (at rest: the path starts at rest), as `joint_trajectory_controller`
 /// interpolates it with velocities given: the cubic q(s) = q_a + d·(3s² − 2s³), s = t/T, whose
 /// peak speed is 1.5·d/T (at s = ½) and peak acceleration 6·d/T² (at both ends). So per joint
 /// T ≥ max(1.5·d/v, √(6·d/a)), and the slowest joint sets the time. (A trapezoid of the same
-/// limits, [`joint_move_time`], is shorter: at its triangle's 2·√(d/a) the cubic would need
-/// 1.5·a.)
+/// limits is shorter, d/v + v/a or 2·√(d/a): at the triangle's time the cubic would need 1.5·a,
+/// which is what the start time was sized by before.)
 pub fn cubic_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> f64 {
     (0..6)
         .map(|j| {
