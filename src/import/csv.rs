@@ -113,7 +113,7 @@ pub fn from_csv(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
 /// already links it, while the standard library's would add its code and 10 KB of tables to the
 /// WebAssembly package (README, Size). `tests::numbers_read_as_the_standard_library_reads_them`
 /// and the property tests after it compare the two bit for bit.
-fn number(cell: &[u8]) -> Option<f64> {
+pub(super) fn number(cell: &[u8]) -> Option<f64> {
     /// Where an exponent saturates: past any f64 (±1e±400 and beyond), with room for the shift
     /// by a 64 MiB cell's digit count.
     const POWER_LIMIT: i64 = 1_000_000_000_000;

@@ -6,6 +6,7 @@
 //! | format | detected by | layout |
 //! | --- | --- | --- |
 //! | JSON | a first non-blank byte `{` or `[`, or `.json` | `{"name", "dt": s\|null, "demos": [{"t"?: [...], "x": [[x, y(, z)], ...]}]}` |
+//! | RTDE | a first line of space-separated RTDE field names with `timestamp` (whatever the name) | one demo per file: UR RTDE recorder output, `timestamp` and `actual_TCP_pose_0..5` or `actual_q_0..5` ([`rtde`]) |
 //! | CSV  | `.csv`, or a first line like `t,x,y` | one demo per file, header `t,x,y[,z]` (`t` optional) |
 //! | MAT  | the MAT v5 header (whatever the name), or `.mat` | LASA (`demos{i}.pos`, `.t`, `dt`), PbDlib 2Dletters (`demos{i}.pos`), ds-opt 3D (`data{i}` 6×T, `dt`) |
 //!
@@ -15,8 +16,10 @@
 mod csv;
 mod json;
 mod mat;
+pub mod rtde;
 
 pub use self::csv::from_csv;
+pub use self::rtde::{from_rtde, RtdeOptions};
 pub use self::json::{from_json, to_json};
 pub use self::mat::from_mat;
 
@@ -100,6 +103,8 @@ pub enum Format {
     Csv,
     /// MATLAB v5 `.mat`.
     Mat,
+    /// A UR RTDE recorder file (space-separated, `timestamp` …), one demo per file.
+    Rtde,
 }
 
 impl Format {
@@ -110,8 +115,10 @@ impl Format {
     ///    every MAT file) means MAT; so a misnamed `.mat` file is still read right.
     /// 2. Text whose first character (after a UTF-8 byte-order mark and blanks) is `{` or `[`
     ///    is JSON: no CSV header starts that way.
-    /// 3. The extension (`.json`, `.csv`, `.mat`, any case).
-    /// 4. Text whose first line is a header of letters and commas (`t,x,y`) is CSV.
+    /// 3. Text whose first line is an RTDE recorder header (space-separated field names, one of
+    ///    them `timestamp`, no comma) is RTDE, whatever its name (the recorder writes `.csv`).
+    /// 4. The extension (`.json`, `.csv`, `.mat`, any case).
+    /// 5. Text whose first line is a header of letters and commas (`t,x,y`) is CSV.
     ///
     /// Anything else (binary data without a known name) is `None`.
     pub fn detect(source: &str, bytes: &[u8]) -> Option<Self> {
@@ -122,6 +129,9 @@ impl Format {
         let first = text.iter().position(|b| !b.is_ascii_whitespace()).map(|i| &text[i..]).unwrap_or_default();
         if matches!(first.first(), Some(b'{' | b'[')) {
             return Some(Self::Json);
+        }
+        if rtde::is_rtde(first) {
+            return Some(Self::Rtde);
         }
         let lower = source.trim_end().to_ascii_lowercase();
         for (extension, format) in [(".json", Self::Json), (".csv", Self::Csv), (".mat", Self::Mat)] {
@@ -158,11 +168,20 @@ pub(crate) fn strip_bom(bytes: &[u8]) -> &[u8] {
 /// # Errors
 /// An [`ImportError`] that names `source`, the place in it and a fix.
 pub fn import_bytes(source: &str, bytes: &[u8]) -> Result<DemoSet, ImportError> {
+    import_bytes_with(source, bytes, &RtdeOptions::default())
+}
+
+/// [`import_bytes`], with the robot and TCP that joint-only RTDE recordings are read with.
+///
+/// # Errors
+/// As [`import_bytes`].
+pub fn import_bytes_with(source: &str, bytes: &[u8], rtde: &RtdeOptions) -> Result<DemoSet, ImportError> {
     check_size(source, bytes)?;
     match Format::detect(source, bytes) {
         Some(Format::Json) => from_json(source, bytes),
         Some(Format::Csv) => from_csv(source, bytes),
         Some(Format::Mat) => from_mat(source, bytes),
+        Some(Format::Rtde) => from_rtde(source, bytes, rtde),
         None => Err(ImportError::UnknownFormat { file: source.to_owned() }),
     }
 }

@@ -38,7 +38,11 @@ pub fn import_demos(name: &str, bytes: &[u8]) -> Result<DemoSetHandle, JsError> 
                 "needs_robot",
                 format!(
                     "importDemos: {name} is a {} file, which the package's second module reads: `await loadRobot()` first (Node loads it by itself)",
-                    if format == crate::import::Format::Csv { "CSV" } else { "MAT" }
+                    match format {
+                        crate::import::Format::Csv => "CSV",
+                        crate::import::Format::Rtde => "UR RTDE recorder",
+                        _ => "MAT",
+                    }
                 ),
             ))
         }

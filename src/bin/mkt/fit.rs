@@ -8,7 +8,7 @@ use mkt_gmm::gmm::{EmParams, Init, KChoice};
 use mkt_gmm::gmr::TrajectoryJson;
 use mkt_gmm::model::{FitParams, Model};
 
-use crate::io::{read_demos, read_model, write_output, CliError, CliResult};
+use crate::io::{read_demos_with, read_model, write_output, CliError, CliResult};
 
 /// K on the command line: a number or `auto`.
 #[derive(Debug, Clone, Copy)]
@@ -72,7 +72,7 @@ impl LearnArgs {
 /// Arguments of `mkt fit`.
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// Demonstration files: JSON, CSV (one demo per file) or MATLAB .mat.
+    /// Demonstration files: JSON, CSV (one demo per file), MATLAB .mat, or UR RTDE recordings (one demo per file).
     #[arg(long, num_args = 1.., required = true)]
     pub demos: Vec<PathBuf>,
     #[command(flatten)]
@@ -80,11 +80,33 @@ pub struct FitArgs {
     /// Where to write the model JSON.
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub rtde: RtdeArgs,
+}
+
+/// How UR RTDE recordings with joint angles only (`actual_q_0..5`, no `actual_TCP_pose`) become
+/// TCP positions: the robot they were recorded on and its TCP. Flatten it into any command
+/// that reads demonstrations recorded on the robot.
+#[derive(Debug, Args)]
+pub struct RtdeArgs {
+    /// RTDE recordings of joint angles only: the robot they were recorded on (forward kinematics of its DH table).
+    #[arg(long)]
+    pub rtde_robot: Option<crate::ur5::RobotArg>,
+    /// RTDE recordings of joint angles only: the flange→TCP offset x,y,z[,rx,ry,rz] (m, rad) of the recorded point.
+    #[arg(long, default_value = "0,0,0.15", allow_hyphen_values = true)]
+    pub rtde_tcp: crate::ur5::TcpArg,
+}
+
+impl RtdeArgs {
+    /// The core's RTDE import options.
+    pub fn options(&self) -> mkt_gmm::import::RtdeOptions {
+        mkt_gmm::import::RtdeOptions { robot: self.rtde_robot.map(|r| r.0), tcp: self.rtde_tcp.0 }
+    }
 }
 
 /// Runs `mkt fit`.
 pub fn fit(args: &FitArgs) -> CliResult<()> {
-    let set = read_demos(&args.demos)?;
+    let set = read_demos_with(&args.demos, &args.rtde.options())?;
     let (model, _) = Model::fit(&set, &args.learn.params()).map_err(|e| CliError::BadInput(format!("{}: {e}", args.demos[0].display())))?;
     write_output(Some(&args.out), &(model.to_json() + "\n"))?;
     let fit = model.fit.as_ref().expect("a fitted model has fit info");

@@ -14,7 +14,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use mkt_gmm::demos::DemoSet;
-use mkt_gmm::import::{import_bytes, MAX_INPUT_BYTES};
+use mkt_gmm::import::{import_bytes_with, RtdeOptions, MAX_INPUT_BYTES};
 use mkt_gmm::model::Model;
 
 /// Unix permissions of every output file: read-write for the owner, readable by all.
@@ -79,10 +79,16 @@ pub fn read_text(path: &Path) -> CliResult<String> {
 
 /// Reads one or more demonstration files into one set (several CSV files make one set).
 pub fn read_demos(paths: &[PathBuf]) -> CliResult<DemoSet> {
+    read_demos_with(paths, &RtdeOptions::default())
+}
+
+/// [`read_demos`], with the robot and TCP of joint-only RTDE recordings (several recordings
+/// are several demonstrations).
+pub fn read_demos_with(paths: &[PathBuf], rtde: &RtdeOptions) -> CliResult<DemoSet> {
     let mut sets = Vec::with_capacity(paths.len());
     for p in paths {
         let bytes = read_input(p)?;
-        sets.push(import_bytes(&p.display().to_string(), &bytes).map_err(CliError::bad)?);
+        sets.push(import_bytes_with(&p.display().to_string(), &bytes, rtde).map_err(CliError::bad)?);
     }
     let name = sets.first().map(|s| s.name.clone()).unwrap_or_default();
     if sets.len() == 1 {
