@@ -65,7 +65,9 @@ fn recording(i: usize) -> String {
         let target = Pose { rotation, translation: nalgebra::Vector3::new(p[0], p[1], p[2]) };
         let q = ik(&robot.dh, &target.then(&tool.inverse()), prev[5])
             .iter()
-            .map(|s| std::array::from_fn::<f64, 6, _>(|j| s.q[j] + std::f64::consts::TAU * ((prev[j] - s.q[j]) / std::f64::consts::TAU).round()))
+            .map(|s| {
+                std::array::from_fn::<f64, 6, _>(|j| s.q[j] + std::f64::consts::TAU * ((prev[j] - s.q[j]) / std::f64::consts::TAU).round())
+            })
             .min_by(|a, b| {
                 let d = |x: &[f64; 6]| (0..6).map(|j| (x[j] - prev[j]).abs()).fold(0.0, f64::max);
                 d(a).total_cmp(&d(b))
@@ -74,7 +76,8 @@ fn recording(i: usize) -> String {
         let q: [f64; 6] = std::array::from_fn(|j| cell(q[j]).parse().unwrap());
         prev = q;
         let pose = fk(&robot.dh, &q).then(&tool).to_ur_pose();
-        let row: Vec<String> = std::iter::once(format!("{:.3}", start + k as f64 * PERIOD)).chain(q.iter().chain(&pose).map(|&v| cell(v))).collect();
+        let row: Vec<String> =
+            std::iter::once(format!("{:.3}", start + k as f64 * PERIOD)).chain(q.iter().chain(&pose).map(|&v| cell(v))).collect();
         out += &(row.join(" ") + "\n");
     }
     out
@@ -237,7 +240,16 @@ fn recordings_are_several_demonstrations_for_fit_and_plan_as_is_in_the_base_fram
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let script = dir.path().join("p.script");
     let o = mkt(&[
-        "ur5", "path", "--trajectory", repro.to_str().unwrap(), "--task", "pick-place", "--task-pose", "as-is", "--out", script.to_str().unwrap(),
+        "ur5",
+        "path",
+        "--trajectory",
+        repro.to_str().unwrap(),
+        "--task",
+        "pick-place",
+        "--task-pose",
+        "as-is",
+        "--out",
+        script.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The same plan in the core: as-is, the carry is the reproduction itself, in the base frame.
@@ -249,7 +261,8 @@ fn recordings_are_several_demonstrations_for_fit_and_plan_as_is_in_the_base_fram
     let carry: Vec<&[f64; 3]> = path.tcp_position.iter().zip(&path.phase).filter(|(_, p)| **p == Phase::Task).map(|(p, _)| p).collect();
     assert!(!carry.is_empty());
     for p in carry {
-        let d = x.iter().map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
+        let d =
+            x.iter().map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
         assert!(d < 0.05, "a carry point {p:?} is {d} m from the reproduction");
     }
     // A joint-only recording needs its robot on the command line.

@@ -288,7 +288,8 @@ fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
     let script = String::from_utf8_lossy(&out.stdout);
     assert!(script.lines().count() < 200 && !String::from_utf8_lossy(&out.stderr).contains("over 2000"));
     assert!(
-        script.contains("set_standard_digital_out(0, True)") && script.contains("set_target_payload(1.3, [0, 0, 0])")
+        script.contains("set_standard_digital_out(0, True)")
+            && script.contains("set_target_payload(1.3, [0, 0, 0])")
             && script.contains("set_target_payload(1, [0, 0, 0])")
     );
     assert!(script.lines().filter(|l| l.trim_start().starts_with("movel([")).count() > 3);

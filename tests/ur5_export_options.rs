@@ -158,7 +158,13 @@ fn check_program(script: &str, path: &JointPath, tcp_z: f64, tol: f64, margin: f
     }
     for (i, s) in path.tcp_position.iter().enumerate() {
         let d = points.windows(2).map(|w| seg_dist(s, &w[0], &w[1])).fold(f64::INFINITY, f64::min);
-        assert!(d <= 0.5 * tol + 1e-9, "sample {i} (t = {:.3} s) is {:.4} mm from the program's lines (tolerance {} mm)", path.t[i], d * 1e3, tol * 1e3);
+        assert!(
+            d <= 0.5 * tol + 1e-9,
+            "sample {i} (t = {:.3} s) is {:.4} mm from the program's lines (tolerance {} mm)",
+            path.t[i],
+            d * 1e3,
+            tol * 1e3
+        );
     }
     let flange_of_tcp = Pose::from_translation(0.0, 0.0, tcp_z).inverse();
     let rotation = path.tcp_pose(0).rotation;
@@ -186,9 +192,9 @@ fn check_program(script: &str, path: &JointPath, tcp_z: f64, tol: f64, margin: f
             let jump = (0..6).map(|j| (q[j] - prev[j]).abs()).fold(0.0, f64::max);
             assert!(jump < 0.2, "line {k} at {u:.3}: a joint jumps {jump} rad");
             let frames = dh_fk(robot, &q);
-            for f in 2..=6 {
+            for (f, frame) in frames.iter().enumerate().take(7).skip(2) {
                 let r = common::LINK_RADII[f - 2].max(common::LINK_RADII[(f - 1).min(4)]);
-                let h = frames[f][2][3] - r;
+                let h = frame[2][3] - r;
                 assert!(h >= margin - 1e-9, "line {k} at {u:.3}: DH frame {f} surface at z = {h:.4} m, under the {margin} m clearance");
             }
             assert!(dh_tcp(robot, &q, tcp_z)[2] >= -1e-3 - 1e-9, "line {k}: the TCP under the table");
@@ -208,10 +214,22 @@ fn a_servoj_stream_over_2000_lines_becomes_a_decimated_movel_program_by_default(
     let w = write_w(dir.path());
     let arc = write_arc(dir.path());
     let mut decimated = 0;
-    for (traj, task, robot) in [(&w, "writing", "ur5"), (&w, "writing", "ur5e"), (&arc, "pick-place", "ur5"), (&arc, "pick-place", "ur5e")] {
+    for (traj, task, robot) in [(&w, "writing", "ur5"), (&w, "writing", "ur5e"), (&arc, "pick-place", "ur5"), (&arc, "pick-place", "ur5e")]
+    {
         let out = dir.path().join("p.script");
         let run = |extra: &[&str]| {
-            let mut args = vec!["ur5", "path", "--trajectory", traj.to_str().unwrap(), "--task", task, "--robot", robot, "--out", out.to_str().unwrap()];
+            let mut args = vec![
+                "ur5",
+                "path",
+                "--trajectory",
+                traj.to_str().unwrap(),
+                "--task",
+                task,
+                "--robot",
+                robot,
+                "--out",
+                out.to_str().unwrap(),
+            ];
             args.extend(extra);
             let o = mkt(&args);
             assert!(o.status.success(), "{task} {robot} {extra:?}: {}", stderr(&o));
@@ -257,7 +275,8 @@ fn short_streams_stay_servoj_and_servoj_conflicts_with_a_decimation() {
     let o = mkt(&["ur5", "path", "--trajectory", file.to_str().unwrap(), "--task", "writing", "--scale", "1", "--robot", "ur5"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success() && text.contains("servoj(") && text.lines().count() < 2000, "{}", stderr(&o));
-    let o = mkt(&["ur5", "path", "--trajectory", file.to_str().unwrap(), "--task", "writing", "--scale", "1", "--servoj", "--tolerance", "1"]);
+    let o =
+        mkt(&["ur5", "path", "--trajectory", file.to_str().unwrap(), "--task", "writing", "--scale", "1", "--servoj", "--tolerance", "1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("`--servoj`"), "{}", stderr(&o));
 }
@@ -343,8 +362,20 @@ fn number_tokens(text: &str) -> Vec<&str> {
 #[test]
 fn no_export_prints_a_number_with_more_than_nine_decimals() {
     let extra = [
-        "--payload", "0.8", "--tool-payload", "1.1", "--payload-cog", "0.1,0.2,0.3", "--servo-lookahead", "0.07", "--servo-gain", "350",
-        "--rate", "300", "--ros-start", "3.3",
+        "--payload",
+        "0.8",
+        "--tool-payload",
+        "1.1",
+        "--payload-cog",
+        "0.1,0.2,0.3",
+        "--servo-lookahead",
+        "0.07",
+        "--servo-gain",
+        "350",
+        "--rate",
+        "300",
+        "--ros-start",
+        "3.3",
     ];
     for robot in ["ur5", "ur5e"] {
         for format in ["urscript", "urscript-cartesian", "ros-json", "ros-yaml", "csv", "csv-rtde"] {
@@ -394,7 +425,20 @@ fn at_the_smallest_accepted_ros_start_the_cubic_start_segment_is_within_the_acce
     for (traj, task, robot) in [(&w, "writing", "ur5"), (&arc, "pick-place", "ur5e"), (&arc, "pick-place", "ur5")] {
         let run = |start: f64| {
             let s = format!("{start}");
-            mkt(&["ur5", "path", "--trajectory", traj.to_str().unwrap(), "--task", task, "--robot", robot, "--format", "ros-json", "--ros-start", &s])
+            mkt(&[
+                "ur5",
+                "path",
+                "--trajectory",
+                traj.to_str().unwrap(),
+                "--task",
+                task,
+                "--robot",
+                robot,
+                "--format",
+                "ros-json",
+                "--ros-start",
+                &s,
+            ])
         };
         // The smallest accepted start time, by bisection on what the command accepts.
         let (mut lo, mut hi) = (0.0, 10.0);
@@ -561,7 +605,9 @@ fn risky_options_are_refused_naming_the_option() {
         assert!(!out.exists(), "{extra:?}: nothing written");
     }
     // Words that contain `def` or `end` but are not the keywords, comments and strings pass.
-    for script in ["send_gripper()", "gripper_end()", "end_force_mode()", "set_digital_out(0, True) # the end", "textmsg(\"end\")", "define = 1"] {
+    for script in
+        ["send_gripper()", "gripper_end()", "end_force_mode()", "set_digital_out(0, True) # the end", "textmsg(\"end\")", "define = 1"]
+    {
         let args = ["ur5", "path", "--trajectory", arc.to_str().unwrap(), "--task", "pick-place", "--grasp-script", script, "--out", os];
         let o = mkt(&args);
         assert!(o.status.success(), "{script}: {}", stderr(&o));

@@ -19,9 +19,9 @@ mod mat;
 pub mod rtde;
 
 pub use self::csv::from_csv;
-pub use self::rtde::{from_rtde, RtdeOptions};
 pub use self::json::{from_json, to_json};
 pub use self::mat::from_mat;
+pub use self::rtde::{from_rtde, RtdeOptions};
 
 use crate::demos::{DemoError, DemoSet};
 

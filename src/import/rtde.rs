@@ -67,14 +67,15 @@ pub fn from_rtde(source: &str, bytes: &[u8], options: &RtdeOptions) -> Result<De
     let names: Vec<&str> = header.split_whitespace().collect();
     let column = |name: &str| names.iter().position(|n| *n == name);
     let group = |prefix: &str, n: usize| (0..n).map(|k| column(&format!("{prefix}_{k}"))).collect::<Option<Vec<usize>>>();
-    let time = column("timestamp").ok_or_else(|| fail(header_line, "no `timestamp` column; record it (`timestamp` in the recipe)".into()))?;
+    let time =
+        column("timestamp").ok_or_else(|| fail(header_line, "no `timestamp` column; record it (`timestamp` in the recipe)".into()))?;
     enum Source {
         TcpPose(Vec<usize>),
-        Joints(Vec<usize>, Robot),
+        Joints(Vec<usize>, &'static Robot),
     }
     let position = match (group("actual_TCP_pose", 3), group("actual_q", 6)) {
         (Some(c), _) => Source::TcpPose(c),
-        (None, Some(c)) => match options.robot {
+        (None, Some(c)) => match options.robot.and_then(|r| crate::kinematics::ROBOTS.iter().find(|k| **k == r)) {
             Some(robot) => Source::Joints(c, robot),
             None => {
                 return Err(fail(
@@ -102,7 +103,11 @@ pub fn from_rtde(source: &str, bytes: &[u8], options: &RtdeOptions) -> Result<De
         if cells.len() != names.len() {
             return Err(fail(
                 line,
-                format!("{} cells, but the header has {}; give every row one value per column, separated by spaces", cells.len(), names.len()),
+                format!(
+                    "{} cells, but the header has {}; give every row one value per column, separated by spaces",
+                    cells.len(),
+                    names.len()
+                ),
             ));
         }
         // Every cell is a number (a corrupt one anywhere is named, used or not).
@@ -111,7 +116,15 @@ pub fn from_rtde(source: &str, bytes: &[u8], options: &RtdeOptions) -> Result<De
             .enumerate()
             .map(|(c, text)| {
                 number(text.as_bytes()).filter(|v| v.is_finite()).ok_or_else(|| {
-                    fail(line, format!("column {} (`{}`): `{}` is not a finite number", c + 1, names[c], text.chars().take(40).collect::<String>()))
+                    fail(
+                        line,
+                        format!(
+                            "column {} (`{}`): `{}` is not a finite number",
+                            c + 1,
+                            names[c],
+                            text.chars().take(40).collect::<String>()
+                        ),
+                    )
                 })
             })
             .collect::<Result<Vec<f64>, _>>()?;

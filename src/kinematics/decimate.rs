@@ -55,10 +55,13 @@ pub(crate) fn rdp(points: &[[f64; 3]], eps: f64) -> Vec<usize> {
     keep[n - 1] = true;
     let mut stack = vec![(0, n - 1)];
     while let Some((a, b)) = stack.pop() {
-        let far =
-            (a + 1..b)
-                .map(|i| (i, super::export::segment_distance(&points[i], &points[a], &points[b])))
-                .fold((a, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        let far = (a + 1..b).map(|i| (i, super::export::segment_distance(&points[i], &points[a], &points[b]))).fold((a, 0.0), |m, x| {
+            if x.1 > m.1 {
+                x
+            } else {
+                m
+            }
+        });
         if far.1 > eps {
             keep[far.0] = true;
             stack.push((a, far.0));
@@ -124,11 +127,16 @@ pub fn check_line(path: &JointPath, safety: &Safety, a: usize, b: usize) -> Resu
         let rotation = qa.try_slerp(&qb, s, 1e-12).unwrap_or(qa).to_rotation_matrix().into_inner();
         let tcp = Pose { rotation, translation: pa.translation.lerp(&pb.translation, s) };
         let flange = tcp.then(&flange_of_tcp);
-        let q = ik_branch(&path.robot.dh, &flange, branch, prev[5]).map_err(|f| fail(format!("no IK solution on branch {branch} ({})", f.describe())))?;
-        let q = lift(&q, &prev, &path.robot).map_err(|(j, v)| fail(format!("joint {} would be at {v:.3} rad, outside its limits", j + 1)))?;
+        let q = ik_branch(&path.robot.dh, &flange, branch, prev[5])
+            .map_err(|f| fail(format!("no IK solution on branch {branch} ({})", f.describe())))?;
+        let q =
+            lift(&q, &prev, &path.robot).map_err(|(j, v)| fail(format!("joint {} would be at {v:.3} rad, outside its limits", j + 1)))?;
         let step = (0..6).map(|j| (q[j] - prev[j]).abs()).fold(0.0, f64::max);
         if step > MAX_LINE_JOINT_STEP {
-            return Err(fail(format!("a joint would turn {step:.3} rad within {:.2} mm of TCP motion (a branch change or a singularity)", length / steps as f64 * 1e3)));
+            return Err(fail(format!(
+                "a joint would turn {step:.3} rad within {:.2} mm of TCP motion (a branch change or a singularity)",
+                length / steps as f64 * 1e3
+            )));
         }
         if let Some(v) = safety.check(&path.robot, &q, &path.tcp) {
             return Err(fail(v.describe()));
@@ -204,8 +212,12 @@ mod tests {
     fn letter() -> JointPath {
         let n = 200;
         let times: Vec<f64> = (0..n).map(|i| i as f64).collect();
-        let rows: Vec<Vec<f64>> =
-            (0..n).map(|i| { let s = i as f64 / (n - 1) as f64 * std::f64::consts::TAU; vec![s.sin(), (2.0 * s).sin() * 0.5] }).collect();
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let s = i as f64 / (n - 1) as f64 * std::f64::consts::TAU;
+                vec![s.sin(), (2.0 * s).sin() * 0.5]
+            })
+            .collect();
         PathOptions::default().plan(TaskKind::Writing, &times, &rows).unwrap()
     }
 
@@ -215,7 +227,8 @@ mod tests {
         let runs = decimate(&path, 0.01);
         let before: usize = runs.iter().map(Vec::len).sum();
         // Refuse every line longer than 40 samples: each is split until none is.
-        let refined = refine(&path, runs, |a, b| if b - a > 40 { Err(LineFailure { at: 0.5, reason: "too long".into() }) } else { Ok(()) }).unwrap();
+        let refined =
+            refine(&path, runs, |a, b| if b - a > 40 { Err(LineFailure { at: 0.5, reason: "too long".into() }) } else { Ok(()) }).unwrap();
         let after: usize = refined.iter().map(Vec::len).sum();
         assert!(after > before, "{before} → {after}");
         for ((start, end), kept) in moving_runs(&path).into_iter().zip(&refined) {

@@ -35,8 +35,8 @@ use std::fmt::Write as _;
 
 use super::decimate::{decimate, moving_runs, safe_targets};
 use super::path::{JointPath, Phase};
-use super::safety::Safety;
 use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
+use super::safety::Safety;
 use super::KinematicsError;
 
 /// Largest chord error allowed between consecutive exported samples or points (m): how far the
@@ -367,7 +367,15 @@ fn f9(x: f64) -> String {
 /// option value (masses, centres of gravity, times, gains) written into a program.
 pub fn decimal(x: f64) -> String {
     let r = (x * 1e9).round() / 1e9;
-    let r = if r == 0.0 || !r.is_finite() { if x.is_finite() { 0.0 } else { x } } else { r };
+    let r = if r == 0.0 || !r.is_finite() {
+        if x.is_finite() {
+            0.0
+        } else {
+            x
+        }
+    } else {
+        r
+    };
     format!("{r}")
 }
 
@@ -586,7 +594,10 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
         if !(norm.is_finite() && norm <= MAX_COG_DISTANCE) {
             return Err(bad(
                 name,
-                format!("{}: give the centre of gravity x,y,z in the flange frame, in metres, within {MAX_COG_DISTANCE} m of the flange", decimal_list(cog)),
+                format!(
+                    "{}: give the centre of gravity x,y,z in the flange frame, in metres, within {MAX_COG_DISTANCE} m of the flange",
+                    decimal_list(cog)
+                ),
             ));
         }
     }
@@ -719,7 +730,7 @@ pub fn long_program_warning(text: &str) -> Option<String> {
     let lines = text.lines().count();
     (lines > URSCRIPT_LINE_WARNING).then(|| {
         format!(
-            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write a decimated movel program with `waypoints` (a count) or `tolerance` (mm)"
+            "the URScript program has {lines} lines, over {URSCRIPT_LINE_WARNING}; controllers are reported to refuse programs of a few thousand targets: write the decimated movel program (the default without `servoj`), or choose its size with `waypoints` (a count) or `tolerance` (mm)"
         )
     })
 }

@@ -600,7 +600,10 @@ impl PathOptions {
         if decimation.is_some() && self.servoj {
             return Err(KinematicsError::InvalidParam {
                 name: "servoj",
-                reason: format!("asks for the servoj stream, and `{}` for a decimated movel program: give one of them", if self.waypoints.is_some() { "waypoints" } else { "tolerance" }),
+                reason: format!(
+                    "asks for the servoj stream, and `{}` for a decimated movel program: give one of them",
+                    if self.waypoints.is_some() { "waypoints" } else { "tolerance" }
+                ),
             });
         }
         if decimation.is_none() && format == ExportFormat::UrScript && !self.servoj {

@@ -350,8 +350,9 @@ impl JointPathHandle {
     }
 
     /// The path as text in `format`, as `mkt ur5 path --format` writes it, with the export
-    /// options given to `ur5Path` (`servoLookahead`, `ros1`, `velocities`, ...):
-    /// `"urscript"` (servoj stream), `"urscript-cartesian"` (movel/movep), `"ros-json"`,
+    /// options given to `ur5Path` (`servoLookahead`, `ros1`, `velocities`, `tolerance`,
+    /// `waypoints`, `servoj`, ...): `"urscript"` (servoj stream; past 2 000 lines the
+    /// decimated movel program unless `servoj`), `"urscript-cartesian"` (movel/movep), `"ros-json"`,
     /// `"ros-yaml"` (JointTrajectory), `"csv"` (t + six joints) or `"csv-rtde"`.
     pub fn export(&self, #[wasm_bindgen(unchecked_param_type = "ExportFormat")] format: &str) -> Result<String, JsError> {
         let format: ExportFormat = format.parse()?;
@@ -489,7 +490,7 @@ export interface PathOptions {
   velocities?: boolean;
   /** URScript gripper form: `"digital-out:N"` (standard digital output N, 0..7: True at the grasp, False at the release). */
   gripper?: string;
-  /** URScript: mass of the carried object (kg), 0 or more; `set_payload` after the grasp and after the release. */
+  /** URScript: mass of the carried object (kg), 0 or more; `set_target_payload` (UR5e) or `set_payload` (UR5) after the grasp and after the release. */
   payload?: number;
   /** URScript: mass of the tool alone (kg), as in the installation; default 0. */
   toolPayload?: number;
@@ -497,6 +498,16 @@ export interface PathOptions {
   waypoints?: number;
   /** URScript: a decimated, blended `movel` program within this TCP tolerance (mm, 0.01–100). */
   tolerance?: number;
+  /**
+   * URScript: the servoj stream whatever its length. Without it (and without `waypoints` or
+   * `tolerance`), a path whose servoj stream would be over 2 000 lines is exported as the
+   * decimated `movel` program within 0.5 mm, its straight lines checked by the safety model.
+   */
+  servoj?: boolean;
+  /** URScript: centre of gravity `[x, y, z]` (m, flange frame) of the tool with the carried object; default `[0, 0, 0]`. */
+  payloadCog?: readonly number[];
+  /** URScript: centre of gravity `[x, y, z]` (m, flange frame) of the tool alone; default `[0, 0, 0]`. */
+  toolPayloadCog?: readonly number[];
 }
 
 /** An export format of {@link JointPath.export}, as `mkt ur5 path --format` takes it. */

@@ -128,8 +128,9 @@ function checkExports(path) {
   const script = path.export("urscript");
   assert.match(script, /^def mktgmm_path\(\):/m);
   assert.match(script, /^end\s*$/m);
+  // The servoj stream, or past 2 000 lines the decimated movel program (the default).
   const servo = script.match(/servoj\(/g) ?? [];
-  assert.ok(servo.length > 0, "a servoj stream");
+  assert.ok(servo.length > 0 || (/movel\(\[/.test(script) && script.split("\n").length <= 2001), "a servoj stream or a movel program");
   assert.match(path.export("urscript-cartesian"), /move[lp]\(p\[/);
   const ros = JSON.parse(path.export("ros-json"));
   const points = ros.points ?? ros.joint_trajectory?.points ?? ros.trajectory?.points;
@@ -211,16 +212,28 @@ test("pick-and-place exports: the gripper output and payload lines in order, a d
   const model = mkt.fit(moved, { k: 5, samples: 100 });
   const r = model.reproduceEvenly(100);
   const base = { robot: "ur5e", taskPose: "as-is", gripper: "digital-out:1", payload: 0.5, toolPayload: 1 };
-  const full = mkt.ur5Path(r.t, r.mean, "pick-place", base);
+  const full = mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, servoj: true });
   const stream = full.export("urscript");
   assert.ok(stream.split("\n").length > 2000);
   assert.ok(full.exportWarnings("urscript").some((w) => /over 2000/.test(w)));
+  // Without `servoj`, a stream that long is written as the decimated movel program (0.5 mm).
+  const auto = mkt.ur5Path(r.t, r.mean, "pick-place", base);
+  const decimated = auto.export("urscript");
+  assert.ok(decimated.split("\n").length <= 2001 && /movel\(\[/.test(decimated) && !/servoj\(/.test(decimated));
+  assert.match(decimated, /within 0\.500 mm/);
+  assert.deepEqual(auto.exportWarnings("urscript"), []);
+  auto.free();
   const short = mkt.ur5Path(r.t, r.mean, "pick-place", { ...base, tolerance: 0.5 });
   const script = short.export("urscript");
   assert.deepEqual(short.exportWarnings("urscript"), []);
   assert.ok(script.split("\n").length < 300 && /movel\(\[/.test(script));
   const at = (needle) => script.indexOf(needle);
-  const order = ["set_standard_digital_out(1, True)", "set_payload(1.5)", "set_standard_digital_out(1, False)", "set_payload(1)"].map(at);
+  const order = [
+    "set_standard_digital_out(1, True)",
+    "set_target_payload(1.5, [0, 0, 0])",
+    "set_standard_digital_out(1, False)",
+    "set_target_payload(1, [0, 0, 0])",
+  ].map(at);
   assert.ok(order.every((i, k) => i >= 0 && (k === 0 || i > order[k - 1])), JSON.stringify(order));
   for (const [extra, pattern] of [
     [{ payload: -1 }, /invalid parameter `payload`/],
@@ -253,7 +266,7 @@ test("errors and warnings name the options as JS spells them (`maxTimeScale`), n
     tolerance: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { waypoints: 10, tolerance: 1 }).export("urscript")),
     linkClearance: messageOf(() => mkt.ur5Path(r.t, r.mean, "writing", { linkClearance: 5 })),
   };
-  const path = mkt.ur5Path(r.t, r.mean, "writing", { payload: 0.5, duration: 40 });
+  const path = mkt.ur5Path(r.t, r.mean, "writing", { payload: 0.5, duration: 40, servoj: true });
   const warnings = path.exportWarnings("urscript");
   assert.equal(warnings.length, 3, JSON.stringify(warnings));
   [messages.waypoints, messages.gripper, messages.toolPayload] = warnings;

@@ -33,7 +33,7 @@ struct Cli {
 #[derive(Debug, clap::Subcommand)]
 enum Command {
     /// Align demonstrations and fit a GMM over (t, x, y[, z]).
-    Fit(fit::FitArgs),
+    Fit(Box<fit::FitArgs>),
     /// Reproduce a model by GMR: mean, covariance and activations over time.
     Reproduce(fit::ReproduceArgs),
     /// Transfer the motion to new via-points (MKT-GMM, or a baseline) and write result.json.

@@ -423,7 +423,7 @@ impl PathOptionArgs {
     /// CLI only parses, the core plans and exports), with the pick and place of the command.
     pub fn options(&self, pick: Option<[f64; 3]>, place: Option<[f64; 3]>) -> PathOptions {
         let a = self;
-            PathOptions {
+        PathOptions {
             robot: a.robot.0.name.to_owned(),
             rate: options::AutoOr(a.rate.0),
             tcp: options::TcpOffset(a.tcp.0),
@@ -480,7 +480,7 @@ impl PathOptionArgs {
             payload_cog: a.payload_cog.0,
             tool_payload_cog: a.tool_payload_cog.0,
         }
-        }
+    }
 
     /// The metadata sidecar's path: `--meta`, or `<out>.meta.json` for the CSV formats.
     fn meta_path(&self) -> Option<PathBuf> {
