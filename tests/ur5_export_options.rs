@@ -36,6 +36,13 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// `mkt ur5 path --trajectory TRAJ --task TASK --robot ROBOT EXTRA…`.
+fn ur5_path(traj: &Path, task: &str, robot: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["ur5", "path", "--trajectory", traj.to_str().unwrap(), "--task", task, "--robot", robot];
+    args.extend(extra);
+    mkt(&args)
+}
+
 /// The letter W of the shipped letters, as `mkt reproduce` writes a trajectory.
 fn write_w(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(common::root().join("data/letters/W.json")).unwrap();
@@ -218,20 +225,7 @@ fn a_servoj_stream_over_2000_lines_becomes_a_decimated_movel_program_by_default(
     {
         let out = dir.path().join("p.script");
         let run = |extra: &[&str]| {
-            let mut args = vec![
-                "ur5",
-                "path",
-                "--trajectory",
-                traj.to_str().unwrap(),
-                "--task",
-                task,
-                "--robot",
-                robot,
-                "--out",
-                out.to_str().unwrap(),
-            ];
-            args.extend(extra);
-            let o = mkt(&args);
+            let o = ur5_path(traj, task, robot, &[&["--out", out.to_str().unwrap()], extra].concat());
             assert!(o.status.success(), "{task} {robot} {extra:?}: {}", stderr(&o));
             (std::fs::read_to_string(&out).unwrap(), stderr(&o))
         };
@@ -313,9 +307,7 @@ fn default_programs_of_seeded_random_pick_place_arcs_stay_within_the_tolerance_a
 fn pick_place_script(robot: &str, extra: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
     let arc = write_arc(dir.path());
-    let mut args = vec!["ur5", "path", "--trajectory", arc.to_str().unwrap(), "--task", "pick-place", "--robot", robot];
-    args.extend(extra);
-    let o = mkt(&args);
+    let o = ur5_path(&arc, "pick-place", robot, extra);
     assert!(o.status.success(), "{}", stderr(&o));
     String::from_utf8(o.stdout).unwrap()
 }
@@ -423,23 +415,7 @@ fn at_the_smallest_accepted_ros_start_the_cubic_start_segment_is_within_the_acce
     let w = write_w(dir.path());
     let arc = write_arc(dir.path());
     for (traj, task, robot) in [(&w, "writing", "ur5"), (&arc, "pick-place", "ur5e"), (&arc, "pick-place", "ur5")] {
-        let run = |start: f64| {
-            let s = format!("{start}");
-            mkt(&[
-                "ur5",
-                "path",
-                "--trajectory",
-                traj.to_str().unwrap(),
-                "--task",
-                task,
-                "--robot",
-                robot,
-                "--format",
-                "ros-json",
-                "--ros-start",
-                &s,
-            ])
-        };
+        let run = |start: f64| ur5_path(traj, task, robot, &["--format", "ros-json", "--ros-start", &format!("{start}")]);
         // The smallest accepted start time, by bisection on what the command accepts.
         let (mut lo, mut hi) = (0.0, 10.0);
         assert!(run(hi).status.success());
