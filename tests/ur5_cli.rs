@@ -112,16 +112,20 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
     std::fs::write(&stroke, r#"{"t":[0,1,2,3],"x":[[0,0],[0.005,0],[0.010,0],[0.015,0]]}"#).unwrap();
     let golden = format!("{}/tests/golden", env!("CARGO_MANIFEST_DIR"));
     let generator = concat!("mkt-gmm ", env!("CARGO_PKG_VERSION"));
-    for (format, name) in [
-        ("urscript", "ur5e_stroke.script"),
-        ("urscript-cartesian", "ur5e_stroke_cartesian.script"),
-        ("ros-json", "ur5e_stroke.ros2.json"),
-        ("ros-yaml", "ur5e_stroke.ros2.yaml"),
-        ("csv", "ur5e_stroke.csv"),
-        ("csv-rtde", "ur5e_stroke.rtde.csv"),
+    // The servoj stream is asked for (a stream over 2 000 lines would be decimated by default;
+    // this one has 265 lines either way), and the decimated program (the default of longer
+    // streams) has a golden file of its own.
+    for (format, name, extra) in [
+        ("urscript", "ur5e_stroke.script", &["--servoj"][..]),
+        ("urscript", "ur5e_stroke_decimated.script", &["--tolerance", "0.5"]),
+        ("urscript-cartesian", "ur5e_stroke_cartesian.script", &[]),
+        ("ros-json", "ur5e_stroke.ros2.json", &[]),
+        ("ros-yaml", "ur5e_stroke.ros2.yaml", &[]),
+        ("csv", "ur5e_stroke.csv", &[]),
+        ("csv-rtde", "ur5e_stroke.rtde.csv", &[]),
     ] {
         let out_file = dir.path().join(name);
-        let out = mkt(&[
+        let mut args = vec![
             "ur5",
             "path",
             "--trajectory",
@@ -140,7 +144,9 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
             format,
             "--out",
             out_file.to_str().unwrap(),
-        ]);
+        ];
+        args.extend(extra);
+        let out = mkt(&args);
         assert!(out.status.success(), "{format}: {}", String::from_utf8_lossy(&out.stderr));
         let strip = |s: String| s.replace(generator, "mkt-gmm VERSION");
         let want = strip(std::fs::read_to_string(format!("{golden}/{name}")).unwrap());
