@@ -113,7 +113,7 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
     let golden = format!("{}/tests/golden", env!("CARGO_MANIFEST_DIR"));
     let generator = concat!("mkt-gmm ", env!("CARGO_PKG_VERSION"));
     // The servoj stream is asked for (a stream over 2 000 lines would be decimated by default;
-    // this one has 265 lines either way), and the decimated program (the default of longer
+    // this one has 267 lines either way), and the decimated program (the default of longer
     // streams) has a golden file of its own.
     for (format, name, extra) in [
         ("urscript", "ur5e_stroke.script", &["--servoj"][..]),
