@@ -112,16 +112,20 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
     std::fs::write(&stroke, r#"{"t":[0,1,2,3],"x":[[0,0],[0.005,0],[0.010,0],[0.015,0]]}"#).unwrap();
     let golden = format!("{}/tests/golden", env!("CARGO_MANIFEST_DIR"));
     let generator = concat!("mkt-gmm ", env!("CARGO_PKG_VERSION"));
-    for (format, name) in [
-        ("urscript", "ur5e_stroke.script"),
-        ("urscript-cartesian", "ur5e_stroke_cartesian.script"),
-        ("ros-json", "ur5e_stroke.ros2.json"),
-        ("ros-yaml", "ur5e_stroke.ros2.yaml"),
-        ("csv", "ur5e_stroke.csv"),
-        ("csv-rtde", "ur5e_stroke.rtde.csv"),
+    // The servoj stream is asked for (a stream over 2 000 lines would be decimated by default;
+    // this one has 267 lines either way), and the decimated program (the default of longer
+    // streams) has a golden file of its own.
+    for (format, name, extra) in [
+        ("urscript", "ur5e_stroke.script", &["--servoj"][..]),
+        ("urscript", "ur5e_stroke_decimated.script", &["--tolerance", "0.5"]),
+        ("urscript-cartesian", "ur5e_stroke_cartesian.script", &[]),
+        ("ros-json", "ur5e_stroke.ros2.json", &[]),
+        ("ros-yaml", "ur5e_stroke.ros2.yaml", &[]),
+        ("csv", "ur5e_stroke.csv", &[]),
+        ("csv-rtde", "ur5e_stroke.rtde.csv", &[]),
     ] {
         let out_file = dir.path().join(name);
-        let out = mkt(&[
+        let mut args = vec![
             "ur5",
             "path",
             "--trajectory",
@@ -140,7 +144,9 @@ fn csv_gets_a_sidecar_and_the_golden_command_reproduces_the_golden_files() {
             format,
             "--out",
             out_file.to_str().unwrap(),
-        ]);
+        ];
+        args.extend(extra);
+        let out = mkt(&args);
         assert!(out.status.success(), "{format}: {}", String::from_utf8_lossy(&out.stderr));
         let strip = |s: String| s.replace(generator, "mkt-gmm VERSION");
         let want = strip(std::fs::read_to_string(format!("{golden}/{name}")).unwrap());
@@ -272,7 +278,8 @@ fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
     std::fs::write(&traj, serde_json::json!({"t": t, "x": x}).to_string()).unwrap();
     let traj = traj.to_str().unwrap();
     let base = ["ur5", "path", "--trajectory", traj, "--task", "pick-place", "--robot", "ur5e", "--format", "urscript"];
-    let out = mkt(&base);
+    // The servoj stream (asked for: the default past 2 000 lines is the decimated program).
+    let out = mkt(&[&base[..], &["--servoj"]].concat());
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).lines().count() > 2000);
     assert!(
@@ -287,7 +294,9 @@ fn long_urscript_programs_warn_and_decimation_writes_a_short_blended_program() {
     let script = String::from_utf8_lossy(&out.stdout);
     assert!(script.lines().count() < 200 && !String::from_utf8_lossy(&out.stderr).contains("over 2000"));
     assert!(
-        script.contains("set_standard_digital_out(0, True)") && script.contains("set_payload(1.3)") && script.contains("set_payload(1)")
+        script.contains("set_standard_digital_out(0, True)")
+            && script.contains("set_target_payload(1.3, [0, 0, 0])")
+            && script.contains("set_target_payload(1, [0, 0, 0])")
     );
     assert!(script.lines().filter(|l| l.trim_start().starts_with("movel([")).count() > 3);
 }
