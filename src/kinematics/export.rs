@@ -119,41 +119,24 @@ pub const MAX_COG_DISTANCE: f64 = 1.0;
 /// not keywords.
 pub fn structure_keyword(script: &str) -> Option<&'static str> {
     for line in script.lines() {
-        let mut in_string: Option<char> = None;
-        let mut word = String::new();
-        let check = |word: &mut String| -> Option<&'static str> {
-            let found = ["def", "end"].into_iter().find(|k| *k == word.as_str());
-            word.clear();
-            found
-        };
+        // The code of the line: up to a `#` outside strings, with string literals blanked.
+        let mut code = String::with_capacity(line.len());
+        let mut quote = None;
         for c in line.chars() {
-            match in_string {
-                Some(q) => {
-                    if c == q {
-                        in_string = None;
-                    }
-                    continue;
-                }
-                None if c == '"' || c == '\'' => {
-                    if let Some(k) = check(&mut word) {
-                        return Some(k);
-                    }
-                    in_string = Some(c);
-                    continue;
-                }
+            match quote {
+                Some(q) if c == q => quote = None,
+                Some(_) => {}
+                None if c == '"' || c == '\'' => quote = Some(c),
                 None if c == '#' => break,
-                None => {}
+                None => code.push(c),
             }
-            if c.is_ascii_alphanumeric() || c == '_' {
-                word.push(c);
-            } else if let Some(k) = check(&mut word) {
-                return Some(k);
+            if quote.is_some() {
+                code.push(' ');
             }
         }
-        if in_string.is_none() {
-            if let Some(k) = check(&mut word) {
-                return Some(k);
-            }
+        let word = code.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).find(|w| *w == "def" || *w == "end");
+        if let Some(w) = word {
+            return Some(if w == "def" { "def" } else { "end" });
         }
     }
     None

@@ -1,5 +1,5 @@
 //! The robot module's half of `importDemos`: the start module reads JSON demonstration files
-//! and hands CSV, MAT and RTDE recorder files to [`import_demos_arrays`], whose numbers it turns into a
+//! and hands CSV and MAT files (and refuses UR RTDE recordings) to [`import_demos_arrays`], whose numbers it turns into a
 //! `DemoSet` with `DemoSet.fromArrays` (exact: the numbers cross as typed arrays). The robot
 //! module reads no JSON and writes none for this, so it carries no JSON parser (serde_json's
 //! reader and float parser: 15 KB of the module gzipped).
@@ -7,9 +7,9 @@
 use wasm_bindgen::prelude::*;
 
 use super::{js_error, JsError};
-use crate::import::{check_size, from_csv, from_mat, from_rtde, Format, ImportError, RtdeOptions};
+use crate::import::{check_size, from_csv, from_mat, Format, ImportError};
 
-/// Reads demonstrations from the bytes of a CSV, MAT or UR RTDE recorder file (as `importDemos`: `name` is the
+/// Reads demonstrations from the bytes of a CSV or MAT file (as `importDemos`: `name` is the
 /// file name, whose extension picks the format when the content does not) and returns them as
 /// the arguments of `DemoSet.fromArrays`: `{name, dim, lengths: Uint32Array, points:
 /// Float64Array (row-major), times: Float64Array, dt: number | undefined}`. Throws as
@@ -20,8 +20,13 @@ pub fn import_demos_arrays(name: &str, bytes: &[u8]) -> Result<js_sys::Object, J
     let set = match Format::detect(name, bytes) {
         Some(Format::Csv) => from_csv(name, bytes)?,
         Some(Format::Mat) => from_mat(name, bytes)?,
-        // Recordings with `actual_TCP_pose`; joint-only ones are refused with the reason.
-        Some(Format::Rtde) => from_rtde(name, bytes, &RtdeOptions::default())?,
+        // Not read by the package (its reader would put both modules over their size budget,
+        // README, Size): the CLI reads them (`mkt fit --demos`, docs/rtde-import.md).
+        Some(Format::Rtde) => {
+            return Err(js_error(format!(
+                "{name}: a UR RTDE recording; the package does not read these: import it with `mkt fit --demos` (docs/rtde-import.md) or convert it to CSV t,x,y,z"
+            )))
+        }
         Some(Format::Json) => return Err(js_error(format!("_importDemosArrays: {name} is a JSON file; importDemos reads it"))),
         None => return Err(ImportError::UnknownFormat { file: name.to_owned() }.into()),
     };

@@ -27,6 +27,8 @@ test("importDemos: bad bytes", () => {
   rejects(() => mkt.importDemos("x.json", enc('{"demos": [{"x": [[0, 0], [1, 1]]}], "extra": 1}')), /unknown field `extra`/);
   rejects(() => mkt.importDemos("x.mat", enc("MATLAB 5.0 MAT-file, garbage")), /x\.mat/);
   rejects(() => mkt.importDemos("x.csv", enc("t,x,y\n0,0,oops\n")), /x\.csv/);
+  // A UR RTDE recording is told by its header and refused, pointing to the CLI.
+  rejects(() => mkt.importDemos("rec.csv", enc("timestamp actual_TCP_pose_0 actual_TCP_pose_1 actual_TCP_pose_2\n0 0 0 0\n0.04 0 0 0\n")), /rec\.csv: a UR RTDE recording.*mkt fit/);
 });
 
 test("importDemos: random garbage never traps", () => {
