@@ -230,7 +230,7 @@ export function wrap(raw, robotRaw) {
           }
         }
         const trajectory = named(what, raw._pickPlaceTransfer, null, [what, scene, pick, place, method]);
-        return named(what, robotRaw._planPickPlacePath, null, [what, trajectory.t, trajectory.mean, pick, place, options, partial]);
+        return named(what, robotRaw._planPickPlacePath, null, [what, trajectory.t, trajectory.mean, pick, place, options, partial, trajectory.carryWarnings]);
       };
     api.planPickPlace = planPickPlace("planPickPlace", false);
     api.planPickPlacePartial = planPickPlace("planPickPlacePartial", true);

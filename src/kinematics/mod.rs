@@ -7,6 +7,8 @@
 //!   solutions with their branch index; [`singularity`]: shoulder, elbow and wrist proximity.
 //! - [`task`]: a Cartesian trajectory (2D letter or 3D pick-and-place path) mapped onto the robot
 //!   with approach, retreat and dwell segments (UR5.md §9).
+//! - [`carry`]: the carry of a pick and place (lift-off, the demonstrated path mapped onto
+//!   the pick and the place, the object clear of both surfaces, set-down).
 //! - [`path`]: [`plan_path`] turns it into one continuous joint path sampled at the control rate,
 //!   within position, speed and acceleration limits, time-scaled when needed (UR5.md §6–8).
 //! - [`export`]: URScript, ROS `JointTrajectory` (JSON/YAML) and CSV text (UR5.md §10).
@@ -16,6 +18,7 @@
 //! Units: metres, radians, seconds. Nothing here reads files or prints; exporters return
 //! `String`s. The kinematics never allocates per sample (fixed-size arrays).
 
+pub mod carry;
 pub mod export;
 pub mod fk;
 pub mod ik;
@@ -27,6 +30,7 @@ pub mod safety;
 pub mod singularity;
 pub mod task;
 
+pub use carry::{CarryMode, CarryParams};
 pub use fk::{fk, link_frames};
 pub use ik::{ik, ik_branch, BranchFailure, IkSolution, IkSolutions};
 pub use options::{robot_by_name, ExportFormat, PathOptions, TaskKind};
@@ -35,7 +39,7 @@ pub use path::{
     PathWarning, Phase, SampleIssue, SampleProblem, WarningSpan,
 };
 pub use robot::{DhParams, JointLimits, Pose, Robot, HOME, JOINT_NAMES, ROBOTS, ROS_JOINT_NAMES};
-pub use safety::{Link, Safety, SafetyPlane, Violation, DEFAULT_LINK_MARGIN, MAX_PRESS};
+pub use safety::{CarriedObject, Link, Safety, SafetyPlane, Violation, DEFAULT_LINK_MARGIN, MAX_PRESS};
 pub use singularity::{proximity, SingularityKind, SingularityProximity, SingularityThresholds};
 pub use task::{fit_demos_to_workspace, AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, TaskSummary, WritingParams};
 

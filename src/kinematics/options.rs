@@ -301,6 +301,22 @@ pub struct PathOptions {
     pub waypoints: Option<usize>,
     /// URScript: write a decimated, blended `movel` program within this tolerance (mm).
     pub tolerance: Option<f64>,
+
+    // Pick-and-place carry (issue 24; `kinematics::carry`, docs/safety.md).
+    /// Pick-place: gripper yaw at the pick about the vertical (rad), on top of `toolYaw`; default 0.
+    pub pick_yaw: f64,
+    /// Pick-place: gripper yaw at the place (rad); the carry turns the shorter way; default 0.
+    pub place_yaw: f64,
+    /// Pick-place: vertical lift-off above the pick and set-down above the place (m); default 0.05.
+    pub lift_height: f64,
+    /// Pick-place: clearance of the carried object above the table and both surfaces (m); default 0.02.
+    pub carry_clearance: f64,
+    /// Pick-place: height of the carried object (m); default 0.05.
+    pub object_height: f64,
+    /// Pick-place: footprint of the carried object along tool x and y (m); default `[0.05, 0.05]`.
+    pub object_size: [f64; 2],
+    /// Pick-place: bound of the carry's sideways excursion (m); default 0.15.
+    pub max_lateral: f64,
 }
 
 impl Default for PathOptions {
@@ -362,6 +378,13 @@ impl Default for PathOptions {
             tool_payload: script.tool_payload,
             waypoints: None,
             tolerance: None,
+            pick_yaw: pick.pick_yaw,
+            place_yaw: pick.place_yaw,
+            lift_height: pick.carry.lift,
+            carry_clearance: pick.carry.clearance,
+            object_height: pick.carry.object.height,
+            object_size: pick.carry.object.footprint,
+            max_lateral: pick.carry.max_lateral,
         }
     }
 }
@@ -417,6 +440,13 @@ impl PathOptions {
         "toolPayload",
         "waypoints",
         "tolerance",
+        "pickYaw",
+        "placeYaw",
+        "liftHeight",
+        "carryClearance",
+        "objectHeight",
+        "objectSize",
+        "maxLateral",
     ];
 
     /// The robot named by `robot`.
@@ -457,6 +487,14 @@ impl PathOptions {
                     add_approach: self.add_approach.into(),
                     speed: self.speed.unwrap_or(d.speed),
                     duration: self.duration,
+                    pick_yaw: self.pick_yaw,
+                    place_yaw: self.place_yaw,
+                    carry: super::carry::CarryParams {
+                        lift: self.lift_height,
+                        clearance: self.carry_clearance,
+                        max_lateral: self.max_lateral,
+                        object: super::safety::CarriedObject { height: self.object_height, footprint: self.object_size },
+                    },
                 })
             }
         };

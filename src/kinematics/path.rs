@@ -315,8 +315,12 @@ pub struct JointPath {
     pub phase: Vec<Phase>,
     /// IK branch of each sample.
     pub branch: Vec<u8>,
-    /// TCP orientation in the base frame (constant along the path).
+    /// TCP orientation in the base frame at yaw 0 (see `tcp_yaw`).
     pub tcp_rotation: nalgebra::Matrix3<f64>,
+    /// The gripper's yaw about the vertical at each sample (rad): the TCP orientation there is
+    /// Rz(tcp_yaw[i]) · tcp_rotation (pick and place: from the pick yaw to the place yaw along
+    /// the carry; 0 elsewhere).
+    pub tcp_yaw: Vec<f64>,
     /// Flange → TCP transform.
     pub tcp: Pose,
     /// The largest slow-down of a move of the nominal plan (≥ 1): each move (a stroke, an
@@ -354,7 +358,8 @@ impl JointPath {
 
     /// The TCP pose of sample `i` in the base frame.
     pub fn tcp_pose(&self, i: usize) -> Pose {
-        Pose { rotation: self.tcp_rotation, translation: Vector3::from(self.tcp_position[i]) }
+        let yaw = self.tcp_yaw.get(i).copied().unwrap_or(0.0);
+        Pose { rotation: super::robot::rot_z(yaw) * self.tcp_rotation, translation: Vector3::from(self.tcp_position[i]) }
     }
 
     /// The IK branch of the first sample.
@@ -676,8 +681,10 @@ fn sample_and_solve(
 ) -> (JointPath, Vec<usize>, Vec<SampleIssue>) {
     let n = timing.steps + 1;
     let tcp_inv = task.tcp.inverse();
-    let flange_rotation = plan.rotation * tcp_inv.rotation;
-    let flange_offset = plan.rotation * tcp_inv.translation;
+    let object = match &task.task {
+        Task::PickPlace(p) => Some(p.carry.object),
+        Task::Writing(_) => None,
+    };
     let weights = robot.limits.velocity.map(|v| 1.0 / v);
     let mut path = JointPath {
         robot: *robot,
@@ -691,6 +698,7 @@ fn sample_and_solve(
         phase: Vec::with_capacity(n),
         branch: Vec::with_capacity(n),
         tcp_rotation: plan.rotation,
+        tcp_yaw: Vec::with_capacity(n),
         tcp: task.tcp,
         time_scale: timing.largest_factor(),
         velocity_limit: [0.0; 6],
@@ -715,9 +723,11 @@ fn sample_and_solve(
         }
         let segment = &plan.segments[seg];
         let local = (i - timing.starts[seg]) as f64 * dt / timing.factors[seg];
-        let (tip, source_t) = segment.at(local.min(segment.duration));
+        let (tip, source_t, yaw) = segment.at(local.min(segment.duration));
         segment_of.push(seg);
-        let flange = Pose { rotation: flange_rotation, translation: tip + flange_offset };
+        let rotation = super::robot::rot_z(yaw) * plan.rotation;
+        let flange = Pose { rotation: rotation * tcp_inv.rotation, translation: tip + rotation * tcp_inv.translation };
+        let held = object.as_ref().filter(|_| segment.carrying);
         let wanted = if i == 0 { motion.branch } else { locked.filter(|_| motion.branch_policy == BranchPolicy::Locked) };
         // With one wanted branch (locked, or the user's at the first sample) only its closed
         // form is solved; all eight only when the choice needs them or a failure is explained.
@@ -732,7 +742,7 @@ fn sample_and_solve(
                 continue;
             }
             match lift(&q, &prev, robot) {
-                Ok(q) if safety_violation(safety, robot, &q, &task.tcp, &mut clearance_hit) => {}
+                Ok(q) if safety_violation(safety, robot, &q, &task.tcp, held, &mut clearance_hit) => {}
                 Ok(q) => {
                     let (mut worst, mut sum) = (0.0f64, 0.0);
                     for j in 0..6 {
@@ -771,6 +781,7 @@ fn sample_and_solve(
         path.t.push(t);
         path.q.push(q);
         path.tcp_position.push(tip.into());
+        path.tcp_yaw.push(yaw);
         path.source_t.push(source_t);
         path.phase.push(segment.phase);
         path.branch.push(b);
@@ -779,8 +790,15 @@ fn sample_and_solve(
 }
 
 /// True (and the problem recorded) when `q` breaks the safety model.
-fn safety_violation(safety: &Safety, robot: &Robot, q: &[f64; 6], tcp: &Pose, hit: &mut Option<SampleProblem>) -> bool {
-    match safety.check(robot, q, tcp) {
+fn safety_violation(
+    safety: &Safety,
+    robot: &Robot,
+    q: &[f64; 6],
+    tcp: &Pose,
+    object: Option<&super::safety::CarriedObject>,
+    hit: &mut Option<SampleProblem>,
+) -> bool {
+    match safety.check_carrying(robot, q, tcp, object) {
         Some(v) => {
             *hit = Some(SampleProblem::Clearance(v));
             true
@@ -816,15 +834,39 @@ fn unreachable(task: &TaskParams, total: usize, samples: Vec<SampleIssue>) -> Ki
             hint: "no IK branch keeps every link above the table and the safety planes with the clearance there: raise the task (a higher plane or task pose), move it closer to the comfortable region (0.30–0.65 m from the base axis), or change the tool yaw".into(),
         }
     } else {
-        KinematicsError::Unreachable {
-            total,
-            samples,
-            hint: match task.task {
-                Task::Writing(_) => "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`",
-                Task::PickPlace(_) => "move the pick and the place (or the task pose) closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), or try another `branch`",
-            }
-            .into(),
-        }
+        let hint = match task.task {
+            Task::Writing(_) => "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`".into(),
+            Task::PickPlace(_) => pick_place_hint(&samples),
+        };
+        KinematicsError::Unreachable { total, samples, hint }
+    }
+}
+
+/// The fix for unreachable samples of a pick and place, from their real cause: the TCP's
+/// horizontal distance from the base axis and its height where they fail.
+fn pick_place_hint(samples: &[SampleIssue]) -> String {
+    let radius = |s: &SampleIssue| s.point[0].hypot(s.point[1]);
+    let cause = |s: &SampleIssue| match s.problem {
+        SampleProblem::Unreachable(r) | SampleProblem::BranchUnreachable { reason: r, .. } => Some(r),
+        _ => None,
+    };
+    let near: Vec<&SampleIssue> = samples.iter().filter(|s| cause(s) == Some(BranchFailure::ShoulderCylinder)).collect();
+    let far: Vec<&SampleIssue> = samples.iter().filter(|s| cause(s) == Some(BranchFailure::OutOfReach)).collect();
+    let fold = |v: &[&SampleIssue], f: fn(f64, f64) -> f64, init: f64| v.iter().map(|s| radius(s)).fold(init, f);
+    if !near.is_empty() {
+        format!(
+            "the TCP passes {:.3} m from the base axis there (the carry is routed around the base only as far as {} m and as the pick and the place allow), so the wrist centre enters the shoulder cylinder: put the pick or the place farther from the base axis (at least 0.30 m), or split the move into two pick-and-places that do not cross behind the base",
+            fold(&near, f64::min, f64::INFINITY),
+            super::carry::ROUTE_RADIUS
+        )
+    } else if !far.is_empty() {
+        let high = far.iter().map(|s| s.point[2]).fold(f64::NEG_INFINITY, f64::max);
+        format!(
+            "the TCP is {:.3} m from the base axis and up to {high:.3} m high there, beyond the arm's reach with the tool pointing down: move the pick or the place closer to the base axis (0.30–0.65 m), lower the carry (`liftHeight`, `carryClearance`), or bound its sideways excursion (`maxLateral`)",
+            fold(&far, f64::max, 0.0)
+        )
+    } else {
+        "a joint leaves its limits there: change the gripper yaw (`pickYaw`, `placeYaw`, `toolYaw`), or try another `branch`".into()
     }
 }
 
@@ -835,8 +877,9 @@ fn branch_order(robot: &Robot, task: &TaskParams, motion: &MotionParams, plan: &
         return vec![b];
     }
     let tcp_inv = task.tcp.inverse();
-    let (tip, _) = plan.segments[0].at(0.0);
-    let flange = Pose { rotation: plan.rotation * tcp_inv.rotation, translation: tip + plan.rotation * tcp_inv.translation };
+    let (tip, _, yaw) = plan.segments[0].at(0.0);
+    let rotation = super::robot::rot_z(yaw) * plan.rotation;
+    let flange = Pose { rotation: rotation * tcp_inv.rotation, translation: tip + rotation * tcp_inv.translation };
     let weights = robot.limits.velocity.map(|v| 1.0 / v);
     let mut scored: Vec<(f64, f64, u8)> = ik(&robot.dh, &flange, motion.seed[5])
         .iter()

@@ -161,8 +161,10 @@ pub fn plan_pick_place(
     options: &PathOptions,
 ) -> Result<PickPlacePlan, KinematicsError> {
     let result = transfer_pick_place(scene, method, pick, place)?;
+    let (source, notes) = carry_source_of(&result, pick, place);
     // The planner itself warns `out_of_workspace` for the placed path (task.rs).
-    let path = pick_place_path_options(options, pick, place)?.plan(TaskKind::PickPlace, result.times(), &rows(result.target_mean()))?;
+    let mut path = pick_place_path_options(options, pick, place)?.plan(TaskKind::PickPlace, result.times(), &source)?;
+    path.warnings.extend(notes);
     let outside = out_of_workspace(result.target_mean());
     Ok(PickPlacePlan { transfer: result, out_of_workspace: outside, path })
 }
@@ -192,15 +194,29 @@ pub fn plan_pick_place_partial(
     options: &PathOptions,
 ) -> Result<PickPlacePartialPlan, KinematicsError> {
     let result = transfer_pick_place(scene, method, pick, place)?;
-    let partial =
-        pick_place_path_options(options, pick, place)?.plan_partial(TaskKind::PickPlace, result.times(), &rows(result.target_mean()))?;
+    let (source, notes) = carry_source_of(&result, pick, place);
+    let mut partial = pick_place_path_options(options, pick, place)?.plan_partial(TaskKind::PickPlace, result.times(), &source)?;
+    partial.path.warnings.extend(notes);
     let outside = out_of_workspace(result.target_mean());
     Ok(PickPlacePartialPlan { transfer: result, out_of_workspace: outside, partial })
 }
 
-/// The rows of an n × 3 trajectory.
-fn rows(mean: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
-    mean.row_iter().map(|r| r.iter().copied().collect()).collect()
+/// The rows of an n × 3 trajectory as points.
+fn points(mean: &nalgebra::DMatrix<f64>) -> Vec<nalgebra::Vector3<f64>> {
+    mean.row_iter().map(|r| nalgebra::Vector3::new(r[0], r[1], r[2])).collect()
+}
+
+/// The path the planner carries for a transfer to `pick` → `place`
+/// ([`super::carry::carry_source`]): the demonstration's vertical profile (the source GMR
+/// mean, [`Outcome::source_mean`]) with the transfer's horizontal shape, or the demonstration
+/// alone, unrotated, where its start → end differs in direction from the target's (then a
+/// warning says so). Rows of [x, y, z], from the pick to the place exactly.
+pub fn carry_source_of(outcome: &Outcome, pick: [f64; 3], place: [f64; 3]) -> (Vec<Vec<f64>>, Vec<super::path::PathWarning>) {
+    let (demo, transferred) = (points(outcome.source_mean()), points(outcome.target_mean()));
+    let (carry, notes) = super::carry::carry_source(&demo, &transferred, pick.into(), place.into());
+    let rows = carry.iter().map(|p| vec![p.x, p.y, p.z]).collect();
+    let warnings = notes.into_iter().map(|message| super::path::PathWarning { span: None, singularity: None, message }).collect();
+    (rows, warnings)
 }
 
 /// The first step of [`plan_pick_place`]: the transfer of the scene's motion to `pick` →

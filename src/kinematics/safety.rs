@@ -55,6 +55,77 @@ pub const DEFAULT_TOOL_RADIUS: f64 = 0.02;
 /// Largest link margin accepted (m): more than this leaves no useful workspace.
 pub const MAX_LINK_MARGIN: f64 = 0.5;
 
+/// The object a pick and place carries: a box standing on its surface, its bottom face centre
+/// at the TCP (where the gripper holds it at the pick and the place), its footprint turning
+/// with the gripper's yaw. Default: 0.05 m tall, 0.05 m × 0.05 m.
+///
+/// The safety model checks it while it is held, from the grasp to the release: its eight
+/// corners against every plane (it may touch a surface, as the tool tip, by at most
+/// [`MAX_PRESS`]: it stands on one at the grasp and the release), and a capsule along its
+/// vertical axis (radius half its footprint's diagonal) against the base, upper-arm and
+/// forearm capsules.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarriedObject {
+    /// Height (m).
+    pub height: f64,
+    /// Footprint along the tool x and y axes (m).
+    pub footprint: [f64; 2],
+}
+
+impl Default for CarriedObject {
+    fn default() -> Self {
+        Self { height: 0.05, footprint: [0.05, 0.05] }
+    }
+}
+
+impl CarriedObject {
+    /// Largest size accepted in any direction (m).
+    pub const MAX_SIZE: f64 = 0.5;
+
+    /// Checks the sizes.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidParam`] (`objectHeight`, `objectSize`).
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        let ok = |v: f64| v.is_finite() && (0.0..=Self::MAX_SIZE).contains(&v);
+        if !ok(self.height) {
+            return Err(KinematicsError::InvalidParam {
+                name: "objectHeight",
+                reason: format!("{} m; give the carried object's height, 0 to {} m (default 0.05)", self.height, Self::MAX_SIZE),
+            });
+        }
+        if !self.footprint.iter().all(|&v| ok(v)) {
+            return Err(KinematicsError::InvalidParam {
+                name: "objectSize",
+                reason: format!(
+                    "{:?} m; give the object's footprint as two sizes, 0 to {} m each (default 0.05,0.05)",
+                    self.footprint,
+                    Self::MAX_SIZE
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The eight corners of the box held at TCP pose `tcp` (tool z pointing down).
+    pub fn corners(&self, tcp: &Pose) -> [Vector3<f64>; 8] {
+        let (a, b, h) = (0.5 * self.footprint[0], 0.5 * self.footprint[1], self.height);
+        let mut out = [Vector3::zeros(); 8];
+        for (k, c) in out.iter_mut().enumerate() {
+            let local = Vector3::new(if k & 1 == 0 { -a } else { a }, if k & 2 == 0 { -b } else { b }, if k & 4 == 0 { 0.0 } else { -h });
+            *c = tcp.translation + tcp.rotation * local;
+        }
+        out
+    }
+
+    /// The capsule around the box: its vertical axis (bottom to top centre) and half the
+    /// footprint's diagonal.
+    fn capsule(&self, tcp: &Pose) -> Capsule {
+        let top = tcp.translation + tcp.rotation * Vector3::new(0.0, 0.0, -self.height);
+        (tcp.translation, top, 0.5 * self.footprint[0].hypot(self.footprint[1]))
+    }
+}
+
 /// A part of the arm, as named in clearance reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Link {
@@ -72,6 +143,8 @@ pub enum Link {
     Wrist3,
     /// The tool (flange to TCP).
     Tool,
+    /// The carried object (pick and place, from the grasp to the release).
+    Object,
 }
 
 impl Link {
@@ -88,6 +161,7 @@ impl Link {
             Self::Wrist2 => "wrist 2",
             Self::Wrist3 => "wrist 3",
             Self::Tool => "tool",
+            Self::Object => "carried object",
         }
     }
 }
@@ -271,6 +345,38 @@ impl Safety {
         match (planes, own) {
             (Some(a), Some(b)) => Some(if a.0 <= b.0 { a.1 } else { b.1 }),
             (a, b) => a.or(b).map(|(_, v)| v),
+        }
+    }
+
+    /// [`Safety::check`] with the carried `object` held at the TCP (the planner asks this from
+    /// the grasp to the release): also its corners against the planes (≥ −[`MAX_PRESS`]) and
+    /// its capsule against the base, upper arm and forearm.
+    pub fn check_carrying(&self, robot: &Robot, q: &[f64; 6], tcp: &Pose, object: Option<&CarriedObject>) -> Option<Violation> {
+        let arm = self.check(robot, q, tcp);
+        let Some(object) = object else { return arm };
+        let tcp_pose = super::fk::fk(&robot.dh, q).then(tcp);
+        let mut worst: Option<(f64, Violation)> = None;
+        let planes = std::iter::once(&SafetyPlane::TABLE).chain(self.planes.iter());
+        for (pi, plane) in planes.enumerate() {
+            let lowest = object.corners(&tcp_pose).iter().map(|c| plane.distance(c)).fold(f64::INFINITY, f64::min);
+            let excess = lowest + MAX_PRESS;
+            if excess < -1e-9 && worst.is_none_or(|(w, _)| excess < w) {
+                worst = Some((excess, Violation::Clearance { link: Link::Object, plane: pi, clearance: lowest, required: -MAX_PRESS }));
+            }
+        }
+        if self.self_collision {
+            let caps = self.capsules(robot, q, tcp);
+            let (a, b, r) = object.capsule(&tcp_pose);
+            for (li, cap) in caps.iter().enumerate().take(3) {
+                let d = segment_distance(&a, &b, &cap.0, &cap.1) - r - cap.2;
+                if d < -1e-9 && worst.is_none_or(|(w, _)| d < w) {
+                    worst = Some((d, Violation::SelfCollision { a: Link::Object, b: Link::ALL[li], distance: d }));
+                }
+            }
+        }
+        match (arm, worst) {
+            (Some(v), _) => Some(v),
+            (None, w) => w.map(|(_, v)| v),
         }
     }
 

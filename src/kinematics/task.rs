@@ -31,6 +31,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::carry::{plan_carry, CarryParams};
 use super::path::Phase;
 use super::robot::{rot_x, rot_z, Pose};
 use super::KinematicsError;
@@ -139,6 +140,14 @@ pub struct PickPlaceParams {
     pub speed: f64,
     /// Path time (s) before any time scaling; default from `speed`.
     pub duration: Option<f64>,
+    /// Gripper yaw at the pick about the vertical (rad), added to `tool_yaw`; default 0.
+    pub pick_yaw: f64,
+    /// Gripper yaw at the place about the vertical (rad); default 0. The carry turns from the
+    /// pick yaw to it the shorter way (wrap(ψ_place − ψ_pick) ∈ (−π, π]).
+    pub place_yaw: f64,
+    /// The carry: lift-off and set-down height, the object's clearance and size, the bound of
+    /// its sideways excursion ([`super::carry`]).
+    pub carry: CarryParams,
 }
 
 impl Default for PickPlaceParams {
@@ -154,6 +163,9 @@ impl Default for PickPlaceParams {
             add_approach: AddApproach::Auto,
             speed: 0.15,
             duration: None,
+            pick_yaw: 0.0,
+            place_yaw: 0.0,
+            carry: CarryParams::default(),
         }
     }
 }
@@ -290,6 +302,11 @@ pub(crate) struct Segment {
     pub phase: Phase,
     pub duration: f64,
     pub motion: Motion,
+    /// The gripper's yaw about the vertical at the start and the end (rad; the plan's rotation
+    /// turned by Rz(yaw)); it turns by a smoothstep of the segment's progress.
+    pub yaw: [f64; 2],
+    /// True while the gripper holds the object (the safety model then checks it too).
+    pub carrying: bool,
 }
 
 impl Segment {
@@ -299,21 +316,24 @@ impl Segment {
         !matches!(self.motion, Motion::Hold { .. })
     }
 
-    /// The TCP position at local time τ ∈ [0, duration], and the trajectory's own time there.
-    pub fn at(&self, tau: f64) -> (Vector3<f64>, Option<f64>) {
+    /// The TCP position at local time τ ∈ [0, duration], the trajectory's own time there, and
+    /// the gripper's yaw.
+    pub fn at(&self, tau: f64) -> (Vector3<f64>, Option<f64>, f64) {
         let d = self.duration;
-        match &self.motion {
-            Motion::Hold { at } => (*at, None),
+        let (p, source, u) = match &self.motion {
+            Motion::Hold { at } => (*at, None, 0.0),
             Motion::Line { from, to } => {
                 let s = (tau / d).clamp(0.0, 1.0);
                 let u = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-                (from + (to - from) * u, None)
+                (from + (to - from) * u, None, u)
             }
             Motion::Stroke { spline, ramp, source_time } => {
                 let u = ramped_progress(tau.clamp(0.0, d), d, *ramp);
-                (spline.eval(u), Some(source_time[0] + u * (source_time[1] - source_time[0])))
+                (spline.eval(u), Some(source_time[0] + u * (source_time[1] - source_time[0])), u)
             }
-        }
+        };
+        let turn = u * u * (3.0 - 2.0 * u);
+        (p, source, self.yaw[0] + (self.yaw[1] - self.yaw[0]) * turn)
     }
 }
 
@@ -442,6 +462,18 @@ impl TaskParams {
                     }
                 }
                 check_finite("toolYaw", &[p.tool_yaw])?;
+                check_finite("pickYaw", &[p.pick_yaw])?;
+                check_finite("placeYaw", &[p.place_yaw])?;
+                for (name, v, what) in [
+                    ("liftHeight", p.carry.lift, "the vertical lift-off and set-down height"),
+                    ("carryClearance", p.carry.clearance, "the carried object's clearance above the table and both surfaces"),
+                ] {
+                    if !(v.is_finite() && (0.0..=0.5).contains(&v)) {
+                        return Err(KinematicsError::InvalidParam { name, reason: format!("{v} m; give {what}, 0 to 0.5 m") });
+                    }
+                }
+                check_positive("maxLateral", p.carry.max_lateral)?;
+                p.carry.object.validate()?;
                 check_non_negative("approachHeight", p.approach_height)?;
                 check_positive("approachSpeed", p.approach_speed)?;
                 check_non_negative("dwell", p.dwell)?;
@@ -508,7 +540,13 @@ fn line(phase: Phase, from: Vector3<f64>, to: Vector3<f64>, speed: f64) -> Optio
     let dist = (to - from).norm();
     // Minimum jerk peaks at 1.875 × the mean speed; a short move lasts at least
     // MIN_LINE_DURATION (its acceleration 5.77 · dist / T² would grow without bound).
-    (dist > 1e-6).then(|| Segment { phase, duration: (1.875 * dist / speed).max(MIN_LINE_DURATION), motion: Motion::Line { from, to } })
+    (dist > 1e-6).then(|| Segment {
+        phase,
+        duration: (1.875 * dist / speed).max(MIN_LINE_DURATION),
+        motion: Motion::Line { from, to },
+        yaw: [0.0; 2],
+        carrying: false,
+    })
 }
 
 fn stroke(times: &[f64], points: Vec<Vector3<f64>>, duration: f64) -> Segment {
@@ -519,6 +557,8 @@ fn stroke(times: &[f64], points: Vec<Vector3<f64>>, duration: f64) -> Segment {
         phase: Phase::Task,
         duration: duration + ramp,
         motion: Motion::Stroke { spline: Spline3::new(u, points), ramp, source_time: [t0, t1] },
+        yaw: [0.0; 2],
+        carrying: false,
     }
 }
 
@@ -611,64 +651,61 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             };
             let yaw_rot = rot_z(yaw);
             let place_point = |x: &Vector3<f64>| yaw_rot * x + translation;
-            let mut points: Vec<_> = raw.iter().map(place_point).collect();
+            let points: Vec<_> = raw.iter().map(place_point).collect();
             let (pick, place) = (place_point(&pick_raw), place_point(&place_raw));
-            // The carried object never goes lower than the pick and the place, minus a
-            // tolerance: f = max(0, min(z_pick, z_place) − CARRY_TOLERANCE), deficit
-            // d_i = max(0, f − z_i), raised by a smooth D ≥ d (see [`smooth_lift`]). The max
-            // keeps f on the table for a pick or place on it (z < CARRY_TOLERANCE), which the
-            // table check below would refuse; one under the table keeps its f and is refused.
-            let lowest = pick.z.min(place.z);
-            let floor = if lowest >= 0.0 { (lowest - CARRY_TOLERANCE).max(0.0) } else { lowest - CARRY_TOLERANCE };
-            let deficit: Vec<f64> = points.iter().map(|q| (floor - q.z).max(0.0)).collect();
-            let dip = deficit.iter().copied().fold(0.0f64, f64::max);
-            if dip > 0.0 {
-                for (q, d) in points.iter_mut().zip(smooth_lift(&deficit, LIFT_RADIUS)) {
-                    q.z += d;
-                }
-                warnings.push(format!(
-                    "the carried path went {:.1} mm below the pick and place height minus {:.0} mm; it was raised to at least {:.3} m there",
-                    dip * 1e3,
-                    CARRY_TOLERANCE * 1e3,
-                    floor
-                ));
-            }
             let fix = match p.placement {
                 Placement::Pose { .. } => "raise the task pose (its z) so that the path is on or above the table (z ≥ 0)",
                 Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
                 Placement::Fit => "the path is taller than the workspace: scale it down",
             };
-            below_table("taskPose", &points, times, 0.0, fix)?;
-            if let Some(o) = super::pick_place::out_of_workspace_points(points.iter().map(|p| [p.x, p.y, p.z])) {
-                warnings.push(o.message);
-            }
             below_table("pick", &[pick], &times[..1], 0.0, fix)?;
             below_table("place", &[place], &times[n - 1..], 0.0, fix)?;
-            let length = polyline_length(&points);
+            // A pick or place given must be where the path starts or ends: the grasp happens
+            // at the pick exactly, and a path that starts elsewhere was made for another one.
+            for (name, given, end, which) in
+                [("pick", p.pick.is_some(), points[0], "starts"), ("place", p.place.is_some(), points[n - 1], "ends")]
+            {
+                let target = if name == "pick" { pick } else { place };
+                let miss = (end - target).norm();
+                if given && miss > END_TOLERANCE {
+                    return Err(KinematicsError::InvalidParam {
+                        name,
+                        reason: format!(
+                            "({:.4}, {:.4}, {:.4}) m is {miss:.3} m from where the path {which} ({:.4}, {:.4}, {:.4}) m (at most {END_TOLERANCE} m): the path was made for another {name}; transfer the motion to this one (`mkt transfer` with it as a target via-point, or `mkt pick-place`), or drop `{name}`",
+                            target.x, target.y, target.z, end.x, end.y, end.z
+                        ),
+                    });
+                }
+            }
+            // The carry (carry.rs): lift-off, the path mapped onto the pick and the place,
+            // clear of both surfaces, routed around the base, set-down.
+            let carry = plan_carry(&points, pick, place, &p.carry);
+            warnings.extend(carry.warnings);
+            let carried = carry.points;
+            if let Some(o) = super::pick_place::out_of_workspace_points(carried.iter().map(|p| [p.x, p.y, p.z])) {
+                warnings.push(o.message);
+            }
+            let length = polyline_length(&carried);
             let duration = p.duration.unwrap_or((length / p.speed).max(0.1));
-            let (first, last) = (points[0], points[n - 1]);
-            let add = match p.add_approach {
-                AddApproach::On => true,
-                AddApproach::Off => false,
-                AddApproach::Auto => (first - pick).norm() <= 0.02,
+            let (lift_top, set_top) = (carried[0], carried[n - 1]);
+            let add = !matches!(p.add_approach, AddApproach::Off);
+            let hover = Vector3::z() * p.approach_height;
+            let (yaw_pick, yaw_place) = (p.pick_yaw, p.pick_yaw + super::ik::wrap_angle(p.place_yaw - p.pick_yaw));
+            let with = |s: Segment, yaw: [f64; 2], carrying: bool| Segment { yaw, carrying, ..s };
+            let hold = |phase, at, yaw: f64| {
+                (p.dwell > 0.0).then_some(Segment { phase, duration: p.dwell, motion: Motion::Hold { at }, yaw: [yaw; 2], carrying: true })
             };
-            let up = Vector3::z() * p.approach_height;
-            let hold = |phase, at| (p.dwell > 0.0).then_some(Segment { phase, duration: p.dwell, motion: Motion::Hold { at } });
             let mut segments = Vec::with_capacity(7);
             if add {
-                segments.extend(line(Phase::Approach, pick + up, pick, p.approach_speed));
-                segments.extend(hold(Phase::Grasp, pick));
-                segments.extend(line(Phase::Approach, pick, first, p.approach_speed));
-            } else {
-                segments.extend(hold(Phase::Grasp, first));
+                segments.extend(line(Phase::Approach, pick + hover, pick, p.approach_speed).map(|s| with(s, [yaw_pick; 2], false)));
             }
-            segments.push(stroke(times, points, duration));
+            segments.extend(hold(Phase::Grasp, pick, yaw_pick));
+            segments.extend(line(Phase::Retreat, pick, lift_top, p.approach_speed).map(|s| with(s, [yaw_pick; 2], true)));
+            segments.push(with(stroke(times, carried, duration), [yaw_pick, yaw_place], true));
+            segments.extend(line(Phase::Approach, set_top, place, p.approach_speed).map(|s| with(s, [yaw_place; 2], true)));
+            segments.extend(hold(Phase::Release, place, yaw_place));
             if add {
-                segments.extend(line(Phase::Retreat, last, place, p.approach_speed));
-                segments.extend(hold(Phase::Release, place));
-                segments.extend(line(Phase::Retreat, place, place + up, p.approach_speed));
-            } else {
-                segments.extend(hold(Phase::Release, last));
+                segments.extend(line(Phase::Retreat, place, place + hover, p.approach_speed).map(|s| with(s, [yaw_place; 2], false)));
             }
             let summary = TaskSummary {
                 kind: "pick-place",
@@ -676,8 +713,8 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 plane: None,
                 translation: Some(translation.into()),
                 yaw: Some(yaw),
-                pick: add.then(|| pick.into()),
-                place: add.then(|| place.into()),
+                pick: Some(pick.into()),
+                place: Some(place.into()),
                 path_length: length,
                 source_time: [times[0], times[n - 1]],
                 warnings,
@@ -688,7 +725,7 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
 }
 
 /// Half-width (samples) of the smoothing of [`smooth_lift`].
-const LIFT_RADIUS: usize = 6;
+pub(crate) const LIFT_RADIUS: usize = 6;
 
 /// A smooth lift D ≥ d of a deficit sequence d: the running maximum over ±2r samples, then two
 /// moving averages over ±r samples (each average of D_i reads only dilated values over
@@ -713,9 +750,9 @@ pub(crate) fn smooth_lift(d: &[f64], r: usize) -> Vec<f64> {
     average(&average(&dilated))
 }
 
-/// How far the carried path may go below the lower of the pick and the place (m); lower
-/// stretches are raised to that height.
-pub const CARRY_TOLERANCE: f64 = 0.005;
+/// How far a given pick or place may be from the path's first or last point (m, after the
+/// placement); farther is an error naming both.
+pub const END_TOLERANCE: f64 = 0.02;
 
 /// Comfortable horizontal radius from the base axis (m), UR5.md §9.2.
 pub const FIT_RADIUS: [f64; 2] = [0.30, 0.65];

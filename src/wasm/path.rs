@@ -497,6 +497,20 @@ export interface PathOptions {
   waypoints?: number;
   /** URScript: a decimated, blended `movel` program within this TCP tolerance (mm, 0.01–100). */
   tolerance?: number;
+  /** Pick-place: gripper yaw at the pick about the vertical (rad), on top of `toolYaw`; default 0. */
+  pickYaw?: number;
+  /** Pick-place: gripper yaw at the place (rad); the carry turns the shorter way; default 0. */
+  placeYaw?: number;
+  /** Pick-place: vertical lift-off above the pick and set-down above the place (m); default 0.05. */
+  liftHeight?: number;
+  /** Pick-place: clearance of the carried object above the table and both surfaces (m); default 0.02. */
+  carryClearance?: number;
+  /** Pick-place: height of the carried object (m), its bottom at the TCP; default 0.05. */
+  objectHeight?: number;
+  /** Pick-place: footprint of the carried object along tool x and y (m); default [0.05, 0.05]. */
+  objectSize?: readonly [number, number] | readonly number[];
+  /** Pick-place: bound of the carry's sideways excursion (m); default 0.15. */
+  maxLateral?: number;
 }
 
 /** An export format of {@link JointPath.export}, as `mkt ur5 path --format` takes it. */
@@ -593,7 +607,7 @@ export interface TaskSummary {
 /// [`crate::kinematics::pick_place::plan_pick_place`] does after its transfer (the options of
 /// [`crate::kinematics::pick_place::pick_place_path_options`]). With `partial`, a path
 /// infeasible in parts is returned (as [`ur5_path_partial`]), else thrown (as [`ur5_path`]).
-/// `what` names the public call in error messages.
+/// `what` names the public call in error messages; `carry_warnings` (step 1's) join the path's.
 #[wasm_bindgen(js_name = _planPickPlacePath)]
 pub fn plan_pick_place_path(
     what: &str,
@@ -603,7 +617,13 @@ pub fn plan_pick_place_path(
     place: &[f64],
     options: Option<PathOptionsJs>,
     partial: bool,
+    carry_warnings: Option<Vec<String>>,
 ) -> Result<JointPathHandle, JsError> {
+    let notes = carry_warnings.unwrap_or_default().into_iter().map(|message| crate::kinematics::PathWarning {
+        span: None,
+        singularity: None,
+        message,
+    });
     let (pick, place) = (super::point3(what, "pick", pick)?, super::point3(what, "place", place)?);
     let options = options.map_or(JsValue::UNDEFINED, Into::into);
     // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
@@ -619,10 +639,12 @@ pub fn plan_pick_place_path(
     let rows: Vec<Vec<f64>> = mean.chunks(3).map(<[f64]>::to_vec).collect();
     let opts = crate::kinematics::pick_place::pick_place_path_options(&options, pick, place)?;
     if partial {
-        let partial = opts.plan_partial(TaskKind::PickPlace, t, &rows)?;
+        let mut partial = opts.plan_partial(TaskKind::PickPlace, t, &rows)?;
+        partial.path.warnings.extend(notes);
         Ok(JointPathHandle { path: partial.path, options, feasible: partial.feasible, intervals: partial.intervals })
     } else {
-        let path = opts.plan(TaskKind::PickPlace, t, &rows)?;
+        let mut path = opts.plan(TaskKind::PickPlace, t, &rows)?;
+        path.warnings.extend(notes);
         let feasible = vec![true; path.len()];
         Ok(JointPathHandle { path, options, feasible, intervals: Vec::new() })
     }

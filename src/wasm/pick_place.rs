@@ -91,8 +91,10 @@ impl PickPlaceSceneHandle {
 
 /// Step 1 of the package's `planPickPlace` / `planPickPlacePartial` (`what`, for error
 /// messages): transfers the scene's motion to `pick` → `place` (m, `[x, y, z]` each) with
-/// `method` (default `"auto"`, exact via-points) and returns the target trajectory, which the
-/// robot module's `_planPickPlacePath` plans (for `"promp"`: only `t`, `mean`, `n`, `dim`).
+/// `method` (default `"auto"`, exact via-points) and returns the path the robot carries
+/// (`{t, mean, n, dim, carryWarnings}`: the core's
+/// [`crate::kinematics::pick_place::carry_source_of`]), which the robot module's
+/// `_planPickPlacePath` plans.
 /// Throws on bad arguments (a `pick` or `place` below the table: code `"invalid_options"`) and
 /// a failed transfer (the transfer's own code, as `new Transfer` gives it).
 #[wasm_bindgen(js_name = _pickPlaceTransfer)]
@@ -119,7 +121,23 @@ pub fn pick_place_transfer(
         })?,
     };
     let outcome = crate::kinematics::pick_place::transfer_pick_place(&scene.scene, method, pick, place)?;
-    Ok(super::transfer::outcome_trajectory(&outcome)?.into())
+    // What the robot carries (the core's `carry_source_of`, as `plan_pick_place` plans it):
+    // `{t, mean, n, dim, carryWarnings}`.
+    let (rows, notes) = crate::kinematics::pick_place::carry_source_of(&outcome, pick, place);
+    let mean: Vec<f64> = rows.concat();
+    let obj = js_sys::Object::new();
+    let warnings = js_sys::Array::new();
+    for w in notes {
+        warnings.push(&JsValue::from(w.message));
+    }
+    let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
+    put("t", &js_sys::Float64Array::from(outcome.times()).into())
+        .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
+        .and_then(|_| put("n", &JsValue::from(rows.len() as u32)))
+        .and_then(|_| put("dim", &JsValue::from(3u32)))
+        .and_then(|_| put("carryWarnings", &warnings.into()))
+        .map_err(|_| super::js_error("could not build the carried trajectory"))?;
+    Ok(JsValue::from(obj).into())
 }
 
 #[wasm_bindgen]

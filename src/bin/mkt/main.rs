@@ -14,6 +14,8 @@ mod flags;
 #[cfg(not(target_arch = "wasm32"))]
 mod io;
 #[cfg(not(target_arch = "wasm32"))]
+mod pick_place;
+#[cfg(not(target_arch = "wasm32"))]
 mod transfer;
 #[cfg(not(target_arch = "wasm32"))]
 mod ur5;
@@ -48,6 +50,8 @@ enum Command {
     Batch(batch::BatchArgs),
     /// UR5/UR5e kinematics and joint-path export (fk, ik, path).
     Ur5(ur5::Ur5Args),
+    /// Pick and place in one command: fit the demos, transfer to --pick/--place, plan the carry and export it (the options of `mkt ur5 path`).
+    PickPlace(Box<pick_place::PickPlaceArgs>),
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -74,6 +78,7 @@ fn main() {
         Command::Bench(a) => bench::bench(a),
         Command::Batch(a) => batch::batch(a),
         Command::Ur5(a) => ur5::run(a),
+        Command::PickPlace(a) => pick_place::pick_place(a),
     };
     if let Err(e) = result {
         eprintln!("{e}");

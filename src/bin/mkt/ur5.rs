@@ -345,6 +345,36 @@ pub struct PathArgs {
     /// URScript: write a decimated, blended movel program within this TCP tolerance (mm).
     #[arg(long)]
     pub tolerance: Option<f64>,
+
+    #[command(flatten)]
+    pub carry: CarryArgs,
+}
+
+/// The carry options of a pick and place (issue 24; docs/safety.md), shared by `mkt ur5 path`
+/// and `mkt pick-place`.
+#[derive(Debug, Args)]
+pub struct CarryArgs {
+    /// Pick-place: gripper yaw at the pick about the vertical (rad), on top of --tool-yaw.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub pick_yaw: f64,
+    /// Pick-place: gripper yaw at the place (rad); the carry turns the shorter way.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub place_yaw: f64,
+    /// Pick-place: vertical lift-off above the pick and set-down above the place (m).
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub lift_height: f64,
+    /// Pick-place: clearance of the carried object above the table and both surfaces (m).
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub carry_clearance: f64,
+    /// Pick-place: height of the carried object (m); its bottom is at the TCP.
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub object_height: f64,
+    /// Pick-place: footprint of the carried object along tool x,y (m).
+    #[arg(long, default_value = "0.05,0.05", allow_hyphen_values = true)]
+    pub object_size: Numbers<2>,
+    /// Pick-place: bound of the carry's sideways excursion from its base curve (m).
+    #[arg(long, default_value_t = 0.15, allow_hyphen_values = true)]
+    pub max_lateral: f64,
 }
 
 /// Runs `mkt ur5 ...`.
@@ -397,7 +427,7 @@ fn find_trajectory(file: &Path, text: &str) -> CliResult<TrajectoryJson> {
 
 /// The flags of `mkt ur5 path` as the core's option document, the one the WASM package reads
 /// from JS: the CLI only parses, the core plans and exports.
-fn path_options(a: &PathArgs) -> PathOptions {
+pub(crate) fn path_options(a: &PathArgs) -> PathOptions {
     PathOptions {
         robot: a.robot.0.name.to_owned(),
         rate: options::AutoOr(a.rate.0),
@@ -451,6 +481,13 @@ fn path_options(a: &PathArgs) -> PathOptions {
         tool_payload: a.tool_payload,
         waypoints: a.waypoints,
         tolerance: a.tolerance,
+        pick_yaw: a.carry.pick_yaw,
+        place_yaw: a.carry.place_yaw,
+        lift_height: a.carry.lift_height,
+        carry_clearance: a.carry.carry_clearance,
+        object_height: a.carry.object_height,
+        object_size: a.carry.object_size.0,
+        max_lateral: a.carry.max_lateral,
     }
 }
 
@@ -478,11 +515,17 @@ fn path(a: &PathArgs) -> CliResult<()> {
     let shown = a.trajectory.display();
     let traj = find_trajectory(&a.trajectory, &read_text(&a.trajectory)?)?;
     let options = path_options(a);
-    let format = export_format(a.format);
     let planned = options
         .plan(task_kind(a.task), &traj.t, &traj.x)
         .map_err(|e| CliError::BadInput(format!("{shown}: {}", in_cli_words(&e.to_string()))))?;
-    let text = options.export(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?;
+    write_planned(a, &options, &planned)
+}
+
+/// Exports a planned path as `a` asks (format, output, sidecar) and reports it on stderr:
+/// the tail of `mkt ur5 path`, shared with `mkt pick-place`.
+pub(crate) fn write_planned(a: &PathArgs, options: &PathOptions, planned: &JointPath) -> CliResult<()> {
+    let format = export_format(a.format);
+    let text = options.export(planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?;
     let meta_path = a.meta.clone().or_else(|| {
         if format.is_csv() {
             a.out.as_ref().map(|o| PathBuf::from(format!("{}.meta.json", o.display())))
@@ -491,10 +534,10 @@ fn path(a: &PathArgs) -> CliResult<()> {
         }
     });
     let meta = match &meta_path {
-        Some(_) => Some(options.export_meta(&planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?),
+        Some(_) => Some(options.export_meta(planned, format).map_err(|e| CliError::BadInput(in_cli_words(&e.to_string())))?),
         None => None,
     };
-    let export_warnings = options.export_warnings(&planned, format, &text);
+    let export_warnings = options.export_warnings(planned, format, &text);
     write_output(a.out.as_deref(), &text)?;
     if let (Some(mp), Some(meta)) = (&meta_path, &meta) {
         if let Err(e) = write_atomic(mp, meta.as_bytes()) {
@@ -504,7 +547,7 @@ fn path(a: &PathArgs) -> CliResult<()> {
             return Err(e);
         }
     }
-    report(&planned);
+    report(planned);
     for w in export_warnings {
         eprintln!("warning: {}", in_cli_words(&w));
     }
