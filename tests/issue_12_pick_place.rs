@@ -1,13 +1,14 @@
 //! Issue 12, pick-and-place semantics: vertical approach and retreat at the pick and the place,
-//! the carried path never lower than the pick and place heights minus
-//! [`CARRY_TOLERANCE`], and the gripper dwell kept in seconds when the planner slows down.
+//! the carried path never lower than the higher of the pick and place surfaces plus the
+//! object's clearance ([`DEFAULT_CARRY_CLEARANCE`], issue 24; it was the lower one minus 5 mm),
+//! and the gripper dwell kept in seconds when the planner slows down.
 //!
 //! Input: a synthetic arc that leaves the pick point downwards (a 34 mm dip below the grasp
 //! height right after the grasp, as reported for the fitted 3D-cube-pick path) before lifting.
 
 mod common;
 
-use mkt_gmm::kinematics::task::CARRY_TOLERANCE;
+use mkt_gmm::kinematics::carry::DEFAULT_CARRY_CLEARANCE;
 use mkt_gmm::kinematics::{plan_path, MotionParams, Phase, Placement, Robot, Task, TaskParams, DEFAULT_LINK_MARGIN, ROBOTS};
 
 /// 300 samples over 4 s from (0.45, −0.25, 0.05) to (0.45, 0.25, 0.05) in the base frame,
@@ -38,13 +39,12 @@ fn the_carried_path_never_dips_below_the_pick_and_place_height() {
         let p = plan_path(&robot, &as_is(), &MotionParams::default(), &t, &x).unwrap();
         common::assert_links_clear(&p, DEFAULT_LINK_MARGIN);
         let (pick, place) = (p.task.pick.unwrap(), p.task.place.unwrap());
-        let floor = pick[2].min(place[2]) - CARRY_TOLERANCE;
-        // Between the grasp and the release (the carried part), spline overshoot included.
-        let grasp_end = p.phase.iter().rposition(|&ph| ph == Phase::Grasp).unwrap();
-        let release_start = p.phase.iter().position(|&ph| ph == Phase::Release).unwrap();
-        let lowest = p.tcp_position[grasp_end..release_start].iter().map(|q| q[2]).fold(f64::INFINITY, f64::min);
-        assert!(lowest >= floor - 1e-4, "{}: lowest {lowest}, floor {floor}", robot.name);
-        assert!(p.warnings.iter().any(|w| w.message.contains("carried path")), "{:?}", p.warnings);
+        let floor = pick[2].max(place[2]) + DEFAULT_CARRY_CLEARANCE;
+        // The carry (between the vertical lift-off and set-down), spline overshoot included.
+        let lowest =
+            p.tcp_position.iter().zip(&p.phase).filter(|(_, &ph)| ph == Phase::Task).map(|(q, _)| q[2]).fold(f64::INFINITY, f64::min);
+        assert!(lowest >= floor - 1e-6, "{}: lowest {lowest}, floor {floor}", robot.name);
+        assert!(p.warnings.iter().any(|w| w.message.contains("the carry went")), "{:?}", p.warnings);
         // The pick and the place themselves are passed exactly.
         let at = |phase| p.tcp_position[p.phase.iter().position(|&ph| ph == phase).unwrap()];
         assert!((0..3).all(|j| (at(Phase::Grasp)[j] - pick[j]).abs() < 1e-9));

@@ -699,10 +699,17 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             if add {
                 segments.extend(line(Phase::Approach, pick + hover, pick, p.approach_speed).map(|s| with(s, [yaw_pick; 2], false)));
             }
+            // The lift-off: `lift` off the surface at the approach speed, then (when the carry
+            // was raised higher) on up at the carry's speed, straight above the pick; the
+            // set-down mirrors it above the place.
+            let (lift_off, set_down) =
+                (pick + Vector3::z() * p.carry.lift.min(lift_top.z - pick.z), place + Vector3::z() * p.carry.lift.min(set_top.z - place.z));
             segments.extend(hold(Phase::Grasp, pick, yaw_pick));
-            segments.extend(line(Phase::Retreat, pick, lift_top, p.approach_speed).map(|s| with(s, [yaw_pick; 2], true)));
+            segments.extend(line(Phase::Retreat, pick, lift_off, p.approach_speed).map(|s| with(s, [yaw_pick; 2], true)));
+            segments.extend(line(Phase::Retreat, lift_off, lift_top, p.speed).map(|s| with(s, [yaw_pick; 2], true)));
             segments.push(with(stroke(times, carried, duration), [yaw_pick, yaw_place], true));
-            segments.extend(line(Phase::Approach, set_top, place, p.approach_speed).map(|s| with(s, [yaw_place; 2], true)));
+            segments.extend(line(Phase::Approach, set_top, set_down, p.speed).map(|s| with(s, [yaw_place; 2], true)));
+            segments.extend(line(Phase::Approach, set_down, place, p.approach_speed).map(|s| with(s, [yaw_place; 2], true)));
             segments.extend(hold(Phase::Release, place, yaw_place));
             if add {
                 segments.extend(line(Phase::Retreat, place, place + hover, p.approach_speed).map(|s| with(s, [yaw_place; 2], false)));
