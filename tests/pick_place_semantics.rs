@@ -89,6 +89,7 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// Every property of the "Done when" for one planned path; the first broken one.
+#[allow(clippy::needless_range_loop)] // `i` indexes the path's times, phases and the FK positions at once
 fn check(path: &JointPath, e: &Expect) -> Result<(), String> {
     let n = path.len();
     let tcp: Vec<[f64; 3]> = path.q.iter().map(|q| position(&frames(e.robot, q).1)).collect();

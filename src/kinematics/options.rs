@@ -174,7 +174,7 @@ impl<'de> Deserialize<'de> for PlacementOption {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AddApproachOption {
-    /// On when the path starts within 2 cm of the pick point.
+    /// As `On` (the path is mapped onto the pick and the place, so it always starts there; issue 24).
     Auto,
     /// Always add the approach and retreat moves.
     On,

@@ -16,12 +16,16 @@
 //! ([`Placement::Pose`]), unchanged ([`Placement::AsIs`]), or by [`Placement::Fit`], a
 //! translation (no scaling) that puts as many points as possible into the comfortable box of
 //! UR5.md §9.2: horizontal radius 0.30–0.65 m from the base axis, TCP height 0–0.30 m. The tool
-//! points down (R_tcp = Rx(π) · Rz(yaw)). Sequence with approach: above(pick) → pick → grasp →
-//! the path → place → release → above(place), straight lines along base z at `approach_speed`.
-//! The carried path never goes below f = max(0, min(z_pick, z_place) − w) ([`CARRY_TOLERANCE`] w =
-//! 5 mm; never below the table): lower stretches are raised smoothly (C¹, docs/safety.md)
-//! (a warning says by how much); the pick and place themselves are not moved. No placed point
-//! may be below the table z = 0 (an error naming the fix).
+//! points down: R_tcp = Rz(ψ) · Rx(π) · Rz(tool_yaw), ψ the gripper's yaw about the vertical,
+//! the pick yaw up to the carry, turned to the place yaw along it by a smoothstep of its
+//! progress (the shorter way), the place yaw after. Sequence (docs/pick-place.md):
+//! above(pick) → pick (descent) → grasp → lift-off to pick + lift ẑ (and on up when the carry
+//! was raised) → the carry ([`super::carry::plan_carry`]: the path mapped onto the lifted pick
+//! and place, its object's bottom ≥ max(z_pick, z_place, 0) + clearance, routed around the
+//! base) → set-down onto the place → release → above(place); every move but the carry is a
+//! vertical straight line. The pick and the place are passed exactly; a pick or place given
+//! more than [`END_TOLERANCE`] from the path's first or last point (after the placement) is
+//! an error, and neither may be below the table z = 0.
 //!
 //! Straight segments follow a minimum-jerk profile u = 10 s³ − 15 s⁴ + 6 s⁵ (at rest at both
 //! ends, peak speed 1.875 × mean, so the duration is 1.875 · distance / speed). The trajectory
@@ -108,11 +112,12 @@ pub enum Placement {
 /// Whether to add the straight approach and retreat moves of a pick-and-place task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AddApproach {
-    /// On when the path starts within 2 cm of the pick point.
+    /// As `On` (the path is mapped onto the pick and the place, so it always starts there; issue 24).
     Auto,
     /// Always: above(pick) → pick → grasp → path → place → release → above(place).
     On,
-    /// Never: grasp at the path's start and release at its end (the demo has its own lift).
+    /// No hover approach above the pick nor retreat above the place: the grasp, the vertical
+    /// lift-off, the carry, the set-down and the release only.
     Off,
 }
 

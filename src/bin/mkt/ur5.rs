@@ -168,7 +168,7 @@ pub enum FormatArg {
 /// `--add-approach`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum AddApproachArg {
-    /// On when the path starts within 2 cm of the pick point.
+    /// As `On` (the path is mapped onto the pick and the place, so it always starts there; issue 24).
     Auto,
     /// Always add above(pick) → pick and place → above(place).
     On,
