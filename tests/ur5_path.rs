@@ -189,10 +189,11 @@ fn pick_and_place_fits_into_the_workspace_on_both_robots() {
         let task = TaskParams::pick_place();
         let p = plan_path(&robot, &task, &MotionParams::default(), &t, &x).unwrap();
         check_path(&p, &task);
-        // above(pick) → pick → grasp → path → place → release → above(place).
+        // above(pick) → pick → grasp → lift-off → the carry → set-down → release → above(place)
+        // (issue 24: the lift-off is a retreat from the pick, the set-down an approach to the place).
         let mut phases: Vec<Phase> = p.phase.clone();
         phases.dedup();
-        assert_eq!(phases, [Phase::Approach, Phase::Grasp, Phase::Task, Phase::Release, Phase::Retreat]);
+        assert_eq!(phases, [Phase::Approach, Phase::Grasp, Phase::Retreat, Phase::Task, Phase::Approach, Phase::Release, Phase::Retreat]);
         let shift = Vector3::from(p.task.translation.unwrap());
         let pick = Vector3::from(p.task.pick.unwrap());
         assert!((pick - (Vector3::new(x[0], x[1], x[2]) + shift)).norm() < 1e-12, "the pick point is the placed first point");

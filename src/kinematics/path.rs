@@ -828,11 +828,11 @@ fn plan_warnings(motion: &MotionParams, plan: &CartesianPlan) -> Vec<PathWarning
 /// only the safety model, else [`KinematicsError::Unreachable`], with a fix in the task's terms.
 fn unreachable(task: &TaskParams, total: usize, samples: Vec<SampleIssue>) -> KinematicsError {
     if samples.iter().all(|s| matches!(s.problem, SampleProblem::Clearance(_))) {
-        KinematicsError::Unsafe {
-            total,
-            samples,
-            hint: "no IK branch keeps every link above the table and the safety planes with the clearance there: raise the task (a higher plane or task pose), move it closer to the comfortable region (0.30–0.65 m from the base axis), or change the tool yaw".into(),
-        }
+        let hint = match task.task {
+            Task::Writing(_) => "no IK branch keeps every link above the table and the safety planes with the clearance there: raise the task (a higher plane or task pose), move it closer to the comfortable region (0.30–0.65 m from the base axis), or change the tool yaw",
+            Task::PickPlace(_) => "no IK branch keeps every link and the carried object above the table and the safety planes with the clearance there: move the pick or the place away from the plane named, give a smaller object (`objectHeight`, `objectSize`), or change the gripper yaw (`pickYaw`, `placeYaw`, `toolYaw`)",
+        };
+        KinematicsError::Unsafe { total, samples, hint: hint.into() }
     } else {
         let hint = match task.task {
             Task::Writing(_) => "move the writing plane or the task closer to the comfortable region (0.30–0.65 m from the base axis, 0–0.30 m high), shrink it, or try another `branch`".into(),

@@ -663,8 +663,10 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 Placement::AsIs => "the trajectory is used as it is: move it above the table (z ≥ 0) or use the `fit` placement",
                 Placement::Fit => "the path is taller than the workspace: scale it down",
             };
-            below_table("pick", &[pick], &times[..1], 0.0, fix)?;
-            below_table("place", &[place], &times[n - 1..], 0.0, fix)?;
+            // Named as what set the point: the pick / place given, else the placement.
+            let name = |given: bool, what| if given { what } else { "taskPose" };
+            below_table(name(p.pick.is_some(), "pick"), &[pick], &times[..1], 0.0, fix)?;
+            below_table(name(p.place.is_some(), "place"), &[place], &times[n - 1..], 0.0, fix)?;
             // A pick or place given must be where the path starts or ends: the grasp happens
             // at the pick exactly, and a path that starts elsewhere was made for another one.
             for (name, given, end, which) in
@@ -705,15 +707,16 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
                 segments.extend(line(Phase::Approach, pick + hover, pick, p.approach_speed).map(|s| with(s, [yaw_pick; 2], false)));
             }
             // The lift-off: `lift` off the surface at the approach speed, then (when the carry
-            // was raised higher) on up at the carry's speed, straight above the pick; the
-            // set-down mirrors it above the place.
+            // was raised higher) on up at twice that (at most the carry's speed), straight above
+            // the pick; the set-down mirrors it above the place.
             let (lift_off, set_down) =
                 (pick + Vector3::z() * p.carry.lift.min(lift_top.z - pick.z), place + Vector3::z() * p.carry.lift.min(set_top.z - place.z));
             segments.extend(hold(Phase::Grasp, pick, yaw_pick));
             segments.extend(line(Phase::Retreat, pick, lift_off, p.approach_speed).map(|s| with(s, [yaw_pick; 2], true)));
-            segments.extend(line(Phase::Retreat, lift_off, lift_top, p.speed).map(|s| with(s, [yaw_pick; 2], true)));
+            let raised_speed = (2.0 * p.approach_speed).min(p.speed);
+            segments.extend(line(Phase::Retreat, lift_off, lift_top, raised_speed).map(|s| with(s, [yaw_pick; 2], true)));
             segments.push(with(stroke(times, carried, duration), [yaw_pick, yaw_place], true));
-            segments.extend(line(Phase::Approach, set_top, set_down, p.speed).map(|s| with(s, [yaw_place; 2], true)));
+            segments.extend(line(Phase::Approach, set_top, set_down, raised_speed).map(|s| with(s, [yaw_place; 2], true)));
             segments.extend(line(Phase::Approach, set_down, place, p.approach_speed).map(|s| with(s, [yaw_place; 2], true)));
             segments.extend(hold(Phase::Release, place, yaw_place));
             if add {

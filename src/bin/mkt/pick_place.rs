@@ -73,6 +73,7 @@ impl Args for PickPlaceArgs {
         cmd.arg(
             Arg::new("demos")
                 .long("demos")
+                .value_name("FILE")
                 .num_args(1..)
                 .required(true)
                 .value_parser(clap::value_parser!(PathBuf))
@@ -81,6 +82,7 @@ impl Args for PickPlaceArgs {
         .arg(
             Arg::new("pick_point")
                 .long("pick")
+                .value_name("X,Y,Z[,YAW]")
                 .required(true)
                 .allow_hyphen_values(true)
                 .value_parser(parse_point_yaw)
@@ -89,6 +91,7 @@ impl Args for PickPlaceArgs {
         .arg(
             Arg::new("place_point")
                 .long("place")
+                .value_name("X,Y,Z[,YAW]")
                 .required(true)
                 .allow_hyphen_values(true)
                 .value_parser(parse_point_yaw)
@@ -97,6 +100,7 @@ impl Args for PickPlaceArgs {
         .arg(
             Arg::new("method")
                 .long("method")
+                .value_name("METHOD")
                 .default_value("auto")
                 .value_parser(parse_method)
                 .action(ArgAction::Set)
