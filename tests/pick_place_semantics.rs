@@ -317,6 +317,16 @@ fn mkt_pick_place_plans_and_exports_in_one_command_and_refuses_a_bad_pick() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("pick"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!bad.exists());
+    // A yaw given twice, and an option the command sets itself: exit 2, nothing written.
+    for (extra, says) in [
+        (vec!["--pick=-0.4268,-0.083,0.038,0.5", "--pick-yaw", "0.3", "--place=-0.5083,0.3355,0.038"], "give it once"),
+        (vec!["--pick=-0.4268,-0.083,0.038", "--place=-0.5083,0.3355,0.038", "--task-pose", "0,0,0"], "--task-pose"),
+    ] {
+        let o = run(&extra, &bad);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says) && !bad.exists(), "{err}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

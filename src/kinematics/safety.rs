@@ -516,6 +516,30 @@ mod tests {
     }
 
     #[test]
+    fn the_carried_object_stands_on_the_tcp_and_is_checked_against_the_arm() {
+        let tcp = Pose::from_translation(0.0, 0.0, 0.15);
+        for robot in crate::kinematics::ROBOTS {
+            let s = Safety::default();
+            let at = crate::kinematics::fk(&robot.dh, &HOME).then(&tcp);
+            let small = CarriedObject::default();
+            // Tool down: the box's bottom face is at the TCP, its top 0.05 m above it.
+            let corners = small.corners(&at);
+            let (low, high) = corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| (l.min(c.z), h.max(c.z)));
+            assert!((low - at.translation.z).abs() < 1e-12 && (high - at.translation.z - 0.05).abs() < 1e-12, "{}", robot.name);
+            assert_eq!(s.check_carrying(&robot, &HOME, &tcp, Some(&small)), None, "{}", robot.name);
+            // A 0.5 m tall, 0.3 m wide object held at home reaches into the forearm.
+            let big = CarriedObject { height: 0.5, footprint: [0.3, 0.3] };
+            let v = s.check_carrying(&robot, &HOME, &tcp, Some(&big));
+            assert!(matches!(v, Some(Violation::SelfCollision { a: Link::Object, .. })), "{}: {v:?}", robot.name);
+            assert!(v.unwrap().describe().contains("carried object"));
+            // Off (the approach and the retreat): the arm alone.
+            assert_eq!(s.check_carrying(&robot, &HOME, &tcp, None), s.check(&robot, &HOME, &tcp));
+        }
+        assert!(CarriedObject { height: -0.1, footprint: [0.05, 0.05] }.validate().is_err());
+        assert!(CarriedObject { height: 0.05, footprint: [f64::NAN, 0.05] }.validate().unwrap_err().to_string().contains("objectSize"));
+    }
+
+    #[test]
     fn folding_the_elbow_onto_the_upper_arm_is_a_self_collision() {
         let tcp = Pose::from_translation(0.0, 0.0, 0.15);
         // Upper arm straight up, q3 = 2.9 rad folds the forearm back down along it: wrist 1 ends 0.09 m from the upper arm axis.
