@@ -354,16 +354,22 @@ fn a_carry_passing_the_base_is_routed_around_it() {
 fn edge_of_workspace_pairs_plan_or_name_the_real_cause() {
     let s = scene("data/pick-place/3D-cube-pick.json");
     for robot in ["ur5", "ur5e"] {
-        for (pick, place) in [([-0.78, -0.1, 0.02], [-0.5, 0.3, 0.02]), ([-0.2, -0.05, 0.02], [-0.45, 0.2, 0.0])] {
+        let mut failed = 0;
+        for (pick, place) in
+            [([-0.78, -0.1, 0.02], [-0.5, 0.3, 0.02]), ([-0.2, -0.05, 0.02], [-0.45, 0.2, 0.0]), ([-0.95, -0.1, 0.02], [-0.5, 0.3, 0.02])]
+        {
             match plan_pick_place(&s, Method::Auto, pick, place, &opts(robot)) {
                 Ok(plan) => check(&plan.path, &expect(if robot == "ur5" { "ur5" } else { "ur5e" }, pick, place)).unwrap(),
                 Err(e) => {
                     let e = e.to_string();
                     assert!(!e.contains("closer to the comfortable region"), "{e}");
-                    assert!(e.contains("from the base axis"), "{robot} {pick:?}: {e}");
+                    assert!(e.contains("from the base axis") && e.contains("beyond the arm's reach"), "{robot} {pick:?}: {e}");
+                    failed += 1;
                 }
             }
         }
+        // The pick 0.955 m from the base axis is beyond both arms' reach.
+        assert!(failed >= 1, "{robot}: no pair at the edge failed");
     }
 }
 
@@ -395,6 +401,8 @@ fn random_pick_and_place_pairs_grasp_lift_carry_and_set_down_exactly() {
     let scenes: Vec<(String, PickPlaceScene)> = sets().into_iter().map(|(n, s)| (n, pick_place_scene(&s).unwrap())).collect();
     let mut rng = Pcg64::seed_from_u64(24);
     let mut failures = Vec::new();
+    // Routed around the base, raised to the clearance, unrotated; shortest and longest path (s).
+    let mut stats = (0, 0, 0, f64::INFINITY, 0.0f64);
     for i in 0..cases {
         let (name, s) = &scenes[i % scenes.len()];
         let robot = ROBOTS[(i / scenes.len()) % 2];
@@ -411,6 +419,12 @@ fn random_pick_and_place_pairs_grasp_lift_carry_and_set_down_exactly() {
         let case = format!("#{i} {name} {} {pick:.3?} → {place:.3?} yaw {y1:.2} → {y2:.2}", robot.name);
         match plan_pick_place(s, Method::Auto, pick, place, &options) {
             Ok(plan) => {
+                let said = |what: &str| plan.path.warnings.iter().any(|w| w.message.contains(what));
+                stats.0 += usize::from(said("around the base"));
+                stats.1 += usize::from(said("raised smoothly"));
+                stats.2 += usize::from(said("not rotated sideways"));
+                stats.3 = stats.3.min(plan.path.duration());
+                stats.4 = stats.4.max(plan.path.duration());
                 let e = Expect { robot: robot_name, pick, place, yaw: [y1, y2], clearance: 0.02 };
                 if let Err(e) = check(&plan.path, &e) {
                     failures.push(format!("{case}: {e}"));
@@ -419,5 +433,9 @@ fn random_pick_and_place_pairs_grasp_lift_carry_and_set_down_exactly() {
             Err(e) => failures.push(format!("{case}: {e}")),
         }
     }
+    println!(
+        "{cases} pairs: {} routed around the base, {} raised to the clearance, {} unrotated; {:.1}–{:.1} s",
+        stats.0, stats.1, stats.2, stats.3, stats.4
+    );
     assert!(failures.is_empty(), "{} of {cases} cases fail:\n{}", failures.len(), failures.join("\n"));
 }
