@@ -361,6 +361,21 @@ mod tests {
     }
 
     #[test]
+    fn the_soft_bound_is_the_identity_inside_half_the_limit_monotone_and_below_it() {
+        let l = DEFAULT_MAX_LATERAL;
+        let mut last = f64::NEG_INFINITY;
+        for i in -4000..=4000 {
+            let w = i as f64 * 1e-3;
+            let s = soft_bound(w, l);
+            assert!(s.abs() < l && s >= last && (s + soft_bound(-w, l)).abs() < 1e-15, "{w}");
+            if w.abs() <= 0.5 * l {
+                assert_eq!(s, w);
+            }
+            last = s;
+        }
+    }
+
+    #[test]
     fn a_carry_behind_the_base_goes_around_it() {
         let demo = arc(101, Vector3::new(-0.4, -0.1, 0.0), Vector3::new(-0.4, 0.1, 0.0), 0.05, 0.0);
         let (pick, place) = (Vector3::new(0.05, -0.4, 0.0), Vector3::new(-0.05, 0.4, 0.0));
