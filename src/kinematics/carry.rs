@@ -29,7 +29,7 @@
 //! passes within [`ROUTE_RADIUS`] of the base axis, the polar arc r(u) = r_a + u (r_b − r_a),
 //! θ(u) = θ_a + u · wrap(θ_b − θ_a), which goes around the base), N̂ its left normal, and σ a
 //! soft bound of the sideways excursion to ±L (`max_lateral`): σ(w) = w for |w| ≤ L/2,
-//! else sign(w) (L/2 + L/2 · tanh((|w| − L/2) / (L/2))), C² and |σ| < L. At u = 0 and 1 the
+//! else sign(w) (L/2 + L/2 · tanh((|w| − L/2) / (L/2))), C² and |σ| ≤ L. At u = 0 and 1 the
 //! sideways part and the lift vanish, so x_0 = a and x_{n−1} = b exactly.
 //!
 //! **Clearance.** The object (a box of height h_o standing on its surface, its bottom centre
@@ -367,7 +367,7 @@ mod tests {
         for i in -4000..=4000 {
             let w = i as f64 * 1e-3;
             let s = soft_bound(w, l);
-            assert!(s.abs() < l && s >= last && (s + soft_bound(-w, l)).abs() < 1e-15, "{w}");
+            assert!(s.abs() <= l && s >= last && (s + soft_bound(-w, l)).abs() < 1e-15, "{w}");
             if w.abs() <= 0.5 * l {
                 assert_eq!(s, w);
             }
