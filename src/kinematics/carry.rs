@@ -35,7 +35,7 @@
 //! **Clearance.** The object (a box of height h_o standing on its surface, its bottom centre
 //! at the TCP, [`CarriedObject`]) must stay `clearance` above the table and above both
 //! surfaces: f = max(z_pick, z_place, 0) + clearance + [`SPLINE_MARGIN`], deficit d_i = max(0, f − z_i), raised by
-//! the smooth D ≥ d of [`super::task::smooth_lift`] (C¹; only z changes, so where D > 0 at an
+//! the smooth D ≥ d of `task::smooth_lift` (C¹; only z changes, so where D > 0 at an
 //! end the lift-off or set-down simply goes higher, still vertical). A carry that still comes
 //! closer than [`ROUTE_RADIUS`] (or the nearer end's radius) to the base axis is pushed out
 //! radially by the same smooth dilation, tapered to zero at the ends.
@@ -92,7 +92,7 @@ pub enum CarryMode {
 /// A carry: the points from the lift-off top to the set-down top, and what was done.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Carry {
-    /// The carried path (m, base frame): points[0] is straight above the pick, the last
+    /// The carried path (m, base frame): `points[0]` is straight above the pick, the last
     /// straight above the place.
     pub points: Vec<Vector3<f64>>,
     /// The mapping used.

@@ -318,7 +318,7 @@ pub struct JointPath {
     /// TCP orientation in the base frame at yaw 0 (see `tcp_yaw`).
     pub tcp_rotation: nalgebra::Matrix3<f64>,
     /// The gripper's yaw about the vertical at each sample (rad): the TCP orientation there is
-    /// Rz(tcp_yaw[i]) · tcp_rotation (pick and place: from the pick yaw to the place yaw along
+    /// `Rz(tcp_yaw[i])` · tcp_rotation (pick and place: from the pick yaw to the place yaw along
     /// the carry; 0 elsewhere).
     pub tcp_yaw: Vec<f64>,
     /// Flange → TCP transform.
