@@ -168,7 +168,7 @@ pub enum FormatArg {
 /// `--add-approach`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum AddApproachArg {
-    /// On when the path starts within 2 cm of the pick point.
+    /// As `On` (the path is mapped onto the pick and the place, so it always starts there; issue 24).
     Auto,
     /// Always add above(pick) → pick and place → above(place).
     On,
@@ -368,6 +368,36 @@ pub struct PathOptionArgs {
     /// URScript: centre of gravity x,y,z (m, flange frame) of the tool alone, as in the installation.
     #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
     pub tool_payload_cog: Numbers<3>,
+
+    #[command(flatten)]
+    pub carry: CarryArgs,
+}
+
+/// The carry options of a pick and place (issue 24; docs/safety.md), shared by `mkt ur5 path`
+/// and `mkt pick-place`.
+#[derive(Debug, Args)]
+pub struct CarryArgs {
+    /// Pick-place: gripper yaw at the pick about the vertical (rad), on top of --tool-yaw.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub pick_yaw: f64,
+    /// Pick-place: gripper yaw at the place (rad); the carry turns the shorter way.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub place_yaw: f64,
+    /// Pick-place: vertical lift-off above the pick and set-down above the place (m).
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub lift_height: f64,
+    /// Pick-place: clearance of the carried object above the table and both surfaces (m).
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub carry_clearance: f64,
+    /// Pick-place: height of the carried object (m); its bottom is at the TCP.
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub object_height: f64,
+    /// Pick-place: footprint of the carried object along tool x,y (m).
+    #[arg(long, default_value = "0.05,0.05", allow_hyphen_values = true)]
+    pub object_size: Numbers<2>,
+    /// Pick-place: bound of the carry's sideways excursion from its base curve (m).
+    #[arg(long, default_value_t = 0.15, allow_hyphen_values = true)]
+    pub max_lateral: f64,
 }
 
 /// Runs `mkt ur5 ...`.
@@ -479,6 +509,13 @@ impl PathOptionArgs {
             servoj: a.servoj,
             payload_cog: a.payload_cog.0,
             tool_payload_cog: a.tool_payload_cog.0,
+            pick_yaw: a.carry.pick_yaw,
+            place_yaw: a.carry.place_yaw,
+            lift_height: a.carry.lift_height,
+            carry_clearance: a.carry.carry_clearance,
+            object_height: a.carry.object_height,
+            object_size: a.carry.object_size.0,
+            max_lateral: a.carry.max_lateral,
         }
     }
 
