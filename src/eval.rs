@@ -25,6 +25,8 @@
 //! listed with its error. Summaries: median, p90 (nearest rank) and max over the successful
 //! tasks, success rate over all.
 
+pub mod drag;
+
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
