@@ -23,7 +23,9 @@
 //! max(0, c^tar − c^src), c the number of proper crossings of non-adjacent segments of the
 //! polyline (projected on (x, y) in 3D; [`self_crossings`]). A task that errors is a failure,
 //! listed with its error. Summaries: median, p90 (nearest rank) and max over the successful
-//! tasks, success rate over all.
+//! tasks, success rate over all; and, per method, the largest jump of a drag sweep over the
+//! unperturbed tasks ([`drag`]: each via-point dragged in two directions over 0.6 × size in
+//! 200 steps, the largest move of the trajectory between two steps over the step).
 
 pub mod drag;
 
@@ -104,11 +106,19 @@ pub struct EvalParams {
     pub methods: Vec<Method>,
     /// The perturbations (default: [`Perturbation::ALL`]).
     pub perturbations: Vec<Perturbation>,
+    /// Steps of each drag of the drag sweep ([`drag`]; 0: no sweep). Default [`drag::DRAG_STEPS`].
+    pub drag_steps: usize,
 }
 
 impl Default for EvalParams {
     fn default() -> Self {
-        Self { trials: 4, seed: 0, methods: Method::every().collect(), perturbations: Perturbation::ALL.to_vec() }
+        Self {
+            trials: 4,
+            seed: 0,
+            methods: Method::every().collect(),
+            perturbations: Perturbation::ALL.to_vec(),
+            drag_steps: drag::DRAG_STEPS,
+        }
     }
 }
 
@@ -157,6 +167,9 @@ pub struct Summary {
     pub jerk_ratio_median: f64,
     /// Extra self-crossings, mean per successful task.
     pub extra_crossings_mean: f64,
+    /// The largest jump of the drag sweep, in cursor steps ([`drag`]; in the overall summary
+    /// only, `None` elsewhere and for the methods that need the demos).
+    pub drag_jump: Option<f64>,
 }
 
 /// Everything an evaluation produces.
@@ -279,6 +292,7 @@ fn measures(outcome: &crate::transfer::outcome::Outcome, size: f64, source_jerk:
 /// [`FitError`] when a set cannot be fitted (the set's name is in the message).
 pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitError> {
     let mut records = Vec::new();
+    let mut jumps: Vec<(&'static str, f64)> = Vec::new();
     let mut rng = Pcg64::seed_from_u64(params.seed);
     for set in sets {
         let fit = FitParams::default();
@@ -288,6 +302,9 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
         let base = via_indices(&source.mean);
         let source_jerk = normalised_jerk(&source.t, &source.mean);
         let source_crossings = self_crossings(&source.mean);
+        if params.drag_steps > 0 {
+            jumps.extend(drag_jumps(&model, &source, &base, params));
+        }
         for &p in &params.perturbations {
             let trials = if p.is_random() { params.trials } else { 1 };
             for trial in 0..trials {
@@ -303,7 +320,12 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
             }
         }
     }
-    let overall = summarise(&records, &params.methods, |_| true);
+    let mut overall = summarise(&records, &params.methods, |_| true);
+    if params.drag_steps > 0 {
+        for s in overall.iter_mut() {
+            s.drag_jump = jumps.iter().filter(|(m, _)| *m == s.method).map(|(_, j)| *j).reduce(f64::max);
+        }
+    }
     let by_perturbation = params
         .perturbations
         .iter()
@@ -314,6 +336,28 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
         })
         .collect();
     Ok(Report { records, overall, by_perturbation })
+}
+
+/// The drag sweep of one set: the unperturbed task (targets at the source via-points), each
+/// via-point dragged in two directions over [`drag::DRAG_LENGTH`] × size, per method (the
+/// methods that need the demos are not interactive and are skipped). A drag that errors counts
+/// as an infinite jump.
+fn drag_jumps(model: &Model, source: &crate::gmr::Reproduction, base: &[usize], params: &EvalParams) -> Vec<(&'static str, f64)> {
+    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
+    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
+    let mut out = Vec::new();
+    for &method in params.methods.iter().filter(|m| !Method::NEEDS_DEMOS.contains(m)) {
+        let doc =
+            serde_json::json!({"samples": SAMPLES, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
+        let task = Task::from_json(&doc.to_string()).expect("the evaluation's task documents are valid JSON of the schema");
+        for i in 0..via.len() {
+            for direction in drag::directions(model.dim(), 2) {
+                let spec = drag::Drag { via: i, direction, length: drag::DRAG_LENGTH, steps: params.drag_steps };
+                out.push((method.name(), drag::drag(model, &task, &spec, false).map_or(f64::INFINITY, |f| f.jump)));
+            }
+        }
+    }
+    out
 }
 
 /// Nearest-rank quantile of sorted values (NaN for none).
@@ -351,6 +395,7 @@ fn summarise(records: &[Record], methods: &[Method], keep: impl Fn(&Record) -> b
                 } else {
                     ok.iter().map(|x| x.extra_crossings as f64).sum::<f64>() / ok.len() as f64
                 },
+                drag_jump: None,
             }
         })
         .collect()

@@ -76,7 +76,10 @@ fn auto_keeps_the_n_stem_straight_and_exact() {
     // auto aligns the whole N to the via-points, then shears each stroke by its residual:
     // a straight stem stays straight (no γ at all on it).
     let alignment = a.alignment.expect("auto aligns the N");
-    assert!(!alignment.reflected && (alignment.scale - 1.0).abs() < 0.2, "{alignment:?}");
+    // (Its scale: the shape-optimal one lies just past twice the least-squares one here, the
+    // edge of its band, which since issue 23 fades out continuously instead of being cut:
+    // docs/continuity.md. The least-squares scale is 1.)
+    assert!(!alignment.reflected && alignment.scale > 0.8 && alignment.scale < 2.5, "{alignment:?}");
     assert_eq!(a.knowledge[0].mode, SegmentMode::Shear, "{:?}", a.knowledge);
     let json = serde_json::to_string(&a.to_json()).unwrap();
     assert!(json.contains("\"mode\":\"shear\"") && json.contains("\"alignment\":{"), "{json}");

@@ -26,6 +26,11 @@ const METHODS: [(&str, Method, Option<bool>); 5] = [
     ("affine", Method::Affine, None),
 ];
 
+/// `v ≤ bound`, false for NaN.
+fn within(v: f64, bound: f64) -> bool {
+    v <= bound
+}
+
 fn long() -> bool {
     std::env::var("MKT_LONG_SWEEPS").is_ok_and(|v| v == "1")
 }
@@ -88,11 +93,11 @@ fn auto_moves_at_most_five_steps_per_step_while_a_via_point_is_dragged() {
     let mut worst = [0.0f64; 5];
     let mut failures = Vec::new();
     for r in &rows {
-        for i in 0..5 {
-            worst[i] = worst[i].max(r.jumps[i]);
+        for (w, j) in worst.iter_mut().zip(&r.jumps) {
+            *w = w.max(*j);
         }
         let bound = 5.0f64.max(r.jumps[4]);
-        if !(r.jumps[0] <= bound) {
+        if !within(r.jumps[0], bound) {
             failures.push(format!("{}: auto {:.1} (affine {:.1})", r.label, r.jumps[0], r.jumps[4]));
         }
     }
@@ -101,7 +106,13 @@ fn auto_moves_at_most_five_steps_per_step_while_a_via_point_is_dragged() {
         let over = rows.iter().filter(|r| r.jumps[i] > 5.0).count();
         eprintln!("  {name}: worst {:.2}, drags over 5: {over}", worst[i]);
     }
-    assert!(failures.is_empty(), "{} of {} drags jump more than 5 × the step under auto:\n{}", failures.len(), rows.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} drags jump more than 5 × the step under auto:\n{}",
+        failures.len(),
+        rows.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]

@@ -32,7 +32,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::gmr::{Gmr, Reproduction};
+use crate::gmr::Gmr;
 use crate::model::Model;
 use crate::transfer::case2::junction_times;
 use crate::transfer::metrics::bounding_diagonal;
@@ -125,12 +125,7 @@ pub struct DragFigures {
     pub via_error: f64,
 }
 
-/// max_t of the largest standard deviation of the GMR covariance, over the size of the mean.
-pub fn relative_spread(r: &Reproduction) -> f64 {
-    let size = bounding_diagonal(&r.mean);
-    let top = r.covariance.iter().map(|c| c.symmetric_eigenvalues().max().max(0.0).sqrt()).fold(0.0, f64::max);
-    top / size
-}
+pub use crate::transfer::metrics::relative_spread;
 
 /// max_k of the distance of component k's spatial mean from the closest sample of `mean`, over
 /// its size.
@@ -140,10 +135,7 @@ pub fn mean_distance(gmm: &crate::gmm::Gmm, mean: &DMatrix<f64>) -> f64 {
     gmm.means()
         .iter()
         .map(|mu| {
-            (0..mean.nrows())
-                .map(|i| (0..d).map(|a| (mu[1 + a] - mean[(i, a)]).powi(2)).sum::<f64>())
-                .fold(f64::INFINITY, f64::min)
-                .sqrt()
+            (0..mean.nrows()).map(|i| (0..d).map(|a| (mu[1 + a] - mean[(i, a)]).powi(2)).sum::<f64>()).fold(f64::INFINITY, f64::min).sqrt()
         })
         .fold(0.0, f64::max)
         / size
@@ -193,7 +185,8 @@ pub fn drag(model: &Model, task: &Task, drag: &Drag, conditioning: bool) -> Resu
             .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt())
             .fold(0.0, f64::max)
             / step;
-        if !(moved <= out.jump) {
+        // A NaN move (never expected: the transfer refuses non-finite results) counts as a jump.
+        if moved.is_nan() || moved > out.jump {
             out.jump = moved;
             out.jump_step = i;
         }

@@ -67,6 +67,8 @@ pub const REFLECTION_MIN_RMS: f64 = 0.05;
 pub const DETAIL_FRACTION: f64 = 0.01;
 /// The shape-optimal scale stays within this factor of the least-squares one.
 pub const REFINE_SCALE: f64 = 2.0;
+/// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond it.
+pub const REFINE_FADE: f64 = 2.0;
 
 /// The similarity S of the alignment: fitted to the via-points by least squares, in 2D then
 /// with the planar part of [`ShapeMoments::refine`] where that applies.
@@ -94,9 +96,57 @@ fn planar_residual(g: &[[f64; 2]; 2], ps: &[f64; 2], pt: &[f64; 2], src: &[Vec3]
         .sum()
 }
 
-/// The least-squares similarity from `source` to `target` via-points (see the module docs), or
-/// `None` where a guard applies. `size` is the source's size (bounding-box diagonal).
-pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<GlobalAlignment> {
+/// The two least-squares alignments of the via-points (a rotation and a reflection, each a
+/// similarity in 2D, rigid in 3D) and the continuous weights that blend them
+/// (docs/continuity.md): `weight` ∈ [0, 1] of the alignment against none (the span guard and,
+/// in 2D, the scale guard of the rotation, each a C¹ ramp), and `mirror` ∈ [0, 1] of the
+/// reflection against the rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidates {
+    /// Weight of the alignment (1 − the weight of no alignment).
+    pub weight: f64,
+    /// Weight of the reflection within the alignment.
+    pub mirror: f64,
+    /// The rotation (a proper similarity).
+    pub rotation: GlobalAlignment,
+    /// The reflection.
+    pub reflection: GlobalAlignment,
+}
+
+/// The C¹ ramp (smoothstep) from 0 at or below `lo` to 1 at or above `hi` (0 for NaN).
+#[inline]
+pub fn ramp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x.is_nan() || x <= lo {
+        return 0.0;
+    }
+    if x >= hi {
+        return 1.0;
+    }
+    let u = (x - lo) / (hi - lo);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// The planar scales where the alignment's weight starts to fall ([`MAX_SCALE`] and its
+/// inverse) reach 0 at this factor beyond them: weight = 1 − ramp(|ln s|; ln 4, ln 8).
+pub const SCALE_FADE: f64 = 2.0;
+/// The span guard's ramp: from 0 at this fraction of [`MIN_SPAN`] to 1 at [`MIN_SPAN`]. 1: a
+/// hard test, which depends on the source via-points alone (constant during a drag of the
+/// targets; a fade admitted a partial alignment of 3D-pick-box, whose 36 mm span is the case
+/// the guard exists for: `tests/issue_12_defaults.rs`).
+pub const SPAN_FADE: f64 = 1.0;
+
+/// The weight of a planar scale s under the scale guard (1 inside [1/4, 4], fading to 0 at
+/// 1/8 and 8; 0 for a scale that is not finite and positive).
+pub fn scale_weight(s: f64) -> f64 {
+    if !(s.is_finite() && s > 0.0) {
+        return 0.0;
+    }
+    1.0 - ramp(s.ln().abs(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
+}
+
+/// The least-squares alignments of `source` to `target` via-points with their weights (see
+/// [`Candidates`]), or `None` where the alignment's weight is 0. `size` is the source's size.
+pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Candidates> {
     let m = source.len();
     if m < 2 || d < 2 {
         return None;
@@ -104,38 +154,56 @@ pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Glob
     let n = m as f64;
     let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
     let span = source.iter().map(|p| (p[0] - ps[0]).hypot(p[1] - ps[1])).fold(0.0, f64::max);
-    if span.is_nan() || span < MIN_SPAN * size {
+    let span_weight = ramp(span, SPAN_FADE * MIN_SPAN * size, MIN_SPAN * size);
+    if span_weight <= 0.0 {
         return None;
     }
     let (g_reflected, _, _) = fit_reflection_2d(source, target);
     let r_rot = planar_residual(&g_rotation, &ps, &pt, source, target);
     let r_ref = planar_residual(&g_reflected, &ps, &pt, source, target);
-    let reflected = r_ref < REFLECTION_RATIO * r_rot && r_rot > n * (REFLECTION_MIN_RMS * size).powi(2);
-    let w = if reflected { g_reflected } else { g_rotation };
-    // W's first column is s (cos θ, sin θ) for both kinds (F = diag(1, −1) keeps it).
-    let fitted_scale = w[0][0].hypot(w[1][0]);
-    if !(fitted_scale.is_finite() && fitted_scale > 0.0) {
-        return None;
-    }
-    // 2D: the similarity, within the scale guard. 3D: rigid, the rotation alone.
-    let scale = if d == 3 { 1.0 } else { fitted_scale };
-    if d == 2 && !(1.0 / MAX_SCALE..=MAX_SCALE).contains(&scale) {
-        return None;
-    }
-    let mut map = ComponentMap::identity();
-    for i in 0..2 {
-        for j in 0..2 {
-            map.g[i][j] = w[i][j] * scale / fitted_scale;
+    // The reflection's residual against the rotation's, in octaves about REFLECTION_RATIO, and
+    // the rotation's RMS miss about REFLECTION_MIN_RMS: both C¹ ramps (a hard switch before).
+    let ratio = if r_rot > 0.0 { r_ref / r_rot } else { 1.0 };
+    let rms = (r_rot / n).sqrt() / size;
+    let mirror = (1.0 - ramp(ratio.log2(), REFLECTION_RATIO.log2() - 1.0, REFLECTION_RATIO.log2() + 1.0))
+        * ramp(rms, 0.5 * REFLECTION_MIN_RMS, 1.5 * REFLECTION_MIN_RMS);
+    let build = |w: [[f64; 2]; 2], reflected: bool| -> Option<(GlobalAlignment, f64)> {
+        // W's first column is s (cos θ, sin θ) for both kinds (F = diag(1, −1) keeps it).
+        let fitted_scale = w[0][0].hypot(w[1][0]);
+        if !(fitted_scale.is_finite() && fitted_scale > 0.0) {
+            return None;
         }
-        map.anchor_src[i] = ps[i];
-        map.anchor_tar[i] = pt[i];
-    }
-    if d == 3 {
-        map.anchor_src[2] = source.iter().map(|p| p[2]).sum::<f64>() / n;
-        map.anchor_tar[2] = target.iter().map(|p| p[2]).sum::<f64>() / n;
-    }
-    let angle_deg = w[1][0].atan2(w[0][0]).to_degrees();
-    Some(GlobalAlignment { scale, angle_deg, reflected, map })
+        // 2D: the similarity, weighted by the scale guard. 3D: rigid, the rotation alone.
+        let scale = if d == 3 { 1.0 } else { fitted_scale };
+        let weight = if d == 3 { 1.0 } else { scale_weight(scale) };
+        let mut map = ComponentMap::identity();
+        for i in 0..2 {
+            for j in 0..2 {
+                map.g[i][j] = w[i][j] * scale / fitted_scale;
+            }
+            map.anchor_src[i] = ps[i];
+            map.anchor_tar[i] = pt[i];
+        }
+        if d == 3 {
+            map.anchor_src[2] = source.iter().map(|p| p[2]).sum::<f64>() / n;
+            map.anchor_tar[2] = target.iter().map(|p| p[2]).sum::<f64>() / n;
+        }
+        let angle_deg = w[1][0].atan2(w[0][0]).to_degrees();
+        Some((GlobalAlignment { scale, angle_deg, reflected, map }, weight))
+    };
+    let (rotation, w_rot) = build(g_rotation, false)?;
+    let (reflection, w_ref) = build(g_reflected, true).unwrap_or((rotation, w_rot));
+    // The two kinds have their own scales (|Σ conj(p) q| and |Σ p q| over Σ |p|²); the
+    // guard weighs their blend.
+    let weight = span_weight * ((1.0 - mirror) * w_rot + mirror * w_ref);
+    (weight > 0.0).then_some(Candidates { weight, mirror, rotation, reflection })
+}
+
+/// The dominant least-squares similarity from `source` to `target` via-points (see the module
+/// docs and [`candidates`]): the reflection where its weight is at least ½, else the rotation;
+/// `None` where the alignment's weight is 0 (a guard applies fully). `size` is the source's size.
+pub fn fit(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<GlobalAlignment> {
+    candidates(d, source, target, size).map(|c| if c.mirror >= 0.5 { c.reflection } else { c.rotation })
 }
 
 /// The sufficient statistics of the shape-optimal alignment ([`ShapeMoments::refine`]), fixed
@@ -297,16 +365,26 @@ impl ShapeMoments {
         }
         let alpha = (g1 * vv - wv * g_v) / (g_v * ww - wv.conj() * g1);
         let ls_scale = a.map.g[0][0].hypot(a.map.g[1][0]);
-        // Outside the guard band (or undetermined: 0, ∞, NaN) the least-squares W is kept. (Clamping
-        // the scale into the band instead, which would avoid the jump at its edge during a drag,
-        // gave more self-crossings: docs/auto-method.md.)
+        let ls_alpha = Complex::new(a.map.g[0][0], a.map.g[1][0]);
+        // The guard band as a weight (docs/continuity.md): 1 within [½, 2] × the least-squares
+        // scale and within the alignment's scale guard, fading to 0 at [¼, 4] × it (0 when
+        // undetermined: 0, ∞, NaN). Outside, the least-squares W is kept, as before; in the
+        // fade, the blend of the two. (Clamping the scale into the band was measured and gave
+        // more self-crossings: docs/auto-method.md.)
         let within = |w: Complex<f64>| {
             let s = w.norm();
-            s.is_finite() && s * REFINE_SCALE >= ls_scale && s <= REFINE_SCALE * ls_scale && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&s)
+            if !(s.is_finite() && s > 0.0) {
+                return 0.0;
+            }
+            (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln())) * scale_weight(s)
         };
-        if !within(alpha) {
+        let band = within(alpha);
+        if band <= 0.0 {
             return a;
         }
+        let mix = |a: Complex<f64>, b: Complex<f64>, w: f64| if w >= 1.0 { b } else { a + (b - a) * w };
+        let optimum = alpha;
+        let alpha = mix(ls_alpha, optimum, band);
         let mut out = a;
         let (c, s) = (alpha.re, alpha.im);
         out.map.g[0][0] = c;
@@ -361,10 +439,13 @@ impl ShapeMoments {
             cholesky_solve(&gram[..n2 * n2], n2, &mut rhs[..n2]);
             let cv = Complex::new(rhs[k], rhs[2 * k + 1]);
             let factor = |i: usize| Complex::new(rhs[i], rhs[i + k + 1]) / cv;
-            // One factor outside the band keeps α for every segment.
-            if (0..k).all(|i| within(factor(i))) {
+            // Each segment's W_s, blended with α by the least band weight of the factors (one
+            // factor outside the band keeps α for every segment), then as α itself with the
+            // least-squares W.
+            let each = (0..k).map(|i| within(factor(i))).fold(1.0, f64::min);
+            if each > 0.0 {
                 for (i, &r) in self.free.iter().enumerate() {
-                    factors[r] = factor(i) / alpha;
+                    factors[r] = mix(ls_alpha, mix(optimum, factor(i), each), band) / alpha;
                 }
             }
         }
@@ -420,8 +501,12 @@ mod tests {
 
     #[test]
     fn guards_refuse_extreme_scales_and_no_spread() {
+        // Scale 10: beyond the guard's fade (4 × 2 = 8); scale 6 is within it, weighted.
         let far: Vec<Vec3> = SRC.iter().map(|p| [10.0 * p[0], 10.0 * p[1], 0.0]).collect();
         assert!(fit(2, &SRC, &far, 5.0).is_none());
+        let farish: Vec<Vec3> = SRC.iter().map(|p| [6.0 * p[0], 6.0 * p[1], 0.0]).collect();
+        let w = candidates(2, &SRC, &farish, 5.0).unwrap().weight;
+        assert!(w > 0.0 && w < 1.0, "{w}");
         let same = [[1.0, 1.0, 0.0]; 3];
         assert!(fit(2, &same, &SRC[..3], 5.0).is_none());
         // 3D: rigid. The plane rotated by 90° and scaled by 2 gives the rotation alone; z is translated.

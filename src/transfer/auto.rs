@@ -161,6 +161,96 @@ pub fn orientation(d: usize, source: &[Vec3], target: &[Vec3]) -> Vec3 {
     o
 }
 
+/// The residual fractions over which a segment's shear weight falls from 1 to 0 (C¹ ramp
+/// from [`RESIDUAL_BOUND`]; docs/continuity.md).
+pub const RESIDUAL_FADE: f64 = 4.0;
+/// The band of −γ_d o_d over which the sign-flip rule's weight rises from 0 to 1.
+pub const SIGN_BAND: f64 = 0.5;
+/// The band of the scale ratio over which its rule's weight rises (from [`RATIO_BOUND`]).
+pub const RATIO_FADE: f64 = 4.0;
+/// The band of the aligned axis's γ spread over which its rule's weight rises (from
+/// [`ALIGNED_GAMMA_SPREAD`]).
+pub const SPREAD_FADE: f64 = 0.1;
+/// The orientation o_d is soft: Σ_m Δ^src_m,d Δ^tar_m,d over this fraction of
+/// Σ_m |Δ^src_m,d| |Δ^tar_m,d|, clamped to [−1, 1].
+pub const ORIENTATION_BAND: f64 = 0.1;
+
+/// The weight of the shear for a segment of residual fraction `rho` (1 up to
+/// [`RESIDUAL_BOUND`], 0 from [`RESIDUAL_BOUND`] + [`RESIDUAL_FADE`]).
+pub fn shear_weight(rho: f64) -> f64 {
+    1.0 - super::alignment::ramp(rho, RESIDUAL_BOUND, RESIDUAL_BOUND + RESIDUAL_FADE)
+}
+
+/// The soft orientation o_d ∈ [−1, 1] per axis (see [`ORIENTATION_BAND`]): ±1 where
+/// [`orientation`] is clearly ±1, continuous in the targets.
+pub fn soft_orientation(d: usize, source: &[Vec3], target: &[Vec3]) -> Vec3 {
+    let mut o = [1.0; 3];
+    for axis in 0..d {
+        let (mut s, mut a) = (0.0, 0.0);
+        for (p, q) in source.windows(2).zip(target.windows(2)) {
+            let v = (p[1][axis] - p[0][axis]) * (q[1][axis] - q[0][axis]);
+            s += v;
+            a += v.abs();
+        }
+        if a > 0.0 {
+            o[axis] = (s / (ORIENTATION_BAND * a)).clamp(-1.0, 1.0);
+        }
+    }
+    o
+}
+
+/// The continuous form of [`choose`] (docs/continuity.md): the weight v ∈ [0, 1] of the
+/// similarity against the diagonal A_k for a segment (p_a, p_b) → (q_a, q_b) of `case`, and
+/// the reason of the largest rule. Each rule's test becomes a C¹ ramp of its measure (the
+/// aligned-axis fraction and the degenerate chord depend on the source alone and stay tests):
+/// v = ramp(spread) for an aligned axis of Case 1 (0 in Case 2), else
+/// max(ramp(−γ_x o_x), ramp(−γ_y o_y), ramp(ratio)), with `orientation` soft
+/// ([`soft_orientation`]).
+pub fn similarity_weight(
+    case: Case,
+    pa: &Vec3,
+    pb: &Vec3,
+    qa: &Vec3,
+    qb: &Vec3,
+    orientation: &Vec3,
+    tol_plane: f64,
+) -> (f64, Option<SwitchReason>) {
+    use super::alignment::ramp;
+    let ds = [pb[0] - pa[0], pb[1] - pa[1]];
+    let dq = [qb[0] - qa[0], qb[1] - qa[1]];
+    let chord = ds[0].hypot(ds[1]);
+    if chord <= tol_plane {
+        return (0.0, None);
+    }
+    let gamma = [dq[0] / ds[0], dq[1] / ds[1]];
+    for axis in 0..2 {
+        let fraction = ds[axis].abs() / chord;
+        if fraction < ALIGNED_FRACTION {
+            if case == Case::Two {
+                return (0.0, None);
+            }
+            let other = gamma[1 - axis];
+            let spread = (gamma[axis] - other).abs() / other.abs();
+            let v = if spread.is_nan() { 0.0 } else { ramp(spread, ALIGNED_GAMMA_SPREAD, ALIGNED_GAMMA_SPREAD + SPREAD_FADE) };
+            return (v, (v > 0.0).then_some(SwitchReason::AxisAligned { axis, fraction }));
+        }
+    }
+    let mut best = (0.0, None);
+    for axis in 0..2 {
+        let v = ramp(-gamma[axis] * orientation[axis], 0.0, SIGN_BAND);
+        if v > best.0 {
+            best = (v, Some(SwitchReason::SignFlip { axis, gamma: gamma[axis] }));
+        }
+    }
+    let (a, b) = (gamma[0].abs(), gamma[1].abs());
+    let ratio = a.max(b) / a.min(b).max(f64::MIN_POSITIVE);
+    let v = ramp(ratio, RATIO_BOUND, RATIO_BOUND + RATIO_FADE);
+    if v > best.0 {
+        best = (v, Some(SwitchReason::ScaleRatio { ratio }));
+    }
+    best
+}
+
 /// `None` to keep the diagonal, or the reason to switch a segment (p_a, p_b) → (q_a, q_b) of
 /// `case` to the similarity; `tol_plane` is the degenerate threshold of the planar chord.
 pub fn choose(case: Case, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, orientation: &Vec3, tol_plane: f64) -> Option<SwitchReason> {

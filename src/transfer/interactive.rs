@@ -21,14 +21,14 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::alignment::{self, GlobalAlignment, ShapeMoments};
-use super::auto::{choose, orientation, residual_fraction, residual_shear, SegmentMode, RESIDUAL_BOUND};
+use super::auto::{residual_fraction, residual_shear, shear_weight, similarity_weight, soft_orientation, SegmentMode};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
 use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
 use super::exact::ExactRefinement;
 use super::knowledge::knowledge;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
-use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
+use super::metrics::{normalised_jerk, procrustes_disparity, relative_spread, via_error, Metrics};
 use super::priors::{softmax_into, PriorProblem};
 use super::segments::{segment, Case, Segment};
 use super::shape_fit::ShapeFit;
@@ -40,6 +40,17 @@ use crate::gmm::Gmm;
 use crate::gmr::{linspace, Gmr};
 use crate::linalg::LN_2PI;
 use crate::model::Model;
+
+/// A via-point missed by more than this fraction of the size after the exact refinement gets a
+/// `via_points_missed` warning.
+pub const MISS_FRACTION: f64 = 1e-6;
+/// A correction (largest mean or slope shift of the refinements) above this fraction of the
+/// size gets a `large_correction` warning.
+pub const LARGE_CORRECTION: f64 = 1.0;
+
+/// A target GMR spread above this multiple of the source's ([`relative_spread`]) gets a
+/// `spread_inflated` warning in the result (issue 23's conditioning bound).
+pub const SPREAD_BOUND: f64 = 3.0;
 
 /// Target via-points closer than this fraction of the source's size count as coincident.
 pub const COINCIDENT_FRACTION: f64 = 1e-6;
@@ -97,8 +108,21 @@ pub struct InteractiveTransfer {
     detail: Vec<Complex<f64>>,
     /// `auto`'s shape fit (2D, exact).
     shape_fit: Option<ShapeFit>,
-    /// The planar map W_s = w_s W of each segment's detail, for the shape fit.
+    /// The planar map W_s = w_s W of each segment's detail, for the shape fit (blended over
+    /// the aligned variants).
     segment_planar: Vec<[[f64; 2]; 2]>,
+    /// The weight of the shape fit: Σ over the aligned variants of their weight times the
+    /// product of their segments' shear weights (docs/continuity.md).
+    shape_weight: f64,
+    /// Π_s of the shear weights of the segments, for the variant being built.
+    shear_product: f64,
+    /// Blend buffers: the maps and pseudo targets of the variants so far, and of a segment's
+    /// modes so far, and the modes of the dominant variant.
+    blend_maps: Vec<ComponentMap>,
+    blend_pseudo: Vec<Vec3>,
+    mode_maps: Vec<ComponentMap>,
+    mode_pseudo: Vec<Vec3>,
+    best_modes: Vec<SegmentMode>,
     /// The largest mean and slope shifts of the refinements (the `correction` metrics, before
     /// dividing by the size).
     correction: (f64, f64),
@@ -134,6 +158,11 @@ fn shift_components(d: usize, maps: &mut [ComponentMap], mu: &mut [Vec3], slope:
             slope[c][i] += eps[c][i];
         }
     }
+}
+
+/// (1 − w) a + w b.
+fn lerp3(a: &Vec3, b: &Vec3, w: f64) -> Vec3 {
+    [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])]
 }
 
 fn log_gauss(t: f64, mu: f64, s: f64) -> f64 {
@@ -174,7 +203,11 @@ impl InteractiveTransfer {
         let target_via: Vec<Vec3> = task.target_via.iter().map(|p| vec3(p)).collect();
         let via_times = source_via_times(&gmr, model.time_range, task, &source_via)?;
         let mut static_warnings = Vec::new();
-        let segmented = match (segment(&via_times, &source.time_means()), task.method.is_mkt()) {
+        // The MKT methods need a component per segment; `affine` with exact via-points splits
+        // too, so that its refinement has a component near every via-point (without, from
+        // about 2K − 4 via-points it missed them by up to 0.15 × size).
+        let splits = task.method.is_mkt() || (task.method == Method::Affine && task.is_exact());
+        let segmented = match (segment(&via_times, &source.time_means()), splits) {
             (Ok(s), _) => Some(s),
             (Err(TransferError::EmptySegment { .. }), true) => {
                 // Via-points anywhere: split components until every segment holds one.
@@ -187,9 +220,11 @@ impl InteractiveTransfer {
                 gmr = Gmr::new(&source);
                 Some(segment(&via_times, &source.time_means())?)
             }
-            (Err(e), true) => return Err(e),
-            (Err(_), false) => None,
+            (Err(e), true) if task.method.is_mkt() => return Err(e),
+            (Err(_), _) => None,
         };
+        // The baselines need no segmentation.
+        let segmented = segmented.filter(|_| task.method.is_mkt());
         let k = source.n_components();
         let comps: Vec<Component> = source
             .means()
@@ -273,6 +308,13 @@ impl InteractiveTransfer {
             detail: vec![Complex::new(1.0, 0.0); m.saturating_sub(1)],
             shape_fit,
             segment_planar: vec![[[1.0, 0.0], [0.0, 1.0]]; m.saturating_sub(1)],
+            shape_weight: 0.0,
+            shear_product: 1.0,
+            blend_maps: vec![ComponentMap::identity(); k],
+            blend_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
+            mode_maps: vec![ComponentMap::identity(); k],
+            mode_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
+            best_modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             correction: (0.0, 0.0),
             saved_via: vec![[0.0; MAX_D]; m],
             saved_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
@@ -446,10 +488,15 @@ impl InteractiveTransfer {
             self.tar_mu_s[c] = self.maps[c].apply(d, comp.mu_t, &comp.mu_s);
             self.tar_slope[c] = self.maps[c].apply_direction(d, 1.0, &comp.slope);
         }
-        // `auto`'s shape fit applies when every segment is sheared (2D, exact): it works at the
-        // source priors and hits the via-points itself, so Eq. 10 is not needed then.
-        let fit_shape = self.shape_fit.is_some() && self.alignment.is_some() && self.modes.iter().all(|m| *m == SegmentMode::Shear);
-        if self.method.is_mkt() && !fit_shape {
+        // `auto` with exact via-points keeps the source priors: the refinements hit the
+        // via-points themselves, and Eq. 10 (a non-convex fit over the via-points and the
+        // pseudo ones, nearly flat along some directions) moved the priors by up to 0.2 between
+        // two drag positions 0.003 × size apart (docs/continuity.md). Its shape fit applies
+        // when every segment is sheared (2D): its weight φ (the shape weight of the variants)
+        // blends its shifts (times φ) with the minimum-norm refinement, which follows at the
+        // same priors.
+        let phi = if self.shape_fit.is_some() { self.shape_weight } else { 0.0 };
+        if self.method.is_mkt() && !(self.method == Method::Auto && self.exact.is_some()) {
             self.optimise_priors();
         } else {
             self.priors.copy_from_slice(self.source.priors());
@@ -458,25 +505,59 @@ impl InteractiveTransfer {
             }
         }
         self.correction = (0.0, 0.0);
-        if fit_shape {
-            self.fit_shape();
+        if phi > 0.0 {
+            self.fit_shape(phi);
         }
         self.refine_exact();
+        if self.exact.is_some() {
+            let miss = self.via_miss() / self.size;
+            if miss > MISS_FRACTION {
+                self.warn(WarningKind::ViaPointsMissed { error: miss });
+            }
+            let correction = self.correction.0.max(self.correction.1) / self.size;
+            if correction > LARGE_CORRECTION {
+                self.warn(WarningKind::LargeCorrection { correction });
+            }
+        }
+    }
+
+    /// The largest distance between the target GMR mean and a target via-point, at the via
+    /// times (from the precomputed ln N(t_j; μ_t,k, s_k) of Eq. 10; allocation-free).
+    fn via_miss(&self) -> f64 {
+        let (d, k) = (self.d, self.comps.len());
+        let mut worst = 0.0f64;
+        for (j, &t) in self.via_times.iter().enumerate() {
+            let row = &self.problem.log_activation[j * k..(j + 1) * k];
+            let top = row.iter().zip(&self.priors).map(|(l, p)| l + p.ln()).fold(f64::NEG_INFINITY, f64::max);
+            let mut mean = [0.0; MAX_D];
+            let mut sum = 0.0;
+            for c in 0..k {
+                let w = self.priors[c] * (row[c] - top).exp();
+                sum += w;
+                for a in 0..d {
+                    mean[a] += w * (self.tar_mu_s[c][a] + self.tar_slope[c][a] * (t - self.mu_t[c]));
+                }
+            }
+            let miss = (0..d).map(|a| (mean[a] / sum - self.target_via[j][a]).powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(if miss.is_nan() { f64::INFINITY } else { miss });
+        }
+        worst
     }
 
     /// `auto`'s shape fit ([`super::shape_fit`]): the shifts that hit the via-points with the
-    /// GMR mean closest to the shape-kept deformation of the source, folded into the maps.
-    fn fit_shape(&mut self) {
-        let (Some(fit), Some(global)) = (self.shape_fit.as_mut(), self.alignment) else { return };
-        let g = global.map.g;
-        for (w, f) in self.segment_planar.iter_mut().zip(&self.detail) {
-            // W_s = w_s W (complex factor times the alignment's planar part).
-            for j in 0..2 {
-                w[0][j] = f.re * g[0][j] - f.im * g[1][j];
-                w[1][j] = f.im * g[0][j] + f.re * g[1][j];
+    /// GMR mean closest to the shape-kept deformation of the source, times the weight `phi`,
+    /// folded into the maps.
+    fn fit_shape(&mut self, phi: f64) {
+        let Some(fit) = self.shape_fit.as_mut() else { return };
+        fit.solve(&self.tar_mu_s, &self.tar_slope, &self.segment_planar, &self.target_via);
+        if phi < 1.0 {
+            for (a, b) in fit.shift.iter_mut().zip(fit.slope_shift.iter_mut()) {
+                for i in 0..MAX_D {
+                    a[i] *= phi;
+                    b[i] *= phi;
+                }
             }
         }
-        fit.solve(&self.tar_mu_s, &self.tar_slope, &self.segment_planar, &self.target_via);
         shift_components(self.d, &mut self.maps, &mut self.tar_mu_s, &mut self.tar_slope, &self.mu_t, &fit.shift, &fit.slope_shift);
         self.correction = (fit.max_shift(self.d), fit.max_slope_shift(self.d));
     }
@@ -496,20 +577,83 @@ impl InteractiveTransfer {
         self.correction.1 = self.correction.1.max(exact.max_slope_shift(d));
     }
 
-    /// The segment maps; for `auto`, from the globally aligned source S(p) ([`alignment`]), then
-    /// composed with S.
+    /// The segment maps; for `auto`, the blend over its variants (no alignment, the rotation,
+    /// the reflection; [`alignment::candidates`]) by their continuous weights, each from the
+    /// globally aligned source S(p) ([`alignment`]), then composed with S (docs/continuity.md).
     fn segment_maps(&mut self) {
         let d = self.d;
-        self.alignment = if self.method == Method::Auto {
-            let fitted = alignment::fit(d, &self.source_via, &self.target_via, self.size);
-            self.detail.iter_mut().for_each(|w| *w = Complex::new(1.0, 0.0));
-            match &mut self.shape {
-                Some(shape) => fitted.map(|a| shape.refine(a, &self.target_via, &mut self.detail)),
-                None => fitted,
-            }
-        } else {
-            None
+        self.shape_weight = 0.0;
+        if self.method != Method::Auto {
+            self.alignment = None;
+            return self.segment_maps_from_source();
+        }
+        let candidates = alignment::candidates(d, &self.source_via, &self.target_via, self.size);
+        let weights = match &candidates {
+            None => [1.0, 0.0, 0.0],
+            Some(c) => [1.0 - c.weight, c.weight * (1.0 - c.mirror), c.weight * c.mirror],
         };
+        let (mut total, mut aligned_total) = (0.0, 0.0);
+        let mut best: (f64, Option<GlobalAlignment>) = (-1.0, None);
+        for (variant, &w) in weights.iter().enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            let fitted = match (variant, &candidates) {
+                (1, Some(c)) => Some(c.rotation),
+                (2, Some(c)) => Some(c.reflection),
+                _ => None,
+            };
+            self.detail.iter_mut().for_each(|f| *f = Complex::new(1.0, 0.0));
+            self.alignment = match (&mut self.shape, fitted) {
+                (Some(shape), Some(a)) => Some(shape.refine(a, &self.target_via, &mut self.detail)),
+                (_, a) => a,
+            };
+            self.maps_for_alignment();
+            let first = total == 0.0;
+            let share = w / (total + w);
+            for c in 0..self.maps.len() {
+                self.blend_maps[c] = if first { self.maps[c] } else { self.blend_maps[c].lerp(d, &self.maps[c], share) };
+            }
+            for (b, p) in self.blend_pseudo.iter_mut().zip(&self.pseudo) {
+                *b = if first { p.target } else { lerp3(b, &p.target, share) };
+            }
+            total += w;
+            if let Some(global) = self.alignment {
+                // W_s = w_s W of this variant, blended over the aligned variants.
+                let g = global.map.g;
+                let share = w / (aligned_total + w);
+                for (planar, f) in self.segment_planar.iter_mut().zip(&self.detail) {
+                    for j in 0..2 {
+                        let (r0, r1) = (f.re * g[0][j] - f.im * g[1][j], f.im * g[0][j] + f.re * g[1][j]);
+                        if aligned_total == 0.0 {
+                            planar[0][j] = r0;
+                            planar[1][j] = r1;
+                        } else {
+                            planar[0][j] += share * (r0 - planar[0][j]);
+                            planar[1][j] += share * (r1 - planar[1][j]);
+                        }
+                    }
+                }
+                aligned_total += w;
+                self.shape_weight += w * self.shear_product;
+            }
+            if w > best.0 {
+                best = (w, self.alignment);
+                self.best_modes.copy_from_slice(&self.modes);
+            }
+        }
+        self.maps.copy_from_slice(&self.blend_maps);
+        for (p, b) in self.pseudo.iter_mut().zip(&self.blend_pseudo) {
+            p.target = *b;
+        }
+        self.alignment = best.1;
+        self.modes.copy_from_slice(&self.best_modes);
+    }
+
+    /// The segment maps of one variant: from the globally aligned source S(p) when
+    /// `self.alignment` holds one, composed with S; from the source itself otherwise.
+    fn maps_for_alignment(&mut self) {
+        let d = self.d;
         let Some(global) = self.alignment else { return self.segment_maps_from_source() };
         // The source side in S-space; the originals wait in the buffers (no allocation).
         let tol = self.tol;
@@ -538,50 +682,89 @@ impl InteractiveTransfer {
     /// itself, or its image under `auto`'s alignment.
     fn segment_maps_from_source(&mut self) {
         let d = self.d;
+        self.shear_product = 1.0;
         let Some(segments) = self.segments.take() else { return };
-        let orient = orientation(d, &self.source_via, &self.target_via);
+        let orient = soft_orientation(d, &self.source_via, &self.target_via);
         let tol_plane = self.tol[0].hypot(self.tol[1]);
         for plan in &segments {
             let s = plan.seg.index;
             let (pa, pb) = (self.source_via[s], self.source_via[s + 1]);
             let (qa, qb) = (self.target_via[s], self.target_via[s + 1]);
             let (ta, tb) = (self.via_times[s], self.via_times[s + 1]);
-            let mode = match self.method {
-                Method::MktSimilarity => SegmentMode::Similarity,
-                Method::Auto if self.alignment.is_some() && (d == 3 || residual_fraction(d, &pa, &pb, &qa, &qb) <= RESIDUAL_BOUND) => {
-                    SegmentMode::Shear
-                }
-                Method::Auto => match choose(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) {
-                    Some(reason) => {
+            // The weights of the modes (docs/continuity.md): the shear σ (aligned `auto`), then
+            // of the rest the similarity v and the diagonal 1 − v.
+            let (sigma, v) = match self.method {
+                Method::MktSimilarity => (0.0, 1.0),
+                Method::Auto => {
+                    let sigma = match self.alignment {
+                        Some(_) if d == 3 => 1.0,
+                        Some(_) => shear_weight(residual_fraction(d, &pa, &pb, &qa, &qb)),
+                        None => 0.0,
+                    };
+                    let (v, reason) =
+                        if sigma < 1.0 { similarity_weight(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) } else { (0.0, None) };
+                    if let (Some(reason), true) = (reason, (1.0 - sigma) * v >= 0.5) {
                         self.warn(WarningKind::ModeSwitched { segment: s, reason });
-                        SegmentMode::Similarity
                     }
-                    None => SegmentMode::Diagonal,
-                },
-                _ => SegmentMode::Diagonal,
+                    (sigma, v)
+                }
+                _ => (0.0, 0.0),
             };
-            self.modes[s] = mode;
-            if mode == SegmentMode::Shear {
-                let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb, self.detail[s]);
-                self.set_segment_map(plan, map);
-                continue;
+            self.shear_product *= sigma;
+            let weights = [
+                (SegmentMode::Shear, sigma),
+                (SegmentMode::Similarity, (1.0 - sigma) * v),
+                (SegmentMode::Diagonal, (1.0 - sigma) * (1.0 - v)),
+            ];
+            self.modes[s] = weights.iter().fold((SegmentMode::Diagonal, -1.0), |b, &(m, w)| if w > b.1 { (m, w) } else { b }).0;
+            let mut total = 0.0;
+            for (mode, w) in weights {
+                if w <= 0.0 {
+                    continue;
+                }
+                self.mode_map(plan, mode, pa, pb, qa, qb, ta, tb);
+                let share = w / (total + w);
+                for c in plan.seg.components.clone() {
+                    self.mode_maps[c] = if total == 0.0 { self.maps[c] } else { self.mode_maps[c].lerp(d, &self.maps[c], share) };
+                }
+                for p in plan.pseudo.clone() {
+                    let t = self.pseudo[p].target;
+                    self.mode_pseudo[p] = if total == 0.0 { t } else { lerp3(&self.mode_pseudo[p], &t, share) };
+                }
+                total += w;
             }
-            let similarity = mode == SegmentMode::Similarity;
-            if similarity || plan.seg.case() == Case::One {
-                let (map, degenerate) = if similarity {
-                    let tol_plane = self.tol[0].hypot(self.tol[1]);
-                    similarity_map(d, &pa, &pb, &qa, &qb, ta, tb, tol_plane, self.tol[2])
-                } else {
-                    let c = case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol);
-                    (c.map, c.degenerate)
-                };
-                self.report_degenerate(s, &degenerate);
-                self.set_segment_map(plan, map);
-                continue;
+            for c in plan.seg.components.clone() {
+                self.maps[c] = self.mode_maps[c];
             }
-            self.case2_maps(plan, pa, pb, qa, qb, ta, tb);
+            for p in plan.pseudo.clone() {
+                self.pseudo[p].target = self.mode_pseudo[p];
+            }
         }
         self.segments = Some(segments);
+    }
+
+    /// The maps of one segment's components in one mode (and its pseudo targets).
+    #[allow(clippy::too_many_arguments)]
+    fn mode_map(&mut self, plan: &SegmentPlan, mode: SegmentMode, pa: Vec3, pb: Vec3, qa: Vec3, qb: Vec3, ta: f64, tb: f64) {
+        let (d, s) = (self.d, plan.seg.index);
+        match mode {
+            SegmentMode::Shear => {
+                let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb, self.detail[s]);
+                self.set_segment_map(plan, map);
+            }
+            SegmentMode::Similarity => {
+                let tol_plane = self.tol[0].hypot(self.tol[1]);
+                let (map, degenerate) = similarity_map(d, &pa, &pb, &qa, &qb, ta, tb, tol_plane, self.tol[2]);
+                self.report_degenerate(s, &degenerate);
+                self.set_segment_map(plan, map);
+            }
+            SegmentMode::Diagonal if plan.seg.case() == Case::One => {
+                let c = case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol);
+                self.report_degenerate(s, &c.degenerate);
+                self.set_segment_map(plan, c.map);
+            }
+            SegmentMode::Diagonal => self.case2_maps(plan, pa, pb, qa, qb, ta, tb),
+        }
     }
 
     /// One map for every component of a segment; its pseudo via-points follow it.
@@ -753,6 +936,11 @@ impl InteractiveTransfer {
             (TimedPoints { t: times, x: rows(&|p| p.source) }, TimedPoints::default())
         };
         let knowledge = self.knowledge();
+        let mut warnings = self.warnings.clone();
+        let spread = relative_spread(&target_trajectory) / relative_spread(&source_trajectory);
+        if spread > SPREAD_BOUND {
+            warnings.push(TransferWarning { kind: WarningKind::SpreadInflated { ratio: spread } });
+        }
         let all_finite = target.means().iter().all(|m| m.iter().all(|v| v.is_finite()))
             && target_trajectory.mean.iter().all(|v| v.is_finite())
             && target_trajectory.covariance.iter().all(|c| c.iter().all(|v| v.is_finite()));
@@ -771,7 +959,7 @@ impl InteractiveTransfer {
             knowledge,
             alignment: self.alignment,
             metrics,
-            warnings: self.warnings.clone(),
+            warnings,
         })
     }
 

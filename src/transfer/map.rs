@@ -164,6 +164,34 @@ impl ComponentMap {
         out
     }
 
+    /// The blend (1 − w) self + w other of the two maps as affine functions of (t, x): with
+    /// `other` re-anchored at self's anchors, a₂' = other(t₀, q^src),
+    ///
+    /// ```text
+    /// G = (1 − w) G₁ + w G₂,   h = (1 − w) h₁ + w h₂,   q^tar = (1 − w) q^tar₁ + w a₂'
+    /// ```
+    ///
+    /// so the blend's image of every point is the blend of the two images (the continuous
+    /// choices of `auto`, docs/continuity.md). `self` itself for w = 0, `other` for w = 1.
+    pub fn lerp(&self, d: usize, other: &ComponentMap, w: f64) -> ComponentMap {
+        if w <= 0.0 {
+            return *self;
+        }
+        if w >= 1.0 {
+            return *other;
+        }
+        let at = other.apply(d, self.t0, &self.anchor_src);
+        let mut out = *self;
+        for i in 0..d {
+            for j in 0..d {
+                out.g[i][j] = (1.0 - w) * self.g[i][j] + w * other.g[i][j];
+            }
+            out.h[i] = (1.0 - w) * self.h[i] + w * other.h[i];
+            out.anchor_tar[i] = (1.0 - w) * self.anchor_tar[i] + w * at[i];
+        }
+        out
+    }
+
     /// `true` when the spatial part is (numerically) the identity with no shear.
     pub fn is_identity_linear(&self, d: usize) -> bool {
         (0..d).all(|i| self.h[i] == 0.0 && (0..d).all(|j| self.g[i][j] == if i == j { 1.0 } else { 0.0 }))
@@ -212,6 +240,22 @@ mod tests {
             for i in 0..3 {
                 assert_relative_eq!(got[i], want[i], epsilon = 1e-12);
                 assert_relative_eq!(dir_got[i], dir_want[i], epsilon = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn a_blend_of_two_maps_maps_every_point_to_the_blend_of_its_images() {
+        let mut a = ComponentMap::diagonal(3, &[0.5, 2.0, -1.0], &[0.1, 0.0, -0.2], &[1.0, 2.0, 3.0], &[-1.0, 0.5, 2.0], 0.7);
+        a.g[0][1] = 0.3;
+        let b = ComponentMap::diagonal(3, &[1.5, -0.4, 2.0], &[0.0, 0.25, 0.05], &[0.2, -0.3, 1.0], &[4.0, 1.0, -2.0], 2.5);
+        for w in [0.0, 0.3, 1.0] {
+            let m = a.lerp(3, &b, w);
+            for (t, x) in [(0.0, [0.0, 0.0, 0.0]), (3.2, [1.0, -2.0, 0.5])] {
+                let (ya, yb, y) = (a.apply(3, t, &x), b.apply(3, t, &x), m.apply(3, t, &x));
+                for i in 0..3 {
+                    assert_relative_eq!(y[i], (1.0 - w) * ya[i] + w * yb[i], epsilon = 1e-12);
+                }
             }
         }
     }

@@ -47,6 +47,15 @@ pub struct Metrics {
     pub time_ms: f64,
 }
 
+/// max_t of the largest standard deviation of the GMR covariance Σ̂(t), over the bounding-box
+/// diagonal of the mean: the relative spread of a reproduction (issue 23's conditioning
+/// measure; docs/continuity.md).
+pub fn relative_spread(r: &crate::gmr::Reproduction) -> f64 {
+    let size = bounding_diagonal(&r.mean);
+    let top = r.covariance.iter().map(|c| c.symmetric_eigenvalues().max().max(0.0).sqrt()).fold(0.0, f64::max);
+    top / size
+}
+
 /// The diagonal of the bounding box of the rows of `x`.
 pub fn bounding_diagonal(x: &DMatrix<f64>) -> f64 {
     (0..x.ncols())

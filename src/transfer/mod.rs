@@ -543,6 +543,25 @@ pub enum WarningKind {
         /// The segment that held no component.
         segment: usize,
     },
+    /// The exact refinement could not hit every via-point (more via-points than the
+    /// components can carry: their rows of the refinement's matrix are nearly dependent).
+    ViaPointsMissed {
+        /// The largest miss, as a fraction of the size.
+        error: f64,
+    },
+    /// The exact refinement (or the shape fit) moved a component mean or slope by more than
+    /// the size: the via-points ask for much more than the method's maps give.
+    LargeCorrection {
+        /// max_k ‖δ_k‖ (or σ_t,k ‖ε_k‖, the larger) over the size.
+        correction: f64,
+    },
+    /// The target GMR's spread (largest standard deviation over the size) is more than
+    /// [`interactive::SPREAD_BOUND`] × the source's: the maps or the refinement widened the
+    /// mixture's tube more than they scaled the path.
+    SpreadInflated {
+        /// Target spread over source spread.
+        ratio: f64,
+    },
     /// No root of the junction quadratic between two time means: the fallback time is used.
     NoJunctionRoot {
         /// The earlier component of the pair.
@@ -596,6 +615,19 @@ impl TransferWarning {
                 "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split in two \
                  along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
                 segment + 1
+            ),
+            WarningKind::ViaPointsMissed { error } => format!(
+                "the exact refinement misses a via-point by {error:.2e} × the size: these via-points ask for more than the \
+                 components can carry; remove via-points, move them apart in time, or use a larger K"
+            ),
+            WarningKind::LargeCorrection { correction } => format!(
+                "the exact refinement moved a component by {correction:.2} × the size: the via-points ask for much more than the \
+                 method's maps give, so the target's shape and spread may be far from the source's; try \"method\": \"auto\", fewer \
+                 via-points, or a larger K"
+            ),
+            WarningKind::SpreadInflated { ratio } => format!(
+                "the target's variance tube is {ratio:.2} × as wide (relative to its size) as the source's: the via-points ask for a \
+                 deformation the components cannot follow smoothly; the covariances are less meaningful than the mean"
             ),
             WarningKind::NoJunctionRoot { component, time } => format!(
                 "components {component} and {}: β_k = β_{{k+1}} has no root between their time means; used t = {time:.4}, where \

@@ -20,11 +20,15 @@
 //! with A the row of [`super::exact`]'s C at time t, and the fit is, per axis,
 //!
 //! ```text
-//! min ‖A z − (R − m₀)‖² + λ ‖z‖²   subject to   C z = q − m₀(t_j)                   (n samples, M via-points)
-//! H = AᵀA + λ I,   z₀ = H⁻¹ Aᵀ(R − m₀),   z = z₀ + H⁻¹Cᵀ (C H⁻¹ Cᵀ)⁻¹ (q − m₀(t_j) − C z₀)
+//! min ‖A z − (R − m₀)‖² + μ zᵀ P z + λ ‖z‖²   subject to   C z = q − m₀(t_j)       (n samples, M via-points)
+//! P = Σ_t (Σ_k β_k u_k u_kᵀ − a a ᵀ),   u_k = e_k + τ_k e_{K+k},   a = Σ_k β_k u_k (A's row)
+//! H = AᵀA + μ P + λ I,   z₀ = H⁻¹ Aᵀ(R − m₀),   z = z₀ + H⁻¹Cᵀ (C H⁻¹ Cᵀ)⁻¹ (q − m₀(t_j) − C z₀)
 //! ```
 //!
-//! with λ = [`RIDGE`] × tr(AᵀA) / 2K. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
+//! with λ = [`RIDGE`] × tr(AᵀA + μ P) / 2K and μ = [`SPREAD_WEIGHT`]: zᵀ P z is the spread the
+//! shifts add, Σ_t Σ_k β_k (m_k(t) − m(t))² of the components' shifted predictions about their
+//! mean (docs/continuity.md, "Conditioning"); without it, shifts whose predictions cancel in the
+//! mean cost nothing and inflated the GMR covariance. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
 //! are factored once; AᵀR is linear in W_s and q_m through the fixed moments Aᵀ(1_s u) and
 //! Aᵀφ_m, and Aᵀm₀ = AᵀA z_c for the components' own z_c = (μ'_k, σ_t,k b'_k), so an update
 //! costs O(K (K + S + M)) per axis, with no allocation. The minimum-norm refinement then polishes
@@ -38,6 +42,12 @@ use super::map::{Vec3, MAX_D};
 /// the output samples at their place.
 pub const RIDGE: f64 = 1e-6;
 
+/// Weight μ of the spread penalty against the shape error (both sums of squared lengths over
+/// the output samples; docs/continuity.md, "Conditioning"). Without it the fit moved D's
+/// components by up to 6.7 × the size, whose predictions cancelled in the GMR mean but not in
+/// its covariance (a spread 12.7 × the source's).
+pub const SPREAD_WEIGHT: f64 = 1.0;
+
 /// The fixed part of the shape fit for one (model, via times) and its buffers.
 #[derive(Debug, Clone)]
 pub struct ShapeFit {
@@ -46,7 +56,7 @@ pub struct ShapeFit {
     sigma_t: Vec<f64>,
     /// AᵀA, `2K × 2K`.
     ata: Vec<f64>,
-    /// Cholesky factor of H = AᵀA + λ I.
+    /// Cholesky factor of H = AᵀA + μ P + λ I.
     h_factor: Vec<f64>,
     /// C (source priors), `M × 2K`.
     c: Vec<f64>,
@@ -80,12 +90,20 @@ impl ShapeFit {
         let k2 = 2 * k;
         let mut row = vec![0.0; k2];
         let mut ata = vec![0.0; k2 * k2];
+        let mut spread = vec![0.0; k2 * k2];
         let mut a_ux = vec![0.0; (m - 1) * k2];
         let mut a_uy = vec![0.0; (m - 1) * k2];
         let mut a_phi = vec![0.0; m * k2];
         for (&t, x) in grid.iter().zip(xs.chunks_exact(2)) {
             design_row(t, priors, mu_t, var_t, &mut row);
             let (s, l, u) = detail(via_times, source, t, x);
+            // The spread penalty's Σ_k β_k u_k u_kᵀ − a aᵀ (the second term with AᵀA below).
+            for c in 0..k {
+                let (b, bt) = (row[c], row[k + c]);
+                spread[c * k2 + c] += b;
+                spread[(k + c) * k2 + c] += bt;
+                spread[(k + c) * k2 + k + c] += if b > 0.0 { bt * bt / b } else { 0.0 };
+            }
             for i in 0..k2 {
                 for j in 0..=i {
                     ata[i * k2 + j] += row[i] * row[j];
@@ -96,14 +114,22 @@ impl ShapeFit {
                 a_phi[(s + 1) * k2 + i] += row[i] * l;
             }
         }
-        // AᵀA is symmetric: the lower triangle was summed, the upper is its mirror.
+        // AᵀA is symmetric: the lower triangle was summed, the upper is its mirror. Then
+        // H = AᵀA + μ P + λ I, P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ) the spread that the shifts
+        // add to the components' predictions about the GMR mean (module docs).
         for i in 0..k2 {
             for j in 0..i {
                 ata[j * k2 + i] = ata[i * k2 + j];
+                spread[j * k2 + i] = spread[i * k2 + j];
             }
         }
-        let ridge = RIDGE * (0..k2).map(|i| ata[i * k2 + i]).sum::<f64>() / k2 as f64;
         let mut h_factor = ata.clone();
+        for i in 0..k2 {
+            for j in 0..k2 {
+                h_factor[i * k2 + j] += SPREAD_WEIGHT * (spread[i * k2 + j] - ata[i * k2 + j]);
+            }
+        }
+        let ridge = RIDGE * (0..k2).map(|i| h_factor[i * k2 + i]).sum::<f64>() / k2 as f64;
         for i in 0..k2 {
             h_factor[i * k2 + i] += ridge;
         }
@@ -252,8 +278,28 @@ mod tests {
         };
         let a = DMatrix::from_fn(n, 2 * k, |i, j| row(grid[i])[j]);
         let cm = DMatrix::from_fn(m, 2 * k, |i, j| row(via_times[i])[j]);
-        let ata = a.transpose() * &a;
-        let ridge = RIDGE * ata.trace() / (2 * k) as f64;
+        // Q = AᵀA + μ P with P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ), u_k = e_k + τ_k e_{K+k}.
+        let mut b_sum = DMatrix::zeros(2 * k, 2 * k);
+        for &t in &grid {
+            let r = row(t);
+            for c in 0..k {
+                let beta = r[c];
+                let tau = r[k + c] / beta;
+                let u = DVector::from_fn(2 * k, |j, _| {
+                    if j == c {
+                        1.0
+                    } else if j == k + c {
+                        tau
+                    } else {
+                        0.0
+                    }
+                });
+                b_sum += &u * u.transpose() * beta;
+            }
+        }
+        let aa = a.transpose() * &a;
+        let q = &aa + (&b_sum - &aa) * SPREAD_WEIGHT;
+        let ridge = RIDGE * q.trace() / (2 * k) as f64;
         for axis in 0..2 {
             let zc = DVector::from_fn(2 * k, |j, _| if j < k { mu[j][axis] } else { var_t[j - k].sqrt() * slope[j - k][axis] });
             let ideal = DVector::from_fn(n, |i, _| {
@@ -264,13 +310,12 @@ mod tests {
                 let u = [x[0] - (1.0 - l) * source[s][0] - l * source[s + 1][0], x[1] - (1.0 - l) * source[s][1] - l * source[s + 1][1]];
                 w[s][axis][0] * u[0] + w[s][axis][1] * u[1] + (1.0 - l) * targets[s][axis] + l * targets[s + 1][axis]
             });
-            let e = ideal - &a * &zc;
             let mut kkt = DMatrix::zeros(2 * k + m, 2 * k + m);
-            kkt.view_mut((0, 0), (2 * k, 2 * k)).copy_from(&(&ata + DMatrix::identity(2 * k, 2 * k) * ridge));
+            kkt.view_mut((0, 0), (2 * k, 2 * k)).copy_from(&(&q + DMatrix::identity(2 * k, 2 * k) * ridge));
             kkt.view_mut((0, 2 * k), (2 * k, m)).copy_from(&cm.transpose());
             kkt.view_mut((2 * k, 0), (m, 2 * k)).copy_from(&cm);
             let mut rhs = DVector::zeros(2 * k + m);
-            rhs.rows_mut(0, 2 * k).copy_from(&(a.transpose() * &e));
+            rhs.rows_mut(0, 2 * k).copy_from(&(a.transpose() * &ideal - &aa * &zc));
             let r = DVector::from_fn(m, |j, _| targets[j][axis]) - &cm * &zc;
             rhs.rows_mut(2 * k, m).copy_from(&r);
             let z = kkt.lu().solve(&rhs).unwrap();

@@ -19,6 +19,10 @@ use super::map::{ComponentMap, Vec3};
 
 /// Largest planar scale s of a segment's similarity; above it the plane takes the time-shear.
 pub const MAX_PLANAR_SCALE: f64 = 4.0;
+/// The scales over which the similarity fades into the time-shear, below [`MAX_PLANAR_SCALE`]
+/// (so that from it on the plane is the time-shear alone, as before: a fade beyond it swung
+/// 3D-pick-box's arc out of the UR5's workspace, `tests/issue_12_defaults.rs`).
+pub const PLANAR_SCALE_FADE: f64 = 1.0;
 
 /// The similarity map of a segment and the axes that fell back to the time-shear.
 #[allow(clippy::too_many_arguments)]
@@ -46,18 +50,32 @@ pub fn similarity_map(
     // s = |Δ^tar| / |Δ^src| (the 3D-pick-box demo picks and places 36 mm apart: a target
     // 0.3 m apart made s ≈ 8 and sent the arc to x = −2.2 m while passing both via-points).
     // Above MAX_PLANAR_SCALE the plane falls back to the time-shear, as for a degenerate axis.
-    let scale_ok = (dq[0] * dq[0] + dq[1] * dq[1]).sqrt() <= MAX_PLANAR_SCALE * n2.sqrt();
-    if n2.sqrt() > tol_plane && scale_ok {
+    // The guard is a C¹ blend (docs/continuity.md): the similarity's weight falls from 1 at
+    // s = MAX_PLANAR_SCALE − PLANAR_SCALE_FADE to 0 at s = MAX_PLANAR_SCALE, and the rest goes
+    // to the time-shear (both maps share the anchors, so G and h blend linearly).
+    let scale = (dq[0] * dq[0] + dq[1] * dq[1]).sqrt() / n2.sqrt();
+    let weight = if n2.sqrt() > tol_plane {
+        1.0 - super::alignment::ramp(scale, MAX_PLANAR_SCALE - PLANAR_SCALE_FADE, MAX_PLANAR_SCALE)
+    } else {
+        0.0
+    };
+    if weight > 0.0 {
         let c = ds[0] * dq[0] + ds[1] * dq[1];
         let s = ds[0] * dq[1] - ds[1] * dq[0];
         m.g[0][0] = c / n2;
         m.g[0][1] = -s / n2;
         m.g[1][0] = s / n2;
         m.g[1][1] = c / n2;
-    } else {
+    }
+    if weight < 1.0 {
         for i in 0..2 {
-            degenerate[i] = true;
-            m.h[i] = if dt > 0.0 { (dq[i] - ds[i]) / dt } else { 0.0 };
+            degenerate[i] = weight < 0.5;
+            let h = if dt > 0.0 { (dq[i] - ds[i]) / dt } else { 0.0 };
+            m.h[i] = (1.0 - weight) * h;
+            for j in 0..2 {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                m.g[i][j] = if weight > 0.0 { weight * m.g[i][j] + (1.0 - weight) * identity } else { identity };
+            }
         }
     }
     if d == 3 {

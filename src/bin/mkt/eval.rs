@@ -24,6 +24,9 @@ pub struct EvalArgs {
     /// Only the sets whose file name (without .json) is listed, for example `--sets W C`.
     #[arg(long, num_args = 1..)]
     pub sets: Vec<String>,
+    /// Steps of each drag of the drag sweep (the `worst drag jump` column; 0 skips it).
+    #[arg(long, default_value_t = mkt_gmm::eval::drag::DRAG_STEPS)]
+    pub drag_steps: usize,
     /// Also write every task's record and the summaries as JSON to this file.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -64,12 +67,12 @@ fn fmt(v: f64) -> String {
 
 fn table(rows: &[Summary]) -> String {
     let mut out = String::from(
-        "| method | success | via err median | via err p90 | via err max | shape median | shape p90 | jerk ratio median | extra loops / task |\n\
-         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        "| method | success | via err median | via err p90 | via err max | shape median | shape p90 | jerk ratio median | extra loops / task | worst drag jump |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for s in rows {
         out += &format!(
-            "| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             s.method,
             s.successes,
             s.tasks,
@@ -79,7 +82,8 @@ fn table(rows: &[Summary]) -> String {
             fmt(s.shape_distance[0]),
             fmt(s.shape_distance[1]),
             fmt(s.jerk_ratio_median),
-            fmt(s.extra_crossings_mean)
+            fmt(s.extra_crossings_mean),
+            fmt(s.drag_jump.unwrap_or(f64::NAN))
         );
     }
     out
@@ -95,7 +99,7 @@ pub fn eval(args: &EvalArgs) -> CliResult<()> {
         set.name = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         sets.push(set);
     }
-    let params = EvalParams { trials: args.trials, seed: args.seed, ..EvalParams::default() };
+    let params = EvalParams { trials: args.trials, seed: args.seed, drag_steps: args.drag_steps, ..EvalParams::default() };
     let report = evaluate(&sets, &params).map_err(|e| CliError::BadInput(format!("fitting a set: {e}")))?;
     let mut out = format!(
         "{} sets, {} trials per random perturbation, seed {}; via error and shape as fractions of the size\n\n",
