@@ -29,6 +29,14 @@
 //! A segment whose planar chord is below the degenerate threshold keeps the diagonal (and its
 //! time-shear fallback). Each segment's mode goes into the knowledge output, and each switch
 //! into a `mode_switched` warning naming the segment and the reason.
+//!
+//! **Continuity (issue 23; docs/continuity.md).** None of these tests is a switch any more: a
+//! segment's map is the blend σ · shear + (1 − σ) ((1 − v) · diagonal + v · similarity) of the
+//! candidate maps ([`super::map::ComponentMap::lerp`]), with σ = [`shear_weight`] of the residual
+//! fraction and v = [`similarity_weight`], C¹ ramps that start at the thresholds above (the
+//! orientation soft: [`soft_orientation`]). The tests that depend on the source alone (the
+//! aligned-axis fraction, the degenerate chord) stay tests. The knowledge output reports the
+//! mode of largest weight; the warning is given where the similarity's weight is at least ½.
 
 use nalgebra::Complex;
 use serde::Serialize;
@@ -252,36 +260,16 @@ pub fn similarity_weight(
 }
 
 /// `None` to keep the diagonal, or the reason to switch a segment (p_a, p_b) → (q_a, q_b) of
-/// `case` to the similarity; `tol_plane` is the degenerate threshold of the planar chord.
+/// `case` to the similarity; `tol_plane` is the degenerate threshold of the planar chord: the
+/// rule as a test (the old hard switch), which is where [`similarity_weight`]'s weight is above
+/// 0 (each of its bands starts at the rule's threshold).
 pub fn choose(case: Case, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, orientation: &Vec3, tol_plane: f64) -> Option<SwitchReason> {
-    let ds = [pb[0] - pa[0], pb[1] - pa[1]];
-    let dq = [qb[0] - qa[0], qb[1] - qa[1]];
-    let chord = ds[0].hypot(ds[1]);
-    if chord <= tol_plane {
-        return None;
+    let (v, reason) = similarity_weight(case, pa, pb, qa, qb, orientation, tol_plane);
+    if v > 0.0 {
+        reason
+    } else {
+        None
     }
-    let gamma = [dq[0] / ds[0], dq[1] / ds[1]];
-    for axis in 0..2 {
-        let fraction = ds[axis].abs() / chord;
-        if fraction < ALIGNED_FRACTION {
-            if case == Case::Two {
-                return None;
-            }
-            let other = gamma[1 - axis];
-            if (gamma[axis] - other).abs() > ALIGNED_GAMMA_SPREAD * other.abs() {
-                return Some(SwitchReason::AxisAligned { axis, fraction });
-            }
-            return None;
-        }
-    }
-    for axis in 0..2 {
-        if gamma[axis] * orientation[axis] < 0.0 {
-            return Some(SwitchReason::SignFlip { axis, gamma: gamma[axis] });
-        }
-    }
-    let (a, b) = (gamma[0].abs(), gamma[1].abs());
-    let ratio = a.max(b) / a.min(b).max(f64::MIN_POSITIVE);
-    (ratio > RATIO_BOUND).then_some(SwitchReason::ScaleRatio { ratio })
 }
 
 #[cfg(test)]

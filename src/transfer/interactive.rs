@@ -10,13 +10,17 @@
 //! writes the GMR mean at the output samples (no exponential: the scaled activations are
 //! precomputed, so a sample costs K multiplications for β and K·D multiply-adds).
 //!
-//! **Eq. 10 runs on every move** (except under `auto`'s shape fit, below), because π^tar depends on the target positions (it is part of
+//! **Eq. 10 runs on every move** (except under `auto` with exact via-points, below), because π^tar depends on the target positions (it is part of
 //! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
 //! previous solution: then a drag gives exactly what `mkt transfer` gives for the same targets
 //! (no hysteresis, reproducible), and the cost stays small (K ≤ 15 variables, a few dozen BFGS
 //! iterations over M + pseudo via-points; see the `transfer` benchmark for the measured time).
-//! The exception is `auto`'s shape fit ([`super::shape_fit`]: 2D, exact, every segment
-//! sheared), which works at the source priors and hits the via-points itself.
+//! The exception is `auto` with exact via-points, which keeps the source priors (its shape fit,
+//! [`super::shape_fit`], and the minimum-norm refinement hit the via-points themselves, and
+//! Eq. 10's optimum moved discontinuously during a drag: docs/continuity.md). `auto`'s maps are
+//! the blend of up to three variants (no alignment, the rotation, the reflection) and, per
+//! segment, of its modes, with continuous weights; only the variants and modes of positive
+//! weight are computed.
 
 use nalgebra::{Complex, DMatrix};
 
