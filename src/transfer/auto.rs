@@ -46,6 +46,8 @@ use super::segments::Case;
 
 /// An axis whose source step is below this fraction of the planar chord counts as aligned.
 pub const ALIGNED_FRACTION: f64 = 0.15;
+/// … and the aligned-axis rule fades out between [`ALIGNED_FRACTION`] and this fraction.
+pub const ALIGNED_FRACTION_FADE: f64 = 0.2;
 /// An aligned axis switches only if its γ differs from the other axis's by more than this
 /// fraction (an unchanged or uniformly scaled segment keeps the diagonal).
 pub const ALIGNED_GAMMA_SPREAD: f64 = 0.25;
@@ -183,6 +185,46 @@ pub const SPREAD_FADE: f64 = 0.1;
 /// Σ_m |Δ^src_m,d| |Δ^tar_m,d|, clamped to [−1, 1].
 pub const ORIENTATION_BAND: f64 = 0.1;
 
+/// The Case-1 map (Eqs. 5–9) with its degenerate-axis test as a blend (`auto`; the paper's
+/// [`super::case1::case1_map`] keeps the test): on an axis whose source step |Δ^src_d| lies
+/// between tol_d and [`DEGENERATE_FADE`] × tol_d, γ_d and the time-shear are blended with the
+/// weight w = ramp(|Δ^src_d|; tol_d, 2 tol_d): G_dd = w γ_d + (1 − w), h_d = (1 − w) h_d^shear,
+/// which still takes p_b to q_b. Under the alignment the source step is that of S p, which
+/// moves with the targets (K, a stroke turning through an axis: a jump of 510 × the step).
+#[allow(clippy::too_many_arguments)]
+pub fn case1_map_blended(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, ta: f64, tb: f64, tol: &Vec3) -> super::case1::Case1Map {
+    let mut out = super::case1::case1_map(d, pa, pb, qa, qb, ta, tb, tol);
+    let dt = tb - ta;
+    for i in 0..d {
+        let (ds, dq) = (pb[i] - pa[i], qb[i] - qa[i]);
+        let w = super::alignment::ramp(ds.abs(), tol[i], DEGENERATE_FADE * tol[i]);
+        if w > 0.0 && w < 1.0 {
+            let shear = if dt > 0.0 { (dq - ds) / dt } else { 0.0 };
+            out.map.g[i][i] = w * (dq / ds) + (1.0 - w);
+            out.map.h[i] = (1.0 - w) * shear;
+            out.degenerate[i] = w < 0.5;
+        }
+    }
+    out
+}
+
+/// The source steps over which `auto`'s degenerate-axis test fades: from tol to this × tol.
+pub const DEGENERATE_FADE: f64 = 2.0;
+
+/// The planar chords (in multiples of the degenerate threshold tol, which is 2 % of the
+/// extent) over which `auto`'s short-chord shear fades out: weight 1 up to 5 tol (10 % of the
+/// extent), 0 from 10 tol.
+pub const SHORT_CHORD: [f64; 2] = [5.0, 10.0];
+
+/// The shear's weight for a segment whose planar source chord is `chord` (degenerate threshold
+/// `tol_plane`): 1 − ramp(chord; 5 tol, 10 tol). On a chord this short against the motion
+/// (start and end of a closed letter: D, O, Q) Eq. 5's γ and the similarity's scale divide by
+/// almost nothing and the modes' results swing with the target's direction (a jump of 87 × the
+/// step on D, Case 2); the residual shear carries the stroke whole instead.
+pub fn short_chord_weight(chord: f64, tol_plane: f64) -> f64 {
+    1.0 - super::alignment::ramp(chord, SHORT_CHORD[0] * tol_plane, SHORT_CHORD[1] * tol_plane)
+}
+
 /// The weight of the shear for a segment of residual fraction `rho` (1 up to
 /// [`RESIDUAL_BOUND`], 0 from [`RESIDUAL_BOUND`] + [`RESIDUAL_FADE`]).
 pub fn shear_weight(rho: f64) -> f64 {
@@ -227,22 +269,41 @@ pub fn similarity_weight(
     let ds = [pb[0] - pa[0], pb[1] - pa[1]];
     let dq = [qb[0] - qa[0], qb[1] - qa[1]];
     let chord = ds[0].hypot(ds[1]);
-    if chord <= tol_plane {
+    // Under the alignment the source chord is S p, which moves with the targets, so its tests
+    // are ramps too: the degenerate chord (weight from tol to 2 tol) and the aligned axis.
+    let chord_weight = ramp(chord, tol_plane, 2.0 * tol_plane);
+    if chord_weight <= 0.0 {
         return (0.0, None);
     }
     let gamma = [dq[0] / ds[0], dq[1] / ds[1]];
-    for axis in 0..2 {
-        let fraction = ds[axis].abs() / chord;
-        if fraction < ALIGNED_FRACTION {
-            if case == Case::Two {
-                return (0.0, None);
-            }
-            let other = gamma[1 - axis];
-            let spread = (gamma[axis] - other).abs() / other.abs();
-            let v = if spread.is_nan() { 0.0 } else { ramp(spread, ALIGNED_GAMMA_SPREAD, ALIGNED_GAMMA_SPREAD + SPREAD_FADE) };
-            return (v, (v > 0.0).then_some(SwitchReason::AxisAligned { axis, fraction }));
+    let (rules, reason) = sign_and_ratio(&gamma, orientation);
+    let axis = if ds[0].abs() <= ds[1].abs() { 0 } else { 1 };
+    let fraction = ds[axis].abs() / chord;
+    // The aligned-axis rule's weight: 1 below ALIGNED_FRACTION, 0 from ALIGNED_FRACTION_FADE.
+    let aligned = 1.0 - ramp(fraction, ALIGNED_FRACTION, ALIGNED_FRACTION_FADE);
+    let v_aligned = if aligned > 0.0 && case == Case::One {
+        let other = gamma[1 - axis];
+        let spread = (gamma[axis] - other).abs() / other.abs();
+        if spread.is_nan() {
+            0.0
+        } else {
+            ramp(spread, ALIGNED_GAMMA_SPREAD, ALIGNED_GAMMA_SPREAD + SPREAD_FADE)
         }
-    }
+    } else {
+        0.0
+    };
+    let v = chord_weight * (aligned * v_aligned + (1.0 - aligned) * rules);
+    let reason = if aligned * v_aligned >= (1.0 - aligned) * rules {
+        (v_aligned > 0.0).then_some(SwitchReason::AxisAligned { axis, fraction })
+    } else {
+        reason
+    };
+    (v, reason)
+}
+
+/// The sign-flip and scale-ratio rules as one weight (the larger) and its reason.
+fn sign_and_ratio(gamma: &[f64; 2], orientation: &Vec3) -> (f64, Option<SwitchReason>) {
+    use super::alignment::ramp;
     let mut best = (0.0, None);
     for axis in 0..2 {
         let v = ramp(-gamma[axis] * orientation[axis], 0.0, SIGN_BAND);

@@ -25,7 +25,10 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::alignment::{self, GlobalAlignment, ShapeMoments};
-use super::auto::{residual_fraction, residual_shear, shear_weight, similarity_weight, soft_orientation, SegmentMode};
+use super::auto::{
+    case1_map_blended, residual_fraction, residual_shear, shear_weight, short_chord_weight, similarity_weight, soft_orientation,
+    SegmentMode,
+};
 use super::baselines::affine_map;
 use super::case1::{case1_map, DEGENERATE_FRACTION};
 use super::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
@@ -705,6 +708,9 @@ impl InteractiveTransfer {
                         Some(_) => shear_weight(residual_fraction(d, &pa, &pb, &qa, &qb)),
                         None => 0.0,
                     };
+                    // A planar chord short against the extent (a closed letter's start and
+                    // end) makes Eq. 5's γ and the similarity's scale explode: shear it.
+                    let sigma = sigma.max(short_chord_weight(sub(&pb, &pa)[0].hypot(sub(&pb, &pa)[1]), tol_plane));
                     let (v, reason) =
                         if sigma < 1.0 { similarity_weight(plan.seg.case(), &pa, &pb, &qa, &qb, &orient, tol_plane) } else { (0.0, None) };
                     if let (Some(reason), true) = (reason, (1.0 - sigma) * v >= 0.5) {
@@ -763,7 +769,11 @@ impl InteractiveTransfer {
                 self.set_segment_map(plan, map);
             }
             SegmentMode::Diagonal if plan.seg.case() == Case::One => {
-                let c = case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol);
+                let c = if self.method == Method::Auto {
+                    case1_map_blended(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol)
+                } else {
+                    case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol)
+                };
                 self.report_degenerate(s, &c.degenerate);
                 self.set_segment_map(plan, c.map);
             }

@@ -54,8 +54,10 @@ pub fn similarity_map(
     // s = MAX_PLANAR_SCALE − PLANAR_SCALE_FADE to 0 at s = MAX_PLANAR_SCALE, and the rest goes
     // to the time-shear (both maps share the anchors, so G and h blend linearly).
     let scale = (dq[0] * dq[0] + dq[1] * dq[1]).sqrt() / n2.sqrt();
+    // A chord at the degenerate threshold fades in the same way (from tol to 2 tol).
     let weight = if n2.sqrt() > tol_plane {
-        1.0 - super::alignment::ramp(scale, MAX_PLANAR_SCALE - PLANAR_SCALE_FADE, MAX_PLANAR_SCALE)
+        (1.0 - super::alignment::ramp(scale, MAX_PLANAR_SCALE - PLANAR_SCALE_FADE, MAX_PLANAR_SCALE))
+            * super::alignment::ramp(n2.sqrt(), tol_plane, 2.0 * tol_plane)
     } else {
         0.0
     };
