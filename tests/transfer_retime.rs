@@ -177,8 +177,215 @@ fn exact_via_points_survive_re_timing() {
             }
         }
     }
-    // The paper's mode is left as the warp makes it (no refinement): it misses by more.
+    // The paper's mode is not refined: its re-timed trajectory misses by what the un-retimed
+    // one misses (re-timing changes the timing only).
     let (task, _) = w_task(&model, serde_json::json!({"target_via_times": new, "method": "mkt", "exact": false}), 1.2);
     let r = transfer(&model, &task).unwrap();
     assert!(r.metrics.via_error_max > 1e-6 * size, "paper mode under re-timing: {:.3e}", r.metrics.via_error_max / size);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Issue 23, item 3: re-timing changes the timing only. Over shipped sets (a seeded subset in
+// the normal suite; every set with `MKT_LONG_SWEEPS=1`), random via times (segment slopes
+// log-uniform in [0.5, 2]) and `"retime": "arc-length"`, for every mixture method:
+// - the re-timed path, as a curve, stays within 1 % of the size (Hausdorff distance) of the
+//   un-retimed one (before: median 0.045 × size, up to 2.0 × size; arc-length up to 2.7 × size);
+// - the via-points are met at their new times (the trajectory and the re-timed mixture);
+// - with arc-length, each segment's mean speed is 0.8–1.25× the source's (before: 0.44–14×);
+// - result.json reports the new times as `target.via_times` (before: absent).
+
+/// The sets of the sweep: a seeded subset, or every shipped one with `MKT_LONG_SWEEPS=1`.
+fn sweep_sets() -> Vec<&'static str> {
+    let all = [
+        "letters/A", "letters/B", "letters/C", "letters/D", "letters/E", "letters/F", "letters/G", "letters/H", "letters/I",
+        "letters/K", "letters/L", "letters/M", "letters/O", "letters/Q", "letters/T", "letters/U", "letters/V", "letters/W",
+        "letters/X", "letters/Z", "pick-place/3D-cube-pick", "pick-place/3D-pick-box",
+    ];
+    if std::env::var_os("MKT_LONG_SWEEPS").is_some() {
+        all.to_vec()
+    } else {
+        vec!["letters/B", "letters/G", "letters/M", "letters/W", "pick-place/3D-pick-box"]
+    }
+}
+
+/// Source via-points as `mkt eval` takes them (start, interior extrema of the last axis at
+/// least 6 samples apart, at most 4, end), with their sample times, and targets moved by up to
+/// ±10 % of each axis's extent (seeded).
+fn sweep_task(model: &Model, seed: u64) -> serde_json::Value {
+    let r = model.reproduce(200);
+    let path: Vec<Vec<f64>> = r.mean.row_iter().map(|row| row.iter().copied().collect()).collect();
+    let axis = model.dim() - 1;
+    let mut idx = vec![0];
+    for i in interior_extrema(&path, axis) {
+        if i >= 6 && i + 6 < 200 && i >= idx[idx.len() - 1] + 6 && idx.len() <= 4 {
+            idx.push(i);
+        }
+    }
+    idx.push(199);
+    let src: Vec<Vec<f64>> = idx.iter().map(|&i| path[i].clone()).collect();
+    let (ext, _) = extent(&path);
+    let tar = perturb(&src, &ext, 0.1, &[], &mut rng(seed));
+    let times: Vec<f64> = idx.iter().map(|&i| r.t[i]).collect();
+    serde_json::json!({"samples": 200, "source_via": src, "source_via_times": times, "target_via": tar})
+}
+
+/// New via times: τ_0 = t_0, each segment's duration times a slope log-uniform in [0.5, 2].
+fn random_via_times(times: &[f64], seed: u64) -> Vec<f64> {
+    use rand::Rng;
+    let mut g = rng(seed);
+    let mut out = vec![times[0]];
+    for j in 0..times.len() - 1 {
+        let slope = (g.random_range(-1.0f64..1.0) * std::f64::consts::LN_2).exp();
+        out.push(out[j] + slope * (times[j + 1] - times[j]));
+    }
+    out
+}
+
+fn point_segment(p: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    let (mut ab2, mut dot) = (0.0, 0.0);
+    for i in 0..p.len() {
+        ab2 += (b[i] - a[i]) * (b[i] - a[i]);
+        dot += (p[i] - a[i]) * (b[i] - a[i]);
+    }
+    let s = if ab2 > 0.0 { (dot / ab2).clamp(0.0, 1.0) } else { 0.0 };
+    (0..p.len()).map(|i| (p[i] - a[i] - s * (b[i] - a[i])).powi(2)).sum::<f64>().sqrt()
+}
+
+/// The Hausdorff distance between two polylines (rows of points).
+fn hausdorff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    let one_sided = |p: &[Vec<f64>], q: &[Vec<f64>]| {
+        p.iter().map(|x| q.windows(2).map(|w| point_segment(x, &w[0], &w[1])).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max)
+    };
+    one_sided(a, b).max(one_sided(b, a))
+}
+
+fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// Polyline length of the samples of `path` (at times `t`) within [a, b], the ends
+/// interpolated linearly.
+fn length_between(t: &[f64], path: &[Vec<f64>], a: f64, b: f64) -> f64 {
+    let at = |s: f64| -> Vec<f64> {
+        let i = t.partition_point(|&v| v <= s).clamp(1, t.len() - 1);
+        let u = ((s - t[i - 1]) / (t[i] - t[i - 1])).clamp(0.0, 1.0);
+        path[i - 1].iter().zip(&path[i]).map(|(x, y)| x + u * (y - x)).collect()
+    };
+    let mut pts = vec![at(a)];
+    pts.extend(t.iter().zip(path).filter(|(s, _)| **s > a && **s < b).map(|(_, p)| p.clone()));
+    pts.push(at(b));
+    pts.windows(2).map(|w| w[0].iter().zip(&w[1]).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()).sum()
+}
+
+#[derive(Default)]
+struct Worst {
+    path: Vec<f64>,
+    via: f64,
+    speed: (f64, f64),
+    unreported: usize,
+    model_deviation: Vec<f64>,
+}
+
+/// One re-timed task against its un-retimed twin: the Hausdorff distance of the paths and
+/// the via error at the new times (both / size), and the new times as result.json reports them.
+fn check_retimed(
+    model: &Model,
+    doc: &serde_json::Value,
+    method: &str,
+    extra: serde_json::Value,
+    worst: &mut Worst,
+) -> (Vec<f64>, mkt_gmm::transfer::TransferResult) {
+    let mut plain = doc.clone();
+    plain["method"] = method.into();
+    let mut timed = plain.clone();
+    for (k, v) in extra.as_object().unwrap() {
+        timed[k] = v.clone();
+    }
+    let base = transfer(model, &Task::from_json(&plain.to_string()).unwrap()).unwrap();
+    let task = Task::from_json(&timed.to_string()).unwrap();
+    let r = transfer(model, &task).unwrap();
+    let size = mkt_gmm::transfer::metrics::bounding_diagonal(&base.source_trajectory.mean);
+    let dense = Gmr::new(&base.target).predict(&mkt_gmm::gmr::linspace(model.time_range.0, model.time_range.1, 1000));
+    let d = hausdorff(&rows(&r.target_trajectory.mean), &rows(&dense.mean)) / size;
+    worst.path.push(d);
+    let json = serde_json::to_value(r.to_json()).unwrap();
+    let reported: Vec<f64> = match json["target"]["via_times"].as_array() {
+        Some(a) => a.iter().map(|v| v.as_f64().unwrap()).collect(),
+        None => {
+            // Not reported (before issue 23): the times the step used, recomputed.
+            worst.unreported += 1;
+            match extra.get("target_via_times") {
+                Some(t) => t.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect(),
+                None => {
+                    let (src, tar) = (Gmr::new(&model.gmm), Gmr::new(&base.target));
+                    mkt_gmm::transfer::retime::arc_length_times(&|t| src.mean_at(t), &|t| tar.mean_at(t), &base.via_times)
+                }
+            }
+        }
+    };
+    assert_eq!(reported.len(), task.target_via.len());
+    if let Some(m) = json["target"]["model_deviation"].as_f64() {
+        worst.model_deviation.push(m);
+    }
+    if task.is_exact() {
+        // The via-points at their new times: the trajectory (metrics) and the re-timed mixture.
+        let g = Gmr::new(&r.target);
+        let mut e = r.metrics.via_error_max / size;
+        for (j, &tj) in reported.iter().enumerate() {
+            e = e.max((g.mean_at(tj) - nalgebra::DVector::from_vec(task.target_via[j].clone())).norm() / size);
+        }
+        worst.via = worst.via.max(e);
+    }
+    (reported, r)
+}
+
+#[test]
+fn re_timing_keeps_the_path() {
+    let mut worst = Worst { speed: (f64::INFINITY, 0.0), ..Worst::default() };
+    for (s, set) in sweep_sets().into_iter().enumerate() {
+        let model = fit(&format!("data/{set}.json"), 5);
+        let src = Gmr::new(&model.gmm);
+        for trial in 0..2u64 {
+            let doc = sweep_task(&model, 100 * s as u64 + trial);
+            let times: Vec<f64> = doc["source_via_times"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            let new = random_via_times(&times, 7 + 100 * s as u64 + trial);
+            for method in ["auto", "mkt", "mkt-similarity", "affine", "direct"] {
+                let (reported, _) = check_retimed(&model, &doc, method, serde_json::json!({"target_via_times": new}), &mut worst);
+                assert_eq!(reported, new, "{set} {method}: target.via_times");
+                let mut arc = doc.clone();
+                arc["samples"] = 1000.into();
+                let (reported, r) = check_retimed(&model, &arc, method, serde_json::json!({"retime": "arc-length"}), &mut worst);
+                // Each segment's mean speed against the source's, on the re-timed output.
+                let path = rows(&r.target_trajectory.mean);
+                for j in 0..times.len() - 1 {
+                    let target_speed = length_between(&r.target_trajectory.t, &path, reported[j], reported[j + 1]) / (reported[j + 1] - reported[j]);
+                    let source_speed = segment_length(&src, times[j], times[j + 1]) / (times[j + 1] - times[j]);
+                    if source_speed > 1e-6 {
+                        let ratio = target_speed / source_speed;
+                        worst.speed = (worst.speed.0.min(ratio), worst.speed.1.max(ratio));
+                    }
+                }
+            }
+        }
+    }
+    let mut sorted = worst.path.clone();
+    sorted.sort_by(f64::total_cmp);
+    let mut dev = worst.model_deviation.clone();
+    dev.sort_by(f64::total_cmp);
+    if let (Some(m), Some(x)) = (dev.get(dev.len() / 2), dev.last()) {
+        println!("re-timed mixture (--model-out) against the trajectory: deviation / size median {m:.2e}, max {x:.2e}");
+    }
+    println!(
+        "re-timing sweep: path Hausdorff / size median {:.2e}, max {:.2e}; via error at the new times {:.2e} of the size; arc-length segment speed / source's in [{:.3}, {:.3}]",
+        sorted[sorted.len() / 2],
+        sorted[sorted.len() - 1],
+        worst.via,
+        worst.speed.0,
+        worst.speed.1
+    );
+    assert_eq!(worst.unreported, 0, "results without target.via_times");
+    assert_eq!(dev.len(), worst.path.len(), "every re-timed result reports target.model_deviation");
+    assert!(sorted[sorted.len() - 1] <= 1e-2, "a re-timed path moved by {:.3} of the size", sorted[sorted.len() - 1]);
+    assert!(worst.via <= 1e-9, "a via-point missed at its new time by {:.3e} of the size", worst.via);
+    assert!(worst.speed.0 >= 0.8 && worst.speed.1 <= 1.25, "arc-length segment speeds {:?} of the source's", worst.speed);
 }

@@ -772,6 +772,7 @@ impl InteractiveTransfer {
             alignment: self.alignment,
             metrics,
             warnings: self.warnings.clone(),
+            retiming: None,
         })
     }
 

@@ -654,6 +654,9 @@ pub struct TransferResult {
     pub metrics: Metrics,
     /// Degenerate cases met.
     pub warnings: Vec<TransferWarning>,
+    /// The re-timing applied ([`retime`]): the new via times and how closely the re-timed
+    /// mixture follows the trajectory; `None` without re-timing.
+    pub retiming: Option<retime::Retiming>,
 }
 
 /// `result.json`.
@@ -695,6 +698,13 @@ pub struct TargetJson {
     pub trajectory: crate::gmr::TrajectoryJson,
     /// Target pseudo via-points.
     pub pseudo_via: TimedPoints,
+    /// The times at which the target passes its via-points: the source via times, or the new
+    /// ones with re-timing ([`retime`]).
+    pub via_times: Vec<f64>,
+    /// With re-timing: the largest distance of the target mixture's GMR mean from the
+    /// trajectory over the output samples, / size ([`retime::Retiming::model_deviation`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_deviation: Option<f64>,
     /// Motion knowledge per component.
     pub knowledge: Vec<Knowledge>,
     /// `auto`'s global alignment (absent when none applied).
@@ -703,6 +713,21 @@ pub struct TargetJson {
 }
 
 impl TransferResult {
+    /// The times at which the target passes its via-points: [`TransferResult::via_times`], or
+    /// the new ones with re-timing.
+    pub fn target_via_times(&self) -> &[f64] {
+        self.retiming.as_ref().map_or(&self.via_times, |r| &r.via_times)
+    }
+
+    /// The time range of the target: the model's, or its image through the re-timing warp
+    /// (the ends of the target trajectory). The range to give a model of the target mixture.
+    pub fn target_time_range(&self, model_range: (f64, f64)) -> (f64, f64) {
+        match (&self.retiming, self.target_trajectory.t.first(), self.target_trajectory.t.last()) {
+            (Some(_), Some(&a), Some(&b)) => (a, b),
+            _ => model_range,
+        }
+    }
+
     /// The `result.json` document.
     pub fn to_json(&self) -> ResultJson {
         let mut src_traj = crate::gmr::TrajectoryJson::from(&self.source_trajectory);
@@ -723,6 +748,8 @@ impl TransferResult {
                 gmm: GmmJson::from(&self.target),
                 trajectory: tar_traj,
                 pseudo_via: self.target_pseudo_via.clone(),
+                via_times: self.target_via_times().to_vec(),
+                model_deviation: self.retiming.as_ref().map(|r| r.model_deviation),
                 knowledge: self.knowledge.clone(),
                 alignment: self.alignment,
             },

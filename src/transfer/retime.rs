@@ -14,7 +14,18 @@
 //!   r_j clamped to [[`MIN_RATIO`], 1 / [`MIN_RATIO`]] (1 where the source has no length), so the
 //!   mean speed of every segment stays the source's.
 //!
-//! **The target GMM through the warp.** Component k, whose time mean μ_t,k lies in piece j(k)
+//! **The trajectory: the un-retimed one read at w⁻¹(τ)** (issue 23). The re-timed
+//! reproduction at an output time τ is the un-retimed target reproduction at w⁻¹(τ), mean,
+//! covariance and activations alike: x^ret(τ) = x(w⁻¹(τ)). So the path, as a curve, is the
+//! un-retimed path exactly (only the samples fall elsewhere on it), and via-point j is met at
+//! τ_j because w⁻¹(τ_j) = t_j. With `arc-length` segment j then has the length L^tar_j over
+//! the duration (t_{j+1} − t_j) r_j: its mean speed is L^src_j / (t_{j+1} − t_j), the source's.
+//! The output is sampled at the task's samples over [w(t_start), w(t_end)]. The via error is
+//! taken at the new times, the jerk on the re-timed samples; the shape distance compares
+//! positions at corresponding times of the source, so it is the un-retimed one.
+//!
+//! **The target GMM (`target.gmm`, `--model-out`, `targetModel()`): the un-retimed mixture
+//! warped component by component.** Component k, whose time mean μ_t,k lies in piece j(k)
 //! (the pieces are closed on the left; the extensions beyond the first/last knot count as
 //! pieces of slope 1), with slope a = a_{j(k)}:
 //!
@@ -23,13 +34,14 @@
 //! ```
 //!
 //! i.e. Σ' = A Σ Aᵀ with A = diag(a, 1, …, 1). Then N(w(t); μ'_t, Σ'_tt) = N(t; μ_t, Σ_tt) / a and
-//! the GMR slope Σ'_xt / Σ'_tt = (Σ_xt / Σ_tt) / a, so for every t in the same piece as all the
-//! active components the warped reproduction at w(t) equals the un-warped one at t. A component
-//! whose time support straddles a via time is warped with the slope of the piece holding its
-//! mean (the same rule that assigns components to segments): on the far side of the knot it
-//! keeps that slope, not the neighbour's, which is the step's only approximation (it vanishes
-//! for a uniform warp, where the reproduction is mapped exactly). The output trajectory is
-//! sampled at the task's samples over [w(t_start), w(t_end)] of the model's time range.
+//! the GMR slope Σ'_xt / Σ'_tt = (Σ_xt / Σ_tt) / a: the mixture's GMR at τ is the un-retimed
+//! GMR with each component read at its own w_k⁻¹(τ) (w_k the linear extension of its piece)
+//! instead of the common w⁻¹(τ). Where every active component lies in the piece of τ it equals
+//! the trajectory; a component active across a knot departs from it (a GMR of K Gaussians cannot
+//! follow a warp with kinks exactly). An exact task then refines the warped mixture at the new
+//! via times ([`super::exact::refine_gmm`]), so it passes through the via-points there. How far
+//! its GMR mean strays from the trajectory over the output samples, / size, is reported with
+//! every re-timed result ([`Retiming::model_deviation`], `target.model_deviation`).
 
 use serde::{Deserialize, Serialize};
 
@@ -210,9 +222,24 @@ pub fn warp_gmm(gmm: &Gmm, warp: &Warp) -> Result<Gmm, TransferError> {
     Gmm::new(priors, means, covs).map_err(|e| TransferError::InvalidTarget(format!("re-timed mixture: {e}")))
 }
 
-/// Applies the task's re-timing to a transfer result: the warped target GMM, its reproduction
-/// over the warped range, the pseudo via times through the warp and the metrics at the new via
-/// times. Without re-timing the result is returned unchanged.
+/// What re-timing did to a result ([`TransferResult::retiming`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Retiming {
+    /// The new via times τ_j (given, or chosen by `arc-length`).
+    pub via_times: Vec<f64>,
+    /// How far the re-timed mixture's GMR mean strays from the reported (exactly re-timed)
+    /// trajectory: the largest distance over the output samples, / size (see the module docs).
+    pub model_deviation: f64,
+}
+
+/// Applies the task's re-timing to a transfer result (see the module docs): the trajectory is
+/// the un-retimed target reproduction read at w⁻¹(τ) (its mean, covariance and activations),
+/// so the path and the via-points are kept exactly; the target mixture is the un-retimed one
+/// warped component by component (refined at the new via times for an exact task), whose
+/// departure from that trajectory is reported in [`Retiming::model_deviation`]. The via error
+/// is taken at the new times, the jerk on the re-timed trajectory; the shape distance (a
+/// comparison of positions at corresponding source times) is the un-retimed one. Without
+/// re-timing the result is returned unchanged.
 ///
 /// # Errors
 /// As [`target_times`].
@@ -220,14 +247,21 @@ pub fn retime_result(model: &Model, task: &Task, mut result: TransferResult) -> 
     let before = Gmr::new(&result.target);
     let Some(times) = target_times(model, task, &result.via_times, &|t| before.mean_at(t))? else { return Ok(result) };
     let warp = Warp::new(result.via_times.clone(), times.clone());
+    let grid = linspace(warp.apply(model.time_range.0), warp.apply(model.time_range.1), task.samples);
+    // The trajectory: the un-retimed reproduction at w⁻¹(τ), re-labelled with τ.
+    let unwarp = warp.inverse();
+    let read_at: Vec<f64> = grid.iter().map(|&t| unwarp.apply(t)).collect();
+    let mut trajectory = before.predict(&read_at);
+    trajectory.t = grid.clone();
+    if !trajectory.is_finite() {
+        return Err(TransferError::InvalidTarget("a non-finite value in the re-timed target".into()));
+    }
+    // The mixture: warped component by component; an exact task refines it at the new times.
     let mut target = warp_gmm(&result.target, &warp)?;
-    // A component straddling a via time is warped with one slope (the module docs), which can
-    // move the reproduction off a via-point by a little; an exact task refines the warped
-    // mixture again at the new times, so the via-points stay exact.
+    let d = model.dim();
+    let size = super::metrics::bounding_diagonal(&result.source_trajectory.mean);
     if task.is_exact() {
         if let Some((refined, refinement)) = super::exact::refine_gmm(&target, &times, &task.target_via) {
-            let d = model.dim();
-            let size = super::metrics::bounding_diagonal(&result.source_trajectory.mean);
             if size > 0.0 {
                 result.metrics.correction = result.metrics.correction.max(refinement.max_shift(d) / size);
                 result.metrics.correction_slope = result.metrics.correction_slope.max(refinement.max_slope_shift(d) / size);
@@ -235,24 +269,28 @@ pub fn retime_result(model: &Model, task: &Task, mut result: TransferResult) -> 
             target = refined;
         }
     }
-    let grid = linspace(warp.apply(model.time_range.0), warp.apply(model.time_range.1), task.samples);
-    let gmr = Gmr::new(&target);
-    let trajectory = gmr.predict(&grid);
-    if !trajectory.is_finite() {
-        return Err(TransferError::InvalidTarget("a non-finite value in the re-timed target".into()));
+    let mixture = Gmr::new(&target);
+    let mut deviation = 0.0f64;
+    for (i, &t) in grid.iter().enumerate() {
+        let e = (mixture.mean_at(t) - trajectory.mean.row(i).transpose()).norm();
+        deviation = deviation.max(e);
     }
-    let d = model.dim();
+    let model_deviation = if size > 0.0 { deviation / size } else { deviation };
+    if !model_deviation.is_finite() {
+        return Err(TransferError::InvalidTarget("a non-finite value in the re-timed mixture".into()));
+    }
+    // The via-points at their new times: w⁻¹(τ_j) = t_j, so the un-retimed reproduction's.
     let targets = nalgebra::DMatrix::from_fn(times.len(), d, |i, j| task.target_via[i][j]);
-    let predicted = nalgebra::DMatrix::from_fn(times.len(), d, |i, j| gmr.mean_at(times[i])[j]);
+    let predicted = nalgebra::DMatrix::from_fn(times.len(), d, |i, j| before.mean_at(unwarp.apply(times[i]))[j]);
     let (mean, max) = super::metrics::via_error(&targets, &predicted);
     result.metrics.via_error_mean = mean;
     result.metrics.via_error_max = max;
-    result.metrics.shape_distance = super::metrics::procrustes_disparity(&result.source_trajectory.mean, &trajectory.mean);
     result.metrics.jerk = super::metrics::normalised_jerk(&grid, &trajectory.mean);
     let pseudo = &result.target_pseudo_via;
     result.target_pseudo_via = TimedPoints { t: pseudo.t.iter().map(|&t| warp.apply(t)).collect(), x: pseudo.x.clone() };
     result.target = target;
     result.target_trajectory = trajectory;
+    result.retiming = Some(Retiming { via_times: times, model_deviation });
     Ok(result)
 }
 

@@ -668,6 +668,10 @@ export interface TransferResult {
     trajectory: PointsJson & { covariance: number[][][] };
     /** The target pseudo via-points (Case 2). */
     pseudoVia: PointsJson;
+    /** The times at which the target passes its via-points: `source.viaTimes`, or the new times with re-timing (`targetViaTimes`, or chosen by `retime: "arc-length"`). */
+    viaTimes: number[];
+    /** With re-timing: the largest distance of `gmm`'s GMR mean from `trajectory` over its samples, / size (a mixture follows a re-timing only approximately; docs/retime.md). */
+    modelDeviation?: number;
     /** The motion knowledge of every component. */
     knowledge: Knowledge[];
     /** `auto`'s global alignment; absent when none applied (other methods, or a guard). */

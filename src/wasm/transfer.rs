@@ -271,7 +271,8 @@ impl TransferHandle {
     #[wasm_bindgen(js_name = targetModel)]
     pub fn target_model(&self) -> Result<ModelHandle, JsError> {
         let result = self.result_checked()?;
-        let model = Model { gmm: result.target, time_range: self.model.time_range, alignment: self.model.alignment, fit: None };
+        let time_range = result.target_time_range(self.model.time_range);
+        let model = Model { gmm: result.target, time_range, alignment: self.model.alignment, fit: None };
         Ok(ModelHandle::new(model))
     }
 }

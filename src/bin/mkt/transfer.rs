@@ -23,6 +23,9 @@ pub struct SourceArgs {
     pub model: Option<PathBuf>,
 }
 
+/// `target.model_deviation` above which `--model-out` warns (docs/retime.md).
+const MODEL_DEVIATION_WARNING: f64 = 1e-2;
+
 /// Arguments of `mkt transfer`.
 #[derive(Debug, Args)]
 pub struct TransferArgs {
@@ -35,7 +38,8 @@ pub struct TransferArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write the target model in the model JSON schema of `mkt fit`, for `mkt reproduce --model`
-    /// (mixture methods only; `promp` has no mixture).
+    /// (mixture methods only; `promp` and `kmp` have none; with re-timing, the mixture warped component by component,
+    /// which follows the re-timed trajectory only approximately: `target.model_deviation`, docs/retime.md).
     #[arg(long, value_name = "FILE")]
     pub model_out: Option<PathBuf>,
     /// Print the motion knowledge per component (the paper's Tables 3–5: η, λ^f, λ^b, κ, A_k) to stderr.
@@ -106,7 +110,15 @@ pub fn transfer(args: &TransferArgs) -> CliResult<()> {
     }
     let doc = to_json_line(&result.to_json())?;
     if let Some(path) = &args.model_out {
-        let target = Model { gmm: result.target.clone(), time_range: model.time_range, alignment: model.alignment, fit: None };
+        if let Some(r) = result.retiming.as_ref().filter(|r| r.model_deviation > MODEL_DEVIATION_WARNING) {
+            eprintln!(
+                "warning: the re-timed target mixture written by --model-out departs from the re-timed trajectory by up to {:.3} of \
+                 the size (target.model_deviation; docs/retime.md): a mixture follows a re-timing only approximately",
+                r.model_deviation
+            );
+        }
+        let time_range = result.target_time_range(model.time_range);
+        let target = Model { gmm: result.target.clone(), time_range, alignment: model.alignment, fit: None };
         write_output(Some(path), &(target.to_json() + "\n"))?;
     }
     write_output(args.out.as_deref(), &doc)
