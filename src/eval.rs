@@ -35,7 +35,7 @@ use crate::gmm::FitError;
 use crate::model::{FitParams, Model};
 use crate::transfer::metrics::bounding_diagonal;
 use crate::transfer::metrics::normalised_jerk;
-use crate::transfer::outcome::run_method;
+use crate::transfer::outcome::{run_method_with, BaselineParams};
 use crate::transfer::{Method, Task};
 
 /// Most interior extrema taken as via-points.
@@ -98,15 +98,24 @@ pub struct EvalParams {
     pub trials: usize,
     /// Seed of the perturbations.
     pub seed: u64,
-    /// The methods (default: [`Method::ALL`] then [`Method::NEEDS_DEMOS`]).
+    /// The methods (default: [`Method::every`]: [`Method::ALL`] then the trajectory baselines).
     pub methods: Vec<Method>,
     /// The perturbations (default: [`Perturbation::ALL`]).
     pub perturbations: Vec<Perturbation>,
+    /// The parameters of the trajectory baselines (default: their defaults; docs/kmp.md tunes
+    /// them through this).
+    pub baselines: BaselineParams,
 }
 
 impl Default for EvalParams {
     fn default() -> Self {
-        Self { trials: 4, seed: 0, methods: Method::every().collect(), perturbations: Perturbation::ALL.to_vec() }
+        Self {
+            trials: 4,
+            seed: 0,
+            methods: Method::every().collect(),
+            perturbations: Perturbation::ALL.to_vec(),
+            baselines: BaselineParams::default(),
+        }
     }
 }
 
@@ -293,7 +302,7 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
                 let doc = serde_json::json!({"samples": SAMPLES, "source_via": src, "source_via_times": times, "target_via": tar});
                 let task = Task::from_json(&doc.to_string()).expect("the evaluation's task documents are valid JSON of the schema");
                 for &method in &params.methods {
-                    let outcome = run_method(&model, Some(&aligned), &task, method)
+                    let outcome = run_method_with(&model, Some(&aligned), &task, method, &params.baselines)
                         .map(|o| measures(&o, size, source_jerk, source_crossings))
                         .map_err(|e| e.to_string());
                     records.push(Record { set: set.name.clone(), perturbation: p.name(), trial, method: method.name(), outcome });

@@ -42,7 +42,7 @@ fn conditioning_equals_the_closed_form() {
     let (ext, _) = extent(&reproduction(&model, 200));
     let tar = perturb(&src, &ext, 0.25, &[], &mut rng(11));
     let r = promp_transfer(&model, &aligned, &task(src, tar.clone(), "promp"), &PrompParams::default()).expect("promp");
-    let basis = mkt_gmm::transfer::promp::Basis::new(20, model.time_range);
+    let basis = mkt_gmm::transfer::promp::Basis::new(PrompParams::default().basis, model.time_range);
     let h = observation_matrix(&basis, 2, &r.via_times);
     let y = DVector::from_iterator(tar.len() * 2, tar.iter().flatten().copied());
     // Textbook: μ + Σ Hᵀ (H Σ Hᵀ)⁻¹ (y − H μ), with an LU solve (not the module's Cholesky).

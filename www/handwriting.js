@@ -39,7 +39,7 @@ const METRIC_HEADS = [
   '<abbr title="Largest distance from a target via-point to the trajectory">via err<br>max</abbr>',
   '<abbr title="How far the shape moved from the source reproduction, after aligning them">shape<br>dist.</abbr>',
   '<abbr title="Mean squared third derivative: lower is smoother">jerk</abbr>',
-  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats (promp: its one call in the comparison, which includes learning it from the demos)">µs</abbr>',
+  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats (promp, kmp: their one call in the comparison, which for promp includes learning it from the demos)">µs</abbr>',
 ];
 
 export class HandwritingView {
@@ -605,9 +605,9 @@ export class HandwritingView {
     if (!timed) return;
     s.timesUs = {};
     for (const c of s.compare || [{ method: s.method }]) {
-      // promp is learned from the demos, not a Transfer: its time is the one measured around
-      // its call in compareMethodsWithDemos (metrics.timeMs).
-      if (c.method === "promp") {
+      // promp and kmp give a trajectory, not a Transfer: their time is the one measured around
+      // their call in compareMethods(WithDemos) (metrics.timeMs).
+      if (c.method === "promp" || c.method === "kmp") {
         s.timesUs[c.method] = Number.isFinite(c.metrics?.timeMs) ? c.metrics.timeMs * 1000 : NaN;
         continue;
       }

@@ -8,7 +8,7 @@ export const COMPONENT_COLOURS = [
   "#17becf", "#bcbd22", "#7f7f7f", "#d62728", "#393b79", "#637939",
   "#8c6d31", "#843c39", "#7b4173", "#3182bd",
 ];
-export const METHOD_COLOURS = { mkt: "#d62d20", "mkt-similarity": "#e07b00", direct: "#6b7785", affine: "#2a9d8f", promp: "#8a4fd1" };
+export const METHOD_COLOURS = { mkt: "#d62d20", "mkt-similarity": "#e07b00", direct: "#6b7785", affine: "#2a9d8f", promp: "#8a4fd1", kmp: "#c2185b" };
 const DEMO = "rgba(120,130,142,0.45)";
 const SOURCE = "#1f6feb";
 const TUBE = "rgba(214,45,32,0.13)";

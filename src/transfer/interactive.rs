@@ -149,8 +149,8 @@ impl InteractiveTransfer {
     pub fn new(model: &Model, task: &Task) -> Result<Self, TransferError> {
         let d = model.dim();
         task.validate(d)?;
-        if Method::NEEDS_DEMOS.contains(&task.method) {
-            return Err(TransferError::NeedsDemos { method: task.method.name() });
+        if let Some(refusal) = task.method.mixture_refusal() {
+            return Err(refusal);
         }
         let mut source = model.gmm.clone();
         let mut gmr = Gmr::new(&source);
@@ -434,7 +434,7 @@ impl InteractiveTransfer {
             }
         }
         match self.method {
-            Method::Direct | Method::Promp => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
+            Method::Direct | Method::Promp | Method::Kmp => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
             Method::Affine => {
                 let map = affine_map(d, &self.source_via, &self.target_via);
                 self.maps.iter_mut().for_each(|m| *m = map);

@@ -47,6 +47,7 @@ pub mod case1;
 pub mod case2;
 pub mod exact;
 pub mod interactive;
+pub mod kmp;
 pub mod knowledge;
 pub mod map;
 pub mod metrics;
@@ -229,6 +230,16 @@ pub enum TransferError {
         /// The method's name.
         method: &'static str,
     },
+    /// A method without a target mixture, asked for one (an interactive transfer, a model).
+    #[error(
+        "method \"{method}\" gives a trajectory, not a target mixture, so it cannot run as an interactive transfer nor give a target \
+         model; run it with `mkt transfer` (without --model-out), `mkt compare`, `mkt batch` or compareMethods in WASM, or pick a \
+         mixture method"
+    )]
+    NoMixture {
+        /// The method's name.
+        method: &'static str,
+    },
     /// The target mixture came out invalid (a bug; please report the task).
     #[error("the transferred mixture is invalid ({0}); please report this task")]
     InvalidTarget(String),
@@ -257,6 +268,10 @@ pub enum Method {
     /// The ProMP baseline ([`promp`]): learned from the demos, similarity, exact conditioning.
     #[serde(rename = "promp")]
     Promp,
+    /// The KMP baseline ([`kmp`]): the source GMR as reference, similarity, via-points as
+    /// desired points of a kernelized movement primitive.
+    #[serde(rename = "kmp")]
+    Kmp,
 }
 
 impl Method {
@@ -272,16 +287,39 @@ impl Method {
             Self::Direct => "direct",
             Self::Affine => "affine",
             Self::Promp => "promp",
+            Self::Kmp => "kmp",
         }
     }
 
-    /// The methods that need the demonstrations, not only a model ([`promp::promp_transfer`]);
-    /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
+    /// The baselines that give a trajectory, not a mixture ([`kmp::kmp_transfer`],
+    /// [`promp::promp_transfer`]; [`outcome::run_method`] runs them); `mkt compare` and
+    /// `mkt eval` run them after [`Method::ALL`] (those of [`Method::NEEDS_DEMOS`] only when
+    /// the demos are given).
+    pub const TRAJECTORY_BASELINES: [Method; 2] = [Method::Kmp, Method::Promp];
+
+    /// The methods that need the demonstrations, not only a model ([`promp::promp_transfer`]).
     pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
-    /// Every method: [`Method::ALL`], then [`Method::NEEDS_DEMOS`].
+    /// Every method: [`Method::ALL`], then [`Method::TRAJECTORY_BASELINES`].
     pub fn every() -> impl Iterator<Item = Method> {
-        Self::ALL.into_iter().chain(Self::NEEDS_DEMOS)
+        Self::ALL.into_iter().chain(Self::TRAJECTORY_BASELINES)
+    }
+
+    /// `true` for the methods with a target mixture ([`transfer`], [`InteractiveTransfer`]).
+    pub fn has_mixture(self) -> bool {
+        !Self::TRAJECTORY_BASELINES.contains(&self)
+    }
+
+    /// Why [`InteractiveTransfer`] cannot run this method ([`TransferError::NeedsDemos`],
+    /// [`TransferError::NoMixture`]), or `None` for a mixture method.
+    pub fn mixture_refusal(self) -> Option<TransferError> {
+        if Self::NEEDS_DEMOS.contains(&self) {
+            Some(TransferError::NeedsDemos { method: self.name() })
+        } else if !self.has_mixture() {
+            Some(TransferError::NoMixture { method: self.name() })
+        } else {
+            None
+        }
     }
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).

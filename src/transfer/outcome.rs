@@ -1,10 +1,11 @@
 //! One method's outcome on one task, whichever kind of method it is: a mixture method
-//! ([`super::transfer`], a target GMM) or the ProMP baseline ([`super::promp`], a conditioned
-//! trajectory). `mkt compare`, `mkt eval` and `compareMethods` run every method through
+//! ([`super::transfer`], a target GMM) or a trajectory baseline (ProMP, [`super::promp`], a
+//! conditioned trajectory; KMP, [`super::kmp`], a kernel prediction). `mkt compare`, `mkt eval` and `compareMethods` run every method through
 //! [`run_method`].
 
 use nalgebra::DMatrix;
 
+use super::kmp::{kmp_transfer, KmpParams, KmpResult};
 use super::promp::{promp_transfer, PrompParams, PrompResult};
 use super::{transfer_with, Method, Metrics, Task, TransferError, TransferResult, TransferWarning};
 use crate::align::Aligned;
@@ -17,6 +18,8 @@ pub enum Outcome {
     Mixture(Box<TransferResult>),
     /// The ProMP baseline.
     Promp(Box<PrompResult>),
+    /// The KMP baseline.
+    Kmp(Box<KmpResult>),
 }
 
 impl Outcome {
@@ -25,6 +28,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => r.method,
             Self::Promp(_) => Method::Promp,
+            Self::Kmp(_) => Method::Kmp,
         }
     }
 
@@ -33,6 +37,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &r.metrics,
             Self::Promp(r) => &r.metrics,
+            Self::Kmp(r) => &r.metrics,
         }
     }
 
@@ -41,6 +46,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &mut r.metrics,
             Self::Promp(r) => &mut r.metrics,
+            Self::Kmp(r) => &mut r.metrics,
         }
     }
 
@@ -49,6 +55,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &r.target_trajectory.t,
             Self::Promp(r) => &r.times,
+            Self::Kmp(r) => &r.times,
         }
     }
 
@@ -57,6 +64,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &r.target_trajectory.mean,
             Self::Promp(r) => &r.trajectory,
+            Self::Kmp(r) => &r.trajectory,
         }
     }
 
@@ -65,6 +73,7 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &r.source_trajectory.mean,
             Self::Promp(r) => &r.source_trajectory.mean,
+            Self::Kmp(r) => &r.source_trajectory.mean,
         }
     }
 
@@ -73,28 +82,65 @@ impl Outcome {
         match self {
             Self::Mixture(r) => &r.via_times,
             Self::Promp(r) => &r.via_times,
+            Self::Kmp(r) => &r.via_times,
         }
     }
 
-    /// The warnings (none for ProMP).
+    /// The warnings (none for ProMP and KMP).
     pub fn warnings(&self) -> &[TransferWarning] {
         match self {
             Self::Mixture(r) => &r.warnings,
-            Self::Promp(_) => &[],
+            Self::Promp(_) | Self::Kmp(_) => &[],
         }
     }
 }
 
+/// The parameters of the trajectory baselines (their defaults: docs/kmp.md, docs/promp.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BaselineParams {
+    /// ProMP's.
+    pub promp: PrompParams,
+    /// KMP's.
+    pub kmp: KmpParams,
+}
+
 /// Runs `method` on `task` over `model`; `aligned` are the demos `model` was fitted on, needed
-/// by [`Method::NEEDS_DEMOS`].
+/// by [`Method::NEEDS_DEMOS`]. The baselines run with their default parameters.
 ///
 /// # Errors
-/// As [`transfer_with`] and [`promp_transfer`]; [`TransferError::NeedsDemos`] for ProMP
-/// without demos.
+/// As [`transfer_with`], [`promp_transfer`] and [`kmp_transfer`]; [`TransferError::NeedsDemos`]
+/// for ProMP without demos.
 pub fn run_method(model: &Model, aligned: Option<&Aligned>, task: &Task, method: Method) -> Result<Outcome, TransferError> {
+    run_method_with(model, aligned, task, method, &BaselineParams::default())
+}
+
+/// [`run_method`] with the baselines' parameters `params` (the tuning of docs/kmp.md).
+///
+/// # Errors
+/// As [`run_method`].
+pub fn run_method_with(
+    model: &Model,
+    aligned: Option<&Aligned>,
+    task: &Task,
+    method: Method,
+    params: &BaselineParams,
+) -> Result<Outcome, TransferError> {
     match (method, aligned) {
-        (Method::Promp, Some(aligned)) => Ok(Outcome::Promp(Box::new(promp_transfer(model, aligned, task, &PrompParams::default())?))),
+        (Method::Promp, Some(aligned)) => Ok(Outcome::Promp(Box::new(promp_transfer(model, aligned, task, &params.promp)?))),
         (Method::Promp, None) => Err(TransferError::NeedsDemos { method: method.name() }),
+        (Method::Kmp, _) => Ok(Outcome::Kmp(Box::new(kmp_transfer(model, task, &params.kmp)?))),
         _ => Ok(Outcome::Mixture(Box::new(transfer_with(model, task, method)?))),
+    }
+}
+
+impl Outcome {
+    /// The `result.json` document (for a trajectory baseline, without mixtures).
+    pub fn document(&self) -> serde_json::Value {
+        let value = match self {
+            Self::Mixture(r) => serde_json::to_value(r.to_json()),
+            Self::Promp(r) => serde_json::to_value(r.to_json()),
+            Self::Kmp(r) => serde_json::to_value(r.to_json()),
+        };
+        value.unwrap_or_else(|e| serde_json::json!({"serialisation_error": e.to_string()}))
     }
 }

@@ -39,17 +39,17 @@ use nalgebra::{DMatrix, DVector};
 use super::baselines::least_squares_similarity;
 use super::map::{vec3, Vec3};
 use super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
-use super::retime::{target_times, Warp};
+use super::retime::readout;
 use super::{Method, Task, TransferError};
 use crate::align::Aligned;
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::Model;
 
 /// Default number of basis functions per axis.
-pub const DEFAULT_BASIS: usize = 20;
+pub const DEFAULT_BASIS: usize = 48;
 
 /// Default isotropic prior standard deviation of the weights, as a fraction of the size.
-pub const DEFAULT_PRIOR: f64 = 0.3;
+pub const DEFAULT_PRIOR: f64 = 3.0;
 
 /// RBF width h as a multiple of the spacing of the centres.
 pub const WIDTH_FACTOR: f64 = 1.0;
@@ -249,11 +249,40 @@ pub fn positions(basis: &Basis, dim: usize, w: &DVector<f64>, times: &[f64]) -> 
     x
 }
 
+/// The metrics of a trajectory-only baseline (ProMP, KMP), as for the mixture methods: the via
+/// error of `at` (the un-retimed mean at given times) at the source via times `via_times`
+/// (w⁻¹(τ_j) = t_j: where the re-timed output passes via-point j at τ_j), the shape distance of
+/// the un-retimed trajectory `plain` to the source mean `source` (re-timing moves no position),
+/// the jerk of the output `trajectory` at `times`.
+pub(crate) fn trajectory_metrics(
+    source: &DMatrix<f64>,
+    plain: &DMatrix<f64>,
+    times: &[f64],
+    trajectory: &DMatrix<f64>,
+    via_times: &[f64],
+    target_via: &[Vec3],
+    at: &dyn Fn(&[f64]) -> DMatrix<f64>,
+) -> Metrics {
+    let (m, d) = (target_via.len(), trajectory.ncols());
+    let targets = DMatrix::from_fn(m, d, |i, j| target_via[i][j]);
+    let (via_error_mean, via_error_max) = via_error(&targets, &at(via_times));
+    Metrics {
+        via_error_mean,
+        via_error_max,
+        shape_distance: procrustes_disparity(source, plain),
+        jerk: normalised_jerk(times, trajectory),
+        // Conditioning hits the via-points by construction: no mixture is corrected.
+        ..Metrics::default()
+    }
+}
+
 /// What the ProMP baseline produces.
 #[derive(Debug, Clone)]
 pub struct PrompResult {
     /// Times of the via-points (the new ones when re-timed).
     pub via_times: Vec<f64>,
+    /// The source via times t_j (closest approach or `source_via_times`).
+    pub source_via_times: Vec<f64>,
     /// The source GMR reproduction at the output times (the reference of the shape distance,
     /// as for the other methods).
     pub source_trajectory: Reproduction,
@@ -271,14 +300,15 @@ pub struct PrompResult {
     pub metrics: Metrics,
 }
 
-/// `result.json` of `mkt transfer` with `"method": "promp"`: no mixtures (ProMP has none).
+/// `result.json` of `mkt transfer` for a baseline without a mixture (`"promp"`, `"kmp"`).
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct PrompResultJson {
-    /// Always `"promp"`.
+pub struct BaselineResultJson {
+    /// `"promp"` or `"kmp"`.
     pub method: &'static str,
     /// `{via_times, trajectory: {t, x}}` of the source GMR.
     pub source: serde_json::Value,
-    /// `{trajectory: {t, x}}` of the conditioned mean.
+    /// `{via_times, trajectory: {t, x}}` of the output (via_times: where it passes the
+    /// via-points, the new times with re-timing).
     pub target: serde_json::Value,
     /// Metrics.
     pub metrics: Metrics,
@@ -290,19 +320,40 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
-impl PrompResult {
-    /// The `result.json` document.
-    pub fn to_json(&self) -> PrompResultJson {
-        PrompResultJson {
-            method: Method::Promp.name(),
-            source: serde_json::json!({
-                "via_times": self.via_times,
-                "trajectory": {"t": self.source_trajectory.t, "x": rows(&self.source_trajectory.mean)},
-            }),
-            target: serde_json::json!({"trajectory": {"t": self.times, "x": rows(&self.trajectory)}}),
-            metrics: self.metrics,
+impl BaselineResultJson {
+    /// The document of `method` with source via times `source_via_times` and source mean
+    /// `source`, output `trajectory` at `times` passing the via-points at `via_times`.
+    pub fn new(
+        method: Method,
+        source_via_times: &[f64],
+        source: &Reproduction,
+        via_times: &[f64],
+        times: &[f64],
+        trajectory: &DMatrix<f64>,
+        metrics: Metrics,
+    ) -> Self {
+        Self {
+            method: method.name(),
+            source: serde_json::json!({"via_times": source_via_times, "trajectory": {"t": source.t, "x": rows(&source.mean)}}),
+            target: serde_json::json!({"via_times": via_times, "trajectory": {"t": times, "x": rows(trajectory)}}),
+            metrics,
             warnings: Vec::new(),
         }
+    }
+}
+
+impl PrompResult {
+    /// The `result.json` document.
+    pub fn to_json(&self) -> BaselineResultJson {
+        BaselineResultJson::new(
+            Method::Promp,
+            &self.source_via_times,
+            &self.source_trajectory,
+            &self.via_times,
+            &self.times,
+            &self.trajectory,
+            self.metrics,
+        )
     }
 }
 
@@ -360,33 +411,19 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let weights = condition(&prior_mean, &prior_covariance, &h, &y, noise)?;
     // Re-timing (src/transfer/retime.rs): the conditioned trajectory read at w⁻¹(τ), exact.
     let mean_at = |t: f64| DVector::from_iterator(d, positions(&dist.basis, d, &weights, &[t]).iter().copied());
-    let (grid, via_out) = match target_times(model, task, &via_times, &mean_at)? {
-        None => (grid, via_times.clone()),
-        Some(new) => {
-            let warp = Warp::new(via_times.clone(), new.clone());
-            let warped = linspace(warp.apply(model.time_range.0), warp.apply(model.time_range.1), task.samples);
-            (warped, new)
-        }
+    let out = readout(model, task, &via_times, &mean_at)?;
+    let trajectory = positions(&dist.basis, d, &weights, &out.read_at);
+    let plain = if out.read_at == grid {
+        trajectory.clone()
+    } else {
+        positions(&dist.basis, d, &weights, &grid)
     };
-    let unwarp = Warp::new(via_out.clone(), via_times.clone());
-    let read_at: Vec<f64> = grid.iter().map(|&t| unwarp.apply(t)).collect();
-    let trajectory = positions(&dist.basis, d, &weights, &read_at);
-    let m = via_times.len();
-    let targets = DMatrix::from_fn(m, d, |i, j| target_via[i][j]);
-    let predicted = positions(&dist.basis, d, &weights, &via_out.iter().map(|&t| unwarp.apply(t)).collect::<Vec<_>>());
-    let (via_error_mean, via_error_max) = via_error(&targets, &predicted);
-    let metrics = Metrics {
-        via_error_mean,
-        via_error_max,
-        shape_distance: procrustes_disparity(&source_trajectory.mean, &trajectory),
-        jerk: normalised_jerk(&grid, &trajectory),
-        // Conditioning hits the via-points by construction: no mixture is corrected.
-        ..Metrics::default()
-    };
+    let at = |ts: &[f64]| positions(&dist.basis, d, &weights, ts);
+    let metrics = trajectory_metrics(&source_trajectory.mean, &plain, &out.times, &trajectory, &via_times, &target_via, &at);
     if !trajectory.iter().all(|v| v.is_finite()) {
         return Err(TransferError::InvalidTarget("a non-finite value in the ProMP trajectory".into()));
     }
-    Ok(PrompResult { via_times: via_out, source_trajectory, times: grid, trajectory, prior_mean, prior_covariance, weights, metrics })
+    Ok(PrompResult { via_times: out.via_times, source_via_times: via_times, source_trajectory, times: out.times, trajectory, prior_mean, prior_covariance, weights, metrics })
 }
 
 #[cfg(test)]

@@ -199,6 +199,39 @@ pub fn arc_length_times(source: &dyn Fn(f64) -> DVector<f64>, target: &dyn Fn(f6
     out
 }
 
+/// Where a trajectory-only method (ProMP, KMP: no mixture to warp) is sampled: the output
+/// times τ_i and the times w⁻¹(τ_i) at which its un-retimed mean is read (the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Readout {
+    /// Output times: the task's samples over the model's time range, or over its image by w.
+    pub times: Vec<f64>,
+    /// w⁻¹ of each output time (the output times themselves without re-timing).
+    pub read_at: Vec<f64>,
+    /// The times at which the output passes the via-points (the new ones with re-timing).
+    pub via_times: Vec<f64>,
+}
+
+/// The [`Readout`] of `task` for a method with source via times `via_times` and un-retimed
+/// mean `mean_at` (used by `arc-length`).
+///
+/// # Errors
+/// As [`target_times`].
+pub fn readout(model: &Model, task: &Task, via_times: &[f64], mean_at: &dyn Fn(f64) -> DVector<f64>) -> Result<Readout, TransferError> {
+    let (t0, t1) = model.time_range;
+    match target_times(model, task, via_times, mean_at)? {
+        None => {
+            let times = linspace(t0, t1, task.samples);
+            Ok(Readout { read_at: times.clone(), times, via_times: via_times.to_vec() })
+        }
+        Some(new) => {
+            let warp = Warp::new(via_times.to_vec(), new.clone());
+            let times = linspace(warp.apply(t0), warp.apply(t1), task.samples);
+            let unwarp = warp.inverse();
+            Ok(Readout { read_at: times.iter().map(|&t| unwarp.apply(t)).collect(), times, via_times: new })
+        }
+    }
+}
+
 /// The target GMM through `warp` (see the module docs).
 pub fn warp_gmm(gmm: &Gmm, warp: &Warp) -> Result<Gmm, TransferError> {
     let mut priors = Vec::with_capacity(gmm.n_components());

@@ -140,6 +140,7 @@ pub fn error_code(e: &crate::Error) -> &'static str {
             TransferError::IndexOutOfRange { .. } | TransferError::BufferLength { .. } => "invalid_argument",
             TransferError::InvalidTarget(_) => "transfer_failed",
             TransferError::NeedsDemos { .. } => "needs_demos",
+            TransferError::NoMixture { .. } => "no_mixture",
             _ => "invalid_task",
         },
         Error::Kinematics(KinematicsError::Unreachable { .. }) => "unreachable",
@@ -526,8 +527,8 @@ export interface Trajectory {
 /** A method a `Transfer` runs from the model alone: the paper's `"mkt"`, its similarity variant, `"auto"`, or a baseline. */
 export type TransferMethod = "auto" | "mkt" | "mkt-similarity" | "direct" | "affine";
 
-/** A transfer method: a `TransferMethod`, or `"promp"`, the ProMP baseline, which learns from the demonstrations (`compareMethodsWithDemos`, `planPickPlace`). */
-export type Method = TransferMethod | "promp";
+/** A transfer method: a `TransferMethod`, or a baseline that gives a trajectory, not a mixture: `"kmp"`, kernelized movement primitives on the source GMR (`compareMethods`, `planPickPlace`), or `"promp"`, the ProMP baseline, which learns from the demonstrations (`compareMethodsWithDemos`, `planPickPlace`). */
+export type Method = TransferMethod | "kmp" | "promp";
 
 /** A transfer task for `new Transfer(model, task)`; points are plain arrays `[x, y(, z)]`. */
 export interface TransferTask {
@@ -537,7 +538,7 @@ export interface TransferTask {
   targetVia: readonly (readonly number[])[];
   /** Their times (M, increasing); default: by closest approach along the source reproduction. */
   sourceViaTimes?: readonly number[];
-  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (`"promp"`, which needs the demonstrations, only in `compareMethodsWithDemos` and `planPickPlace`). */
+  /** `"auto"` (default: per segment the diagonal A_k or the similarity), `"mkt"` (the paper), `"mkt-similarity"`, or the baselines `"direct"` and `"affine"` (the trajectory baselines `"kmp"` and `"promp"` only in `compareMethods`, `compareMethodsWithDemos` and `planPickPlace`). */
   method?: TransferMethod;
   /** Output samples over the model's time range (default 200). */
   samples?: number;

@@ -277,9 +277,10 @@ impl TransferHandle {
     }
 }
 
-/// Runs every method (`"mkt"`, `"mkt-similarity"`, `"affine"`, `"direct"`) on the same task
-/// (the task's own `method` is ignored), for an overlay and a metrics table. `"promp"` learns
-/// from the demos, which a model does not hold: use [`compare_methods_with_demos`] for it.
+/// Runs every method (`"auto"`, `"mkt"`, `"mkt-similarity"`, `"affine"`, `"direct"`, then the
+/// KMP baseline `"kmp"`) on the same task (the task's own `method` is ignored), for an overlay
+/// and a metrics table. `"promp"` learns from the demos, which a model does not hold: use
+/// [`compare_methods_with_demos`] for it.
 ///
 /// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
 /// typed arrays, row-major), metrics (with `timeMs`, the wall time of that method's call
@@ -312,31 +313,30 @@ fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::al
 }
 
 /// The target trajectory of one method's outcome as the JS `Trajectory` object: a mixture
-/// method's whole GMR reproduction; the ProMP baseline's only `t`, `mean`, `n` and `dim` (it
-/// has no mixture, so no covariance by component nor activations).
+/// method's whole GMR reproduction; a trajectory baseline's (ProMP, KMP) only `t`, `mean`, `n`
+/// and `dim` (it has no mixture, so no covariance by component nor activations).
 pub(crate) fn outcome_trajectory(outcome: &Outcome) -> Result<JsValue, JsError> {
-    match outcome {
-        Outcome::Mixture(r) => Ok(trajectory_object(&r.target_trajectory)?.into()),
-        Outcome::Promp(r) => {
-            let d = r.trajectory.ncols();
-            let mean: Vec<f64> = r.trajectory.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
-            let obj = js_sys::Object::new();
-            let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
-            put("t", &js_sys::Float64Array::from(&r.times[..]).into())
-                .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
-                .and_then(|_| put("n", &JsValue::from(r.times.len() as u32)))
-                .and_then(|_| put("dim", &JsValue::from(d as u32)))
-                .map_err(|_| js_error("could not build the ProMP trajectory"))?;
-            Ok(obj.into())
-        }
+    if let Outcome::Mixture(r) = outcome {
+        return Ok(trajectory_object(&r.target_trajectory)?.into());
     }
+    let (times, trajectory) = (outcome.times(), outcome.target_mean());
+    let d = trajectory.ncols();
+    let mean: Vec<f64> = trajectory.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
+    let obj = js_sys::Object::new();
+    let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&obj, &k.into(), v).map(drop);
+    put("t", &js_sys::Float64Array::from(times).into())
+        .and_then(|_| put("mean", &js_sys::Float64Array::from(&mean[..]).into()))
+        .and_then(|_| put("n", &JsValue::from(times.len() as u32)))
+        .and_then(|_| put("dim", &JsValue::from(d as u32)))
+        .map_err(|_| js_error(format!("could not build the {} trajectory", outcome.method().name())))?;
+    Ok(obj.into())
 }
 
-/// Every method on `task` (and `"promp"` when the aligned demos are given), as
+/// Every method on `task` (the mixture methods, `"kmp"`, and `"promp"` when the aligned demos
+/// are given), as
 /// `compareMethods` returns them.
 fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, task: &Task) -> Result<JsValue, JsError> {
-    let methods: Vec<Method> =
-        Method::ALL.iter().copied().chain(Method::NEEDS_DEMOS.iter().copied().filter(|_| aligned.is_some())).collect();
+    let methods: Vec<Method> = Method::every().filter(|m| aligned.is_some() || !Method::NEEDS_DEMOS.contains(m)).collect();
     let rows = js_sys::Array::new();
     for method in methods {
         let start = performance_now();
@@ -359,12 +359,24 @@ fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, tas
 
 #[wasm_bindgen(typescript_custom_section)]
 const COMPARE_TYPES: &'static str = r#"
+/** The output of a trajectory baseline (`"promp"`, `"kmp"`), which has no mixture: no covariance by component nor activations. */
+export interface MeanTrajectory {
+  /** Output times, length n. */
+  t: Float64Array;
+  /** Mean, n × D, row-major: `mean[i*D + d]`. */
+  mean: Float64Array;
+  /** Number of times n. */
+  n: number;
+  /** Spatial dimension D (2 or 3). */
+  dim: 2 | 3;
+}
+
 /** One method's result in {@link compareMethods}. */
 export interface MethodComparison {
   /** The method. */
   method: Method;
-  /** The target reproduction at the task's samples (for `"promp"`: only `t`, `mean`, `n`, `dim`). */
-  trajectory: Trajectory;
+  /** The target reproduction at the task's samples: a mixture method's `Trajectory`; the trajectory baselines' (`"promp"`, `"kmp"`: no mixture) `MeanTrajectory`. */
+  trajectory: Trajectory | MeanTrajectory;
   /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
   metrics: TransferMetrics;
   /** Degenerate cases handled. */

@@ -225,8 +225,8 @@ test("switching the method and K refits and redraws", async (t) => {
   if (caps.compare) {
     await page.check("#hw-overlay");
     s = await hw();
-    assert.equal(s.overlay.length, 5, "the other four methods and the ProMP baseline are overlaid");
-    assert.equal(s.metrics.length, 6, "metrics for each method and for promp");
+    assert.equal(s.overlay.length, 6, "the other four methods and the ProMP and KMP baselines are overlaid");
+    assert.equal(s.metrics.length, 7, "metrics for each method and for promp and kmp");
     await page.uncheck("#hw-overlay");
   }
 });
@@ -259,6 +259,8 @@ test("the method overlay and the metrics table include the ProMP baseline (promp
   await page.check("#hw-overlay");
   let s = await hw();
   assert.ok(s.overlay.includes("promp"), `promp is overlaid (${s.overlay})`);
+  assert.ok(s.overlay.includes("kmp") && s.metrics.some((m) => m.method === "kmp"), `kmp is overlaid and in the metrics (${s.overlay})`);
+  assert.ok(!options.includes("kmp"), `kmp is not in the method list (${options})`);
   const row = s.metrics.find((m) => m.method === "promp");
   assert.ok(row, `the metrics include promp (${s.metrics.map((m) => m.method)})`);
   for (const key of ["viaErrorMean", "viaErrorMax", "shapeDistance", "jerk"]) assert.ok(Number.isFinite(row[key]), `promp's ${key} is a number (${row[key]})`);

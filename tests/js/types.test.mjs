@@ -69,6 +69,11 @@ const unionMembers = (type) => type.split(" | ").flatMap((l) => (aliases[l] ? un
 
 function typeMismatches(v, type, path) {
   const literals = unionMembers(type);
+  if (literals.length > 1 && literals.every((l) => declared[l])) {
+    // A union of interfaces: the value matches one of them (the closest one's mismatches otherwise).
+    const each = literals.map((l) => mismatches(v, l, path));
+    return each.find((m) => m.length === 0) ?? each.reduce((a, b) => (a.length <= b.length ? a : b));
+  }
   if (literals.every((l) => /^"[^"]*"$/.test(l))) return literals.includes(JSON.stringify(v)) ? [] : [`${path}: ${JSON.stringify(v)} is not ${type}`];
   if (literals.every((l) => /^\d+$/.test(l))) return literals.includes(String(v)) ? [] : [`${path}: ${v} is not ${type}`];
   if (["number", "string", "boolean"].includes(type)) return typeof v === type ? [] : [`${path}: ${typeof v} is not ${type}`];

@@ -8,6 +8,8 @@
 //! - `--out` gets one line per task, in input order: `{"line": n, "result": {...}}` with the
 //!   `mkt transfer` result document (or, with `--metrics-only`, its method, k, metrics and
 //!   warnings), or `{"line": n, "error": "..."}` for a task that failed; the others go on.
+//!   Every method runs: the mixture methods, `kmp`, and `promp` with `--demos` (it learns from
+//!   them; with `--model` its tasks get an error line).
 //! - Tasks run on rayon's pool (all cores), in chunks whose results are written in order to a
 //!   temporary file renamed into place at the end (`io::AtomicFile`), so memory stays bounded
 //!   and an interrupted run leaves no partial output.
@@ -18,8 +20,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
+use mkt_gmm::align::Aligned;
 use mkt_gmm::model::Model;
-use mkt_gmm::transfer::{transfer, Task};
+use mkt_gmm::transfer::outcome::run_method;
+use mkt_gmm::transfer::Task;
 use rayon::prelude::*;
 
 use crate::fit::LearnArgs;
@@ -62,36 +66,40 @@ pub struct BatchArgs {
 const CHUNK: usize = 1024;
 
 /// One task's output line (without the newline), and whether it failed.
-fn run_line(model: &Model, line: usize, text: &str, metrics_only: bool) -> (String, bool) {
+fn run_line(model: &Model, aligned: Option<&Aligned>, line: usize, text: &str, metrics_only: bool) -> (String, bool) {
     let outcome = Task::from_json(text).and_then(|task| {
         let start = Instant::now();
-        let mut result = transfer(model, &task)?;
-        result.metrics.time_ms = start.elapsed().as_secs_f64() * 1e3;
-        Ok(result)
+        let mut outcome = run_method(model, aligned, &task, task.method)?;
+        outcome.metrics_mut().time_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(outcome)
     });
     let value = match outcome {
-        Ok(result) => {
-            let doc = result.to_json();
-            let body = if metrics_only {
-                serde_json::json!({"method": doc.method, "k": doc.k, "metrics": doc.metrics, "warnings": doc.warnings})
-            } else {
-                serde_json::to_value(&doc).unwrap_or_else(|e| serde_json::json!({"serialisation_error": e.to_string()}))
-            };
-            return (serde_json::json!({"line": line, "result": body}).to_string(), false);
+        Ok(outcome) => {
+            let mut doc = outcome.document();
+            if metrics_only {
+                let keep = |k: &str| doc.get(k).cloned().unwrap_or(serde_json::Value::Null);
+                let mut body = serde_json::json!({"method": keep("method"), "metrics": keep("metrics"), "warnings": keep("warnings")});
+                if let Some(k) = doc.get("k") {
+                    body["k"] = k.clone();
+                }
+                doc = body;
+            }
+            return (serde_json::json!({"line": line, "result": doc}).to_string(), false);
         }
         Err(e) => serde_json::json!({"line": line, "error": e.to_string()}),
     };
     (value.to_string(), true)
 }
 
-fn load_model(args: &BatchArgs) -> CliResult<Model> {
+/// The model, and the aligned demos when they were given (`promp` learns from them).
+fn load_model(args: &BatchArgs) -> CliResult<(Model, Option<Aligned>)> {
     if let Some(path) = &args.source.model {
-        return read_model(path);
+        return Ok((read_model(path)?, None));
     }
     let set = read_demos(&args.source.demos)?;
-    let (model, _) =
+    let (model, aligned) =
         Model::fit(&set, &args.learn.params()).map_err(|e| CliError::BadInput(format!("{}: {e}", args.source.demos[0].display())))?;
-    Ok(model)
+    Ok((model, Some(aligned)))
 }
 
 fn progress_bar(total: u64) -> indicatif::ProgressBar {
@@ -112,7 +120,7 @@ pub fn batch(args: &BatchArgs) -> CliResult<()> {
     if lines.is_empty() {
         return Err(CliError::BadInput(format!("{}: no task; give one task JSON object per line", args.tasks.display())));
     }
-    let model = load_model(args)?;
+    let (model, aligned) = load_model(args)?;
     let pool = match args.threads {
         Some(0) => return Err(CliError::BadInput("--threads 0: give at least one thread".into())),
         Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build(),
@@ -125,7 +133,7 @@ pub fn batch(args: &BatchArgs) -> CliResult<()> {
     let mut failed = 0usize;
     for chunk in lines.chunks(CHUNK) {
         let results: Vec<(String, bool)> =
-            pool.install(|| chunk.par_iter().map(|&(n, l)| run_line(&model, n, l, args.metrics_only)).collect());
+            pool.install(|| chunk.par_iter().map(|&(n, l)| run_line(&model, aligned.as_ref(), n, l, args.metrics_only)).collect());
         let mut buf = String::with_capacity(results.iter().map(|(s, _)| s.len() + 1).sum());
         for (s, err) in &results {
             buf.push_str(s);

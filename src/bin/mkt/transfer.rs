@@ -52,7 +52,7 @@ pub struct TransferArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub source: SourceArgs,
-    /// The task JSON (its `method` is ignored: every method is run; `promp` only with --demos).
+    /// The task JSON (its `method` is ignored: every method is run, then the `kmp` and `promp` baselines; `promp` only with --demos).
     #[arg(long)]
     pub task: PathBuf,
     /// Print JSON (one object per method) instead of a table.
@@ -92,14 +92,15 @@ pub fn transfer(args: &TransferArgs) -> CliResult<()> {
     let outcome = run(&model, aligned.as_ref(), &task, task.method, &args.task)?;
     let result = match outcome {
         Outcome::Mixture(r) => r,
-        Outcome::Promp(r) => {
+        baseline => {
             if args.model_out.is_some() {
                 return Err(CliError::BadInput(format!(
-                    "{}: --model-out writes a target mixture, and method \"promp\" has none; drop --model-out or pick a mixture method",
-                    args.task.display()
+                    "{}: --model-out writes a target mixture, and method \"{}\" has none; drop --model-out or pick a mixture method",
+                    args.task.display(),
+                    baseline.method().name()
                 )));
             }
-            return write_output(args.out.as_deref(), &to_json_line(&r.to_json())?);
+            return write_output(args.out.as_deref(), &to_json_line(&baseline.document())?);
         }
     };
     if args.knowledge {
@@ -132,8 +133,8 @@ pub fn compare(args: &CompareArgs) -> CliResult<()> {
     for method in Method::ALL {
         rows.push(run(&model, aligned.as_ref(), &task, method, &args.task)?);
     }
-    for method in Method::NEEDS_DEMOS {
-        if aligned.is_some() {
+    for method in Method::TRAJECTORY_BASELINES {
+        if aligned.is_some() || !Method::NEEDS_DEMOS.contains(&method) {
             rows.push(run(&model, aligned.as_ref(), &task, method, &args.task)?);
         } else {
             eprintln!("note: {} skipped: it learns from the demonstrations, which a model JSON does not hold; give --demos", method.name());
