@@ -8,32 +8,14 @@
 //!
 //! Long (minutes in release): `cargo test --release --test baseline_tuning -- --ignored --nocapture`.
 
+mod common;
+
+use common::shipped_sets;
 use mkt_gmm::eval::{evaluate, EvalParams};
-use mkt_gmm::import::import_bytes;
 use mkt_gmm::transfer::kmp::KmpParams;
 use mkt_gmm::transfer::outcome::BaselineParams;
 use mkt_gmm::transfer::promp::PrompParams;
 use mkt_gmm::transfer::Method;
-
-/// Every shipped set, in the order `mkt eval` reads them.
-fn shipped_sets() -> Vec<mkt_gmm::demos::DemoSet> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    let mut sets = Vec::new();
-    for sub in ["letters", "pick-place"] {
-        let mut files: Vec<_> = std::fs::read_dir(root.join(sub))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "json"))
-            .collect();
-        files.sort();
-        for f in files {
-            let mut s = import_bytes(&f.display().to_string(), &std::fs::read(&f).unwrap()).unwrap();
-            s.name = f.file_stem().unwrap().to_string_lossy().into_owned();
-            sets.push(s);
-        }
-    }
-    sets
-}
 
 /// The jerk band of the rule.
 const BAND: (f64, f64) = (0.8, 1.25);

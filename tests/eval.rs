@@ -6,6 +6,9 @@
 //!   is a failure with its message;
 //! - the records follow the seeded perturbations (same seed, same report).
 
+mod common;
+
+use common::shipped_sets;
 use mkt_gmm::eval::{evaluate, EvalParams, Perturbation};
 use mkt_gmm::import::import_bytes;
 
@@ -54,26 +57,6 @@ fn eval_on_a_subset_measures_what_it_says() {
     let b = evaluate(&sets(), &other).unwrap();
     let first_direct = |r: &mkt_gmm::eval::Report| r.records.iter().find(|x| x.method == "direct").unwrap().outcome.clone();
     assert_ne!(first_direct(&b), first_direct(&report), "another seed moves the targets elsewhere");
-}
-
-/// Every shipped set, in the order `mkt eval` reads them (letters/, then pick-place/, sorted).
-fn shipped_sets() -> Vec<mkt_gmm::demos::DemoSet> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    let mut sets = Vec::new();
-    for sub in ["letters", "pick-place"] {
-        let mut files: Vec<_> = std::fs::read_dir(root.join(sub))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "json"))
-            .collect();
-        files.sort();
-        for f in files {
-            let mut s = import_bytes(&f.display().to_string(), &std::fs::read(&f).unwrap()).unwrap();
-            s.name = f.file_stem().unwrap().to_string_lossy().into_owned();
-            sets.push(s);
-        }
-    }
-    sets
 }
 
 /// The targets issue #11 sets for the default (`auto`, exact) against `promp`, on the

@@ -76,13 +76,13 @@ fn transfer_writes_the_result_schema_and_compare_prints_every_method() {
     let o = mkt(&["compare", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap()]);
     assert!(o.status.success());
     let table = String::from_utf8_lossy(&o.stdout);
-    for m in ["auto ", "mkt ", "mkt-similarity", "affine", "direct"] {
+    for m in ["auto ", "mkt ", "mkt-similarity", "affine", "direct", "kmp "] {
         assert!(table.contains(m), "{table}");
     }
     let o = mkt(&["compare", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap(), "--json"]);
     let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = rows.as_array().unwrap();
-    assert_eq!(rows.len(), 5);
+    assert_eq!(rows.len(), 6, "the five mixture methods and kmp (promp needs --demos)");
     let err = |name: &str| rows.iter().find(|r| r["method"] == name).unwrap()["metrics"]["via_error_mean"].as_f64().unwrap();
     assert!(err("mkt") < err("direct"));
     assert!(err("auto") < 1e-9, "auto is exact by default");

@@ -117,7 +117,8 @@ fn kmp_runs_from_a_model_in_transfer_compare_and_batch() {
     assert_eq!(r["target"]["trajectory"]["x"].as_array().unwrap().len(), 150);
     assert_eq!(r["target"]["via_times"], r["source"]["via_times"]);
     let target = dir.path().join("target.json");
-    let o = mkt(&["transfer", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap(), "--model-out", target.to_str().unwrap()]);
+    let o =
+        mkt(&["transfer", "--model", model.to_str().unwrap(), "--task", task.to_str().unwrap(), "--model-out", target.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--model-out") && stderr(&o).contains("\"kmp\""), "{}", stderr(&o));
     assert!(!target.exists(), "no partial output");

@@ -42,9 +42,7 @@ fn kmp_meets_the_via_points_and_keeps_its_reference() {
         let (mut t, size) = via_task(&model, 0.0, 0);
         t.target_via = t.source_via.clone();
         let r = kmp_transfer(&model, &t, &KmpParams::default()).unwrap();
-        let worst = (0..r.trajectory.nrows())
-            .map(|i| (r.trajectory.row(i) - r.source_trajectory.mean.row(i)).norm())
-            .fold(0.0, f64::max);
+        let worst = (0..r.trajectory.nrows()).map(|i| (r.trajectory.row(i) - r.source_trajectory.mean.row(i)).norm()).fold(0.0, f64::max);
         println!("{file}: KMP on the source via-points strays {:.2e} of the size from the source mean", worst / size);
         assert!(worst <= 2e-2 * size, "{file}: {worst} of {size}");
     }
@@ -122,8 +120,8 @@ fn kmp_matches_the_textbook_formula() {
                 x[d] += kern(s, q) * alpha[2 * a + d];
             }
         }
-        for d in 0..2 {
-            assert!((x[d] - r.trajectory[(i, d)]).abs() <= 1e-6 * size, "t = {s}: {} vs {}", x[d], r.trajectory[(i, d)]);
+        for (d, xd) in x.iter().enumerate() {
+            assert!((xd - r.trajectory[(i, d)]).abs() <= 1e-6 * size, "t = {s}: {xd} vs {}", r.trajectory[(i, d)]);
         }
     }
 }

@@ -197,9 +197,28 @@ fn exact_via_points_survive_re_timing() {
 /// The sets of the sweep: a seeded subset, or every shipped one with `MKT_LONG_SWEEPS=1`.
 fn sweep_sets() -> Vec<&'static str> {
     let all = [
-        "letters/A", "letters/B", "letters/C", "letters/D", "letters/E", "letters/F", "letters/G", "letters/H", "letters/I",
-        "letters/K", "letters/L", "letters/M", "letters/O", "letters/Q", "letters/T", "letters/U", "letters/V", "letters/W",
-        "letters/X", "letters/Z", "pick-place/3D-cube-pick", "pick-place/3D-pick-box",
+        "letters/A",
+        "letters/B",
+        "letters/C",
+        "letters/D",
+        "letters/E",
+        "letters/F",
+        "letters/G",
+        "letters/H",
+        "letters/I",
+        "letters/K",
+        "letters/L",
+        "letters/M",
+        "letters/O",
+        "letters/Q",
+        "letters/T",
+        "letters/U",
+        "letters/V",
+        "letters/W",
+        "letters/X",
+        "letters/Z",
+        "pick-place/3D-cube-pick",
+        "pick-place/3D-pick-box",
     ];
     if std::env::var_os("MKT_LONG_SWEEPS").is_some() {
         all.to_vec()
@@ -358,7 +377,8 @@ fn re_timing_keeps_the_path() {
                 // Each segment's mean speed against the source's, on the re-timed output.
                 let path = rows(&r.target_trajectory.mean);
                 for j in 0..times.len() - 1 {
-                    let target_speed = length_between(&r.target_trajectory.t, &path, reported[j], reported[j + 1]) / (reported[j + 1] - reported[j]);
+                    let target_speed =
+                        length_between(&r.target_trajectory.t, &path, reported[j], reported[j + 1]) / (reported[j + 1] - reported[j]);
                     let source_speed = segment_length(&src, times[j], times[j + 1]) / (times[j + 1] - times[j]);
                     if source_speed > 1e-6 {
                         let ratio = target_speed / source_speed;

@@ -413,17 +413,23 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
     let mean_at = |t: f64| DVector::from_iterator(d, positions(&dist.basis, d, &weights, &[t]).iter().copied());
     let out = readout(model, task, &via_times, &mean_at)?;
     let trajectory = positions(&dist.basis, d, &weights, &out.read_at);
-    let plain = if out.read_at == grid {
-        trajectory.clone()
-    } else {
-        positions(&dist.basis, d, &weights, &grid)
-    };
+    let plain = if out.read_at == grid { trajectory.clone() } else { positions(&dist.basis, d, &weights, &grid) };
     let at = |ts: &[f64]| positions(&dist.basis, d, &weights, ts);
     let metrics = trajectory_metrics(&source_trajectory.mean, &plain, &out.times, &trajectory, &via_times, &target_via, &at);
     if !trajectory.iter().all(|v| v.is_finite()) {
         return Err(TransferError::InvalidTarget("a non-finite value in the ProMP trajectory".into()));
     }
-    Ok(PrompResult { via_times: out.via_times, source_via_times: via_times, source_trajectory, times: out.times, trajectory, prior_mean, prior_covariance, weights, metrics })
+    Ok(PrompResult {
+        via_times: out.via_times,
+        source_via_times: via_times,
+        source_trajectory,
+        times: out.times,
+        trajectory,
+        prior_mean,
+        prior_covariance,
+        weights,
+        metrics,
+    })
 }
 
 #[cfg(test)]

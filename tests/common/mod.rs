@@ -126,3 +126,23 @@ pub fn demo(file: &str, i: usize) -> (Vec<f64>, Vec<f64>) {
     let x = d["x"].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect();
     (t, x)
 }
+
+/// Every shipped set, in the order `mkt eval` reads them (letters/, then pick-place/, sorted).
+pub fn shipped_sets() -> Vec<mkt_gmm::demos::DemoSet> {
+    let data = root().join("data");
+    let mut sets = Vec::new();
+    for sub in ["letters", "pick-place"] {
+        let mut files: Vec<_> = std::fs::read_dir(data.join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        files.sort();
+        for f in files {
+            let mut s = import_bytes(&f.display().to_string(), &std::fs::read(&f).unwrap()).unwrap();
+            s.name = f.file_stem().unwrap().to_string_lossy().into_owned();
+            sets.push(s);
+        }
+    }
+    sets
+}

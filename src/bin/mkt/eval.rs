@@ -85,6 +85,25 @@ fn table(rows: &[Summary]) -> String {
     out
 }
 
+/// A markdown table with one row per perturbation and one `cell` per method.
+fn per_perturbation(report: &mkt_gmm::eval::Report, cell: &dyn Fn(&Summary) -> String) -> String {
+    let mut out = String::from("| perturbation |");
+    for s in &report.overall {
+        out += &format!(" {} |", s.method);
+    }
+    out += "\n| --- |";
+    out += &" --- |".repeat(report.overall.len());
+    out += "\n";
+    for (name, rows) in &report.by_perturbation {
+        out += &format!("| {name} |");
+        for s in rows {
+            out += &format!(" {} |", cell(s));
+        }
+        out += "\n";
+    }
+    out
+}
+
 /// Runs `mkt eval`.
 pub fn eval(args: &EvalArgs) -> CliResult<()> {
     let start = Instant::now();
@@ -104,20 +123,12 @@ pub fn eval(args: &EvalArgs) -> CliResult<()> {
         args.seed
     );
     out += &table(&report.overall);
-    out += "\nsuccess per perturbation (method: successes/tasks, median via error):\n\n| perturbation |";
-    for s in &report.overall {
-        out += &format!(" {} |", s.method);
-    }
-    out += "\n| --- |";
-    out += &" --- |".repeat(report.overall.len());
-    out += "\n";
-    for (name, rows) in &report.by_perturbation {
-        out += &format!("| {name} |");
-        for s in rows {
-            out += &format!(" {}/{}, {} |", s.successes, s.tasks, fmt(s.via_error[0]));
-        }
-        out += "\n";
-    }
+    out += "\nsuccess per perturbation (method: successes/tasks, median via error):\n\n";
+    out += &per_perturbation(&report, &|s| format!("{}/{}, {}", s.successes, s.tasks, fmt(s.via_error[0])));
+    out += "\nshape per perturbation (method: median shape distance / median jerk ratio / extra loops per task):\n\n";
+    out += &per_perturbation(&report, &|s| {
+        format!("{} / {} / {}", fmt(s.shape_distance[0]), fmt(s.jerk_ratio_median), fmt(s.extra_crossings_mean))
+    });
     let failures: Vec<_> = report.records.iter().filter_map(|r| r.outcome.as_ref().err().map(|e| (r, e))).collect();
     if !failures.is_empty() {
         out += &format!("\n{} failed tasks:\n", failures.len());
