@@ -12,6 +12,8 @@ export function wrong(bytes: Uint8Array, knowledge: Knowledge, warning: PathWarn
   new Transfer(model, { sourceVia: [], targetVia: [], method: "spline" });
   // @ts-expect-error: "promp" learns from the demonstrations, which a Transfer does not have
   new Transfer(model, { sourceVia: [], targetVia: [], method: "promp" });
+  // @ts-expect-error: "kmp" gives a trajectory, not a mixture, so it is no Transfer method
+  new Transfer(model, { sourceVia: [], targetVia: [], method: "kmp" });
   // @ts-expect-error: loadRobotSync needs the bytes or the compiled module
   loadRobotSync();
   // @ts-expect-error: planPickPlace takes the transfer methods only
