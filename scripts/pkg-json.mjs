@@ -196,7 +196,7 @@ writeFileSync(
     `/** Whether the robot module is loaded. */\n` +
     `export function robotLoaded(): boolean;\n` +
     `/**\n * Transfers the scene's motion to \`pick\` → \`place\` (m, \`[x, y, z]\` each) with \`method\` (default\n` +
-    ` * \`"auto"\`, exact via-points; \`"promp"\` learns from the scene's demonstrations) and plans its joint\n` +
+    ` * \`"auto"\`, exact via-points; \`"promp"\` learns from the scene's demonstrations, \`"kmp"\` from its model) and plans its joint\n` +
     ` * path with \`options\` (the {@link PathOptions} of \`ur5Path\`; the placement is as-is, the pick and the\n` +
     ` * place these: options that set \`pick\`, \`place\` or a \`taskPose\` other than \`"as-is"\` are refused,\n` +
     ` * {@link PickPlaceOptions}), as the core's\n` +

@@ -193,3 +193,20 @@ fn degenerate_kmp_input_stays_finite_and_bad_parameters_are_named() {
     let e = mkt_gmm::transfer::transfer(&model, &t).unwrap_err();
     assert!(matches!(e, TransferError::NoMixture { .. }), "{e}");
 }
+
+/// `planPickPlace(…, "kmp")`: the pick-and-place pipeline runs KMP from the scene's model and
+/// plans a joint path through pick and place (finite, its TCP within 1 mm of both).
+#[test]
+fn kmp_plans_a_pick_and_place() {
+    use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place};
+    let rel = "data/pick-place/3D-pick-box.json";
+    let demos = mkt_gmm::import::import_bytes(rel, &std::fs::read(root().join(rel)).unwrap()).unwrap();
+    let scene = pick_place_scene(&demos).unwrap();
+    let (pick, place) = (scene.picks[0], scene.places[0]);
+    let plan = plan_pick_place(&scene, mkt_gmm::transfer::Method::Kmp, pick, place, &Default::default()).expect("kmp plans");
+    let miss = |target: &[f64; 3]| {
+        plan.path.tcp_position.iter().map(|x| (0..3).map(|k| (x[k] - target[k]).powi(2)).sum::<f64>().sqrt()).fold(f64::INFINITY, f64::min)
+    };
+    assert!(plan.path.q.iter().flatten().all(|v| v.is_finite()));
+    assert!(miss(&pick) <= 1e-3 && miss(&place) <= 1e-3, "pick {:.2e} m, place {:.2e} m", miss(&pick), miss(&place));
+}

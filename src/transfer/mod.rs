@@ -275,7 +275,7 @@ pub enum Method {
 }
 
 impl Method {
-    /// Every method, in the order `mkt compare` prints them.
+    /// The mixture methods, in the order `mkt compare` prints them (then [`Method::TRAJECTORY_BASELINES`]).
     pub const ALL: [Method; 5] = [Method::Auto, Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
 
     /// The name used in task and result JSON.
