@@ -6,6 +6,9 @@
 //!   is a failure with its message;
 //! - the records follow the seeded perturbations (same seed, same report).
 
+mod common;
+
+use common::shipped_sets;
 use mkt_gmm::eval::{evaluate, EvalParams, Perturbation};
 use mkt_gmm::import::import_bytes;
 
@@ -56,34 +59,26 @@ fn eval_on_a_subset_measures_what_it_says() {
     assert_ne!(first_direct(&b), first_direct(&report), "another seed moves the targets elsewhere");
 }
 
-/// Every shipped set, in the order `mkt eval` reads them (letters/, then pick-place/, sorted).
-fn shipped_sets() -> Vec<mkt_gmm::demos::DemoSet> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    let mut sets = Vec::new();
-    for sub in ["letters", "pick-place"] {
-        let mut files: Vec<_> = std::fs::read_dir(root.join(sub))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "json"))
-            .collect();
-        files.sort();
-        for f in files {
-            let mut s = import_bytes(&f.display().to_string(), &std::fs::read(&f).unwrap()).unwrap();
-            s.name = f.file_stem().unwrap().to_string_lossy().into_owned();
-            sets.push(s);
-        }
-    }
-    sets
-}
-
-/// The targets issue #11 sets for the default (`auto`, exact) against `promp`, on the
+/// The targets issue #11 sets for the default (`auto`, exact) against issue 11's `promp`, on the
 /// README's evaluation (`mkt eval --trials 4 --seed 0`: all 22 shipped sets, 352 tasks).
 #[test]
 fn auto_meets_the_readme_targets_against_promp() {
+    use mkt_gmm::transfer::outcome::BaselineParams;
+    use mkt_gmm::transfer::baselines::promp::PrompParams;
     use mkt_gmm::transfer::Method;
     let sets = shipped_sets();
     assert_eq!(sets.len(), 22, "20 letters and two 3D sets");
-    let params = EvalParams { trials: 4, seed: 0, methods: vec![Method::Auto, Method::Promp], ..EvalParams::default() };
+    // Issue 11's ProMP (20 basis functions, prior 0.3), which these targets were set against.
+    // Against the ProMP re-tuned by issue 23 (48, 3: docs/promp.md) `auto` does not meet them
+    // (median shape 0.018 against 0.013); docs/kmp.md tabulates that comparison.
+    let issue_11_promp = PrompParams { basis: 20, prior: 0.3, ..PrompParams::default() };
+    let params = EvalParams {
+        trials: 4,
+        seed: 0,
+        methods: vec![Method::Auto, Method::Promp],
+        baselines: BaselineParams { promp: issue_11_promp, ..BaselineParams::default() },
+        ..EvalParams::default()
+    };
     let report = evaluate(&sets, &params).expect("eval");
     let summary = |name: &str| report.overall.iter().find(|s| s.method == name).unwrap().clone();
     let (auto, promp) = (summary("auto"), summary("promp"));

@@ -232,6 +232,16 @@ pub enum TransferError {
         /// The method's name.
         method: &'static str,
     },
+    /// A method without a target mixture, asked for one (an interactive transfer, a model).
+    #[error(
+        "method \"{method}\" gives a trajectory, not a target mixture, so it cannot run as an interactive transfer nor give a target \
+         model; run it with `mkt transfer` (without --model-out), `mkt compare`, `mkt batch` or compareMethods in WASM, or pick a \
+         mixture method"
+    )]
+    NoMixture {
+        /// The method's name.
+        method: &'static str,
+    },
     /// The target mixture came out invalid (a bug; please report the task).
     #[error("the transferred mixture is invalid ({0}); please report this task")]
     InvalidTarget(String),
@@ -260,10 +270,14 @@ pub enum Method {
     /// The ProMP baseline ([`baselines::promp`]): learned from the demos, similarity, exact conditioning.
     #[serde(rename = "promp")]
     Promp,
+    /// The KMP baseline ([`baselines::kmp`]): the source GMR as reference, similarity, via-points as
+    /// desired points of a kernelized movement primitive.
+    #[serde(rename = "kmp")]
+    Kmp,
 }
 
 impl Method {
-    /// Every method, in the order `mkt compare` prints them.
+    /// The mixture methods, in the order `mkt compare` prints them (then [`Method::TRAJECTORY_BASELINES`]).
     pub const ALL: [Method; 5] = [Method::Auto, Method::Mkt, Method::MktSimilarity, Method::Affine, Method::Direct];
 
     /// The name used in task and result JSON.
@@ -275,16 +289,39 @@ impl Method {
             Self::Direct => "direct",
             Self::Affine => "affine",
             Self::Promp => "promp",
+            Self::Kmp => "kmp",
         }
     }
 
-    /// The methods that need the demonstrations, not only a model ([`baselines::promp::promp_transfer`]);
-    /// `mkt compare` and `mkt eval` run them after [`Method::ALL`] when the demos are given.
+    /// The baselines that give a trajectory, not a mixture ([`baselines::kmp::kmp_transfer`],
+    /// [`baselines::promp::promp_transfer`]; [`outcome::run_method`] runs them); `mkt compare` and
+    /// `mkt eval` run them after [`Method::ALL`] (those of [`Method::NEEDS_DEMOS`] only when
+    /// the demos are given).
+    pub const TRAJECTORY_BASELINES: [Method; 2] = [Method::Kmp, Method::Promp];
+
+    /// The methods that need the demonstrations, not only a model ([`baselines::promp::promp_transfer`]).
     pub const NEEDS_DEMOS: [Method; 1] = [Method::Promp];
 
-    /// Every method: [`Method::ALL`], then [`Method::NEEDS_DEMOS`].
+    /// Every method: [`Method::ALL`], then [`Method::TRAJECTORY_BASELINES`].
     pub fn every() -> impl Iterator<Item = Method> {
-        Self::ALL.into_iter().chain(Self::NEEDS_DEMOS)
+        Self::ALL.into_iter().chain(Self::TRAJECTORY_BASELINES)
+    }
+
+    /// `true` for the methods with a target mixture ([`transfer`], [`InteractiveTransfer`]).
+    pub fn has_mixture(self) -> bool {
+        !Self::TRAJECTORY_BASELINES.contains(&self)
+    }
+
+    /// Why [`InteractiveTransfer`] cannot run this method ([`TransferError::NeedsDemos`],
+    /// [`TransferError::NoMixture`]), or `None` for a mixture method.
+    pub fn mixture_refusal(self) -> Option<TransferError> {
+        if Self::NEEDS_DEMOS.contains(&self) {
+            Some(TransferError::NeedsDemos { method: self.name() })
+        } else if !self.has_mixture() {
+            Some(TransferError::NoMixture { method: self.name() })
+        } else {
+            None
+        }
     }
 
     /// `true` for the MKT-GMM modes (segmentation, pseudo via-points, Eq. 10).
@@ -689,6 +726,9 @@ pub struct TransferResult {
     pub metrics: Metrics,
     /// Degenerate cases met.
     pub warnings: Vec<TransferWarning>,
+    /// The re-timing applied ([`retime`]): the new via times and how closely the re-timed
+    /// mixture follows the trajectory; `None` without re-timing.
+    pub retiming: Option<retime::Retiming>,
 }
 
 /// `result.json`.
@@ -730,6 +770,13 @@ pub struct TargetJson {
     pub trajectory: crate::gmr::TrajectoryJson,
     /// Target pseudo via-points.
     pub pseudo_via: TimedPoints,
+    /// The times at which the target passes its via-points: the source via times, or the new
+    /// ones with re-timing ([`retime`]).
+    pub via_times: Vec<f64>,
+    /// With re-timing: the largest distance of the target mixture's GMR mean from the
+    /// trajectory over the output samples, / size ([`retime::Retiming::model_deviation`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_deviation: Option<f64>,
     /// Motion knowledge per component.
     pub knowledge: Vec<Knowledge>,
     /// `auto`'s global alignment (absent when none applied).
@@ -738,6 +785,21 @@ pub struct TargetJson {
 }
 
 impl TransferResult {
+    /// The times at which the target passes its via-points: [`TransferResult::via_times`], or
+    /// the new ones with re-timing.
+    pub fn target_via_times(&self) -> &[f64] {
+        self.retiming.as_ref().map_or(&self.via_times, |r| &r.via_times)
+    }
+
+    /// The time range of the target: the model's, or its image through the re-timing warp
+    /// (the ends of the target trajectory). The range to give a model of the target mixture.
+    pub fn target_time_range(&self, model_range: (f64, f64)) -> (f64, f64) {
+        match (&self.retiming, self.target_trajectory.t.first(), self.target_trajectory.t.last()) {
+            (Some(_), Some(&a), Some(&b)) => (a, b),
+            _ => model_range,
+        }
+    }
+
     /// The `result.json` document.
     pub fn to_json(&self) -> ResultJson {
         let mut src_traj = crate::gmr::TrajectoryJson::from(&self.source_trajectory);
@@ -758,6 +820,8 @@ impl TransferResult {
                 gmm: GmmJson::from(&self.target),
                 trajectory: tar_traj,
                 pseudo_via: self.target_pseudo_via.clone(),
+                via_times: self.target_via_times().to_vec(),
+                model_deviation: self.retiming.as_ref().map(|r| r.model_deviation),
                 knowledge: self.knowledge.clone(),
                 alignment: self.alignment,
             },

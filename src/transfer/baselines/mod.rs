@@ -11,6 +11,7 @@
 //! - **promp** ([`promp`]): Probabilistic Movement Primitives learned from the demonstrations,
 //!   conditioned on the via-points.
 
+pub mod kmp;
 pub mod promp;
 
 use nalgebra::{Matrix2, Matrix3};
