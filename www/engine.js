@@ -232,9 +232,9 @@ function makeEngine() {
     /**
      * Microseconds one transfer by `method` takes here (a new Transfer, its targets, its
      * trajectory), by performance.now() over repeats until 2 ms have passed (the browser's clock
-     * is coarse, 0.1 ms or worse). Throws the core's error if the method refuses the task.
+     * is coarse, 0.1 ms or worse); `minMs`: the batch's length. Throws the core's error if the method refuses the task.
      */
-    timeTransfer(fit, { method, sourceVia, sourceViaTimes, targetVia }) {
+    timeTransfer(fit, { method, sourceVia, sourceViaTimes, targetVia }, minMs = 2) {
       const task = { method, samples: fit.repro.t.length, sourceVia, targetVia };
       if (sourceViaTimes) task.sourceViaTimes = sourceViaTimes;
       let runs = 0;
@@ -249,7 +249,7 @@ function makeEngine() {
         }
         runs++;
         elapsed = performance.now() - t0;
-      } while (elapsed < 2 && runs < 200);
+      } while (elapsed < minMs && runs < 200);
       return (1000 * elapsed) / runs;
     },
 

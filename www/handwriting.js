@@ -5,7 +5,7 @@
 import { History } from "./history.js";
 import { loadFile, saveFile } from "./persist.js";
 import * as R from "./render2d.js";
-import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, showNotes, swatch, warningsList } from "./ui.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, oneBased, showError, showNotes, swatch, urscriptOptions, warningsList, wireUrscriptControl } from "./ui.js";
 
 export const LETTERS = ["A", "B", "C", "D", "E", "F", "G", "H", "I", "K", "L", "M", "O", "Q", "T", "U", "V", "W", "X", "Z"];
 // Starting settings for the built-in letters (the user can change both): the number of
@@ -17,6 +17,14 @@ const PRESETS = {
   C: { k: 3, via: "ends" }, O: { k: 4, via: "ends" }, U: { k: 3, via: "ends" }, G: { k: 5, via: "ends" },
 };
 const DEFAULT_PRESET = { k: "auto", via: "ends" };
+/** The fixed K values the K list offers (besides auto); a link's K outside them is clamped. */
+export const K_CHOICES = Array.from({ length: 12 }, (_, i) => i + 1);
+// A component needs a few samples of its own: below this many per component, the fit is
+// mostly its regularisation (a warning says so).
+const MIN_SAMPLES_PER_COMPONENT = 5;
+// The µs column: the median of this many timed batches, each of at least TIMING_BATCH_MS.
+const TIMING_RUNS = 7;
+const TIMING_BATCH_MS = 1;
 const SAMPLES = 200;
 const HIT_VIA_PX = 13;
 const HIT_LINE_PX = 9;
@@ -39,7 +47,7 @@ const METRIC_HEADS = [
   '<abbr title="Largest distance from a target via-point to the trajectory">via err<br>max</abbr>',
   '<abbr title="How far the shape moved from the source reproduction, after aligning them">shape<br>dist.</abbr>',
   '<abbr title="Mean squared third derivative: lower is smoother">jerk</abbr>',
-  '<abbr title="Microseconds per transfer, measured here with performance.now() over repeats (promp: its one call in the comparison, which includes learning it from the demos)">µs</abbr>',
+  '<abbr title="Microseconds per transfer, measured here: the median of 7 batches of repeats (performance.now()), taken once the task has stayed unchanged a moment (promp: its one call in the comparison, which includes learning it from the demos)">µs</abbr>',
 ];
 
 export class HandwritingView {
@@ -89,7 +97,7 @@ export class HandwritingView {
   bindControls() {
     const s = this.s;
     fillSelect($("hw-letter"), [["", "—"], ...LETTERS.map((l) => [l, `letter ${l}`])], "W");
-    fillSelect($("hw-k"), [["auto", "auto (BIC)"], ...Array.from({ length: 12 }, (_, i) => [i + 1, String(i + 1)])], "auto");
+    fillSelect($("hw-k"), [["auto", "auto (BIC)"], ...K_CHOICES.map((k) => [k, String(k)])], "auto");
     $("hw-letter").addEventListener("change", (e) => e.target.value && this.loadLetter(e.target.value));
     $("hw-open").addEventListener("click", () => $("hw-file").click());
     $("hw-file").addEventListener("change", async (e) => {
@@ -109,8 +117,11 @@ export class HandwritingView {
     });
     $("hw-method").addEventListener("change", (e) => {
       s.method = e.target.value;
+      this.showMethodHelp();
       this.rebuildSession();
     });
+    this.showMethodHelp();
+    wireUrscriptControl("hw", () => clearError("err-export-hw"));
     $("hw-overlay").addEventListener("change", (e) => {
       s.overlay = e.target.checked;
       this.computeOthers();
@@ -146,7 +157,16 @@ export class HandwritingView {
     this.canvas.addEventListener("pointermove", (e) => this.onPointerMove(e));
     this.canvas.addEventListener("pointerup", (e) => this.onPointerUp(e));
     this.canvas.addEventListener("pointercancel", (e) => this.onPointerUp(e));
-    this.canvas.addEventListener("lostpointercapture", () => this.s.drag && this.endDrag());
+    this.canvas.addEventListener("lostpointercapture", (e) => {
+      this.touches?.delete(e.pointerId);
+      if (this.s.drag && this.s.drag.pointerId === e.pointerId) this.endDrag();
+    });
+  }
+
+  /** The chosen method's help (its option's title), shown under the list for keyboard and touch users. */
+  showMethodHelp() {
+    const o = $("hw-method").selectedOptions[0];
+    $("hw-method-help").textContent = o ? o.title : "";
   }
 
   onKey(e) {
@@ -166,6 +186,9 @@ export class HandwritingView {
       e.preventDefault();
       if (s.selected < 0) this.select(0);
       else this.nudgeSelected(arrows[e.key], e.shiftKey ? KEY_STEP_LARGE_PX : KEY_STEP_PX);
+    } else if ((e.key === "Insert" || e.key === "+") && n && !e.ctrlKey && !e.metaKey && !e.altKey) {
+      e.preventDefault();
+      this.addViaAfterSelected();
     } else if (e.key === "Delete" || e.key === "Backspace") {
       e.preventDefault();
       this.deleteSelected();
@@ -240,7 +263,7 @@ export class HandwritingView {
       return;
     }
     const p = s.via.tgt[i];
-    el.textContent = `via-point ${i + 1} of ${s.via.tgt.length} at x ${fmt(p[0], 2)}, y ${fmt(p[1], 2)}${s.viaError ? `: ${firstLine(s.viaError.text)}` : ""}`;
+    el.textContent = `via-point ${i + 1} of ${s.via.tgt.length} at x ${fmt(p[0], 2)}, y ${fmt(p[1], 2)}${s.viaError ? `: ${firstLine(oneBased(s.viaError.text))}` : ""}`;
   }
 
   // ------------------------------------------------------------------ loading
@@ -298,6 +321,7 @@ export class HandwritingView {
     if (![...select.options].some((o) => o.value === method) || method === this.s.method) return;
     select.value = method;
     this.s.method = method;
+    this.showMethodHelp();
     if (this.s.fit) this.rebuildSession();
   }
 
@@ -305,6 +329,7 @@ export class HandwritingView {
   setViaPoints({ times, target }) {
     const s = this.s;
     if (!s.fit || times.length !== target.length || times.length < 2) return false;
+    this.cancelPointer();
     s.via = { times: [...times], src: this.engine.sourceAt(s.fit, times), tgt: target.map((p) => [...p]) };
     s.selected = -1;
     this.history.push(this.snapshot());
@@ -391,6 +416,7 @@ export class HandwritingView {
       demos.free?.();
       return false;
     }
+    this.cancelPointer();
     this.s.demos?.free?.();
     this.s.fit?.free?.();
     s.demos = demos;
@@ -426,7 +452,7 @@ export class HandwritingView {
    * All or nothing: the new model is used only if its fit and its transfer both succeed; on
    * any error every panel (curve, β plot, tables, K list) stays on the last good model.
    */
-  async refit({ keepVia = true } = {}) {
+  async refit({ keepVia = true, snapshot = null } = {}) {
     const s = this.s;
     if (!s.demos) return;
     const goodK = s.fit ? s.fit.k : null;
@@ -454,7 +480,12 @@ export class HandwritingView {
     const edited = s.via && s.via.tgt.some((p, i) => p[0] !== s.via.src[i][0] || p[1] !== s.via.src[i][1]);
     // The user's via-points stay (positions, not times): their times are found again on the
     // new source reproduction.
-    const via = !keepVia || !edited ? this.defaultVia(fit, s.viaStyle) : { times: null, src: s.via.src.map((p) => [...p]), tgt: s.via.tgt.map((p) => [...p]) };
+    // An undo or redo across a K change (`snapshot`): that state's own via-points, times and all.
+    const via = snapshot
+      ? { times: snapshot.times ? [...snapshot.times] : null, src: snapshot.src.map((p) => [...p]), tgt: snapshot.tgt.map((p) => [...p]) }
+      : !keepVia || !edited
+        ? this.defaultVia(fit, s.viaStyle)
+        : { times: null, src: s.via.src.map((p) => [...p]), tgt: s.via.tgt.map((p) => [...p]) };
     let opened;
     try {
       opened = this.openSession(fit, via, s.method);
@@ -464,15 +495,18 @@ export class HandwritingView {
       return;
     }
     clearError("err-model");
+    this.cancelPointer();
     s.fit?.free?.();
     s.fit = fit;
     this.goodK = s.k;
     this.goodDtw = s.dtw;
     s.modelWarning = modelWarningFor(s.k, s.demos, fit);
     s.via = via;
-    if (!keepVia || !edited) s.selected = -1;
+    if (snapshot) s.selected = snapshot.selected;
+    else if (!keepVia || !edited) s.selected = -1;
     s.selected = Math.min(s.selected, via.tgt.length - 1);
-    this.history.push(this.snapshot());
+    // One history entry per K change, holding that K: an undo brings back the K with its via-points.
+    if (!snapshot) this.history.push(this.snapshot());
     s.session?.free?.();
     s.session = opened.session;
     this.takeResult(opened.result);
@@ -571,7 +605,7 @@ export class HandwritingView {
     const text = messageOf(e);
     const s = this.s;
     s.viaError = { text, index: viaIndexIn(text, s.via ? s.via.tgt.length : 0, s.selected) };
-    showError("err-via", `${text}\nThe last valid trajectory stays on screen; move, delete or undo the via-point.`);
+    showError("err-via", `${oneBased(text)}\nThe last valid trajectory stays on screen; move, delete or undo the via-point.`);
     this.publish();
   }
 
@@ -602,32 +636,69 @@ export class HandwritingView {
     } catch (e) {
       s.compare = null;
     }
-    if (!timed) return;
-    s.timesUs = {};
-    for (const c of s.compare || [{ method: s.method }]) {
-      // promp is learned from the demos, not a Transfer: its time is the one measured around
-      // its call in compareMethodsWithDemos (metrics.timeMs).
-      if (c.method === "promp") {
-        s.timesUs[c.method] = Number.isFinite(c.metrics?.timeMs) ? c.metrics.timeMs * 1000 : NaN;
-        continue;
+    if (timed) this.scheduleTiming(task);
+  }
+
+  /**
+   * The µs column, measured once the task has stayed unchanged for a moment (not on the edit's
+   * own frame, nor at start-up): per method, the median of TIMING_RUNS batches of repeats, each
+   * batch at least TIMING_BATCH_MS long (the browser's clock is coarse), one method per task so
+   * the page stays live. A single timing swung 49–2 400 µs with the garbage collector and the
+   * JIT; the median of batches is steady. Until measured, the column shows "…".
+   */
+  scheduleTiming(task) {
+    const s = this.s;
+    clearTimeout(this.timingTimer);
+    const token = (this.timingToken = (this.timingToken || 0) + 1);
+    s.timing = null;
+    const methods = (s.compare || [{ method: s.method }]).map((c) => c.method);
+    const fit = s.fit;
+    const step = (i, acc) => {
+      if (token !== this.timingToken || s.fit !== fit) return;
+      if (i >= methods.length) {
+        s.timing = acc;
+        this.updatePanels();
+        return;
       }
-      try {
-        s.timesUs[c.method] = this.engine.timeTransfer(s.fit, { method: c.method, ...task });
-      } catch {
-        s.timesUs[c.method] = NaN;
+      const method = methods[i];
+      const row = (s.compare || []).find((c) => c.method === method);
+      if (method === "promp") {
+        // promp is learned from the demos, not a Transfer: the time measured around its call
+        // in compareMethodsWithDemos (metrics.timeMs), one run.
+        const us = Number.isFinite(row?.metrics?.timeMs) ? row.metrics.timeMs * 1000 : NaN;
+        acc[method] = { median: us, runs: [us], single: true };
+      } else {
+        try {
+          const runs = [];
+          for (let r = 0; r < TIMING_RUNS; r++) runs.push(this.engine.timeTransfer(fit, { method, ...task }, TIMING_BATCH_MS));
+          acc[method] = { median: medianOf(runs), runs };
+        } catch {
+          acc[method] = { median: NaN, runs: [] };
+        }
       }
-    }
+      this.timingTimer = setTimeout(() => step(i + 1, acc), 0);
+    };
+    this.timingTimer = setTimeout(() => step(0, {}), 250);
   }
 
   // ------------------------------------------------------------------ edits
   snapshot() {
     const v = this.s.via;
-    return v ? { times: v.times ? [...v.times] : null, src: v.src.map((p) => [...p]), tgt: v.tgt.map((p) => [...p]), selected: this.s.selected } : null;
+    return v ? { k: this.s.k, times: v.times ? [...v.times] : null, src: v.src.map((p) => [...p]), tgt: v.tgt.map((p) => [...p]), selected: this.s.selected } : null;
   }
 
   restore(snap) {
     if (!snap) return;
     const s = this.s;
+    this.cancelPointer();
+    if (snap.k !== undefined && snap.k !== s.k && s.demos) {
+      // The state undone to had another K: refit with it, then show that state's via-points.
+      s.k = snap.k;
+      $("hw-k").value = String(snap.k);
+      $("hw-model-info").textContent = `fitting K = ${snap.k}…`;
+      this.updateButtons();
+      return this.refit({ snapshot: snap });
+    }
     const structural = !s.via || !snap.times || !s.via.times || snap.times.length !== s.via.times.length || snap.times.some((t, i) => t !== s.via.times[i]);
     s.via = { times: snap.times ? [...snap.times] : null, src: snap.src.map((p) => [...p]), tgt: snap.tgt.map((p) => [...p]) };
     s.selected = Math.min(snap.selected, s.via.tgt.length - 1);
@@ -644,16 +715,17 @@ export class HandwritingView {
   }
 
   undo() {
-    this.restore(this.history.undo());
+    return this.restore(this.history.undo());
   }
 
   redo() {
-    this.restore(this.history.redo());
+    return this.restore(this.history.redo());
   }
 
   resetTargets() {
     const s = this.s;
     if (!s.fit) return;
+    this.cancelPointer();
     s.via = this.defaultVia(s.fit, s.viaStyle);
     s.selected = -1;
     this.history.push(this.snapshot());
@@ -675,6 +747,23 @@ export class HandwritingView {
     this.history.push(this.snapshot());
     this.rebuildSession();
     this.updateButtons();
+  }
+
+  /**
+   * The keyboard's way to add a via-point: on the red line halfway (in time) between the
+   * selected via-point and the next one (the last selected, or none: before the last).
+   */
+  addViaAfterSelected() {
+    const s = this.s;
+    if (!s.traj || !s.via || !s.via.times || s.viaError) return;
+    const n = s.via.times.length;
+    const a = s.selected >= 0 && s.selected < n - 1 ? s.selected : n - 2;
+    const t = (s.via.times[a] + s.via.times[a + 1]) / 2;
+    const T = s.traj.t;
+    let best = 0;
+    for (let i = 1; i < T.length; i++) if (Math.abs(T[i] - t) < Math.abs(T[best] - t)) best = i;
+    this.addViaAt(best);
+    this.announce();
   }
 
   /** Adds a via-point at sample `i` of the shown target trajectory (the nearest time). */
@@ -730,6 +819,25 @@ export class HandwritingView {
     const s = this.s;
     this.canvas.focus();
     const [px, py] = this.pointerPos(e);
+    if (e.pointerType === "touch") {
+      this.touches = this.touches || new Map();
+      this.touches.set(e.pointerId, [px, py]);
+      if (this.touches.size === 2 && !s.drawing) {
+        // A second finger: pinch to zoom (and pan with the fingers' midpoint). A via-point
+        // drag the first finger began is undone.
+        if (s.drag) {
+          const d = s.drag;
+          this.cancelPointer();
+          s.via.tgt[d.index] = d.start;
+          this.rebuildSession();
+        }
+        this.pan = null;
+        this.canvas.setPointerCapture(e.pointerId);
+        const [a, b] = [...this.touches.values()];
+        this.pinch = { d: Math.hypot(a[0] - b[0], a[1] - b[1]) || 1, mid: [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2], zoom: { ...this.zoom } };
+        return;
+      }
+    }
     if (s.drawing) {
       this.canvas.setPointerCapture(e.pointerId);
       s.ink = { screen: [[px, py]], world: [this.view.toWorld(px, py)], t: [0], t0: e.timeStamp };
@@ -740,7 +848,7 @@ export class HandwritingView {
     if (i >= 0) {
       this.canvas.setPointerCapture(e.pointerId);
       s.selected = i;
-      s.drag = { index: i, start: [...s.via.tgt[i]] };
+      s.drag = { index: i, start: [...s.via.tgt[i]], pointerId: e.pointerId };
       this.updateButtons();
       this.redraw();
       this.announce();
@@ -759,6 +867,19 @@ export class HandwritingView {
   onPointerMove(e) {
     const s = this.s;
     const [px, py] = this.pointerPos(e);
+    if (this.touches && this.touches.has(e.pointerId)) this.touches.set(e.pointerId, [px, py]);
+    if (this.pinch) {
+      if (this.touches.size >= 2) {
+        const [a, b] = [...this.touches.values()];
+        const d = Math.hypot(a[0] - b[0], a[1] - b[1]) || 1;
+        const mid = [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2];
+        const p = this.pinch;
+        const z = R.zoomAbout(this.canvas, p.zoom, d / p.d, p.mid[0], p.mid[1]);
+        this.zoom = { ...z, px: z.px + mid[0] - p.mid[0], py: z.py + mid[1] - p.mid[1] };
+        this.requestFrame();
+      }
+      return;
+    }
     if (this.pan) {
       const dx = px - this.pan.x, dy = py - this.pan.y;
       if (Math.hypot(dx, dy) > 3) this.pan.moved = true;
@@ -797,6 +918,11 @@ export class HandwritingView {
 
   onPointerUp(e) {
     const s = this.s;
+    if (this.touches) this.touches.delete(e.pointerId);
+    if (this.pinch) {
+      if (!this.touches || this.touches.size < 2) this.pinch = null;
+      return;
+    }
     if (this.pan) {
       const moved = this.pan.moved;
       this.pan = null;
@@ -816,6 +942,23 @@ export class HandwritingView {
       this.endDrag();
     }
     void e;
+  }
+
+  /**
+   * Ends a drag or pan without applying it: the model or the via-points it belongs to are being
+   * replaced (a background fit arrived, a reset, an undo), so the pointer no longer holds one of
+   * theirs. The pointer capture is released; the next press starts afresh.
+   */
+  cancelPointer() {
+    const s = this.s;
+    const d = s.drag;
+    s.drag = null;
+    this.pending = null;
+    this.pan = null;
+    this.pinch = null;
+    if (d && d.pointerId !== undefined && this.canvas.hasPointerCapture?.(d.pointerId)) this.canvas.releasePointerCapture(d.pointerId);
+    this.canvas.style.cursor = "default";
+    this.dragsCancelled = (this.dragsCancelled || 0) + (d ? 1 : 0);
   }
 
   endDrag() {
@@ -966,7 +1109,7 @@ export class HandwritingView {
       const crit = (b) => (hasEff ? eff(b) : b.bic);
       linePlot($("hw-bic"), {
         series: [{ x: bic.map((b) => b.k), y: bic.map(crit), colour: "#1f6feb" }],
-        points: bic.map((b) => ({ x: b.k, y: crit(b), colour: b.k === fit.k ? "#d62d20" : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
+        points: bic.map((b) => ({ x: b.k, y: crit(b), colour: b.k === fit.k ? R.TARGET_COLOUR : "#1f6feb", r: b.k === fit.k ? 4.5 : 2.5 })),
         xLabel: hasEff ? "K (effective-sample BIC; ● chosen)" : "K (plain BIC; ● chosen by the core)",
         xInteger: true,
       });
@@ -984,7 +1127,9 @@ export class HandwritingView {
     const r = s.result;
     const beta = r && r.beta ? r.beta : fit.repro.beta;
     const t = r && r.beta ? r.t : fit.repro.t;
-    const K = fit.k;
+    // The result's own component count: a via-point in a segment without a component splits
+    // one (a `component_split` warning), so the target mixture can have more than the model's K.
+    const K = t.length ? Math.round(beta.length / t.length) : fit.k;
     const series = [];
     for (let k = 0; k < K; k++) {
       const y = new Array(t.length);
@@ -1001,7 +1146,7 @@ export class HandwritingView {
       sig(c.metrics?.viaErrorMax),
       sig(c.metrics?.shapeDistance),
       sig(c.metrics?.jerk),
-      s.timesUs && Number.isFinite(s.timesUs[c.method]) ? fmt(s.timesUs[c.method], 0) : "–",
+      !s.timing ? "…" : Number.isFinite(s.timing[c.method]?.median) ? fmt(s.timing[c.method].median, 0) : "–",
     ]);
     const cur = rows.findIndex((row) => row[0] === s.method);
     fillTable($("hw-metrics"), METRIC_HEADS, rows, { currentRow: cur });
@@ -1028,7 +1173,8 @@ export class HandwritingView {
       { currentRow: s.selected },
     );
     const warns = (r && r.warnings) || [];
-    const texts = warns.map((w) => (typeof w === "string" ? w : w.message || JSON.stringify(w)));
+    // The core counts via-points, segments and components from 0; the page from 1.
+    const texts = warns.map((w) => oneBased(typeof w === "string" ? w : w.message || JSON.stringify(w)));
     if (s.modelWarning) texts.unshift(s.modelWarning);
     warningsList($("hw-warnings"), texts);
     // What each panel was drawn from (window.mktState.handwriting.panels): the browser tests
@@ -1081,9 +1227,9 @@ export class HandwritingView {
     if (s.traj) {
       if ($("show-tube").checked && s.traj.cov) R.drawTube(ctx, v, s.traj.x, s.traj.cov);
       else if ($("show-tube").checked && s.result && s.result.cov) R.drawTube(ctx, v, s.result.x, s.result.cov);
-      if (s.overlay) for (const o of s.others) R.drawTrajectory(ctx, v, o.x, R.METHOD_COLOURS[o.method] || "#888", 1.5, [2, 3]);
-      R.drawTrajectory(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20", 3);
-      R.drawStartArrow(ctx, v, s.traj.x, R.METHOD_COLOURS[s.method] || "#d62d20");
+      if (s.overlay) for (const o of s.others) R.drawTrajectory(ctx, v, o.x, R.methodColour(o.method), 1.5, [2, 3]);
+      R.drawTrajectory(ctx, v, s.traj.x, R.methodColour(s.method, true), 3);
+      R.drawStartArrow(ctx, v, s.traj.x, R.methodColour(s.method, true));
       if (s.result && s.result.pseudo) R.drawPseudo(ctx, v, s.result.pseudo);
     }
     if (s.via) {
@@ -1092,10 +1238,10 @@ export class HandwritingView {
         const i = s.viaError.index >= 0 ? s.viaError.index : 0;
         const p = s.via.tgt[i];
         const [px, py] = v.toScreen(p[0], p[1]);
-        R.drawCallout(ctx, px, py, firstLine(s.viaError.text));
+        R.drawCallout(ctx, px, py, firstLine(oneBased(s.viaError.text)));
       }
     }
-    if (s.overlay && s.others.length) drawMethodKey(ctx, c, [s.method, ...s.others.map((o) => o.method)]);
+    if (s.overlay && s.others.length) R.drawMethodKey(ctx, c, [s.method, ...s.others.map((o) => o.method)]);
     this.publish();
   }
 
@@ -1116,6 +1262,8 @@ export class HandwritingView {
       via: via ? { times: via.times ? [...via.times] : null, source: via.src.map((p) => [...p]), target: via.tgt.map((p) => [...p]) } : null,
       viaScreen: via && v ? via.tgt.map((p) => v.toScreen(p[0], p[1])) : [],
       selected: s.selected,
+      dragging: !!s.drag,
+      dragsCancelled: this.dragsCancelled || 0,
       zoom: { ...this.zoom },
       viaErrors: s.viaErrors ? [...s.viaErrors] : null,
       trajectory: s.traj ? { t: Array.from(s.traj.t), x: Array.from(s.traj.x) } : null,
@@ -1128,7 +1276,10 @@ export class HandwritingView {
       pseudoCount: s.result && s.result.pseudo ? s.result.pseudo.length / 2 : 0,
       warnings: s.result ? (s.result.warnings || []).length : 0,
       warningTexts: [...$("hw-warnings").querySelectorAll("li")].map((li) => li.textContent),
-      viaError: s.viaError ? s.viaError.text : null,
+      // The core's warnings as it sends them (kind and 0-based fields), beside the page's words.
+      warningsRaw: s.result ? (s.result.warnings || []).map((w) => (typeof w === "string" ? { message: w } : { ...w })) : [],
+      sourceTrajectory: s.fit ? Array.from(s.fit.repro.x) : null,
+      viaError: s.viaError ? oneBased(s.viaError.text) : null,
       drawing: s.drawing,
       strokes: s.strokes.length,
       canUndo: this.history.canUndo,
@@ -1137,6 +1288,8 @@ export class HandwritingView {
       frameTimesMs: [...s.frameTimes],
       panels: this.drawn ? { ...this.drawn } : null,
       modelWarning: s.modelWarning || null,
+      lastExport: this.lastExport ? { ...this.lastExport } : null,
+      timing: s.timing ? JSON.parse(JSON.stringify(s.timing)) : null,
     };
   }
 
@@ -1165,11 +1318,19 @@ export class HandwritingView {
       else if (kind === "traj-json") download(`${base}-${s.method}.json`, this.engine.trajectoryJson(traj), "application/json");
       else if (kind === "model-json") download(`${base}-${s.method}-model.json`, s.session.modelJson(), "application/json");
       else {
-        const path = this.engine.writingPath(traj, { robot: "ur5" });
-        if (kind === "urscript") download(`${base}-${s.method}.script`, this.engine.exportPath(path, "urscript"), "text/plain");
-        else download(`${base}-${s.method}-joint-trajectory.json`, this.engine.exportPath(path, "ros-json"), "application/json");
-        showNotes("note-export-hw", this.engine.exportWarnings(path, kind));
-        path.free?.();
+        // The URScript form of the export control (a decimated movel program by default); the
+        // ROS trajectory always has every sample.
+        const options = kind === "urscript" ? urscriptOptions("hw") : {};
+        const path = this.engine.writingPath(traj, { robot: "ur5", ...options });
+        try {
+          const text = this.engine.exportPath(path, kind);
+          this.lastExport = { kind, lines: text.split("\n").length, options };
+          if (kind === "urscript") download(`${base}-${s.method}.script`, text, "text/plain");
+          else download(`${base}-${s.method}-joint-trajectory.json`, text, "application/json");
+          showNotes("note-export-hw", this.engine.exportWarnings(path, kind));
+        } finally {
+          path.free?.();
+        }
       }
     } catch (e) {
       showError("err-export-hw", messageOf(e));
@@ -1182,11 +1343,22 @@ export class HandwritingView {
  * demos to weigh K by: it keeps adding components (K = 12 on one drawn stroke).
  */
 function modelWarningFor(kSetting, demos, fit) {
+  const samples = demos.demos.reduce((a, d) => a + d.t.length, 0);
+  if (samples < MIN_SAMPLES_PER_COMPONENT * fit.k) {
+    const what = `${demos.demos.length} demonstration${demos.demos.length > 1 ? "s" : ""} of ${samples} sample${samples > 1 ? "s" : ""} in all`;
+    return `K = ${fit.k} components for ${what}: fewer than ${MIN_SAMPLES_PER_COMPONENT} samples per component, so most components rest on no data and the curve follows the fit's regularisation, not the demos. Choose K ≤ ${Math.max(1, Math.floor(samples / MIN_SAMPLES_PER_COMPONENT))} or load more samples.`;
+  }
   if (kSetting !== "auto" || demos.demos.length !== 1) return null;
   return `K = ${fit.k} was chosen by BIC from a single demonstration, which tends to pick too many components. Draw or load a few more demos, or choose K by hand.`;
 }
 
 /** The core's `Case` (serialised as 1 / 2; "One" / "Two" also read) as the paper's Case 1 / Case 2: "C1" / "C2". */
+function medianOf(xs) {
+  const a = [...xs].sort((p, q) => p - q);
+  const m = a.length >> 1;
+  return a.length % 2 ? a[m] : (a[m - 1] + a[m]) / 2;
+}
+
 function caseName(c) {
   return { One: "C1", Two: "C2", 1: "C1", 2: "C2" }[c] || String(c ?? "");
 }
@@ -1231,23 +1403,3 @@ function viaIndexIn(text, count, selected) {
   if (!named.length) return -1;
   return named.includes(selected) ? selected : named[0];
 }
-
-function drawMethodKey(ctx, canvas, methods) {
-  ctx.save();
-  ctx.font = "11px system-ui, sans-serif";
-  let y = canvas.clientHeight - 10 - 15 * (methods.length - 1);
-  for (const m of methods) {
-    ctx.strokeStyle = R.METHOD_COLOURS[m] || "#888";
-    ctx.lineWidth = m === methods[0] ? 3 : 1.5;
-    ctx.setLineDash(m === methods[0] ? [] : [2, 3]);
-    ctx.beginPath();
-    ctx.moveTo(10, y - 4);
-    ctx.lineTo(30, y - 4);
-    ctx.stroke();
-    ctx.fillStyle = "#333";
-    ctx.fillText(m, 35, y);
-    y += 15;
-  }
-  ctx.restore();
-}
-

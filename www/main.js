@@ -3,10 +3,11 @@
 
 import { initEngine } from "./engine.js";
 import { FIGURES, figureById } from "./figures.js";
-import { HandwritingView } from "./handwriting.js";
+import { HandwritingView, K_CHOICES } from "./handwriting.js";
 import { decodeState, encodeState, loadLocal, loadSession, saveLocal, saveSession, startHash } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
-import { $, messageOf, setStatus, showError } from "./ui.js";
+import { TARGET_COLOUR } from "./render2d.js";
+import { $, installHelpTips, messageOf, setStatus, showError } from "./ui.js";
 
 const app = { engine: null, hw: null, pp: null, view: "hw", ready: false, error: null, loadMs: null, ppStarted: null };
 
@@ -19,6 +20,7 @@ Object.defineProperty(window, "mktState", {
       view: app.view,
       loadMs: app.loadMs,
       figure: app.figure || null,
+      linkHeld: app.heldLink !== undefined,
       figureReady: app.figureReady || 0,
       engineVersion: app.engine ? app.engine.version : null,
       caps: app.engine ? { ...app.engine.caps } : null,
@@ -73,6 +75,12 @@ function saveStateNow() {
   const hw = app.hw.persistState();
   if (hw && (hw.dragging || hw.busy)) return;
   const hash = currentHash();
+  // A link naming a file this browser does not have stays in the address bar (so it can be
+  // copied on, or reloaded once the file is opened) until the user changes what is shown.
+  if (app.heldLink !== undefined) {
+    if (hash === app.heldBase) return;
+    app.heldLink = undefined;
+  }
   const previous = location.hash.slice(1);
   if (previous !== hash) {
     history.replaceState(null, "", `#${hash}`);
@@ -95,7 +103,9 @@ async function onHashChange() {
   if (hash !== currentHash() && (linked.hw || linked.pp)) {
     app.ready = false; // no state write while the link is applied
     try {
-      await restore(linked);
+      const notes = await restore(linked, { fromLink: true });
+      if (app.heldLink !== undefined) app.heldBase = currentHash();
+      if (notes.length) setStatus(`link: ${notes.join("; ")}`, true);
     } catch (e) {
       setStatus(`link not applied: ${messageOf(e)}`, true);
     } finally {
@@ -119,18 +129,41 @@ async function copyLink() {
   app.copiedLink = url;
 }
 
-/** Restores a saved state: the letter or file with its K, the method, the via-points, the robot. */
-async function restore(saved) {
-  const hw = saved.hw || {};
+/**
+ * Restores a saved state: the letter or file with its K, the method, the via-points, the robot.
+ * Returns what could not be applied as it was, in words (a K outside the list, a file this
+ * browser does not keep); `fromLink`: the state came from the URL, which is then kept as it is
+ * when its file is missing.
+ */
+async function restore(saved, { fromLink = false } = {}) {
+  const hw = { ...(saved.hw || {}) };
+  const notes = [];
+  if (typeof hw.k === "number" && !K_CHOICES.includes(hw.k)) {
+    const k = Math.min(K_CHOICES[K_CHOICES.length - 1], Math.max(K_CHOICES[0], hw.k));
+    notes.push(`K = ${hw.k} is not offered (K = ${K_CHOICES[0]}–${K_CHOICES[K_CHOICES.length - 1]} or auto); K = ${k} is used`);
+    hw.k = k;
+  }
   if (hw.method) app.hw.setMethod(hw.method);
   let loaded = false;
-  if (hw.file) loaded = await app.hw.loadKeptFile(hw.file, { k: hw.k, dtw: hw.dtw });
+  let missing = null;
+  if (hw.file) {
+    loaded = await app.hw.loadKeptFile(hw.file, { k: hw.k, dtw: hw.dtw });
+    if (!loaded) {
+      const text = `This ${fromLink ? "link" : "saved state"} shows the file “${hw.file}”, which this browser does not have (files stay on the computer that opened them). Open ${hw.file} with “Open file…” to see it${hw.via ? " (its via-points then come back)" : ""}; letter W is shown meanwhile.${fromLink ? " The link stays in the address bar." : ""}`;
+      missing = text;
+      notes.push(`${hw.file} is not in this browser: open it to see the linked state`);
+      if (fromLink) app.heldLink = location.hash.slice(1);
+    }
+  }
   if (!loaded && hw.letter && LETTER_RE.test(hw.letter)) loaded = await app.hw.loadLetter(hw.letter, { k: hw.k });
   if (loaded) {
     if (hw.letter || hw.file) $("hw-letter").value = hw.letter || "";
   } else await app.hw.loadLetter("W");
   if (loaded && hw.via) app.hw.setViaPoints(hw.via);
   if (saved.pp) app.pp.setSettings(saved.pp);
+  // Shown once W is in (its load clears the demos' error box).
+  if (missing) showError("err-demos", missing);
+  return notes;
 }
 
 const LETTER_RE = /^[A-Z]$/;
@@ -170,6 +203,8 @@ async function applyFigure(id) {
     const times = keep.map((i) => start.via.times[i]);
     app.hw.setViaPoints({ times, target: f.targets(keep.map((i) => start.via.target[i])) });
   }
+  // The figure's task in view: demos, both curves and every via-point.
+  app.hw.fitView();
   app.figureReady = (app.figureReady || 0) + 1;
 }
 
@@ -238,6 +273,9 @@ async function start() {
   window.addEventListener("popstate", onHashChange);
   window.addEventListener("pagehide", saveStateNow);
   $("copy-link").addEventListener("click", copyLink);
+  // One source for the target colour: the canvas's (render2d.js); the legend's CSS reads it.
+  document.documentElement.style.setProperty("--target", TARGET_COLOUR);
+  installHelpTips();
   try {
     app.engine = await initEngine();
   } catch (e) {
@@ -267,16 +305,18 @@ async function start() {
   // The URL's state, or this tab's newer one if the URL is what the tab last wrote (an edit
   // just before a reload), else the last visit's (localStorage), else letter W.
   const fromUrl = decodeState(startHash(location.hash, loadSession()));
-  const saved = fromUrl.hw || fromUrl.pp ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
+  const linked = !!(fromUrl.hw || fromUrl.pp);
+  const saved = linked ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
   const initial = fromUrl.view || saved.view || "hw";
-  await restore(saved);
+  const notes = await restore(saved, { fromLink: linked && location.hash.length > 1 });
   app.view = initial;
   selectView(initial);
   if (initial === "pp") await app.ppStarted;
   app.loadMs = performance.now() - t0;
   app.ready = true;
+  if (app.heldLink !== undefined) app.heldBase = currentHash();
   saveStateNow();
-  setStatus(`WASM ${app.engine.version} · ready in ${Math.round(app.loadMs)} ms`);
+  setStatus(`WASM ${app.engine.version} · ready in ${Math.round(app.loadMs)} ms${notes.length ? ` · ${linked ? "link" : "last visit"}: ${notes.join("; ")}` : ""}`, notes.length > 0);
 }
 
 start().catch((e) => {

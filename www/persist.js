@@ -5,7 +5,8 @@
 // (`letter=W` or `file=my-demos.json`; `via` lists t:x:y of each via-point, targets only: the
 // sources are the source reproduction at those times). The pick-and-place view adds `pp`
 // (robot, demonstration set or opened file name, method), `pair` (pick index, place index) and
-// `picks` / `places` (x:y:z of each location, metres). The same string is kept in localStorage,
+// `picks` / `places` (x:y:z of each location, metres) and `path` (the robot-path controls: IK
+// branch, timing by, its value, gripper wait, gripper length, URScript form and its value). The same string is kept in localStorage,
 // so a page opened without a hash starts where the user left it. A dropped or opened file is kept
 // in IndexedDB under its name, one per view (slot), so a reload can read its bytes again.
 
@@ -35,6 +36,7 @@ export function encodeState({ view, hw, pp }) {
     if (pp.pair) q.set("pair", pp.pair.join(","));
     if (pp.picks && pp.picks.length) q.set("picks", points(pp.picks));
     if (pp.places && pp.places.length) q.set("places", points(pp.places));
+    if (pp.path && pp.path.length) q.set("path", pp.path.map((v) => String(v).replace(/[^A-Za-z0-9.+-]/g, "")).join(","));
   }
   const query = q.toString().replace(/%3A/gi, ":").replace(/%2C/gi, ",");
   return query ? `${view}?${query}` : view;
@@ -72,6 +74,8 @@ export function decodeState(hash) {
     const picks = readPoints(q.get("picks"));
     const places = readPoints(q.get("places"));
     if (picks && places) Object.assign(out.pp, { picks, places });
+    const path = q.get("path");
+    if (path) out.pp.path = path.split(",");
   }
   return out;
 }

@@ -3,8 +3,8 @@
 
 import { OrbitCamera, drawScene, OBJECT_DROP, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
 import { loadFile as loadKept, saveFile as keepFile } from "./persist.js";
-import { fitCanvas } from "./render2d.js";
-import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, showError, showNotes, warningsList } from "./ui.js";
+import { TARGET_COLOUR, fitCanvas } from "./render2d.js";
+import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, oneBased, showError, showNotes, urscriptOptions, warningsList, wireUrscriptControl } from "./ui.js";
 
 const JOINT_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
 const TABLE = { x0: -0.95, x1: 0.35, y0: -0.75, y1: 0.75 };
@@ -15,11 +15,14 @@ const PICK_OFFSETS = [[0, 0, 0], [0.08, 0.16, 0], [-0.1, -0.12, 0]];
 const PLACE_OFFSETS = [[0, 0, 0], [0.1, -0.14, 0], [-0.08, 0.12, 0.05]];
 const HIT_PX = 14;
 const HIT_TOUCH_PX = 22; // a 44 px target under a finger
+const DEFAULT_DISTANCE = 1.7; // the camera's distance (m) to a fresh scene's centre, at most
 // Components for the 3D demos: enough for the lift, carry and descent (Case 2 between pick and
 // place); BIC over 2..15 in the browser takes seconds for little gain here.
 const PP_K = 6;
 // The IndexedDB slot (persist.js) of the user's 3D file; the handwriting view keeps its own.
 const KEPT_SLOT = "pp";
+// The robot-path controls a link and a reload keep (persist.js `path=`), in this order.
+const PATH_CONTROLS = ["pp-branch", "pp-timing", "pp-timing-value", "pp-dwell", "pp-tool", "pp-ur-mode", "pp-ur-value"];
 
 export class PickPlaceView {
   constructor(engine, { onState } = {}) {
@@ -92,6 +95,12 @@ export class PickPlaceView {
         this.redraw();
       });
     }
+    this.urControl = wireUrscriptControl("pp", () => {
+      clearError("err-export-pp");
+      this.publish();
+    });
+    $("pp-zoom-in").addEventListener("click", () => this.zoomBy(0.8));
+    $("pp-zoom-out").addEventListener("click", () => this.zoomBy(1.25));
     $("pp-up").addEventListener("click", () => this.raiseActive(0.01));
     $("pp-down").addEventListener("click", () => this.raiseActive(-0.01));
     $("pp-scrub").addEventListener("input", (e) => {
@@ -105,9 +114,44 @@ export class PickPlaceView {
     c.addEventListener("pointercancel", (e) => this.onUp(e));
     c.addEventListener("wheel", (e) => {
       e.preventDefault();
-      this.cam.zoom(Math.exp(e.deltaY * 0.001));
-      this.redraw();
+      this.zoomBy(Math.exp(e.deltaY * 0.001));
     }, { passive: false });
+  }
+
+  /**
+   * The camera distance of a fresh scene: every pick and place marker on the canvas (with a
+   * margin), and no two markers closer on screen than two touch radii (2 × HIT_TOUCH_PX), so a
+   * finger's target is never ambiguous: the farthest distance up to DEFAULT_DISTANCE that does
+   * both; else the one that parts the markers most while all stay in view.
+   */
+  frameMarkers() {
+    const c = this.canvas;
+    const cam = this.cam;
+    cam.resize(c.clientWidth || 600, c.clientHeight || 400);
+    const pts = [...this.s.picks, ...this.s.places];
+    const margin = HIT_TOUCH_PX + 6;
+    const measure = (d) => {
+      cam.distance = d;
+      cam.update();
+      const q = pts.map((p) => cam.project(p));
+      const fits = q.every(([x, y, z]) => z > 0 && x >= margin && y >= margin && x <= cam.w - margin && y <= cam.h - margin);
+      let sep = Infinity;
+      for (let i = 0; i < q.length; i++) for (let j = i + 1; j < q.length; j++) sep = Math.min(sep, Math.hypot(q[i][0] - q[j][0], q[i][1] - q[j][1]));
+      return { d, fits, sep };
+    };
+    const tried = [];
+    for (let d = 3; d >= 0.6; d *= 0.96) tried.push(measure(d));
+    const fitting = tried.filter((m) => m.fits);
+    const apart = fitting.filter((m) => m.sep >= 2 * HIT_TOUCH_PX && m.d <= DEFAULT_DISTANCE);
+    const best = apart.length ? apart[0] : fitting.length ? fitting.reduce((a, b) => (b.sep > a.sep ? b : a)) : { d: DEFAULT_DISTANCE };
+    cam.distance = best.d;
+    cam.update();
+  }
+
+  /** Moves the camera `factor` × as far from its target (below 1: closer, a zoom in). */
+  zoomBy(factor) {
+    this.cam.zoom(factor);
+    this.redraw();
   }
 
   // ------------------------------------------------------------------ loading
@@ -199,8 +243,7 @@ export class PickPlaceView {
     const all = [...s.picks, ...s.places];
     this.cam.target = [0, 1, 2].map((j) => all.reduce((a, p) => a + p[j], 0) / all.length);
     this.cam.target[2] = Math.max(0.1, this.cam.target[2]);
-    this.cam.distance = 1.7;
-    this.cam.update();
+    this.frameMarkers();
     this.fillLocations();
     this.fillPairSelects();
     this.rebuildSession();
@@ -300,7 +343,7 @@ export class PickPlaceView {
         showError("err-pp-task", `The robot cannot run this motion: ${n} stretch${n > 1 ? "es" : ""} marked in red (see Warnings). ${capitalise(intervalWords(s.path.intervals[0]))}`);
       } else if (s.session) clearError("err-pp-task");
     } catch (e) {
-      showError("err-pp-task", `Joint path: ${inAppWords(messageOf(e))}`);
+      showError("err-pp-task", `Joint path: ${inAppWords(withSubject(messageOf(e), s.pair))}`);
     }
     this.seek(0);
     this.fillWarnings();
@@ -407,6 +450,24 @@ export class PickPlaceView {
   onDown(e) {
     const [px, py] = this.pos(e);
     this.canvas.setPointerCapture(e.pointerId);
+    if (e.pointerType === "touch") {
+      this.touches = this.touches || new Map();
+      this.touches.set(e.pointerId, [px, py]);
+      if (this.touches.size === 2) {
+        // A second finger: pinch to zoom. A marker drag the first finger began is undone.
+        const s = this.s;
+        if (s.drag) {
+          const list = s.drag.kind === "pick" ? s.picks : s.places;
+          list[s.drag.index] = [...s.drag.start];
+          s.drag = null;
+          this.afterLocationChange();
+        }
+        s.orbit = null;
+        const [a, b] = [...this.touches.values()];
+        this.pinch = { d: Math.hypot(a[0] - b[0], a[1] - b[1]) || 1 };
+        return;
+      }
+    }
     const h = this.hit(px, py, e.pointerType === "touch" ? HIT_TOUCH_PX : HIT_PX);
     if (h) {
       const list = h.kind === "pick" ? this.s.picks : this.s.places;
@@ -426,6 +487,14 @@ export class PickPlaceView {
   onMove(e) {
     const s = this.s;
     const [px, py] = this.pos(e);
+    if (this.touches && this.touches.has(e.pointerId)) this.touches.set(e.pointerId, [px, py]);
+    if (this.pinch && this.touches && this.touches.size >= 2) {
+      const [a, b] = [...this.touches.values()];
+      const d = Math.hypot(a[0] - b[0], a[1] - b[1]) || 1;
+      this.zoomBy(this.pinch.d / d);
+      this.pinch.d = d;
+      return;
+    }
     if (s.drag) {
       const list = s.drag.kind === "pick" ? s.picks : s.places;
       const cur = list[s.drag.index];
@@ -452,8 +521,13 @@ export class PickPlaceView {
     }
   }
 
-  onUp() {
+  onUp(e) {
     const s = this.s;
+    if (this.touches) this.touches.delete(e.pointerId);
+    if (this.pinch) {
+      if (!this.touches || this.touches.size < 2) this.pinch = null;
+      return;
+    }
     if (s.drag) {
       s.drag = null;
       this.afterLocationChange();
@@ -474,9 +548,10 @@ export class PickPlaceView {
     const table = $("pp-locations");
     table.textContent = "";
     const head = table.createTHead().insertRow();
-    for (const h of ["", "x", "y", "z"]) {
+    for (const h of ["point", "x", "y", "z"]) {
       const th = document.createElement("th");
       th.textContent = h;
+      th.scope = "col";
       head.appendChild(th);
     }
     const body = table.createTBody();
@@ -499,9 +574,16 @@ export class PickPlaceView {
         input.dataset.axis = String(a);
         input.addEventListener("change", () => {
           const v = Number(input.value);
+          const name = `${kind === "pick" ? "P" : "L"}${i + 1} ${"xyz"[a]}`;
           if (input.value.trim() === "" || !Number.isFinite(v)) {
             input.classList.add("bad");
-            showError("err-pp-loc", `${kind === "pick" ? "P" : "L"}${i + 1} ${"xyz"[a]}: "${input.value}" is not a number; type metres, e.g. -0.45`);
+            showError("err-pp-loc", `${name}: "${input.value}" is not a number; type metres, e.g. -0.45`);
+            return;
+          }
+          if (a === 2 && v < 0) {
+            // Below the table: refused here, naming the point; its path stays as it was.
+            input.classList.add("bad");
+            showError("err-pp-loc", `${name}: ${fmt(v, 3)} m is ${fmt(-v, 3)} m below the table (z = 0); type a height of 0 or more. ${kind === "pick" ? "P" : "L"}${i + 1} stays at z = ${fmt(list[i][2], 3)} m.`);
             return;
           }
           input.classList.remove("bad");
@@ -531,7 +613,7 @@ export class PickPlaceView {
   fillWarnings() {
     const s = this.s;
     const items = [];
-    for (const w of s.warningsTransfer || []) items.push({ text: `transfer: ${typeof w === "string" ? w : w.message}` });
+    for (const w of s.warningsTransfer || []) items.push({ text: `transfer: ${oneBased(typeof w === "string" ? w : w.message)}` });
     for (const iv of (s.path && s.path.intervals) || []) {
       items.push({ text: `t = ${fmt(iv.t, 2)}–${fmt(iv.tEnd, 2)} s: ${intervalWords(iv)}`, button: "go", onClick: () => { this.setPlaying(false); this.seek(iv.t - (s.path.t[0] || 0)); } });
     }
@@ -575,7 +657,7 @@ export class PickPlaceView {
     if (s.all) for (const a of s.allTraj) trajectories.push({ x: a.x, colour: "#5b6b7f", width: 1.5, alpha: 0.55 });
     if (s.demos && !s.all) for (const d of s.demos.demos) trajectories.push({ x: d.x, colour: "rgba(120,130,142,.5)", width: 1 });
     if (s.fit && !s.all) trajectories.push({ x: s.fit.repro.x, colour: "#1f6feb", width: 1.5, dash: [6, 4] });
-    if (s.traj) trajectories.push({ x: s.traj, colour: "#d62d20", width: 3 });
+    if (s.traj) trajectories.push({ x: s.traj, colour: TARGET_COLOUR, width: 3 });
     let arm = null, carry = null, objectAt = null, warnAt = (s.path && s.path.badPoints) || [];
     if (s.frames) {
       arm = { frames: s.frames, tool: s.toolLength ?? TOOL_LENGTH, gripperOpen: !this.carrying() };
@@ -623,6 +705,9 @@ export class PickPlaceView {
       active: s.active ? { ...s.active } : null,
       info: $("pp-info").textContent,
       pathOptions: s.lastPathOptions || null,
+      pathSettings: this.pathSettings(),
+      lastExport: s.lastExport ? { ...s.lastExport } : null,
+      cameraDistance: this.cam.distance,
       showAll: s.all,
       allPairs: s.allTraj.length,
       trajectory: s.traj ? Array.from(s.traj) : null,
@@ -678,6 +763,47 @@ export class PickPlaceView {
     return opts;
   }
 
+  /**
+   * The URScript of the chosen pair with the export control's options: `{text, warnings,
+   * options}`. A decimated program (tolerance or waypoints) is planned again with that option
+   * (the package keeps export options with the path); the servoj stream is the shown path's.
+   */
+  urscript() {
+    const s = this.s;
+    const options = urscriptOptions("pp");
+    if (!Object.keys(options).length) return { text: this.engine.exportPath(s.path, "urscript"), warnings: this.engine.exportWarnings(s.path, "urscript"), options };
+    const ends = { pick: s.picks[s.pair[0]], place: s.places[s.pair[1]] };
+    const opts = { ...(s.lastPathOptions || this.pathOptions()), ...options };
+    const path =
+      s.pathFrom === "core"
+        ? this.engine.planPickPlacePartial(s.scene, ends.pick, ends.place, s.method, opts)
+        : this.engine.pickPlacePathPartial({ t: s.trajT || s.fit.repro.t, x: s.traj }, { ...opts, ...(s.session ? ends : {}) });
+    try {
+      return { text: this.engine.exportPath(path, "urscript"), warnings: this.engine.exportWarnings(path, "urscript"), options };
+    } finally {
+      path.free?.();
+    }
+  }
+
+  /** The robot-path controls' values, in PATH_CONTROLS order (a link and a reload keep them). */
+  pathSettings() {
+    return PATH_CONTROLS.map((id) => $(id).value);
+  }
+
+  /** Puts saved robot-path control values back (a value a list does not offer, or not a number, is skipped). */
+  setPathSettings(values) {
+    if (!Array.isArray(values)) return;
+    PATH_CONTROLS.forEach((id, i) => {
+      const v = values[i];
+      if (v === undefined || v === "") return;
+      const el = $(id);
+      if (el.tagName === "SELECT") {
+        if ([...el.options].some((o) => o.value === v)) el.value = v;
+      } else if (Number.isFinite(Number(v))) el.value = v;
+    });
+    this.urControl?.sync();
+  }
+
   /** Moves the active marker (the last one touched) up or down by `dz` metres (not below the table). */
   raiseActive(dz) {
     const s = this.s;
@@ -709,8 +835,9 @@ export class PickPlaceView {
   persistState() {
     const s = this.s;
     const pending = !s.loaded && this.restoring;
-    if (pending) return { robot: s.robot, method: s.method, dataset: pending.dataset || s.dataset, pair: pending.pair, picks: pending.picks, places: pending.places };
-    return { robot: s.robot, dataset: s.dataset, method: s.method, pair: [...s.pair], picks: s.picks, places: s.places };
+    const path = this.pathSettings();
+    if (pending) return { robot: s.robot, method: s.method, dataset: pending.dataset || s.dataset, pair: pending.pair, picks: pending.picks, places: pending.places, path };
+    return { robot: s.robot, dataset: s.dataset, method: s.method, pair: [...s.pair], picks: s.picks, places: s.places, path };
   }
 
   /**
@@ -744,8 +871,9 @@ export class PickPlaceView {
   }
 
   /** Restores saved settings (values not in the page's lists are ignored); before the first load. */
-  setSettings({ robot, dataset, method, pair, picks, places }) {
+  setSettings({ robot, dataset, method, pair, picks, places, path }) {
     this.restoring = { dataset, pair, picks, places };
+    this.setPathSettings(path);
     const s = this.s;
     const pick = (id, v) => {
       const select = $(id);
@@ -772,14 +900,29 @@ export class PickPlaceView {
       else {
         if (!s.path) throw new Error("No joint path: fix the warnings above first.");
         if (s.path.intervals && s.path.intervals.length) throw new Error("This motion cannot be exported: the robot cannot run the stretches marked in red (see Warnings).");
-        if (kind === "urscript") download(`${base}-${s.robot}.script`, this.engine.exportPath(s.path, "urscript"), "text/plain");
-        else download(`${base}-${s.robot}-joint-trajectory.json`, this.engine.exportPath(s.path, "ros-json"), "application/json");
-        showNotes("note-export-pp", this.engine.exportWarnings(s.path, kind));
+        if (kind === "urscript") {
+          const text = this.urscript();
+          s.lastExport = { kind, lines: text.text.split("\n").length, options: text.options };
+          download(`${base}-${s.robot}.script`, text.text, "text/plain");
+          showNotes("note-export-pp", text.warnings);
+        } else {
+          const text = this.engine.exportPath(s.path, "ros-json");
+          s.lastExport = { kind, lines: text.split("\n").length, options: {} };
+          download(`${base}-${s.robot}-joint-trajectory.json`, text, "application/json");
+          showNotes("note-export-pp", this.engine.exportWarnings(s.path, kind));
+        }
       }
     } catch (e) {
       showError("err-export-pp", messageOf(e));
     }
   }
+}
+
+/** The core's "invalid parameter `pick`: is …" with its subject: the pick or place named as on the page. */
+function withSubject(msg, pair) {
+  return String(msg)
+    .replace(/invalid parameter `pick`: /g, `the pick P${pair[0] + 1} `)
+    .replace(/invalid parameter `place`: /g, `the place L${pair[1] + 1} `);
 }
 
 function round3(v) {

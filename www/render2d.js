@@ -8,7 +8,27 @@ export const COMPONENT_COLOURS = [
   "#17becf", "#bcbd22", "#7f7f7f", "#d62728", "#393b79", "#637939",
   "#8c6d31", "#843c39", "#7b4173", "#3182bd",
 ];
-export const METHOD_COLOURS = { mkt: "#d62d20", "mkt-similarity": "#e07b00", direct: "#6b7785", affine: "#2a9d8f", promp: "#8a4fd1" };
+/** The transferred (target) curve of the chosen method, its via-points and the legend's "target". */
+export const TARGET_COLOUR = "#d62d20";
+/**
+ * The overlay's colour for each other method: the one table the canvas, the key and the
+ * legend read (methodColour). None is red: red is the chosen method's curve, whichever it is.
+ */
+export const METHOD_COLOURS = {
+  auto: "#4d7c0f",
+  mkt: "#8c564b",
+  "mkt-similarity": "#e07b00",
+  direct: "#6b7785",
+  affine: "#2a9d8f",
+  promp: "#8a4fd1",
+  kmp: "#c2185b",
+};
+const OTHER_METHOD = "#444c56";
+
+/** The colour `method` is drawn in: TARGET_COLOUR when it is the chosen one (`main`), else its overlay colour. */
+export function methodColour(method, main = false) {
+  return main ? TARGET_COLOUR : METHOD_COLOURS[method] || OTHER_METHOD;
+}
 const DEMO = "rgba(120,130,142,0.45)";
 const SOURCE = "#1f6feb";
 const TUBE = "rgba(214,45,32,0.13)";
@@ -273,7 +293,7 @@ export function drawStartArrow(ctx, view, x, colour) {
 
 /** Real via-points: filled discs; the selected one ringed; one in error drawn with a cross. */
 /** The target via-points, numbered from 1 (the numbers of the via-point table). */
-export function drawVia(ctx, view, points, { selected = -1, hover = -1, errorIndex = -1, colour = "#d62d20" } = {}) {
+export function drawVia(ctx, view, points, { selected = -1, hover = -1, errorIndex = -1, colour = TARGET_COLOUR } = {}) {
   ctx.save();
   for (let i = 0; i < points.length; i++) {
     const [px, py] = view.toScreen(points[i][0], points[i][1]);
@@ -378,4 +398,33 @@ export function drawCallout(ctx, px, py, text, colour = "#b42318") {
   ctx.fillStyle = colour;
   ctx.fillText(text, x + 6, y + 14);
   ctx.restore();
+}
+
+/**
+ * The overlay's key in the canvas's lower-left corner: the chosen method first (a thick bar in
+ * TARGET_COLOUR, as its curve), then each overlaid method in its colour. Solid bars (the curves
+ * are dashed) so the colour reads at a glance; colours from methodColour only.
+ */
+export function drawMethodKey(ctx, canvas, methods) {
+  ctx.save();
+  ctx.font = "11px system-ui, sans-serif";
+  const rowH = 15;
+  const width = 40 + Math.max(...methods.map((m) => ctx.measureText(m).width));
+  const top = canvas.clientHeight - 8 - rowH * methods.length;
+  ctx.fillStyle = "rgba(255,255,255,0.9)";
+  ctx.fillRect(4, top - 2, width, rowH * methods.length + 4);
+  methods.forEach((m, i) => {
+    const y = top + rowH * i;
+    ctx.fillStyle = methodColour(m, i === 0);
+    ctx.fillRect(10, y + 5, 20, i === 0 ? 4 : 3);
+    ctx.fillStyle = "#333";
+    ctx.fillText(i === 0 ? `${m} (chosen)` : m, 35, y + 11);
+  });
+  ctx.restore();
+}
+
+/** Where drawMethodKey puts row `i`'s bar (CSS px), for tests reading the key's colours. */
+export function methodKeyBar(canvas, count, i) {
+  const top = canvas.clientHeight - 8 - 15 * count;
+  return [20, top + 15 * i + 6.5];
 }

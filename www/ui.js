@@ -88,6 +88,8 @@ export function fillTable(table, head, rows, { currentRow = -1 } = {}) {
   for (const h of head) {
     const th = document.createElement("th");
     th.innerHTML = h;
+    // A header's help (its <abbr title>) is reachable by keyboard and touch (installHelpTips).
+    for (const a of th.querySelectorAll("abbr[title]")) a.tabIndex = 0;
     hr.appendChild(th);
   }
   const body = table.createTBody();
@@ -246,4 +248,137 @@ export function warningsList(ul, warnings, okText) {
     }
     ul.appendChild(li);
   }
+}
+
+/**
+ * The URScript export control of a view (`prefix`-ur-mode, `prefix`-ur-value): a decimated,
+ * blended movel program within a TCP tolerance (mm) or of at most N targets, or the servoj
+ * stream of every sample. Keeps the value's label, limits and help line in step with the mode.
+ */
+export function wireUrscriptControl(prefix, onChange = () => {}) {
+  const mode = $(`${prefix}-ur-mode`);
+  const value = $(`${prefix}-ur-value`);
+  const help = $(`${prefix}-ur-help`);
+  const sync = ({ fresh = false } = {}) => {
+    const m = mode.value;
+    value.hidden = m === "servoj";
+    if (m === "tolerance") {
+      Object.assign(value, { min: "0.01", max: "100", step: "0.1" });
+      if (fresh) value.value = "1";
+      value.setAttribute("aria-label", "URScript tolerance (mm)");
+      help.textContent = `A blended movel program whose TCP stays within ${value.value || "…"} mm of the path (a few hundred lines at most).`;
+    } else if (m === "waypoints") {
+      Object.assign(value, { min: "2", max: "100000", step: "1" });
+      if (fresh) value.value = "200";
+      value.setAttribute("aria-label", "URScript targets (at most)");
+      help.textContent = `A blended movel program of at most ${value.value || "…"} targets, spread where the path bends.`;
+    } else help.textContent = "The servoj stream: every sample of the path, thousands of lines (controllers may refuse programs over a few thousand).";
+  };
+  mode.addEventListener("change", () => {
+    sync({ fresh: true });
+    onChange();
+  });
+  value.addEventListener("change", () => {
+    sync();
+    onChange();
+  });
+  sync();
+  return { sync };
+}
+
+/**
+ * The package's `PathOptions` for the URScript export chosen in `prefix`'s control:
+ * `{tolerance}` (mm), `{waypoints}` or `{}` (servoj). Throws, naming the control, when its
+ * value is not valid.
+ */
+export function urscriptOptions(prefix) {
+  const mode = $(`${prefix}-ur-mode`).value;
+  const el = $(`${prefix}-ur-value`);
+  if (mode === "servoj") {
+    el.classList.remove("bad");
+    return {};
+  }
+  const v = Number(el.value);
+  const ok = el.value.trim() !== "" && Number.isFinite(v) && (mode === "tolerance" ? v >= 0.01 && v <= 100 : Number.isInteger(v) && v >= 2);
+  el.classList.toggle("bad", !ok);
+  if (!ok) {
+    throw new Error(
+      mode === "tolerance"
+        ? `URScript tolerance: "${el.value}" is not a number of millimetres from 0.01 to 100; type e.g. 1`
+        : `URScript targets: "${el.value}" is not a whole number of at least 2; type e.g. 200`,
+    );
+  }
+  return mode === "tolerance" ? { tolerance: v } : { waypoints: v };
+}
+
+/**
+ * A core message's indices counted from 1, as the page counts via-points, segments and
+ * components (the core counts from 0: "segment 0 (via-points 0–1)", "source component 2",
+ * "target via-points 1 and 2"). Every number right after one of those words, and the second of
+ * a pair ("0–1", "1 and 2"), is raised by one; other numbers (times, distances) are untouched.
+ */
+export function oneBased(text) {
+  return String(text).replace(
+    /\b(segments?|via-points?|components?)(\s+#?)(\d+)(?:(\s*(?:–|-|and|to)\s*)(\d+))?/g,
+    (_, word, gap, a, sep, b) => `${word}${gap}${Number(a) + 1}${sep !== undefined ? `${sep}${Number(b) + 1}` : ""}`,
+  );
+}
+
+/**
+ * The help of `abbr[title]` (table headers) and `[data-help]` elements, reachable without a
+ * mouse: such an element takes the keyboard focus (tabindex 0) and shows its text in a box on
+ * focus or on a tap; Escape, a tap elsewhere or leaving it hides the box.
+ */
+export function installHelpTips(root = document) {
+  const tip = document.createElement("div");
+  tip.className = "tip";
+  tip.id = "help-tip";
+  tip.setAttribute("role", "tooltip");
+  tip.hidden = true;
+  document.body.appendChild(tip);
+  let owner = null;
+  const textOf = (el) => el.dataset.help || el.dataset.tip || el.getAttribute("title") || "";
+  const show = (el) => {
+    // The title moves to data-tip while shown, so the browser's own tooltip does not double it.
+    if (el.hasAttribute("title")) {
+      el.dataset.tip = el.getAttribute("title");
+      el.removeAttribute("title");
+    }
+    owner?.classList.remove("open");
+    owner = el;
+    el.classList.add("open");
+    tip.textContent = textOf(el);
+    tip.hidden = false;
+    el.setAttribute("aria-describedby", "help-tip");
+    const r = el.getBoundingClientRect();
+    const w = tip.offsetWidth, h = tip.offsetHeight;
+    tip.style.left = `${Math.max(4, Math.min(innerWidth - w - 4, r.left))}px`;
+    tip.style.top = `${r.bottom + 6 + h > innerHeight ? Math.max(4, r.top - h - 6) : r.bottom + 6}px`;
+  };
+  const hide = () => {
+    if (!owner) return;
+    owner.classList.remove("open");
+    owner.removeAttribute("aria-describedby");
+    if (owner.dataset.tip) owner.setAttribute("title", owner.dataset.tip);
+    owner = null;
+    tip.hidden = true;
+  };
+  const helpOf = (t) => (t instanceof Element ? t.closest("abbr[title], abbr[data-tip], [data-help]") : null);
+  root.addEventListener("focusin", (e) => {
+    const el = helpOf(e.target);
+    if (el) show(el);
+    else hide();
+  });
+  root.addEventListener("focusout", (e) => {
+    if (helpOf(e.target) === owner) hide();
+  });
+  root.addEventListener("click", (e) => {
+    const el = helpOf(e.target);
+    if (el) show(el);
+    else if (owner) hide();
+  });
+  root.addEventListener("keydown", (e) => {
+    if (e.key === "Escape") hide();
+  });
+  return { show, hide, tip };
 }

@@ -48,7 +48,7 @@ function assertPanelsConsistent(s, kValue, label) {
   const p = s.panels;
   assert.ok(p, `${label}: panels drawn`);
   assert.equal(p.fitK, s.k, `${label}: panels drawn from the model in use`);
-  assert.equal(p.betaComponents, s.k, `${label}: β plot has one curve per component`);
+  assert.equal(p.betaComponents, s.k + p.splitComponents, `${label}: β plot has one curve per component of the transferred mixture`);
   // One knowledge row per component of the mixture transferred: the model's K, plus one per
   // component the core split for a segment that held none (each split is a listed warning).
   assert.equal(p.knowledgeRows, s.k + p.splitComponents, `${label}: one knowledge row per component (K = ${s.k}, ${p.splitComponents} split)`);
@@ -433,6 +433,8 @@ test("small things: µs timings, nice axis ticks, no −0.00, drawing clears the
   await chooseLetter(page, "W");
   const tables = await page.evaluate(() => document.getElementById("hw-knowledge").textContent + document.getElementById("hw-metrics").textContent);
   assert.doesNotMatch(tables, /[-−]0\.0+(?!\d*[1-9])/, "no negative zero");
+  // The µs column is measured once the task has stayed unchanged a moment (app3.test.mjs, 12).
+  await page.waitForFunction(() => window.mktState.handwriting.timing, null, { timeout: 20_000 });
   const ms = await page.evaluate(() => [...document.querySelectorAll("#hw-metrics tbody tr")].map((r) => r.lastElementChild.textContent));
   assert.ok(ms.length >= 1 && ms.every((x) => /^\d+$/.test(x)), `µs column: ${ms}`);
   assert.ok(new Set(ms).size > 1 || Number(ms[0]) > 0, `timings are measured in µs: ${ms}`);
@@ -524,7 +526,8 @@ test("the paper-figures menu sets up each experiment in one click and says what 
     }
     await page.waitForFunction((m) => window.mktState.figureReady > m, n);
     const s = await hw();
-    assert.equal(s.method, "mkt", `${id}: the paper's method`);
+    const want = await page.evaluate(async (f) => (await import("/figures.js")).figureById(f).method, id);
+    assert.equal(s.method, want, `${id}: the figure's method`);
     const moved = s.via.target.some((p, i) => Math.hypot(p[0] - s.via.source[i][0], p[1] - s.via.source[i][1]) > 1e-6);
     assert.ok(moved, `${id}: the target task differs from the source`);
     if (s.viaError) t.diagnostic(`${id}: ${s.viaError.split("\n")[0]}`);
