@@ -60,8 +60,10 @@ export const FIGURES = [
   {
     id: "fig14-1",
     label: "Fig. 14 · C, scaled",
-    text: "Fig. 14, Case 2: C learnt with K = 3 has via-points only at its ends; pseudo via-points (◇) turn it into Case 1. Here the end is moved so the C is 1.5× larger.",
-    view: "hw", letter: "C", k: 3, method: "mkt", via: "ends",
+    text: "Fig. 14, Case 2: C learnt with K = 3 has via-points only at its ends; pseudo via-points (◇) turn it into Case 1. Here the end is moved so the C is 1.5× larger, drawn by mkt-similarity (a rotation and uniform scale): 1.5× as wide and as tall. The paper's per-axis mkt makes this C 1.5× taller but hardly wider (choose mkt to compare).",
+    // mkt-similarity, not mkt: the paper's per-axis scaling (Eq. 5) takes this task to 1.01× the
+    // width and 1.50× the height (tests/browser/app3.test.mjs, 4); the line says what is drawn.
+    view: "hw", letter: "C", k: 3, method: "mkt-similarity", via: "ends",
     targets: (src) => scaledAbout(src, src[0], 1.5),
   },
   {

@@ -25,6 +25,8 @@ const MIN_SAMPLES_PER_COMPONENT = 5;
 // The µs column: the median of this many timed batches, each of at least TIMING_BATCH_MS.
 const TIMING_RUNS = 7;
 const TIMING_BATCH_MS = 1;
+// A drag frame's work above this (ms, running average) compares the other methods on every other frame.
+const FRAME_BUDGET_MS = 12;
 const SAMPLES = 200;
 const HIT_VIA_PX = 13;
 const HIT_LINE_PX = 9;
@@ -49,6 +51,24 @@ const METRIC_HEADS = [
   '<abbr title="Mean squared third derivative: lower is smoother">jerk</abbr>',
   '<abbr title="Microseconds per transfer, measured here: the median of 7 batches of repeats (performance.now()), taken once the task has stayed unchanged a moment (promp: its one call in the comparison, which includes learning it from the demos)">µs</abbr>',
 ];
+
+// Letters fetched ahead (prefetchLetter): the start page asks for its letter while the WASM
+// module compiles; loadLetter takes the bytes from here once.
+const prefetched = new Map();
+
+/** Starts fetching built-in letter `letter`'s demonstrations now (the start page's, in parallel with the engine). */
+export function prefetchLetter(letter) {
+  if (prefetched.has(letter)) return;
+  const bytes = fetchLetter(letter);
+  bytes.catch(() => {}); // a failure is reported by loadLetter, if the letter is still wanted
+  prefetched.set(letter, bytes);
+}
+
+async function fetchLetter(letter) {
+  const res = await fetch(`/data/letters/${letter}.json`);
+  if (!res.ok) throw new Error(`/data/letters/${letter}.json: HTTP ${res.status}; is the server serving data/?`);
+  return new Uint8Array(await res.arrayBuffer());
+}
 
 export class HandwritingView {
   constructor(engine, { onState, onThreeD } = {}) {
@@ -272,9 +292,9 @@ export class HandwritingView {
     const preset = { ...(PRESETS[letter] || DEFAULT_PRESET), ...(k !== undefined ? { k } : {}), ...(via ? { via } : {}) };
     let bytes;
     try {
-      const res = await fetch(`/data/letters/${letter}.json`);
-      if (!res.ok) throw new Error(`/data/letters/${letter}.json: HTTP ${res.status}; is the server serving data/?`);
-      bytes = new Uint8Array(await res.arrayBuffer());
+      const ahead = prefetched.get(letter);
+      prefetched.delete(letter);
+      bytes = await (ahead || fetchLetter(letter));
     } catch (e) {
       showError("err-demos", `Could not load letter ${letter}: ${messageOf(e)}`);
       return false;
@@ -980,18 +1000,30 @@ export class HandwritingView {
       this.frame = 0;
       const t0 = performance.now();
       const dragging = this.s.drag && this.pending;
-      if (dragging) this.applyDrag();
+      // The canvas is drawn before the panels' DOM is written: its size is read while the
+      // layout is still clean (reading it after a table write forces a layout per frame).
+      if (dragging) this.applyDrag({ panels: false });
       this.redraw();
       if (dragging) {
-        // The whole frame's work (WASM updates, panels, canvas) for the fps the tests report.
-        this.s.frameTimes.push(performance.now() - t0);
+        this.updatePanels();
+        // The whole frame's work (WASM updates, panels, canvas), for the fps the tests report.
+        const dt = performance.now() - t0;
+        this.s.frameTimes.push(dt);
         if (this.s.frameTimes.length > 2000) this.s.frameTimes.shift();
+        this.frameCost = this.frameCost === undefined ? dt : 0.8 * this.frameCost + 0.2 * dt;
       }
     });
   }
 
-  /** One live update: move the target via-point, read the new trajectory (cheap WASM path). */
-  applyDrag() {
+  /**
+   * One live update: move the target via-point, read the new result, and compare every method
+   * (the overlay and the metrics table). When a frame doing both would miss its budget
+   * (FRAME_BUDGET_MS, by the running average of the recent frames), the comparison is made on
+   * every other frame: the chosen method's curve, tube and panels follow each frame, the
+   * overlay and the metrics one frame later. `panels`: also refresh the panels (the frame
+   * loop refreshes them itself, after drawing the canvas).
+   */
+  applyDrag({ panels = true } = {}) {
     const s = this.s;
     const p = this.pending;
     this.pending = null;
@@ -1018,8 +1050,10 @@ export class HandwritingView {
     } catch (e) {
       this.setViaError(e);
     }
-    this.computeOthers();
-    this.updatePanels();
+    const alternate = this.frameCost !== undefined && this.frameCost > FRAME_BUDGET_MS;
+    this.othersSkipped = alternate && !this.othersSkipped;
+    if (!this.othersSkipped) this.computeOthers();
+    if (panels) this.updatePanels();
     const dt = performance.now() - t0;
     s.lastDragMs = dt;
     s.dragTimes.push(dt);
@@ -1105,7 +1139,12 @@ export class HandwritingView {
     const bic = fit.bic || [];
     const eff = (b) => b.effectiveBic;
     const hasEff = bic.length > 0 && bic.every((b) => Number.isFinite(eff(b)));
-    if (bic.length >= 2) {
+    const bicKey = `${fit.k}:${bic.map((b) => b.k).join(",")}:${this.canvasKey($("hw-bic"))}`;
+    const bicSame = this.bicDrawn === bicKey && this.bicFit === fit;
+    this.bicDrawn = bicKey;
+    this.bicFit = fit;
+    // The BIC curve depends on the model only: not drawn again on every drag frame.
+    if (bic.length >= 2 && !bicSame) {
       const crit = (b) => (hasEff ? eff(b) : b.bic);
       linePlot($("hw-bic"), {
         series: [{ x: bic.map((b) => b.k), y: bic.map(crit), colour: "#1f6feb" }],
@@ -1114,7 +1153,7 @@ export class HandwritingView {
         xInteger: true,
       });
     }
-    if (bic.length < 2) {
+    if (bic.length < 2 && !bicSame) {
       const c = $("hw-bic");
       const ctx = R.fitCanvas(c);
       ctx.clearRect(0, 0, c.clientWidth, c.clientHeight);
@@ -1197,6 +1236,11 @@ export class HandwritingView {
       bic.length >= 2 ? `BIC over K = ${bic[0].k} to ${bic[bic.length - 1].k}; K = ${fit.k} chosen (least BIC)` : `BIC: K = ${fit.k} is fixed; choose K = auto for the BIC curve`,
     );
     this.publish();
+  }
+
+  /** A plot canvas's CSS size, as a key: a plot drawn at another size is drawn again. */
+  canvasKey(c) {
+    return `${c.clientWidth}x${c.clientHeight}`;
   }
 
   // ------------------------------------------------------------------ render
@@ -1343,13 +1387,16 @@ export class HandwritingView {
  * demos to weigh K by: it keeps adding components (K = 12 on one drawn stroke).
  */
 function modelWarningFor(kSetting, demos, fit) {
+  const out = [];
+  if (kSetting === "auto" && demos.demos.length === 1) {
+    out.push(`K = ${fit.k} was chosen by BIC from a single demonstration, which tends to pick too many components. Draw or load a few more demos, or choose K by hand.`);
+  }
   const samples = demos.demos.reduce((a, d) => a + d.t.length, 0);
   if (samples < MIN_SAMPLES_PER_COMPONENT * fit.k) {
     const what = `${demos.demos.length} demonstration${demos.demos.length > 1 ? "s" : ""} of ${samples} sample${samples > 1 ? "s" : ""} in all`;
-    return `K = ${fit.k} components for ${what}: fewer than ${MIN_SAMPLES_PER_COMPONENT} samples per component, so most components rest on no data and the curve follows the fit's regularisation, not the demos. Choose K ≤ ${Math.max(1, Math.floor(samples / MIN_SAMPLES_PER_COMPONENT))} or load more samples.`;
+    out.push(`K = ${fit.k} components for ${what}: fewer than ${MIN_SAMPLES_PER_COMPONENT} samples per component, so most components rest on no data and the curve follows the fit's regularisation, not the demos. Choose K ≤ ${Math.max(1, Math.floor(samples / MIN_SAMPLES_PER_COMPONENT))} or load more samples.`);
   }
-  if (kSetting !== "auto" || demos.demos.length !== 1) return null;
-  return `K = ${fit.k} was chosen by BIC from a single demonstration, which tends to pick too many components. Draw or load a few more demos, or choose K by hand.`;
+  return out.length ? out.join(" ") : null;
 }
 
 /** The core's `Case` (serialised as 1 / 2; "One" / "Two" also read) as the paper's Case 1 / Case 2: "C1" / "C2". */

@@ -3,7 +3,7 @@
 
 import { initEngine } from "./engine.js";
 import { FIGURES, figureById } from "./figures.js";
-import { HandwritingView, K_CHOICES } from "./handwriting.js";
+import { HandwritingView, K_CHOICES, prefetchLetter } from "./handwriting.js";
 import { decodeState, encodeState, loadLocal, loadSession, saveLocal, saveSession, startHash } from "./persist.js";
 import { PickPlaceView } from "./pickplace.js";
 import { TARGET_COLOUR } from "./render2d.js";
@@ -19,6 +19,8 @@ Object.defineProperty(window, "mktState", {
       error: app.error,
       view: app.view,
       loadMs: app.loadMs,
+      // Where the start-up time went (ms): the WASM engine's load, the saved state's restore.
+      loadStages: app.stages ? { ...app.stages } : null,
       figure: app.figure || null,
       linkHeld: app.heldLink !== undefined,
       figureReady: app.figureReady || 0,
@@ -273,11 +275,20 @@ async function start() {
   window.addEventListener("popstate", onHashChange);
   window.addEventListener("pagehide", saveStateNow);
   $("copy-link").addEventListener("click", copyLink);
+  // The URL's state, or this tab's newer one if the URL is what the tab last wrote (an edit
+  // just before a reload), else the last visit's (localStorage), else letter W. Its letter is
+  // fetched while the WASM module compiles.
+  const fromUrl = decodeState(startHash(location.hash, loadSession()));
+  const linked = !!(fromUrl.hw || fromUrl.pp);
+  const saved = linked ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
+  const firstLetter = saved.hw && saved.hw.letter && LETTER_RE.test(saved.hw.letter) ? saved.hw.letter : "W";
+  prefetchLetter(firstLetter);
   // One source for the target colour: the canvas's (render2d.js); the legend's CSS reads it.
   document.documentElement.style.setProperty("--target", TARGET_COLOUR);
   installHelpTips();
   try {
     app.engine = await initEngine();
+    app.stages = { engine: performance.now() - t0 };
   } catch (e) {
     app.error = `The WASM package could not be loaded: ${messageOf(e)}. Build it with scripts/build-wasm.sh (scripts/run.sh does it for you).`;
     setStatus("WASM package missing", true);
@@ -302,13 +313,10 @@ async function start() {
       }
     });
   });
-  // The URL's state, or this tab's newer one if the URL is what the tab last wrote (an edit
-  // just before a reload), else the last visit's (localStorage), else letter W.
-  const fromUrl = decodeState(startHash(location.hash, loadSession()));
-  const linked = !!(fromUrl.hw || fromUrl.pp);
-  const saved = linked ? fromUrl : { ...decodeState(loadLocal() || ""), view: fromUrl.view };
   const initial = fromUrl.view || saved.view || "hw";
+  const tRestore = performance.now();
   const notes = await restore(saved, { fromLink: linked && location.hash.length > 1 });
+  app.stages.restore = performance.now() - tRestore;
   app.view = initial;
   selectView(initial);
   if (initial === "pp") await app.ppStarted;

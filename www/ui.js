@@ -80,27 +80,44 @@ function tickLabel(v, step) {
   return Number(text) === 0 ? text.replace("-", "") : text.replace("-", "−");
 }
 
-/** Fills `table` with a header row and body rows; cells are strings or {html} or {text, cls}. */
+/**
+ * Fills `table` with a header row and body rows; cells are strings or {html} or {text, cls}.
+ * The header is built once per distinct `head` (a drag refills the rows every frame: the
+ * headers, and a help box or keyboard focus on one, stay), and a body row's cells are written
+ * only where they changed.
+ */
 export function fillTable(table, head, rows, { currentRow = -1 } = {}) {
-  table.textContent = "";
-  const thead = table.createTHead();
-  const hr = thead.insertRow();
-  for (const h of head) {
-    const th = document.createElement("th");
-    th.innerHTML = h;
-    // A header's help (its <abbr title>) is reachable by keyboard and touch (installHelpTips).
-    for (const a of th.querySelectorAll("abbr[title]")) a.tabIndex = 0;
-    hr.appendChild(th);
-  }
-  const body = table.createTBody();
-  rows.forEach((r, i) => {
-    const tr = body.insertRow();
-    if (i === currentRow) tr.className = "current";
-    for (const c of r) {
-      const td = tr.insertCell();
-      if (c && typeof c === "object" && "html" in c) td.innerHTML = c.html;
-      else td.textContent = c;
+  const key = head.join("\u0000");
+  if (table.mktHead !== key || !table.tHead) {
+    table.textContent = "";
+    const thead = table.createTHead();
+    const hr = thead.insertRow();
+    for (const h of head) {
+      const th = document.createElement("th");
+      th.innerHTML = h;
+      // A header's help (its <abbr title>) is reachable by keyboard and touch (installHelpTips).
+      for (const a of th.querySelectorAll("abbr[title]")) a.tabIndex = 0;
+      hr.appendChild(th);
     }
+    table.createTBody();
+    table.mktHead = key;
+  }
+  const body = table.tBodies[0];
+  while (body.rows.length > rows.length) body.deleteRow(-1);
+  rows.forEach((r, i) => {
+    const tr = body.rows[i] || body.insertRow();
+    tr.className = i === currentRow ? "current" : "";
+    while (tr.cells.length > r.length) tr.deleteCell(-1);
+    r.forEach((c, j) => {
+      const td = tr.cells[j] || tr.insertCell();
+      const html = c && typeof c === "object" && "html" in c;
+      const want = html ? c.html : String(c ?? "");
+      if (td.mktCell === want && td.mktHtml === html) return;
+      if (html) td.innerHTML = want;
+      else td.textContent = want;
+      td.mktCell = want;
+      td.mktHtml = html;
+    });
   });
 }
 

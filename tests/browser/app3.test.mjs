@@ -83,7 +83,7 @@ test("2. a drag held across a background fit ends when the new model arrives; th
   await page.mouse.move(box.x + sx, box.y + sy);
   await page.mouse.down();
   await page.mouse.move(box.x + sx + 5, box.y + sy + 5);
-  assert.equal((await hw()).dragging, true, "the drag is on");
+  assert.equal((await hw()).selected, 1, "via-point 2 is held");
   await page.setInputFiles("#hw-file", { name: "w156.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(doc)) });
   const t0 = Date.now();
   let k = 0;
@@ -97,10 +97,10 @@ test("2. a drag held across a background fit ends when the new model arrives; th
   for (let j = 0; j < 10; j++) await page.mouse.move(box.x + sx + 60 + j, box.y + sy + 40 - j);
   await frame();
   const s = await hw();
-  assert.equal(s.dragging, false, "the drag ended with its model");
   assert.equal(s.demoCount, 156);
   const size = diagonal(s.trajectory.x);
   s.via.target.forEach((p, i) => assert.ok(Math.hypot(p[0] - s.via.source[i][0], p[1] - s.via.source[i][1]) < 1e-9 * size, `new model's via-point ${i + 1} is on its source (not moved by the old drag)`));
+  assert.equal(s.dragging, false, "the drag ended with its model");
   await page.mouse.up();
   await chooseLetter(page, "W");
 });
@@ -181,9 +181,13 @@ test("4. paper-figure presets: every via-point and curve in view; the scaled C i
 
 /** The colour of the canvas pixel at CSS (x, y), as [r, g, b]. */
 const pixel = (x, y) => page.evaluate(([px, py]) => {
-  const c = document.getElementById("hw-canvas");
+  const src = document.getElementById("hw-canvas");
   const d = window.devicePixelRatio || 1;
-  return Array.from(c.getContext("2d").getImageData(Math.round(px * d), Math.round(py * d), 1, 1).data.slice(0, 3));
+  const c = document.createElement("canvas");
+  c.width = c.height = 1;
+  const ctx = c.getContext("2d", { willReadFrequently: true });
+  ctx.drawImage(src, Math.round(px * d), Math.round(py * d), 1, 1, 0, 0, 1, 1);
+  return Array.from(ctx.getImageData(0, 0, 1, 1).data.slice(0, 3));
 }, [x, y]);
 const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 

@@ -28,19 +28,25 @@ const quantile = (xs, q) => {
 test("page ready: median of cold loads (printed)", async (t) => {
   const loads = Number(process.env.PERF_LOADS || 5);
   const ms = [];
+  const stages = [];
   for (let i = 0; i < loads; i++) {
     const b = await launch();
     try {
       const { page } = await openPage(b.context, server.url);
       await waitReady(page);
-      ms.push((await state(page)).loadMs);
+      const st = await state(page);
+      ms.push(st.loadMs);
+      stages.push(st.loadStages);
     } finally {
       await b.close();
     }
   }
   const line = `page ready: median ${median(ms).toFixed(0)} ms over ${loads} cold loads (${ms.map((v) => v.toFixed(0)).join(", ")}); target ≤ 150 ms`;
-  t.diagnostic(line);
-  console.log(line);
+  const parts = `of which the WASM engine's load ${median(stages.map((x) => x.engine)).toFixed(0)} ms, the W's fit, transfer and panels ${median(stages.map((x) => x.restore)).toFixed(0)} ms (medians)`;
+  for (const l of [line, parts]) {
+    t.diagnostic(l);
+    console.log(l);
+  }
   assert.ok(ms.every(Number.isFinite));
 });
 
