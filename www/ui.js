@@ -273,6 +273,17 @@ export function warningsList(ul, warnings, okText) {
  * stream of every sample. Keeps the value's label, limits and help line in step with the mode.
  */
 export function wireUrscriptControl(prefix, onChange = () => {}) {
+  // The control's markup, the same in both views, is written here into its place (#prefix-ur).
+  $(`${prefix}-ur`).innerHTML = `<div class="row">
+      <label for="${prefix}-ur-mode">URScript as</label>
+      <select id="${prefix}-ur-mode" aria-describedby="${prefix}-ur-help">
+        <option value="tolerance" selected>movel within a tolerance</option>
+        <option value="waypoints">movel, at most N targets</option>
+        <option value="servoj">servoj stream (every sample)</option>
+      </select>
+      <input id="${prefix}-ur-value" type="number" min="0.01" max="100" step="0.1" value="1" aria-label="URScript tolerance (mm)" aria-describedby="${prefix}-ur-help">
+    </div>
+    <p id="${prefix}-ur-help" class="hint"></p>`;
   const mode = $(`${prefix}-ur-mode`);
   const value = $(`${prefix}-ur-value`);
   const help = $(`${prefix}-ur-help`);

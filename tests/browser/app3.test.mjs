@@ -316,7 +316,18 @@ test("9. warnings count via-points, segments and components from 1, as the page 
   let s = await hw();
   await clickLineAt((s.via.times[2] + s.via.times[3]) / 2);
   s = await hw();
-  const raw = s.warningsRaw.filter((w) => w.segment !== undefined);
+  // The core's structured warnings for this very task, from the package itself (a transfer of
+  // the same model, via-points and method), as the truth to number against.
+  const core = await page.evaluate(async ({ times, target, method }) => {
+    const { initEngine } = await import("/engine.js");
+    const E = await initEngine();
+    const demos = E.importDemos("W.json", new Uint8Array(await (await fetch("/data/letters/W.json")).arrayBuffer()));
+    const fit = E.fit(demos, { k: 4, samples: 200 });
+    const session = E.session(fit, { method, sourceVia: E.sourceAt(fit, times), sourceViaTimes: times });
+    target.forEach((p, i) => session.setTarget(i, p));
+    return session.result().warnings;
+  }, { times: s.via.times, target: s.via.target, method: s.method });
+  const raw = core.filter((w) => w.segment !== undefined);
   assert.ok(raw.length >= 1, "a warning about a segment");
   for (const w of raw) {
     const text = s.warningTexts.find((x) => x.includes("segment"));

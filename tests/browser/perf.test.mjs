@@ -42,7 +42,8 @@ test("page ready: median of cold loads (printed)", async (t) => {
     }
   }
   const line = `page ready: median ${median(ms).toFixed(0)} ms over ${loads} cold loads (${ms.map((v) => v.toFixed(0)).join(", ")}); target ≤ 150 ms`;
-  const parts = `of which the WASM engine's load ${median(stages.map((x) => x.engine)).toFixed(0)} ms, the W's fit, transfer and panels ${median(stages.map((x) => x.restore)).toFixed(0)} ms (medians)`;
+  const part = (name) => (stages.every(Boolean) ? `${median(stages.map((x) => x[name])).toFixed(0)} ms` : "–");
+  const parts = `of which the WASM engine's load ${part("engine")}, the W's fit, transfer and panels ${part("restore")} (medians)`;
   for (const l of [line, parts]) {
     t.diagnostic(l);
     console.log(l);
