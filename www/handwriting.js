@@ -990,6 +990,9 @@ export class HandwritingView {
     if (moved) {
       this.history.push(this.snapshot());
       this.commitResult();
+    } else if (!s.timing && !this.timingTimer && s.result) {
+      // A drag that came back to its start: the µs timing it stopped runs again.
+      this.computeOthers({ timed: true });
     }
     this.updateButtons();
   }
@@ -1033,6 +1036,12 @@ export class HandwritingView {
     }
     const i = s.drag.index;
     s.via.tgt[i] = p;
+    // No µs timing runs while dragging (its batches would take frames); the release times anew.
+    if (this.timingTimer) {
+      clearTimeout(this.timingTimer);
+      this.timingTimer = 0;
+      this.timingToken = (this.timingToken || 0) + 1;
+    }
     const t0 = performance.now();
     // Live: the full result (curve, tube, pseudo via-points, knowledge, metrics) and every
     // method of the overlay are recomputed on each frame of the drag, not only on release.
