@@ -13,8 +13,8 @@ mod common;
 use common::shipped_sets;
 use mkt_gmm::eval::{evaluate, EvalParams};
 use mkt_gmm::transfer::baselines::kmp::KmpParams;
-use mkt_gmm::transfer::outcome::BaselineParams;
 use mkt_gmm::transfer::baselines::promp::PrompParams;
+use mkt_gmm::transfer::outcome::BaselineParams;
 use mkt_gmm::transfer::Method;
 
 /// The jerk band of the rule.

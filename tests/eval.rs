@@ -63,8 +63,8 @@ fn eval_on_a_subset_measures_what_it_says() {
 /// README's evaluation (`mkt eval --trials 4 --seed 0`: all 22 shipped sets, 352 tasks).
 #[test]
 fn auto_meets_the_readme_targets_against_promp() {
-    use mkt_gmm::transfer::outcome::BaselineParams;
     use mkt_gmm::transfer::baselines::promp::PrompParams;
+    use mkt_gmm::transfer::outcome::BaselineParams;
     use mkt_gmm::transfer::Method;
     let sets = shipped_sets();
     assert_eq!(sets.len(), 22, "20 letters and two 3D sets");

@@ -101,7 +101,9 @@ fn kmp_matches_the_textbook_formula() {
             }
         }
         let (m, cov) = match kind {
-            Desired::Via(j) => (t.target_via[j].clone(), nalgebra::DMatrix::identity(2, 2) * mkt_gmm::transfer::baselines::kmp::VIA_VARIANCE),
+            Desired::Via(j) => {
+                (t.target_via[j].clone(), nalgebra::DMatrix::identity(2, 2) * mkt_gmm::transfer::baselines::kmp::VIA_VARIANCE)
+            }
             Desired::Reference(n) => (mapped[n].clone(), &g * &rep.covariance[n] * g.transpose() / (size * size)),
         };
         for i in 0..2 {

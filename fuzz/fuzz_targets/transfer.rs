@@ -9,7 +9,7 @@
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use mkt_gmm::model::Model;
-use mkt_gmm::transfer::retime::Retime;
+use mkt_gmm::transfer::Retime;
 use mkt_gmm::transfer::{transfer, Method, Task, TaskK};
 
 #[derive(Debug, Arbitrary)]

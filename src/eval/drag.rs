@@ -34,8 +34,8 @@ use nalgebra::DMatrix;
 
 use crate::gmr::Gmr;
 use crate::model::Model;
-use crate::transfer::paper::case2::junction_times;
 use crate::transfer::metrics::bounding_diagonal;
+use crate::transfer::paper::case2::junction_times;
 use crate::transfer::{InteractiveTransfer, Method, Task, TransferError};
 
 /// Which via-points a sweep task has (see the module docs).

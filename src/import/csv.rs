@@ -7,7 +7,7 @@
 //! byte-order mark is ignored. Several files make one set: the caller joins them with
 //! [`DemoSet::concat`].
 
-use super::{check_size, demos_error, stem, strip_bom, ImportError};
+use super::input::{check_size, demos_error, stem, strip_bom, ImportError};
 use crate::demos::{DemoSet, RawDemo, MIN_SAMPLES_PER_DEMO};
 
 /// The header forms quoted in errors.

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{check_size, demos_error, stem, strip_bom, ImportError};
+use super::input::{check_size, demos_error, stem, strip_bom, ImportError};
 use crate::demos::{DemoSet, RawDemo};
 
 #[derive(Deserialize, Serialize)]

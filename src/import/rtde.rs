@@ -19,7 +19,7 @@
 //! number, is an [`ImportError::Csv`] naming the file, the line and the column.
 
 use super::csv::number;
-use super::{check_size, demos_error, stem, strip_bom, ImportError};
+use super::input::{check_size, demos_error, stem, strip_bom, ImportError};
 use crate::demos::{DemoSet, RawDemo, MIN_SAMPLES_PER_DEMO};
 use crate::kinematics::{fk, Pose, Robot};
 

@@ -30,9 +30,9 @@ use nalgebra::{Rotation3, UnitQuaternion};
 use super::ik::ik_branch;
 use super::path::{lift, JointPath, Phase};
 
+use super::error::KinematicsError;
 use super::robot::Pose;
 use super::safety::Safety;
-use super::KinematicsError;
 
 /// Largest TCP step (m) between the checked points of a straight `movel` line.
 pub const LINE_STEP: f64 = 0.5e-3;
@@ -251,7 +251,7 @@ mod tests {
         let targets = safe_targets(&path, 0.25e-3, &safety).unwrap();
         assert!(targets.iter().map(Vec::len).sum::<usize>() < path.len() / 2);
         // A plane the whole arm is on the wrong side of refuses the first line already.
-        let wall = crate::kinematics::SafetyPlane::new([0.0, 0.0, 2.0], [0.0, 0.0, 1.0]).unwrap();
+        let wall = crate::kinematics::safety::SafetyPlane::new([0.0, 0.0, 2.0], [0.0, 0.0, 1.0]).unwrap();
         let walled = Safety { planes: vec![wall], ..safety };
         let (start, _) = moving_runs(&path)[0];
         let e = check_line(&path, &walled, start, start + 1).unwrap_err();

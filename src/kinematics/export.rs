@@ -34,10 +34,10 @@
 use std::fmt::Write as _;
 
 use super::decimate::{decimate, moving_runs, safe_targets};
+use super::error::KinematicsError;
 use super::path::{JointPath, Phase};
 use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
 use super::safety::Safety;
-use super::KinematicsError;
 
 /// Largest chord error allowed between consecutive exported samples or points (m): how far the
 /// TCP path may stray from the straight line joining two consecutive targets (see
@@ -370,13 +370,13 @@ fn decimal_list(v: &[f64]) -> String {
 /// The URScript line setting the payload to `mass` (kg) with centre of gravity `cog` (m, flange
 /// frame): `set_target_payload(m, cog)` on the e-Series (its `set_payload` is deprecated since
 /// PolyScope 5.10), `set_payload(m, cog)` on CB3 (which has no `set_target_payload`).
-pub fn payload_line(robot: &super::Robot, mass: f64, cog: &[f64; 3]) -> String {
+pub fn payload_line(robot: &super::robot::Robot, mass: f64, cog: &[f64; 3]) -> String {
     let function = if is_e_series(robot) { "set_target_payload" } else { "set_payload" };
     format!("{function}({}, {})", decimal(mass), decimal_list(cog))
 }
 
 /// An e-Series controller (500 Hz, step 0.002 s), as opposed to CB3 (125 Hz).
-fn is_e_series(robot: &super::Robot) -> bool {
+fn is_e_series(robot: &super::robot::Robot) -> bool {
     robot.step_time < 0.005
 }
 
@@ -425,7 +425,7 @@ fn check_program_name(name: &str) -> Result<(), KinematicsError> {
 struct Script {
     out: String,
     indent: &'static str,
-    robot: super::Robot,
+    robot: super::robot::Robot,
 }
 
 impl Script {

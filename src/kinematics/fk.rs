@@ -66,7 +66,7 @@ pub fn link_frames(dh: &DhParams, q: &[f64; 6]) -> [Pose; 7] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::Robot;
+    use crate::kinematics::robot::Robot;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -80,7 +80,7 @@ mod tests {
     #[test]
     fn closed_form_equals_the_dh_product() {
         let mut x = 0.3_f64;
-        for robot in crate::kinematics::ROBOTS {
+        for robot in crate::kinematics::robot::ROBOTS {
             for _ in 0..200 {
                 let mut q = [0.0; 6];
                 for v in &mut q {
@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn link_frames_start_at_the_base_and_place_the_shoulder_at_d1() {
-        for robot in crate::kinematics::ROBOTS {
+        for robot in crate::kinematics::robot::ROBOTS {
             let q = [0.3, -1.2, 1.9, -2.2, -std::f64::consts::FRAC_PI_2, 0.4];
             let f = link_frames(&robot.dh, &q);
             assert!(f[0].max_abs_diff(&Pose::IDENTITY) < 1e-15);

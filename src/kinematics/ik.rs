@@ -260,13 +260,14 @@ pub fn ik_branch(dh: &DhParams, flange: &Pose, branch: u8, q6_if_singular: f64) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::{fk, Robot, HOME};
+    use crate::kinematics::fk;
+    use crate::kinematics::robot::{Robot, HOME};
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn home_posture_is_branch_2_with_eight_solutions_on_both_robots() {
-        for robot in crate::kinematics::ROBOTS {
+        for robot in crate::kinematics::robot::ROBOTS {
             let sols = ik(&robot.dh, &fk(&robot.dh, &HOME), 0.0);
             assert_eq!(sols.len(), 8);
             let q = sols.branch(2).unwrap();

@@ -13,12 +13,12 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Deserializer};
 
+use super::error::KinematicsError;
 use super::export::{self, CartesianOptions, Decimation, Gripper, RosOptions, UrScriptOptions};
 use super::path::{plan_path_partial, plan_path_safe, BranchPolicy, JointPath, MotionParams, PartialPath};
 use super::robot::{Pose, Robot, HOME, ROBOTS};
 use super::safety::{Safety, SafetyPlane};
 use super::task::{AddApproach, PickPlaceParams, Placement, Scale, Task, TaskParams, WritingParams};
-use super::KinematicsError;
 
 /// What a trajectory means to the robot: `writing` (2D letter on a plane) or `pick-place` (3D).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

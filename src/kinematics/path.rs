@@ -33,12 +33,12 @@ use std::fmt::Write as _;
 
 use nalgebra::Vector3;
 
+use super::error::KinematicsError;
 use super::ik::{ik, ik_branch, BranchFailure};
 use super::robot::{Pose, Robot, HOME};
 use super::safety::{Safety, Violation};
 use super::singularity::{proximity, SingularityKind, SingularityThresholds};
 use super::task::{build_plan, check_trajectory, CartesianPlan, Task, TaskParams, TaskSummary};
-use super::KinematicsError;
 
 /// What the robot is doing at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -290,7 +290,7 @@ pub struct WarningSpan {
 /// A planned joint path, uniformly sampled.
 ///
 /// Shapes: every per-sample vector has `len()` entries; joint vectors are in the order of
-/// [`super::ROS_JOINT_NAMES`], radians (rad/s, rad/s²). `t[0] = 0` and `t[i] = i · dt` seconds.
+/// [`super::robot::ROS_JOINT_NAMES`], radians (rad/s, rad/s²). `t[0] = 0` and `t[i] = i · dt` seconds.
 /// Sample 0 is the first pose of the plan (the hover or above-pick point), which the robot must
 /// reach by a separate joint move first; the path starts and ends at rest.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,6 @@
 //! The pick-and-place pipeline of the app, as one core function (UR5.md §9.2; paper §4,
 //! Experiment 4): a 3D demonstration set moved into the workspace
-//! ([`super::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
+//! ([`super::task::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
 //! reproduction's start and end as the source via-points, a transfer to a pick and a place
 //! (Case 2 between them; or the ProMP baseline, learned from the scene's own demonstrations),
 //! and the joint path of the transferred trajectory (placement as-is,
@@ -15,10 +15,10 @@ use crate::model::{FitParams, Model};
 use crate::transfer::outcome::{run_method, Outcome};
 use crate::transfer::{Method, Task as TransferTask};
 
+use super::error::KinematicsError;
 use super::options::{PathOptions, PlacementOption, TaskKind};
 use super::path::{JointPath, PartialPath};
 use super::task::{fit_demos_to_workspace, Placement};
-use super::KinematicsError;
 
 /// Components of the pick-and-place model (the app's choice: lift, carry and descent).
 pub const SCENE_K: usize = 6;

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-use super::KinematicsError;
+use super::error::KinematicsError;
 
 /// The six lengths of a UR arm's standard (distal) DH table (UR5.md §2), in metres.
 ///

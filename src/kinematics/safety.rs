@@ -6,7 +6,7 @@
 //! there: o = 0, n = +z of the base frame.
 //!
 //! **Capsules.** The arm is seven capsules (segment [a, b], radius r) between the origins of
-//! the DH frames of [`super::link_frames`] (F_0 … F_6) and the TCP:
+//! the DH frames of [`super::fk::link_frames`] (F_0 … F_6) and the TCP:
 //!
 //! ```text
 //! base     F_0 → F_1   (fixed: exempt from every check against planes)
@@ -38,9 +38,9 @@
 
 use nalgebra::Vector3;
 
+use super::error::KinematicsError;
 use super::fk::link_frames;
 use super::robot::{Pose, Robot};
-use super::KinematicsError;
 
 /// Largest pen depth into the surface (`press`), and how far the tool tip may go below a
 /// safety plane (m).
@@ -469,7 +469,7 @@ pub fn segment_distance(p0: &Vector3<f64>, p1: &Vector3<f64>, q0: &Vector3<f64>,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::HOME;
+    use crate::kinematics::robot::HOME;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -489,7 +489,7 @@ mod tests {
     #[test]
     fn home_is_clear_and_an_arm_folded_under_the_table_is_not() {
         let tcp = Pose::from_translation(0.0, 0.0, 0.15);
-        for robot in crate::kinematics::ROBOTS {
+        for robot in crate::kinematics::robot::ROBOTS {
             let s = Safety::default();
             assert_eq!(s.check(&robot, &HOME, &tcp), None, "{}", robot.name);
             // Upper arm pointing 60° below the horizontal: the elbow is 0.37 m under the table.
@@ -518,7 +518,7 @@ mod tests {
     #[test]
     fn the_carried_object_stands_on_the_tcp_and_is_checked_against_the_arm() {
         let tcp = Pose::from_translation(0.0, 0.0, 0.15);
-        for robot in crate::kinematics::ROBOTS {
+        for robot in crate::kinematics::robot::ROBOTS {
             let s = Safety::default();
             let at = crate::kinematics::fk(&robot.dh, &HOME).then(&tcp);
             let small = CarriedObject::default();

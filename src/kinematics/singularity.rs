@@ -60,12 +60,12 @@ impl SingularityThresholds {
     /// Checks every threshold is a finite number ≥ 0 (a negative one would never warn).
     ///
     /// # Errors
-    /// [`super::KinematicsError::InvalidParam`] naming the first bad threshold (`wrist`,
+    /// [`super::error::KinematicsError::InvalidParam`] naming the first bad threshold (`wrist`,
     /// `elbow`, `shoulder`).
-    pub fn validate(&self) -> Result<(), super::KinematicsError> {
+    pub fn validate(&self) -> Result<(), super::error::KinematicsError> {
         for (name, v) in [("wrist", self.wrist), ("elbow", self.elbow), ("shoulder", self.shoulder_m)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(super::KinematicsError::InvalidParam { name, reason: format!("is {v}; give a finite threshold ≥ 0") });
+                return Err(super::error::KinematicsError::InvalidParam { name, reason: format!("is {v}; give a finite threshold ≥ 0") });
             }
         }
         Ok(())
@@ -119,7 +119,7 @@ pub fn jacobian_determinant(dh: &DhParams, q: &[f64; 6]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::{Robot, HOME};
+    use crate::kinematics::robot::{Robot, HOME};
     use std::f64::consts::FRAC_PI_2;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;

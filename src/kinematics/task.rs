@@ -36,9 +36,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::carry::{plan_carry, CarryParams};
+use super::error::KinematicsError;
 use super::path::Phase;
 use super::robot::{rot_x, rot_z, Pose};
-use super::KinematicsError;
 
 /// How a letter is scaled onto the writing plane.
 #[derive(Debug, Clone, Copy, PartialEq)]

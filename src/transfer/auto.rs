@@ -192,7 +192,16 @@ pub const ORIENTATION_BAND: f64 = 0.1;
 /// which still takes p_b to q_b. Under the alignment the source step is that of S p, which
 /// moves with the targets (K, a stroke turning through an axis: a jump of 510 × the step).
 #[allow(clippy::too_many_arguments)]
-pub fn case1_map_blended(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, ta: f64, tb: f64, tol: &Vec3) -> super::paper::case1::Case1Map {
+pub fn case1_map_blended(
+    d: usize,
+    pa: &Vec3,
+    pb: &Vec3,
+    qa: &Vec3,
+    qb: &Vec3,
+    ta: f64,
+    tb: f64,
+    tol: &Vec3,
+) -> super::paper::case1::Case1Map {
     let mut out = super::paper::case1::case1_map(d, pa, pb, qa, qb, ta, tb, tol);
     let dt = tb - ta;
     for i in 0..d {

@@ -30,6 +30,7 @@ use super::auto::{
     SegmentMode,
 };
 use super::baselines::affine_map;
+use super::error::TransferError;
 use super::exact::ExactRefinement;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
 use super::metrics::{normalised_jerk, procrustes_disparity, relative_spread, via_error, Metrics};
@@ -39,10 +40,11 @@ use super::paper::knowledge::knowledge;
 use super::paper::priors::{softmax_into, PriorProblem};
 use super::paper::segments::{segment, Case, Segment};
 use super::paper::via::source_via_times;
+use super::result::{TimedPoints, TransferResult, TransferWarning, WarningKind};
 use super::shape_fit::ShapeFit;
 use super::similarity::similarity_map;
 use super::split::split_for_segments;
-use super::{Method, Task, TimedPoints, TransferError, TransferResult, TransferWarning, WarningKind};
+use super::task::{Method, Task};
 use crate::gmm::Gmm;
 use crate::gmr::{linspace, Gmr};
 use crate::linalg::LN_2PI;

@@ -7,7 +7,11 @@ use nalgebra::DMatrix;
 
 use super::baselines::kmp::{kmp_transfer, KmpParams, KmpResult};
 use super::baselines::promp::{promp_transfer, PrompParams, PrompResult};
-use super::{transfer_with, Method, Metrics, Task, TransferError, TransferResult, TransferWarning};
+use super::error::TransferError;
+use super::metrics::Metrics;
+use super::result::{TransferResult, TransferWarning};
+use super::task::{Method, Task};
+use super::transfer_with;
 use crate::align::Aligned;
 use crate::model::Model;
 

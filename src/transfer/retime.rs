@@ -43,26 +43,14 @@
 //! its GMR mean strays from the trajectory over the output samples, / size, is reported with
 //! every re-timed result ([`Retiming::model_deviation`], `target.model_deviation`).
 
-use serde::{Deserialize, Serialize};
-
-use super::{Task, TimedPoints, TransferError, TransferResult};
+use super::error::TransferError;
+use super::result::{TimedPoints, TransferResult};
+use super::task::{Retime, Task};
 use nalgebra::DVector;
 
 use crate::gmm::Gmm;
 use crate::gmr::{linspace, Gmr};
 use crate::model::Model;
-
-/// Re-timing kind (task field `retime`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum Retime {
-    /// No re-timing (default), unless `target_via_times` are given.
-    #[default]
-    #[serde(rename = "none")]
-    None,
-    /// Each segment's duration scaled by its target/source path-length ratio.
-    #[serde(rename = "arc-length")]
-    ArcLength,
-}
 
 /// Samples of the GMR mean per segment for the path lengths of `arc-length`.
 pub const LENGTH_SAMPLES: usize = 64;

@@ -24,8 +24,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::error::TransferError;
 use super::paper::segments::segment;
-use super::TransferError;
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;
 use crate::linalg::argsort_by_key;

@@ -39,7 +39,7 @@
 mod reader;
 
 use self::reader::{Value, Variable};
-use super::{check_size, demos_error, stem, ImportError};
+use super::input::{check_size, demos_error, stem, ImportError};
 use crate::demos::{DemoSet, RawDemo};
 
 /// The layouts accepted, quoted in errors about missing variables.

@@ -39,12 +39,14 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::least_squares_similarity;
+use super::super::error::TransferError;
 use super::super::map::{vec3, Vec3};
 use super::super::metrics::bounding_diagonal;
-use super::promp::{trajectory_metrics, BaselineResultJson};
+use super::super::metrics::Metrics;
 use super::super::retime::readout;
-use super::super::{Method, Metrics, Task, TransferError};
+use super::super::task::{Method, Task};
+use super::least_squares_similarity;
+use super::promp::{trajectory_metrics, BaselineResultJson};
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::Model;
 

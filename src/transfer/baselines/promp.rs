@@ -36,11 +36,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::least_squares_similarity;
+use super::super::error::TransferError;
 use super::super::map::{vec3, Vec3};
 use super::super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::super::retime::readout;
-use super::super::{Method, Task, TransferError};
+use super::super::task::{Method, Task};
+use super::least_squares_similarity;
 use crate::align::Aligned;
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::Model;
@@ -313,7 +314,7 @@ pub struct BaselineResultJson {
     /// Metrics.
     pub metrics: Metrics,
     /// Always empty (kept for the shape of result.json).
-    pub warnings: Vec<super::super::TransferWarning>,
+    pub warnings: Vec<super::super::result::TransferWarning>,
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {

@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 
-use super::super::TransferError;
+use super::super::error::TransferError;
 
 /// Which case a segment is (serialised as the number 1 or 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,8 +11,8 @@
 //! a motion are found like any other via-point (they land at t ≈ 0 and t ≈ T when they are the
 //! reproduction's ends). Target via-points keep these times.
 
+use super::super::error::TransferError;
 use super::super::map::{Vec3, MAX_D};
-use super::super::TransferError;
 use crate::gmr::{linspace, Gmr};
 
 /// Grid size of the closest-approach search.
@@ -149,7 +149,7 @@ fn golden_min(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, fallback:
 pub fn source_via_times(
     gmr: &Gmr,
     time_range: (f64, f64),
-    task: &super::super::Task,
+    task: &super::super::task::Task,
     source_via: &[Vec3],
 ) -> Result<Vec<f64>, TransferError> {
     let via_times = match &task.source_via_times {
