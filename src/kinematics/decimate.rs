@@ -127,25 +127,18 @@ pub fn check_line(path: &JointPath, safety: &Safety, a: usize, b: usize) -> Resu
         let rotation = qa.try_slerp(&qb, s, 1e-12).unwrap_or(qa).to_rotation_matrix().into_inner();
         let tcp = Pose { rotation, translation: pa.translation.lerp(&pb.translation, s) };
         let flange = tcp.then(&flange_of_tcp);
-        let q = ik_branch(&path.robot.dh, &flange, branch, prev[5])
-            .map_err(|f| fail(format!("no IK solution on branch {branch} ({})", f.describe())))?;
-        let q =
-            lift(&q, &prev, &path.robot).map_err(|(j, v)| fail(format!("joint {} would be at {v:.3} rad, outside its limits", j + 1)))?;
-        let step = (0..6).map(|j| (q[j] - prev[j]).abs()).fold(0.0, f64::max);
-        if step > MAX_LINE_JOINT_STEP {
-            return Err(fail(format!(
-                "a joint would turn {step:.3} rad within {:.2} mm of TCP motion (a branch change or a singularity)",
-                length / steps as f64 * 1e3
-            )));
+        let q = ik_branch(&path.robot.dh, &flange, branch, prev[5]).map_err(|f| fail(f.describe().into()))?;
+        let q = lift(&q, &prev, &path.robot).map_err(|_| fail("a joint would leave its limits".into()))?;
+        if (0..6).any(|j| (q[j] - prev[j]).abs() > MAX_LINE_JOINT_STEP) {
+            return Err(fail("a joint would jump (a branch change or a singularity)".into()));
         }
         if let Some(v) = safety.check(&path.robot, &q, &path.tcp) {
             return Err(fail(v.describe()));
         }
         prev = q;
     }
-    let off = (0..6).map(|j| (prev[j] - path.q[b][j]).abs()).fold(0.0, f64::max);
-    if off > 1e-6 {
-        return Err(LineFailure { at: 1.0, reason: format!("the line ends {off:.2e} rad away from the planned configuration") });
+    if (0..6).any(|j| (prev[j] - path.q[b][j]).abs() > 1e-6) {
+        return Err(LineFailure { at: 1.0, reason: "the line ends away from the planned configuration".into() });
     }
     Ok(())
 }

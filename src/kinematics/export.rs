@@ -575,22 +575,14 @@ fn check_script_options(opts: &UrScriptOptions) -> Result<(), KinematicsError> {
     for (name, cog) in [("payloadCog", &opts.payload_cog), ("toolPayloadCog", &opts.tool_payload_cog)] {
         let norm = cog.iter().map(|c| c * c).sum::<f64>().sqrt();
         if !(norm.is_finite() && norm <= MAX_COG_DISTANCE) {
-            return Err(bad(
-                name,
-                format!(
-                    "{}: give the centre of gravity x,y,z in the flange frame, in metres, within {MAX_COG_DISTANCE} m of the flange",
-                    decimal_list(cog)
-                ),
-            ));
+            return Err(bad(name, "give x,y,z (m, flange frame) within 1 m of the flange".into()));
         }
     }
     for (name, script) in [("graspScript", &opts.grasp_script), ("releaseScript", &opts.release_script)] {
         if let Some(word) = script.as_deref().and_then(structure_keyword) {
             return Err(bad(
                 name,
-                format!(
-                    "contains the URScript keyword `{word}`, which would close or open a function inside the program; give only the statements to run (a function of yours defined in the installation can be called by name)"
-                ),
+                format!("contains the keyword `{word}`, which would end or start a function inside the program; give only statements"),
             ));
         }
     }

@@ -712,36 +712,24 @@ impl PathOptions {
         let bad = |name: &'static str, reason: String| Err(KinematicsError::InvalidParam { name, reason });
         match kind {
             TaskKind::Writing if (0.0..MIN_CLEARANCE_MOVE).contains(&self.hover) => {
-                return bad(
-                    "hover",
-                    format!("{} m: the pen-up moves would drag the pen over the plane; give a height of at least {MIN_CLEARANCE_MOVE} m (default 0.02 m)", self.hover),
-                )
+                return bad("hover", "under 1 mm, the pen-up moves would drag the pen over the plane; give at least 0.001 m (default 0.02 m)".into())
             }
             TaskKind::PickPlace if self.add_approach != AddApproachOption::Off && (0.0..MIN_CLEARANCE_MOVE).contains(&self.approach_height) => {
                 return bad(
                     "approachHeight",
-                    format!(
-                        "{} m: the approach and retreat would start at the pick and place themselves, so the gripper would reach them sideways over the table; give at least {MIN_CLEARANCE_MOVE} m (default 0.10 m), or `addApproach` off",
-                        self.approach_height
-                    ),
+                    "under 1 mm, the gripper would reach the pick and place sideways over the table; give at least 0.001 m (default 0.10 m), or `addApproach` off".into(),
                 )
             }
             TaskKind::PickPlace
                 if self.dwell == 0.0 && (self.gripper.is_some() || self.grasp_script.is_some() || self.release_script.is_some()) =>
             {
-                return bad(
-                    "dwell",
-                    "0 s with a gripper: the arm would move on while the gripper closes and opens; give the time it needs (default 0.5 s)".into(),
-                )
+                return bad("dwell", "0 s with a gripper: the arm would leave before it closes; give the time it needs (default 0.5 s)".into())
             }
             _ => {}
         }
         if let Some(seed) = &self.seed {
-            if let Some((j, v)) = seed.iter().enumerate().find(|(_, v)| v.abs() > std::f64::consts::TAU + 1e-9) {
-                return bad(
-                    "seed",
-                    format!("joint {} is {v} rad, outside the joint limits ±2π (±6.283 rad); give the configuration the arm is in, as the pendant shows it in radians", j + 1),
-                );
+            if seed.iter().any(|v| v.abs() > std::f64::consts::TAU + 1e-9) {
+                return bad("seed", "a joint is outside the limits ±2π (±6.283 rad); give the arm's configuration in radians".into());
             }
         }
         Ok(())
