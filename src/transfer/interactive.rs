@@ -7,8 +7,13 @@
 //! changed by a transfer), and every buffer. [`InteractiveTransfer::set_target`] then recomputes
 //! the component maps (Eqs. 5–9, 12–14), the target means and GMR slopes, and π by Eq. 10 —
 //! O(K D) plus two tiny iterative solves, with no allocation. [`InteractiveTransfer::trajectory_into`]
-//! writes the GMR mean at the output samples (no exponential: the scaled activations are
-//! precomputed, so a sample costs K multiplications for β and K·D multiply-adds).
+//! writes the GMR mean at the output samples: a sample costs K exponentials for the scaled
+//! activations a_k(t) = N(t; μ_t,k, s_k) / max_j N(t; μ_t,j, s_j), K multiplications for β and
+//! K·D multiply-adds. The activations do not depend on the targets, but they are computed
+//! again on every call, a few rows at a time in a stack buffer, rather than kept: kept, they
+//! were n × K values (12.8 KB for K = 8 and 200 samples), most of what a prepared transfer
+//! held (issue 25: 10 000 forgotten `Transfer` handles in a JS loop must fit in 100 MB). They
+//! are the same expressions as before, so the trajectory is the same to the bit.
 //!
 //! **Eq. 10 runs on every move** (except under `auto`'s shape fit, below), because π^tar depends on the target positions (it is part of
 //! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
@@ -111,8 +116,10 @@ pub struct InteractiveTransfer {
     z: Vec<f64>,
     priors: Vec<f64>,
     problem: PriorProblem,
-    /// N(t_i; μ_t,k, s_k) / max_j N(t_i; μ_t,j, s_j), `n × K`.
-    grid_activation: Vec<f64>,
+    /// −½ (ln 2π + ln s_k), the constant of ln N(t; μ_t,k, s_k), by component.
+    log_norm: Vec<f64>,
+    /// s_k = σ²_t,k, by component.
+    var_t: Vec<f64>,
     static_warnings: Vec<TransferWarning>,
     warnings: Vec<TransferWarning>,
     buf_a: Vec<f64>,
@@ -137,8 +144,17 @@ fn shift_components(d: usize, maps: &mut [ComponentMap], mu: &mut [Vec3], slope:
 }
 
 fn log_gauss(t: f64, mu: f64, s: f64) -> f64 {
-    -0.5 * (LN_2PI + s.ln()) - 0.5 * (t - mu) * (t - mu) / s
+    log_gauss_norm(s) - 0.5 * (t - mu) * (t - mu) / s
 }
+
+/// −½ (ln 2π + ln s), the constant of [`log_gauss`].
+fn log_gauss_norm(s: f64) -> f64 {
+    -0.5 * (LN_2PI + s.ln())
+}
+
+/// Values of the stack buffer of activations in [`InteractiveTransfer::trajectory_into`]
+/// (4 KB: 64 samples at a time for K = 8).
+const ACTIVATION_BUFFER: usize = 512;
 
 impl InteractiveTransfer {
     /// Prepares `task` (with its method) on `model`, and applies the task's target via-points.
@@ -241,16 +257,8 @@ impl InteractiveTransfer {
                 problem.log_activation[ei * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
             }
         }
-        let mut grid_activation = vec![0.0; grid.len() * k];
-        for (i, &t) in grid.iter().enumerate() {
-            let row = &mut grid_activation[i * k..(i + 1) * k];
-            for (c, comp) in comps.iter().enumerate() {
-                row[c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
-            }
-            let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            row.iter_mut().for_each(|v| *v = (*v - mx).exp()); // scaled in log space, so never all 0
-        }
         let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
+        let log_norm: Vec<f64> = var_t.iter().map(|&s| log_gauss_norm(s)).collect();
         let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.time_means(), &var_t));
         let shape = if task.method == Method::Auto { ShapeMoments::new(d, &grid, &xs, &via_times, &source_via) } else { None };
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
@@ -286,7 +294,8 @@ impl InteractiveTransfer {
             priors: source.priors().to_vec(),
             z: z0,
             problem,
-            grid_activation,
+            log_norm,
+            var_t,
             warnings: Vec::with_capacity(static_warnings.len() + 4 * (m + k) + 8),
             static_warnings,
             buf_a: vec![0.0; k],
@@ -412,8 +421,35 @@ impl InteractiveTransfer {
             mu: &self.tar_mu_s[..k],
             slope: &self.tar_slope[..k],
         };
-        mixture.mean_into(&self.grid, &self.grid_activation, out);
+        // The activations of a few samples at a time, in a stack buffer (on the heap only for
+        // K > ACTIVATION_BUFFER).
+        let mut stack = [0.0; ACTIVATION_BUFFER];
+        let mut heap = Vec::new();
+        let buffer: &mut [f64] = if k <= ACTIVATION_BUFFER {
+            &mut stack
+        } else {
+            heap.resize(k, 0.0);
+            &mut heap
+        };
+        let rows = buffer.len() / k;
+        for (times, out) in self.grid.chunks(rows).zip(out.chunks_mut(rows * d)) {
+            let activation = &mut buffer[..times.len() * k];
+            for (&t, row) in times.iter().zip(activation.chunks_exact_mut(k)) {
+                self.activation_into(t, row);
+            }
+            mixture.mean_into(times, activation, out);
+        }
         Ok(())
+    }
+
+    /// a_k(t) = N(t; μ_t,k, s_k) / max_j N(t; μ_t,j, s_j) into `row` (length K), scaled in log
+    /// space, so never all 0.
+    fn activation_into(&self, t: f64, row: &mut [f64]) {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = self.log_norm[c] - 0.5 * (t - self.mu_t[c]) * (t - self.mu_t[c]) / self.var_t[c];
+        }
+        let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        row.iter_mut().for_each(|v| *v = (*v - mx).exp());
     }
 
     fn warn(&mut self, kind: WarningKind) {
