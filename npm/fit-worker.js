@@ -1,17 +1,11 @@
-// The module Worker behind `fitAsync` (mkt_gmm_wrap.js): loads the module next to this file,
-// fits what it is sent and answers with the model JSON (or the error's message and code).
-import init, { fit, importDemos } from "./mkt_gmm.js";
+// The module Worker behind `fitAsync` in browsers (npm/mkt_gmm_wrap.js): runs fit-job.js. The
+// package's entry starts it as `new URL("./fit-worker.js", import.meta.url)`, which Vite and
+// webpack bundle and emit; with esbuild or Rollup make it an entry of your build and give its
+// URL as `init({ module_or_path, workerUrl })` (the package README, Bundlers). It receives the
+// compiled module from the page: it fetches nothing.
+import { fitJob } from "./fit-job.js";
 
-const ready = init({ module_or_path: new URL("./mkt_gmm_bg.wasm", import.meta.url) });
-self.onmessage = async ({ data: { id, demos, demoSetJson, options } }) => {
-  try {
-    await ready;
-    const set = demoSetJson === undefined ? undefined : importDemos("demos.json", new TextEncoder().encode(demoSetJson));
-    const model = fit(set ?? demos, options);
-    set?.free();
-    self.postMessage({ id, model: model.toJson() });
-    model.free();
-  } catch (e) {
-    self.postMessage({ id, error: { message: String(e?.message ?? e), code: e?.code ?? "error" } });
-  }
+self.onmessage = ({ data }) => {
+  const answer = fitJob(data);
+  if (answer) self.postMessage(answer);
 };

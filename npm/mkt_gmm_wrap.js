@@ -22,8 +22,14 @@
 //   code "invalid_argument" naming the call: scripts/pkg-json.mjs adds the checks to
 //   wasm-bindgen's glue, which would otherwise trap or throw a bare TypeError;
 // - `fit` also takes plain demonstrations, `number[][][]` (demo → point → [x, y(, z)]);
-// - `fitAsync` runs `fit` in a module Worker (fit-worker.js) where there is one.
-// Errors raised by the module itself already carry a `code` (src/wasm/mod.rs, `error_code`).
+// - `fitAsync` runs `fit` off the main thread: in a module Worker (fit-worker.js) in browsers,
+//   in `worker_threads` (fit-worker-node.js, set up by node.js) in Node;
+// - results that hold typed arrays (`Trajectory`, the rows of `compareMethods`) get a
+//   non-enumerable `toJSON()` that gives plain arrays;
+// - a failed `init()` or `loadRobot()` (a fetch, a file that is not the module) rejects with
+//   code "load_failed".
+// Errors raised by the module itself already carry a `code` (src/wasm/mod.rs, `error_code`);
+// every code is in the `MktErrorCode` union of the package's types (scripts/pkg-json.mjs).
 
 /** The factories of the handle classes that have no constructor. */
 const FACTORIES = {
@@ -36,10 +42,131 @@ const FACTORIES = {
 /** Members of a handle's prototype that stay callable once it is freed. */
 const ALWAYS_CALLABLE = new Set(["constructor", "free", "__destroy_into_raw", "toString"]);
 
-function codedError(code, message) {
-  const error = new Error(message);
+function codedError(code, message, cause) {
+  const error = new Error(message, cause === undefined ? undefined : { cause });
   error.code = code;
   return error;
+}
+
+/** The error of a module that did not load: a fetch that failed, bytes that are not the module. */
+function loadFailed(what, file, cause) {
+  return codedError(
+    "load_failed",
+    `mkt-gmm: ${what} could not load ${file} (${cause?.message ?? cause}); check the URL given (or the file next to the package's JS) ` +
+      "and that the server sends it (with a bundler: see the package README, Bundlers)",
+    cause,
+  );
+}
+
+/** serde's names of the expected types, in JavaScript's words. */
+const EXPECTED = {
+  usize: "a whole number ≥ 0", u8: "a whole number ≥ 0", u16: "a whole number ≥ 0", u32: "a whole number ≥ 0", u64: "a whole number ≥ 0",
+  isize: "a whole number", i8: "a whole number", i16: "a whole number", i32: "a whole number", i64: "a whole number",
+  f32: "a number", f64: "a number", "a sequence": "an array", "a boolean": "true or false", "a map": "an object",
+};
+
+/** A value as an error message shows what was given: `null`, `2.5`, `the string "high"`, `an array`. */
+const shown = (v) =>
+  v === null ? "null" : typeof v === "string" ? `the string ${JSON.stringify(v)}` : Array.isArray(v) ? "an array" : typeof v === "object" ? "an object" : String(v);
+
+/** The path (`[i][j]`) and value of the first leaf of nested arrays (`value` itself if none) that is `bad`. */
+function locateLeaf(value, bad) {
+  if (!Array.isArray(value)) return bad(value) ? ["", value] : null;
+  for (let i = 0; i < value.length; i++) {
+    const found = locateLeaf(value[i], bad);
+    if (found) return [`[${i}]${found[0]}`, found[1]];
+  }
+  return null;
+}
+
+/** The path and value of the first item that is not an array where arrays belong: `value` itself, the first non-array among arrays, or the first item of a level of plain values. */
+function locateNonArray(value) {
+  if (!Array.isArray(value)) return ["", value];
+  const mixed = value.some(Array.isArray);
+  const i = value.findIndex((v) => !mixed || !Array.isArray(v));
+  if (i >= 0) return [`[${i}]`, value[i]];
+  for (let j = 0; j < value.length; j++) {
+    const found = locateNonArray(value[j]);
+    if (found) return [`[${j}]${found[0]}`, found[1]];
+  }
+  return null;
+}
+
+/**
+ * The module's message about an options or task field (`what: \`field\`: serde's words`,
+ * src/wasm/mod.rs `options_as`) in JavaScript's words, with the index of the bad part in the
+ * field's value (read from the call's options argument): "Transfer task: \`sourceVia[0]\`:
+ * expected an array, got 1" rather than "Reflect.get called on non-object", "invalid type: unit
+ * value, expected f64" or "expected usize". Other messages are returned as they are.
+ */
+function jsMessage(message, args) {
+  const m = /^(.*?): `(\w+)`: ([\s\S]*)$/.exec(message);
+  if (!m) return message;
+  const [, what, field, text] = m;
+  const at = text.indexOf(", expected ");
+  let got = at < 0 ? "" : text.slice(0, at).replace(/^invalid (type|value): /, "");
+  let expected = at < 0 ? (/non-object|not iterable/.test(text) ? "a sequence" : "") : text.slice(at + ", expected ".length);
+  if (!expected) return message;
+  expected = EXPECTED[expected] ?? (/^struct /.test(expected) ? "an object" : expected.replace("one of ", "").replaceAll("`", '"'));
+  // serde's name of the value: floating point `2.5` → 2.5, unit value → null, unknown variant `x` → the string "x".
+  const quoted = /`([^`]*)`/.exec(got)?.[1];
+  got = got.startsWith("unknown variant") ? `the string ${JSON.stringify(quoted)}` : quoted ?? (got === "unit value" ? "null" : "a value of another kind");
+  const options = args.find((a) => a !== null && typeof a === "object" && !ArrayBuffer.isView(a) && field in a);
+  const value = options?.[field];
+  let found = null;
+  if (value !== undefined && expected === "an array") found = locateNonArray(value);
+  else if (value !== undefined && expected.includes("number")) found = locateLeaf(value, (v) => typeof v !== "number" || !Number.isFinite(v) || String(v) === got.replace(/\.0$/, ""));
+  return `${what}: \`${field}${found ? found[0] : ""}\`: expected ${expected}, got ${found ? shown(found[1]) : got}`;
+}
+
+/** `value` with typed arrays turned into plain arrays, recursively (plain objects and arrays). */
+function plain(value) {
+  if (ArrayBuffer.isView(value)) return Array.from(value);
+  if (Array.isArray(value)) return value.map(plain);
+  if (value !== null && typeof value === "object" && Object.getPrototypeOf(value) === Object.prototype) {
+    const out = {};
+    for (const [key, item] of Object.entries(value)) out[key] = plain(item);
+    return out;
+  }
+  return value;
+}
+
+/** Whether a plain object holds a typed array, at any depth of plain objects. */
+const holdsTypedArray = (value) =>
+  Object.values(value).some((v) => ArrayBuffer.isView(v) || (v !== null && typeof v === "object" && Object.getPrototypeOf(v) === Object.prototype && holdsTypedArray(v)));
+
+/**
+ * Gives every plain object of a result that holds typed arrays (a `Trajectory`, a row of
+ * `compareMethods` and its trajectory) a non-enumerable `toJSON()` returning plain arrays, so
+ * that `JSON.stringify` writes `[0, 1, …]` rather than `{"0": 0, "1": 1, …}`. Returns `value`.
+ */
+function withToJSON(value) {
+  if (Array.isArray(value)) {
+    for (const item of value) if (item !== null && typeof item === "object") withToJSON(item);
+  } else if (value !== null && typeof value === "object" && Object.getPrototypeOf(value) === Object.prototype && holdsTypedArray(value)) {
+    for (const item of Object.values(value)) if (item !== null && typeof item === "object" && !ArrayBuffer.isView(item)) withToJSON(item);
+    Object.defineProperty(value, "toJSON", { value: function toJSON() { return plain(this); }, configurable: true, writable: true });
+  }
+  return value;
+}
+
+/**
+ * The options object of `fitAsync` as plain data for the Worker, read as `fit` reads it: own
+ * fields as they are, inherited and getter fields read (a getter's exception propagates), the
+ * methods of a class left out.
+ */
+function plainOptions(options) {
+  if (options === null || typeof options !== "object" || Array.isArray(options) || options instanceof Map) return options;
+  const out = {};
+  for (const key of Object.keys(options)) out[key] = options[key];
+  for (let o = Object.getPrototypeOf(options); o !== null && o !== Object.prototype; o = Object.getPrototypeOf(o)) {
+    for (const key of Object.getOwnPropertyNames(o)) {
+      if (key === "constructor" || key in out) continue;
+      const value = options[key];
+      if (typeof value !== "function") out[key] = value;
+    }
+  }
+  return out;
 }
 
 /** The public names of a wasm-bindgen module's exports (not the init functions, not `_…`). */
@@ -86,9 +213,10 @@ export function wrap(raw, robotRaw) {
   /** `f.apply(self, args)`, with the call's name before the glue's argument errors. */
   const named = (what, f, self, args) => {
     try {
-      return f.apply(self, args);
+      return withToJSON(f.apply(self, args));
     } catch (e) {
       if (e?.fromGlue && !e.message.startsWith(`${what}: `)) e.message = `${what}: ${e.message}`;
+      if (e?.code === "invalid_options" || e?.code === "invalid_task") e.message = jsMessage(e.message, args);
       throw e;
     }
   };
@@ -249,7 +377,7 @@ export function wrap(raw, robotRaw) {
         },
         (e) => {
           loading = null;
-          throw e;
+          throw e?.code ? e : loadFailed("loadRobot", "mkt_gmm_robot_bg.wasm", e);
         },
       );
       return loading;
@@ -259,7 +387,13 @@ export function wrap(raw, robotRaw) {
       if (input === undefined || input === null) {
         throw codedError("invalid_argument", "loadRobotSync: give { module } (the bytes of mkt_gmm_robot_bg.wasm or its WebAssembly.Module); loadRobot() fetches it");
       }
-      if (!robotReady) robotRaw.initSync(input);
+      if (!robotReady) {
+        try {
+          robotRaw.initSync(input);
+        } catch (e) {
+          throw e?.code ? e : loadFailed("loadRobotSync", "mkt_gmm_robot_bg.wasm", e);
+        }
+      }
       robotReady = true;
     };
     /** Whether the robot module is loaded. */
@@ -276,74 +410,148 @@ export function wrap(raw, robotRaw) {
     }
   });
 
-  let worker;
+  /**
+   * The Workers behind `fitAsync`: `size` of them, started on first use and kept, each job
+   * sent to the one with the fewest jobs. `spawn()` starts one and returns
+   * `{ post(message), terminate(), onMessage(f), onError(f), busy(boolean) }`. A Worker that does
+   * not start (a bundler that did not emit fit-worker.js: a 404) or dies rejects every job
+   * waiting on it with code "worker_failed", and the next job starts a new one.
+   */
+  let workers = null; // { spawn, size, started: [{ port, jobs }] }
   let nextId = 0;
-  const pending = new Map();
+  const pending = new Map(); // id → { resolve, reject, entry }
+  const failed = (detail) =>
+    codedError(
+      "worker_failed",
+      "fitAsync: the Worker (fit-worker.js next to the package's JS) did not start or stopped" +
+        (detail ? ` (${detail})` : "") +
+        "; make your bundler emit it (see the package README, Bundlers), give its URL as init({ module_or_path, workerUrl }), or call fit() in a Worker of your own",
+    );
+  const startWorker = () => {
+    const entry = { port: workers.spawn(), jobs: 0 };
+    entry.port.onMessage((data) => {
+      const job = pending.get(data.id);
+      if (!job) return;
+      pending.delete(data.id);
+      entry.jobs--;
+      entry.port.busy(entry.jobs > 0);
+      if (data.error) job.reject(codedError(data.error.code, data.error.message)); // in JavaScript's words already (the Worker's own wrapper)
+      else {
+        try {
+          job.resolve(raw.Model.fromJson(data.model));
+        } catch (e) {
+          job.reject(e);
+        }
+      }
+    });
+    entry.port.onError((detail) => {
+      const at = workers.started.indexOf(entry);
+      if (at < 0) return; // already handled (a Node Worker reports an error, then its exit)
+      entry.port.terminate();
+      workers.started.splice(at, 1);
+      const error = failed(detail);
+      for (const [id, job] of pending) {
+        if (job.entry === entry) {
+          pending.delete(id);
+          job.reject(error);
+        }
+      }
+    });
+    // The Worker gets the compiled start module, so that it needs no URL of the .wasm.
+    entry.port.post({ module: raw.__mktModule() });
+    workers.started.push(entry);
+    return entry;
+  };
+  /** Sets how `fitAsync` starts its Workers (node.js: worker_threads); internal. */
+  api._setFitWorkers = (spawn, size) => {
+    workers = { spawn, size, started: [] };
+  };
+  let workerUrl; // init({ workerUrl })
+  const webWorkers = () => ({
+    size: 1,
+    spawn() {
+      const worker = workerUrl
+        ? new Worker(workerUrl, { type: "module" })
+        : new Worker(new URL("./fit-worker.js", import.meta.url), { type: "module" });
+      return {
+        post: (message) => worker.postMessage(message),
+        terminate: () => worker.terminate(),
+        onMessage: (f) => (worker.onmessage = ({ data }) => f(data)),
+        onError: (f) =>
+          (worker.onerror = (event) => {
+            event.preventDefault?.();
+            f(event.message);
+          }),
+        busy() {},
+      };
+    },
+  });
   /**
    * `fit` off the main thread: the same arguments, a Promise of the `Model`. In a page or a
-   * worker it runs in a module Worker (fit-worker.js, started on the first call and kept);
-   * where there is no `Worker` (Node) it runs `fit` on a later turn of the event loop.
+   * worker it runs in a module Worker (fit-worker.js, or the `workerUrl` given to `init`); in
+   * Node in `worker_threads` (node.js sets them up). Where there is neither it runs `fit` on a
+   * later turn of the event loop.
    */
   api.fitAsync = async function fitAsync(demos, options) {
     checkCall("fitAsync", [demos]);
     if (!Array.isArray(demos) && !(demos instanceof raw.DemoSet)) {
       throw codedError("invalid_argument", "fitAsync: expected a DemoSet or an array of demos, each an array of [x, y] or [x, y, z] points");
     }
-    if (typeof Worker === "undefined") {
+    if (!workers && typeof Worker !== "undefined") workers = { ...webWorkers(), started: [] };
+    if (!workers) {
       await new Promise((resolve) => setTimeout(resolve, 0));
       return api.fit(demos, options);
     }
-    if (!worker) {
-      worker = new Worker(new URL("./fit-worker.js", import.meta.url), { type: "module" });
-      worker.onmessage = ({ data }) => {
-        const { resolve, reject } = pending.get(data.id);
-        pending.delete(data.id);
-        if (data.error) reject(codedError(data.error.code, data.error.message));
-        else resolve(raw.Model.fromJson(data.model));
-      };
-      // A Worker that does not load (a bundler that did not emit fit-worker.js: a 404) or dies
-      // rejects every call waiting on it, and the next call starts a new one.
-      worker.onerror = (event) => {
-        event.preventDefault?.();
-        const error = codedError(
-          "worker_failed",
-          "fitAsync: the Worker (fit-worker.js next to the package's JS) did not start or stopped" +
-            (event.message ? ` (${event.message})` : "") +
-            "; make your bundler emit it (see the package README, Bundlers), or call fit() in a Worker of your own",
-        );
-        worker.terminate();
-        worker = undefined;
-        for (const { reject } of pending.values()) reject(error);
-        pending.clear();
-      };
-    }
     const id = nextId++;
-    const message = Array.isArray(demos) ? { id, demos, options } : { id, demoSetJson: demos.toJson(), options };
+    const message = Array.isArray(demos) ? { id, demos, options: plainOptions(options) } : { id, demoSetJson: demos.toJson(), options: plainOptions(options) };
+    const entry =
+      workers.started.length < workers.size
+        ? startWorker()
+        : workers.started.reduce((best, w) => (w.jobs < best.jobs ? w : best));
     return new Promise((resolve, reject) => {
       try {
-        worker.postMessage(message);
+        entry.port.post(message);
       } catch (e) {
         reject(codedError("invalid_options", `fitAsync: the options cannot be sent to the Worker (${e.message}); give plain data: numbers, strings, arrays`));
         return;
       }
-      pending.set(id, { resolve, reject });
+      entry.jobs++;
+      entry.port.busy(true);
+      pending.set(id, { resolve, reject, entry });
     });
   };
 
   let initializing = null; // the pending init(), which loadRobot() waits for
   api.default = function init(input) {
-    const started = raw.default(input).then((exports) => {
-      ready = true;
-      return exports;
-    });
+    if (input !== null && typeof input === "object" && Object.getPrototypeOf(input) === Object.prototype && input.workerUrl !== undefined) {
+      workerUrl = input.workerUrl;
+      input = { ...input };
+      delete input.workerUrl;
+    }
+    const started = raw.default(input).then(
+      (exports) => {
+        ready = true;
+        return exports;
+      },
+      (e) => {
+        throw loadFailed("init", "mkt_gmm_bg.wasm", e);
+      },
+    );
     initializing = started.catch(() => {});
     return started;
   };
   api.initSync = function initSync(input) {
-    const exports = raw.initSync(input);
+    let exports;
+    try {
+      exports = raw.initSync(input);
+    } catch (e) {
+      throw loadFailed("initSync", "mkt_gmm_bg.wasm", e);
+    }
     ready = true;
     return exports;
   };
+  /** Whether the start module is loaded (`init()` or `initSync()` done; in Node, on import). */
+  api.initialized = () => ready;
   return api;
 }
 

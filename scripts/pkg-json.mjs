@@ -27,6 +27,15 @@ const pkg = JSON.parse(readFileSync(path, "utf8"));
 const cargo = readFileSync(new URL("../Cargo.toml", import.meta.url), "utf8");
 const field = (name) => cargo.match(new RegExp(`^${name} = "(.*)"$`, "m"))?.[1];
 
+// Every `code` of the package's errors: the module's (src/wasm/mod.rs, `error_code`, and the
+// bindings' own checks) and the entry's (npm/mkt_gmm_wrap.js, the glue checks above).
+// tests/js/errors-codes.test.mjs checks this list against the sources both ways.
+const ERROR_CODES = [
+  "invalid_argument", "invalid_options", "invalid_task", "invalid_demos", "invalid_file", "too_large", "invalid_model",
+  "fit_failed", "empty_segment", "transfer_failed", "needs_demos", "unreachable", "over_limit", "unsafe", "invalid_pose",
+  "invalid_trajectory", "not_initialised", "load_failed", "freed", "no_constructor", "robot_not_loaded", "needs_robot",
+  "worker_failed", "internal",
+];
 const js = "mkt_gmm.js";
 const types = "mkt_gmm.d.ts";
 const wasm = "mkt_gmm_bg.wasm";
@@ -87,15 +96,26 @@ const ARGUMENT_CHECK = "function __mktArgumentError(";
         `        placeholder: new Proxy({}, { get: (_, slot) => () => { const e = new Error(\`mkt-gmm: internal error: the start module called robot code (table slot \${String(slot)}) before loadRobot(); this instance is now unusable (reload the page or the process), and please report it\`); e.code = "internal"; throw e; } }),\n    };`,
     );
     text += `\n/** The start module's exports, which the robot module imports (undefined before init). */\nexport function __mktPrimary() {\n    return wasm;\n}\n`;
+    // fitAsync's Workers get the compiled start module from the page (npm/mkt_gmm_wrap.js).
+    text += `\n/** The compiled start module (undefined before init). */\nexport function __mktModule() {\n    return wasmModule;\n}\n`;
     writeFileSync(url, text);
   }
 }
 
 // Array parameters are only read: accept readonly arrays too (`[x, y, z] as const`, a frozen
-// HOME), which TypeScript would not pass for wasm-bindgen's `number[]`.
+// HOME), which TypeScript would not pass for wasm-bindgen's `number[]`. The handles'
+// `[Symbol.dispose]()` needs `Symbol.dispose`, which TypeScript declares only in its
+// `esnext.disposable` library (or `esnext`): a project with `"lib": ["es2022", "dom"]` would
+// get TS2550 on every class. The declaration below is the one that library (and @types/node)
+// makes; TypeScript merges them.
+const DISPOSE = "interface SymbolConstructor {\n    readonly dispose: unique symbol;\n  }";
 {
   const url = new URL("mkt_gmm_raw.d.ts", pkgDir);
-  writeFileSync(url, readFileSync(url, "utf8").replace(/(\w+\??: (?:Float64Array|Uint32Array|Uint8Array)) \| number\[\]/g, "$1 | readonly number[]"));
+  let text = readFileSync(url, "utf8").replace(/(\w+\??: (?:Float64Array|Uint32Array|Uint8Array)) \| number\[\]/g, "$1 | readonly number[]");
+  if (text.includes("[Symbol.dispose]") && !text.includes(DISPOSE)) {
+    text += `\n/** \`Symbol.dispose\` (the handles' \`[Symbol.dispose]()\`, for \`using\`), for projects whose \`lib\` lacks \`esnext.disposable\`. */\ndeclare global {\n  ${DISPOSE}\n}\n`;
+  }
+  writeFileSync(url, text);
 }
 
 const { publicNames } = await import(new URL("mkt_gmm_wrap.js", npmDir));
@@ -167,7 +187,7 @@ writeFileSync(
 
 // The entry: every public binding of both modules, through the wrapper.
 const robotRaw = await import(new URL("mkt_gmm_robot_raw.js", pkgDir));
-const composed = ["initSync", "fitAsync", "loadRobot", "loadRobotSync", "robotLoaded", "planPickPlace", "planPickPlacePartial"];
+const composed = ["initSync", "initialized", "fitAsync", "_setFitWorkers", "loadRobot", "loadRobotSync", "robotLoaded", "planPickPlace", "planPickPlacePartial"];
 const names = [...new Set([...publicNames(raw), ...composed])].sort();
 writeFileSync(
   new URL(js, pkgDir),
@@ -181,11 +201,23 @@ writeFileSync(
     `export {\n${list(declared(new URL("mkt_gmm_raw.d.ts", pkgDir)))}\n} from "./mkt_gmm_raw.js";\n` +
     `export type { InitInput, InitOutput, SyncInitInput } from "./mkt_gmm_raw.js";\n` +
     `export { initSync } from "./mkt_gmm_raw.js";\n` +
-    `export { default } from "./mkt_gmm_raw.js";\n` +
-    `import type { DemoSet, FitOptions, InitInput, JointPath, Method, Model, PathOptions, PickPlaceScene, SyncInitInput } from "./mkt_gmm_raw.js";\n` +
-    `/**\n * \`fit\` off the main thread: in a page or a worker it runs in a module Worker (fit-worker.js);\n` +
-    ` * without \`Worker\` (Node) on a later turn of the event loop. Rejects as \`fit\` throws.\n */\n` +
+    `import type { DemoSet, FitOptions, InitInput, InitOutput, JointPath, Method, Model, PathOptions, PickPlaceScene, SyncInitInput } from "./mkt_gmm_raw.js";\n` +
+    `/**\n * Loads the start module (browsers, bundlers, workers; under Node the entry has loaded it). \`module_or_path\`:\n` +
+    ` * the URL, bytes or compiled module of mkt_gmm_bg.wasm (default: the file next to the package's JS);\n` +
+    ` * \`workerUrl\`: the URL of the package's fit-worker.js as your bundler emits it, for {@link fitAsync}\n` +
+    ` * (default: next to the package's JS). Rejects with code \`"load_failed"\` when the module cannot be loaded.\n */\n` +
+    `export default function init(input?: { module_or_path?: InitInput | Promise<InitInput>; workerUrl?: string | URL } | InitInput | Promise<InitInput>): Promise<InitOutput>;\n` +
+    `/** Whether the start module is loaded (\`init()\` or \`initSync()\` done; under Node, on import). */\n` +
+    `export function initialized(): boolean;\n` +
+    `/**\n * \`fit\` off the main thread, a Promise of the \`Model\`: in a browser in a module Worker (fit-worker.js, or\n` +
+    ` * the \`workerUrl\` given to {@link init}); under Node in \`worker_threads\` (up to 4). Rejects as \`fit\` throws,\n` +
+    ` * or with code \`"worker_failed"\` when the Worker does not start.\n */\n` +
     `export function fitAsync(demos: DemoSet | readonly (readonly (readonly number[])[])[], options?: FitOptions): Promise<Model>;\n` +
+    `/**\n * The \`code\` of every error the package throws (src/wasm/mod.rs \`error_code\` for the module's, npm/mkt_gmm_wrap.js\n` +
+    ` * for the entry's; the package README, Errors, says what each means).\n */\n` +
+    `export type MktErrorCode =\n${ERROR_CODES.map((c) => `  | "${c}"`).join("\n")};\n` +
+    `/** An error the package throws: a JS \`Error\` with a {@link MktErrorCode}. */\n` +
+    `export interface MktError extends Error {\n  code: MktErrorCode;\n}\n` +
     `/**\n * Loads the package's robot module (mkt_gmm_robot_bg.wasm: UR5 kinematics, joint paths and their\n` +
     ` * exports, pick-and-place planning, the CSV and MAT readers), which \`init()\` does not load; call it\n` +
     ` * before those (they throw code \`"robot_not_loaded"\` until then). \`input\` as \`init\` takes it; by default\n` +
@@ -213,7 +245,7 @@ writeFileSync(
     ` * pick, the place and the placement; a \`taskPose\` of \`"as-is"\`, the one it uses, is allowed).\n */\n` +
     `export type PickPlaceOptions = Omit<PathOptions, "taskPose" | "pick" | "place"> & { taskPose?: "as-is" };\n`,
 );
-for (const f of ["mkt_gmm_wrap.js", "fit-worker.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
+for (const f of ["mkt_gmm_wrap.js", "fit-job.js", "fit-worker.js", "fit-worker-node.js", "node.js", "node.d.ts", "README.md", "wasm-url.d.ts"]) {
   if (existsSync(new URL(f, npmDir))) copyFileSync(new URL(f, npmDir), new URL(f, pkgDir));
 }
 for (const f of ["LICENSE-MIT", "LICENSE-APACHE"]) copyFileSync(new URL(f, rootDir), new URL(f, pkgDir));
@@ -233,6 +265,7 @@ const complete = {
     ".": { types: `./${types}`, node: "./node.js", default: `./${js}` },
     [`./${wasm}`]: { types: "./wasm-url.d.ts", default: `./${wasm}` },
     [`./${robotWasm}`]: { types: "./wasm-url.d.ts", default: `./${robotWasm}` },
+    "./fit-worker.js": "./fit-worker.js",
     "./package.json": "./package.json",
   },
   files: [
@@ -245,7 +278,9 @@ const complete = {
     "mkt_gmm_robot_raw.js",
     "mkt_gmm_robot_raw.d.ts",
     "mkt_gmm_wrap.js",
+    "fit-job.js",
     "fit-worker.js",
+    "fit-worker-node.js",
     "node.js",
     "node.d.ts",
     "wasm-url.d.ts",
@@ -256,7 +291,8 @@ const complete = {
     "LICENSE-APACHE",
   ].filter((f) => existsSync(new URL(f, pkgDir))),
   sideEffects: ["./snippets/*", "./node.js"],
-  engines: { node: ">=20" },
+  // Node 20.19 is the first 20 whose require() loads ES modules (`require("mkt-gmm")`).
+  engines: { node: ">=20.19" },
 };
 if (existsSync(new URL("snippets", pkgDir))) complete.files.push("snippets");
 writeFileSync(path, JSON.stringify(complete, null, 2) + "\n");

@@ -68,4 +68,3 @@ fn a_prepared_transfer_of_w_with_k_8_holds_at_most_21_kb() {
         drop((engine, copy, kept));
     }
 }
-

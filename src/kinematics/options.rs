@@ -122,7 +122,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for AutoOr<T> {
         }
         match Raw::<T>::deserialize(d).map_err(|_| serde::de::Error::custom("expected \"auto\" or a number"))? {
             Raw::Value(v) => Ok(Self(Some(v))),
-            Raw::Word(w) if w.eq_ignore_ascii_case("auto") => Ok(Self(None)),
+            Raw::Word(w) if w == "auto" => Ok(Self(None)),
             Raw::Word(w) => Err(serde::de::Error::custom(format!("`{w}` is neither \"auto\" nor a number"))),
         }
     }
@@ -157,7 +157,7 @@ impl<'de> Deserialize<'de> for PlacementOption {
         }
         let bad = |what: String| serde::de::Error::custom(format!("{what}; expected \"fit\", \"as-is\" or [x, y, z(, yaw)]"));
         match Raw::deserialize(d).map_err(|_| bad("neither a word nor numbers".into()))? {
-            Raw::Word(w) => match w.to_ascii_lowercase().as_str() {
+            Raw::Word(w) => match w.as_str() {
                 "fit" => Ok(Self(Placement::Fit)),
                 "as-is" | "asis" | "none" => Ok(Self(Placement::AsIs)),
                 _ => Err(bad(format!("`{w}`"))),

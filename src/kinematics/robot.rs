@@ -84,9 +84,10 @@ impl Robot {
         step_time: 0.002,
     };
 
-    /// The robot called `name` (case-insensitive), if it is in [`ROBOTS`].
+    /// The robot called `name` (exactly: `"ur5"`, not `"UR5"`, as every enum string of the
+    /// package and the CLI), if it is in [`ROBOTS`].
     pub fn by_name(name: &str) -> Option<Robot> {
-        ROBOTS.iter().copied().find(|r| r.name.eq_ignore_ascii_case(name))
+        ROBOTS.iter().copied().find(|r| r.name == name)
     }
 
     /// Controller rate in Hz.

@@ -393,7 +393,7 @@ impl Task {
     pub fn k_choice(&self) -> Result<KChoice, TransferError> {
         match &self.k {
             TaskK::Fixed(k) => Ok(KChoice::Fixed(*k)),
-            TaskK::Word(w) if w.eq_ignore_ascii_case("auto") => Ok(KChoice::AUTO),
+            TaskK::Word(w) if w == "auto" => Ok(KChoice::AUTO),
             TaskK::Word(w) => {
                 Err(TransferError::InvalidField { field: "k", reason: format!("is \"{w}\"; give a number of components or \"auto\"") })
             }

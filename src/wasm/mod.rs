@@ -86,15 +86,47 @@ pub struct JsError {
     message: String,
 }
 
+/// The code of a [`JsError::thrown`]: the caller's own exception, kept in [`THROWN`].
+const THROWN_CODE: &str = "";
+
+thread_local! {
+    /// The exception of the last [`JsError::thrown`] (the module is single-threaded; kept
+    /// here rather than in the error, so that no `JsError` carries a JS handle to drop).
+    static THROWN: std::cell::RefCell<JsValue> = std::cell::RefCell::new(JsValue::UNDEFINED);
+}
+
 impl JsError {
     /// An error with the generic code `"invalid_argument"` (as wasm-bindgen's `JsError::new`).
     pub fn new(message: &str) -> Self {
-        Self { code: "invalid_argument", message: message.to_owned() }
+        Self::with_code("invalid_argument", message)
     }
 
     /// An error with the given stable `code`.
     pub fn with_code(code: &'static str, message: impl std::fmt::Display) -> Self {
         Self { code, message: message.to_string() }
+    }
+
+    /// The caller's own exception (thrown by a getter while an option was read), passed on as is.
+    pub(crate) fn thrown(exception: JsValue) -> Self {
+        THROWN.with(|t| *t.borrow_mut() = exception);
+        Self { code: THROWN_CODE, message: String::new() }
+    }
+
+    /// The same error with `from` at the start of its message replaced by `to` (a call made
+    /// for another: `Model.fromArrays` for `Model.fromJSON`).
+    pub(crate) fn renamed(mut self, from: &str, to: &str) -> Self {
+        if let Some(rest) = self.message.strip_prefix(from) {
+            self.message = format!("{to}{rest}");
+        }
+        self
+    }
+
+    /// The same error with another `code`.
+    pub(crate) fn recoded(mut self, code: &'static str) -> Self {
+        if self.code != THROWN_CODE {
+            self.code = code;
+        }
+        self
     }
 
     /// The same error with the snake_case names of JS fields in its message written as JS
@@ -113,6 +145,9 @@ impl JsError {
 
 impl From<JsError> for JsValue {
     fn from(e: JsError) -> Self {
+        if e.code == THROWN_CODE {
+            return THROWN.with(|t| t.replace(JsValue::UNDEFINED));
+        }
         let error = js_sys::Error::new(&e.message);
         // Setting a field on a fresh Error object cannot fail.
         let _ = js_sys::Reflect::set(&error, &"code".into(), &e.code.into());
@@ -303,36 +338,40 @@ pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), 
 
 /// Deserialises a small options object (`undefined`/`null` → the defaults; each field read by
 /// [`option_field`]: inherited fields and getters count, `undefined` and `null` are not
-/// given). `fields` lists its
-/// JS field names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option
-/// would otherwise be ignored silently.
+/// given, an exception a getter throws propagates as thrown). `fields` lists its JS field
+/// names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option would
+/// otherwise be ignored silently. Every mistake in it has the code `"invalid_options"`.
 pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
+    options_as("invalid_options", what, value, fields)
+}
+
+/// [`options_from`] with the `code` of its mistakes (`"invalid_task"` for a transfer task).
+pub(crate) fn options_as<T: serde::de::DeserializeOwned + Default>(
+    code: &'static str,
+    what: &str,
+    value: JsValue,
+    fields: &[&str],
+) -> Result<T, JsError> {
     if value.is_undefined() || value.is_null() {
         return Ok(T::default());
     }
     if !value.is_object() || js_sys::Array::is_array(&value) {
-        return Err(JsError::with_code("invalid_options", format!("{what}: expected an object, got {}", describe(&value))));
+        return Err(JsError::with_code(code, format!("{what}: expected an object, got {}", describe(&value))));
     }
     if value.is_instance_of::<js_sys::Map>() {
-        return Err(JsError::with_code(
-            "invalid_options",
-            format!("{what}: expected a plain object, got a Map; give {{ field: value, … }}"),
-        ));
+        return Err(JsError::with_code(code, format!("{what}: expected a plain object, got a Map; give {{ field: value, … }}")));
     }
     let object: &js_sys::Object = value.unchecked_ref();
     for key in js_sys::Object::keys(object).iter() {
         let name = key.as_string().unwrap_or_default();
         if !fields.contains(&name.as_str()) {
-            return Err(JsError::with_code(
-                "invalid_options",
-                format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", ")),
-            ));
+            return Err(JsError::with_code(code, format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", "))));
         }
     }
     // serde-wasm-bindgen would hand a field set to `undefined` or `null` to the field.
     let given = js_sys::Object::new();
     for name in fields {
-        if let Some(field) = option_field(&value, name) {
+        if let Some(field) = option_field(&value, name)? {
             // Setting a field on a fresh plain object cannot fail.
             let _ = js_sys::Reflect::set(&given, &JsValue::from_str(name), &field);
         }
@@ -342,28 +381,34 @@ pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str,
         // serde-wasm-bindgen's message does not say where the bad value is: the first field
         // that fails by itself (the others left to their defaults) is named. (serde_path_to_error
         // would name nested places too, for 9.6 KB gzipped of the start module.) Only where
-        // every field has a default, so that a field alone can be tried.
+        // every field has a default, so that a field alone can be tried. The package's entry
+        // (npm/mkt_gmm_wrap.js, `jsMessage`) puts serde's words into JavaScript's and finds the
+        // index in the field's value: done there, it costs the .wasm nothing.
         let defaults = serde_wasm_bindgen::from_value::<T>(js_sys::Object::new().into()).is_ok();
-        let field = fields.iter().filter(|_| defaults).find(|name| {
-            option_field(&given, name).is_some_and(|value| {
-                let alone = js_sys::Object::new();
-                let _ = js_sys::Reflect::set(&alone, &JsValue::from_str(name), &value);
-                serde_wasm_bindgen::from_value::<T>(alone.into()).is_err()
-            })
+        let field = fields.iter().filter(|_| defaults).find_map(|name| {
+            let value = js_sys::Reflect::get(&given, &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined())?;
+            let alone = js_sys::Object::new();
+            let _ = js_sys::Reflect::set(&alone, &JsValue::from_str(name), &value);
+            serde_wasm_bindgen::from_value::<T>(alone.into()).err().map(|e| (*name, serde_message(e)))
         });
-        let place = field.map_or_else(String::new, |name| format!("`{name}`: "));
-        JsError::with_code("invalid_options", format!("{what}: {place}{}", serde_message(e)))
+        let message = match field {
+            Some((name, message)) => format!("`{name}`: {message}"),
+            None => serde_message(e),
+        };
+        JsError::with_code(code, format!("{what}: {message}"))
     })
 }
 
 /// The field `name` of an options object as [`options_from`] reads it: as JS reads
 /// `options.name` (own, inherited or a getter), `None` when it is not given (`undefined` or
-/// `null`: `{ rate: flags.rate }`) or `options` is not an object.
-pub(crate) fn option_field(options: &JsValue, name: &str) -> Option<JsValue> {
+/// `null`: `{ rate: flags.rate }`) or `options` is not an object. A getter's exception
+/// propagates ([`JsError::thrown`]).
+pub(crate) fn option_field(options: &JsValue, name: &str) -> Result<Option<JsValue>, JsError> {
     if !options.is_object() {
-        return None;
+        return Ok(None);
     }
-    js_sys::Reflect::get(options, &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined() && !v.is_null())
+    let value = js_sys::Reflect::get(options, &JsValue::from_str(name)).map_err(JsError::thrown)?;
+    Ok(Some(value).filter(|v| !v.is_undefined() && !v.is_null()))
 }
 
 /// The text of a serde-wasm-bindgen error (its `Display` adds a JS `Error: ` prefix).
@@ -380,7 +425,12 @@ fn describe(value: &JsValue) -> String {
     if js_sys::Array::is_array(value) {
         return "an array".to_owned();
     }
-    value.js_typeof().as_string().unwrap_or_else(|| "a value".to_owned())
+    match value.js_typeof().as_string().as_deref() {
+        Some("object") if value.is_null() => "null".to_owned(),
+        Some("object") => "an object".to_owned(),
+        Some(kind) => kind.to_owned(),
+        None => "a value".to_owned(),
+    }
 }
 
 /// Serialises a small result to a plain JS object, its field names in camelCase
@@ -396,19 +446,31 @@ pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> 
 /// objects inside arrays) to camelCase: the ONE place where the core's snake_case names
 /// (`via_error_max`, `pseudo_via`) become the JS convention. Typed arrays are left alone.
 pub(crate) fn camel_case_keys(value: &JsValue) {
+    rename_keys(value, camel_case);
+}
+
+/// The inverse of [`camel_case_keys`] (`logLikelihood` → `log_likelihood`), for plain data
+/// given back from JS in the core's field names (`Model.fromJSON`).
+pub(crate) fn snake_case_keys(value: &JsValue) {
+    rename_keys(value, snake_case);
+}
+
+/// Renames every field of plain JS objects, in place and recursively (through arrays, not
+/// typed arrays), by `rename`.
+fn rename_keys(value: &JsValue, rename: fn(&str) -> String) {
     if js_sys::Array::is_array(value) {
         let array: &js_sys::Array = value.unchecked_ref();
-        array.iter().for_each(|item| camel_case_keys(&item));
+        array.iter().for_each(|item| rename_keys(&item, rename));
     } else if value.is_object() && !js_sys::ArrayBuffer::is_view(value) {
         let object: &js_sys::Object = value.unchecked_ref();
         for key in js_sys::Object::keys(object).iter() {
             let Ok(item) = js_sys::Reflect::get(object, &key) else { continue };
-            camel_case_keys(&item);
+            rename_keys(&item, rename);
             let name = key.as_string().unwrap_or_default();
-            if name.contains('_') {
-                let camel = camel_case(&name);
-                // Plain objects built by serde-wasm-bindgen: set and delete cannot fail.
-                let _ = js_sys::Reflect::set(object, &camel.into(), &item);
+            let renamed = rename(&name);
+            if renamed != name {
+                // Plain objects (built by serde-wasm-bindgen or JSON.parse): set and delete cannot fail.
+                let _ = js_sys::Reflect::set(object, &renamed.into(), &item);
                 let _ = js_sys::Reflect::delete_property(object, &key);
             }
         }
@@ -470,9 +532,13 @@ export interface FitReport {
   logLikelihood: number;
   /** The BIC of every K tried, by increasing K (one entry for a fixed K). */
   bic: KScore[];
+  /** The EM settings it was fitted with. */
+  em: { init: "time" | "kmeans"; seed: number; tolerance: number; maxIterations: number; regularization: { kind: "relative" | "absolute"; value: number } };
+  /** The effective sample count N_eff that `k: "auto"` used, when it chose K. */
+  effectiveSamples?: number;
 }
 
-/** A model's data (`Model.toJSON()`, so `JSON.stringify(model)`), as `Model.fromArrays` takes it. */
+/** A model's data (`Model.toJSON()`, so `JSON.stringify(model)`), as `Model.fromJSON` takes it back (`Model.fromArrays` its mixture). */
 export interface ModelData {
   /** Spatial dimension D. */
   dim: 2 | 3;
@@ -484,6 +550,8 @@ export interface ModelData {
   means: number[][];
   /** Σ_k: K matrices (1 + D) × (1 + D). */
   covariances: number[][][];
+  /** How the demos were aligned (`toJSON()` always gives it; default: 200 samples, no DTW). */
+  alignment?: { samples: number; dtw: boolean; reference?: number };
   /** How it was fitted; absent for a model not made by `fit`. */
   fitReport?: FitReport;
 }
@@ -520,6 +588,19 @@ export interface Trajectory {
   /** Spatial dimension D (2 or 3). */
   dim: 2 | 3;
   /** Number of components K. */
+  k: number;
+  /** The same with plain arrays (`JSON.stringify(trajectory)` calls it). */
+  toJSON(): TrajectoryData;
+}
+
+/** A {@link Trajectory} as `toJSON()` gives it: the typed arrays as plain arrays. */
+export interface TrajectoryData {
+  t: number[];
+  mean: number[];
+  covariance: number[];
+  beta: number[];
+  n: number;
+  dim: 2 | 3;
   k: number;
 }
 

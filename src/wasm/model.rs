@@ -1,15 +1,15 @@
 //! Fitting ([`fit`]), the `Model` handle, GMR reproduction and model JSON.
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::{
-    check_finite, check_output_size, js_error, js_number, options_from, output_buffer, to_js, whole_number, FitOptionsJs, FitReportJs,
-    JsError, TrajectoryJs, MAX_FIT_CELLS,
+    check_finite, check_output_size, js_error, js_number, options_from, output_buffer, whole_number, FitOptionsJs, FitReportJs, JsError,
+    TrajectoryJs, MAX_FIT_CELLS,
 };
 use crate::align::AlignParams;
-use crate::gmm::{EmParams, Init, KChoice, KScore, Regularization};
+use crate::gmm::{EmParams, Init, KChoice, Regularization};
 use crate::gmr::{linspace, Gmr, Reproduction};
 use crate::model::{FitParams, Model};
 use crate::transfer::case2::junction_times;
@@ -33,7 +33,7 @@ impl<'de> Deserialize<'de> for KOption {
         let bad = || serde::de::Error::custom("`k` must be a whole number ≥ 1, \"auto\" or {min, max} with 1 ≤ min ≤ max");
         match Raw::deserialize(d).map_err(|_| bad())? {
             Raw::Fixed(k) => Ok(Self(KChoice::Fixed(k))),
-            Raw::Word(w) if w.eq_ignore_ascii_case("auto") => Ok(Self(KChoice::AUTO)),
+            Raw::Word(w) if w == "auto" => Ok(Self(KChoice::AUTO)),
             Raw::Word(_) => Err(bad()),
             Raw::Range { min, max } => Ok(Self(KChoice::Auto { min, max })),
         }
@@ -80,44 +80,6 @@ impl FitOptions {
     }
 }
 
-/// The JS `ModelData` (`Model.toJSON()`).
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct ModelData {
-    dim: usize,
-    time_range: [f64; 2],
-    priors: Vec<f64>,
-    means: Vec<Vec<f64>>,
-    covariances: Vec<Vec<Vec<f64>>>,
-}
-
-/// The JS `FitReport`.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct FitReport {
-    k: usize,
-    iterations: usize,
-    converged: bool,
-    log_likelihood: f64,
-    bic: Vec<KScoreJs>,
-}
-
-/// The JS `KScore`.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct KScoreJs {
-    k: usize,
-    bic: f64,
-    log_likelihood: f64,
-    effective_bic: f64,
-}
-
-impl From<&KScore> for KScoreJs {
-    fn from(s: &KScore) -> Self {
-        Self { k: s.k, bic: s.bic, log_likelihood: s.log_likelihood, effective_bic: s.effective_bic }
-    }
-}
-
 /// Refuses a K or a problem size that would only exhaust memory or time.
 fn check_fit_size(set: &DemoSetHandle, params: &FitParams) -> Result<(), JsError> {
     let k_max = match params.k {
@@ -125,13 +87,16 @@ fn check_fit_size(set: &DemoSetHandle, params: &FitParams) -> Result<(), JsError
         KChoice::Auto { max, .. } => max,
     };
     if k_max > MAX_COMPONENTS {
-        return Err(js_error(format!("fit: K = {k_max} is over the limit of {MAX_COMPONENTS} components; use a smaller K or `auto`")));
+        return Err(JsError::with_code(
+            "invalid_options",
+            format!("fit options: `k`: K = {k_max} is over the limit of {MAX_COMPONENTS} components; use a smaller K or `auto`"),
+        ));
     }
     let cells = set.set.len().checked_mul(params.align.samples).and_then(|n| n.checked_mul(k_max + 1 + set.set.dim()));
     match cells {
         Some(c) if c <= MAX_FIT_CELLS => Ok(()),
-        _ => Err(js_error(format!(
-            "fit: {} demos × {} samples with up to {k_max} components is too large for the browser; use fewer `samples` or a smaller K",
+        _ => Err(JsError::with_code("invalid_options", format!(
+            "fit options: {} demos × {} samples with up to {k_max} components is too large for the browser; use fewer `samples` or a smaller K",
             set.set.len(),
             params.align.samples
         ))),
@@ -236,10 +201,7 @@ impl ModelHandle {
     /// every K tried), or `undefined` for a model without that record.
     #[wasm_bindgen(js_name = fitReport)]
     pub fn fit_report(&self) -> Result<FitReportJs, JsError> {
-        let Some(f) = &self.model.fit else { return Ok(JsValue::UNDEFINED.into()) };
-        let bic = f.bic.iter().map(KScoreJs::from).collect();
-        let report = FitReport { k: f.k, iterations: f.iterations, converged: f.converged, log_likelihood: f.log_likelihood, bic };
-        Ok(to_js(&report)?.into())
+        Ok(fit_record(&self.document()?).into())
     }
 
     /// The junction times τ_1 … τ_{K−1} (Eq. 11): where the activations of adjacent components
@@ -357,23 +319,92 @@ impl ModelHandle {
     }
 
     /// The model's data as a plain object (`JSON.stringify(model)` calls it): `{ dim, timeRange,
-    /// priors, means, covariances, fitReport? }` with nested arrays, as `Model.fromArrays` takes.
+    /// priors, means, covariances, alignment, fitReport? }` with nested arrays (`Model.fromJSON`
+    /// takes it back, `Model.fromArrays` its mixture).
     #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "ModelData")]
     pub fn to_plain(&self) -> Result<JsValue, JsError> {
-        let gmm = crate::model::GmmJson::from(&self.model.gmm);
-        let data = ModelData {
-            dim: self.dim(),
-            time_range: [self.model.time_range.0, self.model.time_range.1],
-            priors: gmm.priors,
-            means: gmm.means,
-            covariances: gmm.covariances,
-        };
-        let value = to_js(&data)?;
-        let report: JsValue = self.fit_report()?.into();
-        if !report.is_undefined() {
-            let _ = js_sys::Reflect::set(&value, &"fitReport".into(), &report);
+        let doc = self.document()?;
+        let get = |object: &JsValue, key: &str| js_sys::Reflect::get(object, &key.into()).unwrap_or(JsValue::UNDEFINED);
+        let gmm = get(&doc, "gmm");
+        let alignment = get(&doc, "alignment");
+        if get(&alignment, "reference").is_null() {
+            let _ = js_sys::Reflect::delete_property(alignment.unchecked_ref::<js_sys::Object>(), &"reference".into());
         }
-        Ok(value)
+        let data = js_sys::Object::new();
+        let report = fit_record(&doc);
+        let fields = [
+            ("dim", get(&doc, "dimension")),
+            ("timeRange", get(&doc, "time_range")),
+            ("priors", get(&gmm, "priors")),
+            ("means", get(&gmm, "means")),
+            ("covariances", get(&gmm, "covariances")),
+            ("alignment", alignment),
+            ("fitReport", report),
+        ];
+        for (key, value) in fields.into_iter().filter(|(_, v)| !v.is_undefined()) {
+            // Setting a field on a fresh plain object cannot fail.
+            let _ = js_sys::Reflect::set(&data, &key.into(), &value);
+        }
+        Ok(data.into())
+    }
+}
+
+impl ModelHandle {
+    /// The model JSON document (`toJson()`) as a plain JS object: the one serialisation of a
+    /// model, from which `toJSON()` and `fitReport()` take their parts (numbers round-trip
+    /// exactly through the shortest form serde_json writes).
+    fn document(&self) -> Result<JsValue, JsError> {
+        js_sys::JSON::parse(&self.model.to_json()).map_err(|_| js_error("Model: its JSON document could not be read back"))
+    }
+}
+
+/// The `fit` record of a model document in camelCase (`FitReport`), or `undefined`.
+fn fit_record(doc: &JsValue) -> JsValue {
+    let fit = js_sys::Reflect::get(doc, &"fit".into()).unwrap_or(JsValue::UNDEFINED);
+    if fit.is_null() {
+        return JsValue::UNDEFINED;
+    }
+    super::camel_case_keys(&fit);
+    fit
+}
+
+#[wasm_bindgen(js_class = Model)]
+impl ModelHandle {
+    /// The model `toJSON()` gave (or `JSON.parse(JSON.stringify(model))`): its mixture, time
+    /// range, alignment and fit report, all of them (`Model.fromArrays` takes the mixture
+    /// alone). Throws code `"invalid_model"` naming the invalid part.
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_plain(#[wasm_bindgen(unchecked_param_type = "ModelData")] data: JsValue) -> Result<ModelHandle, JsError> {
+        const WHAT: &str = "Model.fromJSON";
+        let bad = |message: String| JsError::with_code("invalid_model", format!("{WHAT}: {message}"));
+        if !data.is_object() || js_sys::Array::is_array(&data) {
+            return Err(bad("expected the object model.toJSON() gives (dim, timeRange, priors, means, covariances, …)".into()));
+        }
+        let field = |name: &str| super::option_field(&data, name);
+        let time_range = match field("timeRange")? {
+            None => None,
+            Some(v) => Some(serde_wasm_bindgen::from_value(v).map_err(|_| bad("timeRange must be [t0, T]".into()))?),
+        };
+        let arrays = |name: &str| field(name).map(|v| v.unwrap_or(JsValue::UNDEFINED));
+        let model = Self::from_arrays(arrays("priors")?, arrays("means")?, arrays("covariances")?, time_range)
+            .map_err(|e| e.renamed("Model.fromArrays", WHAT))?;
+        let (alignment, fit) = (field("alignment")?, field("fitReport")?);
+        if alignment.is_none() && fit.is_none() {
+            return Ok(model);
+        }
+        // The rest through the model JSON document, whose reader checks it: the mixture as
+        // read above, `alignment` and `fit` (the fit report in the core's snake_case names).
+        let json_error = |_| bad("alignment and fitReport must be plain data, as toJSON() gives them".into());
+        let doc = js_sys::JSON::parse(&model.to_json()).map_err(json_error)?;
+        for (key, value) in [("alignment", alignment), ("fit", fit)] {
+            let Some(value) = value else { continue };
+            let copy = js_sys::JSON::parse(&String::from(js_sys::JSON::stringify(&value).map_err(json_error)?)).map_err(json_error)?;
+            super::snake_case_keys(&copy);
+            let _ = js_sys::Reflect::set(&doc, &key.into(), &copy);
+        }
+        let text = String::from(js_sys::JSON::stringify(&doc).map_err(json_error)?);
+        let model = Model::from_json(&text).map_err(|e| bad(format!("alignment or fitReport: {e}")))?;
+        Ok(Self::new(model))
     }
 }
 

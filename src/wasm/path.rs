@@ -608,7 +608,7 @@ pub fn plan_pick_place_path(
     let options = options.map_or(JsValue::UNDEFINED, Into::into);
     // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
     // overridden by the as-is placement; `"as-is"` is what is used and is accepted.
-    let task_pose_given = super::option_field(&options, "taskPose").is_some();
+    let task_pose_given = super::option_field(&options, "taskPose")?.is_some();
     let options: PathOptions = options_from(&format!("{what} options"), options, PathOptions::FIELDS)?;
     if task_pose_given && options.task_pose.0 != Placement::AsIs {
         return Err(crate::kinematics::pick_place::set_by_the_scene("taskPose").into());

@@ -8,8 +8,8 @@ use wasm_bindgen::prelude::*;
 use super::demos::DemoSetHandle;
 use super::model::{trajectory_object, ModelHandle};
 use super::{
-    check_output_size, js_error, options_from, output_buffer, performance_now, to_js, whole_number, JsError, TrajectoryJs,
-    TransferResultJs, TransferTaskJs, TransferWarningsJs,
+    check_output_size, js_error, options_as, output_buffer, performance_now, to_js, whole_number, JsError, TrajectoryJs, TransferResultJs,
+    TransferTaskJs, TransferWarningsJs,
 };
 use crate::gmr::Gmr;
 use crate::model::Model;
@@ -64,21 +64,27 @@ impl TransferTask {
 #[derive(Debug)]
 pub struct TransferHandle {
     engine: InteractiveTransfer,
-    /// The source model and the task, for the re-timing step ([`retime_result`]).
-    model: Model,
+    /// The source model, kept only for the re-timing step ([`retime_result`]) of a task that
+    /// re-times (a prepared transfer holds as little as it can: issue 25).
+    retime_source: Option<Model>,
+    /// The source model's time range and alignment, for [`TransferHandle::target_model`].
+    time_range: (f64, f64),
+    alignment: crate::align::AlignParams,
     task: Task,
 }
 
 /// Refuses output grids that could not be allocated (n samples × (K + D) values).
 fn check_task_size(model: &Model, task: &Task) -> Result<(), JsError> {
     let per_sample = model.gmm.n_components() + model.dim() * (model.dim() + 2) + 2;
-    check_output_size("Transfer: samples", task.samples.checked_mul(per_sample))
+    check_output_size("Transfer: samples", task.samples.checked_mul(per_sample)).map_err(|e| e.recoded("invalid_task"))
 }
 
 fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
     check_task_size(&model.model, &task)?;
     let engine = InteractiveTransfer::new(&model.model, &task)?;
-    let handle = TransferHandle { engine, model: model.model.clone(), task };
+    let retimed = task.target_via_times.is_some() || task.retime != Retime::None;
+    let retime_source = retimed.then(|| Model { fit: None, ..model.model.clone() });
+    let handle = TransferHandle { engine, retime_source, time_range: model.model.time_range, alignment: model.model.alignment, task };
     if handle.retimed() {
         handle.result_checked()?; // a bad re-timing throws here, as a bad task does
     }
@@ -107,12 +113,16 @@ impl TransferHandle {
 
     /// `true` when the task re-times the target (`targetViaTimes` or `retime`).
     fn retimed(&self) -> bool {
-        self.task.target_via_times.is_some() || self.task.retime != Retime::None
+        self.retime_source.is_some()
     }
 
     /// The full result for the current targets, re-timed as the task asks.
     fn result_checked(&self) -> Result<TransferResult, TransferError> {
-        retime_result(&self.model, &self.task, self.engine.result()?)
+        let result = self.engine.result()?;
+        match &self.retime_source {
+            Some(model) => retime_result(model, &self.task, result),
+            None => Ok(result),
+        }
     }
 }
 
@@ -132,7 +142,7 @@ impl TransferHandle {
     /// segment between two via-points that holds no component gets a split component.
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
-        let task: TransferTask = options_from("Transfer task", task.into(), TransferTask::FIELDS)?;
+        let task: TransferTask = options_as("invalid_task", "Transfer task", task.into(), TransferTask::FIELDS)?;
         start(model, task.task()).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
     }
 
@@ -271,7 +281,7 @@ impl TransferHandle {
     #[wasm_bindgen(js_name = targetModel)]
     pub fn target_model(&self) -> Result<ModelHandle, JsError> {
         let result = self.result_checked()?;
-        let model = Model { gmm: result.target, time_range: self.model.time_range, alignment: self.model.alignment, fit: None };
+        let model = Model { gmm: result.target, time_range: self.time_range, alignment: self.alignment, fit: None };
         Ok(ModelHandle::new(model))
     }
 }
@@ -283,7 +293,7 @@ impl TransferHandle {
 /// Returns `[{method, trajectory: Trajectory (the target reproduction at the task's samples:
 /// typed arrays, row-major), metrics (with `timeMs`, the wall time of that method's call
 /// measured here by `performance.now()`), warnings}]`, one per method. Throws as `new Transfer` on a bad task.
-#[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MethodComparison[]")]
+#[wasm_bindgen(js_name = compareMethods, unchecked_return_type = "MixtureComparison[]")]
 pub fn compare_methods(model: &ModelHandle, task: TransferTaskJs) -> Result<JsValue, JsError> {
     compare(model, task, None)
 }
@@ -304,7 +314,7 @@ pub fn compare_methods_with_demos(model: &ModelHandle, task: TransferTaskJs, dem
 }
 
 fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::align::Aligned>) -> Result<JsValue, JsError> {
-    let task: TransferTask = options_from("compareMethods task", task.into(), TransferTask::FIELDS)?;
+    let task: TransferTask = options_as("invalid_task", "compareMethods task", task.into(), TransferTask::FIELDS)?;
     let task = task.task();
     check_task_size(&model.model, &task)?;
     compare_all(model, aligned, &task).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
@@ -358,15 +368,56 @@ fn compare_all(model: &ModelHandle, aligned: Option<&crate::align::Aligned>, tas
 
 #[wasm_bindgen(typescript_custom_section)]
 const COMPARE_TYPES: &'static str = r#"
-/** One method's result in {@link compareMethods}. */
-export interface MethodComparison {
+/** The ProMP baseline's target trajectory in {@link compareMethodsWithDemos}: no mixture, so no covariance by component nor activations. */
+export interface PrompTrajectory {
+  /** Query times, length n. */
+  t: Float64Array;
+  /** Mean ξ̂(t), n × D: `mean[i*D + d]`. */
+  mean: Float64Array;
+  /** Number of times n. */
+  n: number;
+  /** Spatial dimension D (2 or 3). */
+  dim: 2 | 3;
+  /** The same with plain arrays (`JSON.stringify` calls it). */
+  toJSON(): { t: number[]; mean: number[]; n: number; dim: 2 | 3 };
+}
+
+/** One mixture method's result in {@link compareMethods} (every method but `"promp"`). */
+export interface MixtureComparison {
   /** The method. */
-  method: Method;
-  /** The target reproduction at the task's samples (for `"promp"`: only `t`, `mean`, `n`, `dim`). */
+  method: TransferMethod;
+  /** The target reproduction at the task's samples. */
   trajectory: Trajectory;
   /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
   metrics: TransferMetrics;
   /** Degenerate cases handled. */
+  warnings: TransferWarning[];
+  /** The same with plain arrays (`JSON.stringify` calls it). */
+  toJSON(): MethodComparisonData;
+}
+
+/** The `"promp"` row of {@link compareMethodsWithDemos}: its trajectory is a {@link PrompTrajectory}. */
+export interface PrompComparison {
+  /** The method. */
+  method: "promp";
+  /** The target trajectory at the task's samples (mean only). */
+  trajectory: PrompTrajectory;
+  /** Via-point error, shape distance, jerk; `timeMs` measured around the method's call (performance.now()). */
+  metrics: TransferMetrics;
+  /** Degenerate cases handled. */
+  warnings: TransferWarning[];
+  /** The same with plain arrays (`JSON.stringify` calls it). */
+  toJSON(): MethodComparisonData;
+}
+
+/** One method's result: test `row.method === "promp"` before reading `row.trajectory.covariance`. */
+export type MethodComparison = MixtureComparison | PrompComparison;
+
+/** A {@link MethodComparison} as `toJSON()` gives it: typed arrays as plain arrays. */
+export interface MethodComparisonData {
+  method: Method;
+  trajectory: { t: number[]; mean: number[]; n: number; dim: 2 | 3; covariance?: number[]; beta?: number[]; k?: number };
+  metrics: TransferMetrics;
   warnings: TransferWarning[];
 }
 "#;

@@ -1,174 +1,146 @@
-// The package through the two bundlers adopters use most, in Chromium: a tiny app (the page
-// fits plain-array demos, and a module Worker does the same) built with Vite and with esbuild
-// against pkg/ installed as node_modules/mkt-gmm, served statically, run headless. The README's
-// "Bundlers" section shows the same imports. Skipped when the browser or the devDependencies
-// (npm ci) are absent.
-import { test } from "node:test";
+// The package through four bundlers, from the packed tarball (tests/js/packed.mjs), in headless
+// Chromium: each builds a tiny page with the package README's recipe (Bundlers) and runs a fit,
+// a transfer (a moved via-point) and fitAsync (in the package's module Worker, which must come
+// out of the build: fit-worker.js), then the same in a module Worker of the page's own. One
+// install, four builds (Vite, webpack 5, esbuild, Rollup): a few seconds each. Skipped when the
+// browser or the devDependencies (npm ci) are absent.
+import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { createServer } from "node:http";
-import { existsSync, mkdtempSync, mkdirSync, readFileSync, rmSync, symlinkSync, writeFileSync } from "node:fs";
-import { tmpdir } from "node:os";
-import { extname, join, normalize } from "node:path";
-import { fileURLToPath } from "node:url";
+import { copyFileSync, mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
 import { root } from "./helpers.mjs";
+import { installPacked } from "./packed.mjs";
+import { launch, missing as missingOf, outcome, runStatic } from "./chromium.mjs";
 
-const CHROMIUM = process.env.CHROMIUM ?? "/usr/bin/chromium";
-const missing = [CHROMIUM, ...["vite", "esbuild", "playwright-core"].map((p) => fileURLToPath(new URL(`node_modules/${p}`, root)))].find((p) => !existsSync(p));
-const TYPES = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm" };
+const missing = missingOf(["vite", "webpack", "esbuild", "rollup", "@rollup/plugin-node-resolve", "playwright-core"]);
+/** A module of the repository's devDependencies, by its path under node_modules/. */
+const fromRoot = (path) => import(new URL(`node_modules/${path}`, root).href);
 
-/** The app: `init` with the bundler's URL of the .wasm, fit two plain-array demos, K = 3. */
-const job = (wasmImport) => `import init, { fit, memoryBytes } from "mkt-gmm";
-import wasmUrl from ${JSON.stringify(wasmImport)};
-export async function run() {
-  await init({ module_or_path: wasmUrl });
+/** The app: init as the recipe says, fit two plain-array demos, move a via-point, fitAsync. */
+const APP = `import init, { fit, fitAsync, Transfer } from "mkt-gmm";
+export async function run(input) {
+  await init(input);
   const demos = [0, 0.2].map((phase) => Array.from({ length: 60 }, (_, i) => [i / 6, Math.sin(i / 10 + phase)]));
   const model = fit(demos, { k: 3, samples: 50 });
-  const mean = model.reproduceEvenly(20).mean;
-  const text = "K = " + model.componentCount + ", finite " + mean.every(Number.isFinite) + ", memory " + (memoryBytes() > 0);
-  model.free();
+  const src = model.reproduceEvenly(50).mean;
+  const via = [[src[0], src[1]], [src[98], src[99]]];
+  const transfer = new Transfer(model, { sourceVia: via, targetVia: [via[0], [via[1][0] + 1, via[1][1]]], samples: 50 });
+  const moved = transfer.trajectory();
+  const reached = Math.abs(moved[98] - via[1][0] - 1) < 1e-6;
+  const inWorker = await fitAsync(demos, { k: 3, samples: 50 });
+  const text = "K " + model.componentCount + ", transfer " + reached + ", fitAsync " + (inWorker.toJson() === model.toJson());
+  [model, transfer, inWorker].forEach((h) => h.free());
   return text;
 }
 `;
-const MAIN = `import { run } from "./job.js";
+const MAIN = (input) => `import { run } from "./app.js";
+${input.imports ?? ""}
 const out = document.getElementById("out");
-run().then((page) => {
+run(${input.init}).then((page) => {
   const worker = new Worker(new URL("./worker.js", import.meta.url), { type: "module" });
   worker.onmessage = (e) => { out.textContent = "page: " + page + "; worker: " + e.data; };
   worker.onerror = (e) => { out.textContent = "worker error " + e.message; };
-}, (e) => { out.textContent = "error " + e.message; });
+}, (e) => { out.textContent = "error " + e.code + " " + e.message; });
 `;
-const WORKER = `import { run } from "./job.js";
-run().then((text) => postMessage(text), (e) => postMessage("error " + e.message));
+// In a Worker of the page's own, fitAsync has no Worker of its own to start: it fits there.
+const WORKER = (input) => `import { run } from "./app.js";
+${input.imports ?? ""}
+run(${input.workerInit ?? input.init}).then((text) => postMessage(text), (e) => postMessage("error " + e.message));
 `;
-const HTML = (script) => `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module" src="${script}"></script>\n`;
-const EXPECTED = "page: K = 3, finite true, memory true; worker: K = 3, finite true, memory true";
+const HTML = `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module" src="./main.js"></script>\n`;
+const EXPECTED = "page: K 3, transfer true, fitAsync true; worker: K 3, transfer true, fitAsync true";
 
-function project(wasmImport) {
-  const dir = mkdtempSync(join(tmpdir(), "mkt-bundle-"));
-  mkdirSync(join(dir, "node_modules"));
-  symlinkSync(fileURLToPath(new URL("pkg/", root)), join(dir, "node_modules/mkt-gmm"), "dir");
-  writeFileSync(join(dir, "job.js"), job(wasmImport));
-  writeFileSync(join(dir, "main.js"), MAIN);
-  writeFileSync(join(dir, "worker.js"), WORKER);
+let installed;
+let browser;
+before(async () => {
+  if (missing) return;
+  installed = installPacked("mkt-bundlers-");
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  installed?.remove();
+});
+
+/** A project dir in the installed project with the app, main.js and worker.js for `input`. */
+function app(name, input) {
+  const dir = join(installed.project, name);
+  mkdirSync(dir);
+  writeFileSync(join(dir, "app.js"), APP);
+  writeFileSync(join(dir, "main.js"), MAIN(input));
+  writeFileSync(join(dir, "worker.js"), WORKER(input));
+  writeFileSync(join(dir, "index.html"), HTML);
   return dir;
 }
 
-function serve(dir) {
-  const server = createServer((req, res) => {
-    const file = normalize(join(dir, decodeURIComponent(new URL(req.url, "http://x").pathname)));
-    if (!file.startsWith(dir) || !existsSync(file)) return res.writeHead(404).end();
-    res.writeHead(200, { "content-type": TYPES[extname(file)] ?? "application/octet-stream" }).end(readFileSync(file));
+async function check(dist) {
+  const { text, errors } = await runStatic(browser, dist);
+  assert.deepEqual(errors, []);
+  assert.equal(text, EXPECTED);
+}
+
+const skip = missing && `missing ${missing}`;
+
+test("Vite: no configuration but worker.format es; the package's fit-worker.js comes out of the build", { skip }, async () => {
+  const dir = app("vite", { imports: `import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm?url";`, init: "{ module_or_path: wasmUrl }" });
+  const { build } = await fromRoot("vite/dist/node/index.js");
+  await build({ root: dir, logLevel: "silent", base: "./", build: { outDir: join(dir, "dist") }, worker: { format: "es" } });
+  await check(join(dir, "dist"));
+});
+
+test("webpack 5: no configuration; `new URL(…, import.meta.url)` emits both the .wasm and fit-worker.js", { skip }, async () => {
+  const dir = app("webpack", { init: "undefined" });
+  const { default: webpack } = await fromRoot("webpack/lib/index.js");
+  const stats = await new Promise((resolve, reject) =>
+    webpack({ mode: "production", context: dir, entry: "./main.js", output: { path: join(dir, "dist"), filename: "main.js", publicPath: "/" } }, (e, s) => (e ? reject(e) : resolve(s))),
+  );
+  assert.ok(!stats.hasErrors(), stats.toString({ all: false, errors: true }));
+  copyFileSync(join(dir, "index.html"), join(dir, "dist/index.html"));
+  await check(join(dir, "dist"));
+});
+
+test("esbuild: the .wasm by the file loader, fit-worker.js as a second entry, its URL given to init", { skip }, async () => {
+  const dir = app("esbuild", {
+    imports: `import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm";`,
+    init: `{ module_or_path: wasmUrl, workerUrl: new URL("./fit-worker.js", import.meta.url) }`,
   });
-  return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
-}
+  const esbuild = await fromRoot("esbuild/lib/main.js");
+  await esbuild.build({
+    absWorkingDir: dir,
+    entryPoints: ["main.js", "worker.js", { in: "mkt-gmm/fit-worker.js", out: "fit-worker" }],
+    bundle: true,
+    format: "esm",
+    outdir: join(dir, "dist"),
+    loader: { ".wasm": "file" },
+    logLevel: "silent",
+  });
+  copyFileSync(join(dir, "index.html"), join(dir, "dist/index.html"));
+  await check(join(dir, "dist"));
+});
 
-async function runInChromium(dir) {
-  const { chromium } = await import("playwright-core");
-  const server = await serve(dir);
-  const browser = await chromium.launch({ executablePath: CHROMIUM, args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"] });
-  try {
-    const page = await browser.newPage();
-    const errors = [];
-    page.on("pageerror", (e) => errors.push(e.message));
-    page.on("response", (r) => r.status() >= 400 && errors.push(`${r.status()} ${r.url()}`));
-    await page.goto(`http://127.0.0.1:${server.address().port}/index.html`);
-    await page.waitForFunction(() => document.getElementById("out").textContent !== "…", null, { timeout: 60_000 });
-    return { text: await page.textContent("#out"), errors };
-  } finally {
-    await browser.close();
-    server.close();
+test("Rollup: node-resolve, fit-worker.js as a second input, the .wasm files copied next to the bundle", { skip }, async () => {
+  const dir = app("rollup", { init: `{ workerUrl: new URL("./fit-worker.js", import.meta.url) }`, workerInit: "undefined" });
+  const { rollup } = await fromRoot("rollup/dist/es/rollup.js");
+  const { nodeResolve } = await fromRoot("@rollup/plugin-node-resolve/dist/es/index.js");
+  const bundle = await rollup({ input: { main: join(dir, "main.js"), worker: join(dir, "worker.js"), "fit-worker": "mkt-gmm/fit-worker.js" }, plugins: [nodeResolve({ browser: true, rootDir: dir })], onwarn() {} });
+  await bundle.write({ dir: join(dir, "dist"), format: "es" });
+  await bundle.close();
+  for (const f of ["mkt_gmm_bg.wasm", "mkt_gmm_robot_bg.wasm", "index.html"]) {
+    copyFileSync(f.endsWith(".html") ? join(dir, f) : join(installed.project, "node_modules/mkt-gmm", f), join(dir, "dist", f));
   }
-}
+  await check(join(dir, "dist"));
+});
 
-test("Vite: build, then the page and a module Worker fit in Chromium", { skip: missing && `missing ${missing}` }, async () => {
-  const dir = project("mkt-gmm/mkt_gmm_bg.wasm?url");
+test("Vite's dev server: the page fits, transfers and runs fitAsync as it is served (no optimizeDeps setting)", { skip }, async () => {
+  const dir = app("vite-dev", { imports: `import wasmUrl from "mkt-gmm/mkt_gmm_bg.wasm?url";`, init: "{ module_or_path: wasmUrl }" });
+  const { createServer: createViteServer } = await fromRoot("vite/dist/node/index.js");
+  const server = await createViteServer({ root: dir, logLevel: "silent", server: { host: "127.0.0.1", port: 0, hmr: false }, worker: { format: "es" } });
+  await server.listen();
   try {
-    writeFileSync(join(dir, "index.html"), HTML("./main.js"));
-    const { build } = await import("vite");
-    await build({ root: dir, logLevel: "silent", base: "./", build: { outDir: join(dir, "dist") }, worker: { format: "es" } });
-    const { text, errors } = await runInChromium(join(dir, "dist"));
+    const { text, errors } = await outcome(browser, `${server.resolvedUrls.local[0]}index.html`);
     assert.deepEqual(errors, []);
     assert.equal(text, EXPECTED);
   } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
-});
-
-test("esbuild: bundle with the file loader for .wasm, then the page and a module Worker fit in Chromium", { skip: missing && `missing ${missing}` }, async () => {
-  const dir = project("mkt-gmm/mkt_gmm_bg.wasm");
-  try {
-    const out = join(dir, "dist");
-    const esbuild = await import("esbuild");
-    await esbuild.build({
-      absWorkingDir: dir,
-      entryPoints: ["main.js", "worker.js"],
-      bundle: true,
-      format: "esm",
-      outdir: out,
-      loader: { ".wasm": "file" },
-      logLevel: "silent",
-    });
-    writeFileSync(join(out, "index.html"), HTML("./main.js"));
-    const { text, errors } = await runInChromium(out);
-    assert.deepEqual(errors, []);
-    assert.equal(text, EXPECTED);
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
-});
-
-test("fitAsync: the fit runs in the package's module Worker and gives the model fit() gives (Chromium, no bundler)", { skip: missing && `missing ${missing}` }, async () => {
-  const dir = mkdtempSync(join(tmpdir(), "mkt-async-"));
-  try {
-    symlinkSync(fileURLToPath(new URL("pkg/", root)), join(dir, "pkg"), "dir");
-    writeFileSync(
-      join(dir, "index.html"),
-      `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module">
-import init, { fit, fitAsync } from "./pkg/mkt_gmm.js";
-await init();
-const demos = [0, 0.2].map((phase) => Array.from({ length: 60 }, (_, i) => [i / 6, Math.sin(i / 10 + phase)]));
-let ticks = 0;
-const timer = setInterval(() => ticks++, 1);
-const [a, b] = await Promise.all([fitAsync(demos, { k: "auto", samples: 100 }), fitAsync(demos, { k: 3, samples: 50 })]);
-clearInterval(timer);
-const same = (x, y) => x.toJson() === y.toJson();
-document.getElementById("out").textContent = "same " + (same(a, fit(demos, { k: "auto", samples: 100 })) && same(b, fit(demos, { k: 3, samples: 50 }))) + ", K " + b.componentCount;
-</script>\n`,
-    );
-    const { text, errors } = await runInChromium(dir);
-    assert.deepEqual(errors, []);
-    assert.equal(text, "same true, K 3");
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
-});
-
-test("fitAsync rejects (never hangs) when its Worker cannot start or the options cannot be sent (Chromium)", { skip: missing && `missing ${missing}` }, async () => {
-  // The package without fit-worker.js, as a bundler that does not copy it serves it: a 404.
-  const dir = mkdtempSync(join(tmpdir(), "mkt-async-"));
-  try {
-    mkdirSync(join(dir, "pkg"));
-    for (const f of ["mkt_gmm.js", "mkt_gmm_raw.js", "mkt_gmm_robot_raw.js", "mkt_gmm_wrap.js", "mkt_gmm_bg.wasm"]) {
-      symlinkSync(fileURLToPath(new URL(`pkg/${f}`, root)), join(dir, "pkg", f));
-    }
-    writeFileSync(
-      join(dir, "index.html"),
-      `<!doctype html><meta charset="utf-8"><pre id="out">…</pre><script type="module">
-import init, { fitAsync } from "./pkg/mkt_gmm.js";
-await init();
-const demos = [0, 0.2].map((phase) => Array.from({ length: 60 }, (_, i) => [i / 6, Math.sin(i / 10 + phase)]));
-const outcome = (p) => Promise.race([p.then(() => "resolved", (e) => e.code + ": " + e.message), new Promise((r) => setTimeout(() => r("pending"), 10000))]);
-const unsendable = await outcome(fitAsync(demos, { k: 3, seed: () => 1 }));
-const [a, b] = await Promise.all([outcome(fitAsync(demos, { k: 3 })), outcome(fitAsync(demos, { k: 2 }))]);
-document.getElementById("out").textContent = [unsendable, a, b].join("\\n");
-</script>\n`,
-    );
-    const { text, errors } = await runInChromium(dir);
-    assert.deepEqual(errors.filter((e) => !e.includes("fit-worker.js")), []);
-    const [unsendable, a, b] = text.split("\n");
-    assert.match(unsendable, /^invalid_options: fitAsync: the options cannot be sent to the Worker/);
-    for (const line of [a, b]) assert.match(line, /^worker_failed: fitAsync: the Worker \(fit-worker\.js next to the package's JS\) did not start/);
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
+    await server.close();
   }
 });

@@ -81,12 +81,12 @@ test("fit: bad options", () => {
   rejects(() => mkt.fit(letter, { tolerance: NaN }), /`tolerance`: NaN/);
   rejects(() => mkt.fit(letter, { maxIterations: 0 }), /`maxIterations`/); // camelCase, as given (was `max_iterations`)
   rejects(() => mkt.fit(letter, { regularization: { kind: "relative", value: -1 } }), /`regularization`: -1/);
-  rejects(() => mkt.fit(letter, { regularization: { kind: "bogus", value: 1 } }), /^fit options: `regularization`: unknown variant `bogus`, expected `relative` or `absolute`$/);
-  // A value serde refuses is named by its field (before: "fit options: invalid type: floating
-  // point `2.5`, expected usize", no field).
-  rejects(() => mkt.fit(letter, { samples: 2.5 }), /^fit options: `samples`: invalid type: floating point `2.5`/);
+  rejects(() => mkt.fit(letter, { regularization: { kind: "bogus", value: 1 } }), /^fit options: `regularization`: expected "relative" or "absolute", got the string "bogus"$/);
+  // A value serde refuses is named by its field, in JavaScript's words (before: "fit options:
+  // invalid type: floating point `2.5`, expected usize", no field).
+  rejects(() => mkt.fit(letter, { samples: 2.5 }), /^fit options: `samples`: expected a whole number ≥ 0, got 2\.5$/);
   rejects(() => mkt.fit(letter, { k: 3, seed: -1 }), /^fit options: `seed`: /);
-  rejects(() => mkt.fit(letter, { init: "random" }), /unknown variant `random`/);
+  rejects(() => mkt.fit(letter, { init: "random" }), /`init`: expected "time" or "kmeans", got the string "random"/);
   rejects(() => mkt.fit(letter, { seed: -1 }), /fit options/);
   rejects(() => mkt.fit(letter, { dtw: true, reference: 99 }), /demo 99 does not exist/);
   const tiny = two([5], [0, 0, 1, 1, 2, 0, 3, 1, 4, 0]);

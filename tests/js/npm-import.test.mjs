@@ -21,7 +21,7 @@ test("npm pack → npm install → import 'mkt-gmm' from Node ESM → fit W, mov
     const packed = JSON.parse(npm(["pack", fileURLToPath(new URL("pkg/", root)), "--json", "--pack-destination", dir], dir))[0];
     const files = packed.files.map((f) => f.path).sort();
     // Exactly the package's files: entries, bindings, types, both .wasm modules, the npm README, licences.
-    const expected = ["LICENSE-APACHE", "LICENSE-MIT", "README.md", "fit-worker.js", "mkt_gmm.d.ts", "mkt_gmm.js", "mkt_gmm_bg.wasm", "mkt_gmm_bg.wasm.d.ts",
+    const expected = ["LICENSE-APACHE", "LICENSE-MIT", "README.md", "fit-job.js", "fit-worker-node.js", "fit-worker.js", "mkt_gmm.d.ts", "mkt_gmm.js", "mkt_gmm_bg.wasm", "mkt_gmm_bg.wasm.d.ts",
       "mkt_gmm_raw.d.ts", "mkt_gmm_raw.js", "mkt_gmm_robot_bg.wasm", "mkt_gmm_robot_raw.d.ts", "mkt_gmm_robot_raw.js",
       "mkt_gmm_wrap.js", "node.d.ts", "node.js", "package.json", "wasm-url.d.ts"];
     assert.deepEqual(files, expected);

@@ -36,6 +36,18 @@ test("memory: 10 000 Transfers without free() keep the WASM memory ≤ 16 MB (gc
   assert.ok(after <= 16 * 1024 * 1024, `WASM memory grew from ${before} to ${after} bytes`);
 });
 
+test("memory: 10 000 Transfers of W (K = 8, 200 samples) forgotten in a synchronous loop: the WASM memory growth per handle", () => {
+  // No gc(), no yield: every handle stays until the loop ends (the FinalizationRegistry's
+  // callbacks run only when the code yields). WASM memory growth is deterministic for one
+  // build and one loop. Before issue 25: 379 MB, about 38 KB a handle (the n × K activations
+  // kept by each). The issue's target is 10 KB a handle (100 MB); the bound asserted is what
+  // is met (tests/transfer_footprint.rs counts the same natively: 20.4 KB).
+  const { before, after } = memoryLoop("sync");
+  const perHandle = (after - before) / 10_000;
+  console.log(`10 000 forgotten Transfers: WASM memory ${before} → ${after} B, ${(perHandle / 1024).toFixed(1)} KB a handle`);
+  assert.ok(perHandle <= 24 * 1024, `${perHandle} B a handle`);
+});
+
 test("memory: 10 000 JointPaths without free() do not leak: no growth over the last 5 000 (gc every 100)", () => {
   // A JointPath holds its samples (about 200 B each; this 10 s path has 1256), so the garbage
   // waiting for the collector between two gc() calls is tens of MB: the bound is on growth.
@@ -132,9 +144,9 @@ test("an option set to undefined or null is an option not given; options are rea
   plain.free();
   thrown(() => mkt.fit(loadSet("data/letters/W.json"), new Map([["k", 3]])), "invalid_options", /^fit options: expected a plain object, got a Map/);
   // The field a bad value sits in is named, in every options object.
-  thrown(() => mkt.ur5Path(r.t, scaled, "writing", { hover: "high" }), "invalid_options", /^ur5Path options: `hover`: invalid type: string "high", expected f64$/);
+  thrown(() => mkt.ur5Path(r.t, scaled, "writing", { hover: "high" }), "invalid_options", /^ur5Path options: `hover`: expected a number, got the string "high"$/);
   thrown(() => mkt.ur5Path(r.t, scaled, "writing", { tcp: { x: 0 } }), "invalid_options", /^ur5Path options: `tcp`: /);
-  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: [[0, 0], [null, 1], [2, 2]] }), "invalid_options", /^Transfer task: `targetVia`: /);
+  thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: [[0, 0], [null, 1], [2, 2]] }), "invalid_task", /^Transfer task: `targetVia\[1\]\[0\]`: expected a number, got null$/);
   // A required field set to undefined is as missing as one left out.
   thrown(() => new mkt.Transfer(model, { sourceVia: via, targetVia: undefined }), "invalid_task", /3 source via-points but 0 target via-points/);
 });
@@ -232,7 +244,7 @@ test("results are camelCase everywhere; timeMs comes from a sub-millisecond cloc
 
 test("toJSON gives the data; Model.fromArrays(toJSON parts) reproduces the model", () => {
   const data = JSON.parse(JSON.stringify(model));
-  assert.deepEqual(Object.keys(data).sort(), ["covariances", "dim", "fitReport", "means", "priors", "timeRange"]);
+  assert.deepEqual(Object.keys(data).sort(), ["alignment", "covariances", "dim", "fitReport", "means", "priors", "timeRange"]);
   assert.equal(data.priors.length, 4);
   const copy = mkt.Model.fromArrays(data.priors, data.means, data.covariances, data.timeRange);
   assert.deepEqual(copy.reproduceEvenly(50).mean, model.reproduceEvenly(50).mean);

@@ -103,7 +103,7 @@ test("Transfer: every error path, each followed by a valid call", () => {
   rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 100, 50] }), /sourceViaTimes\[2\] = 50 does not come after 100/);
   rejects(() => T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 99, 5000] }), /sourceViaTimes\[2\] = 5000 lies outside the model's time range/);
   T({ sourceVia, targetVia: moved, sourceViaTimes: [0, 0.01, 199] }); // an empty segment: a component is split (no error)
-  rejects(() => T({ sourceVia, targetVia: moved, method: "magic" }), /unknown variant `magic`/);
+  rejects(() => T({ sourceVia, targetVia: moved, method: "magic" }), /`method`: expected .*got the string "magic"/);
   rejects(() => T({ sourceVia, targetVia: moved, samples: 1 }), /`samples` is 1/);
   rejects(() => T({ sourceVia, targetVia: moved, samples: 1e8 }), /more than 67108864 numbers/);
   rejects(() => T({ sourceVia, targetVia: moved, via: 1 }), /Transfer task: unknown field `via`/);

@@ -112,7 +112,9 @@ test("every result shape agrees with its declared interface", () => {
     [set.toJSON(), "DemoSetData"],
     [result, "TransferResult"],
     [transfer.targetTrajectory(), "Trajectory"],
-    ...mkt.compareMethods(model, { sourceVia: via, targetVia: via }).map((c) => [c, "MethodComparison"]),
+    ...mkt.compareMethods(model, { sourceVia: via, targetVia: via }).map((c) => [c, "MixtureComparison"]),
+    // The ProMP row has a type of its own (issue 25: it was typed as the mixtures' rows).
+    ...mkt.compareMethodsWithDemos(model, { sourceVia: via, targetVia: via }, set).map((c) => [c, c.method === "promp" ? "PrompComparison" : "MixtureComparison"]),
     ...result.target.knowledge.map((k) => [k, "Knowledge"]),
     [result.metrics, "TransferMetrics"],
     [mkt.ur5Ik("ur5", mkt.ur5Fk("ur5", q)), "IkResult"],

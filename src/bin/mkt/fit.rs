@@ -17,7 +17,7 @@ pub struct KArg(pub KChoice);
 impl std::str::FromStr for KArg {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        if s.eq_ignore_ascii_case("auto") {
+        if s == "auto" {
             return Ok(Self(KChoice::AUTO));
         }
         s.parse::<usize>().map(|k| Self(KChoice::Fixed(k))).map_err(|_| format!("`{s}` is not a number of components or `auto`"))

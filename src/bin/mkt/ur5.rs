@@ -87,7 +87,7 @@ pub struct AutoOr<T>(pub Option<T>);
 impl<T: FromStr> FromStr for AutoOr<T> {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        if s.eq_ignore_ascii_case("auto") {
+        if s == "auto" {
             return Ok(Self(None));
         }
         s.parse::<T>().map(|v| Self(Some(v))).map_err(|_| format!("`{s}` is neither `auto` nor a valid value"))
