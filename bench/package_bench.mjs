@@ -47,7 +47,11 @@ row('fit W, k: "auto"', `${fits({ k: "auto" }).toFixed(1)} ms`);
 const model = mkt.fit(set, { k: 8 });
 const src = model.reproduceEvenly(200).mean;
 const via = [0, 100, 199].map((i) => [src[2 * i], src[2 * i + 1]]);
-row("new Transfer (W, K = 8, 200 samples, auto, exact)", `${median(Array.from({ length: repeats }, () => time(() => new mkt.Transfer(model, { sourceVia: via, targetVia: via }).free()))).toFixed(3)} ms`);
+const made = 50;
+const making = median(Array.from({ length: repeats }, () => time(() => {
+  for (let i = 0; i < made; i++) new mkt.Transfer(model, { sourceVia: via, targetVia: via }).free();
+})));
+row("new Transfer (W, K = 8, 200 samples, auto, exact)", `${(making / made).toFixed(3)} ms`);
 const transfer = new mkt.Transfer(model, { sourceVia: via, targetVia: via });
 const out = new Float64Array(400);
 const moves = 2000;

@@ -131,6 +131,13 @@ function plain(value) {
   return value;
 }
 
+/** A copy of plain data with every field name in snake_case (`logLikelihood` → `log_likelihood`). */
+function snakeCaseKeys(value) {
+  if (Array.isArray(value)) return value.map(snakeCaseKeys);
+  if (value === null || typeof value !== "object") return value;
+  return Object.fromEntries(Object.entries(value).map(([k, v]) => [k.replace(/[A-Z]/g, (c) => `_${c.toLowerCase()}`), snakeCaseKeys(v)]));
+}
+
 /** Whether a plain object holds a typed array, at any depth of plain objects. */
 const holdsTypedArray = (value) =>
   Object.values(value).some((v) => ArrayBuffer.isView(v) || (v !== null && typeof v === "object" && Object.getPrototypeOf(v) === Object.prototype && holdsTypedArray(v)));
@@ -247,6 +254,32 @@ export function wrap(raw, robotRaw) {
           checkCall(what, args);
           return named(what, f, this, args);
         };
+
+  // `Model.fromJSON(data)`, the inverse of `model.toJSON()`: the mixture by `Model.fromArrays`,
+  // then its alignment and fit report through the model JSON document, whose reader checks them
+  // (their names there are the core's snake_case ones: `fitReport` is its `fit`).
+  raw.Model.fromJSON = function fromJSON(data) {
+    if (data === null || typeof data !== "object" || Array.isArray(data)) {
+      throw codedError("invalid_model", "Model.fromJSON: expected the object model.toJSON() gives ({ dim, timeRange, priors, means, covariances, alignment, fitReport })");
+    }
+    let model;
+    try {
+      model = raw.Model.fromArrays(data.priors, data.means, data.covariances, data.timeRange ?? undefined);
+    } catch (e) {
+      if (typeof e?.message === "string") e.message = e.message.replace(/^Model\.fromArrays: /, "Model.fromJSON: ");
+      throw e;
+    }
+    if (data.alignment == null && data.fitReport == null) return model;
+    const doc = JSON.parse(model.toJson());
+    model.free();
+    if (data.alignment != null) doc.alignment = snakeCaseKeys(plain(data.alignment));
+    if (data.fitReport != null) doc.fit = snakeCaseKeys(plain(data.fitReport));
+    try {
+      return raw.Model.fromJson(JSON.stringify(doc));
+    } catch (e) {
+      throw codedError("invalid_model", `Model.fromJSON: alignment or fitReport: ${e.message}`);
+    }
+  };
 
   for (const [cls, className] of classes) {
     const proto = cls.prototype;

@@ -112,6 +112,14 @@ const DISPOSE = "interface SymbolConstructor {\n    readonly dispose: unique sym
 {
   const url = new URL("mkt_gmm_raw.d.ts", pkgDir);
   let text = readFileSync(url, "utf8").replace(/(\w+\??: (?:Float64Array|Uint32Array|Uint8Array)) \| number\[\]/g, "$1 | readonly number[]");
+  // `Model.fromJSON` is the entry's (npm/mkt_gmm_wrap.js): declared as a static of `Model`.
+  const FROM_JSON = "export namespace Model {";
+  if (!text.includes(FROM_JSON)) {
+    text +=
+      `\n${FROM_JSON}\n  /**\n   * The model \`toJSON()\` gave (or \`JSON.parse(JSON.stringify(model))\`): its mixture, time range, alignment and\n` +
+      `   * fit report, all of them (\`Model.fromArrays\` takes the mixture alone). Throws code \`"invalid_model"\` naming the invalid part.\n   */\n` +
+      `  function fromJSON(data: ModelData): Model;\n}\n`;
+  }
   if (text.includes("[Symbol.dispose]") && !text.includes(DISPOSE)) {
     text += `\n/** \`Symbol.dispose\` (the handles' \`[Symbol.dispose]()\`, for \`using\`), for projects whose \`lib\` lacks \`esnext.disposable\`. */\ndeclare global {\n  ${DISPOSE}\n}\n`;
   }

@@ -112,15 +112,6 @@ impl JsError {
         Self { code: THROWN_CODE, message: String::new() }
     }
 
-    /// The same error with `from` at the start of its message replaced by `to` (a call made
-    /// for another: `Model.fromArrays` for `Model.fromJSON`).
-    pub(crate) fn renamed(mut self, from: &str, to: &str) -> Self {
-        if let Some(rest) = self.message.strip_prefix(from) {
-            self.message = format!("{to}{rest}");
-        }
-        self
-    }
-
     /// The same error with another `code`.
     pub(crate) fn recoded(mut self, code: &'static str) -> Self {
         if self.code != THROWN_CODE {
@@ -446,31 +437,19 @@ pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> 
 /// objects inside arrays) to camelCase: the ONE place where the core's snake_case names
 /// (`via_error_max`, `pseudo_via`) become the JS convention. Typed arrays are left alone.
 pub(crate) fn camel_case_keys(value: &JsValue) {
-    rename_keys(value, camel_case);
-}
-
-/// The inverse of [`camel_case_keys`] (`logLikelihood` → `log_likelihood`), for plain data
-/// given back from JS in the core's field names (`Model.fromJSON`).
-pub(crate) fn snake_case_keys(value: &JsValue) {
-    rename_keys(value, snake_case);
-}
-
-/// Renames every field of plain JS objects, in place and recursively (through arrays, not
-/// typed arrays), by `rename`.
-fn rename_keys(value: &JsValue, rename: fn(&str) -> String) {
     if js_sys::Array::is_array(value) {
         let array: &js_sys::Array = value.unchecked_ref();
-        array.iter().for_each(|item| rename_keys(&item, rename));
+        array.iter().for_each(|item| camel_case_keys(&item));
     } else if value.is_object() && !js_sys::ArrayBuffer::is_view(value) {
         let object: &js_sys::Object = value.unchecked_ref();
         for key in js_sys::Object::keys(object).iter() {
             let Ok(item) = js_sys::Reflect::get(object, &key) else { continue };
-            rename_keys(&item, rename);
+            camel_case_keys(&item);
             let name = key.as_string().unwrap_or_default();
-            let renamed = rename(&name);
-            if renamed != name {
+            if name.contains('_') {
+                let camel = camel_case(&name);
                 // Plain objects (built by serde-wasm-bindgen or JSON.parse): set and delete cannot fail.
-                let _ = js_sys::Reflect::set(object, &renamed.into(), &item);
+                let _ = js_sys::Reflect::set(object, &camel.into(), &item);
                 let _ = js_sys::Reflect::delete_property(object, &key);
             }
         }

@@ -368,46 +368,6 @@ fn fit_record(doc: &JsValue) -> JsValue {
     fit
 }
 
-#[wasm_bindgen(js_class = Model)]
-impl ModelHandle {
-    /// The model `toJSON()` gave (or `JSON.parse(JSON.stringify(model))`): its mixture, time
-    /// range, alignment and fit report, all of them (`Model.fromArrays` takes the mixture
-    /// alone). Throws code `"invalid_model"` naming the invalid part.
-    #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_plain(#[wasm_bindgen(unchecked_param_type = "ModelData")] data: JsValue) -> Result<ModelHandle, JsError> {
-        const WHAT: &str = "Model.fromJSON";
-        let bad = |message: String| JsError::with_code("invalid_model", format!("{WHAT}: {message}"));
-        if !data.is_object() || js_sys::Array::is_array(&data) {
-            return Err(bad("expected the object model.toJSON() gives (dim, timeRange, priors, means, covariances, …)".into()));
-        }
-        let field = |name: &str| super::option_field(&data, name);
-        let time_range = match field("timeRange")? {
-            None => None,
-            Some(v) => Some(serde_wasm_bindgen::from_value(v).map_err(|_| bad("timeRange must be [t0, T]".into()))?),
-        };
-        let arrays = |name: &str| field(name).map(|v| v.unwrap_or(JsValue::UNDEFINED));
-        let model = Self::from_arrays(arrays("priors")?, arrays("means")?, arrays("covariances")?, time_range)
-            .map_err(|e| e.renamed("Model.fromArrays", WHAT))?;
-        let (alignment, fit) = (field("alignment")?, field("fitReport")?);
-        if alignment.is_none() && fit.is_none() {
-            return Ok(model);
-        }
-        // The rest through the model JSON document, whose reader checks it: the mixture as
-        // read above, `alignment` and `fit` (the fit report in the core's snake_case names).
-        let json_error = |_| bad("alignment and fitReport must be plain data, as toJSON() gives them".into());
-        let doc = js_sys::JSON::parse(&model.to_json()).map_err(json_error)?;
-        for (key, value) in [("alignment", alignment), ("fit", fit)] {
-            let Some(value) = value else { continue };
-            let copy = js_sys::JSON::parse(&String::from(js_sys::JSON::stringify(&value).map_err(json_error)?)).map_err(json_error)?;
-            super::snake_case_keys(&copy);
-            let _ = js_sys::Reflect::set(&doc, &key.into(), &copy);
-        }
-        let text = String::from(js_sys::JSON::stringify(&doc).map_err(json_error)?);
-        let model = Model::from_json(&text).map_err(|e| bad(format!("alignment or fitReport: {e}")))?;
-        Ok(Self::new(model))
-    }
-}
-
 /// A `Reproduction` as the JS `Trajectory` object (`Float64Array` fields, row-major).
 pub(crate) fn trajectory_object(r: &Reproduction) -> Result<TrajectoryJs, JsError> {
     let (n, d, k) = (r.t.len(), r.mean.ncols(), r.beta.ncols());
