@@ -92,7 +92,7 @@ const THROWN_CODE: &str = "";
 thread_local! {
     /// The exception of the last [`JsError::thrown`] (the module is single-threaded; kept
     /// here rather than in the error, so that no `JsError` carries a JS handle to drop).
-    static THROWN: std::cell::RefCell<JsValue> = std::cell::RefCell::new(JsValue::UNDEFINED);
+    static THROWN: std::cell::RefCell<JsValue> = const { std::cell::RefCell::new(JsValue::UNDEFINED) };
 }
 
 impl JsError {
