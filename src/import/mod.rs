@@ -20,7 +20,8 @@ mod mat;
 pub mod rtde;
 
 pub use self::csv::from_csv;
-use self::input::{check_size, strip_bom};
+pub(crate) use self::input::check_size;
+use self::input::strip_bom;
 pub use self::input::{ImportError, MAX_INPUT_BYTES};
 pub use self::json::{from_json, to_json};
 pub use self::mat::from_mat;

@@ -619,6 +619,9 @@ export interface TaskSummary {
 /// [`crate::kinematics::pick_place::pick_place_path_options`]). With `partial`, a path
 /// infeasible in parts is returned (as [`ur5_path_partial`]), else thrown (as [`ur5_path`]).
 /// `what` names the public call in error messages; `carry_warnings` (step 1's) join the path's.
+// The arguments are the JS entry's call, one typed value each (a struct would be one more
+// serde reader in the robot module).
+#[allow(clippy::too_many_arguments)]
 #[wasm_bindgen(js_name = _planPickPlacePath)]
 pub fn plan_pick_place_path(
     what: &str,
@@ -639,7 +642,7 @@ pub fn plan_pick_place_path(
     let options = options.map_or(JsValue::UNDEFINED, Into::into);
     // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
     // overridden by the as-is placement; `"as-is"` is what is used and is accepted.
-    let task_pose_given = super::option_field(&options, "taskPose").is_some();
+    let task_pose_given = super::option_field(&options, "taskPose")?.is_some();
     let options: PathOptions = options_from(&format!("{what} options"), options, PathOptions::FIELDS)?;
     if task_pose_given && options.task_pose.0 != Placement::AsIs {
         return Err(crate::kinematics::pick_place::set_by_the_scene("taskPose").into());

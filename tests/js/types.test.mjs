@@ -117,7 +117,10 @@ test("every result shape agrees with its declared interface", () => {
     [set.toJSON(), "DemoSetData"],
     [result, "TransferResult"],
     [transfer.targetTrajectory(), "Trajectory"],
-    ...mkt.compareMethods(model, { sourceVia: via, targetVia: via }).map((c) => [c, "MethodComparison"]),
+    // The trajectory baselines' rows (kmp, and promp with the demos) have a type of their own
+    // (issue 25: the ProMP row was typed as the mixtures' rows).
+    ...mkt.compareMethods(model, { sourceVia: via, targetVia: via }).map((c) => [c, c.method === "kmp" ? "BaselineComparison" : "MixtureComparison"]),
+    ...mkt.compareMethodsWithDemos(model, { sourceVia: via, targetVia: via }, set).map((c) => [c, c.method === "promp" || c.method === "kmp" ? "BaselineComparison" : "MixtureComparison"]),
     ...result.target.knowledge.map((k) => [k, "Knowledge"]),
     [result.metrics, "TransferMetrics"],
     [mkt.ur5Ik("ur5", mkt.ur5Fk("ur5", q)), "IkResult"],
