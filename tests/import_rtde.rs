@@ -252,7 +252,9 @@ fn recordings_are_several_demonstrations_for_fit_and_plan_as_is_in_the_base_fram
         script.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // The same plan in the core: as-is, the carry is the reproduction itself, in the base frame.
+    // The same plan in the core: as-is, the carry is the reproduction in the base frame (not
+    // moved), raised where the object needs the clearance and after the vertical lift-off
+    // (docs/pick-place.md): horizontally it stays on the reproduction.
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&repro).unwrap()).unwrap();
     let t: Vec<f64> = serde_json::from_value(r["t"].clone()).unwrap();
     let x: Vec<Vec<f64>> = serde_json::from_value(r["x"].clone()).unwrap();
@@ -261,9 +263,8 @@ fn recordings_are_several_demonstrations_for_fit_and_plan_as_is_in_the_base_fram
     let carry: Vec<&[f64; 3]> = path.tcp_position.iter().zip(&path.phase).filter(|(_, p)| **p == Phase::Task).map(|(p, _)| p).collect();
     assert!(!carry.is_empty());
     for p in carry {
-        let d =
-            x.iter().map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
-        assert!(d < 0.05, "a carry point {p:?} is {d} m from the reproduction");
+        let d = x.iter().map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()).fold(f64::INFINITY, f64::min);
+        assert!(d < 0.05, "a carry point {p:?} is {d} m (horizontally) from the reproduction");
     }
     // A joint-only recording needs its robot on the command line.
     let q_only = dir.path().join("q.csv");
