@@ -725,6 +725,28 @@ export class PickPlaceView {
         picks: s.picks.map((p) => this.cam.project(p).slice(0, 2)),
         places: s.places.map((p) => this.cam.project(p).slice(0, 2)),
       },
+      // The planned joint path, copied on request (a function: JSON and state reads skip it).
+      plannedPath: () => this.plannedPath(),
+    };
+  }
+
+  /**
+   * A copy of the joint path the page holds, for tests: `{robot, tcp, pick, place, t, q (n × 6
+   * flat), phases, events}`, or null before one is planned.
+   */
+  plannedPath() {
+    const s = this.s;
+    const p = s.path;
+    if (!p) return null;
+    return {
+      robot: s.robot,
+      tcp: s.lastPathOptions?.tcp ? [...s.lastPathOptions.tcp] : null,
+      pick: [...s.picks[s.pair[0]]],
+      place: [...s.places[s.pair[1]]],
+      t: Array.from(p.t),
+      q: Array.from(p.q),
+      phases: p.handle.phases(),
+      events: { ...p.events },
     };
   }
 
