@@ -2,7 +2,11 @@
 // (docs/pick-place.md; tests/pick_place_semantics.rs natively) checked on the joint paths the
 // real page plans, in headless Chromium, for offered pairs chosen with the app's own controls
 // (both shipped 3D sets, both robots), after dragging a pick and a place marker with real mouse
-// events, and after typing a place and a pick at other heights.
+// events, after typing a place and a pick at other heights, and on issue 24's own app case.
+// Against the app of main at 9b56947 (before issue 24, the same read-only hook added) every
+// case but the FK self-check fails: no vertical lift-off (0–4 mm), the carry at the pick's
+// height (3D-cube-pick P1→L1 down to z = 0.033 m, floor 0.154 m), and in issue 24's case the
+// path starting with the grasp, 33.2 mm above the pick.
 //
 // Each path is read from the page (window.mktState.pickPlace.plannedPath(): the joints, phases
 // and gripper events of the JointPath it holds) and checked with a forward kinematics written
@@ -131,7 +135,7 @@ function checkPath(path) {
   if (tcpLow < -1e-9) bad.push(`the TCP goes ${(-tcpLow / MM).toFixed(2)} mm below the table`);
   return {
     bad,
-    figures: `${n} samples, grasp ${(graspMiss / MM).toFixed(3)} mm, release ${(releaseMiss / MM).toFixed(3)} mm, lift-off ${(lift.side / MM).toFixed(3)} mm off vertical over ${(lift.rise * 100).toFixed(1)} cm, set-down ${(setDown.side / MM).toFixed(3)} mm over ${(setDown.rise * 100).toFixed(1)} cm, carry ≥ ${carryLow.toFixed(4)} m (floor ${floor.toFixed(4)})`,
+    figures: `${n} samples, grasp ${(graspMiss * 1e6).toFixed(2)} µm, release ${(releaseMiss * 1e6).toFixed(2)} µm, lift-off ${(lift.side * 1e6).toFixed(2)} µm off vertical over ${(lift.rise * 100).toFixed(1)} cm, set-down ${(setDown.side * 1e6).toFixed(2)} µm over ${(setDown.rise * 100).toFixed(1)} cm, carry ≥ ${carryLow.toFixed(4)} m (floor ${floor.toFixed(4)})`,
   };
 }
 
@@ -188,6 +192,13 @@ async function choosePair(i, j) {
   await page.selectOption("#pp-pick", String(i));
   await page.selectOption("#pp-place", String(j));
   await page.waitForFunction(([a, b]) => { const s = window.mktState.pickPlace; return s.pair[0] === a && s.pair[1] === b; }, [i, j]);
+}
+
+/** Types `value` into the locations table's input named `label` (e.g. "place 3 z"), as a user does. */
+async function typeLocation(label, value) {
+  const input = page.locator(`#pp-locations input[aria-label="${label}"]`);
+  await input.fill(String(value));
+  await input.dispatchEvent("change");
 }
 
 // A few of the nine offered pairs per set and robot (the full grid plays in pickplace-pairs.test.mjs).
@@ -266,22 +277,29 @@ test("a dragged pick marker and a dragged place marker: the new path keeps the s
 test("typed locations at other heights (place raised, pick on the table): the new path keeps the semantics", async (t) => {
   await choose("3D-cube-pick", "ur5");
   await choosePair(0, 2);
-  const type = async (label, value) => {
-    const input = page.locator(`#pp-locations input[aria-label="${label}"]`);
-    await input.fill(String(value));
-    await input.dispatchEvent("change");
-  };
   const before = await pp();
   const placeZ = Math.round((before.places[2][2] + 0.04) * 1000) / 1000;
-  await type("place 3 z", placeZ);
+  await typeLocation("place 3 z", placeZ);
   let s = await pp();
   assert.equal(s.places[2][2], placeZ, "the typed place height is taken");
   await assertSemantics(t, `place typed at z = ${placeZ}`);
-  await type("pick 1 z", 0);
+  await typeLocation("pick 1 z", 0);
   s = await pp();
   assert.equal(s.picks[0][2], 0, "the typed pick height is taken");
   assert.ok(s.places[2][2] - s.picks[0][2] > 0.03, "pick and place at different heights");
   await assertSemantics(t, "pick typed at z = 0");
+});
+
+test("issue 24's app case, typed: 3D-pick-box (−0.3149, −0.2296, 0.0317) → (−0.4752, 0.3525, 0.0441) grasps at the pick, not in the air", async (t) => {
+  // Before: the first phase was `grasp`, at TCP z = 0.0649 (33 mm above the pick).
+  await choose("3D-pick-box", "ur5");
+  await choosePair(0, 0);
+  const [pick, place] = [[-0.3149, -0.2296, 0.0317], [-0.4752, 0.3525, 0.0441]];
+  for (let a = 0; a < 3; a++) await typeLocation(`pick 1 ${"xyz"[a]}`, pick[a]);
+  for (let a = 0; a < 3; a++) await typeLocation(`place 1 ${"xyz"[a]}`, place[a]);
+  const s = await pp();
+  assert.deepEqual([s.picks[0], s.places[0]], [pick, place], "the typed locations are taken");
+  await assertSemantics(t, "issue 24 app case");
 });
 
 test("no console errors or warnings", () => {
