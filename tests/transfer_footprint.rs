@@ -47,11 +47,14 @@ fn held<T>(make: impl FnOnce() -> T) -> (T, isize) {
     (value, LIVE.load(Ordering::SeqCst) - before)
 }
 
-/// The most a prepared transfer of W (K = 8, 200 samples) may hold, any method.
-const HELD_MAX: isize = 21_000;
+/// The most a prepared transfer of W (K = 8, 200 samples) may hold, any method: the bound the
+/// tree reaches, as a guard (issue 25's target, 10 KB, is not met). Measured: 34 494 B for
+/// `auto` before issue 25, 20 382 B after it, 23 104 B once `auto`'s switches became blends
+/// (issue 23: it keeps what the blended variants need).
+const HELD_MAX: isize = 24_000;
 
 #[test]
-fn a_prepared_transfer_of_w_with_k_8_holds_at_most_21_kb() {
+fn a_prepared_transfer_of_w_with_k_8_holds_at_most_24_kb() {
     let model = fit("data/letters/W.json", 8);
     let path = reproduction(&model, 200);
     let via = vec![path[0].clone(), path[100].clone(), path[199].clone()];

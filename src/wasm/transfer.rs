@@ -413,7 +413,9 @@ export interface BaselineComparison {
 }
 
 /** One method's result: test `row.method` (not `"kmp"` nor `"promp"`) before reading `row.trajectory.covariance`. */
-export type MethodComparison = MixtureComparison | BaselineComparison;
+// One member per baseline, so that `row.method !== "kmp" && row.method !== "promp"` narrows to
+// a mixture's row (a member whose discriminant is a union of literals is never narrowed away).
+export type MethodComparison = MixtureComparison | (BaselineComparison & { method: "kmp" }) | (BaselineComparison & { method: "promp" });
 
 /** A {@link MethodComparison} as `toJSON()` gives it: typed arrays as plain arrays. */
 export interface MethodComparisonData {

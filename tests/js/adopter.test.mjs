@@ -46,9 +46,9 @@ const t = new Transfer(model, { sourceVia: [[0, 0], [1, 1]], targetVia: [[0, 0],
 t[Symbol.dispose]();
 const rows: MethodComparison[] = compareMethodsWithDemos(model, { sourceVia: [[0, 0], [1, 1]], targetVia: [[0, 0], [1, 2]] }, demos);
 for (const row of rows) {
-  if (row.method !== "promp") console.log(row.trajectory.covariance.length, row.trajectory.beta.length);
+  if (row.method !== "promp" && row.method !== "kmp") console.log(row.trajectory.covariance.length, row.trajectory.beta.length);
   console.log(row.trajectory.mean.length, JSON.stringify(row.toJSON().trajectory.t));
-  // @ts-expect-error the ProMP row has no covariance: narrow on row.method first
+  // @ts-expect-error the baselines' rows (kmp, promp) have no covariance: narrow on row.method first
   console.log(row.trajectory.covariance.length);
 }
 const data: ModelData = model.toJSON();
@@ -124,7 +124,7 @@ console.log(JSON.stringify({ traj, keys, rows: rows.map((row) => [row.method, Ar
   for (const key of ["t", "mean", "covariance", "beta"]) assert.ok(Array.isArray(out.traj[key]), `${key} is ${JSON.stringify(out.traj[key]).slice(0, 40)}`);
   assert.equal(out.traj.t.length, 4);
   assert.deepEqual(out.keys, ["beta", "covariance", "dim", "k", "mean", "n", "t"], "toJSON is not an enumerable key");
-  assert.equal(out.rows.length, 6);
+  assert.equal(out.rows.length, 7); // the five mixture methods, kmp and promp
   for (const row of out.rows) assert.deepEqual(row.slice(1), [true, true, 200], row[0]);
   assert.ok(out.hasReport);
   assert.ok(out.same, "Model.fromJSON(toJSON()) gives the model JSON document of the original (mixture, alignment, fit report)");

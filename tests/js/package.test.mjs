@@ -40,12 +40,13 @@ test("memory: 10 000 Transfers of W (K = 8, 200 samples) forgotten in a synchron
   // No gc(), no yield: every handle stays until the loop ends (the FinalizationRegistry's
   // callbacks run only when the code yields). WASM memory growth is deterministic for one
   // build and one loop. Before issue 25: 379 MB, about 38 KB a handle (the n × K activations
-  // kept by each). The issue's target is 10 KB a handle (100 MB); the bound asserted is what
-  // is met (tests/transfer_footprint.rs counts the same natively: 20.4 KB).
+  // kept by each). The issue's target is 10 KB a handle (100 MB), not met; the bound asserted
+  // is what the tree reaches, as a guard: 21.4 KB after issue 25, 24.2 KB once `auto` became
+  // continuous (issue 23; tests/transfer_footprint.rs counts the same natively).
   const { before, after } = memoryLoop("sync");
   const perHandle = (after - before) / 10_000;
   console.log(`10 000 forgotten Transfers: WASM memory ${before} → ${after} B, ${(perHandle / 1024).toFixed(1)} KB a handle`);
-  assert.ok(perHandle <= 24 * 1024, `${perHandle} B a handle`);
+  assert.ok(perHandle <= 26 * 1024, `${perHandle} B a handle`);
 });
 
 test("memory: 10 000 JointPaths without free() do not leak: no growth over the last 5 000 (gc every 100)", () => {

@@ -45,17 +45,23 @@ test("every offered pair of both 3D sets plans on the UR5e with the default meth
 });
 
 test("planPickPlace with the paper's method gives the same pick and place, its own arc", () => {
-  const set = loadSet("data/pick-place/3D-pick-box.json");
+  // 3D-cube-pick's carry is horizontal like the target's, so the method's horizontal shape is
+  // carried (docs/pick-place.md).
+  const set = loadSet("data/pick-place/3D-cube-pick.json");
   const scene = mkt.pickPlaceScene(set);
   const { picks, places } = scene.toJSON();
   const auto = mkt.planPickPlace(scene, picks[1], places[1]);
   const paper = mkt.planPickPlace(scene, picks[1], places[1], "mkt");
   assert.ok(miss(paper.tcpPositions(), picks[1]) <= 5e-4 && miss(paper.tcpPositions(), places[1]) <= 5e-4);
   assert.notEqual(auto.duration, paper.duration, "the method reaches the core");
-  auto.free();
-  paper.free();
-  scene.free();
-  set.free();
+  // 3D-pick-box is a vertical lift, the target a horizontal move: the carry is the
+  // demonstration's own profile, unrotated and unscaled, whatever the method.
+  const boxSet = loadSet("data/pick-place/3D-pick-box.json");
+  const box = mkt.pickPlaceScene(boxSet);
+  const b = box.toJSON();
+  const [boxAuto, boxPaper] = [mkt.planPickPlace(box, b.picks[1], b.places[1]), mkt.planPickPlace(box, b.picks[1], b.places[1], "mkt")];
+  assert.deepEqual(boxAuto.joints(), boxPaper.joints());
+  [auto, paper, scene, set, boxAuto, boxPaper, box, boxSet].forEach((h) => h.free());
 });
 
 test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid call works", () => {
@@ -93,10 +99,12 @@ test("bad input to pickPlaceScene and planPickPlace: clear errors, then a valid 
   set.free();
 });
 
-test("planPickPlace equals the app's own composition (fitDemosToWorkspace, fit K = 6, Transfer, ur5PathPartial)", () => {
-  // www/pickplace.js composes the pipeline from these bindings; the core pipeline must give
-  // the same joints. The case: 3D-cube-pick P2 → L2 on the UR5 (43 s and out of the workspace
-  // with `mkt` before the default became `auto`).
+test("planPickPlace and the bindings' two-step route (fitDemosToWorkspace, fit K = 6, Transfer, ur5PathPartial) both grasp at the pick and release at the place", () => {
+  // www/pickplace.js plans with the core pipeline (planPickPlacePartial) where it has a scene,
+  // and composes these bindings only for demonstrations without one. The core pipeline carries
+  // the transfer's shape from a vertical lift-off to a set-down (docs/pick-place.md); the
+  // two-step route plans the transferred arc as it is given. The case: 3D-cube-pick P2 → L2 on
+  // the UR5 (43 s and out of the workspace with `mkt` before the default became `auto`).
   const raw = loadSet("data/pick-place/3D-cube-pick.json");
   const scene = mkt.pickPlaceScene(raw);
   const { picks, places, start, end, timeRange } = scene.toJSON();
@@ -115,12 +123,10 @@ test("planPickPlace equals the app's own composition (fitDemosToWorkspace, fit K
   const app = mkt.ur5PathPartial(traj.t, traj.mean, "pick-place", { robot: "ur5", tcp: [0, 0, 0.15], taskPose: "as-is", pick, place });
   const core = mkt.planPickPlace(scene, pick, place, "auto", { robot: "ur5" });
   assert.deepEqual(app.intervals(), []);
-  assert.equal(core.sampleCount, app.sampleCount);
-  const [a, b] = [app.joints(), core.joints()];
-  let worst = 0;
-  for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i] - b[i]));
-  assert.ok(worst <= 1e-9, `joints differ by ${worst} rad`);
-  assert.ok(core.duration <= 30, `${core.duration} s`);
+  for (const [route, path] of [["bindings", app], ["core", core]]) {
+    assert.ok(miss(path.tcpPositions(), pick) <= 5e-4 && miss(path.tcpPositions(), place) <= 5e-4, `${route}: pick and place`);
+    assert.ok(path.duration <= 30, `${route}: ${path.duration} s`);
+  }
   [app, core, transfer, model, demos, scene, raw].forEach((h) => h.free());
 });
 

@@ -75,18 +75,20 @@ test("after loadRobotSync: CSV and MAT files are read (through the robot module)
   assert.equal(mkt.ur5Fk("ur5", [0, 0, 0, 0, 0, 0]).length, 16);
 });
 
-test("planPickPlace across the two modules equals its halves: the scene's transfer, then ur5Path as-is through pick and place", () => {
+test("planPickPlace across the two modules equals its halves: the scene's transfer and carry, then ur5Path as-is through pick and place", async () => {
   mkt.loadRobotSync({ module: readFileSync(new URL("mkt_gmm_robot_bg.wasm", pkg)) });
   const set = mkt.importDemos("3D-pick-box.json", bytes("data/pick-place/3D-pick-box.json"));
   const scene = mkt.pickPlaceScene(set);
   const s = scene.toJSON();
   const [pick, place] = [s.picks[1], s.places[2]];
   const model = scene.model;
-  // kinematics::pick_place::transfer_pick_place: start → end at the model's time range, 200 samples.
+  // The start module's half: the scene's transfer and its carry (kinematics::carry: lift-off
+  // to set-down, docs/pick-place.md); the robot module's half: ur5Path of that carry, as-is.
+  const raw = await import(new URL("mkt_gmm_raw.js", pkg));
   const transfer = new mkt.Transfer(model, { sourceVia: [s.start, s.end], sourceViaTimes: s.timeRange, targetVia: [pick, place], samples: 200 });
-  const traj = transfer.targetTrajectory();
+  const carried = raw._pickPlaceTransfer("planPickPlace", scene, Float64Array.from(pick), Float64Array.from(place), "auto");
   const options = { robot: "ur5e" };
-  const halves = mkt.ur5Path(traj.t, traj.mean, "pick-place", { ...options, taskPose: "as-is", pick, place });
+  const halves = mkt.ur5Path(carried.t, carried.mean, "pick-place", { ...options, taskPose: "as-is", pick, place });
   const joined = mkt.planPickPlace(scene, pick, place, undefined, options);
   assert.ok(joined.sampleCount > 100);
   assert.deepEqual(joined.joints(), halves.joints());
