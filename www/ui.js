@@ -324,7 +324,9 @@ export function urscriptOptions(prefix) {
   const el = $(`${prefix}-ur-value`);
   if (mode === "servoj") {
     el.classList.remove("bad");
-    return {};
+    // The stream whatever its length: without `servoj` the package decimates a stream over
+    // 2 000 lines into a movel program by default.
+    return { servoj: true };
   }
   const v = Number(el.value);
   const ok = el.value.trim() !== "" && Number.isFinite(v) && (mode === "tolerance" ? v >= 0.01 && v <= 100 : Number.isInteger(v) && v >= 2);
