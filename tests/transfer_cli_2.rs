@@ -21,6 +21,24 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// `mkt transfer --model MODEL --task TASK --out DIR/result.json --model-out DIR/target.json`:
+/// the two output paths and the run.
+fn transfer_with_model_out(dir: &Path, model: &Path, task: &Path) -> (PathBuf, PathBuf, Output) {
+    let (out, target) = (dir.join("result.json"), dir.join("target.json"));
+    let o = mkt(&[
+        "transfer",
+        "--model",
+        model.to_str().unwrap(),
+        "--task",
+        task.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--model-out",
+        target.to_str().unwrap(),
+    ]);
+    (out, target, o)
+}
+
 /// A model of C (K = 3) and a task moving its start and end.
 fn setup(dir: &Path, method: &str) -> (PathBuf, PathBuf) {
     let model = dir.join("model.json");
@@ -42,18 +60,7 @@ fn setup(dir: &Path, method: &str) -> (PathBuf, PathBuf) {
 fn model_out_round_trips_through_reproduce_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let (model, task) = setup(dir.path(), "mkt");
-    let (out, target) = (dir.path().join("result.json"), dir.path().join("target.json"));
-    let o = mkt(&[
-        "transfer",
-        "--model",
-        model.to_str().unwrap(),
-        "--task",
-        task.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--model-out",
-        target.to_str().unwrap(),
-    ]);
+    let (out, target, o) = transfer_with_model_out(dir.path(), &model, &task);
     assert!(o.status.success(), "{}", stderr(&o));
     let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let o = mkt(&["reproduce", "--model", target.to_str().unwrap(), "--samples", "150"]);
@@ -155,18 +162,7 @@ fn re_timed_model_out_covers_the_new_time_range() {
     doc["source_via_times"] = serde_json::json!([t0, t1]);
     doc["target_via_times"] = serde_json::json!([t0, t0 + 2.0 * (t1 - t0)]);
     std::fs::write(&task, doc.to_string()).unwrap();
-    let (out, target) = (dir.path().join("result.json"), dir.path().join("target.json"));
-    let o = mkt(&[
-        "transfer",
-        "--model",
-        model.to_str().unwrap(),
-        "--task",
-        task.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--model-out",
-        target.to_str().unwrap(),
-    ]);
+    let (out, target, o) = transfer_with_model_out(dir.path(), &model, &task);
     assert!(o.status.success(), "{}", stderr(&o));
     let result: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(result["target"]["via_times"], doc["target_via_times"]);
