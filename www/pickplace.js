@@ -1,7 +1,7 @@
 // The pick-and-place view: a 3D demonstration mapped into the UR5 workspace, transferred to each
 // pick→place pair, and run as a UR5 joint path (IK, limits and speeds checked in WASM).
 
-import { OrbitCamera, drawScene, OBJECT_DROP, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
+import { OrbitCamera, drawScene, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
 import { loadFile as loadKept, saveFile as keepFile } from "./persist.js";
 import { TARGET_COLOUR, fitCanvas } from "./render2d.js";
 import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, oneBased, showError, showNotes, urscriptOptions, warningsList, wireUrscriptControl } from "./ui.js";
@@ -658,18 +658,11 @@ export class PickPlaceView {
     if (s.demos && !s.all) for (const d of s.demos.demos) trajectories.push({ x: d.x, colour: "rgba(120,130,142,.5)", width: 1 });
     if (s.fit && !s.all) trajectories.push({ x: s.fit.repro.x, colour: "#1f6feb", width: 1.5, dash: [6, 4] });
     if (s.traj) trajectories.push({ x: s.traj, colour: TARGET_COLOUR, width: 3 });
-    let arm = null, carry = null, objectAt = null, warnAt = (s.path && s.path.badPoints) || [];
-    if (s.frames) {
-      arm = { frames: s.frames, tool: s.toolLength ?? TOOL_LENGTH, gripperOpen: !this.carrying() };
-      const f = s.frames, o = 96;
-      const tip = [f[o + 3] + f[o + 2] * (s.toolLength ?? TOOL_LENGTH), f[o + 7] + f[o + 6] * (s.toolLength ?? TOOL_LENGTH), f[o + 11] + f[o + 10] * (s.toolLength ?? TOOL_LENGTH)];
-      if (this.carrying()) carry = [tip[0], tip[1], tip[2] - 0.03];
-      else if (s.path) {
-        const done = s.time >= this.releaseTime();
-        const p = done ? s.places[s.pair[1]] : s.picks[s.pair[0]];
-        objectAt = [p[0], p[1], p[2] - 0.03];
-      }
-    }
+    let arm = null, warnAt = (s.path && s.path.badPoints) || [];
+    if (s.frames) arm = { frames: s.frames, tool: s.toolLength ?? TOOL_LENGTH, gripperOpen: !this.carrying() };
+    const object = this.objectBottom();
+    const carry = object && this.carrying() ? object : null;
+    const objectAt = object && !carry ? object : null;
     drawScene(ctx, this.cam, { table: TABLE, picks: s.picks, places: s.places, pair: s.pair, trajectories, arm, carry, objectAt, hover: s.hover, warnAt, stands: this.stands() });
     this.publish();
   }
@@ -689,6 +682,23 @@ export class PickPlaceView {
     return !!s.path && s.time >= this.graspTime() && s.time < this.releaseTime();
   }
 
+  /**
+   * Where the object is drawn, as the safety model has it (src/kinematics/safety.rs,
+   * `CarriedObject`): its bottom face centre at the TCP while held, else standing on its
+   * surface at the pick (before the grasp) or the place (after the release); null with no
+   * path or no arm pose.
+   */
+  objectBottom() {
+    const s = this.s;
+    if (!s.frames || !s.path) return null;
+    if (this.carrying()) {
+      const f = s.frames, o = 96, l = s.toolLength ?? TOOL_LENGTH;
+      return [f[o + 3] + f[o + 2] * l, f[o + 7] + f[o + 6] * l, f[o + 11] + f[o + 10] * l];
+    }
+    const p = s.time >= this.releaseTime() ? s.places[s.pair[1]] : s.picks[s.pair[0]];
+    return [...p];
+  }
+
   state() {
     const s = this.s;
     return {
@@ -701,6 +711,8 @@ export class PickPlaceView {
       places: s.places.map((p) => [...p]),
       pair: [...s.pair],
       stands: this.stands(),
+      objectBottom: this.objectBottom(),
+      carrying: this.carrying(),
       demoCount: s.demos ? s.demos.demos.length : 0,
       active: s.active ? { ...s.active } : null,
       info: $("pp-info").textContent,
@@ -839,7 +851,7 @@ export class PickPlaceView {
 
   /** The table tops the objects stand on: under every pick and place location, at its height. */
   stands() {
-    return [...this.s.picks, ...this.s.places].map((p) => ({ x: p[0], y: p[1], z: Math.max(0, p[2] - OBJECT_DROP) }));
+    return [...this.s.picks, ...this.s.places].map((p) => ({ x: p[0], y: p[1], z: Math.max(0, p[2]) }));
   }
 
   /** The info line: the demos, the selected robot (its name as in the robot list), K. */

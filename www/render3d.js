@@ -98,11 +98,15 @@ function frameAt(frames, i) {
 /**
  * Draws the whole scene. `scene`: {table: {x0,x1,y0,y1}, picks: [[x,y,z]], places: [[x,y,z]],
  * pair: [i, j], trajectories: [{x: Float64Array n×3, colour, width, alpha}], arm: {frames, tool}
- * or null, carry: [x,y,z] or null, hover: {kind, index} or null, warnAt: [x,y,z][],
- * stands: [{x, y, z}] (the table tops under the objects)}.
+ * or null, carry: [x,y,z] or null, objectAt: [x,y,z] or null (the object's bottom face centre,
+ * held or standing), hover: {kind, index} or null, warnAt: [x,y,z][], stands: [{x, y, z}] (the
+ * table tops the objects stand on, at the pick and place heights)}.
  */
-/** From a pick or place marker (the grasp point) down to the surface the object stands on (m). */
-export const OBJECT_DROP = 0.055;
+/**
+ * The carried object's side (m): the package's default `objectHeight` and `objectSize` (a 5 cm
+ * cube), which the safety model checks (src/kinematics/safety.rs, `CarriedObject`).
+ */
+export const OBJECT_SIZE = 0.05;
 
 export function drawScene(ctx, cam, scene) {
   const { w, h } = cam;
@@ -118,7 +122,8 @@ export function drawScene(ctx, cam, scene) {
     items.push({
       z,
       draw: () => {
-        const [sx, sy] = cam.project([p[0], p[1], Math.max(0, p[2] - OBJECT_DROP)]);
+        // A drop line and a shadow on the table below the marker.
+        const [sx, sy] = cam.project([p[0], p[1], 0]);
         ctx.save();
         ctx.strokeStyle = "rgba(40,50,60,.35)";
         ctx.setLineDash([3, 3]);
@@ -154,14 +159,13 @@ export function drawScene(ctx, cam, scene) {
     items.push({ z, draw: () => ring(ctx, px, py, 9, "#d00") });
   }
   if (scene.arm) armItems(ctx, cam, scene.arm, items);
-  if (scene.carry) {
-    const c = scene.carry;
+  // The object as the safety model has it: its bottom face centre at the TCP (held) or on its
+  // surface (standing), so the cube spans that point to OBJECT_SIZE above it.
+  const object = scene.carry || scene.objectAt;
+  if (object) {
+    const c = [object[0], object[1], object[2] + OBJECT_SIZE / 2];
     const [, , z] = cam.project(c);
-    items.push({ z: z - 0.01, draw: () => drawBox(ctx, cam, c, 0.05) });
-  } else if (scene.objectAt) {
-    const c = scene.objectAt;
-    const [, , z] = cam.project(c);
-    items.push({ z, draw: () => drawBox(ctx, cam, c, 0.05) });
+    items.push({ z: scene.carry ? z - 0.01 : z, draw: () => drawBox(ctx, cam, c, OBJECT_SIZE) });
   }
   items.sort((a, b) => b.z - a.z);
   for (const it of items) it.draw();

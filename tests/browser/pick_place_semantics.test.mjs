@@ -302,6 +302,35 @@ test("issue 24's app case, typed: 3D-pick-box (−0.3149, −0.2296, 0.0317) →
   await assertSemantics(t, "issue 24 app case");
 });
 
+test("the object is drawn where the safety model has it: standing on its surface at the pick and the place, its bottom at the TCP while held", async (t) => {
+  // Before: the app drew the cube's centre 3 cm below the TCP and the stands 5.5 cm below the
+  // pick and place, where the safety model (src/kinematics/safety.rs, `CarriedObject`) has the
+  // object's bottom face at the TCP and on the surface at the grasp height.
+  await choose("3D-cube-pick", "ur5");
+  await choosePair(1, 2);
+  const path = await planned();
+  const s0 = await pp();
+  for (const [i, at] of [...s0.picks, ...s0.places].entries()) {
+    assert.ok(Math.abs(s0.stands[i].z - Math.max(0, at[2])) < 1e-12, `stand ${i} top at z = ${s0.stands[i].z}, the location at ${at[2]}`);
+  }
+  const [tg, tr, T] = [path.events.grasp, path.events.release, path.t[path.t.length - 1]];
+  let held = 0, worst = 0;
+  for (const f of [0.02, 0.2, 0.35, 0.5, 0.65, 0.8, 0.98]) {
+    await page.locator("#pp-scrub").fill(String(Math.round(f * 1000)));
+    const s = await pp();
+    const tcp = tcpOf(path.robot, s.q, path.tcp);
+    const expected = s.time < tg ? path.pick : s.time >= tr ? path.place : tcp;
+    assert.equal(s.carrying, s.time >= tg && s.time < tr, `carrying at t = ${s.time}`);
+    assert.ok(s.objectBottom, `an object drawn at t = ${s.time}`);
+    const miss = dist(s.objectBottom, expected);
+    worst = Math.max(worst, miss);
+    if (s.carrying) held++;
+    assert.ok(miss < MM, `t = ${s.time.toFixed(3)} s of ${T.toFixed(3)} (${s.carrying ? "held" : "standing"}): the object's bottom drawn at ${fmtP(s.objectBottom)}, the model has it at ${fmtP(expected)}`);
+  }
+  assert.ok(held >= 2, `some scrubbed times fall in the carry (${held})`);
+  t.diagnostic(`object bottom within ${(worst * 1e6).toFixed(2)} µm of the model at 7 scrubbed times (${held} held)`);
+});
+
 test("no console errors or warnings", () => {
   assert.deepEqual(problems, []);
 });
