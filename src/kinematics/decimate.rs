@@ -17,7 +17,8 @@
 //!    previous sample ([`super::path`]'s rule), must exist within the joint limits, move no
 //!    joint more than [`MAX_LINE_JOINT_STEP`] per sample (no branch flip, no spin near a
 //!    singularity), end in the planned configuration of b, and pass
-//!    [`Safety::check`] (table, safety planes, link clearance, self-collision).
+//!    [`Safety::check_carrying`] (table, safety planes, link clearance, self-collision, and the
+//!    carried object where the gripper holds it at a or b, as the planner checked it).
 //! 3. **Refinement.** A line that fails gets the planned sample halfway between a and b as a
 //!    new target, and both halves are checked again; lines between neighbouring samples are
 //!    what the servoj stream itself executes, so a failure there is an error that points to it.
@@ -120,6 +121,7 @@ pub fn check_line(path: &JointPath, safety: &Safety, a: usize, b: usize) -> Resu
     let (qa, qb) = (quaternion(&pa), quaternion(&pb));
     let flange_of_tcp = path.tcp.inverse();
     let branch = path.branch[a];
+    let held = path.held(a).or(path.held(b));
     let mut prev = path.q[a];
     for k in 1..=steps {
         let s = k as f64 / steps as f64;
@@ -132,7 +134,7 @@ pub fn check_line(path: &JointPath, safety: &Safety, a: usize, b: usize) -> Resu
         if (0..6).any(|j| (q[j] - prev[j]).abs() > MAX_LINE_JOINT_STEP) {
             return Err(fail("a joint would jump (a branch change or a singularity)".into()));
         }
-        if let Some(v) = safety.check(&path.robot, &q, &path.tcp) {
+        if let Some(v) = safety.check_carrying(&path.robot, &q, &path.tcp, held) {
             return Err(fail(v.describe()));
         }
         prev = q;
@@ -235,6 +237,41 @@ mod tests {
         // A line between neighbouring samples that is refused is an error naming servoj.
         let e = refine(&path, decimate(&path, 0.01), |_, _| Err(LineFailure { at: 0.5, reason: "never".into() })).unwrap_err().to_string();
         assert!(e.contains("`servoj`") && e.contains("never"), "{e}");
+    }
+
+    #[test]
+    fn a_line_of_the_carry_is_checked_with_the_object_held() {
+        use crate::kinematics::safety::{CarriedObject, SafetyPlane};
+        // A pick and place 0.4 m above the table, carried 0.15 m higher in the middle.
+        let n = 100;
+        let times: Vec<f64> = (0..n).map(|i| 2.0 * i as f64 / (n - 1) as f64).collect();
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let s = i as f64 / (n - 1) as f64;
+                vec![-0.5 + 0.1 * s, -0.3 + 0.6 * s, 0.4 + 0.15 * (std::f64::consts::PI * s).sin()]
+            })
+            .collect();
+        let mut path = PathOptions::default().plan(TaskKind::PickPlace, &times, &rows).unwrap();
+        let carried: Vec<usize> = (0..path.len()).filter(|&i| path.carrying[i]).collect();
+        assert!(carried.len() > 10 && !path.carrying[0] && !path.carrying[path.len() - 1], "held from the grasp to the release only");
+        let safety = PathOptions::default().safety().unwrap();
+        let (a, b) = (carried[carried.len() / 2], carried[carried.len() / 2] + 1);
+        assert_eq!(check_line(&path, &safety, a, b), Ok(()));
+        // A wall 0.12 m beyond the TCP (away from the base): the arm stays on the base's side
+        // of it; an object with a 0.4 m footprint reaches 0.2 m out and crosses it, and only a
+        // check that holds the object says so.
+        let tcp = path.tcp_pose(a).translation;
+        let out = nalgebra::Vector3::new(tcp.x, tcp.y, 0.0).normalize();
+        let wall_at = tcp + 0.12 * out;
+        let wall = SafetyPlane::new([wall_at.x, wall_at.y, wall_at.z], [-out.x, -out.y, 0.0]).unwrap();
+        let walled = Safety { planes: vec![wall], ..safety.clone() };
+        path.object = Some(CarriedObject { height: 0.05, footprint: [0.4, 0.4] });
+        let arm_alone = (0..=1).all(|k| walled.check(&path.robot, &path.q[a + k], &path.tcp).is_none());
+        assert!(arm_alone, "the arm alone is clear of the wall");
+        let e = check_line(&path, &walled, a, b).unwrap_err();
+        assert!(e.reason.contains("carried object"), "{e:?}");
+        path.carrying.iter_mut().for_each(|c| *c = false);
+        assert_eq!(check_line(&path, &walled, a, b), Ok(()), "not held: the arm alone decides");
     }
 
     #[test]

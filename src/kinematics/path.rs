@@ -315,6 +315,11 @@ pub struct JointPath {
     pub phase: Vec<Phase>,
     /// IK branch of each sample.
     pub branch: Vec<u8>,
+    /// The object the gripper carries (pick and place; `None` for writing).
+    pub object: Option<super::safety::CarriedObject>,
+    /// Whether the gripper holds [`Self::object`] at each sample (from the grasp to the
+    /// release): the safety model checks the object there, as the planner did.
+    pub carrying: Vec<bool>,
     /// TCP orientation in the base frame at yaw 0 (see `tcp_yaw`).
     pub tcp_rotation: nalgebra::Matrix3<f64>,
     /// The gripper's yaw about the vertical at each sample (rad): the TCP orientation there is
@@ -354,6 +359,11 @@ impl JointPath {
     /// Duration (s).
     pub fn duration(&self) -> f64 {
         self.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// The object held at sample `i`, if any (what the safety model checks with the arm there).
+    pub fn held(&self, i: usize) -> Option<&super::safety::CarriedObject> {
+        self.object.as_ref().filter(|_| self.carrying.get(i).copied().unwrap_or(false))
     }
 
     /// The TCP pose of sample `i` in the base frame.
@@ -697,6 +707,8 @@ fn sample_and_solve(
         source_t: Vec::with_capacity(n),
         phase: Vec::with_capacity(n),
         branch: Vec::with_capacity(n),
+        object,
+        carrying: Vec::with_capacity(n),
         tcp_rotation: plan.rotation,
         tcp_yaw: Vec::with_capacity(n),
         tcp: task.tcp,
@@ -785,6 +797,7 @@ fn sample_and_solve(
         path.source_t.push(source_t);
         path.phase.push(segment.phase);
         path.branch.push(b);
+        path.carrying.push(held.is_some());
     }
     (path, segment_of, issues)
 }
