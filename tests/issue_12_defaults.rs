@@ -10,7 +10,8 @@
 mod common;
 
 use mkt_gmm::import::import_bytes;
-use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, plan_pick_place_partial, WORKSPACE_HEIGHT, WORKSPACE_RADIUS};
+use mkt_gmm::kinematics::pick_place::{pick_place_scene, plan_pick_place, plan_pick_place_partial};
+use mkt_gmm::kinematics::workspace::{WORKSPACE_HEIGHT, WORKSPACE_RADIUS};
 use mkt_gmm::kinematics::{PathOptions, Phase, DEFAULT_LINK_MARGIN, ROBOTS};
 use mkt_gmm::transfer::Method;
 

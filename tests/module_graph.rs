@@ -240,25 +240,10 @@ fn file_name(m: &Module) -> String {
     }
 }
 
-/// Folders whose files still import each other in longer cycles, each a known debt: a cycle
-/// wholly inside one of them is printed, not failed; any other long cycle fails the test.
-///
-/// `kinematics/`: the error embeds the planner's sample issues (`path::SampleIssue`) while every
-/// part returns that error, and the task plan, the carry, the pick-and-place pipeline and the
-/// options call each other (`task` ⇄ `path`, `task` → `pick_place` → `options` → `task`).
-/// Untangling them means a low-level issue type with no dependency on the error, and the
-/// pick-and-place pipeline above the options; not done yet.
-const KNOWN_CYCLE_FOLDERS: [&str; 1] = ["kinematics"];
-
 #[test]
 fn no_import_cycle_between_source_files_is_longer_than_a_pair() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let graph = dependency_graph(&src);
-    let (known, long): (Vec<_>, Vec<_>) = long_cycles(&graph)
-        .into_iter()
-        .partition(|c| c.iter().all(|m| m.first().is_some_and(|top| KNOWN_CYCLE_FOLDERS.contains(&top.as_str()))));
-    println!("{} known cycles inside {KNOWN_CYCLE_FOLDERS:?} (not yet untangled)", known.len());
-    let long: Vec<String> = long
+    let long: Vec<String> = long_cycles(&dependency_graph(&src))
         .iter()
         .map(|c| {
             let names: Vec<String> = c.iter().chain(c.first()).map(file_name).collect();
@@ -266,6 +251,54 @@ fn no_import_cycle_between_source_files_is_longer_than_a_pair() {
         })
         .collect();
     assert!(long.is_empty(), "import cycles longer than a pair:\n{}", long.join("\n"));
+}
+
+/// The kinematics' files, in the order of their layers: each imports only files before it (its
+/// `mod.rs`, which names the parts and re-exports them, is above them all). The robot model
+/// (geometry, no error path), what can be wrong at a sample, the error, the checks of the
+/// model's parameters, then the planning pipeline from the workspace and the task up to the
+/// options and the pick-and-place pipeline that reads them.
+const KINEMATICS_LAYERS: [&str; 17] = [
+    "robot",
+    "fk",
+    "ik",
+    "singularity",
+    "safety",
+    "phase",
+    "sample_issue",
+    "error",
+    "checks",
+    "workspace",
+    "carry",
+    "task",
+    "path",
+    "decimate",
+    "export",
+    "options",
+    "pick_place",
+];
+
+#[test]
+fn the_kinematics_files_form_layers() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let graph = dependency_graph(&src);
+    let layer = |m: &Module| -> Option<usize> {
+        match m.as_slice() {
+            [top, part] if top == "kinematics" => KINEMATICS_LAYERS.iter().position(|l| l == part),
+            _ => None,
+        }
+    };
+    let files: BTreeSet<&Module> = graph.keys().filter(|m| m.len() == 2 && m[0] == "kinematics").collect();
+    let listed: BTreeSet<&str> = files.iter().map(|m| m[1].as_str()).collect();
+    assert_eq!(listed, KINEMATICS_LAYERS.into_iter().collect(), "a new kinematics file needs its place in KINEMATICS_LAYERS");
+    let upward: Vec<String> = files
+        .iter()
+        .flat_map(|m| {
+            let at = layer(m).expect("listed");
+            graph[*m].iter().filter(move |d| layer(d).is_some_and(|l| l >= at)).map(move |d| format!("{} → {}", file_name(m), file_name(d)))
+        })
+        .collect();
+    assert!(upward.is_empty(), "kinematics files importing a file of their own layer or above:\n{}", upward.join("\n"));
 }
 
 #[test]

@@ -43,7 +43,6 @@
 use nalgebra::{Vector2, Vector3};
 
 use super::safety::CarriedObject;
-use super::task::{smooth_lift, LIFT_RADIUS};
 
 /// The carry's distance from the base axis below which the straight chord is replaced by the
 /// arc around the base (m): UR5.md §9.2's comfortable radius starts at 0.30 m.
@@ -100,6 +99,32 @@ pub struct Carry {
     /// What was changed, in words (a raise to the clearance, a route around the base, an
     /// unrotated lift).
     pub warnings: Vec<String>,
+}
+
+/// Half-width (samples) of the smoothing of [`smooth_lift`].
+pub(crate) const LIFT_RADIUS: usize = 6;
+
+/// A smooth lift D ≥ d of a deficit sequence d: the running maximum over ±2r samples, then two
+/// moving averages over ±r samples (each average of D_i reads only dilated values over
+/// windows that contain i, hence D_i ≥ d_i; D is piecewise quadratic, C¹).
+pub(crate) fn smooth_lift(d: &[f64], r: usize) -> Vec<f64> {
+    let n = d.len();
+    let window = |i: usize, h: usize| (i.saturating_sub(h), (i + h).min(n - 1));
+    let dilated: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = window(i, 2 * r);
+            d[a..=b].iter().copied().fold(0.0f64, f64::max)
+        })
+        .collect();
+    let average = |v: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let (a, b) = window(i, r);
+                v[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+            })
+            .collect()
+    };
+    average(&average(&dilated))
 }
 
 /// The soft bound σ of the module docs.

@@ -28,7 +28,8 @@
 use nalgebra::{Rotation3, UnitQuaternion};
 
 use super::ik::ik_branch;
-use super::path::{lift, JointPath, Phase};
+use super::path::{lift, JointPath};
+use super::phase::Phase;
 
 use super::error::KinematicsError;
 use super::robot::Pose;
@@ -41,6 +42,20 @@ pub const LINE_STEP: f64 = 0.5e-3;
 /// one is a branch flip or a spin near a singularity, which the controller would refuse or
 /// execute violently.
 pub const MAX_LINE_JOINT_STEP: f64 = 0.05;
+
+/// Distance between two points (m).
+pub(crate) fn distance(p: &[f64; 3], q: &[f64; 3]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
+/// Distance of `p` from the segment `a`–`b`.
+pub(crate) fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let s = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    distance(p, &[a[0] + s * ab[0], a[1] + s * ab[1], a[2] + s * ab[2]])
+}
 
 /// Ramer–Douglas–Peucker on a polyline: the indices kept (the first, the last, and every
 /// point farther than `eps` from the chord of its kept neighbours), so every point lies within
@@ -55,13 +70,17 @@ pub(crate) fn rdp(points: &[[f64; 3]], eps: f64) -> Vec<usize> {
     keep[n - 1] = true;
     let mut stack = vec![(0, n - 1)];
     while let Some((a, b)) = stack.pop() {
-        let far = (a + 1..b).map(|i| (i, super::export::segment_distance(&points[i], &points[a], &points[b]))).fold((a, 0.0), |m, x| {
-            if x.1 > m.1 {
-                x
-            } else {
-                m
-            }
-        });
+        let far =
+            (a + 1..b).map(|i| (i, segment_distance(&points[i], &points[a], &points[b]))).fold(
+                (a, 0.0),
+                |m, x| {
+                    if x.1 > m.1 {
+                        x
+                    } else {
+                        m
+                    }
+                },
+            );
         if far.1 > eps {
             keep[far.0] = true;
             stack.push((a, far.0));

@@ -1,7 +1,7 @@
 //! The error of the kinematics, path planning and export: every message names what is wrong and
 //! how to fix it.
 
-use super::path::{self, SampleIssue};
+use super::sample_issue::{describe_issues, SampleIssue};
 
 /// Errors of the kinematics, path planning and export.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -22,7 +22,7 @@ pub enum KinematicsError {
         /// What is wrong and how to fix it.
         reason: String,
     },
-    /// The transfer of a pick and place failed ([`pick_place::transfer_pick_place`]).
+    /// The transfer of a pick and place failed ([`super::pick_place::transfer_pick_place`]).
     #[error("transfer: {0}")]
     Transfer(crate::transfer::TransferError),
     /// The trajectory cannot be used (shape, NaN, time stamps).
@@ -32,7 +32,7 @@ pub enum KinematicsError {
         reason: String,
     },
     /// Some samples have no IK solution within the joint limits on the chosen branch.
-    #[error("{} of {total} samples cannot be reached: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    #[error("{} of {total} samples cannot be reached: {}; {hint}", samples.len(), describe_issues(samples))]
     Unreachable {
         /// The offending samples (sample index, time, point, reason).
         samples: Vec<SampleIssue>,
@@ -42,8 +42,8 @@ pub enum KinematicsError {
         hint: String,
     },
     /// Every IK branch puts a link or the tool too close to the table or a safety plane, or
-    /// into a self-collision, at some samples (the safety model, [`safety`]).
-    #[error("{} of {total} samples break the safety model: {}; {hint}", samples.len(), path::describe_issues(samples))]
+    /// into a self-collision, at some samples (the safety model, [`super::safety`]).
+    #[error("{} of {total} samples break the safety model: {}; {hint}", samples.len(), describe_issues(samples))]
     Unsafe {
         /// The offending samples (time, point, link and clearance).
         samples: Vec<SampleIssue>,
@@ -54,7 +54,7 @@ pub enum KinematicsError {
     },
     /// Joint speed or acceleration stays over the limit even after time scaling (a jump, in
     /// practice near a singularity or at a branch change).
-    #[error("{} of {total} samples exceed the joint limits at time scale {time_scale:.2}, and {needed:.1}× slower would still be needed (the limit is {max_time_scale}×): {}; {hint}", samples.len(), path::describe_issues(samples))]
+    #[error("{} of {total} samples exceed the joint limits at time scale {time_scale:.2}, and {needed:.1}× slower would still be needed (the limit is {max_time_scale}×): {}; {hint}", samples.len(), describe_issues(samples))]
     OverLimit {
         /// The offending samples.
         samples: Vec<SampleIssue>,

@@ -33,9 +33,10 @@
 
 use std::fmt::Write as _;
 
-use super::decimate::{decimate, moving_runs, safe_targets};
+use super::decimate::{decimate, distance, moving_runs, safe_targets, segment_distance};
 use super::error::KinematicsError;
-use super::path::{JointPath, Phase};
+use super::path::JointPath;
+use super::phase::Phase;
 use super::robot::{HOME, JOINT_NAMES, ROS_JOINT_NAMES};
 use super::safety::Safety;
 
@@ -304,19 +305,6 @@ pub fn cubic_move_time(from: &[f64; 6], to: &[f64; 6], v: &[f64; 6], a: f64) -> 
             (1.5 * d / v[j]).max((6.0 * d / a).sqrt())
         })
         .fold(0.0, f64::max)
-}
-
-fn distance(p: &[f64; 3], q: &[f64; 3]) -> f64 {
-    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-}
-
-/// Distance of `p` from the segment `a`–`b`.
-pub(crate) fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-    let s = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    distance(p, &[a[0] + s * ab[0], a[1] + s * ab[1], a[2] + s * ab[2]])
 }
 
 /// Chord error of a subsequence of samples: the largest distance of a TCP sample between two

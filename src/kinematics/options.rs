@@ -780,7 +780,7 @@ impl PathOptions {
         let mut w = Vec::new();
         if matches!(format, ExportFormat::UrScript | ExportFormat::UrScriptCartesian) {
             w.extend(export::long_program_warning(text));
-            if (self.gripper.is_some() || self.payload.is_some()) && !path.phase.contains(&super::path::Phase::Grasp) {
+            if (self.gripper.is_some() || self.payload.is_some()) && !path.phase.contains(&super::phase::Phase::Grasp) {
                 w.push(
                     "`gripper` and `payload` act at the grasp and the release, and this path has none: they are for the pick-place task"
                         .into(),

@@ -1,6 +1,6 @@
 //! The pick-and-place pipeline of the app, as one core function (UR5.md §9.2; paper §4,
 //! Experiment 4): a 3D demonstration set moved into the workspace
-//! ([`super::task::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
+//! ([`super::workspace::fit_demos_to_workspace`]), a GMM of [`SCENE_K`] components fitted to it, the
 //! reproduction's start and end as the source via-points, a transfer to a pick and a place
 //! (Case 2 between them; or the ProMP baseline, learned from the scene's own demonstrations),
 //! and the joint path of the transferred trajectory (placement as-is,
@@ -18,7 +18,8 @@ use crate::transfer::{Method, Task as TransferTask};
 use super::error::KinematicsError;
 use super::options::{PathOptions, PlacementOption, TaskKind};
 use super::path::{JointPath, PartialPath};
-use super::task::{fit_demos_to_workspace, Placement};
+use super::task::Placement;
+use super::workspace::{fit_demos_to_workspace, out_of_workspace, OutOfWorkspace};
 
 /// Components of the pick-and-place model (the app's choice: lift, carry and descent).
 pub const SCENE_K: usize = 6;
@@ -74,60 +75,6 @@ pub fn pick_place_scene(set: &DemoSet) -> Result<PickPlaceScene, KinematicsError
     let picks = PICK_OFFSETS.iter().map(|o| offset(start, o)).collect();
     let places = PLACE_OFFSETS.iter().map(|o| offset(end, o)).collect();
     Ok(PickPlaceScene { demos, shift, model, aligned, start, end, picks, places })
-}
-
-/// The workspace a transferred pick-and-place arc should stay in: the comfortable box of
-/// UR5.md §9.2 widened by 0.05 m (horizontal radius from the base axis, m).
-pub const WORKSPACE_RADIUS: [f64; 2] = [0.25, 0.70];
-/// Height range of the same workspace (m): the table to 0.10 m above the comfortable box.
-pub const WORKSPACE_HEIGHT: [f64; 2] = [0.0, 0.40];
-
-/// A transferred arc that leaves the workspace (`out_of_workspace`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutOfWorkspace {
-    /// Samples of the transferred trajectory outside it.
-    pub samples: usize,
-    /// Of how many.
-    pub total: usize,
-    /// The farthest horizontal radius (m).
-    pub max_radius: f64,
-    /// The lowest height (m).
-    pub min_height: f64,
-    /// The message, in plain words.
-    pub message: String,
-}
-
-/// Checks a transferred trajectory (`mean`, n × 3) against [`WORKSPACE_RADIUS`] and
-/// [`WORKSPACE_HEIGHT`].
-pub fn out_of_workspace(mean: &nalgebra::DMatrix<f64>) -> Option<OutOfWorkspace> {
-    out_of_workspace_points(mean.row_iter().map(|r| [r[0], r[1], r[2]]))
-}
-
-/// [`out_of_workspace`] over points (m, base frame).
-pub fn out_of_workspace_points(points: impl Iterator<Item = [f64; 3]>) -> Option<OutOfWorkspace> {
-    let (mut outside, mut total, mut max_radius, mut min_height) = (0, 0, 0.0f64, f64::INFINITY);
-    for r in points {
-        let (radius, z) = (r[0].hypot(r[1]), r[2]);
-        max_radius = max_radius.max(radius);
-        min_height = min_height.min(z);
-        let inside =
-            (WORKSPACE_RADIUS[0]..=WORKSPACE_RADIUS[1]).contains(&radius) && (WORKSPACE_HEIGHT[0]..=WORKSPACE_HEIGHT[1]).contains(&z);
-        outside += usize::from(!inside);
-        total += 1;
-    }
-    (outside > 0).then(|| OutOfWorkspace {
-        samples: outside,
-        total,
-        max_radius,
-        min_height,
-        message: format!(
-            "out_of_workspace: {outside} of {total} points of the path leave the robot's workspace (radius {}–{} m from the base axis, height {}–{} m): it reaches {max_radius:.2} m out and {min_height:.2} m high at its lowest; try another transfer method or pick and place points closer together",
-            WORKSPACE_RADIUS[0],
-            WORKSPACE_RADIUS[1],
-            WORKSPACE_HEIGHT[0],
-            WORKSPACE_HEIGHT[1]
-        ),
-    })
 }
 
 /// The transferred trajectory and its joint path for one pick and place.

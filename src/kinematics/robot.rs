@@ -3,11 +3,10 @@
 //!
 //! Every UR arm shares one DH pattern (α = [π/2, 0, 0, π/2, −π/2, 0], a₁ = a₄ = a₅ = a₆ = 0,
 //! d₂ = d₃ = 0), so a model is six lengths; adding a UR model is one entry in [`ROBOTS`].
-//! Units: metres, radians, seconds.
+//! Units: metres, radians, seconds. A pose read from 12 numbers is checked by
+//! [`Pose::from_row_major_3x4`] in `checks.rs`.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
-
-use super::error::KinematicsError;
 
 /// The six lengths of a UR arm's standard (distal) DH table (UR5.md §2), in metres.
 ///
@@ -150,28 +149,6 @@ impl Pose {
         let r = q.scaled_axis();
         let t = self.translation;
         [t.x, t.y, t.z, r.x, r.y, r.z]
-    }
-
-    /// From a row-major 3×4 matrix `[r00, r01, r02, x, r10, r11, r12, y, r20, r21, r22, z]`.
-    ///
-    /// # Errors
-    /// [`KinematicsError::InvalidPose`] if a value is not finite or the rotation is not
-    /// orthonormal with determinant +1 (tolerance 1e-6).
-    pub fn from_row_major_3x4(v: &[f64; 12]) -> Result<Self, KinematicsError> {
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(KinematicsError::InvalidPose { reason: format!("value {} is not a finite number", i + 1) });
-        }
-        let rotation = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
-        let orthonormality = (rotation.transpose() * rotation - Matrix3::identity()).amax();
-        let det = rotation.determinant();
-        if orthonormality > 1e-6 || (det - 1.0).abs() > 1e-6 {
-            return Err(KinematicsError::InvalidPose {
-                reason: format!(
-                    "the rotation part is not a rotation matrix (‖RᵀR − I‖∞ = {orthonormality:.2e}, det = {det:.6}); give an orthonormal R with det +1"
-                ),
-            });
-        }
-        Ok(Self { rotation, translation: Vector3::new(v[3], v[7], v[11]) })
     }
 
     /// The 4×4 homogeneous matrix, row-major.

@@ -35,10 +35,12 @@
 //! UR5e data sheets), upper arm 0.060, forearm 0.050, wrist links 0.045 (the joint housings of
 //! the UR5/UR5e technical drawings, rounded up; not measured, so replace them with the cell's
 //! real geometry where it matters), tool 0.020 (a pen or a slim gripper; configurable).
+//!
+//! The settings' checks ([`Safety::validate`], [`SafetyPlane::new`], [`CarriedObject::validate`])
+//! are in `checks.rs`, above the error: this model has no error path.
 
 use nalgebra::Vector3;
 
-use super::error::KinematicsError;
 use super::fk::link_frames;
 use super::robot::{Pose, Robot};
 
@@ -81,31 +83,6 @@ impl Default for CarriedObject {
 impl CarriedObject {
     /// Largest size accepted in any direction (m).
     pub const MAX_SIZE: f64 = 0.5;
-
-    /// Checks the sizes.
-    ///
-    /// # Errors
-    /// [`KinematicsError::InvalidParam`] (`objectHeight`, `objectSize`).
-    pub fn validate(&self) -> Result<(), KinematicsError> {
-        let ok = |v: f64| v.is_finite() && (0.0..=Self::MAX_SIZE).contains(&v);
-        if !ok(self.height) {
-            return Err(KinematicsError::InvalidParam {
-                name: "objectHeight",
-                reason: format!("{} m; give the carried object's height, 0 to {} m (default 0.05)", self.height, Self::MAX_SIZE),
-            });
-        }
-        if !self.footprint.iter().all(|&v| ok(v)) {
-            return Err(KinematicsError::InvalidParam {
-                name: "objectSize",
-                reason: format!(
-                    "{:?} m; give the object's footprint as two sizes, 0 to {} m each (default 0.05,0.05)",
-                    self.footprint,
-                    Self::MAX_SIZE
-                ),
-            });
-        }
-        Ok(())
-    }
 
     /// The eight corners of the box held at TCP pose `tcp` (tool z pointing down).
     pub fn corners(&self, tcp: &Pose) -> [Vector3<f64>; 8] {
@@ -178,21 +155,6 @@ pub struct SafetyPlane {
 impl SafetyPlane {
     /// The table / mounting plane z = 0, free side up.
     pub const TABLE: SafetyPlane = SafetyPlane { point: Vector3::new(0.0, 0.0, 0.0), normal: Vector3::new(0.0, 0.0, 1.0) };
-
-    /// A plane through `point` with normal `normal` (normalised here).
-    ///
-    /// # Errors
-    /// [`KinematicsError::InvalidParam`] (`safetyPlanes`) for a non-finite value or a zero normal.
-    pub fn new(point: [f64; 3], normal: [f64; 3]) -> Result<Self, KinematicsError> {
-        let (p, n) = (Vector3::from(point), Vector3::from(normal));
-        if !(p.iter().chain(n.iter()).all(|x| x.is_finite())) || n.norm() < 1e-9 {
-            return Err(KinematicsError::InvalidParam {
-                name: "safetyPlanes",
-                reason: format!("point {point:?}, normal {normal:?}: give six finite numbers px,py,pz,nx,ny,nz with a non-zero normal"),
-            });
-        }
-        Ok(Self { point: p, normal: n.normalize() })
-    }
 
     /// Signed distance of `x` (positive on the free side).
     pub fn distance(&self, x: &Vector3<f64>) -> f64 {
@@ -277,46 +239,6 @@ impl Violation {
 }
 
 impl Safety {
-    /// Checks the settings.
-    ///
-    /// # Errors
-    /// [`KinematicsError::InvalidParam`] naming the bad setting.
-    pub fn validate(&self) -> Result<(), KinematicsError> {
-        if !(self.link_margin.is_finite() && (0.0..=MAX_LINK_MARGIN).contains(&self.link_margin)) {
-            return Err(KinematicsError::InvalidParam {
-                name: "linkClearance",
-                reason: format!("{} m; use 0 to {MAX_LINK_MARGIN} m (default {DEFAULT_LINK_MARGIN} m)", self.link_margin),
-            });
-        }
-        if !(self.tool_radius.is_finite() && (0.0..=0.2).contains(&self.tool_radius)) {
-            return Err(KinematicsError::InvalidParam {
-                name: "toolRadius",
-                reason: format!("{} m; use 0 to 0.2 m (default {DEFAULT_TOOL_RADIUS} m)", self.tool_radius),
-            });
-        }
-        for (i, p) in self.planes.iter().enumerate() {
-            if !(p.point.iter().chain(p.normal.iter()).all(|x| x.is_finite())) || (p.normal.norm() - 1.0).abs() > 1e-9 {
-                return Err(KinematicsError::InvalidParam {
-                    name: "safetyPlanes",
-                    reason: format!("plane {}: give a finite point and a unit normal (SafetyPlane::new normalises it)", i + 1),
-                });
-            }
-            // The base stands on the table: a plane that cuts the shoulder leaves no motion.
-            let shoulder = p.distance(&Vector3::zeros());
-            if shoulder < self.link_margin {
-                return Err(KinematicsError::InvalidParam {
-                    name: "safetyPlanes",
-                    reason: format!(
-                        "plane {} passes {shoulder:.3} m from the robot base (the base must be on its free side by at least the {:.3} m link clearance); point its normal towards the robot or move it away",
-                        i + 1,
-                        self.link_margin
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
-
     /// The seven capsules (segment ends and radius) of configuration `q` with TCP `tcp`.
     pub fn capsules(&self, robot: &Robot, q: &[f64; 6], tcp: &Pose) -> [(Vector3<f64>, Vector3<f64>, f64); 7] {
         let f = link_frames(&robot.dh, q);

@@ -56,20 +56,6 @@ impl Default for SingularityThresholds {
 impl SingularityThresholds {
     /// Thresholds for "exactly singular" (numerical tolerance 1e-9).
     pub const EXACT: SingularityThresholds = SingularityThresholds { wrist: 1e-9, elbow: 1e-9, shoulder_m: 1e-9 };
-
-    /// Checks every threshold is a finite number ≥ 0 (a negative one would never warn).
-    ///
-    /// # Errors
-    /// [`super::error::KinematicsError::InvalidParam`] naming the first bad threshold (`wrist`,
-    /// `elbow`, `shoulder`).
-    pub fn validate(&self) -> Result<(), super::error::KinematicsError> {
-        for (name, v) in [("wrist", self.wrist), ("elbow", self.elbow), ("shoulder", self.shoulder_m)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(super::error::KinematicsError::InvalidParam { name, reason: format!("is {v}; give a finite threshold ≥ 0") });
-            }
-        }
-        Ok(())
-    }
 }
 
 /// How far a joint vector is from each singularity.

@@ -37,8 +37,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::carry::{plan_carry, CarryParams};
 use super::error::KinematicsError;
-use super::path::Phase;
+use super::phase::Phase;
 use super::robot::{rot_x, rot_z, Pose};
+use super::workspace::{fit_translation, out_of_workspace_points, FIT_HEIGHT, FIT_RADIUS};
 
 /// How a letter is scaled onto the writing plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -689,7 +690,7 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
             let carry = plan_carry(&points, pick, place, &p.carry);
             warnings.extend(carry.warnings);
             let carried = carry.points;
-            if let Some(o) = super::pick_place::out_of_workspace_points(carried.iter().map(|p| [p.x, p.y, p.z])) {
+            if let Some(o) = out_of_workspace_points(carried.iter().map(|p| [p.x, p.y, p.z])) {
                 warnings.push(o.message);
             }
             let length = polyline_length(&carried);
@@ -739,111 +740,9 @@ pub(crate) fn build_plan(task: &TaskParams, times: &[f64], positions: &[f64]) ->
     }
 }
 
-/// Half-width (samples) of the smoothing of [`smooth_lift`].
-pub(crate) const LIFT_RADIUS: usize = 6;
-
-/// A smooth lift D ≥ d of a deficit sequence d: the running maximum over ±2r samples, then two
-/// moving averages over ±r samples (each average of D_i reads only dilated values over
-/// windows that contain i, hence D_i ≥ d_i; D is piecewise quadratic, C¹).
-pub(crate) fn smooth_lift(d: &[f64], r: usize) -> Vec<f64> {
-    let n = d.len();
-    let window = |i: usize, h: usize| (i.saturating_sub(h), (i + h).min(n - 1));
-    let dilated: Vec<f64> = (0..n)
-        .map(|i| {
-            let (a, b) = window(i, 2 * r);
-            d[a..=b].iter().copied().fold(0.0f64, f64::max)
-        })
-        .collect();
-    let average = |v: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                let (a, b) = window(i, r);
-                v[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
-            })
-            .collect()
-    };
-    average(&average(&dilated))
-}
-
 /// How far a given pick or place may be from the path's first or last point (m, after the
 /// placement); farther is an error naming both.
 pub const END_TOLERANCE: f64 = 0.02;
-
-/// Comfortable horizontal radius from the base axis (m), UR5.md §9.2.
-pub const FIT_RADIUS: [f64; 2] = [0.30, 0.65];
-/// Comfortable TCP height (m), UR5.md §9.2.
-pub const FIT_HEIGHT: [f64; 2] = [0.00, 0.30];
-
-/// The translation that puts the most points into the comfortable box: the bounding box is
-/// centred on height 0.15 m (or rests on height 0 when taller than 0.30 m), and its centre goes
-/// to the best of a grid of horizontal positions (radius 0.30–0.65 m
-/// by 0.025 m, direction by 5°); ties go to the direction nearest the default writing plane's
-/// (in front of the home posture), then to the middle radius. Returns it with the number of
-/// points left outside.
-pub(crate) fn fit_translation(points: &[Vector3<f64>]) -> (Vector3<f64>, usize) {
-    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
-    for p in points {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
-    let centre = 0.5 * (lo + hi);
-    // Centred in the height range when it fits, else the lowest point on its floor.
-    let bottom = (0.5 * (FIT_HEIGHT[0] + FIT_HEIGHT[1]) - 0.5 * (hi.z - lo.z)).max(FIT_HEIGHT[0]);
-    let dz = bottom - lo.z;
-    let preferred = (-0.10f64).atan2(-0.45);
-    let mut best = (usize::MAX, f64::INFINITY, Vector3::zeros());
-    for ri in 0..=14 {
-        let radius = FIT_RADIUS[0] + 0.025 * ri as f64;
-        for ai in 0..72 {
-            let angle = (ai as f64 * 5.0).to_radians() - std::f64::consts::PI;
-            let target = Vector3::new(radius * angle.cos(), radius * angle.sin(), centre.z + dz);
-            let shift = target - centre;
-            let outside = points
-                .iter()
-                .filter(|p| {
-                    let q = *p + shift;
-                    let r = q.x.hypot(q.y);
-                    !(FIT_RADIUS[0]..=FIT_RADIUS[1]).contains(&r) || !(FIT_HEIGHT[0]..=FIT_HEIGHT[1]).contains(&q.z)
-                })
-                .count();
-            let d_angle = super::ik::wrap_angle(angle - preferred).abs();
-            let tie = d_angle + (radius - 0.475).abs();
-            if outside < best.0 || (outside == best.0 && tie < best.1 - 1e-12) {
-                best = (outside, tie, shift);
-            }
-        }
-    }
-    (best.2, best.0)
-}
-
-/// A 3D demonstration set moved into the comfortable box of UR5.md §9.2 by one translation
-/// ([`fit_translation`] over every point of every demo; no scaling, times unchanged), for a
-/// pick-and-place model fitted directly in the base frame. Returns the moved set and the
-/// translation (m).
-///
-/// # Errors
-/// [`KinematicsError::InvalidTrajectory`] when the set is not 3D.
-pub fn fit_demos_to_workspace(set: &crate::demos::DemoSet) -> Result<(crate::demos::DemoSet, [f64; 3]), KinematicsError> {
-    if set.dim() != 3 {
-        return Err(KinematicsError::InvalidTrajectory {
-            reason: format!("pick-and-place needs 3D demonstrations (x, y, z); `{}` has {} axes", set.name, set.dim()),
-        });
-    }
-    let points: Vec<Vector3<f64>> =
-        set.demos().iter().flat_map(|d| d.x.row_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect::<Vec<_>>()).collect();
-    let (shift, _outside) = fit_translation(&points);
-    let raw = set
-        .demos()
-        .iter()
-        .map(|d| crate::demos::RawDemo {
-            t: Some(d.t.clone()),
-            x: d.x.row_iter().map(|r| (0..3).map(|j| r[j] + shift[j]).collect()).collect(),
-        })
-        .collect();
-    let moved = crate::demos::DemoSet::new(set.name.clone(), set.dt, raw)
-        .map_err(|e| KinematicsError::InvalidTrajectory { reason: format!("the demonstrations moved into the workspace: {e}") })?;
-    Ok((moved, [shift.x, shift.y, shift.z]))
-}
 
 #[cfg(test)]
 mod tests {
