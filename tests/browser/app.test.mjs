@@ -9,23 +9,17 @@ import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { readFile, copyFile, mkdir } from "node:fs/promises";
 import { join } from "node:path";
-import { startServer, launch, openPage, waitReady, state, screenshotColours, median, nearestSampleDistance, diagonal, ROOT } from "./harness.mjs";
+import { openApp, launch, PHONE, openPage, waitReady, state, screenshotColours, visibleText, canvasColours as canvasColoursOf, median, nearestSampleDistance, diagonal, ROOT } from "./harness.mjs";
 
-let server, browser, page, problems, caps;
+let server, browser, page, problems, close, caps;
 
 before(async () => {
-  server = await startServer();
-  browser = await launch();
-  ({ page, problems } = await openPage(browser.context, server.url));
-  await waitReady(page);
+  ({ server, browser, page, problems, close } = await openApp());
   caps = (await state(page)).caps;
   console.log(`# WASM bindings in this build: ${JSON.stringify(caps)}`);
 });
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+after(() => close?.());
 
 const hw = async () => (await state(page)).handwriting;
 const pp = async () => (await state(page)).pickPlace;
@@ -37,23 +31,9 @@ const skipUnless = (t, cap, what) => {
 /** The file names of the .wasm files the page (not its workers) has fetched. */
 const wasmFetched = () =>
   page.evaluate(() => performance.getEntriesByType("resource").map((e) => e.name.split("/").pop()).filter((n) => n.endsWith(".wasm")));
-const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
+const visibleError = (id) => visibleText(page, id);
 
-async function canvasColours(id) {
-  return page.evaluate((i) => {
-    const src = document.getElementById(i);
-    // Read a copy, so the page's own canvas never becomes a readback canvas.
-    const c = document.createElement("canvas");
-    c.width = src.width;
-    c.height = src.height;
-    const ctx = c.getContext("2d", { willReadFrequently: true });
-    ctx.drawImage(src, 0, 0);
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
-    const seen = new Set();
-    for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
-    return seen.size;
-  }, id);
-}
+const canvasColours = (id) => canvasColoursOf(page, id);
 
 /** Copies a screenshot to docs/ for the README when UPDATE_SCREENSHOTS=1. */
 async function updateDocs(path, name) {
@@ -68,7 +48,7 @@ async function updateDocs(path, name) {
  * scroll sideways, and nothing went to the console.
  */
 async function checkOnPhone(url, name, ready = async () => {}) {
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  const phone = await launch(PHONE);
   try {
     const { page: p, problems: pr } = await openPage(phone.context, url);
     await waitReady(p);

@@ -7,24 +7,18 @@ import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { readFile } from "node:fs/promises";
 import { join } from "node:path";
-import { startServer, launch, openPage, waitReady, state, median, nearestSampleDistance, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
+import { openApp, launch, PHONE, openPage, waitReady, state, visibleText, canvasColours as canvasColoursOf, median, nearestSampleDistance, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
 
-let server, browser, page, problems;
+let server, browser, page, problems, close;
 
 before(async () => {
-  server = await startServer();
-  browser = await launch();
-  ({ page, problems } = await openPage(browser.context, server.url));
-  await waitReady(page);
+  ({ server, browser, page, problems, close } = await openApp());
 });
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+after(() => close?.());
 
 const hw = async () => (await state(page)).handwriting;
-const visibleError = (id) => page.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
+const visibleError = (id) => visibleText(page, id);
 const canvasBox = () => page.locator("#hw-canvas").boundingBox();
 
 /** Drags via-point `i` by (dx, dy) CSS pixels in `steps` mouse moves; `during` runs before release. */
@@ -388,7 +382,7 @@ test("contrast and names: axe-core finds no WCAG 2 A/AA violation (hovered tab, 
 });
 
 test("on a phone: touch targets of at least 44 px, a finger picks a via-point, no stuck hover colour", async () => {
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  const phone = await launch(PHONE);
   try {
     const { page: p, problems: pr } = await openPage(phone.context, server.url);
     await waitReady(p);
@@ -482,19 +476,7 @@ test("small things: µs timings, nice axis ticks, no −0.00, drawing clears the
   await chooseLetter(page, "W");
 });
 
-/** The number of distinct colours on a canvas. */
-const canvasColours = (id) => page.evaluate((i) => {
-  const src = document.getElementById(i);
-  const c = document.createElement("canvas");
-  c.width = src.width;
-  c.height = src.height;
-  const ctx = c.getContext("2d", { willReadFrequently: true });
-  ctx.drawImage(src, 0, 0);
-  const d = ctx.getImageData(0, 0, c.width, c.height).data;
-  const seen = new Set();
-  for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
-  return seen.size;
-}, id);
+const canvasColours = (id) => canvasColoursOf(page, id);
 
 /** A digest of a canvas's pixels (changes when anything drawn changes). */
 const canvasDigest = (id) => page.evaluate((i) => {

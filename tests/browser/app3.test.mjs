@@ -6,25 +6,18 @@ import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { readFile } from "node:fs/promises";
 import { join } from "node:path";
-import { startServer, launch, openPage, waitReady, state, median, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
+import { openApp, launch, PHONE, openPage, waitReady, state, visibleText, median, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
 
-let server, browser, page, problems;
+let server, browser, page, problems, close;
 
 before(async () => {
-  server = await startServer();
-  browser = await launch();
-  ({ page, problems } = await openPage(browser.context, server.url));
-  await waitReady(page);
+  ({ server, browser, page, problems, close } = await openApp());
 });
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+after(() => close?.());
 
 const hw = async () => (await state(page)).handwriting;
 const pp = async () => (await state(page)).pickPlace;
-const visibleText = (p, id) => p.evaluate((i) => { const e = document.getElementById(i); return e.hidden ? null : e.textContent; }, id);
 const frame = (p = page) => p.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 
 /** Clicks the red line at the sample nearest time `t` (a new via-point there). */
@@ -253,7 +246,7 @@ async function pinch(p, selector, spread) {
 }
 
 test("7. phones: the status line shows, pinch zooms both canvases, the 3D view has zoom buttons", async () => {
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  const phone = await launch(PHONE);
   try {
     const { page: p, problems: pr } = await openPage(phone.context, server.url);
     await waitReady(p);
@@ -481,7 +474,7 @@ test("14c. help without a mouse: header help on focus and tap; the keyboard adds
 });
 
 test("14d. touch: a tap shows a header's help", async () => {
-  const phone = await launch({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+  const phone = await launch(PHONE);
   try {
     const { page: p } = await openPage(phone.context, server.url);
     await waitReady(p);

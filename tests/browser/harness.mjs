@@ -55,6 +55,9 @@ export function startServer() {
   });
 }
 
+/** A phone's screen for `launch`: 390 × 844 CSS pixels at 2×, touch. */
+export const PHONE = { viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true };
+
 /** Chromium with a fresh user-data-dir; resolves to {context, close()}. */
 export async function launch({ viewport = { width: 1280, height: 800 }, deviceScaleFactor = 1, isMobile = false, hasTouch = false } = {}) {
   const profile = await mkdtemp(join(tmpdir(), "mkt-chromium-"));
@@ -102,6 +105,62 @@ export async function waitReady(page, timeout = 30_000) {
   const err = await page.evaluate(() => window.mktState.error);
   if (err) throw new Error(`the app did not start: ${err}`);
 }
+
+/**
+ * The app as a test file's `before` opens it: the server on a free port, a fresh Chromium, the
+ * page at `hash` (e.g. "#pp") with its problems recorded, ready; with `pickPlace`, at "#pp" once
+ * a joint path is planned. Resolves to {server, browser, page, problems, close()}; `close`, for
+ * the file's `after`, stops both. If a step fails, what was started is stopped.
+ */
+export async function openApp({ hash = "", pickPlace = false } = {}) {
+  const server = await startServer();
+  let browser;
+  try {
+    browser = await launch();
+    const { page, problems } = await openPage(browser.context, `${server.url}${pickPlace ? "#pp" : hash}`);
+    await waitReady(page);
+    if (pickPlace) {
+      await page.waitForFunction(() => window.mktState.view === "pp" && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+    }
+    const close = async () => {
+      await browser.close();
+      await server.stop();
+    };
+    return { server, browser, page, problems, close };
+  } catch (e) {
+    await browser?.close();
+    await server.stop();
+    throw e;
+  }
+}
+
+/** The text of the page's element `id` (an error or note box), or null while it is hidden. */
+export const visibleText = (page, id) =>
+  page.evaluate((i) => {
+    const e = document.getElementById(i);
+    return e.hidden ? null : e.textContent;
+  }, id);
+
+/** The texts of the pick-and-place error boxes that are shown (none when all is well). */
+export const shownPickPlaceErrors = (page) =>
+  page.evaluate(() =>
+    ["err-pp-task", "err-pp-loc", "err-pp-path"].map((id) => document.getElementById(id)).filter((e) => !e.hidden).map((e) => `${e.id}: ${e.textContent}`),
+  );
+
+/** The number of distinct colours on canvas `id` (read from a copy, so the page's own canvas never becomes a readback canvas). */
+export const canvasColours = (page, id) =>
+  page.evaluate((i) => {
+    const src = document.getElementById(i);
+    const c = document.createElement("canvas");
+    c.width = src.width;
+    c.height = src.height;
+    const ctx = c.getContext("2d", { willReadFrequently: true });
+    ctx.drawImage(src, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
+    return seen.size;
+  }, id);
 
 export const state = (page) => page.evaluate(() => JSON.parse(JSON.stringify(window.mktState)));
 

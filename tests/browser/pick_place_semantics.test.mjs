@@ -25,7 +25,7 @@
 //   node --test tests/browser/pick_place_semantics.test.mjs     (needs pkg/ built: scripts/build-wasm.sh)
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { startServer, launch, openPage, waitReady, state } from "./harness.mjs";
+import { openApp, shownPickPlaceErrors, state } from "./harness.mjs";
 
 const MM = 1e-3;
 const LIFT = 0.05; // the default lift-off height (docs/pick-place.md, `liftHeight`)
@@ -140,27 +140,17 @@ function checkPath(path) {
 }
 
 // ---- the page ----
-let server, browser, page, problems;
+let page, problems, close;
 
 before(async () => {
-  server = await startServer();
-  browser = await launch();
-  ({ page, problems } = await openPage(browser.context, `${server.url}#pp`));
-  await waitReady(page);
-  await page.waitForFunction(() => window.mktState.view === "pp" && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  ({ page, problems, close } = await openApp({ pickPlace: true }));
 });
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+after(() => close?.());
 
 const pp = async () => (await state(page)).pickPlace;
 const planned = () => page.evaluate(() => window.mktState.pickPlace.plannedPath());
-const shownErrors = () =>
-  page.evaluate(() =>
-    ["err-pp-task", "err-pp-loc", "err-pp-path"].map((id) => document.getElementById(id)).filter((e) => !e.hidden).map((e) => `${e.id}: ${e.textContent}`),
-  );
+const shownErrors = () => shownPickPlaceErrors(page);
 
 /** The path the page holds for the chosen pair, checked; `what` names the case in messages. */
 async function assertSemantics(t, what) {

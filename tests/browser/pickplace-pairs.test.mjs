@@ -10,30 +10,19 @@
 //   node --test tests/browser/pickplace-pairs.test.mjs     (needs pkg/ built: scripts/build-wasm.sh)
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { startServer, launch, openPage, waitReady, state } from "./harness.mjs";
+import { openApp, shownPickPlaceErrors, state } from "./harness.mjs";
 
-let server, browser, page, problems;
+let page, problems, close;
 
 before(async () => {
-  server = await startServer();
-  browser = await launch();
-  ({ page, problems } = await openPage(browser.context, `${server.url}#pp`));
-  await waitReady(page);
-  await page.waitForFunction(() => window.mktState.view === "pp" && window.mktState.pickPlace.pathSamples > 0, null, { timeout: 30_000 });
+  ({ page, problems, close } = await openApp({ pickPlace: true }));
 });
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+after(() => close?.());
 
 const pp = async () => (await state(page)).pickPlace;
 
-/** The texts of the pick-and-place error boxes that are shown (none when all is well). */
-const shownErrors = () =>
-  page.evaluate(() =>
-    ["err-pp-task", "err-pp-loc", "err-pp-path"].map((id) => document.getElementById(id)).filter((e) => !e.hidden).map((e) => `${e.id}: ${e.textContent}`),
-  );
+const shownErrors = () => shownPickPlaceErrors(page);
 
 /** The items of the Warnings list, as shown. */
 const warningItems = () => page.evaluate(() => [...document.querySelectorAll("#pp-warnings li")].map((li) => ({ ok: li.classList.contains("ok"), text: li.textContent })));
