@@ -94,7 +94,7 @@ pub struct PickPlacePlan {
 ///
 /// The transfer runs with exact via-points (the task default, [`TransferTask::is_exact`]); the
 /// default of the app, the CLI and `tests/issue_12_defaults.rs` is [`Method::default`]
-/// (`auto`), which keeps the carried arc inside [`WORKSPACE_RADIUS`] × [`WORKSPACE_HEIGHT`]
+/// (`auto`), which keeps the carried arc inside [`super::workspace::WORKSPACE_RADIUS`] × [`super::workspace::WORKSPACE_HEIGHT`]
 /// for every offered pick and place inside it (the paper's `mkt` does not for 3D-cube-pick
 /// P2→L2: its per-axis scales swing the arc to 0.72 m).
 ///
