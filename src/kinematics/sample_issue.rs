@@ -1,5 +1,5 @@
 //! Why the planner rejects a sample ([`SampleIssue`], [`SampleProblem`]) and how a list of
-//! them reads in an error message ([`describe_issues`]).
+//! them reads in an error message (`describe_issues`).
 //!
 //! The problems are the robot model's own verdicts: no IK solution ([`BranchFailure`]), a
 //! joint outside its limits or over its speed or acceleration, a safety violation

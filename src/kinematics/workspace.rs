@@ -1,6 +1,6 @@
 //! The robot's workspace, as two boxes in cylindrical coordinates about the base axis: the
 //! comfortable box of UR5.md §9.2 ([`FIT_RADIUS`], [`FIT_HEIGHT`]) that a path or a
-//! demonstration set is moved into by one translation ([`fit_translation`],
+//! demonstration set is moved into by one translation (`fit_translation`,
 //! [`fit_demos_to_workspace`]), and the wider workspace a transferred pick-and-place arc is
 //! checked against ([`WORKSPACE_RADIUS`], [`WORKSPACE_HEIGHT`], [`out_of_workspace`]).
 
