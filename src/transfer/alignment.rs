@@ -144,6 +144,15 @@ pub fn scale_weight(s: f64) -> f64 {
     1.0 - ramp(s.ln().abs(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
 }
 
+/// The span guard's weight (0 or 1 with [`SPAN_FADE`] = 1): whether the source via-points
+/// reach [`MIN_SPAN`] × `size` from their planar centroid. It depends on the source alone.
+pub fn span_weight(source: &[Vec3], size: f64) -> f64 {
+    let n = source.len().max(1) as f64;
+    let c = source.iter().fold([0.0; 2], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    let span = source.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max);
+    ramp(span, SPAN_FADE * MIN_SPAN * size, MIN_SPAN * size)
+}
+
 /// The least-squares alignments of `source` to `target` via-points with their weights (see
 /// [`Candidates`]), or `None` where the alignment's weight is 0. `size` is the source's size.
 pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Option<Candidates> {
@@ -152,12 +161,11 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
         return None;
     }
     let n = m as f64;
-    let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
-    let span = source.iter().map(|p| (p[0] - ps[0]).hypot(p[1] - ps[1])).fold(0.0, f64::max);
-    let span_weight = ramp(span, SPAN_FADE * MIN_SPAN * size, MIN_SPAN * size);
+    let span_weight = span_weight(source, size);
     if span_weight <= 0.0 {
         return None;
     }
+    let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
     let (g_reflected, _, _) = fit_reflection_2d(source, target);
     let r_rot = planar_residual(&g_rotation, &ps, &pt, source, target);
     let r_ref = planar_residual(&g_reflected, &ps, &pt, source, target);

@@ -118,6 +118,9 @@ pub struct InteractiveTransfer {
     alignment: Option<GlobalAlignment>,
     /// `auto`'s moments of the source for the shape-optimal alignment (2D).
     shape: Option<ShapeMoments>,
+    /// `auto` in 2D with source via-points too close for the alignment's span guard: every
+    /// segment is sheared (docs/continuity.md, "Short spans").
+    short_span: bool,
     /// The detail factor w_s of the shape-optimal alignment on each segment (1 without one).
     detail: Vec<Complex<f64>>,
     /// `auto`'s shape fit (2D, exact).
@@ -308,6 +311,7 @@ impl InteractiveTransfer {
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
             .then(|| ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors()))
             .flatten();
+        let short_span = task.method == Method::Auto && d == 2 && alignment::span_weight(&source_via, size) <= 0.0;
         let mut this = Self {
             method: task.method,
             energy: task.scale_energy(),
@@ -321,6 +325,7 @@ impl InteractiveTransfer {
             target_via,
             modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             alignment: None,
+            short_span,
             shape,
             detail: vec![Complex::new(1.0, 0.0); m.saturating_sub(1)],
             shape_fit,
@@ -744,6 +749,11 @@ impl InteractiveTransfer {
                     let sigma = match self.alignment {
                         Some(_) if d == 3 => 1.0,
                         Some(_) => shear_weight(residual_fraction(d, &pa, &pb, &qa, &qb)),
+                        // The span guard is off (a closed letter's start and end): the
+                        // rotation and scales that the via-points determine are ill-posed, and
+                        // the diagonal and similarity jumped between each other (Q, Case 2:
+                        // 111 × the step); the shear carries the stroke whole.
+                        None if self.short_span => 1.0,
                         None => 0.0,
                     };
                     // A planar chord short against the extent (a closed letter's start and
