@@ -62,6 +62,14 @@ pub const REFLECTION_RATIO: f64 = 0.25;
 /// … and the rotation must miss by more than this fraction of the size (RMS over via-points).
 pub const REFLECTION_MIN_RMS: f64 = 0.05;
 
+/// The fewest via-points for which `auto` considers a reflection. With three, a planar
+/// similarity (4 parameters) leaves two residual coordinates, and the ratio of the reflection's
+/// residual to the rotation's swings by an octave while a via-point moves by 0.03 × size: the
+/// blend of the two variants (whose curves differ by about the size) then moved the whole curve
+/// by up to 42 × the cursor's step (D, start / first junction / end, start dragged;
+/// docs/continuity.md). Two via-points never decided a reflection (both fit exactly).
+pub const REFLECTION_MIN_VIA: usize = 4;
+
 /// The detail must carry this fraction of the source's spread (RMS) for the shape-optimal
 /// alignment to steer it.
 pub const DETAIL_FRACTION: f64 = 0.01;
@@ -173,8 +181,13 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
     // the rotation's RMS miss about REFLECTION_MIN_RMS: both C¹ ramps (a hard switch before).
     let ratio = if r_rot > 0.0 { r_ref / r_rot } else { 1.0 };
     let rms = (r_rot / n).sqrt() / size;
-    let mirror = (1.0 - ramp(ratio.log2(), REFLECTION_RATIO.log2() - 1.0, REFLECTION_RATIO.log2() + 1.0))
-        * ramp(rms, 0.5 * REFLECTION_MIN_RMS, 1.5 * REFLECTION_MIN_RMS);
+    // With fewer than REFLECTION_MIN_VIA via-points no reflection (see the constant).
+    let mirror = if m < REFLECTION_MIN_VIA {
+        0.0
+    } else {
+        (1.0 - ramp(ratio.log2(), REFLECTION_RATIO.log2() - 1.0, REFLECTION_RATIO.log2() + 1.0))
+            * ramp(rms, 0.5 * REFLECTION_MIN_RMS, 1.5 * REFLECTION_MIN_RMS)
+    };
     let build = |w: [[f64; 2]; 2], reflected: bool| -> Option<(GlobalAlignment, f64)> {
         // W's first column is s (cos θ, sin θ) for both kinds (F = diag(1, −1) keeps it).
         let fitted_scale = w[0][0].hypot(w[1][0]);
