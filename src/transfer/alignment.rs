@@ -75,6 +75,9 @@ pub const REFLECTION_MIN_VIA: usize = 4;
 pub const DETAIL_FRACTION: f64 = 0.01;
 /// The shape-optimal scale stays within this factor of the least-squares one.
 pub const REFINE_SCALE: f64 = 2.0;
+/// The shape-optimal factor's weight is 1 within this turn (radians) of the least-squares one
+/// and fades to 0 at twice it (docs/continuity.md).
+pub const REFINE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 /// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond it.
 pub const REFINE_FADE: f64 = 2.0;
 
@@ -392,18 +395,26 @@ impl ShapeMoments {
         // undetermined: 0, ∞, NaN). Outside, the least-squares W is kept, as before; in the
         // fade, the blend of the two. (Clamping the scale into the band was measured and gave
         // more self-crossings: docs/auto-method.md.)
+        // The band covers the turn too: 1 within REFINE_ANGLE of the least-squares W, 0 from
+        // twice it, and the blends are geometric (in ln α), so that a blend of two factors of
+        // about opposite directions never passes through 0 (W, Case 1: a linear blend of
+        // α_ls and an optimum turned by 160° shrank the alignment to 0.02 and the curve jumped
+        // by 15 × the step). The turn's branch cut (±180°) lies where the weight is 0.
         let within = |w: Complex<f64>| {
             let s = w.norm();
             if !(s.is_finite() && s > 0.0) {
                 return 0.0;
             }
-            (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln())) * scale_weight(s)
+            let turn = (w / ls_alpha).arg().abs();
+            (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln()))
+                * (1.0 - ramp(turn, REFINE_ANGLE, 2.0 * REFINE_ANGLE))
+                * scale_weight(s)
         };
         let band = within(alpha);
         if band <= 0.0 {
             return a;
         }
-        let mix = |a: Complex<f64>, b: Complex<f64>, w: f64| if w >= 1.0 { b } else { a + (b - a) * w };
+        let mix = |a: Complex<f64>, b: Complex<f64>, w: f64| if w >= 1.0 { b } else { a * ((b / a).ln() * w).exp() };
         let optimum = alpha;
         let alpha = mix(ls_alpha, optimum, band);
         let mut out = a;
