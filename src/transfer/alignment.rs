@@ -146,13 +146,22 @@ pub const SCALE_FADE: f64 = 2.0;
 /// the guard exists for: `tests/issue_12_defaults.rs`).
 pub const SPAN_FADE: f64 = 1.0;
 
-/// The weight of a planar scale s under the scale guard (1 inside [1/4, 4], fading to 0 at
-/// 1/8 and 8; 0 for a scale that is not finite and positive).
-pub fn scale_weight(s: f64) -> f64 {
+/// The weight of a planar scale s under the scale guard of an alignment to `m` via-points:
+/// 1 inside [1/4, 4], fading to 0 at 1/8 and 8; 0 for a scale that is not finite and positive.
+/// With two via-points the low side has no guard: the alignment is then the exact similarity
+/// of the two (the global map of the `affine` baseline), continuous down to s → 0, while the
+/// guard's fade blended it with the Case-2 maps of an unaligned source over the chord the
+/// targets collapse, two results a size apart, as fast as ln s changes, which is ever faster
+/// as the target chord shrinks (C, start and end dragged together: 8.9 × the step; affine's
+/// figure 1.2). With three or more, a small scale collapses the aligned source, and its segment
+/// maps over the collapsed chords jumped instead (O, mixed task: 66 × the step), so the guard
+/// stays.
+pub fn scale_weight(s: f64, m: usize) -> f64 {
     if !(s.is_finite() && s > 0.0) {
         return 0.0;
     }
-    1.0 - ramp(s.ln().abs(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
+    let x = if m <= 2 { s.ln() } else { s.ln().abs() };
+    1.0 - ramp(x, MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
 }
 
 /// The span guard's weight (0 or 1 with [`SPAN_FADE`] = 1): whether the source via-points
@@ -199,7 +208,7 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
         }
         // 2D: the similarity, weighted by the scale guard. 3D: rigid, the rotation alone.
         let scale = if d == 3 { 1.0 } else { fitted_scale };
-        let weight = if d == 3 { 1.0 } else { scale_weight(scale) };
+        let weight = if d == 3 { 1.0 } else { scale_weight(scale, m) };
         let mut map = ComponentMap::identity();
         for i in 0..2 {
             for j in 0..2 {
@@ -408,7 +417,7 @@ impl ShapeMoments {
             let turn = (w / ls_alpha).arg().abs();
             (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln()))
                 * (1.0 - ramp(turn, REFINE_ANGLE, 2.0 * REFINE_ANGLE))
-                * scale_weight(s)
+                * scale_weight(s, m)
         };
         let band = within(alpha);
         if band <= 0.0 {
