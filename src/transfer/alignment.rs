@@ -79,7 +79,7 @@ pub const REFINE_SCALE: f64 = 2.0;
 /// and fades to 0 at twice it (docs/continuity.md).
 pub const REFINE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 /// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond it.
-pub const REFINE_FADE: f64 = 2.0;
+pub const REFINE_FADE: f64 = 4.0;
 
 /// The similarity S of the alignment: fitted to the via-points by least squares, in 2D then
 /// with the planar part of [`ShapeMoments::refine`] where that applies.
@@ -160,8 +160,10 @@ pub fn scale_weight(s: f64, m: usize) -> f64 {
     if !(s.is_finite() && s > 0.0) {
         return 0.0;
     }
-    let x = if m <= 2 { s.ln() } else { s.ln().abs() };
-    1.0 - ramp(x, MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
+    if m <= 2 || s >= 1.0 {
+        return 1.0 - ramp(s.ln(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln());
+    }
+    1.0 - ramp(-s.ln(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE * SCALE_FADE).ln())
 }
 
 /// The span guard's weight (0 or 1 with [`SPAN_FADE`] = 1): whether the source via-points

@@ -136,6 +136,23 @@ pub fn residual_fraction(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3) -
     }
 }
 
+/// [`residual_fraction`] of an aligned segment (S p_a, S p_b) → (q_a, q_b), over the larger of
+/// its aligned chord and `source_chord`, the chord ‖p_b − p_a‖ of the source itself. Over the
+/// aligned chord alone, an alignment that shrinks the source (scale s < 1, the targets closing
+/// up) made every segment's fraction grow as 1 / s, and its diagonal and similarity modes over
+/// the collapsed chords took over and jumped (O, a mixed task: 28 × the step;
+/// docs/continuity.md). For s ≥ 1 it is [`residual_fraction`].
+pub fn aligned_residual_fraction(d: usize, pa: &Vec3, pb: &Vec3, qa: &Vec3, qb: &Vec3, source_chord: f64) -> f64 {
+    let ds = sub(pb, pa);
+    let change = norm(d, &sub(&sub(qb, qa), &ds));
+    let chord = norm(d, &ds).max(source_chord);
+    if chord > 0.0 {
+        change / chord
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The residual shear of a segment: x' = q_a + W (x − p_a) + h (t − t_a) with
 /// h = ((q_b − q_a) − W (p_b − p_a)) / (t_b − t_a), so (t_a, p_a) ↦ q_a and (t_b, p_b) ↦ q_b
 /// and the stroke keeps its shape (the Case-1 time-shear of a degenerate axis, on every axis).

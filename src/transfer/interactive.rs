@@ -31,7 +31,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::alignment::{self, GlobalAlignment, ShapeMoments};
 use super::auto::{
-    case1_map_blended, residual_fraction, residual_shear, shear_weight, short_chord_weight, similarity_weight, soft_orientation,
+    aligned_residual_fraction, case1_map_blended, residual_shear, shear_weight, short_chord_weight, similarity_weight, soft_orientation,
     SegmentMode,
 };
 use super::baselines::affine_map;
@@ -748,7 +748,11 @@ impl InteractiveTransfer {
                 Method::Auto => {
                     let sigma = match self.alignment {
                         Some(_) if d == 3 => 1.0,
-                        Some(_) => shear_weight(residual_fraction(d, &pa, &pb, &qa, &qb)),
+                        // (`saved_via` holds the source via-points while they are aligned.)
+                        Some(_) => {
+                            let source_chord = norm(d, &sub(&self.saved_via[s + 1], &self.saved_via[s]));
+                            shear_weight(aligned_residual_fraction(d, &pa, &pb, &qa, &qb, source_chord))
+                        }
                         // The span guard is off (a closed letter's start and end): the
                         // rotation and scales that the via-points determine are ill-posed, and
                         // the diagonal and similarity jumped between each other (Q, Case 2:
