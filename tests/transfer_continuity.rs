@@ -6,7 +6,8 @@
 //! gives the same result as a fresh transfer there.
 //!
 //! The normal suite runs a seeded subset (letters W, C, G, S-like Z, the 3D pick-box; two
-//! directions). `MKT_LONG_SWEEPS=1` runs every shipped letter and 3D set, six directions (and
+//! directions) and the drags of the full sweep that failed before the continuity fixes of
+//! docs/continuity.md ([`REGRESSIONS`]). `MKT_LONG_SWEEPS=1` runs every shipped letter and 3D set, six directions (and
 //! the vertical in 3D), every via-point of the Case-1, Case-2 and mixed tasks, and prints the
 //! worst jump per method (the figures of docs/continuity.md).
 
@@ -56,14 +57,49 @@ fn sets() -> Vec<String> {
     }
 }
 
+/// Drags of the full sweep (set, task, via-point, direction of six) that jumped beyond both
+/// 5 × the step and affine's figure before the fixes of docs/continuity.md, with auto's jump
+/// then (main at 1cbcea4, or an intermediate state of this branch where noted).
+const REGRESSIONS: [(&str, TaskKind, usize, usize); 11] = [
+    ("data/letters/Q.json", TaskKind::Case2, 1, 2),        // 111.3: diagonal ↔ similarity, no alignment
+    ("data/letters/D.json", TaskKind::Case2, 0, 0),        // 31.0: a short source span
+    ("data/letters/D.json", TaskKind::Mixed, 0, 0),        // 42.2: the mirror of three via-points
+    ("data/letters/G.json", TaskKind::Mixed, 1, 5),        // 15.7: the mirror
+    ("data/pick-place/3D-pick-box.json", TaskKind::Mixed, 2, 5), // 8.1: the mirror, in 3D
+    ("data/letters/W.json", TaskKind::Case1, 3, 3),        // 14.6: a linear blend of turned factors
+    ("data/letters/A.json", TaskKind::Case1, 0, 0),        // 7.7: the same
+    ("data/letters/C.json", TaskKind::Case2, 0, 4),        // 8.9: the low-side scale guard, two via-points
+    ("data/letters/O.json", TaskKind::Mixed, 2, 4),        // 16.4: the shape-optimal band's fade
+    ("data/letters/O.json", TaskKind::Mixed, 0, 3),        // 15.2 (66 on an intermediate state): the low-side guard
+    ("data/letters/Q.json", TaskKind::Mixed, 2, 2),        // 5.6 (6.7 on an intermediate state): the band's fade
+];
+
 /// One drag's jumps for every method: `[auto, similarity, mkt exact, mkt paper, affine]`.
 struct Row {
     label: String,
     jumps: [f64; 5],
 }
 
+/// One drag's row: every method's jump.
+fn row(model: &Model, kind: TaskKind, via: usize, dir: &[f64], label: String) -> Row {
+    let mut jumps = [f64::NAN; 5];
+    for (mi, (_, method, exact)) in METHODS.iter().enumerate() {
+        let task = sweep_task(model, kind, *method, *exact, 200).unwrap();
+        let spec = Drag { via, direction: dir.to_vec(), length: DRAG_LENGTH, steps: DRAG_STEPS };
+        jumps[mi] = drag(model, &task, &spec, false).map(|f| f.jump).unwrap_or(f64::INFINITY);
+    }
+    Row { label, jumps }
+}
+
 fn sweep() -> Vec<Row> {
     let mut rows = Vec::new();
+    if !long() {
+        for (set, kind, via, di) in REGRESSIONS {
+            let model: Model = fit(set, 4);
+            let dir = &directions(model.dim(), 6)[di];
+            rows.push(row(&model, kind, via, dir, format!("{set} {} via {via} direction {di} (of 6)", kind.name())));
+        }
+    }
     for set in sets() {
         let model: Model = fit(&set, 4);
         let d = model.dim();
@@ -73,13 +109,7 @@ fn sweep() -> Vec<Row> {
             let vias: Vec<usize> = if long() { (0..base.source_via.len()).collect() } else { vec![0, base.source_via.len() - 1] };
             for &via in &vias {
                 for (di, dir) in dirs.iter().enumerate() {
-                    let mut jumps = [f64::NAN; 5];
-                    for (mi, (_, method, exact)) in METHODS.iter().enumerate() {
-                        let task = sweep_task(&model, kind, *method, *exact, 200).unwrap();
-                        let spec = Drag { via, direction: dir.clone(), length: DRAG_LENGTH, steps: DRAG_STEPS };
-                        jumps[mi] = drag(&model, &task, &spec, false).map(|f| f.jump).unwrap_or(f64::INFINITY);
-                    }
-                    rows.push(Row { label: format!("{set} {} via {via} direction {di}", kind.name()), jumps });
+                    rows.push(row(&model, kind, via, dir, format!("{set} {} via {via} direction {di}", kind.name())));
                 }
             }
         }
@@ -97,6 +127,9 @@ fn auto_moves_at_most_five_steps_per_step_while_a_via_point_is_dragged() {
             *w = w.max(*j);
         }
         let bound = 5.0f64.max(r.jumps[4]);
+        if r.jumps[0] > 5.0 && within(r.jumps[0], bound) {
+            eprintln!("  within affine's figure: {}: auto {:.2} (affine {:.2})", r.label, r.jumps[0], r.jumps[4]);
+        }
         if !within(r.jumps[0], bound) {
             failures.push(format!("{}: auto {:.1} (affine {:.1})", r.label, r.jumps[0], r.jumps[4]));
         }

@@ -78,8 +78,12 @@ pub const REFINE_SCALE: f64 = 2.0;
 /// The shape-optimal factor's weight is 1 within this turn (radians) of the least-squares one
 /// and fades to 0 at twice it (docs/continuity.md).
 pub const REFINE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
-/// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond it.
-pub const REFINE_FADE: f64 = 4.0;
+/// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond
+/// it (7 × the least-squares scale). It was 2 (to 4 ×): the fade then fell by 5 % per cursor
+/// step on O (a mixed task, the end dragged) and moved the curve by 16 × the step. Measured
+/// (docs/continuity.md): 3 leaves one drag of the full sweep over its bound (5.2 against 5),
+/// 4 costs extra loops on `mkt eval` (0.446 per task, over tests/eval.rs's bound of 0.444).
+pub const REFINE_FADE: f64 = 3.5;
 
 /// The similarity S of the alignment: fitted to the via-points by least squares, in 2D then
 /// with the planar part of [`ShapeMoments::refine`] where that applies.
