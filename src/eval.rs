@@ -344,13 +344,13 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
 
 /// The drag sweep of one set: the unperturbed task (targets at the source via-points), each
 /// via-point dragged in two directions over [`drag::DRAG_LENGTH`] × size, per method (the
-/// methods that need the demos are not interactive and are skipped). A drag that errors counts
-/// as an infinite jump.
+/// methods without a mixture, `promp` and `kmp`, have no interactive session and are skipped:
+/// `kmp` was counted as an infinite jump). A drag that errors counts as an infinite jump.
 fn drag_jumps(model: &Model, source: &crate::gmr::Reproduction, base: &[usize], params: &EvalParams) -> Vec<(&'static str, f64)> {
     let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
     let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
     let mut out = Vec::new();
-    for &method in params.methods.iter().filter(|m| !Method::NEEDS_DEMOS.contains(m)) {
+    for &method in params.methods.iter().filter(|m| m.mixture_refusal().is_none()) {
         let doc =
             serde_json::json!({"samples": SAMPLES, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
         let task = Task::from_json(&doc.to_string()).expect("the evaluation's task documents are valid JSON of the schema");

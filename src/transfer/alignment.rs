@@ -44,7 +44,9 @@
 //! **Guards.** No alignment (S = identity, the segment maps alone as before) when the source
 //! via-points have no planar spread, or in 2D when the scale s lies outside
 //! [1 / [`MAX_SCALE`], [`MAX_SCALE`]] (a short source stretched far, or target via-points piled
-//! up: the segment maps and their fallbacks handle those).
+//! up: the segment maps and their fallbacks handle those), each as a continuous fade
+//! ([`scale_weight`]; none on the low side for two via-points); no reflection with fewer than
+//! [`REFLECTION_MIN_VIA`] via-points (docs/continuity.md).
 
 use super::exact::{cholesky_in_place, cholesky_solve};
 use super::map::{ComponentMap, Vec3};
@@ -150,16 +152,18 @@ pub const SCALE_FADE: f64 = 2.0;
 /// the guard exists for: `tests/issue_12_defaults.rs`).
 pub const SPAN_FADE: f64 = 1.0;
 
-/// The weight of a planar scale s under the scale guard of an alignment to `m` via-points:
-/// 1 inside [1/4, 4], fading to 0 at 1/8 and 8; 0 for a scale that is not finite and positive.
+/// The weight of a planar scale s under the scale guard of an alignment to `m` via-points
+/// (docs/continuity.md): 1 inside [1/4, 4]; above, fading to 0 at 8; below, to 0 at 1/16
+/// ([`SCALE_FADE`]² beyond ¼); 0 for a scale that is not finite and positive.
 /// With two via-points the low side has no guard: the alignment is then the exact similarity
 /// of the two (the global map of the `affine` baseline), continuous down to s → 0, while the
 /// guard's fade blended it with the Case-2 maps of an unaligned source over the chord the
 /// targets collapse, two results a size apart, as fast as ln s changes, which is ever faster
 /// as the target chord shrinks (C, start and end dragged together: 8.9 × the step; affine's
 /// figure 1.2). With three or more, a small scale collapses the aligned source, and its segment
-/// maps over the collapsed chords jumped instead (O, mixed task: 66 × the step), so the guard
-/// stays.
+/// maps over the collapsed chords jumped without the guard (O, mixed task: 66 × the step), so
+/// the guard stays there, its fade twice as long as before (1/8 → 1/16: the fade to 1/8 fell
+/// by 5.5 % per cursor step on O and moved the curve by 15 × the step).
 pub fn scale_weight(s: f64, m: usize) -> f64 {
     if !(s.is_finite() && s > 0.0) {
         return 0.0;
