@@ -61,17 +61,17 @@ fn sets() -> Vec<String> {
 /// 5 × the step and affine's figure before the fixes of docs/continuity.md, with auto's jump
 /// then (main at 1cbcea4, or an intermediate state of this branch where noted).
 const REGRESSIONS: [(&str, TaskKind, usize, usize); 11] = [
-    ("data/letters/Q.json", TaskKind::Case2, 1, 2),        // 111.3: diagonal ↔ similarity, no alignment
-    ("data/letters/D.json", TaskKind::Case2, 0, 0),        // 31.0: a short source span
-    ("data/letters/D.json", TaskKind::Mixed, 0, 0),        // 42.2: the mirror of three via-points
-    ("data/letters/G.json", TaskKind::Mixed, 1, 5),        // 15.7: the mirror
+    ("data/letters/Q.json", TaskKind::Case2, 1, 2), // 111.3: diagonal ↔ similarity, no alignment
+    ("data/letters/D.json", TaskKind::Case2, 0, 0), // 31.0: a short source span
+    ("data/letters/D.json", TaskKind::Mixed, 0, 0), // 42.2: the mirror of three via-points
+    ("data/letters/G.json", TaskKind::Mixed, 1, 5), // 15.7: the mirror
     ("data/pick-place/3D-pick-box.json", TaskKind::Mixed, 2, 5), // 8.1: the mirror, in 3D
-    ("data/letters/W.json", TaskKind::Case1, 3, 3),        // 14.6: a linear blend of turned factors
-    ("data/letters/A.json", TaskKind::Case1, 0, 0),        // 7.7: the same
-    ("data/letters/C.json", TaskKind::Case2, 0, 4),        // 8.9: the low-side scale guard, two via-points
-    ("data/letters/O.json", TaskKind::Mixed, 2, 4),        // 16.4: the shape-optimal band's fade
-    ("data/letters/O.json", TaskKind::Mixed, 0, 3),        // 15.2 (66 on an intermediate state): the low-side guard
-    ("data/letters/Q.json", TaskKind::Mixed, 2, 2),        // 5.6 (6.7 on an intermediate state): the band's fade
+    ("data/letters/W.json", TaskKind::Case1, 3, 3), // 14.6: a linear blend of turned factors
+    ("data/letters/A.json", TaskKind::Case1, 0, 0), // 7.7: the same
+    ("data/letters/C.json", TaskKind::Case2, 0, 4), // 8.9: the low-side scale guard, two via-points
+    ("data/letters/O.json", TaskKind::Mixed, 2, 4), // 16.4: the shape-optimal band's fade
+    ("data/letters/O.json", TaskKind::Mixed, 0, 3), // 15.2 (66 on an intermediate state): the low-side guard
+    ("data/letters/Q.json", TaskKind::Mixed, 2, 2), // 5.6 (6.7 on an intermediate state): the band's fade
 ];
 
 /// One drag's jumps for every method: `[auto, similarity, mkt exact, mkt paper, affine]`.
