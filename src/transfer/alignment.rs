@@ -44,7 +44,9 @@
 //! **Guards.** No alignment (S = identity, the segment maps alone as before) when the source
 //! via-points have no planar spread, or in 2D when the scale s lies outside
 //! [1 / [`MAX_SCALE`], [`MAX_SCALE`]] (a short source stretched far, or target via-points piled
-//! up: the segment maps and their fallbacks handle those).
+//! up: the segment maps and their fallbacks handle those), each as a continuous fade
+//! ([`scale_weight`]; none on the low side for two via-points); no reflection with fewer than
+//! [`REFLECTION_MIN_VIA`] via-points (docs/continuity.md).
 
 use super::exact::{cholesky_in_place, cholesky_solve};
 use super::map::{ComponentMap, Vec3};
@@ -62,13 +64,28 @@ pub const REFLECTION_RATIO: f64 = 0.25;
 /// … and the rotation must miss by more than this fraction of the size (RMS over via-points).
 pub const REFLECTION_MIN_RMS: f64 = 0.05;
 
+/// The fewest via-points for which `auto` considers a reflection. With three, a planar
+/// similarity (4 parameters) leaves two residual coordinates, and the ratio of the reflection's
+/// residual to the rotation's swings by an octave while a via-point moves by 0.03 × size: the
+/// blend of the two variants (whose curves differ by about the size) then moved the whole curve
+/// by up to 42 × the cursor's step (D, start / first junction / end, start dragged;
+/// docs/continuity.md). Two via-points never decided a reflection (both fit exactly).
+pub const REFLECTION_MIN_VIA: usize = 4;
+
 /// The detail must carry this fraction of the source's spread (RMS) for the shape-optimal
 /// alignment to steer it.
 pub const DETAIL_FRACTION: f64 = 0.01;
 /// The shape-optimal scale stays within this factor of the least-squares one.
 pub const REFINE_SCALE: f64 = 2.0;
-/// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond it.
-pub const REFINE_FADE: f64 = 2.0;
+/// The shape-optimal factor's weight is 1 within this turn (radians) of the least-squares one
+/// and fades to 0 at twice it (docs/continuity.md).
+pub const REFINE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
+/// The shape-optimal scale's weight fades from 1 at [`REFINE_SCALE`] to 0 at this factor beyond
+/// it (7 × the least-squares scale). It was 2 (to 4 ×): the fade then fell by 5 % per cursor
+/// step on O (a mixed task, the end dragged) and moved the curve by 16 × the step. Measured
+/// (docs/continuity.md): 3 leaves one drag of the full sweep over its bound (5.2 against 5),
+/// 4 costs extra loops on `mkt eval` (0.446 per task, over tests/eval.rs's bound of 0.444).
+pub const REFINE_FADE: f64 = 3.5;
 
 /// The similarity S of the alignment: fitted to the via-points by least squares, in 2D then
 /// with the planar part of [`ShapeMoments::refine`] where that applies.
@@ -135,13 +152,35 @@ pub const SCALE_FADE: f64 = 2.0;
 /// the guard exists for: `tests/issue_12_defaults.rs`).
 pub const SPAN_FADE: f64 = 1.0;
 
-/// The weight of a planar scale s under the scale guard (1 inside [1/4, 4], fading to 0 at
-/// 1/8 and 8; 0 for a scale that is not finite and positive).
-pub fn scale_weight(s: f64) -> f64 {
+/// The weight of a planar scale s under the scale guard of an alignment to `m` via-points
+/// (docs/continuity.md): 1 inside [1/4, 4]; above, fading to 0 at 8; below, to 0 at 1/16
+/// ([`SCALE_FADE`]² beyond ¼); 0 for a scale that is not finite and positive.
+/// With two via-points the low side has no guard: the alignment is then the exact similarity
+/// of the two (the global map of the `affine` baseline), continuous down to s → 0, while the
+/// guard's fade blended it with the Case-2 maps of an unaligned source over the chord the
+/// targets collapse, two results a size apart, as fast as ln s changes, which is ever faster
+/// as the target chord shrinks (C, start and end dragged together: 8.9 × the step; affine's
+/// figure 1.2). With three or more, a small scale collapses the aligned source, and its segment
+/// maps over the collapsed chords jumped without the guard (O, mixed task: 66 × the step), so
+/// the guard stays there, its fade twice as long as before (1/8 → 1/16: the fade to 1/8 fell
+/// by 5.5 % per cursor step on O and moved the curve by 15 × the step).
+pub fn scale_weight(s: f64, m: usize) -> f64 {
     if !(s.is_finite() && s > 0.0) {
         return 0.0;
     }
-    1.0 - ramp(s.ln().abs(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln())
+    if m <= 2 || s >= 1.0 {
+        return 1.0 - ramp(s.ln(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE).ln());
+    }
+    1.0 - ramp(-s.ln(), MAX_SCALE.ln(), (MAX_SCALE * SCALE_FADE * SCALE_FADE).ln())
+}
+
+/// The span guard's weight (0 or 1 with [`SPAN_FADE`] = 1): whether the source via-points
+/// reach [`MIN_SPAN`] × `size` from their planar centroid. It depends on the source alone.
+pub fn span_weight(source: &[Vec3], size: f64) -> f64 {
+    let n = source.len().max(1) as f64;
+    let c = source.iter().fold([0.0; 2], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    let span = source.iter().map(|p| (p[0] - c[0]).hypot(p[1] - c[1])).fold(0.0, f64::max);
+    ramp(span, SPAN_FADE * MIN_SPAN * size, MIN_SPAN * size)
 }
 
 /// The least-squares alignments of `source` to `target` via-points with their weights (see
@@ -152,12 +191,11 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
         return None;
     }
     let n = m as f64;
-    let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
-    let span = source.iter().map(|p| (p[0] - ps[0]).hypot(p[1] - ps[1])).fold(0.0, f64::max);
-    let span_weight = ramp(span, SPAN_FADE * MIN_SPAN * size, MIN_SPAN * size);
+    let span_weight = span_weight(source, size);
     if span_weight <= 0.0 {
         return None;
     }
+    let (g_rotation, ps, pt) = fit_similarity_2d(source, target);
     let (g_reflected, _, _) = fit_reflection_2d(source, target);
     let r_rot = planar_residual(&g_rotation, &ps, &pt, source, target);
     let r_ref = planar_residual(&g_reflected, &ps, &pt, source, target);
@@ -165,8 +203,13 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
     // the rotation's RMS miss about REFLECTION_MIN_RMS: both C¹ ramps (a hard switch before).
     let ratio = if r_rot > 0.0 { r_ref / r_rot } else { 1.0 };
     let rms = (r_rot / n).sqrt() / size;
-    let mirror = (1.0 - ramp(ratio.log2(), REFLECTION_RATIO.log2() - 1.0, REFLECTION_RATIO.log2() + 1.0))
-        * ramp(rms, 0.5 * REFLECTION_MIN_RMS, 1.5 * REFLECTION_MIN_RMS);
+    // With fewer than REFLECTION_MIN_VIA via-points no reflection (see the constant).
+    let mirror = if m < REFLECTION_MIN_VIA {
+        0.0
+    } else {
+        (1.0 - ramp(ratio.log2(), REFLECTION_RATIO.log2() - 1.0, REFLECTION_RATIO.log2() + 1.0))
+            * ramp(rms, 0.5 * REFLECTION_MIN_RMS, 1.5 * REFLECTION_MIN_RMS)
+    };
     let build = |w: [[f64; 2]; 2], reflected: bool| -> Option<(GlobalAlignment, f64)> {
         // W's first column is s (cos θ, sin θ) for both kinds (F = diag(1, −1) keeps it).
         let fitted_scale = w[0][0].hypot(w[1][0]);
@@ -175,7 +218,7 @@ pub fn candidates(d: usize, source: &[Vec3], target: &[Vec3], size: f64) -> Opti
         }
         // 2D: the similarity, weighted by the scale guard. 3D: rigid, the rotation alone.
         let scale = if d == 3 { 1.0 } else { fitted_scale };
-        let weight = if d == 3 { 1.0 } else { scale_weight(scale) };
+        let weight = if d == 3 { 1.0 } else { scale_weight(scale, m) };
         let mut map = ComponentMap::identity();
         for i in 0..2 {
             for j in 0..2 {
@@ -371,18 +414,26 @@ impl ShapeMoments {
         // undetermined: 0, ∞, NaN). Outside, the least-squares W is kept, as before; in the
         // fade, the blend of the two. (Clamping the scale into the band was measured and gave
         // more self-crossings: docs/auto-method.md.)
+        // The band covers the turn too: 1 within REFINE_ANGLE of the least-squares W, 0 from
+        // twice it, and the blends are geometric (in ln α), so that a blend of two factors of
+        // about opposite directions never passes through 0 (W, Case 1: a linear blend of
+        // α_ls and an optimum turned by 160° shrank the alignment to 0.02 and the curve jumped
+        // by 15 × the step). The turn's branch cut (±180°) lies where the weight is 0.
         let within = |w: Complex<f64>| {
             let s = w.norm();
             if !(s.is_finite() && s > 0.0) {
                 return 0.0;
             }
-            (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln())) * scale_weight(s)
+            let turn = (w / ls_alpha).arg().abs();
+            (1.0 - ramp((s / ls_scale).ln().abs(), REFINE_SCALE.ln(), (REFINE_SCALE * REFINE_FADE).ln()))
+                * (1.0 - ramp(turn, REFINE_ANGLE, 2.0 * REFINE_ANGLE))
+                * scale_weight(s, m)
         };
         let band = within(alpha);
         if band <= 0.0 {
             return a;
         }
-        let mix = |a: Complex<f64>, b: Complex<f64>, w: f64| if w >= 1.0 { b } else { a + (b - a) * w };
+        let mix = |a: Complex<f64>, b: Complex<f64>, w: f64| if w >= 1.0 { b } else { a * ((b / a).ln() * w).exp() };
         let optimum = alpha;
         let alpha = mix(ls_alpha, optimum, band);
         let mut out = a;
