@@ -65,6 +65,13 @@ build() {
 }
 build "$start" wasm-core
 build pkg wasm-core,wasm-robot
+# MKT_WASM_NAMED=DIR keeps both builds before the split, with their function names (wasm-opt -g),
+# for size analysis (docs/npm.md, Size: which functions are large, and in which module).
+if [ -n "${MKT_WASM_NAMED:-}" ]; then
+  mkdir -p "$MKT_WASM_NAMED"
+  cp pkg/mkt_gmm_bg.wasm "$MKT_WASM_NAMED/combined.wasm"
+  cp "$start/mkt_gmm_bg.wasm" "$MKT_WASM_NAMED/start.wasm"
+fi
 if ! node scripts/split-wasm.mjs pkg/mkt_gmm_bg.wasm "$start/mkt_gmm_bg.wasm" "$split/start.wasm" "$split/robot.wasm" 2>"$log"; then
   cat "$log" >&2
   echo "build-wasm: splitting the module failed" >&2

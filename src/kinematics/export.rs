@@ -1012,55 +1012,132 @@ pub fn meta_json(path: &JointPath, format: &str, columns: &[String]) -> Result<S
     check_path(path)?;
     let warnings: Vec<_> = path.warnings.iter().map(|w| w.message.clone()).collect();
     let tcp_pose = path.tcp_pose(0).to_ur_pose();
-    let meta = serde_json::json!({
-        "generator": GENERATOR,
-        "format": format,
-        "robot": path.robot.name,
-        "robot_label": path.robot.label,
-        "dh": {"d1": path.robot.dh.d1, "a2": path.robot.dh.a2, "a3": path.robot.dh.a3, "d4": path.robot.dh.d4, "d5": path.robot.dh.d5, "d6": path.robot.dh.d6},
-        "rate_hz": 1.0 / path.dt,
-        "dt": path.dt,
-        "samples": path.len(),
-        "duration_s": path.duration(),
-        "time_scale": path.time_scale,
-        "branch": path.first_branch(),
-        "tcp": path.tcp.to_ur_pose(),
-        "tcp_orientation_rotvec": [tcp_pose[3], tcp_pose[4], tcp_pose[5]],
-        "task": {
-            "kind": path.task.kind,
-            "scale_m_per_unit": path.task.scale,
-            "plane": path.task.plane,
-            "translation": path.task.translation,
-            "yaw": path.task.yaw,
-            "pick": path.task.pick,
-            "place": path.task.place,
-            "path_length_m": path.task.path_length,
-            "source_time": path.task.source_time,
+    let (dh, task) = (&path.robot.dh, &path.task);
+    let meta = Meta {
+        branch: path.first_branch(),
+        columns,
+        dh: MetaDh { a2: dh.a2, a3: dh.a3, d1: dh.d1, d4: dh.d4, d5: dh.d5, d6: dh.d6 },
+        dt: path.dt,
+        duration_s: path.duration(),
+        format,
+        frames: MetaFrames {
+            base: "UR controller Base frame (ROS `base`, not `base_link`)",
+            end: "tool flange (ROS `tool0`)",
+            tcp: "flange → TCP offset as a UR pose",
         },
-        "limits": {
-            "velocity_rad_s": path.velocity_limit,
-            "acceleration_rad_s2": path.acceleration_limit,
-            "peak_velocity_rad_s": path.peak_velocity,
-            "peak_acceleration_rad_s2": path.peak_acceleration,
+        generator: GENERATOR,
+        joint_names: ROS_JOINT_NAMES,
+        limits: MetaLimits {
+            acceleration_rad_s2: path.acceleration_limit,
+            peak_acceleration_rad_s2: path.peak_acceleration,
+            peak_velocity_rad_s: path.peak_velocity,
+            velocity_rad_s: path.velocity_limit,
         },
-        "joint_names": ROS_JOINT_NAMES,
-        "columns": columns,
-        "units": {"t": "s", "q": "rad", "qd": "rad/s", "position": "m"},
-        "frames": {"base": "UR controller Base frame (ROS `base`, not `base_link`)", "end": "tool flange (ROS `tool0`)", "tcp": "flange → TCP offset as a UR pose"},
-        "warnings": warnings,
-    });
+        rate_hz: 1.0 / path.dt,
+        robot: path.robot.name,
+        robot_label: path.robot.label,
+        samples: path.len(),
+        task: MetaTask {
+            kind: task.kind,
+            path_length_m: task.path_length,
+            pick: task.pick,
+            place: task.place,
+            plane: task.plane,
+            scale_m_per_unit: task.scale,
+            source_time: task.source_time,
+            translation: task.translation,
+            yaw: task.yaw,
+        },
+        tcp: path.tcp.to_ur_pose(),
+        tcp_orientation_rotvec: [tcp_pose[3], tcp_pose[4], tcp_pose[5]],
+        time_scale: path.time_scale,
+        units: MetaUnits { position: "m", q: "rad", qd: "rad/s", t: "s" },
+        warnings,
+    };
     Ok(pretty_json(&meta) + "\n")
+}
+
+// The sidecar's document ([`meta_json`]), written by derived `Serialize` (a `json!` value took
+// 4 KB more of the robot module's code); the fields in the order of their names, the order in
+// which a `serde_json::Value` map writes them, so the text is as before.
+#[derive(serde::Serialize)]
+struct Meta<'a> {
+    branch: u8,
+    columns: &'a [String],
+    dh: MetaDh,
+    dt: f64,
+    duration_s: f64,
+    format: &'a str,
+    frames: MetaFrames,
+    generator: &'static str,
+    joint_names: [&'static str; 6],
+    limits: MetaLimits,
+    rate_hz: f64,
+    robot: &'static str,
+    robot_label: &'static str,
+    samples: usize,
+    task: MetaTask,
+    tcp: [f64; 6],
+    tcp_orientation_rotvec: [f64; 3],
+    time_scale: f64,
+    units: MetaUnits,
+    warnings: Vec<String>,
+}
+
+#[derive(serde::Serialize)]
+struct MetaDh {
+    a2: f64,
+    a3: f64,
+    d1: f64,
+    d4: f64,
+    d5: f64,
+    d6: f64,
+}
+
+#[derive(serde::Serialize)]
+struct MetaFrames {
+    base: &'static str,
+    end: &'static str,
+    tcp: &'static str,
+}
+
+#[derive(serde::Serialize)]
+struct MetaLimits {
+    acceleration_rad_s2: f64,
+    peak_acceleration_rad_s2: [f64; 6],
+    peak_velocity_rad_s: [f64; 6],
+    velocity_rad_s: [f64; 6],
+}
+
+#[derive(serde::Serialize)]
+struct MetaTask {
+    kind: &'static str,
+    path_length_m: f64,
+    pick: Option<[f64; 3]>,
+    place: Option<[f64; 3]>,
+    plane: Option<[f64; 6]>,
+    scale_m_per_unit: f64,
+    source_time: [f64; 2],
+    translation: Option<[f64; 3]>,
+    yaw: Option<f64>,
+}
+
+#[derive(serde::Serialize)]
+struct MetaUnits {
+    position: &'static str,
+    q: &'static str,
+    qd: &'static str,
+    t: &'static str,
 }
 
 /// `value` as indented JSON (as `serde_json::to_string_pretty`), its numbers in their shortest
 /// round-trip form written by `core::fmt` (`{:?}`: `0.008`, `125.0`, `1e-7`), which the
 /// exporters use anyway, instead of serde_json's own float formatter: that one brings a 17 KB
 /// table of powers of ten into the robot module, whose only JSON this is.
-fn pretty_json(value: &serde_json::Value) -> String {
-    use serde::Serialize as _;
+fn pretty_json<T: serde::Serialize + ?Sized>(value: &T) -> String {
     let mut out = Vec::new();
     let mut serializer = serde_json::Serializer::with_formatter(&mut out, CoreFloats(serde_json::ser::PrettyFormatter::new()));
-    // Writing a Value of finite numbers into a Vec cannot fail (check_path refused the others).
+    // Writing finite numbers into a Vec cannot fail (check_path refused the others).
     let _ = value.serialize(&mut serializer);
     String::from_utf8(out).unwrap_or_default()
 }

@@ -328,70 +328,132 @@ pub(crate) fn check_output_size(what: &str, count: Option<usize>) -> Result<(), 
     }
 }
 
-/// Deserialises a small options object (`undefined`/`null` → the defaults; each field read by
-/// [`option_field`]: inherited fields and getters count, `undefined` and `null` are not
-/// given, an exception a getter throws propagates as thrown). `fields` lists its JS field
-/// names: serde-wasm-bindgen reads only the fields it knows, so a misspelt option would
-/// otherwise be ignored silently. Every mistake in it has the code `"invalid_options"`.
-pub(crate) fn options_from<T: serde::de::DeserializeOwned + Default>(what: &str, value: JsValue, fields: &[&str]) -> Result<T, JsError> {
-    options_as("invalid_options", what, value, fields)
+/// Reads a small options object into `$ty` (`undefined`/`null` → its `Default`; the checks
+/// and the fields given are [`OptionReader::new`]'s), field by field: each field of `$ty`
+/// named in the braces (its Rust name, the snake_case of a JS name in `fields`) is read by
+/// serde-wasm-bindgen into its own type; of the bad ones, the first in the order of `fields`
+/// is named (`what: \`field\`: serde's words`), with `code`. Read field by field rather than
+/// by a derived `Deserialize` of `$ty`, whose one visitor per options type (14 KB for
+/// `PathOptions`) held the code of every field's type again (docs/npm.md, Size): the same
+/// values and the same messages, for one reader per field type.
+macro_rules! read_options {
+    ($code:expr, $what:expr, $value:expr, $fields:expr, $ty:ty { $($field:ident),* $(,)? }) => {
+        (|| -> Result<$ty, $crate::wasm::JsError> {
+            let mut reader = $crate::wasm::OptionReader::new($code, $what, $value, $fields)?;
+            let mut options = <$ty>::default();
+            $(reader.read(stringify!($field), &mut options.$field);)*
+            reader.finish().map(|()| options)
+        })()
+    };
 }
+pub(crate) use read_options;
 
-/// [`options_from`] with the `code` of its mistakes (`"invalid_task"` for a transfer task).
-pub(crate) fn options_as<T: serde::de::DeserializeOwned + Default>(
+/// An options object as [`read_options!`] reads it: its given fields, one at a time.
+pub(crate) struct OptionReader<'a> {
     code: &'static str,
-    what: &str,
-    value: JsValue,
-    fields: &[&str],
-) -> Result<T, JsError> {
-    if value.is_undefined() || value.is_null() {
-        return Ok(T::default());
-    }
-    if !value.is_object() || js_sys::Array::is_array(&value) {
-        return Err(JsError::with_code(code, format!("{what}: expected an object, got {}", describe(&value))));
-    }
-    if value.is_instance_of::<js_sys::Map>() {
-        return Err(JsError::with_code(code, format!("{what}: expected a plain object, got a Map; give {{ field: value, … }}")));
-    }
-    let object: &js_sys::Object = value.unchecked_ref();
-    for key in js_sys::Object::keys(object).iter() {
-        let name = key.as_string().unwrap_or_default();
-        if !fields.contains(&name.as_str()) {
-            return Err(JsError::with_code(code, format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", "))));
-        }
-    }
-    // serde-wasm-bindgen would hand a field set to `undefined` or `null` to the field.
-    let given = js_sys::Object::new();
-    for name in fields {
-        if let Some(field) = option_field(&value, name)? {
-            // Setting a field on a fresh plain object cannot fail.
-            let _ = js_sys::Reflect::set(&given, &JsValue::from_str(name), &field);
-        }
-    }
-    let given: JsValue = given.into();
-    serde_wasm_bindgen::from_value(given.clone()).map_err(|e| {
-        // serde-wasm-bindgen's message does not say where the bad value is: the first field
-        // that fails by itself (the others left to their defaults) is named. (serde_path_to_error
-        // would name nested places too, for 9.6 KB gzipped of the start module.) Only where
-        // every field has a default, so that a field alone can be tried. The package's entry
-        // (npm/mkt_gmm_wrap.js, `jsMessage`) puts serde's words into JavaScript's and finds the
-        // index in the field's value: done there, it costs the .wasm nothing.
-        let defaults = serde_wasm_bindgen::from_value::<T>(js_sys::Object::new().into()).is_ok();
-        let field = fields.iter().filter(|_| defaults).find_map(|name| {
-            let value = js_sys::Reflect::get(&given, &JsValue::from_str(name)).ok().filter(|v| !v.is_undefined())?;
-            let alone = js_sys::Object::new();
-            let _ = js_sys::Reflect::set(&alone, &JsValue::from_str(name), &value);
-            serde_wasm_bindgen::from_value::<T>(alone.into()).err().map(|e| (*name, serde_message(e)))
-        });
-        let message = match field {
-            Some((name, message)) => format!("`{name}`: {message}"),
-            None => serde_message(e),
-        };
-        JsError::with_code(code, format!("{what}: {message}"))
-    })
+    what: &'a str,
+    /// The fields given, copied into a fresh plain object (no getter runs twice).
+    given: JsValue,
+    fields: &'a [&'a str],
+    /// Bit i: `fields[i]` has a reader.
+    asked: u64,
+    /// The error of the first bad field in the order of `fields`: its index and the error.
+    error: Option<(usize, JsError)>,
 }
 
-/// The field `name` of an options object as [`options_from`] reads it: as JS reads
+impl<'a> OptionReader<'a> {
+    /// Checks an options object (`undefined`/`null`: none given; else a plain object, no Map,
+    /// whose own keys are all in `fields`, the JS field names: serde-wasm-bindgen would
+    /// otherwise ignore a misspelt option silently) and reads each of its `fields` once by
+    /// [`option_field`]: inherited fields and getters count, `undefined` and `null` are not
+    /// given, an exception a getter throws propagates as thrown. Every mistake has `code`
+    /// (`"invalid_options"`, `"invalid_task"` for a transfer task).
+    #[inline(never)]
+    pub(crate) fn new(code: &'static str, what: &'a str, value: JsValue, fields: &'a [&'a str]) -> Result<Self, JsError> {
+        let given = js_sys::Object::new();
+        let reader = |given: js_sys::Object| Ok(Self { code, what, given: given.into(), fields, asked: 0, error: None });
+        if value.is_undefined() || value.is_null() {
+            return reader(given);
+        }
+        if !value.is_object() || js_sys::Array::is_array(&value) {
+            return Err(JsError::with_code(code, format!("{what}: expected an object, got {}", describe(&value))));
+        }
+        if value.is_instance_of::<js_sys::Map>() {
+            return Err(JsError::with_code(code, format!("{what}: expected a plain object, got a Map; give {{ field: value, … }}")));
+        }
+        let object: &js_sys::Object = value.unchecked_ref();
+        for key in js_sys::Object::keys(object).iter() {
+            let name = key.as_string().unwrap_or_default();
+            if !fields.contains(&name.as_str()) {
+                return Err(JsError::with_code(code, format!("{what}: unknown field `{name}`; the fields are {}", fields.join(", "))));
+            }
+        }
+        for name in fields {
+            if let Some(field) = option_field(&value, name)? {
+                // Setting a field on a fresh plain object cannot fail.
+                let _ = js_sys::Reflect::set(&given, &JsValue::from_str(name), &field);
+            }
+        }
+        reader(given)
+    }
+
+    /// Reads the field `field` (its Rust name) into `slot` when it is given (by
+    /// serde-wasm-bindgen, as the derived `Deserialize` of the whole object read it). The
+    /// package's entry (npm/mkt_gmm_wrap.js, `jsMessage`) puts serde's words into
+    /// JavaScript's and finds the index in the field's value: done there, it costs the .wasm
+    /// nothing. Not inlined: one reader per field type, not one per field.
+    #[inline(never)]
+    pub(crate) fn read<T: serde::de::DeserializeOwned>(&mut self, field: &str, slot: &mut T) {
+        if let Some((index, value)) = self.given(field) {
+            match serde_wasm_bindgen::from_value(value) {
+                Ok(v) => *slot = v,
+                Err(e) => self.failed(index, e),
+            }
+        }
+    }
+
+    /// The index in `fields` and the value of the field `field` (its Rust name), when given.
+    fn given(&mut self, field: &str) -> Option<(usize, JsValue)> {
+        let index = self.fields.iter().position(|name| is_snake_case_of(field, name))?;
+        if index < 64 {
+            self.asked |= 1 << index;
+        }
+        let value = js_sys::Reflect::get(&self.given, &JsValue::from_str(self.fields[index])).ok()?;
+        Some((index, value)).filter(|(_, v)| !v.is_undefined())
+    }
+
+    fn failed(&mut self, index: usize, e: serde_wasm_bindgen::Error) {
+        if self.error.as_ref().is_none_or(|(first, _)| index < *first) {
+            let message = format!("{}: `{}`: {}", self.what, self.fields[index], serde_message(e));
+            self.error = Some((index, JsError::with_code(self.code, message)));
+        }
+    }
+
+    /// The first bad field's error, if any; an error with code `"internal"` when a field of
+    /// `fields` has no reader (a bug of the bindings, which every call would show).
+    pub(crate) fn finish(self) -> Result<(), JsError> {
+        let unread = (0..self.fields.len()).find(|&i| i >= 64 || self.asked & (1 << i) == 0);
+        if let Some(i) = unread {
+            return Err(JsError::with_code("internal", format!("{}: the bindings do not read the option `{}`", self.what, self.fields[i])));
+        }
+        self.error.map_or(Ok(()), |(_, e)| Err(e))
+    }
+}
+
+/// Whether `snake` is the snake_case of the camelCase `camel` (`max_iterations`, `maxIterations`).
+fn is_snake_case_of(snake: &str, camel: &str) -> bool {
+    let mut s = snake.bytes();
+    for c in camel.bytes() {
+        let same =
+            if c.is_ascii_uppercase() { s.next() == Some(b'_') && s.next() == Some(c.to_ascii_lowercase()) } else { s.next() == Some(c) };
+        if !same {
+            return false;
+        }
+    }
+    s.next().is_none()
+}
+
+/// The field `name` of an options object as [`OptionReader::new`] reads it: as JS reads
 /// `options.name` (own, inherited or a getter), `None` when it is not given (`undefined` or
 /// `null`: `{ rate: flags.rate }`) or `options` is not an object. A getter's exception
 /// propagates ([`JsError::thrown`]).

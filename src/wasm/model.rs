@@ -5,7 +5,7 @@ use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::{
-    check_finite, check_output_size, js_error, js_number, options_from, output_buffer, whole_number, FitOptionsJs, FitReportJs, JsError,
+    check_finite, check_output_size, js_error, js_number, output_buffer, read_options, whole_number, FitOptionsJs, FitReportJs, JsError,
     TrajectoryJs, MAX_FIT_CELLS,
 };
 use crate::align::AlignParams;
@@ -41,8 +41,7 @@ impl<'de> Deserialize<'de> for KOption {
 }
 
 /// The JS `FitOptions` (see the `.d.ts`); absent fields take the CLI's defaults.
-#[derive(Debug, Default, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+#[derive(Debug, Default)]
 struct FitOptions {
     k: Option<KOption>,
     init: Option<Init>,
@@ -116,7 +115,13 @@ pub fn fit(
     #[wasm_bindgen(unchecked_param_type = "DemoSet | readonly (readonly (readonly number[])[])[]")] demos: &DemoSetHandle,
     options: Option<FitOptionsJs>,
 ) -> Result<ModelHandle, JsError> {
-    let options: FitOptions = options_from("fit options", options.map_or(JsValue::UNDEFINED, Into::into), FitOptions::FIELDS)?;
+    let options = read_options!(
+        "invalid_options",
+        "fit options",
+        options.map_or(JsValue::UNDEFINED, Into::into),
+        FitOptions::FIELDS,
+        FitOptions { k, init, seed, samples, dtw, reference, tolerance, max_iterations, regularization }
+    )?;
     let params = options.params();
     check_fit_size(demos, &params)?;
     // The core names its parameters in snake case (`max_iterations`); JS users wrote camelCase.

@@ -9,7 +9,7 @@
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use super::{check_output_size, js_error, options_from, to_js, JsError};
+use super::{check_output_size, js_error, read_options, to_js, JsError};
 use crate::kinematics::{ExportFormat, InfeasibleInterval, JointPath, PathOptions, Phase, Placement, TaskKind};
 
 /// A planned joint path (JS class `JointPath`), with the options it was planned with (they
@@ -77,8 +77,7 @@ fn path_input(
     options: Option<PathOptionsJs>,
 ) -> Result<(TaskKind, PathOptions, Vec<Vec<f64>>), JsError> {
     let kind: TaskKind = task.parse()?;
-    let options: PathOptions =
-        options_from(&format!("{name} options"), options.map_or(JsValue::UNDEFINED, Into::into), PathOptions::FIELDS)?;
+    let options = path_options(&format!("{name} options"), options.map_or(JsValue::UNDEFINED, Into::into))?;
     let n = t.len();
     let cols = x.len().checked_div(n).unwrap_or(kind.dim());
     if n > 0 && x.len() != n * cols {
@@ -90,6 +89,77 @@ fn path_input(
         )));
     }
     Ok((kind, options, x.chunks(cols.max(1)).map(<[f64]>::to_vec).collect()))
+}
+
+/// A `PathOptions` object (`what`: the call, for the messages), every field of
+/// [`PathOptions::FIELDS`] in its order.
+fn path_options(what: &str, options: JsValue) -> Result<PathOptions, JsError> {
+    read_options!(
+        "invalid_options",
+        what,
+        options,
+        PathOptions::FIELDS,
+        PathOptions {
+            robot,
+            rate,
+            tcp,
+            speed,
+            duration,
+            approach_speed,
+            plane,
+            letter_height,
+            letter_width,
+            scale,
+            hover,
+            press,
+            pen_yaw,
+            task_pose,
+            pick,
+            place,
+            approach_height,
+            add_approach,
+            dwell,
+            tool_yaw,
+            branch,
+            free_branch,
+            seed,
+            vmax_scale,
+            amax,
+            force,
+            max_time_scale,
+            safety_planes,
+            link_clearance,
+            tool_radius,
+            servo_lookahead,
+            servo_gain,
+            body_only,
+            program_name,
+            grasp_script,
+            release_script,
+            spacing,
+            blend,
+            ros1,
+            ros_rate,
+            ros_start,
+            frame_id,
+            velocities,
+            gripper,
+            payload,
+            tool_payload,
+            waypoints,
+            tolerance,
+            servoj,
+            payload_cog,
+            tool_payload_cog,
+            pick_yaw,
+            place_yaw,
+            lift_height,
+            carry_clearance,
+            object_height,
+            object_size,
+            max_lateral,
+        }
+    )
 }
 
 #[derive(Serialize)]
@@ -643,7 +713,7 @@ pub fn plan_pick_place_path(
     // A `taskPose` given as `"fit"` (the default, so the core cannot see it was given) would be
     // overridden by the as-is placement; `"as-is"` is what is used and is accepted.
     let task_pose_given = super::option_field(&options, "taskPose")?.is_some();
-    let options: PathOptions = options_from(&format!("{what} options"), options, PathOptions::FIELDS)?;
+    let options = path_options(&format!("{what} options"), options)?;
     if task_pose_given && options.task_pose.0 != Placement::AsIs {
         return Err(crate::kinematics::pick_place::set_by_the_scene("taskPose").into());
     }

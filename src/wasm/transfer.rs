@@ -2,14 +2,13 @@
 //! [`InteractiveTransfer`] (one code path with `mkt transfer`), and [`compare_methods`], every
 //! method on one task.
 
-use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::model::{trajectory_object, ModelHandle};
 use super::{
-    check_output_size, js_error, options_as, output_buffer, performance_now, to_js, whole_number, JsError, TrajectoryJs, TransferResultJs,
-    TransferTaskJs, TransferWarningsJs,
+    check_output_size, js_error, output_buffer, performance_now, read_options, to_js, whole_number, JsError, TrajectoryJs,
+    TransferResultJs, TransferTaskJs, TransferWarningsJs,
 };
 use crate::gmr::Gmr;
 use crate::model::Model;
@@ -20,8 +19,7 @@ use crate::transfer::Retime;
 use crate::transfer::{InteractiveTransfer, Method, Task, TaskK, TransferError, TransferResult};
 
 /// The JS `TransferTask` (see the `.d.ts`).
-#[derive(Debug, Default, Deserialize)]
-#[serde(rename_all = "camelCase", default)]
+#[derive(Debug, Default)]
 struct TransferTask {
     source_via: Vec<Vec<f64>>,
     target_via: Vec<Vec<f64>>,
@@ -37,6 +35,17 @@ struct TransferTask {
 impl TransferTask {
     const FIELDS: &'static [&'static str] =
         &["sourceVia", "targetVia", "sourceViaTimes", "method", "samples", "targetViaTimes", "retime", "exact", "scaleEnergy"];
+
+    /// The task object of `what` (code `"invalid_task"`), every field of [`Self::FIELDS`] in its order.
+    fn read(what: &str, task: JsValue) -> Result<Self, JsError> {
+        read_options!(
+            "invalid_task",
+            what,
+            task,
+            Self::FIELDS,
+            Self { source_via, target_via, source_via_times, method, samples, target_via_times, retime, exact, scale_energy }
+        )
+    }
 
     fn task(self) -> Task {
         Task {
@@ -143,7 +152,7 @@ impl TransferHandle {
     /// segment between two via-points that holds no component gets a split component.
     #[wasm_bindgen(constructor)]
     pub fn new(model: &ModelHandle, task: TransferTaskJs) -> Result<TransferHandle, JsError> {
-        let task: TransferTask = options_as("invalid_task", "Transfer task", task.into(), TransferTask::FIELDS)?;
+        let task = TransferTask::read("Transfer task", task.into())?;
         start(model, task.task()).map_err(|e| e.with_js_fields(TransferTask::FIELDS))
     }
 
@@ -317,7 +326,7 @@ pub fn compare_methods_with_demos(model: &ModelHandle, task: TransferTaskJs, dem
 }
 
 fn compare(model: &ModelHandle, task: TransferTaskJs, aligned: Option<&crate::align::Aligned>) -> Result<JsValue, JsError> {
-    let task: TransferTask = options_as("invalid_task", "compareMethods task", task.into(), TransferTask::FIELDS)?;
+    let task = TransferTask::read("compareMethods task", task.into())?;
     let task = task.task();
     check_task_size(&model.model, &task)?;
     compare_all(model, aligned, &task).map_err(|e| e.with_js_fields(TransferTask::FIELDS))

@@ -8,10 +8,10 @@
 //! entry (r, c) at `4r + c`, last row `0 0 0 1`); `ur5Ik` also takes the top 3 rows (12 values),
 //! as `mkt ur5 ik --pose` does. Robots are named `"ur5"` (CB3) or `"ur5e"`.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use super::{check_finite, js_error, options_from, to_js, JsError};
+use super::{check_finite, js_error, read_options, to_js, JsError};
 use crate::kinematics::options::TcpOffset;
 use crate::kinematics::singularity::jacobian_determinant;
 use crate::kinematics::{fk, ik, link_frames, proximity, robot_by_name, Pose, Robot, SingularityThresholds};
@@ -57,8 +57,7 @@ fn pose_from(what: &str, values: &[f64]) -> Result<Pose, JsError> {
 }
 
 /// The options of `ur5Fk` and `ur5Ik`.
-#[derive(Debug, Default, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+#[derive(Debug, Default)]
 struct KinematicsOptions {
     tcp: Option<TcpOffset>,
     q6: Option<f64>,
@@ -66,7 +65,7 @@ struct KinematicsOptions {
 
 impl KinematicsOptions {
     fn read(what: &str, value: Option<Ur5OptionsJs>, fields: &[&str]) -> Result<Self, JsError> {
-        let o: Self = options_from(what, value.map_or(JsValue::UNDEFINED, Into::into), fields)?;
+        let o = read_options!("invalid_options", what, value.map_or(JsValue::UNDEFINED, Into::into), fields, Self { tcp, q6 })?;
         if let Some(tcp) = &o.tcp {
             check_finite(&format!("{what}: tcp"), &tcp.0, 6)?;
         }
@@ -147,8 +146,7 @@ pub fn ur5_ik(
 }
 
 /// Singularity thresholds as JS gives them.
-#[derive(Debug, Default, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+#[derive(Debug, Default)]
 struct ThresholdOptions {
     wrist: Option<f64>,
     elbow: Option<f64>,
@@ -180,8 +178,13 @@ pub fn ur5_singularities(
 ) -> Result<SingularityReportJs, JsError> {
     let robot = robot_named(robot)?;
     let q = joints("ur5Singularities", q)?;
-    let t: ThresholdOptions =
-        options_from("ur5Singularities thresholds", thresholds.map_or(JsValue::UNDEFINED, Into::into), &["wrist", "elbow", "shoulder"])?;
+    let t = read_options!(
+        "invalid_options",
+        "ur5Singularities thresholds",
+        thresholds.map_or(JsValue::UNDEFINED, Into::into),
+        &["wrist", "elbow", "shoulder"],
+        ThresholdOptions { wrist, elbow, shoulder }
+    )?;
     let d = SingularityThresholds::default();
     let th = SingularityThresholds {
         wrist: t.wrist.unwrap_or(d.wrist),
