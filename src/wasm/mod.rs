@@ -488,10 +488,15 @@ fn describe(value: &JsValue) -> String {
 }
 
 /// Serialises a small result to a plain JS object, its field names in camelCase
-/// ([`camel_case_keys`]).
-pub(crate) fn to_js<T: serde::Serialize>(value: &T) -> Result<JsValue, JsError> {
-    let value =
-        value.serialize(&serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true)).map_err(|e| js_error(serde_message(e)))?;
+/// ([`camel_case_keys`]). Through JSON text (serde_json, then `JSON.parse`): the documents
+/// (`result.json`, the model's fit report) are serde_json's already, so each type has one
+/// serialiser in the package rather than a second one for serde-wasm-bindgen (docs/npm.md,
+/// Size). The values are the same: every number is finite (no result holds NaN or ±Infinity)
+/// and written in its shortest round-trip form, which `JSON.parse` reads back exactly; an absent
+/// optional member is left out (`skip_serializing_if`) in both.
+pub(crate) fn to_js<T: serde::Serialize + ?Sized>(value: &T) -> Result<JsValue, JsError> {
+    let text = serde_json::to_string(value).map_err(js_error)?;
+    let value = js_sys::JSON::parse(&text).map_err(|_| js_error("a result could not be converted to a JS object"))?;
     camel_case_keys(&value);
     Ok(value)
 }
