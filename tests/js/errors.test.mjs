@@ -133,3 +133,21 @@ test("using a freed handle throws, and the module keeps working", () => {
   set.free();
   rejects(() => mkt.fit(set), /null pointer|destroyed|freed/i);
 });
+
+test("options objects: of several bad fields, the first in the order of the options' field list is named, whatever the order given", () => {
+  // The messages the package gave when each options type was read by a derived Deserialize
+  // (before the bindings read them field by field, for size: docs/npm.md, Size now).
+  const model = mkt.fit(letter, { k: 2 });
+  const [t, x] = [Float64Array.of(0, 1), Float64Array.of(0, 0, 0.01, 0.01)];
+  const cases = [
+    [() => mkt.fit(letter, { samples: "a", k: "b" }), "invalid_options", 'fit options: `k`: `k` must be a whole number ≥ 1, "auto" or {min, max} with 1 ≤ min ≤ max'],
+    [() => new mkt.Transfer(model, { method: 2, sourceVia: 1 }), "invalid_task", "Transfer task: `sourceVia`: expected an array, got 1"],
+    [() => mkt.ur5Ik("ur5", mkt.ur5Fk("ur5", [0, -1, 1, 0, 1, 0]), { tcp: "a", q6: "b" }), "invalid_options", 'ur5Ik options: `q6`: expected a number, got the string "b"'],
+    [() => mkt.ur5Path(t, x, "writing", { hover: "a", rate: "b" }), "invalid_options", 'ur5Path options: `rate`: `b` is neither "auto" nor a number'],
+  ];
+  for (const [call, code, message] of cases) {
+    assert.throws(call, (e) => e.code === code && e.message === message, message);
+    validCall();
+  }
+  model.free();
+});
