@@ -1,8 +1,9 @@
 //! WebAssembly bindings: the JavaScript face of the core, built by
 //! `wasm-pack build --target web` into the npm package `mkt-gmm` (`pkg/`).
 //!
-//! This module only **converts**: typed arrays ⇄ core types, small option and result objects
-//! through serde-wasm-bindgen, core errors → `JsError` (a JS `Error` whose `message` is the
+//! This module only **converts**: typed arrays ⇄ core types, small option objects field by
+//! field through serde-wasm-bindgen (`read_options!`), result objects through serde_json and
+//! `JSON.parse` (`to_js`), core errors → `JsError` (a JS `Error` whose `message` is the
 //! core's text). It holds no algorithm. It is the only place that imports wasm-bindgen and
 //! compiles only for `wasm32`.
 //!
