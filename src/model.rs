@@ -23,6 +23,7 @@ use crate::demos::DemoSet;
 use crate::gmm::select::effective_sample_count;
 use crate::gmm::{select_k, EmParams, FitError, Gmm, KChoice, KScore};
 use crate::gmr::{linspace, Gmr, Reproduction};
+use crate::transfer::source_grid::TransferCache;
 
 /// The model JSON's schema version.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -143,6 +144,11 @@ pub struct Model {
     pub alignment: AlignParams,
     /// How it was fitted (absent for a model built by hand or by transfer).
     pub fit: Option<FitInfo>,
+    /// What its transfers share of it on their output samples ([`TransferCache`]: the source
+    /// grid, activations included, computed once per sample count and shared by every
+    /// prepared transfer of the model). Not part of the model's value: empty in a new model,
+    /// shared by a clone, ignored by `==`.
+    pub transfer_cache: TransferCache,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -158,6 +164,11 @@ struct ModelJson {
 }
 
 impl Model {
+    /// A model of `gmm` over `time_range`, with an empty [`TransferCache`].
+    pub fn new(gmm: Gmm, time_range: (f64, f64), alignment: AlignParams, fit: Option<FitInfo>) -> Self {
+        Self { gmm, time_range, alignment, fit, transfer_cache: TransferCache::default() }
+    }
+
     /// Aligns `set` and fits a GMM; returns the model and the aligned demos.
     ///
     /// # Errors
@@ -176,7 +187,7 @@ impl Model {
             bic,
             effective_samples: Some(effective_sample_count(&samples, aligned.time.len())?),
         };
-        let model = Self { gmm, time_range: (0.0, aligned.duration()), alignment: params.align, fit: Some(fit) };
+        let model = Self::new(gmm, (0.0, aligned.duration()), params.align, Some(fit));
         Ok((model, aligned))
     }
 
@@ -247,7 +258,7 @@ impl Model {
         if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
             return Err(ModelError::Invalid(format!("time_range [{t0}, {t1}] must be finite and increasing")));
         }
-        Ok(Self { gmm, time_range: (t0, t1), alignment: doc.alignment, fit: doc.fit })
+        Ok(Self::new(gmm, (t0, t1), doc.alignment, doc.fit))
     }
 }
 

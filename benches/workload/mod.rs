@@ -59,7 +59,7 @@ pub fn em_params(samples: &Samples) -> EmParams {
 
 /// A model from a fitted mixture and its alignment.
 pub fn model(gmm: Gmm, aligned: &Aligned, samples: usize) -> Model {
-    Model { gmm, time_range: (0.0, aligned.duration()), alignment: AlignParams { samples, dtw: false, reference: None }, fit: None }
+    Model::new(gmm, (0.0, aligned.duration()), AlignParams { samples, dtw: false, reference: None }, None)
 }
 
 /// Which segmentation a benchmark task produces.

@@ -25,8 +25,8 @@
 //! size whenever C has full row rank. A slope shift is a time-shear of the component,
 //! Σ'_xt = Σ_xt + ε Σ_tt, Σ'_xx = Σ_xx + ε Σ_txᵀ + Σ_xt εᵀ + ε εᵀ Σ_tt, which keeps the
 //! conditional covariance Σ_xx − Σ_xt Σ_tt⁻¹ Σ_tx, so every covariance stays positive definite.
-//! Pseudo via-points are not constraints. All buffers are allocated once, so the interactive
-//! update does not allocate.
+//! Pseudo via-points are not constraints. The solve's buffers (C, C Cᵀ, its factor: M × 2K and
+//! M × M) are made per call, so a prepared transfer keeps only the fixed part.
 
 use super::map::{Vec3, MAX_D};
 
@@ -49,22 +49,14 @@ pub const POLISH_TOLERANCE: f64 = 1e-14;
 pub struct ExactRefinement {
     m: usize,
     k: usize,
-    /// N(t_j; μ_t,k, s_k) / max_c N(t_j; μ_t,c, s_c), `M × K`.
-    activation: Vec<f64>,
-    /// τ_jk, `M × K`.
-    tau: Vec<f64>,
+    /// s_k = σ²_t,k.
+    var_t: Vec<f64>,
     /// σ_t,k.
     sigma_t: Vec<f64>,
     /// μ_t,k.
     mu_t: Vec<f64>,
     /// t_j.
     via_times: Vec<f64>,
-    c: Vec<f64>,
-    gram: Vec<f64>,
-    factor: Vec<f64>,
-    rhs: Vec<f64>,
-    y: Vec<f64>,
-    dy: Vec<f64>,
     /// Shifts δ_k of the spatial means.
     pub shift: Vec<Vec3>,
     /// Shifts ε_k of the slopes (position per unit time).
@@ -76,28 +68,13 @@ impl ExactRefinement {
     /// `mu_t` and time variances `var_t`.
     pub fn new(via_times: &[f64], mu_t: &[f64], var_t: &[f64]) -> Self {
         let (m, k) = (via_times.len(), mu_t.len());
-        let mut activation = vec![0.0; m * k];
-        let mut tau = vec![0.0; m * k];
-        for (j, &t) in via_times.iter().enumerate() {
-            scaled_activations(t, mu_t, var_t, &mut activation[j * k..(j + 1) * k]);
-            for c in 0..k {
-                tau[j * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
-            }
-        }
         Self {
             m,
             k,
-            activation,
-            tau,
+            var_t: var_t.to_vec(),
             sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
             mu_t: mu_t.to_vec(),
             via_times: via_times.to_vec(),
-            c: vec![0.0; m * 2 * k],
-            gram: vec![0.0; m * m],
-            factor: vec![0.0; m * m],
-            rhs: vec![0.0; m],
-            y: vec![0.0; m],
-            dy: vec![0.0; m],
             shift: vec![[0.0; MAX_D]; k],
             slope_shift: vec![[0.0; MAX_D]; k],
         }
@@ -109,27 +86,27 @@ impl ExactRefinement {
     pub fn solve(&mut self, d: usize, priors: &[f64], mu: &[Vec3], slope: &[Vec3], targets: &[Vec3]) -> bool {
         let (m, k) = (self.m, self.k);
         let k2 = 2 * k;
-        for j in 0..m {
-            let row = &mut self.c[j * k2..(j + 1) * k2];
-            row[..k].copy_from_slice(&self.activation[j * k..(j + 1) * k]);
-            row[k..].copy_from_slice(&self.tau[j * k..(j + 1) * k]);
-            weight_by_priors(priors, row);
+        // The buffers of this solve (made per call: a prepared transfer keeps only the fixed part).
+        let (mut design, mut gram, mut factor) = (vec![0.0; m * k2], vec![0.0; m * m], vec![0.0; m * m]);
+        let (mut rhs, mut y, mut dy) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        for (j, &t) in self.via_times.iter().enumerate() {
+            design_row(t, priors, &self.mu_t, &self.var_t, &mut design[j * k2..(j + 1) * k2]);
         }
         // Gram C Cᵀ (symmetric, M × M).
         let mut top = 0.0f64;
         for i in 0..m {
             for j in 0..=i {
-                let v: f64 = (0..k2).map(|q| self.c[i * k2 + q] * self.c[j * k2 + q]).sum();
-                self.gram[i * m + j] = v;
-                self.gram[j * m + i] = v;
+                let v: f64 = (0..k2).map(|q| design[i * k2 + q] * design[j * k2 + q]).sum();
+                gram[i * m + j] = v;
+                gram[j * m + i] = v;
             }
-            top = top.max(self.gram[i * m + i]);
+            top = top.max(gram[i * m + i]);
         }
-        self.factor.copy_from_slice(&self.gram);
+        factor.copy_from_slice(&gram);
         for i in 0..m {
-            self.factor[i * m + i] += RIDGE * top;
+            factor[i * m + i] += RIDGE * top;
         }
-        let ok = cholesky_in_place(&mut self.factor, m);
+        let ok = cholesky_in_place(&mut factor, m);
         for c in 0..k {
             self.shift[c] = [0.0; MAX_D];
             self.slope_shift[c] = [0.0; MAX_D];
@@ -140,32 +117,32 @@ impl ExactRefinement {
         for axis in 0..d {
             for j in 0..m {
                 let t = self.via_times[j];
-                let mean: f64 = (0..k).map(|c| self.c[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - self.mu_t[c]))).sum();
-                self.rhs[j] = targets[j][axis] - mean;
+                let mean: f64 = (0..k).map(|c| design[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - self.mu_t[c]))).sum();
+                rhs[j] = targets[j][axis] - mean;
             }
-            self.y.copy_from_slice(&self.rhs);
-            cholesky_solve(&self.factor, m, &mut self.y);
+            y.copy_from_slice(&rhs);
+            cholesky_solve(&factor, m, &mut y);
             let scale = targets[..m].iter().fold(0.0f64, |a, q| a.max(q[axis].abs()));
             for _ in 0..POLISH_STEPS {
                 let mut residual = 0.0f64;
                 for i in 0..m {
-                    let gy: f64 = (0..m).map(|j| self.gram[i * m + j] * self.y[j]).sum();
-                    self.dy[i] = self.rhs[i] - gy;
-                    residual = residual.max(self.dy[i].abs());
+                    let gy: f64 = (0..m).map(|j| gram[i * m + j] * y[j]).sum();
+                    dy[i] = rhs[i] - gy;
+                    residual = residual.max(dy[i].abs());
                 }
                 if residual <= POLISH_TOLERANCE * scale {
                     break;
                 }
-                cholesky_solve(&self.factor, m, &mut self.dy);
+                cholesky_solve(&factor, m, &mut dy);
                 for i in 0..m {
-                    self.y[i] += self.dy[i];
+                    y[i] += dy[i];
                 }
             }
             for c in 0..k {
                 let (mut dm, mut ds) = (0.0, 0.0);
                 for j in 0..m {
-                    dm += self.c[j * k2 + c] * self.y[j];
-                    ds += self.c[j * k2 + k + c] * self.y[j];
+                    dm += design[j * k2 + c] * y[j];
+                    ds += design[j * k2 + k + c] * y[j];
                 }
                 self.shift[c][axis] = dm;
                 self.slope_shift[c][axis] = ds / self.sigma_t[c];

@@ -2,18 +2,16 @@
 //!
 //! [`InteractiveTransfer::new`] does everything that does not depend on the target positions:
 //! the via-point times (§7), the segmentation, the junction times and source pseudo via-points
-//! of Case 2 (Eq. 11), the steps Δ_k, the degenerate thresholds, ln N(t; μ_t,k, s_k) at every
-//! evaluation time of Eq. 10 and at every output sample (time means and variances are not
-//! changed by a transfer), and every buffer. [`InteractiveTransfer::set_target`] then recomputes
-//! the component maps (Eqs. 5–9, 12–14), the target means and GMR slopes, and π by Eq. 10 —
-//! O(K D) plus two tiny iterative solves, with no allocation. [`InteractiveTransfer::trajectory_into`]
-//! writes the GMR mean at the output samples: a sample costs K exponentials for the scaled
-//! activations a_k(t) = N(t; μ_t,k, s_k) / max_j N(t; μ_t,j, s_j), K multiplications for β and
-//! K·D multiply-adds. The activations do not depend on the targets, but they are computed
-//! again on every call, a few rows at a time in a stack buffer, rather than kept: kept, they
-//! were n × K values (12.8 KB for K = 8 and 200 samples), most of what a prepared transfer
-//! held (issue 25: 10 000 forgotten `Transfer` handles in a JS loop must fit in 100 MB). They
-//! are the same expressions as before, so the trajectory is the same to the bit.
+//! of Case 2 (Eq. 11), the steps Δ_k, the degenerate thresholds and the fixed parts of the
+//! refinements. What depends only on the model and the output samples (the times, the
+//! components, and the scaled activations a_k(t) = N(t; μ_t,k, s_k) / max_j N(t; μ_t,j, s_j) at
+//! every output sample: time means and variances are not changed by a transfer) is the model's
+//! [`super::source_grid::SourceGrid`], shared by all its transfers at that sample count
+//! (issue 25: 10 000 prepared transfers of one model keep one copy). [`InteractiveTransfer::set_target`]
+//! then recomputes the component maps (Eqs. 5–9, 12–14), the target means and GMR slopes, and π
+//! by Eq. 10 — O(K D) plus two tiny iterative solves, whose few K-sized buffers are made per
+//! call rather than kept. [`InteractiveTransfer::trajectory_into`] writes the GMR mean at the
+//! output samples: K multiplications for β and K·D multiply-adds a sample, no exponential.
 //!
 //! **Eq. 10 runs on every move** (except under `auto` with exact via-points, below), because π^tar depends on the target positions (it is part of
 //! the result, not a cosmetic refinement). It starts every time from π^src rather than from the
@@ -42,18 +40,19 @@ use super::metrics::{normalised_jerk, procrustes_disparity, relative_spread, via
 use super::paper::case1::{case1_map, DEGENERATE_FRACTION};
 use super::paper::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
 use super::paper::knowledge::knowledge;
-use super::paper::priors::{softmax_into, PriorProblem};
+use super::paper::priors::{softmax_into, PriorInputs, PriorProblem};
 use super::paper::segments::{segment, Case, Segment};
 use super::paper::via::source_via_times;
 use super::result::{TimedPoints, TransferResult, TransferWarning, WarningKind};
 use super::shape_fit::ShapeFit;
 use super::similarity::similarity_map;
+use super::source_grid::SourceGrid;
 use super::split::split_for_segments;
 use super::task::{Method, Task};
 use crate::gmm::Gmm;
-use crate::gmr::{linspace, Gmr};
-use crate::linalg::LN_2PI;
+use crate::gmr::Gmr;
 use crate::model::Model;
+use std::sync::Arc;
 
 /// A via-point missed by more than this fraction of the size after the exact refinement gets a
 /// `via_points_missed` warning.
@@ -68,14 +67,6 @@ pub const SPREAD_BOUND: f64 = 3.0;
 
 /// Target via-points closer than this fraction of the source's size count as coincident.
 pub const COINCIDENT_FRACTION: f64 = 1e-6;
-
-#[derive(Debug, Clone, Copy)]
-struct Component {
-    mu_t: f64,
-    mu_s: Vec3,
-    /// Σ_st / s.
-    slope: Vec3,
-}
 
 /// A source pseudo via-point of a Case-2 segment.
 #[derive(Debug, Clone, Copy)]
@@ -101,13 +92,11 @@ pub struct InteractiveTransfer {
     /// The exact via-point refinement, when the task asks for it.
     exact: Option<ExactRefinement>,
     d: usize,
-    source: Gmm,
-    grid: Vec<f64>,
+    /// The source on the output samples (times, components, activations), shared with every
+    /// transfer of the model at this sample count ([`super::source_grid`]).
+    source: Arc<SourceGrid>,
     size: f64,
     tol: Vec3,
-    comps: Vec<Component>,
-    /// μ_t,k (the same for source and target).
-    mu_t: Vec<f64>,
     via_times: Vec<f64>,
     source_via: Vec<Vec3>,
     target_via: Vec<Vec3>,
@@ -130,18 +119,9 @@ pub struct InteractiveTransfer {
     shape_weight: f64,
     /// Π_s of the shear weights of the segments, for the variant being built.
     shear_product: f64,
-    /// Blend buffers: the maps and pseudo targets of the variants so far, and of a segment's
-    /// modes so far, and the modes of the dominant variant.
-    blend_maps: Vec<ComponentMap>,
-    blend_pseudo: Vec<Vec3>,
-    mode_maps: Vec<ComponentMap>,
-    mode_pseudo: Vec<Vec3>,
-    best_modes: Vec<SegmentMode>,
     /// The largest mean and slope shifts of the refinements (the `correction` metrics, before
     /// dividing by the size).
     correction: (f64, f64),
-    saved_via: Vec<Vec3>,
-    saved_pseudo: Vec<Vec3>,
     pseudo: Vec<Pseudo>,
     maps: Vec<ComponentMap>,
     tar_mu_s: Vec<Vec3>,
@@ -149,16 +129,52 @@ pub struct InteractiveTransfer {
     z: Vec<f64>,
     priors: Vec<f64>,
     problem: PriorProblem,
-    /// −½ (ln 2π + ln s_k), the constant of ln N(t; μ_t,k, s_k), by component.
-    log_norm: Vec<f64>,
-    /// s_k = σ²_t,k, by component.
-    var_t: Vec<f64>,
     static_warnings: Vec<TransferWarning>,
     warnings: Vec<TransferWarning>,
+}
+
+/// The buffers of one update ([`InteractiveTransfer::set_target`]), made per call rather than
+/// kept per transfer (issue 25: a prepared transfer holds only its state; these are a few
+/// K- and P-sized vectors).
+struct Scratch {
+    /// Blend buffers: the maps and pseudo targets of the variants so far, and of a segment's
+    /// modes so far, and the modes of the dominant variant.
+    blend_maps: Vec<ComponentMap>,
+    blend_pseudo: Vec<Vec3>,
+    mode_maps: Vec<ComponentMap>,
+    mode_pseudo: Vec<Vec3>,
+    best_modes: Vec<SegmentMode>,
+    /// The source via-points and pseudo sources while they are replaced by their aligned images.
+    saved_via: Vec<Vec3>,
+    saved_pseudo: Vec<Vec3>,
+    /// Case 2's per-axis buffers (Δ_k, κ Δ_k, γ) and the component scales γ_k.
     buf_a: Vec<f64>,
     buf_g: Vec<f64>,
     buf_w: Vec<f64>,
     gammas: Vec<Vec3>,
+}
+
+impl Scratch {
+    /// Buffers for K components, M via-points and P pseudo via-points; `auto`'s blends only
+    /// under `auto`, Case 2's only for a segmented method.
+    fn new(method: Method, k: usize, m: usize, p: usize) -> Self {
+        let blends = method == Method::Auto;
+        let segmented = method.is_mkt();
+        let sized = |yes: bool, n: usize| if yes { n } else { 0 };
+        Self {
+            blend_maps: vec![ComponentMap::identity(); sized(blends, k)],
+            blend_pseudo: vec![[0.0; MAX_D]; sized(blends, p)],
+            mode_maps: vec![ComponentMap::identity(); sized(segmented, k)],
+            mode_pseudo: vec![[0.0; MAX_D]; sized(segmented, p)],
+            best_modes: vec![SegmentMode::Diagonal; sized(blends, m.saturating_sub(1))],
+            saved_via: vec![[0.0; MAX_D]; sized(blends, m)],
+            saved_pseudo: vec![[0.0; MAX_D]; sized(blends, p)],
+            buf_a: vec![0.0; sized(segmented, k)],
+            buf_g: vec![0.0; sized(segmented, k)],
+            buf_w: vec![0.0; sized(segmented, k)],
+            gammas: vec![[1.0; MAX_D]; sized(segmented, k)],
+        }
+    }
 }
 
 /// Shifts each component's mean by δ_k and its slope by ε_k, folded into its map as a
@@ -181,19 +197,6 @@ fn lerp3(a: &Vec3, b: &Vec3, w: f64) -> Vec3 {
     [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])]
 }
 
-fn log_gauss(t: f64, mu: f64, s: f64) -> f64 {
-    log_gauss_norm(s) - 0.5 * (t - mu) * (t - mu) / s
-}
-
-/// −½ (ln 2π + ln s), the constant of [`log_gauss`].
-fn log_gauss_norm(s: f64) -> f64 {
-    -0.5 * (LN_2PI + s.ln())
-}
-
-/// Values of the stack buffer of activations in [`InteractiveTransfer::trajectory_into`]
-/// (4 KB: 64 samples at a time for K = 8).
-const ACTIVATION_BUFFER: usize = 512;
-
 impl InteractiveTransfer {
     /// Prepares `task` (with its method) on `model`, and applies the task's target via-points.
     ///
@@ -206,11 +209,11 @@ impl InteractiveTransfer {
         if let Some(refusal) = task.method.mixture_refusal() {
             return Err(refusal);
         }
-        let mut source = model.gmm.clone();
-        let mut gmr = Gmr::new(&source);
-        let grid = linspace(model.time_range.0, model.time_range.1, task.samples);
-        let mut xs = vec![0.0; grid.len() * d];
-        gmr.means_into(&grid, &mut xs);
+        // The model's grid: its times, its GMR mean xs and its activations, shared.
+        let model_grid = model.transfer_cache.grid(&model.gmm, model.time_range, task.samples);
+        let (grid, xs) = (&model_grid.times, &model_grid.means);
+        let mut source = Arc::clone(&model_grid);
+        let mut gmr = Gmr::new(source.gmm());
         let mut lo = [f64::INFINITY; MAX_D];
         let mut hi = [f64::NEG_INFINITY; MAX_D];
         for row in xs.chunks_exact(d) {
@@ -232,40 +235,26 @@ impl InteractiveTransfer {
         // too, so that its refinement has a component near every via-point (without, from
         // about 2K − 4 via-points it missed them by up to 0.15 × size).
         let splits = task.method.is_mkt() || (task.method == Method::Affine && task.is_exact());
-        let segmented = match (segment(&via_times, &source.time_means()), splits) {
+        let segmented = match (segment(&via_times, &source.mu_t), splits) {
             (Ok(s), _) => Some(s),
             (Err(TransferError::EmptySegment { .. }), true) => {
-                // Via-points anywhere: split components until every segment holds one.
-                let (split, splits) = split_for_segments(&source, &via_times, &grid, size)?;
+                // Via-points anywhere: split components until every segment holds one (the
+                // split mixture's grid is the model's store too, so equal splits share it).
+                let (split, splits) = split_for_segments(source.gmm(), &via_times, grid, size)?;
                 for sp in splits {
                     static_warnings
                         .push(TransferWarning { kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment } });
                 }
-                source = split;
-                gmr = Gmr::new(&source);
-                Some(segment(&via_times, &source.time_means())?)
+                source = model.transfer_cache.grid(&split, model.time_range, task.samples);
+                gmr = Gmr::new(source.gmm());
+                Some(segment(&via_times, &source.mu_t)?)
             }
             (Err(e), true) if task.method.is_mkt() => return Err(e),
             (Err(_), _) => None,
         };
         // The baselines need no segmentation.
         let segmented = segmented.filter(|_| task.method.is_mkt());
-        let k = source.n_components();
-        let comps: Vec<Component> = source
-            .means()
-            .iter()
-            .zip(source.covariances())
-            .map(|(m, c)| {
-                let s = c[(0, 0)];
-                let mut mu_s = [0.0; MAX_D];
-                let mut slope = [0.0; MAX_D];
-                for i in 0..d {
-                    mu_s[i] = m[i + 1];
-                    slope[i] = c[(i + 1, 0)] / s;
-                }
-                Component { mu_t: m[0], mu_s, slope }
-            })
-            .collect();
+        let k = source.components.len();
         // Case 2: junction times (Eq. 11) and source pseudo via-points.
         let mut pseudo = Vec::new();
         let mut beta = vec![0.0; k];
@@ -275,7 +264,7 @@ impl InteractiveTransfer {
                     let start = pseudo.len();
                     if seg.case() == Case::Two {
                         for c in seg.components.start..seg.components.end - 1 {
-                            let time = match junction_time(&source, &gmr, c, &mut beta) {
+                            let time = match junction_time(source.gmm(), &gmr, c, &mut beta) {
                                 Ok(t) => t,
                                 Err(t) => {
                                     static_warnings.push(TransferWarning { kind: WarningKind::NoJunctionRoot { component: c, time: t } });
@@ -290,30 +279,23 @@ impl InteractiveTransfer {
                 })
                 .collect::<Vec<_>>()
         });
+        pseudo.shrink_to_fit();
+        static_warnings.shrink_to_fit();
         // Eq. 10's evaluation points: the real via-points, then the pseudo ones.
         let m = via_times.len();
         let e = m + pseudo.len();
-        let z0: Vec<f64> = source.priors().iter().map(|p| p.ln()).collect();
-        let mut problem = PriorProblem::new(k, e, d, z0.clone(), size);
-        let eval_times = via_times.iter().copied().chain(pseudo.iter().map(|p| p.time));
-        for (ei, t) in eval_times.enumerate() {
-            for (c, comp) in comps.iter().enumerate() {
-                problem.log_activation[ei * k + c] = log_gauss(t, comp.mu_t, source.covariances()[c][(0, 0)]);
-            }
-        }
-        let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
-        let log_norm: Vec<f64> = var_t.iter().map(|&s| log_gauss_norm(s)).collect();
-        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.time_means(), &var_t));
-        let shape = if task.method == Method::Auto { ShapeMoments::new(d, &grid, &xs, &via_times, &source_via) } else { None };
+        let z0: Vec<f64> = source.gmm().priors().iter().map(|p| p.ln()).collect();
+        let problem = PriorProblem::new(k, e, d, z0.clone(), size);
+        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.mu_t, &source.var_t));
+        let shape = if task.method == Method::Auto { ShapeMoments::new(d, grid, xs, &via_times, &source_via) } else { None };
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
-            .then(|| ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors()))
+            .then(|| ShapeFit::new(grid, xs, &via_times, &source_via, &source.mu_t, &source.var_t, source.gmm().priors()))
             .flatten();
         let mut this = Self {
             method: task.method,
             energy: task.scale_energy(),
             exact,
             d,
-            grid,
             size,
             tol,
             via_times,
@@ -327,32 +309,17 @@ impl InteractiveTransfer {
             segment_planar: vec![[[1.0, 0.0], [0.0, 1.0]]; m.saturating_sub(1)],
             shape_weight: 0.0,
             shear_product: 1.0,
-            blend_maps: vec![ComponentMap::identity(); k],
-            blend_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
-            mode_maps: vec![ComponentMap::identity(); k],
-            mode_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
-            best_modes: vec![SegmentMode::Diagonal; m.saturating_sub(1)],
             correction: (0.0, 0.0),
-            saved_via: vec![[0.0; MAX_D]; m],
-            saved_pseudo: vec![[0.0; MAX_D]; pseudo.len()],
             segments,
             pseudo,
             maps: vec![ComponentMap::identity(); k],
-            tar_mu_s: comps.iter().map(|c| c.mu_s).collect(),
-            tar_slope: comps.iter().map(|c| c.slope).collect(),
-            mu_t: comps.iter().map(|c| c.mu_t).collect(),
-            comps,
-            priors: source.priors().to_vec(),
+            tar_mu_s: source.components.iter().map(|c| c.mu_s).collect(),
+            tar_slope: source.components.iter().map(|c| c.slope).collect(),
+            priors: source.gmm().priors().to_vec(),
             z: z0,
             problem,
-            log_norm,
-            var_t,
-            warnings: Vec::with_capacity(static_warnings.len() + 4 * (m + k) + 8),
+            warnings: Vec::new(),
             static_warnings,
-            buf_a: vec![0.0; k],
-            buf_g: vec![0.0; k],
-            buf_w: vec![0.0; k],
-            gammas: vec![[1.0; MAX_D]; k],
             source,
         };
         this.update();
@@ -371,12 +338,12 @@ impl InteractiveTransfer {
 
     /// Number of output samples n.
     pub fn n_samples(&self) -> usize {
-        self.grid.len()
+        self.source.samples()
     }
 
     /// The output sample times.
     pub fn times(&self) -> &[f64] {
-        &self.grid
+        &self.source.times
     }
 
     /// The via-point times.
@@ -451,15 +418,16 @@ impl InteractiveTransfer {
     }
 
     /// The GMR mean of the target at the output samples, row-major `n × D`, into `out`.
-    /// Allocation-free: K + K·D multiply-adds per sample (the loop is
+    /// Allocation-free: K + K·D multiply-adds per sample, from the shared activations (the loop is
     /// [`mkt_gmm_kernels::mixture_mean`], built at opt-level 3 in every build).
     ///
     /// # Errors
     /// [`TransferError::BufferLength`] unless `out.len() == n · D`.
     pub fn trajectory_into(&self, out: &mut [f64]) -> Result<(), TransferError> {
-        let (d, k) = (self.d, self.comps.len());
-        if out.len() != self.grid.len() * d {
-            return Err(TransferError::BufferLength { expected: self.grid.len() * d, got: out.len(), what: "trajectory, n × D" });
+        let (d, k) = (self.d, self.source.components.len());
+        let grid = &self.source.times;
+        if out.len() != grid.len() * d {
+            return Err(TransferError::BufferLength { expected: grid.len() * d, got: out.len(), what: "trajectory, n × D" });
         }
         if k == 0 {
             out.iter_mut().for_each(|v| *v = 0.0);
@@ -468,39 +436,12 @@ impl InteractiveTransfer {
         let mixture = mkt_gmm_kernels::mixture_mean::Mixture {
             d,
             priors: &self.priors[..k],
-            mu_t: &self.mu_t,
+            mu_t: &self.source.mu_t,
             mu: &self.tar_mu_s[..k],
             slope: &self.tar_slope[..k],
         };
-        // The activations of a few samples at a time, in a stack buffer (on the heap only for
-        // K > ACTIVATION_BUFFER).
-        let mut stack = [0.0; ACTIVATION_BUFFER];
-        let mut heap = Vec::new();
-        let buffer: &mut [f64] = if k <= ACTIVATION_BUFFER {
-            &mut stack
-        } else {
-            heap.resize(k, 0.0);
-            &mut heap
-        };
-        let rows = buffer.len() / k;
-        for (times, out) in self.grid.chunks(rows).zip(out.chunks_mut(rows * d)) {
-            let activation = &mut buffer[..times.len() * k];
-            for (&t, row) in times.iter().zip(activation.chunks_exact_mut(k)) {
-                self.activation_into(t, row);
-            }
-            mixture.mean_into(times, activation, out);
-        }
+        mixture.mean_into(grid, &self.source.activation, out);
         Ok(())
-    }
-
-    /// a_k(t) = N(t; μ_t,k, s_k) / max_j N(t; μ_t,j, s_j) into `row` (length K), scaled in log
-    /// space, so never all 0.
-    fn activation_into(&self, t: f64, row: &mut [f64]) {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = self.log_norm[c] - 0.5 * (t - self.mu_t[c]) * (t - self.mu_t[c]) / self.var_t[c];
-        }
-        let mx = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        row.iter_mut().for_each(|v| *v = (*v - mx).exp());
     }
 
     fn warn(&mut self, kind: WarningKind) {
@@ -510,6 +451,7 @@ impl InteractiveTransfer {
     /// Recomputes maps, target components and π for the current targets.
     fn update(&mut self) {
         let d = self.d;
+        let mut scratch = Scratch::new(self.method, self.source.components.len(), self.via_times.len(), self.pseudo.len());
         self.warnings.clear();
         for i in 0..self.static_warnings.len() {
             let w = self.static_warnings[i];
@@ -526,10 +468,10 @@ impl InteractiveTransfer {
                 let map = affine_map(d, &self.source_via, &self.target_via);
                 self.maps.iter_mut().for_each(|m| *m = map);
             }
-            Method::Auto | Method::Mkt | Method::MktSimilarity => self.segment_maps(),
+            Method::Auto | Method::Mkt | Method::MktSimilarity => self.segment_maps(&mut scratch),
         }
-        for c in 0..self.comps.len() {
-            let comp = self.comps[c];
+        for c in 0..self.source.components.len() {
+            let comp = self.source.components[c];
             self.tar_mu_s[c] = self.maps[c].apply(d, comp.mu_t, &comp.mu_s);
             self.tar_slope[c] = self.maps[c].apply_direction(d, 1.0, &comp.slope);
         }
@@ -544,7 +486,7 @@ impl InteractiveTransfer {
         if self.method.is_mkt() && !(self.method == Method::Auto && self.exact.is_some()) {
             self.optimise_priors();
         } else {
-            self.priors.copy_from_slice(self.source.priors());
+            self.priors.copy_from_slice(self.source.gmm().priors());
             for (z, p) in self.z.iter_mut().zip(&self.priors) {
                 *z = p.ln();
             }
@@ -566,13 +508,22 @@ impl InteractiveTransfer {
         }
     }
 
+    /// ln N(t; μ_t,k, s_k) of every component into `row` (length K): ℓ_k(t) of Eq. 10.
+    fn log_activation_into(&self, t: f64, row: &mut [f64]) {
+        let g = &self.source;
+        for (c, l) in row.iter_mut().enumerate() {
+            *l = g.log_norm[c] - 0.5 * (t - g.mu_t[c]) * (t - g.mu_t[c]) / g.var_t[c];
+        }
+    }
+
     /// The largest distance between the target GMR mean and a target via-point, at the via
-    /// times (from the precomputed ln N(t_j; μ_t,k, s_k) of Eq. 10; allocation-free).
+    /// times.
     fn via_miss(&self) -> f64 {
-        let (d, k) = (self.d, self.comps.len());
+        let (d, k) = (self.d, self.source.components.len());
         let mut worst = 0.0f64;
+        let mut row = vec![0.0; k];
         for (j, &t) in self.via_times.iter().enumerate() {
-            let row = &self.problem.log_activation[j * k..(j + 1) * k];
+            self.log_activation_into(t, &mut row);
             let top = row.iter().zip(&self.priors).map(|(l, p)| l + p.ln()).fold(f64::NEG_INFINITY, f64::max);
             let mut mean = [0.0; MAX_D];
             let mut sum = 0.0;
@@ -580,7 +531,7 @@ impl InteractiveTransfer {
                 let w = self.priors[c] * (row[c] - top).exp();
                 sum += w;
                 for a in 0..d {
-                    mean[a] += w * (self.tar_mu_s[c][a] + self.tar_slope[c][a] * (t - self.mu_t[c]));
+                    mean[a] += w * (self.tar_mu_s[c][a] + self.tar_slope[c][a] * (t - self.source.mu_t[c]));
                 }
             }
             let miss = (0..d).map(|a| (mean[a] / sum - self.target_via[j][a]).powi(2)).sum::<f64>().sqrt();
@@ -603,7 +554,7 @@ impl InteractiveTransfer {
                 }
             }
         }
-        shift_components(self.d, &mut self.maps, &mut self.tar_mu_s, &mut self.tar_slope, &self.mu_t, &fit.shift, &fit.slope_shift);
+        shift_components(self.d, &mut self.maps, &mut self.tar_mu_s, &mut self.tar_slope, &self.source.mu_t, &fit.shift, &fit.slope_shift);
         self.correction = (fit.max_shift(self.d), fit.max_slope_shift(self.d));
     }
 
@@ -613,7 +564,7 @@ impl InteractiveTransfer {
     fn refine_exact(&mut self) {
         let d = self.d;
         let Some(exact) = self.exact.as_mut() else { return };
-        let mu_t: &[f64] = &self.mu_t;
+        let mu_t: &[f64] = &self.source.mu_t;
         if !exact.solve(d, &self.priors, &self.tar_mu_s, &self.tar_slope, &self.target_via) {
             return;
         }
@@ -625,12 +576,12 @@ impl InteractiveTransfer {
     /// The segment maps; for `auto`, the blend over its variants (no alignment, the rotation,
     /// the reflection; [`alignment::candidates`]) by their continuous weights, each from the
     /// globally aligned source S(p) ([`alignment`]), then composed with S (docs/continuity.md).
-    fn segment_maps(&mut self) {
+    fn segment_maps(&mut self, scratch: &mut Scratch) {
         let d = self.d;
         self.shape_weight = 0.0;
         if self.method != Method::Auto {
             self.alignment = None;
-            return self.segment_maps_from_source();
+            return self.segment_maps_from_source(scratch);
         }
         let candidates = alignment::candidates(d, &self.source_via, &self.target_via, self.size);
         let weights = match &candidates {
@@ -653,13 +604,13 @@ impl InteractiveTransfer {
                 (Some(shape), Some(a)) => Some(shape.refine(a, &self.target_via, &mut self.detail)),
                 (_, a) => a,
             };
-            self.maps_for_alignment();
+            self.maps_for_alignment(scratch);
             let first = total == 0.0;
             let share = w / (total + w);
             for c in 0..self.maps.len() {
-                self.blend_maps[c] = if first { self.maps[c] } else { self.blend_maps[c].lerp(d, &self.maps[c], share) };
+                scratch.blend_maps[c] = if first { self.maps[c] } else { scratch.blend_maps[c].lerp(d, &self.maps[c], share) };
             }
-            for (b, p) in self.blend_pseudo.iter_mut().zip(&self.pseudo) {
+            for (b, p) in scratch.blend_pseudo.iter_mut().zip(&self.pseudo) {
                 *b = if first { p.target } else { lerp3(b, &p.target, share) };
             }
             total += w;
@@ -684,26 +635,26 @@ impl InteractiveTransfer {
             }
             if w > best.0 {
                 best = (w, self.alignment);
-                self.best_modes.copy_from_slice(&self.modes);
+                scratch.best_modes.copy_from_slice(&self.modes);
             }
         }
-        self.maps.copy_from_slice(&self.blend_maps);
-        for (p, b) in self.pseudo.iter_mut().zip(&self.blend_pseudo) {
+        self.maps.copy_from_slice(&scratch.blend_maps);
+        for (p, b) in self.pseudo.iter_mut().zip(&scratch.blend_pseudo) {
             p.target = *b;
         }
         self.alignment = best.1;
-        self.modes.copy_from_slice(&self.best_modes);
+        self.modes.copy_from_slice(&scratch.best_modes);
     }
 
     /// The segment maps of one variant: from the globally aligned source S(p) when
     /// `self.alignment` holds one, composed with S; from the source itself otherwise.
-    fn maps_for_alignment(&mut self) {
+    fn maps_for_alignment(&mut self, scratch: &mut Scratch) {
         let d = self.d;
-        let Some(global) = self.alignment else { return self.segment_maps_from_source() };
-        // The source side in S-space; the originals wait in the buffers (no allocation).
+        let Some(global) = self.alignment else { return self.segment_maps_from_source(scratch) };
+        // The source side in S-space; the originals wait in the scratch buffers.
         let tol = self.tol;
-        self.saved_via.copy_from_slice(&self.source_via);
-        for (saved, ps) in self.saved_pseudo.iter_mut().zip(self.pseudo.iter_mut()) {
+        scratch.saved_via.copy_from_slice(&self.source_via);
+        for (saved, ps) in scratch.saved_pseudo.iter_mut().zip(self.pseudo.iter_mut()) {
             *saved = ps.source;
             ps.source = global.map.apply(d, ps.time, &ps.source);
         }
@@ -712,10 +663,10 @@ impl InteractiveTransfer {
         }
         let planar = global.scale * (tol[0].hypot(tol[1]) / std::f64::consts::SQRT_2);
         self.tol = [planar, planar, tol[2]];
-        self.segment_maps_from_source();
+        self.segment_maps_from_source(scratch);
         self.tol = tol;
-        self.source_via.copy_from_slice(&self.saved_via);
-        for (saved, ps) in self.saved_pseudo.iter().zip(self.pseudo.iter_mut()) {
+        self.source_via.copy_from_slice(&scratch.saved_via);
+        for (saved, ps) in scratch.saved_pseudo.iter().zip(self.pseudo.iter_mut()) {
             ps.source = *saved;
         }
         for map in self.maps.iter_mut() {
@@ -725,7 +676,7 @@ impl InteractiveTransfer {
 
     /// The segment maps from `source_via` (and the pseudo sources) as they stand: the source
     /// itself, or its image under `auto`'s alignment.
-    fn segment_maps_from_source(&mut self) {
+    fn segment_maps_from_source(&mut self, scratch: &mut Scratch) {
         let d = self.d;
         self.shear_product = 1.0;
         let Some(segments) = self.segments.take() else { return };
@@ -770,22 +721,22 @@ impl InteractiveTransfer {
                 if w <= 0.0 {
                     continue;
                 }
-                self.mode_map(plan, mode, pa, pb, qa, qb, ta, tb);
+                self.mode_map(scratch, plan, mode, pa, pb, qa, qb, ta, tb);
                 let share = w / (total + w);
                 for c in plan.seg.components.clone() {
-                    self.mode_maps[c] = if total == 0.0 { self.maps[c] } else { self.mode_maps[c].lerp(d, &self.maps[c], share) };
+                    scratch.mode_maps[c] = if total == 0.0 { self.maps[c] } else { scratch.mode_maps[c].lerp(d, &self.maps[c], share) };
                 }
                 for p in plan.pseudo.clone() {
                     let t = self.pseudo[p].target;
-                    self.mode_pseudo[p] = if total == 0.0 { t } else { lerp3(&self.mode_pseudo[p], &t, share) };
+                    scratch.mode_pseudo[p] = if total == 0.0 { t } else { lerp3(&scratch.mode_pseudo[p], &t, share) };
                 }
                 total += w;
             }
             for c in plan.seg.components.clone() {
-                self.maps[c] = self.mode_maps[c];
+                self.maps[c] = scratch.mode_maps[c];
             }
             for p in plan.pseudo.clone() {
-                self.pseudo[p].target = self.mode_pseudo[p];
+                self.pseudo[p].target = scratch.mode_pseudo[p];
             }
         }
         self.segments = Some(segments);
@@ -793,7 +744,18 @@ impl InteractiveTransfer {
 
     /// The maps of one segment's components in one mode (and its pseudo targets).
     #[allow(clippy::too_many_arguments)]
-    fn mode_map(&mut self, plan: &SegmentPlan, mode: SegmentMode, pa: Vec3, pb: Vec3, qa: Vec3, qb: Vec3, ta: f64, tb: f64) {
+    fn mode_map(
+        &mut self,
+        scratch: &mut Scratch,
+        plan: &SegmentPlan,
+        mode: SegmentMode,
+        pa: Vec3,
+        pb: Vec3,
+        qa: Vec3,
+        qb: Vec3,
+        ta: f64,
+        tb: f64,
+    ) {
         let (d, s) = (self.d, plan.seg.index);
         match mode {
             SegmentMode::Shear => {
@@ -815,7 +777,7 @@ impl InteractiveTransfer {
                 self.report_degenerate(s, &c.degenerate);
                 self.set_segment_map(plan, c.map);
             }
-            SegmentMode::Diagonal => self.case2_maps(plan, pa, pb, qa, qb, ta, tb),
+            SegmentMode::Diagonal => self.case2_maps(scratch, plan, pa, pb, qa, qb, ta, tb),
         }
     }
 
@@ -843,7 +805,7 @@ impl InteractiveTransfer {
 
     /// Case 2 (Eqs. 11–14) for one segment: γ per component and axis, then the target chain.
     #[allow(clippy::too_many_arguments)]
-    fn case2_maps(&mut self, plan: &SegmentPlan, pa: Vec3, pb: Vec3, qa: Vec3, qb: Vec3, ta: f64, tb: f64) {
+    fn case2_maps(&mut self, scratch: &mut Scratch, plan: &SegmentPlan, pa: Vec3, pb: Vec3, qa: Vec3, qb: Vec3, ta: f64, tb: f64) {
         let d = self.d;
         let comps = plan.seg.components.clone();
         let n = comps.len();
@@ -869,17 +831,17 @@ impl InteractiveTransfer {
         let mut h = [0.0; MAX_D];
         for axis in 0..d {
             for j in 0..n {
-                self.buf_w[j] = point(self, j + 1)[axis] - point(self, j)[axis];
+                scratch.buf_w[j] = point(self, j + 1)[axis] - point(self, j)[axis];
                 // Δ_k
             }
             let rise = qb[axis] - qa[axis];
-            let plan_axis = axis_plan(&self.buf_w[..n], rise, self.tol[axis]);
+            let plan_axis = axis_plan(&scratch.buf_w[..n], rise, self.tol[axis]);
             let kappa = match plan_axis {
                 AxisPlan::Scale { kappa } => {
                     for j in 0..n {
-                        self.buf_a[j] = kappa * self.buf_w[j];
+                        scratch.buf_a[j] = kappa * scratch.buf_w[j];
                     }
-                    if feasible_start(&self.buf_a[..n], rise, &mut self.buf_g[..n]) {
+                    if feasible_start(&scratch.buf_a[..n], rise, &mut scratch.buf_g[..n]) {
                         Some(kappa)
                     } else {
                         None
@@ -893,9 +855,9 @@ impl InteractiveTransfer {
             };
             match kappa {
                 Some(kappa) => {
-                    solve_scale_energy_with(self.energy, &self.buf_a[..n], rise, &mut self.buf_g[..n], &mut self.buf_w[..n]); // Eqs. (12)–(14)
+                    solve_scale_energy_with(self.energy, &scratch.buf_a[..n], rise, &mut scratch.buf_g[..n], &mut scratch.buf_w[..n]); // Eqs. (12)–(14)
                     for (j, c) in comps.clone().enumerate() {
-                        self.gammas[c][axis] = kappa * self.buf_g[j];
+                        scratch.gammas[c][axis] = kappa * scratch.buf_g[j];
                     }
                 }
                 None => {
@@ -904,7 +866,7 @@ impl InteractiveTransfer {
                     }
                     h[axis] = (rise - (pb[axis] - pa[axis])) / (tb - ta);
                     for c in comps.clone() {
-                        self.gammas[c][axis] = 1.0;
+                        scratch.gammas[c][axis] = 1.0;
                     }
                 }
             }
@@ -914,7 +876,7 @@ impl InteractiveTransfer {
         for (j, c) in comps.enumerate() {
             let (src_prev, src_next) = (point(self, j), point(self, j + 1));
             let (t_prev, t_next) = (time(self, j), time(self, j + 1));
-            let map = ComponentMap::diagonal(d, &self.gammas[c], &h, &src_prev, &q_prev, t_prev);
+            let map = ComponentMap::diagonal(d, &scratch.gammas[c], &h, &src_prev, &q_prev, t_prev);
             self.maps[c] = map;
             let q_next = if j + 1 == n { qb } else { map.apply(d, t_next, &src_next) };
             if j + 1 < n {
@@ -925,23 +887,25 @@ impl InteractiveTransfer {
     }
 
     fn optimise_priors(&mut self) {
-        let (d, k) = (self.d, self.comps.len());
+        let (d, k) = (self.d, self.source.components.len());
         let m = self.via_times.len();
+        let mut at = PriorInputs::new(k, m + self.pseudo.len(), d);
         for ei in 0..m + self.pseudo.len() {
             let (t, target) =
                 if ei < m { (self.via_times[ei], self.target_via[ei]) } else { (self.pseudo[ei - m].time, self.pseudo[ei - m].target) };
+            self.log_activation_into(t, &mut at.log_activation[ei * k..(ei + 1) * k]);
             for a in 0..d {
-                self.problem.targets[ei * d + a] = target[a];
+                at.targets[ei * d + a] = target[a];
             }
             for c in 0..k {
-                let dt = t - self.comps[c].mu_t;
+                let dt = t - self.source.components[c].mu_t;
                 for a in 0..d {
-                    self.problem.cond_mean[(ei * k + c) * d + a] = self.tar_mu_s[c][a] + self.tar_slope[c][a] * dt;
+                    at.cond_mean[(ei * k + c) * d + a] = self.tar_mu_s[c][a] + self.tar_slope[c][a] * dt;
                 }
             }
         }
         self.z.copy_from_slice(&self.problem.z0);
-        self.problem.solve(&mut self.z); // Eq. (10)
+        self.problem.solve(&at, &mut self.z); // Eq. (10)
         softmax_into(&self.z, &mut self.priors);
         for (z, p) in self.z.iter_mut().zip(&self.priors) {
             *z = p.ln();
@@ -955,18 +919,20 @@ impl InteractiveTransfer {
     /// [`TransferError::InvalidTarget`] if the target mixture is not valid (a bug).
     pub fn result(&self) -> Result<TransferResult, TransferError> {
         let d = self.d;
-        let mut means = Vec::with_capacity(self.comps.len());
-        let mut covs = Vec::with_capacity(self.comps.len());
+        let source = self.source.gmm();
+        let grid = &self.source.times;
+        let mut means = Vec::with_capacity(self.maps.len());
+        let mut covs = Vec::with_capacity(self.maps.len());
         for (c, map) in self.maps.iter().enumerate() {
-            let (mu, mut sigma) = map.apply_component(&self.source.means()[c], &self.source.covariances()[c]);
-            regularise(&mut sigma, &self.source.covariances()[c], map.min_gain_squared(d));
+            let (mu, mut sigma) = map.apply_component(&source.means()[c], &source.covariances()[c]);
+            regularise(&mut sigma, &source.covariances()[c], map.min_gain_squared(d));
             means.push(mu);
             covs.push(sigma);
         }
         let target = Gmm::new(self.priors.clone(), means, covs).map_err(|e| TransferError::InvalidTarget(e.to_string()))?;
-        let source_trajectory = Gmr::new(&self.source).predict(&self.grid);
+        let source_trajectory = Gmr::new(source).predict(grid);
         let tgmr = Gmr::new(&target);
-        let target_trajectory = tgmr.predict(&self.grid);
+        let target_trajectory = tgmr.predict(grid);
         let m = self.via_times.len();
         let targets = DMatrix::from_fn(m, d, |i, j| self.target_via[i][j]);
         let predicted = DMatrix::from_fn(m, d, |i, j| tgmr.mean_at(self.via_times[i])[j]);
@@ -975,7 +941,7 @@ impl InteractiveTransfer {
             via_error_mean,
             via_error_max,
             shape_distance: procrustes_disparity(&source_trajectory.mean, &target_trajectory.mean),
-            jerk: normalised_jerk(&self.grid, &target_trajectory.mean),
+            jerk: normalised_jerk(grid, &target_trajectory.mean),
             correction: self.correction.0 / self.size,
             correction_slope: self.correction.1 / self.size,
             time_ms: 0.0,
@@ -1001,7 +967,7 @@ impl InteractiveTransfer {
         }
         Ok(TransferResult {
             method: self.method,
-            source: self.source.clone(),
+            source: source.clone(),
             via_times: self.via_times.clone(),
             target,
             source_trajectory,
@@ -1019,7 +985,7 @@ impl InteractiveTransfer {
     /// Motion knowledge per component (empty when no segmentation exists, for a baseline).
     pub fn knowledge(&self) -> Vec<super::Knowledge> {
         let Some(segments) = &self.segments else { return Vec::new() };
-        let mut out = Vec::with_capacity(self.comps.len());
+        let mut out = Vec::with_capacity(self.maps.len());
         for plan in segments {
             let s = plan.seg.index;
             let n = plan.seg.components.len();
@@ -1033,8 +999,16 @@ impl InteractiveTransfer {
                     }
                 };
                 let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
-                let mut kn =
-                    knowledge(c, s, plan.seg.case(), &self.source.means()[c], &self.source.covariances()[c], &qa, &qb, &self.maps[c]);
+                let mut kn = knowledge(
+                    c,
+                    s,
+                    plan.seg.case(),
+                    &self.source.gmm().means()[c],
+                    &self.source.gmm().covariances()[c],
+                    &qa,
+                    &qb,
+                    &self.maps[c],
+                );
                 kn.mode = self.modes[s];
                 out.push(kn);
             }

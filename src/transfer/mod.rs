@@ -35,8 +35,9 @@
 //! unchanged), the global `affine` map, and the ProMP baseline ([`baselines::promp`]).
 //!
 //! **Running a transfer**: [`InteractiveTransfer`] holds everything that does not depend on the
-//! target positions, so moving one target via-point and re-reading the trajectory is cheap and
-//! allocation-free; [`transfer`] is the one-shot form built on it (one code path for the CLI,
+//! target positions, so moving one target via-point and re-reading the trajectory is cheap (the
+//! read allocates nothing), and shares with the other transfers of its model what depends only
+//! on the model and the output samples ([`source_grid`]); [`transfer`] is the one-shot form built on it (one code path for the CLI,
 //! the browser and the tests); [`outcome`] runs any method, mixture or ProMP, for `compare` and
 //! `eval`; [`metrics`] scores every method alike.
 //!
@@ -63,6 +64,7 @@ pub mod result;
 pub mod retime;
 pub mod shape_fit;
 pub mod similarity;
+pub mod source_grid;
 pub mod split;
 pub mod task;
 

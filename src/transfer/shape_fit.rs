@@ -54,9 +54,9 @@ pub struct ShapeFit {
     k: usize,
     m: usize,
     sigma_t: Vec<f64>,
-    /// AᵀA, `2K × 2K`.
+    /// AᵀA (symmetric), its lower triangle packed by rows ([`pack_lower`]).
     ata: Vec<f64>,
-    /// Cholesky factor of H = AᵀA + μ P + λ I.
+    /// The Cholesky factor L of H = AᵀA + μ P + λ I, packed by rows.
     h_factor: Vec<f64>,
     /// C (source priors), `M × 2K`.
     c: Vec<f64>,
@@ -69,9 +69,6 @@ pub struct ShapeFit {
     a_uy: Vec<f64>,
     /// Aᵀφ_m, `M × 2K`.
     a_phi: Vec<f64>,
-    f: Vec<f64>,
-    z: Vec<f64>,
-    r: Vec<f64>,
     /// Shifts δ_k of the spatial means.
     pub shift: Vec<Vec3>,
     /// Shifts ε_k of the slopes (position per unit time).
@@ -168,17 +165,14 @@ impl ShapeFit {
             k,
             m,
             sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
-            ata,
-            h_factor,
+            ata: pack_lower(&ata, k2),
+            h_factor: pack_lower(&h_factor, k2),
             c,
             h_ct,
             s_factor,
             a_ux,
             a_uy,
             a_phi,
-            f: vec![0.0; k2],
-            z: vec![0.0; k2],
-            r: vec![0.0; m],
             shift: vec![[0.0; MAX_D]; k],
             slope_shift: vec![[0.0; MAX_D]; k],
         })
@@ -192,6 +186,10 @@ impl ShapeFit {
         let (k, m) = (self.k, self.m);
         debug_assert!(mu.len() == k && slope.len() == k && w.len() == m - 1 && targets.len() == m, "shape fit: inputs of the wrong length");
         let k2 = 2 * k;
+        // The square matrices unpacked, and the solve's vectors (made per call: a prepared
+        // transfer keeps the packed triangles; the same values, so the same bits).
+        let (ata, h_factor) = (unpack_symmetric(&self.ata, k2), unpack_symmetric(&self.h_factor, k2));
+        let (mut f, mut z, mut r) = (vec![0.0; k2], vec![0.0; k2], vec![0.0; m]);
         for axis in 0..2 {
             // f = Aᵀ R − AᵀA z_c.
             for i in 0..k2 {
@@ -203,28 +201,28 @@ impl ShapeFit {
                     v += q[axis] * self.a_phi[j * k2 + i];
                 }
                 for c in 0..k {
-                    v -= self.ata[i * k2 + c] * mu[c][axis] + self.ata[i * k2 + k + c] * self.sigma_t[c] * slope[c][axis];
+                    v -= ata[i * k2 + c] * mu[c][axis] + ata[i * k2 + k + c] * self.sigma_t[c] * slope[c][axis];
                 }
-                self.f[i] = v;
+                f[i] = v;
             }
-            self.z.copy_from_slice(&self.f);
-            cholesky_solve(&self.h_factor, k2, &mut self.z);
+            z.copy_from_slice(&f);
+            cholesky_solve(&h_factor, k2, &mut z);
             // r = q − C (z_c + z₀), then z = z₀ + H⁻¹Cᵀ (C H⁻¹ Cᵀ)⁻¹ r.
             for j in 0..m {
                 let row = &self.c[j * k2..(j + 1) * k2];
                 let mut v = targets[j][axis];
                 for c in 0..k {
-                    v -= row[c] * (mu[c][axis] + self.z[c]) + row[k + c] * (self.sigma_t[c] * slope[c][axis] + self.z[k + c]);
+                    v -= row[c] * (mu[c][axis] + z[c]) + row[k + c] * (self.sigma_t[c] * slope[c][axis] + z[k + c]);
                 }
-                self.r[j] = v;
+                r[j] = v;
             }
-            cholesky_solve(&self.s_factor, m, &mut self.r);
+            cholesky_solve(&self.s_factor, m, &mut r);
             for i in 0..k2 {
-                self.z[i] += (0..m).map(|j| self.h_ct[i * m + j] * self.r[j]).sum::<f64>();
+                z[i] += (0..m).map(|j| self.h_ct[i * m + j] * r[j]).sum::<f64>();
             }
             for c in 0..k {
-                self.shift[c][axis] = self.z[c];
-                self.slope_shift[c][axis] = self.z[k + c] / self.sigma_t[c];
+                self.shift[c][axis] = z[c];
+                self.slope_shift[c][axis] = z[k + c] / self.sigma_t[c];
             }
         }
     }
@@ -238,6 +236,30 @@ impl ShapeFit {
     pub fn max_slope_shift(&self, d: usize) -> f64 {
         max_slope_shift(d, &self.slope_shift, &self.sigma_t)
     }
+}
+
+/// The lower triangle (diagonal included) of the `n × n` row-major `a`, packed by rows:
+/// entry (i, j ≤ i) at i (i + 1) / 2 + j.
+fn pack_lower(a: &[f64], n: usize) -> Vec<f64> {
+    let mut packed = Vec::with_capacity(n * (n + 1) / 2);
+    for i in 0..n {
+        packed.extend_from_slice(&a[i * n..i * n + i + 1]);
+    }
+    packed
+}
+
+/// The `n × n` row-major symmetric matrix of a [`pack_lower`] triangle (for a Cholesky factor,
+/// whose solve reads only the lower triangle, its upper triangle is the mirror and unused).
+fn unpack_symmetric(packed: &[f64], n: usize) -> Vec<f64> {
+    let mut a = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let v = packed[i * (i + 1) / 2 + j];
+            a[i * n + j] = v;
+            a[j * n + i] = v;
+        }
+    }
+    a
 }
 
 #[cfg(test)]

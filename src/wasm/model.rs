@@ -314,7 +314,7 @@ impl ModelHandle {
                 (t0, t1)
             }
         };
-        let model = Model { gmm, time_range, alignment: FitParams::default().align, fit: None };
+        let model = Model::new(gmm, time_range, FitParams::default().align, None);
         Ok(Self::new(model))
     }
 

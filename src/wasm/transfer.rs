@@ -65,13 +65,12 @@ impl TransferTask {
 #[derive(Debug)]
 pub struct TransferHandle {
     engine: InteractiveTransfer,
-    /// The source model, kept only for the re-timing step ([`retime_result`]) of a task that
-    /// re-times (a prepared transfer holds as little as it can: issue 25).
-    retime_source: Option<Model>,
+    /// The source model and the task, kept only for the re-timing step ([`retime_result`]) of
+    /// a task that re-times (a prepared transfer holds as little as it can: issue 25).
+    retime: Option<Box<(Model, Task)>>,
     /// The source model's time range and alignment, for [`TransferHandle::target_model`].
     time_range: (f64, f64),
     alignment: crate::align::AlignParams,
-    task: Task,
 }
 
 /// Refuses output grids that could not be allocated (n samples × (K + D) values).
@@ -84,8 +83,9 @@ fn start(model: &ModelHandle, task: Task) -> Result<TransferHandle, JsError> {
     check_task_size(&model.model, &task)?;
     let engine = InteractiveTransfer::new(&model.model, &task)?;
     let retimed = task.target_via_times.is_some() || task.retime != Retime::None;
-    let retime_source = retimed.then(|| Model { fit: None, ..model.model.clone() });
-    let handle = TransferHandle { engine, retime_source, time_range: model.model.time_range, alignment: model.model.alignment, task };
+    let (time_range, alignment) = (model.model.time_range, model.model.alignment);
+    let retime = retimed.then(|| Box::new((Model { fit: None, ..model.model.clone() }, task)));
+    let handle = TransferHandle { engine, retime, time_range, alignment };
     if handle.retimed() {
         handle.result_checked()?; // a bad re-timing throws here, as a bad task does
     }
@@ -114,14 +114,14 @@ impl TransferHandle {
 
     /// `true` when the task re-times the target (`targetViaTimes` or `retime`).
     fn retimed(&self) -> bool {
-        self.retime_source.is_some()
+        self.retime.is_some()
     }
 
     /// The full result for the current targets, re-timed as the task asks.
     fn result_checked(&self) -> Result<TransferResult, TransferError> {
         let result = self.engine.result()?;
-        match &self.retime_source {
-            Some(model) => retime_result(model, &self.task, result),
+        match self.retime.as_deref() {
+            Some((model, task)) => retime_result(model, task, result),
             None => Ok(result),
         }
     }
@@ -283,7 +283,7 @@ impl TransferHandle {
     pub fn target_model(&self) -> Result<ModelHandle, JsError> {
         let result = self.result_checked()?;
         let time_range = result.target_time_range(self.time_range);
-        let model = Model { gmm: result.target, time_range, alignment: self.alignment, fit: None };
+        let model = Model::new(result.target, time_range, self.alignment, None);
         Ok(ModelHandle::new(model))
     }
 }

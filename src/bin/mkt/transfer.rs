@@ -119,7 +119,7 @@ pub fn transfer(args: &TransferArgs) -> CliResult<()> {
             );
         }
         let time_range = result.target_time_range(model.time_range);
-        let target = Model { gmm: result.target.clone(), time_range, alignment: model.alignment, fit: None };
+        let target = Model::new(result.target.clone(), time_range, model.alignment, None);
         write_output(Some(path), &(target.to_json() + "\n"))?;
     }
     write_output(args.out.as_deref(), &doc)

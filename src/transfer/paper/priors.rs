@@ -22,7 +22,7 @@
 //! **Solver.** A dense BFGS quasi-Newton method with an Armijo backtracking line search,
 //! written here (≈ 80 lines) rather than taken from a crate: the problem has K ≤ 15 smooth
 //! variables and an analytic gradient, so dense BFGS is the textbook choice; the interactive
-//! path must not allocate (all buffers live in [`PriorProblem`]); and the core must build for
+//! path must stay cheap (K ≤ 15: its buffers are made per solve); and the core must build for
 //! wasm32-unknown-unknown without clocks. `argmin` (the well-kept Rust optimisation crate) was
 //! considered: its `Executor` clones the parameter vector every iteration and keeps timing
 //! state (wasm32 needs its `wasm-bindgen` feature for that), which buys nothing at this size.
@@ -56,24 +56,37 @@ pub struct PriorReport {
     pub final_value: f64,
 }
 
-/// Eq. 10 for one model: inputs that do not depend on π, and the solver's buffers.
+/// Eq. 10 for one model: its sizes, start and tolerances. The inputs at the evaluation
+/// points ([`PriorInputs`]) and the solver's buffers are made per [`PriorProblem::solve`]
+/// (issue 25: a prepared transfer keeps only this).
 #[derive(Debug, Clone)]
 pub struct PriorProblem {
     k: usize,
     d: usize,
     e: usize,
+    /// z₀ = ln π^src.
+    pub z0: Vec<f64>,
+    eps: f64,
+    ridge: f64,
+    gtol: f64,
+}
+
+/// The inputs of Eq. 10 at its E evaluation points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PriorInputs {
     /// ℓ_k(t_e) = ln N(t_e; μ_t,k, s_k), `E × K`.
     pub log_activation: Vec<f64>,
     /// m_k(t_e) of the target components, `E × K × D`.
     pub cond_mean: Vec<f64>,
     /// p^tar_e, `E × D`.
     pub targets: Vec<f64>,
-    /// z₀ = ln π^src.
-    pub z0: Vec<f64>,
-    eps: f64,
-    ridge: f64,
-    gtol: f64,
-    work: Work,
+}
+
+impl PriorInputs {
+    /// Zeros for K components, E evaluation points, dimension D.
+    pub fn new(k: usize, e: usize, d: usize) -> Self {
+        Self { log_activation: vec![0.0; e * k], cond_mean: vec![0.0; e * k * d], targets: vec![0.0; e * d] }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -90,36 +103,23 @@ struct Work {
 }
 
 impl PriorProblem {
-    /// Buffers for K components, E evaluation points, dimension D; `size` is the source's size
+    /// The problem for K components, E evaluation points, dimension D; `size` is the source's size
     /// (bounding-box diagonal) that scales ε, the ridge and the tolerance.
     pub fn new(k: usize, e: usize, d: usize, z0: Vec<f64>, size: f64) -> Self {
         let size = if size > 0.0 && size.is_finite() { size } else { 1.0 };
-        let v = |n: usize| vec![0.0; n];
-        Self {
-            k,
-            d,
-            e,
-            log_activation: v(e * k),
-            cond_mean: v(e * k * d),
-            targets: v(e * d),
-            z0,
-            eps: SMOOTHING * size,
-            ridge: RIDGE * size,
-            gtol: GRADIENT_TOLERANCE * size,
-            work: Work { beta: v(k), grad: v(k), grad_new: v(k), z_new: v(k), dir: v(k), s: v(k), y: v(k), hy: v(k), hinv: v(k * k) },
-        }
+        Self { k, d, e, z0, eps: SMOOTHING * size, ridge: RIDGE * size, gtol: GRADIENT_TOLERANCE * size }
     }
 
     /// F(z) and its gradient into `grad` (the loop is [`mkt_gmm_kernels::priors`], built at
     /// opt-level 3 in every build; `beta` is a buffer of K).
-    pub fn value_and_gradient(&self, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
+    pub fn value_and_gradient(&self, at: &PriorInputs, z: &[f64], grad: &mut [f64], beta: &mut [f64]) -> f64 {
         let objective = Objective {
             k: self.k,
             e: self.e,
             d: self.d,
-            log_activation: &self.log_activation,
-            cond_mean: &self.cond_mean,
-            targets: &self.targets,
+            log_activation: &at.log_activation,
+            cond_mean: &at.cond_mean,
+            targets: &at.targets,
             z0: &self.z0,
             eps: self.eps,
             ridge: self.ridge,
@@ -127,29 +127,18 @@ impl PriorProblem {
         objective.value_and_gradient(z, grad, beta)
     }
 
-    /// Minimises F from `z` (updated in place) by BFGS. Allocation-free. (Kept out of line, so
-    /// that a profile of the interactive update shows the solver's own cost.)
+    /// Minimises F at the targets `at` from `z` (updated in place) by BFGS. It allocates only
+    /// its buffers (nine K-vectors and K × K). (Kept out of line, so that a profile of the
+    /// interactive update shows the solver's own cost.)
     #[inline(never)]
-    pub fn solve(&mut self, z: &mut [f64]) -> PriorReport {
+    pub fn solve(&self, at: &PriorInputs, z: &mut [f64]) -> PriorReport {
         let k = self.k;
         if k == 0 {
             return PriorReport { converged: true, ..Default::default() };
         }
-        let mut w = std::mem::replace(
-            &mut self.work,
-            Work {
-                beta: vec![],
-                grad: vec![],
-                grad_new: vec![],
-                z_new: vec![],
-                dir: vec![],
-                s: vec![],
-                y: vec![],
-                hy: vec![],
-                hinv: vec![],
-            },
-        );
-        let mut f = self.value_and_gradient(z, &mut w.grad, &mut w.beta);
+        let v = |n: usize| vec![0.0; n];
+        let mut w = Work { beta: v(k), grad: v(k), grad_new: v(k), z_new: v(k), dir: v(k), s: v(k), y: v(k), hy: v(k), hinv: v(k * k) };
+        let mut f = self.value_and_gradient(at, z, &mut w.grad, &mut w.beta);
         let mut report = PriorReport { start_value: f, final_value: f, ..Default::default() };
         set_identity(&mut w.hinv, k, 1.0);
         let mut scaled = false;
@@ -182,7 +171,7 @@ impl PriorProblem {
                 for i in 0..k {
                     w.z_new[i] = z[i] + alpha * w.dir[i];
                 }
-                f_new = self.value_and_gradient(&w.z_new, &mut w.grad_new, &mut w.beta);
+                f_new = self.value_and_gradient(at, &w.z_new, &mut w.grad_new, &mut w.beta);
                 if f_new.is_finite() && f_new <= f + 1e-4 * alpha * slope {
                     accepted = true;
                     break;
@@ -216,7 +205,6 @@ impl PriorProblem {
             }
         }
         report.final_value = f;
-        self.work = w;
         report
     }
 }
@@ -263,41 +251,44 @@ mod tests {
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
-    fn problem() -> PriorProblem {
+    fn problem() -> (PriorProblem, PriorInputs) {
         // Two components on a line, three evaluation points.
-        let mut p = PriorProblem::new(2, 3, 2, vec![0.5f64.ln(), 0.5f64.ln()], 10.0);
-        p.log_activation = vec![-0.5, -3.0, -1.5, -1.5, -3.0, -0.5];
-        p.cond_mean = vec![0.0, 0.0, 4.0, 1.0, 1.0, 0.5, 5.0, 1.5, 2.0, 1.0, 6.0, 2.0];
-        p.targets = vec![0.5, 0.2, 4.0, 1.0, 5.5, 2.0];
-        p
+        let p = PriorProblem::new(2, 3, 2, vec![0.5f64.ln(), 0.5f64.ln()], 10.0);
+        let at = PriorInputs {
+            log_activation: vec![-0.5, -3.0, -1.5, -1.5, -3.0, -0.5],
+            cond_mean: vec![0.0, 0.0, 4.0, 1.0, 1.0, 0.5, 5.0, 1.5, 2.0, 1.0, 6.0, 2.0],
+            targets: vec![0.5, 0.2, 4.0, 1.0, 5.5, 2.0],
+        };
+        (p, at)
     }
 
     #[test]
     fn analytic_gradient_matches_finite_differences() {
-        let p = problem();
+        let (p, at) = problem();
         let z = [0.3, -0.7];
         let mut g = [0.0; 2];
         let mut b = [0.0; 2];
-        p.value_and_gradient(&z, &mut g, &mut b);
+        p.value_and_gradient(&at, &z, &mut g, &mut b);
         for j in 0..2 {
             let h = 1e-6;
             let (mut zp, mut zm) = (z, z);
             zp[j] += h;
             zm[j] -= h;
             let mut scratch = [0.0; 2];
-            let fd = (p.value_and_gradient(&zp, &mut scratch, &mut b) - p.value_and_gradient(&zm, &mut scratch, &mut b)) / (2.0 * h);
+            let fd =
+                (p.value_and_gradient(&at, &zp, &mut scratch, &mut b) - p.value_and_gradient(&at, &zm, &mut scratch, &mut b)) / (2.0 * h);
             assert_relative_eq!(g[j], fd, epsilon = 1e-6);
         }
     }
 
     #[test]
     fn bfgs_lowers_the_objective_to_a_stationary_point() {
-        let mut p = problem();
+        let (p, at) = problem();
         let mut z = p.z0.clone();
-        let r = p.solve(&mut z);
+        let r = p.solve(&at, &mut z);
         assert!(r.final_value < r.start_value);
         let mut g = [0.0; 2];
-        p.value_and_gradient(&z, &mut g, &mut [0.0; 2]);
+        p.value_and_gradient(&at, &z, &mut g, &mut [0.0; 2]);
         assert!(g.iter().all(|v| v.abs() < 1e-6), "{g:?} {r:?}");
     }
 }
