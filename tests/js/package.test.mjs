@@ -36,17 +36,19 @@ test("memory: 10 000 Transfers without free() keep the WASM memory ≤ 16 MB (gc
   assert.ok(after <= 16 * 1024 * 1024, `WASM memory grew from ${before} to ${after} bytes`);
 });
 
-test("memory: 10 000 Transfers of W (K = 8, 200 samples) forgotten in a synchronous loop: the WASM memory growth per handle", () => {
+test("memory: 10 000 Transfers of W (K = 8, 200 samples) forgotten in a synchronous loop stay within 100 MB: at most 10 000 B a handle", () => {
   // No gc(), no yield: every handle stays until the loop ends (the FinalizationRegistry's
   // callbacks run only when the code yields). WASM memory growth is deterministic for one
-  // build and one loop. Before issue 25: 379 MB, about 38 KB a handle (the n × K activations
-  // kept by each). The issue's target is 10 KB a handle (100 MB), not met; the bound asserted
-  // is what the tree reaches, as a guard: 21.4 KB after issue 25, 24.2 KB once `auto` became
-  // continuous (issue 23; tests/transfer_footprint.rs counts the same natively).
+  // build and one loop. Issue 25's target: 10 KB a handle, 100 MB for 10 000. Before it:
+  // 379 MB, about 38 KB a handle (the n × K activations kept by each); 24.2 KB with the
+  // activations computed on each call. Now the activations, times and components are the
+  // model's, shared by all its transfers (src/transfer/source_grid.rs), and the update's
+  // buffers are made per call: 9.0 KB (tests/transfer_footprint.rs counts the same natively).
   const { before, after } = memoryLoop("sync");
   const perHandle = (after - before) / 10_000;
   console.log(`10 000 forgotten Transfers: WASM memory ${before} → ${after} B, ${(perHandle / 1024).toFixed(1)} KB a handle`);
-  assert.ok(perHandle <= 26 * 1024, `${perHandle} B a handle`);
+  assert.ok(perHandle <= 10_000, `${perHandle} B a handle`);
+  assert.ok(after - before <= 100e6, `${after - before} B for 10 000 handles`);
 });
 
 test("memory: 10 000 JointPaths without free() do not leak: no growth over the last 5 000 (gc every 100)", () => {
