@@ -182,6 +182,8 @@ impl std::fmt::Debug for TransferCache {
 mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
 
     fn mixture(shift: f64) -> Gmm {
         let cov = DMatrix::from_row_slice(3, 3, &[1.0, 0.2, 0.1, 0.2, 1.0, 0.0, 0.1, 0.0, 1.0]);
@@ -210,6 +212,28 @@ mod tests {
         // The least recently used goes first.
         let _ = cache.grid(&mixture(2.0), (0.0, 4.0), 50);
         assert!(!Arc::ptr_eq(&a, &cache.grid(&mixture(0.0), (0.0, 4.0), 50)));
+    }
+
+    #[test]
+    fn a_model_whose_mixture_is_replaced_is_not_served_its_old_grid() {
+        use crate::model::Model;
+        use crate::transfer::{InteractiveTransfer, Task};
+        let task = |via: &[[f64; 2]]| {
+            let doc = serde_json::json!({"samples": 40, "method": "mkt", "source_via": via, "target_via": via});
+            Task::from_json(&doc.to_string()).expect("task")
+        };
+        let via = [[0.0, 0.0], [1.0, 2.0]];
+        let mut model = Model::new(mixture(0.0), (0.0, 4.0), Default::default(), None);
+        let mut out = vec![0.0; 80];
+        InteractiveTransfer::new(&model, &task(&via)).expect("transfer").trajectory_into(&mut out).expect("trajectory");
+        model.gmm = mixture(0.5);
+        let fresh = Model::new(mixture(0.5), (0.0, 4.0), Default::default(), None);
+        let (mut kept, mut new) = (vec![0.0; 80], vec![0.0; 80]);
+        InteractiveTransfer::new(&model, &task(&via)).expect("transfer").trajectory_into(&mut kept).expect("trajectory");
+        InteractiveTransfer::new(&fresh, &task(&via)).expect("transfer").trajectory_into(&mut new).expect("trajectory");
+        assert_eq!(kept, new);
+        assert_ne!(kept, out);
+        assert_eq!(model.transfer_cache.len(), 2);
     }
 
     #[test]
