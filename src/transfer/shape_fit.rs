@@ -31,7 +31,8 @@
 //! mean cost nothing and inflated the GMR covariance. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
 //! are factored once; AᵀR is linear in W_s and q_m through the fixed moments Aᵀ(1_s u) and
 //! Aᵀφ_m, and Aᵀm₀ = AᵀA z_c for the components' own z_c = (μ'_k, σ_t,k b'_k), so an update
-//! costs O(K (K + S + M)) per axis, with no allocation. The minimum-norm refinement then polishes
+//! costs O(K (K + S + M)) per axis (its buffers made per call; AᵀA and the factor of H are kept
+//! as packed lower triangles). The minimum-norm refinement then polishes
 //! what rounding leaves at the via-points.
 
 use super::alignment::detail;

@@ -56,11 +56,12 @@ impl TransferTask {
     }
 }
 
-/// A transfer kept ready for interactive use (JS class `Transfer`): the source model, the
-/// via-points and every quantity that does not depend on the target positions. Moving one
-/// target via-point (`setTarget`) allocates nothing; reading the trajectory (`trajectoryInto`)
-/// fills the caller's `Float64Array` (through one n × D scratch vector). Call `.free()` when
-/// done, or use `using`.
+/// A transfer kept ready for interactive use (JS class `Transfer`): the via-points and every
+/// quantity that does not depend on the target positions (what depends only on the model and
+/// the samples, the activations included, is shared with the model's other transfers). Moving
+/// one target via-point (`setTarget`) allocates only its few K-sized buffers, for the call;
+/// reading the trajectory (`trajectoryInto`) fills the caller's `Float64Array` (through one
+/// n × D scratch vector). Call `.free()` when done, or use `using`.
 #[wasm_bindgen(js_name = Transfer)]
 #[derive(Debug)]
 pub struct TransferHandle {
