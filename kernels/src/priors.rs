@@ -7,7 +7,7 @@
 //! ∂F/∂z_j = −Σ_e β_ej (r_eᵀ (m_ej − ξ̂_e)) / ρ_e + 2 w (z_j − z₀_j)
 //! ```
 
-/// The inputs of F that do not depend on z (layouts as `mkt_gmm::transfer::PriorProblem`).
+/// The inputs of F that do not depend on z (layouts as `mkt_gmm::transfer::paper::priors::PriorInputs`).
 #[derive(Debug, Clone, Copy)]
 pub struct Objective<'a> {
     /// Components K.
