@@ -699,9 +699,9 @@ impl InteractiveTransfer {
                 Method::Auto => {
                     let sigma = match self.alignment {
                         Some(_) if d == 3 => 1.0,
-                        // (`saved_via` holds the source via-points while they are aligned.)
+                        // (`scratch.saved_via` holds the source via-points while they are aligned.)
                         Some(_) => {
-                            let source_chord = norm(d, &sub(&self.saved_via[s + 1], &self.saved_via[s]));
+                            let source_chord = norm(d, &sub(&scratch.saved_via[s + 1], &scratch.saved_via[s]));
                             shear_weight(aligned_residual_fraction(d, &pa, &pb, &qa, &qb, source_chord))
                         }
                         // The span guard is off (a closed letter's start and end): the
