@@ -43,6 +43,10 @@ pub const RIDGE: f64 = 1e-12;
 pub const POLISH_STEPS: usize = 30;
 /// Relative residual below which the polish stops.
 pub const POLISH_TOLERANCE: f64 = 1e-14;
+/// Weight μ of the added spread against the plain norm (module docs).
+pub const SPREAD_WEIGHT: f64 = 1.0;
+/// Samples of the output time range over which the added spread is averaged.
+pub const SPREAD_SAMPLES: usize = 100;
 
 /// The refinement's fixed inputs and buffers for one (model, via times).
 #[derive(Debug, Clone)]
@@ -59,7 +63,21 @@ pub struct ExactRefinement {
     mu_t: Vec<f64>,
     /// t_j.
     via_times: Vec<f64>,
+    /// N(t_i; μ_t,k, s_k) / max_c N(t_i; μ_t,c, s_c) on the spread grid, `n × K`.
+    grid_activation: Vec<f64>,
+    /// τ_ik on the spread grid, `n × K`.
+    grid_tau: Vec<f64>,
     c: Vec<f64>,
+    /// A buffer of length 2K.
+    row: Vec<f64>,
+    /// Cholesky factor of W = I + (μ/n) Q, `2K × 2K`.
+    weight: Vec<f64>,
+    /// W⁻¹ Cᵀ, `2K × M` (column j = W⁻¹ C_jᵀ).
+    w_ct: Vec<f64>,
+    /// Rows (β_k, β_k τ_k) on the spread grid, `n × 2K`.
+    grid_rows: Vec<f64>,
+    /// Per-component weights w_k of the added spread, `K`.
+    mass: Vec<f64>,
     gram: Vec<f64>,
     factor: Vec<f64>,
     rhs: Vec<f64>,
@@ -73,17 +91,18 @@ pub struct ExactRefinement {
 
 impl ExactRefinement {
     /// Prepares the refinement for via-points at `via_times` and components with time means
-    /// `mu_t` and time variances `var_t`.
-    pub fn new(via_times: &[f64], mu_t: &[f64], var_t: &[f64]) -> Self {
+    /// `mu_t` and time variances `var_t`, the added spread measured over `span` (the output
+    /// time range, sampled at [`SPREAD_SAMPLES`] points).
+    pub fn new(via_times: &[f64], span: (f64, f64), mu_t: &[f64], var_t: &[f64]) -> Self {
         let (m, k) = (via_times.len(), mu_t.len());
         let mut activation = vec![0.0; m * k];
         let mut tau = vec![0.0; m * k];
-        for (j, &t) in via_times.iter().enumerate() {
-            scaled_activations(t, mu_t, var_t, &mut activation[j * k..(j + 1) * k]);
-            for c in 0..k {
-                tau[j * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
-            }
-        }
+        fill_rows(via_times.iter().copied(), mu_t, var_t, &mut activation, &mut tau);
+        let n = SPREAD_SAMPLES;
+        let grid = (0..n).map(|i| span.0 + (span.1 - span.0) * i as f64 / (n - 1) as f64);
+        let mut grid_activation = vec![0.0; n * k];
+        let mut grid_tau = vec![0.0; n * k];
+        fill_rows(grid, mu_t, var_t, &mut grid_activation, &mut grid_tau);
         Self {
             m,
             k,
@@ -92,7 +111,14 @@ impl ExactRefinement {
             sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
             mu_t: mu_t.to_vec(),
             via_times: via_times.to_vec(),
+            grid_activation,
+            grid_tau,
             c: vec![0.0; m * 2 * k],
+            row: vec![0.0; 2 * k],
+            weight: vec![0.0; 4 * k * k],
+            w_ct: vec![0.0; 2 * k * m],
+            grid_rows: vec![0.0; n * 2 * k],
+            mass: vec![0.0; k],
             gram: vec![0.0; m * m],
             factor: vec![0.0; m * m],
             rhs: vec![0.0; m],
@@ -105,7 +131,8 @@ impl ExactRefinement {
 
     /// Computes [`Self::shift`] and [`Self::slope_shift`] so that the GMR mean of components
     /// with priors `priors`, spatial means `mu` and slopes `slope` (D axes) passes through
-    /// `targets` at the via times. Returns `false` (and zero shifts) if C Cᵀ cannot be factored.
+    /// `targets` at the via times, with the least norm plus added spread (module docs).
+    /// Returns `false` (and zero shifts) if W or C W⁻¹ Cᵀ cannot be factored.
     pub fn solve(&mut self, d: usize, priors: &[f64], mu: &[Vec3], slope: &[Vec3], targets: &[Vec3]) -> bool {
         let (m, k) = (self.m, self.k);
         let k2 = 2 * k;
@@ -115,11 +142,25 @@ impl ExactRefinement {
             row[k..].copy_from_slice(&self.tau[j * k..(j + 1) * k]);
             weight_by_priors(priors, row);
         }
-        // Gram C Cᵀ (symmetric, M × M).
+        for c in 0..k {
+            self.shift[c] = [0.0; MAX_D];
+            self.slope_shift[c] = [0.0; MAX_D];
+        }
+        if !self.weigh_spread(priors) {
+            return false;
+        }
+        // W⁻¹ Cᵀ, then the Gram matrix C W⁻¹ Cᵀ (symmetric, M × M).
+        for j in 0..m {
+            self.row.copy_from_slice(&self.c[j * k2..(j + 1) * k2]);
+            cholesky_solve(&self.weight, k2, &mut self.row);
+            for i in 0..k2 {
+                self.w_ct[i * m + j] = self.row[i];
+            }
+        }
         let mut top = 0.0f64;
         for i in 0..m {
             for j in 0..=i {
-                let v: f64 = (0..k2).map(|q| self.c[i * k2 + q] * self.c[j * k2 + q]).sum();
+                let v: f64 = (0..k2).map(|q| self.c[i * k2 + q] * self.w_ct[q * m + j]).sum();
                 self.gram[i * m + j] = v;
                 self.gram[j * m + i] = v;
             }
@@ -129,15 +170,11 @@ impl ExactRefinement {
         for i in 0..m {
             self.factor[i * m + i] += RIDGE * top;
         }
-        let ok = cholesky_in_place(&mut self.factor, m);
-        for c in 0..k {
-            self.shift[c] = [0.0; MAX_D];
-            self.slope_shift[c] = [0.0; MAX_D];
-        }
-        if !ok {
+        if !cholesky_in_place(&mut self.factor, m) {
             return false;
         }
         for axis in 0..d {
+            // (C W⁻¹ Cᵀ) y = r.
             for j in 0..m {
                 let t = self.via_times[j];
                 let mean: f64 = (0..k).map(|c| self.c[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - self.mu_t[c]))).sum();
@@ -161,17 +198,40 @@ impl ExactRefinement {
                     self.y[i] += self.dy[i];
                 }
             }
+            // z = W⁻¹ Cᵀ y.
             for c in 0..k {
                 let (mut dm, mut ds) = (0.0, 0.0);
                 for j in 0..m {
-                    dm += self.c[j * k2 + c] * self.y[j];
-                    ds += self.c[j * k2 + k + c] * self.y[j];
+                    dm += self.w_ct[c * m + j] * self.y[j];
+                    ds += self.w_ct[(k + c) * m + j] * self.y[j];
                 }
                 self.shift[c][axis] = dm;
                 self.slope_shift[c][axis] = ds / self.sigma_t[c];
             }
         }
         true
+    }
+
+    /// W = I + (μ/n) Q at `priors` over the n spread samples (module docs), Cholesky-factored
+    /// into `weight`. `false` if W is not positive definite (a NaN input).
+    fn weigh_spread(&mut self, priors: &[f64]) -> bool {
+        let (k, n) = (self.k, SPREAD_SAMPLES);
+        let k2 = 2 * k;
+        for i in 0..n {
+            let row = &mut self.grid_rows[i * k2..(i + 1) * k2];
+            row[..k].copy_from_slice(&self.grid_activation[i * k..(i + 1) * k]);
+            row[k..].copy_from_slice(&self.grid_tau[i * k..(i + 1) * k]);
+            weight_by_priors(priors, row);
+        }
+        spread_matrix(k, &self.grid_rows, &self.grid_tau, &mut self.mass, &mut self.row, &mut self.weight);
+        let mu = SPREAD_WEIGHT / n as f64;
+        for a in 0..k2 {
+            for b in 0..k2 {
+                self.weight[a * k2 + b] *= mu;
+            }
+            self.weight[a * k2 + a] += 1.0;
+        }
+        cholesky_in_place(&mut self.weight, k2)
     }
 
     /// max_k ‖δ_k‖ (the largest mean shift).
@@ -193,6 +253,61 @@ pub(super) fn max_shift(d: usize, shift: &[Vec3]) -> f64 {
 /// max_k σ_t,k ‖ε_k‖ over the first `d` axes.
 pub(super) fn max_slope_shift(d: usize, slope_shift: &[Vec3], sigma_t: &[f64]) -> f64 {
     slope_shift.iter().zip(sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}
+
+/// The added-spread matrix Q = Σ_i Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ over n samples, into the
+/// row-major `2K × 2K` `q` (module docs): `rows` holds each sample's (β_k, β_k τ_k) = a
+/// (`n × 2K`), `tau` its τ_k (`n × K`); w_k = n / max(Σ_i β_k(t_i), 1) goes into `weights`
+/// (length K), and `pull` (length 2K) is a buffer. zᵀ Q z = Σ_i Σ_k w_k β_k (d_k − d̄)², each
+/// component's added deviation from the GMR mean, averaged over where it is active.
+pub(super) fn spread_matrix(k: usize, rows: &[f64], tau: &[f64], weights: &mut [f64], pull: &mut [f64], q: &mut [f64]) {
+    let k2 = 2 * k;
+    let n = rows.len() / k2;
+    weights.iter_mut().for_each(|w| *w = 0.0);
+    for row in rows.chunks_exact(k2) {
+        for c in 0..k {
+            weights[c] += row[c];
+        }
+    }
+    weights.iter_mut().for_each(|w| *w = n as f64 / w.max(1.0));
+    q.iter_mut().for_each(|v| *v = 0.0);
+    for (row, tau) in rows.chunks_exact(k2).zip(tau.chunks_exact(k)) {
+        let mut total = 0.0;
+        for c in 0..k {
+            pull[c] = weights[c] * row[c];
+            pull[k + c] = weights[c] * row[k + c];
+            total += pull[c];
+        }
+        // Σ_k w_k β_k u_k u_kᵀ (u_k has two entries) − s aᵀ − a sᵀ + (Σ_k w_k β_k) a aᵀ,
+        // s = Σ_k w_k β_k u_k = pull; lower triangle.
+        for c in 0..k {
+            q[c * k2 + c] += pull[c];
+            q[(k + c) * k2 + c] += pull[k + c];
+            q[(k + c) * k2 + k + c] += pull[k + c] * tau[c];
+        }
+        for a in 0..k2 {
+            for b in 0..=a {
+                q[a * k2 + b] += total * row[a] * row[b] - pull[a] * row[b] - row[a] * pull[b];
+            }
+        }
+    }
+    for a in 0..k2 {
+        for b in 0..a {
+            q[b * k2 + a] = q[a * k2 + b];
+        }
+    }
+}
+
+/// Scaled activations and τ_k(t) = (t − μ_t,k)/σ_t,k at `times`, into row-major `n × K`
+/// `activation` and `tau`.
+fn fill_rows(times: impl Iterator<Item = f64>, mu_t: &[f64], var_t: &[f64], activation: &mut [f64], tau: &mut [f64]) {
+    let k = mu_t.len();
+    for (j, t) in times.enumerate() {
+        scaled_activations(t, mu_t, var_t, &mut activation[j * k..(j + 1) * k]);
+        for c in 0..k {
+            tau[j * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
+        }
+    }
 }
 
 /// N(t; μ_t,k, σ²_t,k) / max_c N(t; μ_t,c, σ²_t,c) for every component, into `row` (scaled in
@@ -233,7 +348,12 @@ fn weight_by_priors(priors: &[f64], row: &mut [f64]) {
 /// values per via-point) at `via_times`. Used after a step that changes a finished target model,
 /// such as re-timing ([`super::retime`]). Returns the refined mixture and the refinement, or
 /// `None` where C Cᵀ cannot be factored.
-pub fn refine_gmm(gmm: &crate::gmm::Gmm, via_times: &[f64], targets: &[Vec<f64>]) -> Option<(crate::gmm::Gmm, ExactRefinement)> {
+pub fn refine_gmm(
+    gmm: &crate::gmm::Gmm,
+    span: (f64, f64),
+    via_times: &[f64],
+    targets: &[Vec<f64>],
+) -> Option<(crate::gmm::Gmm, ExactRefinement)> {
     let d = gmm.spatial_dim();
     if d > MAX_D {
         return None;
@@ -253,7 +373,7 @@ pub fn refine_gmm(gmm: &crate::gmm::Gmm, via_times: &[f64], targets: &[Vec<f64>]
     for (row, p) in tar.iter_mut().zip(targets) {
         row[..d].copy_from_slice(&p[..d]);
     }
-    let mut refinement = ExactRefinement::new(via_times, &mu_t, &var_t);
+    let mut refinement = ExactRefinement::new(via_times, span, &mu_t, &var_t);
     if !refinement.solve(d, gmm.priors(), &mu, &slope, &tar) {
         return None;
     }
@@ -348,7 +468,7 @@ mod tests {
         // Three components along t, 1D positions; four via-points.
         let (mu_t, var_t) = ([0.0, 5.0, 10.0], [4.0, 4.0, 4.0]);
         let times = [0.0, 3.0, 7.0, 10.0];
-        let mut r = ExactRefinement::new(&times, &mu_t, &var_t);
+        let mut r = ExactRefinement::new(&times, (0.0, 10.0), &mu_t, &var_t);
         let priors = [0.3, 0.4, 0.3];
         let mu = [[0.0; 3], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
         let slope = [[0.1, 0.0, 0.0]; 3];

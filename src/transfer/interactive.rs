@@ -306,7 +306,7 @@ impl InteractiveTransfer {
         }
         let var_t: Vec<f64> = source.covariances().iter().map(|c| c[(0, 0)]).collect();
         let log_norm: Vec<f64> = var_t.iter().map(|&s| log_gauss_norm(s)).collect();
-        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.time_means(), &var_t));
+        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, model.time_range, &source.time_means(), &var_t));
         let shape = if task.method == Method::Auto { ShapeMoments::new(d, &grid, &xs, &via_times, &source_via) } else { None };
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
             .then(|| ShapeFit::new(&grid, &xs, &via_times, &source_via, &source.time_means(), &var_t, source.priors()))

@@ -282,7 +282,7 @@ pub fn retime_result(model: &Model, task: &Task, mut result: TransferResult) -> 
     let d = model.dim();
     let size = super::metrics::bounding_diagonal(&result.source_trajectory.mean);
     if task.is_exact() {
-        if let Some((refined, refinement)) = super::exact::refine_gmm(&target, &times, &task.target_via) {
+        if let Some((refined, refinement)) = super::exact::refine_gmm(&target, (grid[0], grid[grid.len() - 1]), &times, &task.target_via) {
             if size > 0.0 {
                 result.metrics.correction = result.metrics.correction.max(refinement.max_shift(d) / size);
                 result.metrics.correction_slope = result.metrics.correction_slope.max(refinement.max_slope_shift(d) / size);

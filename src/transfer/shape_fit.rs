@@ -35,7 +35,7 @@
 //! what rounding leaves at the via-points.
 
 use super::alignment::detail;
-use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, RIDGE as EXACT_RIDGE};
+use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, spread_matrix, RIDGE as EXACT_RIDGE};
 use super::map::{Vec3, MAX_D};
 
 /// Ridge of H, relative to its mean diagonal entry: keeps components with little support on
@@ -94,16 +94,19 @@ impl ShapeFit {
         let mut a_ux = vec![0.0; (m - 1) * k2];
         let mut a_uy = vec![0.0; (m - 1) * k2];
         let mut a_phi = vec![0.0; m * k2];
-        for (&t, x) in grid.iter().zip(xs.chunks_exact(2)) {
-            design_row(t, priors, mu_t, var_t, &mut row);
-            let (s, l, u) = detail(via_times, source, t, x);
-            // The spread penalty's Σ_k β_k u_k u_kᵀ − a aᵀ (the second term with AᵀA below).
+        let n = grid.len();
+        let mut rows = vec![0.0; n * k2];
+        let mut tau = vec![0.0; n * k];
+        for (i, &t) in grid.iter().enumerate() {
+            design_row(t, priors, mu_t, var_t, &mut rows[i * k2..(i + 1) * k2]);
             for c in 0..k {
-                let (b, bt) = (row[c], row[k + c]);
-                spread[c * k2 + c] += b;
-                spread[(k + c) * k2 + c] += bt;
-                spread[(k + c) * k2 + k + c] += if b > 0.0 { bt * bt / b } else { 0.0 };
+                tau[i * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
             }
+        }
+        // The spread penalty P = Σ_t Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ ([`spread_matrix`]).
+        spread_matrix(k, &rows, &tau, &mut vec![0.0; k], &mut row, &mut spread);
+        for ((row, &t), x) in rows.chunks_exact(k2).zip(grid).zip(xs.chunks_exact(2)) {
+            let (s, l, u) = detail(via_times, source, t, x);
             for i in 0..k2 {
                 for j in 0..=i {
                     ata[i * k2 + j] += row[i] * row[j];
@@ -115,18 +118,16 @@ impl ShapeFit {
             }
         }
         // AᵀA is symmetric: the lower triangle was summed, the upper is its mirror. Then
-        // H = AᵀA + μ P + λ I, P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ) the spread that the shifts
-        // add to the components' predictions about the GMR mean (module docs).
+        // H = AᵀA + μ P + λ I (module docs).
         for i in 0..k2 {
             for j in 0..i {
                 ata[j * k2 + i] = ata[i * k2 + j];
-                spread[j * k2 + i] = spread[i * k2 + j];
             }
         }
         let mut h_factor = ata.clone();
         for i in 0..k2 {
             for j in 0..k2 {
-                h_factor[i * k2 + j] += SPREAD_WEIGHT * (spread[i * k2 + j] - ata[i * k2 + j]);
+                h_factor[i * k2 + j] += SPREAD_WEIGHT * spread[i * k2 + j];
             }
         }
         let ridge = RIDGE * (0..k2).map(|i| h_factor[i * k2 + i]).sum::<f64>() / k2 as f64;
@@ -278,10 +279,13 @@ mod tests {
         };
         let a = DMatrix::from_fn(n, 2 * k, |i, j| row(grid[i])[j]);
         let cm = DMatrix::from_fn(m, 2 * k, |i, j| row(via_times[i])[j]);
-        // Q = AᵀA + μ P with P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ), u_k = e_k + τ_k e_{K+k}.
-        let mut b_sum = DMatrix::zeros(2 * k, 2 * k);
+        // Q = AᵀA + μ P with P = Σ_t Σ_k w_k β_k (u_k − a_t)(u_k − a_t)ᵀ, u_k = e_k + τ_k e_{K+k},
+        // a_t = Σ_k β_k u_k (A's row), w_k = n / max(Σ_t β_k, 1).
+        let weights: Vec<f64> = (0..k).map(|c| n as f64 / grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0)).collect();
+        let mut p = DMatrix::zeros(2 * k, 2 * k);
         for &t in &grid {
             let r = row(t);
+            let a_t = DVector::from_column_slice(&r);
             for c in 0..k {
                 let beta = r[c];
                 let tau = r[k + c] / beta;
@@ -294,11 +298,12 @@ mod tests {
                         0.0
                     }
                 });
-                b_sum += &u * u.transpose() * beta;
+                let dev = &u - &a_t;
+                p += &dev * dev.transpose() * (weights[c] * beta);
             }
         }
         let aa = a.transpose() * &a;
-        let q = &aa + (&b_sum - &aa) * SPREAD_WEIGHT;
+        let q = &aa + p * SPREAD_WEIGHT;
         let ridge = RIDGE * q.trace() / (2 * k) as f64;
         for axis in 0..2 {
             let zc = DVector::from_fn(2 * k, |j, _| if j < k { mu[j][axis] } else { var_t[j - k].sqrt() * slope[j - k][axis] });
