@@ -15,8 +15,8 @@ use mkt_gmm::transfer::{transfer, Method, Task, WarningKind};
 const SPREAD_BOUND: f64 = 3.0;
 const MEAN_BOUND: f64 = 3.0;
 /// The spread bound `auto` is held to on the `mkt eval` kind of task (the issue asks for 3, met
-/// on most tasks; above 3 the result warns: docs/continuity.md).
-const HARD_BOUND: f64 = 5.0;
+/// on 169 of the long run's 176 tasks, worst 4.21; above 3 the result warns: docs/continuity.md).
+const HARD_BOUND: f64 = 4.5;
 
 /// `v ≤ bound`, false for NaN.
 fn within(v: f64, bound: f64) -> bool {
@@ -138,6 +138,32 @@ fn randomly_moved_via_points_keep_the_mixture_well_conditioned() {
         eprintln!("{}: worst spread ratio {v:.2} ({l}); {n} of {tasks} tasks over {SPREAD_BOUND}", m.name());
     }
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// `auto`'s spread ratio on one `move 0.25`-like task of [`randomly_moved_via_points_keep_the_mixture_well_conditioned`]
+/// (the same seed and order: trial `trial` of `set`, not crowded).
+fn moved_task_spread(set: &str, trial: usize) -> f64 {
+    let model = fit(set, 4);
+    let (_, size) = extent(&reproduction(&model, 200));
+    let (src, times) = via(&model, false);
+    let mut g = rng(7);
+    let ext = vec![size; model.dim()];
+    let target = (0..=trial).map(|_| perturb(&src, &ext, 0.25, &[], &mut g)).last().unwrap();
+    let doc = serde_json::json!({"samples": 200, "method": "auto", "source_via": src, "source_via_times": times, "target_via": target});
+    let r = transfer(&model, &Task::from_json(&doc.to_string()).unwrap()).unwrap();
+    relative_spread(&r.target_trajectory) / relative_spread(&model.reproduce(200))
+}
+
+/// The long run's worst task for `auto` (docs/continuity.md, "Conditioning"): C, trial 2 was
+/// 5.87 × the source's spread while the spread penalties weighted every component alike (a
+/// split half with a prior of 0.02 was sheared 0.5 × size off the path at the end), now 4.21.
+/// T, trial 1 is the next (3.96).
+#[test]
+fn the_worst_moved_tasks_stay_within_the_bound() {
+    for (set, trial) in [("data/letters/C.json", 2), ("data/letters/T.json", 1)] {
+        let ratio = moved_task_spread(set, trial);
+        assert!(within(ratio, HARD_BOUND), "{set}, trial {trial}: spread ratio {ratio:.2}");
+    }
 }
 
 #[test]

@@ -257,9 +257,10 @@ pub(super) fn max_slope_shift(d: usize, slope_shift: &[Vec3], sigma_t: &[f64]) -
 
 /// The added-spread matrix Q = Σ_i Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ over n samples, into the
 /// row-major `2K × 2K` `q` (module docs): `rows` holds each sample's (β_k, β_k τ_k) = a
-/// (`n × 2K`), `tau` its τ_k (`n × K`); w_k = n / max(Σ_i β_k(t_i), 1) goes into `weights`
-/// (length K), and `pull` (length 2K) is a buffer. zᵀ Q z = Σ_i Σ_k w_k β_k (d_k − d̄)², each
-/// component's added deviation from the GMR mean, averaged over where it is active.
+/// (`n × 2K`), `tau` its τ_k (`n × K`); w_k = max(1, n / (K max(Σ_i β_k(t_i), 1))) goes into
+/// `weights` (length K), and `pull` (length 2K) is a buffer. zᵀ Q z = Σ_i Σ_k w_k β_k (d_k − d̄)²
+/// is the spread the shifts d_k add about their GMR mean d̄; a component with less than the
+/// even share 1/K of the activation counts as if it had that share.
 pub(super) fn spread_matrix(k: usize, rows: &[f64], tau: &[f64], weights: &mut [f64], pull: &mut [f64], q: &mut [f64]) {
     let k2 = 2 * k;
     let n = rows.len() / k2;
@@ -269,7 +270,7 @@ pub(super) fn spread_matrix(k: usize, rows: &[f64], tau: &[f64], weights: &mut [
             weights[c] += row[c];
         }
     }
-    weights.iter_mut().for_each(|w| *w = n as f64 / w.max(1.0));
+    weights.iter_mut().for_each(|w| *w = (n as f64 / (k as f64 * w.max(1.0))).max(1.0));
     q.iter_mut().for_each(|v| *v = 0.0);
     for (row, tau) in rows.chunks_exact(k2).zip(tau.chunks_exact(k)) {
         let mut total = 0.0;

@@ -46,7 +46,7 @@ pub const RIDGE: f64 = 1e-6;
 /// the output samples; docs/continuity.md, "Conditioning"). Without it the fit moved D's
 /// components by up to 6.7 × the size, whose predictions cancelled in the GMR mean but not in
 /// its covariance (a spread 12.7 × the source's).
-pub const SPREAD_WEIGHT: f64 = 1.0;
+pub const SPREAD_WEIGHT: f64 = 0.5;
 
 /// The fixed part of the shape fit for one (model, via times) and its buffers.
 #[derive(Debug, Clone)]
