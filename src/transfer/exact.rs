@@ -1,4 +1,4 @@
-//! Exact via-points: a minimum-norm refinement of the target components after any method's
+//! Exact via-points: a least-change refinement of the target components after any method's
 //! transfer (beyond the paper; the mathematics is in `docs/exact-transfer.md`).
 //!
 //! At fixed priors and time marginals the activations β_k(t) are fixed, and the GMR mean
@@ -8,18 +8,28 @@
 //! ```
 //!
 //! is linear in the spatial means μ_x,k and the slopes b_k. The refinement shifts them by
-//! δ_k and ε_k (per axis, independently) with the smallest weighted norm
-//! Σ_k ‖δ_k‖² + ‖σ_t,k ε_k‖² (σ_t,k ε_k is the slope shift's displacement one time standard
-//! deviation away from μ_t,k, so both terms are lengths) such that m(t_j) = p^tar_j at every
-//! real via-point j:
+//! δ_k and ε_k (per axis, independently); with z = (δ_k, σ_t,k ε_k) (σ_t,k ε_k is the slope
+//! shift's displacement one time standard deviation away from μ_t,k, so every entry is a
+//! length), component k's prediction moves by d_k(t) = u_k(t)ᵀ z, u_k = e_k + τ_k(t) e_{K+k}.
+//! Among the shifts with m(t_j) = p^tar_j at every real via-point j it takes the one with the
+//! least plain norm plus added spread (the GMR covariance's between-component term grows with
+//! Σ_k β_k (d_k − d̄)², d̄ = Σ_k β_k d_k; docs/exact-transfer.md):
 //!
 //! ```text
+//! min zᵀ (I + (μ/n) Q) z   s.t.   C z = r
 //! C_j,k = β_k(t_j),   C_j,K+k = β_k(t_j) τ_jk,   τ_jk = (t_j − μ_t,k) / σ_t,k       (M × 2K)
 //! r_j   = p^tar_j − m(t_j)                                                          (per axis)
-//! y     = (C Cᵀ)⁻¹ r,      (δ_k, σ_t,k ε_k) = (Cᵀ y)_(k, K+k)                          (minimum norm)
+//! Q     = Σ_i Σ_k w_k β_k(t_i) (u_k − a)(u_k − a)ᵀ,   a = Σ_k β_k u_k   (n = SPREAD_SAMPLES t_i)
+//! w_k   = max(1, 1 / (K · mean_i β_k(t_i)))          (a component below the even share 1/K
+//!                                                      counts as if it had that share)
+//! W = I + (μ/n) Q,   y = (C W⁻¹ Cᵀ)⁻¹ r,   z = W⁻¹ Cᵀ y                     (μ = SPREAD_WEIGHT)
 //! ```
 //!
-//! C Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
+//! W (2K × 2K, SPD since Q is a sum of squares) depends on the priors, so it is built and
+//! factored on every update from activations cached on the spread grid. With μ = 0 this is
+//! the plain minimum-norm shift y = (C Cᵀ)⁻¹ r, z = Cᵀ y.
+//!
+//! C W⁻¹ Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
 //! ridge of [`RIDGE`] × its largest diagonal entry, followed by up to [`POLISH_STEPS`] steps of
 //! iterative refinement against the unregularised matrix, so the residual is ≈ 1e-15 of the
 //! size whenever C has full row rank. A slope shift is a time-shear of the component,
@@ -30,7 +40,7 @@
 
 use super::map::{Vec3, MAX_D};
 
-/// Ridge of the Gram matrix C Cᵀ, relative to its largest diagonal entry.
+/// Ridge of the Gram matrix C W⁻¹ Cᵀ, relative to its largest diagonal entry.
 pub const RIDGE: f64 = 1e-12;
 /// Most iterative-refinement steps after the regularised solve; they stop earlier once the
 /// residual of C Cᵀ y = r (the linearised via-point error) is at most [`POLISH_TOLERANCE`] of
@@ -43,7 +53,9 @@ pub const RIDGE: f64 = 1e-12;
 pub const POLISH_STEPS: usize = 30;
 /// Relative residual below which the polish stops.
 pub const POLISH_TOLERANCE: f64 = 1e-14;
-/// Weight μ of the added spread against the plain norm (module docs).
+/// Weight μ of the added spread (averaged over the spread samples) against the plain norm
+/// (module docs): both are squared lengths, so 1 is the scale-free choice. Measured on the
+/// conditioning test's long run (docs/continuity.md, "Conditioning").
 pub const SPREAD_WEIGHT: f64 = 1.0;
 /// Samples of the output time range over which the added spread is averaged.
 pub const SPREAD_SAMPLES: usize = 100;

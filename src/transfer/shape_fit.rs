@@ -21,14 +21,16 @@
 //!
 //! ```text
 //! min ‖A z − (R − m₀)‖² + μ zᵀ P z + λ ‖z‖²   subject to   C z = q − m₀(t_j)       (n samples, M via-points)
-//! P = Σ_t (Σ_k β_k u_k u_kᵀ − a a ᵀ),   u_k = e_k + τ_k e_{K+k},   a = Σ_k β_k u_k (A's row)
+//! P = Σ_t Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ,   u_k = e_k + τ_k e_{K+k},   a = Σ_k β_k u_k (A's row)
 //! H = AᵀA + μ P + λ I,   z₀ = H⁻¹ Aᵀ(R − m₀),   z = z₀ + H⁻¹Cᵀ (C H⁻¹ Cᵀ)⁻¹ (q − m₀(t_j) − C z₀)
 //! ```
 //!
 //! with λ = [`RIDGE`] × tr(AᵀA + μ P) / 2K and μ = [`SPREAD_WEIGHT`]: zᵀ P z is the spread the
-//! shifts add, Σ_t Σ_k β_k (m_k(t) − m(t))² of the components' shifted predictions about their
-//! mean (docs/continuity.md, "Conditioning"); without it, shifts whose predictions cancel in the
-//! mean cost nothing and inflated the GMR covariance. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
+//! shifts add, Σ_t Σ_k w_k β_k (Δm_k(t) − Δm(t))² of the components' shifts about their mean,
+//! with w_k = max(1, 1/(K · mean_t β_k)) ([`super::exact::spread_matrix`]: a component below the
+//! even share of the activation counts as if it had it; docs/continuity.md, "Conditioning").
+//! Without it, shifts whose predictions cancel in the mean cost nothing and inflated the GMR
+//! covariance; with w_k = 1, a split half of small prior could still be sheared off the path. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
 //! are factored once; AᵀR is linear in W_s and q_m through the fixed moments Aᵀ(1_s u) and
 //! Aᵀφ_m, and Aᵀm₀ = AᵀA z_c for the components' own z_c = (μ'_k, σ_t,k b'_k), so an update
 //! costs O(K (K + S + M)) per axis, with no allocation. The minimum-norm refinement then polishes
@@ -45,7 +47,8 @@ pub const RIDGE: f64 = 1e-6;
 /// Weight μ of the spread penalty against the shape error (both sums of squared lengths over
 /// the output samples; docs/continuity.md, "Conditioning"). Without it the fit moved D's
 /// components by up to 6.7 × the size, whose predictions cancelled in the GMR mean but not in
-/// its covariance (a spread 12.7 × the source's).
+/// its covariance (a spread 12.7 × the source's). 0.5: the largest of 0.3, 0.5, 1, 3, 10 that
+/// keeps `auto`'s median shape distance on `mkt eval` within the README's 0.02.
 pub const SPREAD_WEIGHT: f64 = 0.5;
 
 /// The fixed part of the shape fit for one (model, via times) and its buffers.
@@ -280,8 +283,9 @@ mod tests {
         let a = DMatrix::from_fn(n, 2 * k, |i, j| row(grid[i])[j]);
         let cm = DMatrix::from_fn(m, 2 * k, |i, j| row(via_times[i])[j]);
         // Q = AᵀA + μ P with P = Σ_t Σ_k w_k β_k (u_k − a_t)(u_k − a_t)ᵀ, u_k = e_k + τ_k e_{K+k},
-        // a_t = Σ_k β_k u_k (A's row), w_k = n / max(Σ_t β_k, 1).
-        let weights: Vec<f64> = (0..k).map(|c| n as f64 / grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0)).collect();
+        // a_t = Σ_k β_k u_k (A's row), w_k = max(1, n / (K max(Σ_t β_k, 1))).
+        let weights: Vec<f64> =
+            (0..k).map(|c| (n as f64 / (k as f64 * grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0))).max(1.0)).collect();
         let mut p = DMatrix::zeros(2 * k, 2 * k);
         for &t in &grid {
             let r = row(t);
