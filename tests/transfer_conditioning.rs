@@ -157,7 +157,7 @@ fn moved_task_spread(set: &str, trial: usize) -> f64 {
 /// The long run's worst task for `auto` (docs/continuity.md, "Conditioning"): C, trial 2 was
 /// 5.87 × the source's spread while the spread penalties weighted every component alike (a
 /// split half with a prior of 0.02 was sheared 0.5 × size off the path at the end), now 4.21.
-/// T, trial 1 is the next (3.96).
+/// T, trial 1 is the next (4.04).
 #[test]
 fn the_worst_moved_tasks_stay_within_the_bound() {
     for (set, trial) in [("data/letters/C.json", 2), ("data/letters/T.json", 1)] {
