@@ -57,8 +57,9 @@ pub const POLISH_TOLERANCE: f64 = 1e-14;
 /// (module docs): both are squared lengths, so 1 is the scale-free choice. Measured on the
 /// conditioning test's long run (docs/continuity.md, "Conditioning").
 pub const SPREAD_WEIGHT: f64 = 1.0;
-/// Samples of the output time range over which the added spread is averaged.
-pub const SPREAD_SAMPLES: usize = 100;
+/// Samples of the output time range over which the added spread is averaged (50 and 100 gave
+/// the same conditioning figures; 50 halves the cost of building W on every update).
+pub const SPREAD_SAMPLES: usize = 50;
 
 /// The refinement's fixed inputs and buffers for one (model, via times).
 #[derive(Debug, Clone)]
@@ -84,6 +85,8 @@ pub struct ExactRefinement {
     row: Vec<f64>,
     /// Cholesky factor of W = I + (μ/n) Q, `2K × 2K`.
     weight: Vec<f64>,
+    /// The priors `weight` was built for (NaN before the first build).
+    weighed_priors: Vec<f64>,
     /// W⁻¹ Cᵀ, `2K × M` (column j = W⁻¹ C_jᵀ).
     w_ct: Vec<f64>,
     /// Rows (β_k, β_k τ_k) on the spread grid, `n × 2K`.
@@ -128,6 +131,7 @@ impl ExactRefinement {
             c: vec![0.0; m * 2 * k],
             row: vec![0.0; 2 * k],
             weight: vec![0.0; 4 * k * k],
+            weighed_priors: vec![f64::NAN; k],
             w_ct: vec![0.0; 2 * k * m],
             grid_rows: vec![0.0; n * 2 * k],
             mass: vec![0.0; k],
@@ -229,6 +233,11 @@ impl ExactRefinement {
     fn weigh_spread(&mut self, priors: &[f64]) -> bool {
         let (k, n) = (self.k, SPREAD_SAMPLES);
         let k2 = 2 * k;
+        // W depends on the priors only: `auto` keeps the source priors, so a drag factors it once.
+        if self.weighed_priors.as_slice() == priors {
+            return true;
+        }
+        self.weighed_priors.iter_mut().for_each(|p| *p = f64::NAN);
         for i in 0..n {
             let row = &mut self.grid_rows[i * k2..(i + 1) * k2];
             row[..k].copy_from_slice(&self.grid_activation[i * k..(i + 1) * k]);
@@ -243,7 +252,11 @@ impl ExactRefinement {
             }
             self.weight[a * k2 + a] += 1.0;
         }
-        cholesky_in_place(&mut self.weight, k2)
+        let ok = cholesky_in_place(&mut self.weight, k2);
+        if ok {
+            self.weighed_priors.copy_from_slice(priors);
+        }
+        ok
     }
 
     /// max_k ‖δ_k‖ (the largest mean shift).
