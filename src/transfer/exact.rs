@@ -489,6 +489,65 @@ mod tests {
         }
     }
 
+    /// The shifts against a direct solve of the KKT system [W Cᵀ; C 0] [z; ν] = [0; r] of
+    /// min zᵀ W z s.t. C z = r, with W = I + (μ/n) Q and Q, C built here from the definitions
+    /// in the module docs.
+    #[test]
+    fn the_shifts_solve_the_spread_weighted_least_change_problem() {
+        use nalgebra::{DMatrix, DVector};
+        let (mu_t, var_t, priors) = ([1.0, 3.5, 6.0, 9.0], [1.5, 2.0, 0.6, 1.8], [0.3, 0.35, 0.05, 0.3]);
+        let times = [0.0, 3.0, 6.5, 10.0];
+        let mu = [[0.0, 1.0, 0.0], [1.0, 0.5, 0.0], [0.5, -0.2, 0.0], [2.0, 0.0, 0.0]];
+        let slope = [[0.1, 0.0, 0.0], [-0.2, 0.3, 0.0], [0.4, 0.1, 0.0], [0.0, -0.1, 0.0]];
+        let targets = [[0.2, 1.1, 0.0], [1.5, 0.2, 0.0], [0.0, 0.4, 0.0], [0.9, -0.3, 0.0]];
+        let mut r = ExactRefinement::new(&times, (0.0, 10.0), &mu_t, &var_t);
+        assert!(r.solve(2, &priors, &mu, &slope, &targets));
+        let k = 4;
+        let row = |t: f64| {
+            let act: Vec<f64> = (0..k).map(|c| priors[c] * (-(t - mu_t[c]).powi(2) / (2.0 * var_t[c])).exp() / var_t[c].sqrt()).collect();
+            let sum: f64 = act.iter().sum();
+            (0..2 * k)
+                .map(|j| if j < k { act[j] / sum } else { act[j - k] / sum * (t - mu_t[j - k]) / var_t[j - k].sqrt() })
+                .collect::<Vec<f64>>()
+        };
+        let n = SPREAD_SAMPLES;
+        let grid: Vec<f64> = (0..n).map(|i| 10.0 * i as f64 / (n - 1) as f64).collect();
+        let weights: Vec<f64> =
+            (0..k).map(|c| (n as f64 / (k as f64 * grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0))).max(1.0)).collect();
+        assert!(weights[2] > 1.0, "the small component is weighted up");
+        let mut q = DMatrix::zeros(2 * k, 2 * k);
+        for &t in &grid {
+            let a = DVector::from_vec(row(t));
+            for c in 0..k {
+                let mut u = DVector::zeros(2 * k);
+                u[c] = 1.0;
+                u[k + c] = (t - mu_t[c]) / var_t[c].sqrt();
+                let dev = &u - &a;
+                q += &dev * dev.transpose() * (weights[c] * a[c]);
+            }
+        }
+        let w = DMatrix::identity(2 * k, 2 * k) + q * (SPREAD_WEIGHT / n as f64);
+        let cm = DMatrix::from_fn(4, 2 * k, |j, i| row(times[j])[i]);
+        for axis in 0..2 {
+            let mut kkt = DMatrix::zeros(2 * k + 4, 2 * k + 4);
+            kkt.view_mut((0, 0), (2 * k, 2 * k)).copy_from(&w);
+            kkt.view_mut((0, 2 * k), (2 * k, 4)).copy_from(&cm.transpose());
+            kkt.view_mut((2 * k, 0), (4, 2 * k)).copy_from(&cm);
+            let mut rhs = DVector::zeros(2 * k + 4);
+            for j in 0..4 {
+                let b = row(times[j]);
+                let mean: f64 = (0..k).map(|c| b[c] * (mu[c][axis] + slope[c][axis] * (times[j] - mu_t[c]))).sum();
+                rhs[2 * k + j] = targets[j][axis] - mean;
+            }
+            let z = kkt.lu().solve(&rhs).unwrap();
+            for c in 0..k {
+                assert!((r.shift[c][axis] - z[c]).abs() < 1e-9, "axis {axis}, δ_{c}: {} vs {}", r.shift[c][axis], z[c]);
+                let eps = z[k + c] / var_t[c].sqrt();
+                assert!((r.slope_shift[c][axis] - eps).abs() < 1e-9, "axis {axis}, ε_{c}: {} vs {eps}", r.slope_shift[c][axis]);
+            }
+        }
+    }
+
     #[test]
     fn the_shifted_mixture_passes_through_the_targets() {
         // Three components along t, 1D positions; four via-points.
