@@ -1,4 +1,4 @@
-//! Exact via-points: a minimum-norm refinement of the target components after any method's
+//! Exact via-points: a least-change refinement of the target components after any method's
 //! transfer (beyond the paper; the mathematics is in `docs/exact-transfer.md`).
 //!
 //! At fixed priors and time marginals the activations β_k(t) are fixed, and the GMR mean
@@ -8,18 +8,28 @@
 //! ```
 //!
 //! is linear in the spatial means μ_x,k and the slopes b_k. The refinement shifts them by
-//! δ_k and ε_k (per axis, independently) with the smallest weighted norm
-//! Σ_k ‖δ_k‖² + ‖σ_t,k ε_k‖² (σ_t,k ε_k is the slope shift's displacement one time standard
-//! deviation away from μ_t,k, so both terms are lengths) such that m(t_j) = p^tar_j at every
-//! real via-point j:
+//! δ_k and ε_k (per axis, independently); with z = (δ_k, σ_t,k ε_k) (σ_t,k ε_k is the slope
+//! shift's displacement one time standard deviation away from μ_t,k, so every entry is a
+//! length), component k's prediction moves by d_k(t) = u_k(t)ᵀ z, u_k = e_k + τ_k(t) e_{K+k}.
+//! Among the shifts with m(t_j) = p^tar_j at every real via-point j it takes the one with the
+//! least plain norm plus added spread (the GMR covariance's between-component term grows with
+//! Σ_k β_k (d_k − d̄)², d̄ = Σ_k β_k d_k; docs/exact-transfer.md):
 //!
 //! ```text
+//! min zᵀ (I + (μ/n) Q) z   s.t.   C z = r
 //! C_j,k = β_k(t_j),   C_j,K+k = β_k(t_j) τ_jk,   τ_jk = (t_j − μ_t,k) / σ_t,k       (M × 2K)
 //! r_j   = p^tar_j − m(t_j)                                                          (per axis)
-//! y     = (C Cᵀ)⁻¹ r,      (δ_k, σ_t,k ε_k) = (Cᵀ y)_(k, K+k)                          (minimum norm)
+//! Q     = Σ_i Σ_k w_k β_k(t_i) (u_k − a)(u_k − a)ᵀ,   a = Σ_k β_k u_k   (n = SPREAD_SAMPLES t_i)
+//! w_k   = max(1, 1 / (K · mean_i β_k(t_i)))          (a component below the even share 1/K
+//!                                                      counts as if it had that share)
+//! W = I + (μ/n) Q,   y = (C W⁻¹ Cᵀ)⁻¹ r,   z = W⁻¹ Cᵀ y                     (μ = SPREAD_WEIGHT)
 //! ```
 //!
-//! C Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
+//! W (2K × 2K, SPD since Q is a sum of squares) depends on the priors, so it is built and
+//! factored on every update from activations cached on the spread grid. With μ = 0 this is
+//! the plain minimum-norm shift y = (C Cᵀ)⁻¹ r, z = Cᵀ y.
+//!
+//! C W⁻¹ Cᵀ is factored by Cholesky once per update (the same matrix serves every axis), with a
 //! ridge of [`RIDGE`] × its largest diagonal entry, followed by up to [`POLISH_STEPS`] steps of
 //! iterative refinement against the unregularised matrix, so the residual is ≈ 1e-15 of the
 //! size whenever C has full row rank. A slope shift is a time-shear of the component,
@@ -30,7 +40,7 @@
 
 use super::map::{Vec3, MAX_D};
 
-/// Ridge of the Gram matrix C Cᵀ, relative to its largest diagonal entry.
+/// Ridge of the Gram matrix C W⁻¹ Cᵀ, relative to its largest diagonal entry.
 pub const RIDGE: f64 = 1e-12;
 /// Most iterative-refinement steps after the regularised solve; they stop earlier once the
 /// residual of C Cᵀ y = r (the linearised via-point error) is at most [`POLISH_TOLERANCE`] of
@@ -43,8 +53,16 @@ pub const RIDGE: f64 = 1e-12;
 pub const POLISH_STEPS: usize = 30;
 /// Relative residual below which the polish stops.
 pub const POLISH_TOLERANCE: f64 = 1e-14;
+/// Weight μ of the added spread (averaged over the spread samples) against the plain norm
+/// (module docs): both are squared lengths, so 1 is the scale-free choice. Measured on the
+/// conditioning test's long run (docs/continuity.md, "Conditioning").
+pub const SPREAD_WEIGHT: f64 = 1.0;
+/// Samples of the output time range over which the added spread is averaged (50 and 100 gave
+/// the same conditioning figures; 50 halves the cost of building W on every update).
+pub const SPREAD_SAMPLES: usize = 50;
 
-/// The refinement's fixed inputs and buffers for one (model, via times).
+/// The refinement's fixed inputs for one (model, via times); its work buffers, W included, are
+/// made per solve, so a prepared transfer keeps only these (issue 25).
 #[derive(Debug, Clone)]
 pub struct ExactRefinement {
     m: usize,
@@ -57,6 +75,8 @@ pub struct ExactRefinement {
     mu_t: Vec<f64>,
     /// t_j.
     via_times: Vec<f64>,
+    /// The output time range over which the added spread is measured.
+    span: (f64, f64),
     /// Shifts δ_k of the spatial means.
     pub shift: Vec<Vec3>,
     /// Shifts ε_k of the slopes (position per unit time).
@@ -65,8 +85,9 @@ pub struct ExactRefinement {
 
 impl ExactRefinement {
     /// Prepares the refinement for via-points at `via_times` and components with time means
-    /// `mu_t` and time variances `var_t`.
-    pub fn new(via_times: &[f64], mu_t: &[f64], var_t: &[f64]) -> Self {
+    /// `mu_t` and time variances `var_t`, the added spread measured over `span` (the output
+    /// time range, sampled at [`SPREAD_SAMPLES`] points).
+    pub fn new(via_times: &[f64], span: (f64, f64), mu_t: &[f64], var_t: &[f64]) -> Self {
         let (m, k) = (via_times.len(), mu_t.len());
         Self {
             m,
@@ -75,6 +96,7 @@ impl ExactRefinement {
             sigma_t: var_t.iter().map(|v| v.sqrt()).collect(),
             mu_t: mu_t.to_vec(),
             via_times: via_times.to_vec(),
+            span,
             shift: vec![[0.0; MAX_D]; k],
             slope_shift: vec![[0.0; MAX_D]; k],
         }
@@ -82,21 +104,37 @@ impl ExactRefinement {
 
     /// Computes [`Self::shift`] and [`Self::slope_shift`] so that the GMR mean of components
     /// with priors `priors`, spatial means `mu` and slopes `slope` (D axes) passes through
-    /// `targets` at the via times. Returns `false` (and zero shifts) if C Cᵀ cannot be factored.
+    /// `targets` at the via times, with the least norm plus added spread (module docs).
+    /// Returns `false` (and zero shifts) if W or C W⁻¹ Cᵀ cannot be factored.
     pub fn solve(&mut self, d: usize, priors: &[f64], mu: &[Vec3], slope: &[Vec3], targets: &[Vec3]) -> bool {
         let (m, k) = (self.m, self.k);
         let k2 = 2 * k;
+        for c in 0..k {
+            self.shift[c] = [0.0; MAX_D];
+            self.slope_shift[c] = [0.0; MAX_D];
+        }
         // The buffers of this solve (made per call: a prepared transfer keeps only the fixed part).
-        let (mut design, mut gram, mut factor) = (vec![0.0; m * k2], vec![0.0; m * m], vec![0.0; m * m]);
-        let (mut rhs, mut y, mut dy) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let mut design = vec![0.0; m * k2];
         for (j, &t) in self.via_times.iter().enumerate() {
             design_row(t, priors, &self.mu_t, &self.var_t, &mut design[j * k2..(j + 1) * k2]);
         }
-        // Gram C Cᵀ (symmetric, M × M).
+        let Some(weight) = self.spread_weight(priors) else { return false };
+        // W⁻¹ Cᵀ (2K × M, column j = W⁻¹ C_jᵀ), then the Gram matrix C W⁻¹ Cᵀ (symmetric, M × M).
+        let mut w_ct = vec![0.0; k2 * m];
+        let mut row = vec![0.0; k2];
+        for j in 0..m {
+            row.copy_from_slice(&design[j * k2..(j + 1) * k2]);
+            cholesky_solve(&weight, k2, &mut row);
+            for i in 0..k2 {
+                w_ct[i * m + j] = row[i];
+            }
+        }
+        let (mut gram, mut factor) = (vec![0.0; m * m], vec![0.0; m * m]);
+        let (mut rhs, mut y, mut dy) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
         let mut top = 0.0f64;
         for i in 0..m {
             for j in 0..=i {
-                let v: f64 = (0..k2).map(|q| design[i * k2 + q] * design[j * k2 + q]).sum();
+                let v: f64 = (0..k2).map(|q| design[i * k2 + q] * w_ct[q * m + j]).sum();
                 gram[i * m + j] = v;
                 gram[j * m + i] = v;
             }
@@ -106,15 +144,11 @@ impl ExactRefinement {
         for i in 0..m {
             factor[i * m + i] += RIDGE * top;
         }
-        let ok = cholesky_in_place(&mut factor, m);
-        for c in 0..k {
-            self.shift[c] = [0.0; MAX_D];
-            self.slope_shift[c] = [0.0; MAX_D];
-        }
-        if !ok {
+        if !cholesky_in_place(&mut factor, m) {
             return false;
         }
         for axis in 0..d {
+            // (C W⁻¹ Cᵀ) y = r.
             for j in 0..m {
                 let t = self.via_times[j];
                 let mean: f64 = (0..k).map(|c| design[j * k2 + c] * (mu[c][axis] + slope[c][axis] * (t - self.mu_t[c]))).sum();
@@ -138,17 +172,44 @@ impl ExactRefinement {
                     y[i] += dy[i];
                 }
             }
+            // z = W⁻¹ Cᵀ y.
             for c in 0..k {
                 let (mut dm, mut ds) = (0.0, 0.0);
                 for j in 0..m {
-                    dm += design[j * k2 + c] * y[j];
-                    ds += design[j * k2 + k + c] * y[j];
+                    dm += w_ct[c * m + j] * y[j];
+                    ds += w_ct[(k + c) * m + j] * y[j];
                 }
                 self.shift[c][axis] = dm;
                 self.slope_shift[c][axis] = ds / self.sigma_t[c];
             }
         }
         true
+    }
+
+    /// The Cholesky factor of W = I + (μ/n) Q at `priors` over the n spread samples of
+    /// [`Self::span`] (module docs), row-major `2K × 2K`; `None` if W is not positive definite
+    /// (a NaN input).
+    fn spread_weight(&self, priors: &[f64]) -> Option<Vec<f64>> {
+        let (k, n) = (self.k, SPREAD_SAMPLES);
+        let k2 = 2 * k;
+        let grid = (0..n).map(|i| self.span.0 + (self.span.1 - self.span.0) * i as f64 / (n - 1) as f64);
+        let (mut rows, mut tau) = (vec![0.0; n * k2], vec![0.0; n * k]);
+        for (i, t) in grid.enumerate() {
+            design_row(t, priors, &self.mu_t, &self.var_t, &mut rows[i * k2..(i + 1) * k2]);
+            for c in 0..k {
+                tau[i * k + c] = (t - self.mu_t[c]) / self.sigma_t[c];
+            }
+        }
+        let (mut mass, mut pull, mut weight) = (vec![0.0; k], vec![0.0; k2], vec![0.0; k2 * k2]);
+        spread_matrix(k, &rows, &tau, &mut mass, &mut pull, &mut weight);
+        let mu = SPREAD_WEIGHT / n as f64;
+        for a in 0..k2 {
+            for b in 0..k2 {
+                weight[a * k2 + b] *= mu;
+            }
+            weight[a * k2 + a] += 1.0;
+        }
+        cholesky_in_place(&mut weight, k2).then_some(weight)
     }
 
     /// max_k ‖δ_k‖ (the largest mean shift).
@@ -170,6 +231,50 @@ pub(super) fn max_shift(d: usize, shift: &[Vec3]) -> f64 {
 /// max_k σ_t,k ‖ε_k‖ over the first `d` axes.
 pub(super) fn max_slope_shift(d: usize, slope_shift: &[Vec3], sigma_t: &[f64]) -> f64 {
     slope_shift.iter().zip(sigma_t).map(|(s, sd)| sd * s[..d].iter().map(|v| v * v).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}
+
+/// The added-spread matrix Q = Σ_i Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ over n samples, into the
+/// row-major `2K × 2K` `q` (module docs): `rows` holds each sample's (β_k, β_k τ_k) = a
+/// (`n × 2K`), `tau` its τ_k (`n × K`); w_k = max(1, n / (K max(Σ_i β_k(t_i), 1))) goes into
+/// `weights` (length K), and `pull` (length 2K) is a buffer. zᵀ Q z = Σ_i Σ_k w_k β_k (d_k − d̄)²
+/// is the spread the shifts d_k add about their GMR mean d̄; a component with less than the
+/// even share 1/K of the activation counts as if it had that share.
+pub(super) fn spread_matrix(k: usize, rows: &[f64], tau: &[f64], weights: &mut [f64], pull: &mut [f64], q: &mut [f64]) {
+    let k2 = 2 * k;
+    let n = rows.len() / k2;
+    weights.iter_mut().for_each(|w| *w = 0.0);
+    for row in rows.chunks_exact(k2) {
+        for c in 0..k {
+            weights[c] += row[c];
+        }
+    }
+    weights.iter_mut().for_each(|w| *w = (n as f64 / (k as f64 * w.max(1.0))).max(1.0));
+    q.iter_mut().for_each(|v| *v = 0.0);
+    for (row, tau) in rows.chunks_exact(k2).zip(tau.chunks_exact(k)) {
+        let mut total = 0.0;
+        for c in 0..k {
+            pull[c] = weights[c] * row[c];
+            pull[k + c] = weights[c] * row[k + c];
+            total += pull[c];
+        }
+        // Σ_k w_k β_k u_k u_kᵀ (u_k has two entries) − s aᵀ − a sᵀ + (Σ_k w_k β_k) a aᵀ,
+        // s = Σ_k w_k β_k u_k = pull; lower triangle.
+        for c in 0..k {
+            q[c * k2 + c] += pull[c];
+            q[(k + c) * k2 + c] += pull[k + c];
+            q[(k + c) * k2 + k + c] += pull[k + c] * tau[c];
+        }
+        for a in 0..k2 {
+            for b in 0..=a {
+                q[a * k2 + b] += total * row[a] * row[b] - pull[a] * row[b] - row[a] * pull[b];
+            }
+        }
+    }
+    for a in 0..k2 {
+        for b in 0..a {
+            q[b * k2 + a] = q[a * k2 + b];
+        }
+    }
 }
 
 /// N(t; μ_t,k, σ²_t,k) / max_c N(t; μ_t,c, σ²_t,c) for every component, into `row` (scaled in
@@ -210,7 +315,12 @@ fn weight_by_priors(priors: &[f64], row: &mut [f64]) {
 /// values per via-point) at `via_times`. Used after a step that changes a finished target model,
 /// such as re-timing ([`super::retime`]). Returns the refined mixture and the refinement, or
 /// `None` where C Cᵀ cannot be factored.
-pub fn refine_gmm(gmm: &crate::gmm::Gmm, via_times: &[f64], targets: &[Vec<f64>]) -> Option<(crate::gmm::Gmm, ExactRefinement)> {
+pub fn refine_gmm(
+    gmm: &crate::gmm::Gmm,
+    span: (f64, f64),
+    via_times: &[f64],
+    targets: &[Vec<f64>],
+) -> Option<(crate::gmm::Gmm, ExactRefinement)> {
     let d = gmm.spatial_dim();
     if d > MAX_D {
         return None;
@@ -230,7 +340,7 @@ pub fn refine_gmm(gmm: &crate::gmm::Gmm, via_times: &[f64], targets: &[Vec<f64>]
     for (row, p) in tar.iter_mut().zip(targets) {
         row[..d].copy_from_slice(&p[..d]);
     }
-    let mut refinement = ExactRefinement::new(via_times, &mu_t, &var_t);
+    let mut refinement = ExactRefinement::new(via_times, span, &mu_t, &var_t);
     if !refinement.solve(d, gmm.priors(), &mu, &slope, &tar) {
         return None;
     }
@@ -320,12 +430,71 @@ mod tests {
         }
     }
 
+    /// The shifts against a direct solve of the KKT system [W Cᵀ; C 0] [z; ν] = [0; r] of
+    /// min zᵀ W z s.t. C z = r, with W = I + (μ/n) Q and Q, C built here from the definitions
+    /// in the module docs.
+    #[test]
+    fn the_shifts_solve_the_spread_weighted_least_change_problem() {
+        use nalgebra::{DMatrix, DVector};
+        let (mu_t, var_t, priors) = ([1.0, 3.5, 6.0, 9.0], [1.5, 2.0, 0.6, 1.8], [0.3, 0.35, 0.05, 0.3]);
+        let times = [0.0, 3.0, 6.5, 10.0];
+        let mu = [[0.0, 1.0, 0.0], [1.0, 0.5, 0.0], [0.5, -0.2, 0.0], [2.0, 0.0, 0.0]];
+        let slope = [[0.1, 0.0, 0.0], [-0.2, 0.3, 0.0], [0.4, 0.1, 0.0], [0.0, -0.1, 0.0]];
+        let targets = [[0.2, 1.1, 0.0], [1.5, 0.2, 0.0], [0.0, 0.4, 0.0], [0.9, -0.3, 0.0]];
+        let mut r = ExactRefinement::new(&times, (0.0, 10.0), &mu_t, &var_t);
+        assert!(r.solve(2, &priors, &mu, &slope, &targets));
+        let k = 4;
+        let row = |t: f64| {
+            let act: Vec<f64> = (0..k).map(|c| priors[c] * (-(t - mu_t[c]).powi(2) / (2.0 * var_t[c])).exp() / var_t[c].sqrt()).collect();
+            let sum: f64 = act.iter().sum();
+            (0..2 * k)
+                .map(|j| if j < k { act[j] / sum } else { act[j - k] / sum * (t - mu_t[j - k]) / var_t[j - k].sqrt() })
+                .collect::<Vec<f64>>()
+        };
+        let n = SPREAD_SAMPLES;
+        let grid: Vec<f64> = (0..n).map(|i| 10.0 * i as f64 / (n - 1) as f64).collect();
+        let weights: Vec<f64> =
+            (0..k).map(|c| (n as f64 / (k as f64 * grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0))).max(1.0)).collect();
+        assert!(weights[2] > 1.0, "the small component is weighted up");
+        let mut q = DMatrix::zeros(2 * k, 2 * k);
+        for &t in &grid {
+            let a = DVector::from_vec(row(t));
+            for c in 0..k {
+                let mut u = DVector::zeros(2 * k);
+                u[c] = 1.0;
+                u[k + c] = (t - mu_t[c]) / var_t[c].sqrt();
+                let dev = &u - &a;
+                q += &dev * dev.transpose() * (weights[c] * a[c]);
+            }
+        }
+        let w = DMatrix::identity(2 * k, 2 * k) + q * (SPREAD_WEIGHT / n as f64);
+        let cm = DMatrix::from_fn(4, 2 * k, |j, i| row(times[j])[i]);
+        for axis in 0..2 {
+            let mut kkt = DMatrix::zeros(2 * k + 4, 2 * k + 4);
+            kkt.view_mut((0, 0), (2 * k, 2 * k)).copy_from(&w);
+            kkt.view_mut((0, 2 * k), (2 * k, 4)).copy_from(&cm.transpose());
+            kkt.view_mut((2 * k, 0), (4, 2 * k)).copy_from(&cm);
+            let mut rhs = DVector::zeros(2 * k + 4);
+            for j in 0..4 {
+                let b = row(times[j]);
+                let mean: f64 = (0..k).map(|c| b[c] * (mu[c][axis] + slope[c][axis] * (times[j] - mu_t[c]))).sum();
+                rhs[2 * k + j] = targets[j][axis] - mean;
+            }
+            let z = kkt.lu().solve(&rhs).unwrap();
+            for c in 0..k {
+                assert!((r.shift[c][axis] - z[c]).abs() < 1e-9, "axis {axis}, δ_{c}: {} vs {}", r.shift[c][axis], z[c]);
+                let eps = z[k + c] / var_t[c].sqrt();
+                assert!((r.slope_shift[c][axis] - eps).abs() < 1e-9, "axis {axis}, ε_{c}: {} vs {eps}", r.slope_shift[c][axis]);
+            }
+        }
+    }
+
     #[test]
     fn the_shifted_mixture_passes_through_the_targets() {
         // Three components along t, 1D positions; four via-points.
         let (mu_t, var_t) = ([0.0, 5.0, 10.0], [4.0, 4.0, 4.0]);
         let times = [0.0, 3.0, 7.0, 10.0];
-        let mut r = ExactRefinement::new(&times, &mu_t, &var_t);
+        let mut r = ExactRefinement::new(&times, (0.0, 10.0), &mu_t, &var_t);
         let priors = [0.3, 0.4, 0.3];
         let mu = [[0.0; 3], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]];
         let slope = [[0.1, 0.0, 0.0]; 3];

@@ -289,7 +289,7 @@ impl InteractiveTransfer {
         let e = m + pseudo.len();
         let z0: Vec<f64> = source.gmm().priors().iter().map(|p| p.ln()).collect();
         let problem = PriorProblem::new(k, e, d, z0.clone(), size);
-        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, &source.mu_t, &source.var_t));
+        let exact = task.is_exact().then(|| ExactRefinement::new(&via_times, model.time_range, &source.mu_t, &source.var_t));
         let shape = if task.method == Method::Auto { ShapeMoments::new(d, grid, xs, &via_times, &source_via) } else { None };
         let shape_fit = (task.method == Method::Auto && d == 2 && task.is_exact())
             .then(|| ShapeFit::new(grid, xs, &via_times, &source_via, &source.mu_t, &source.var_t, source.gmm().priors()))

@@ -21,14 +21,16 @@
 //!
 //! ```text
 //! min ‖A z − (R − m₀)‖² + μ zᵀ P z + λ ‖z‖²   subject to   C z = q − m₀(t_j)       (n samples, M via-points)
-//! P = Σ_t (Σ_k β_k u_k u_kᵀ − a a ᵀ),   u_k = e_k + τ_k e_{K+k},   a = Σ_k β_k u_k (A's row)
+//! P = Σ_t Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ,   u_k = e_k + τ_k e_{K+k},   a = Σ_k β_k u_k (A's row)
 //! H = AᵀA + μ P + λ I,   z₀ = H⁻¹ Aᵀ(R − m₀),   z = z₀ + H⁻¹Cᵀ (C H⁻¹ Cᵀ)⁻¹ (q − m₀(t_j) − C z₀)
 //! ```
 //!
 //! with λ = [`RIDGE`] × tr(AᵀA + μ P) / 2K and μ = [`SPREAD_WEIGHT`]: zᵀ P z is the spread the
-//! shifts add, Σ_t Σ_k β_k (m_k(t) − m(t))² of the components' shifted predictions about their
-//! mean (docs/continuity.md, "Conditioning"); without it, shifts whose predictions cancel in the
-//! mean cost nothing and inflated the GMR covariance. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
+//! shifts add, Σ_t Σ_k w_k β_k (Δm_k(t) − Δm(t))² of the components' shifts about their mean,
+//! with w_k = max(1, 1/(K · mean_t β_k)) ([`super::exact::spread_matrix`]: a component below the
+//! even share of the activation counts as if it had it; docs/continuity.md, "Conditioning").
+//! Without it, shifts whose predictions cancel in the mean cost nothing and inflated the GMR
+//! covariance; with w_k = 1, a split half of small prior could still be sheared off the path. A, C, H and C H⁻¹ Cᵀ depend on the source only, so they
 //! are factored once; AᵀR is linear in W_s and q_m through the fixed moments Aᵀ(1_s u) and
 //! Aᵀφ_m, and Aᵀm₀ = AᵀA z_c for the components' own z_c = (μ'_k, σ_t,k b'_k), so an update
 //! costs O(K (K + S + M)) per axis (its buffers made per call; AᵀA and the factor of H are kept
@@ -36,7 +38,7 @@
 //! what rounding leaves at the via-points.
 
 use super::alignment::detail;
-use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, RIDGE as EXACT_RIDGE};
+use super::exact::{cholesky_in_place, cholesky_solve, design_row, max_shift, max_slope_shift, spread_matrix, RIDGE as EXACT_RIDGE};
 use super::map::{Vec3, MAX_D};
 
 /// Ridge of H, relative to its mean diagonal entry: keeps components with little support on
@@ -46,8 +48,9 @@ pub const RIDGE: f64 = 1e-6;
 /// Weight μ of the spread penalty against the shape error (both sums of squared lengths over
 /// the output samples; docs/continuity.md, "Conditioning"). Without it the fit moved D's
 /// components by up to 6.7 × the size, whose predictions cancelled in the GMR mean but not in
-/// its covariance (a spread 12.7 × the source's).
-pub const SPREAD_WEIGHT: f64 = 1.0;
+/// its covariance (a spread 12.7 × the source's). 0.5: the largest of 0.3, 0.5, 1, 3, 10 that
+/// keeps `auto`'s median shape distance on `mkt eval` within the README's 0.02.
+pub const SPREAD_WEIGHT: f64 = 0.5;
 
 /// The fixed part of the shape fit for one (model, via times) and its buffers.
 #[derive(Debug, Clone)]
@@ -92,16 +95,19 @@ impl ShapeFit {
         let mut a_ux = vec![0.0; (m - 1) * k2];
         let mut a_uy = vec![0.0; (m - 1) * k2];
         let mut a_phi = vec![0.0; m * k2];
-        for (&t, x) in grid.iter().zip(xs.chunks_exact(2)) {
-            design_row(t, priors, mu_t, var_t, &mut row);
-            let (s, l, u) = detail(via_times, source, t, x);
-            // The spread penalty's Σ_k β_k u_k u_kᵀ − a aᵀ (the second term with AᵀA below).
+        let n = grid.len();
+        let mut rows = vec![0.0; n * k2];
+        let mut tau = vec![0.0; n * k];
+        for (i, &t) in grid.iter().enumerate() {
+            design_row(t, priors, mu_t, var_t, &mut rows[i * k2..(i + 1) * k2]);
             for c in 0..k {
-                let (b, bt) = (row[c], row[k + c]);
-                spread[c * k2 + c] += b;
-                spread[(k + c) * k2 + c] += bt;
-                spread[(k + c) * k2 + k + c] += if b > 0.0 { bt * bt / b } else { 0.0 };
+                tau[i * k + c] = (t - mu_t[c]) / var_t[c].sqrt();
             }
+        }
+        // The spread penalty P = Σ_t Σ_k w_k β_k (u_k − a)(u_k − a)ᵀ ([`spread_matrix`]).
+        spread_matrix(k, &rows, &tau, &mut vec![0.0; k], &mut row, &mut spread);
+        for ((row, &t), x) in rows.chunks_exact(k2).zip(grid).zip(xs.chunks_exact(2)) {
+            let (s, l, u) = detail(via_times, source, t, x);
             for i in 0..k2 {
                 for j in 0..=i {
                     ata[i * k2 + j] += row[i] * row[j];
@@ -113,18 +119,16 @@ impl ShapeFit {
             }
         }
         // AᵀA is symmetric: the lower triangle was summed, the upper is its mirror. Then
-        // H = AᵀA + μ P + λ I, P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ) the spread that the shifts
-        // add to the components' predictions about the GMR mean (module docs).
+        // H = AᵀA + μ P + λ I (module docs).
         for i in 0..k2 {
             for j in 0..i {
                 ata[j * k2 + i] = ata[i * k2 + j];
-                spread[j * k2 + i] = spread[i * k2 + j];
             }
         }
         let mut h_factor = ata.clone();
         for i in 0..k2 {
             for j in 0..k2 {
-                h_factor[i * k2 + j] += SPREAD_WEIGHT * (spread[i * k2 + j] - ata[i * k2 + j]);
+                h_factor[i * k2 + j] += SPREAD_WEIGHT * spread[i * k2 + j];
             }
         }
         let ridge = RIDGE * (0..k2).map(|i| h_factor[i * k2 + i]).sum::<f64>() / k2 as f64;
@@ -301,10 +305,14 @@ mod tests {
         };
         let a = DMatrix::from_fn(n, 2 * k, |i, j| row(grid[i])[j]);
         let cm = DMatrix::from_fn(m, 2 * k, |i, j| row(via_times[i])[j]);
-        // Q = AᵀA + μ P with P = Σ_t (Σ_k β_k u_k u_kᵀ − a_t a_tᵀ), u_k = e_k + τ_k e_{K+k}.
-        let mut b_sum = DMatrix::zeros(2 * k, 2 * k);
+        // Q = AᵀA + μ P with P = Σ_t Σ_k w_k β_k (u_k − a_t)(u_k − a_t)ᵀ, u_k = e_k + τ_k e_{K+k},
+        // a_t = Σ_k β_k u_k (A's row), w_k = max(1, n / (K max(Σ_t β_k, 1))).
+        let weights: Vec<f64> =
+            (0..k).map(|c| (n as f64 / (k as f64 * grid.iter().map(|&t| row(t)[c]).sum::<f64>().max(1.0))).max(1.0)).collect();
+        let mut p = DMatrix::zeros(2 * k, 2 * k);
         for &t in &grid {
             let r = row(t);
+            let a_t = DVector::from_column_slice(&r);
             for c in 0..k {
                 let beta = r[c];
                 let tau = r[k + c] / beta;
@@ -317,11 +325,12 @@ mod tests {
                         0.0
                     }
                 });
-                b_sum += &u * u.transpose() * beta;
+                let dev = &u - &a_t;
+                p += &dev * dev.transpose() * (weights[c] * beta);
             }
         }
         let aa = a.transpose() * &a;
-        let q = &aa + (&b_sum - &aa) * SPREAD_WEIGHT;
+        let q = &aa + p * SPREAD_WEIGHT;
         let ridge = RIDGE * q.trace() / (2 * k) as f64;
         for axis in 0..2 {
             let zc = DVector::from_fn(2 * k, |j, _| if j < k { mu[j][axis] } else { var_t[j - k].sqrt() * slope[j - k][axis] });

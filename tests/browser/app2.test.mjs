@@ -600,13 +600,14 @@ test("pick and place: the info line names the robot, tables stand under the loca
   assert.match(s.info, /UR5e/, `the info line names the UR5e: ${s.info}`);
   await page.selectOption("#pp-robot", "ur5");
   assert.match((await pp()).info, /UR5 \(CB3\)/);
-  // A table top under every pick and place location, at the height the object stands on.
+  // A table top under every pick and place location, at the height the object stands on: the
+  // location itself, where the safety model has the object's bottom (src/kinematics/safety.rs).
   s = await pp();
   const spots = [...s.picks, ...s.places];
   assert.equal(s.stands.length, spots.length);
   s.stands.forEach((st, i) => {
     assert.deepEqual([st.x, st.y], spots[i].slice(0, 2), "under the location");
-    assert.ok(st.z < spots[i][2] && spots[i][2] - st.z < 0.1, `just below it (${st.z} under ${spots[i][2]})`);
+    assert.equal(st.z, Math.max(0, spots[i][2]), `at its height (${st.z} for ${spots[i][2]})`);
   });
   // Path controls are passed to the joint path (PathOptions names).
   const d0 = s.duration;
