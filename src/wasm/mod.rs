@@ -413,6 +413,18 @@ impl<'a> OptionReader<'a> {
         }
     }
 
+    /// As [`Self::read`], by `read` instead of serde-wasm-bindgen (for a field type whose
+    /// derived `Deserialize` would cost the start module much code).
+    #[inline(never)]
+    pub(crate) fn read_with<T>(&mut self, field: &str, slot: &mut Option<T>, read: fn(JsValue) -> Result<T, serde_wasm_bindgen::Error>) {
+        if let Some((index, value)) = self.given(field) {
+            match read(value) {
+                Ok(v) => *slot = Some(v),
+                Err(e) => self.failed(index, e),
+            }
+        }
+    }
+
     /// The index in `fields` and the value of the field `field` (its Rust name), when given.
     fn given(&mut self, field: &str) -> Option<(usize, JsValue)> {
         let index = self.fields.iter().position(|name| is_snake_case_of(field, name))?;

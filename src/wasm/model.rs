@@ -5,7 +5,7 @@ use wasm_bindgen::prelude::*;
 
 use super::demos::DemoSetHandle;
 use super::{
-    check_finite, check_output_size, js_error, js_number, output_buffer, read_options, whole_number, FitOptionsJs, FitReportJs, JsError,
+    check_finite, check_output_size, js_error, js_number, output_buffer, whole_number, FitOptionsJs, FitReportJs, JsError, OptionReader,
     TrajectoryJs, MAX_FIT_CELLS,
 };
 use crate::align::AlignParams;
@@ -17,33 +17,178 @@ use crate::transfer::paper::case2::junction_times;
 /// Largest K the bindings accept (fixed or as the top of an `auto` range).
 pub const MAX_COMPONENTS: usize = 100;
 
-/// `k` as JS gives it: a number, `"auto"` or `{min, max}`.
-#[derive(Debug, Clone, Copy)]
-struct KOption(KChoice);
+/// The message of every refused `k`.
+const K_MESSAGE: &str = "`k` must be a whole number ≥ 1, \"auto\" or {min, max} with 1 ≤ min ≤ max";
 
-impl<'de> Deserialize<'de> for KOption {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Fixed(usize),
-            Word(String),
-            Range { min: usize, max: usize },
-        }
-        let bad = || serde::de::Error::custom("`k` must be a whole number ≥ 1, \"auto\" or {min, max} with 1 ≤ min ≤ max");
-        match Raw::deserialize(d).map_err(|_| bad())? {
-            Raw::Fixed(k) => Ok(Self(KChoice::Fixed(k))),
-            Raw::Word(w) if w == "auto" => Ok(Self(KChoice::AUTO)),
-            Raw::Word(_) => Err(bad()),
-            Raw::Range { min, max } => Ok(Self(KChoice::Auto { min, max })),
+/// `k` as JS gives it: a number, `"auto"` or `{min, max}`. Read from the JS value itself, with
+/// what serde-wasm-bindgen accepted for `#[serde(untagged)] enum { Fixed(usize), Word(String),
+/// Range { min: usize, max: usize } }`, but without the buffering into serde's `Content` that an
+/// untagged enum needs (its code: kilobytes of the start module): a whole number (a safe integer
+/// or a BigInt), `"auto"` (also as UTF-8 bytes: a `Uint8Array` or an `ArrayBuffer`), or
+/// `{min, max}` (an object or a Map, other fields ignored if serde could read them; not an
+/// array). Every refusal has one message.
+fn read_k(value: JsValue) -> Result<KChoice, serde_wasm_bindgen::Error> {
+    let bad = || serde::de::Error::custom(K_MESSAGE);
+    if let Some(k) = js_usize(&value) {
+        return Ok(KChoice::Fixed(k));
+    }
+    if value.as_string().is_some_and(|w| w == "auto") || js_bytes(&value).is_some_and(|b| b == b"auto") {
+        return Ok(KChoice::AUTO);
+    }
+    let entries = js_entries(&value).ok_or_else(bad)?;
+    let (mut min, mut max) = (None, None);
+    for entry in entries.iter() {
+        let entry: &js_sys::Array = entry.unchecked_ref();
+        let (key, field) = (entry.get(0), entry.get(1));
+        check_content(&key).map_err(|_| bad())?;
+        check_content(&field).map_err(|_| bad())?;
+        // A key as a derived field identifier reads it from `Content`: a string or bytes (a
+        // field's name), or a BigInt ≥ 2⁶³ (a field index, none of the two); nothing else.
+        let name = match key.as_string() {
+            Some(name) => name.into_bytes(),
+            None => match js_bytes(&key) {
+                Some(bytes) => bytes,
+                None if key.is_bigint() && i64::try_from(key.clone()).is_err() => continue,
+                None => return Err(bad()),
+            },
+        };
+        let slot = match name.as_slice() {
+            b"min" => &mut min,
+            b"max" => &mut max,
+            _ => continue,
+        };
+        if slot.replace(js_usize(&field)).is_some() {
+            return Err(bad());
         }
     }
+    match (min.flatten(), max.flatten()) {
+        (Some(min), Some(max)) => Ok(KChoice::Auto { min, max }),
+        _ => Err(bad()),
+    }
+}
+
+/// A JS value as serde-wasm-bindgen gives a `usize` from its `Content`: a safe integer or a
+/// BigInt, in range.
+fn js_usize(value: &JsValue) -> Option<usize> {
+    if value.is_bigint() {
+        return match i64::try_from(value.clone()) {
+            Ok(v) => usize::try_from(v).ok(),
+            Err(v) => u64::try_from(v).ok().and_then(|v| usize::try_from(v).ok()),
+        };
+    }
+    if js_sys::Number::is_safe_integer(value) {
+        return value.as_f64().and_then(|v| usize::try_from(v as i64).ok());
+    }
+    None
+}
+
+/// The bytes of a `Uint8Array` or an `ArrayBuffer` (serde-wasm-bindgen's bytes).
+fn js_bytes(value: &JsValue) -> Option<Vec<u8>> {
+    if let Some(bytes) = value.dyn_ref::<js_sys::Uint8Array>() {
+        return Some(bytes.to_vec());
+    }
+    value.dyn_ref::<js_sys::ArrayBuffer>().map(|buffer| js_sys::Uint8Array::new(buffer).to_vec())
+}
+
+/// The `[key, value]` pairs of what serde-wasm-bindgen reads as a map (a Map, or an object that
+/// is neither iterable nor an array nor bytes), else `None`.
+fn js_entries(value: &JsValue) -> Option<js_sys::Array> {
+    if value.is_object() && !js_sys::Array::is_array(value) && js_bytes(value).is_none() {
+        if let Some(map) = value.dyn_ref::<js_sys::Map>() {
+            return Some(js_sys::Array::from(&map.entries()));
+        }
+        if !js_sys::Symbol::iterator().js_in(value) {
+            return Some(js_sys::Object::entries(value.unchecked_ref()));
+        }
+    }
+    None
+}
+
+/// Whether serde-wasm-bindgen can read `value` as serde's `Content` (any value), with its
+/// error if not: it refuses functions, symbols, iterables other than arrays and Maps (a Set),
+/// BigInts outside i64::MIN..u64::MAX, and what contains them.
+fn check_content(value: &JsValue) -> Result<(), serde_wasm_bindgen::Error> {
+    if value.is_undefined() || value.is_null() || value.as_bool().is_some() || value.as_f64().is_some() || value.is_string() {
+        return Ok(());
+    }
+    if value.is_bigint() {
+        return match i64::try_from(value.clone()).is_ok() || u64::try_from(value.clone()).is_ok() {
+            true => Ok(()),
+            false => Err(serde::de::Error::custom("Couldn't deserialize i64 or u64 from a BigInt outside i64::MIN..u64::MAX bounds")),
+        };
+    }
+    if js_sys::Array::is_array(value) {
+        return value.unchecked_ref::<js_sys::Array>().iter().try_for_each(|v| check_content(&v));
+    }
+    if js_bytes(value).is_some() {
+        return Ok(());
+    }
+    match js_entries(value) {
+        Some(entries) => entries.iter().try_for_each(|entry| {
+            let entry: &js_sys::Array = entry.unchecked_ref();
+            check_content(&entry.get(0))?;
+            check_content(&entry.get(1))
+        }),
+        None => Err(serde::de::Error::invalid_type(serde::de::Unexpected::Other(&format!("{value:?}")), &"any value")),
+    }
+}
+
+/// `regularization` as JS gives it: `{kind, value}`, read as serde-wasm-bindgen read the
+/// derived (adjacently tagged) `Deserialize` of [`Regularization`] (the fields `kind` then
+/// `value` of any object, the same errors), without the code of that derive's buffering of a
+/// `value` met before its `kind` (which serde-wasm-bindgen never does).
+fn read_regularization(value: JsValue) -> Result<Regularization, serde_wasm_bindgen::Error> {
+    /// The `kind`, read as the derive reads it (the same identifiers and messages).
+    #[derive(Deserialize)]
+    #[serde(rename_all = "lowercase", expecting = "variant of enum Regularization")]
+    enum Kind {
+        Relative,
+        Absolute,
+    }
+    /// What serde-wasm-bindgen says of a value that is not an object.
+    struct NotAnObject;
+    impl<'de> Deserialize<'de> for NotAnObject {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl serde::de::Visitor<'_> for V {
+                type Value = NotAnObject;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("adjacently tagged enum Regularization")
+                }
+            }
+            d.deserialize_struct("Regularization", &["kind", "value"], V)
+        }
+    }
+    if !value.is_object() {
+        return serde_wasm_bindgen::from_value::<NotAnObject>(value).and(Err(serde::de::Error::custom("expected an object")));
+    }
+    // A field as serde-wasm-bindgen's struct access reads it: given unless `undefined` and not
+    // `in` the object; a getter's exception propagates as thrown.
+    let field = |name: &str| {
+        let key = JsValue::from_str(name);
+        let v = js_sys::Reflect::get(&value, &key).unwrap_or_else(|e| wasm_bindgen::throw_val(e));
+        Some(v).filter(|v| !v.is_undefined() || key.js_in(&value))
+    };
+    let Some(kind) = field("kind") else {
+        if let Some(v) = field("value") {
+            check_content(&v)?;
+        }
+        return Err(serde::de::Error::missing_field("kind"));
+    };
+    let kind = serde_wasm_bindgen::from_value::<Kind>(kind)?;
+    let v = serde_wasm_bindgen::from_value::<f64>(
+        field("value").ok_or_else(|| <serde_wasm_bindgen::Error as serde::de::Error>::missing_field("value"))?,
+    )?;
+    Ok(match kind {
+        Kind::Relative => Regularization::Relative(v),
+        Kind::Absolute => Regularization::Absolute(v),
+    })
 }
 
 /// The JS `FitOptions` (see the `.d.ts`); absent fields take the CLI's defaults.
 #[derive(Debug, Default)]
 struct FitOptions {
-    k: Option<KOption>,
+    k: Option<KChoice>,
     init: Option<Init>,
     seed: Option<u64>,
     samples: Option<usize>,
@@ -73,7 +218,7 @@ impl FitOptions {
                 dtw: self.dtw.unwrap_or(d.align.dtw),
                 reference: self.reference.or(d.align.reference),
             },
-            k: self.k.map_or(d.k, |k| k.0),
+            k: self.k.unwrap_or(d.k),
             em,
         }
     }
@@ -115,13 +260,21 @@ pub fn fit(
     #[wasm_bindgen(unchecked_param_type = "DemoSet | readonly (readonly (readonly number[])[])[]")] demos: &DemoSetHandle,
     options: Option<FitOptionsJs>,
 ) -> Result<ModelHandle, JsError> {
-    let options = read_options!(
-        "invalid_options",
-        "fit options",
-        options.map_or(JsValue::UNDEFINED, Into::into),
-        FitOptions::FIELDS,
-        FitOptions { k, init, seed, samples, dtw, reference, tolerance, max_iterations, regularization }
-    )?;
+    let options = (|| -> Result<FitOptions, JsError> {
+        let value = options.map_or(JsValue::UNDEFINED, Into::into);
+        let mut reader = OptionReader::new("invalid_options", "fit options", value, FitOptions::FIELDS)?;
+        let mut options = FitOptions::default();
+        reader.read_with("k", &mut options.k, read_k);
+        reader.read("init", &mut options.init);
+        reader.read("seed", &mut options.seed);
+        reader.read("samples", &mut options.samples);
+        reader.read("dtw", &mut options.dtw);
+        reader.read("reference", &mut options.reference);
+        reader.read("tolerance", &mut options.tolerance);
+        reader.read("max_iterations", &mut options.max_iterations);
+        reader.read_with("regularization", &mut options.regularization, read_regularization);
+        reader.finish().map(|()| options)
+    })()?;
     let params = options.params();
     check_fit_size(demos, &params)?;
     // The core names its parameters in snake case (`max_iterations`); JS users wrote camelCase.

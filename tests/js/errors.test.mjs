@@ -69,6 +69,57 @@ test("DemoSet.fromArrays: bad shapes and values", () => {
   rejects(() => two([2], [0, 0, 1, 1], undefined, NaN), /dt is NaN/);
 });
 
+// `k` and `regularization` are read from the JS value by the bindings (read_k,
+// read_regularization in src/wasm/model.rs), no longer by serde's untagged / adjacently tagged
+// derives; what those accepted and said stays (each case below had this outcome on the package
+// before, checked side by side with 140 values in all).
+test("fit: `k` and `regularization` in every form serde-wasm-bindgen took", () => {
+  const enc = (s) => new TextEncoder().encode(s);
+  const small = { samples: 20, maxIterations: 2 };
+  const kOf = (k) => {
+    const model = mkt.fit(letter, { ...small, k });
+    try {
+      return model.fitReport().bic.map((s) => s.k);
+    } finally {
+      model.free();
+    }
+  };
+  assert.deepEqual(kOf(3n), [3]);
+  assert.deepEqual(kOf(enc("auto")).length > 1, true);
+  assert.deepEqual(kOf(new Map([["min", 1], ["max", 3]])), [1, 2, 3]);
+  assert.deepEqual(kOf(new Map([[enc("min"), 2], ["max", 3]])), [2, 3]);
+  assert.deepEqual(kOf({ min: 1, max: 2, note: [1, { a: "x" }] }), [1, 2]);
+  for (const k of [[1, 3], -1n, 2n ** 64n, new Set([1]), enc("AUTO"), { min: 1, max: 3, extra: new Set() }, { min: 1, max: 3, extra: 10n ** 30n },
+    new Map([[0, 1], ["min", 1], ["max", 3]]), new Map([[enc("min"), 1], ["min", 1], ["max", 3]]), { min: 1n, max: 3.5 }, 2 ** 53, Object.create({ min: 1, max: 3 })]) {
+    rejects(() => mkt.fit(letter, { ...small, k }), /^fit options: `k`: `k` must be a whole number ≥ 1, "auto" or \{min, max\} with 1 ≤ min ≤ max$/);
+  }
+  const regOf = (regularization) => {
+    const model = mkt.fit(letter, { ...small, k: 2, regularization });
+    try {
+      return model.fitReport().em.regularization;
+    } finally {
+      model.free();
+    }
+  };
+  assert.deepEqual(regOf({ kind: { relative: null }, value: 1 }), { kind: "relative", value: 1 });
+  assert.deepEqual(regOf(Object.create({ kind: "absolute", value: 2 })), { kind: "absolute", value: 2 });
+  assert.deepEqual(regOf({ kind: "absolute", value: 0.5, extra: 1 }), { kind: "absolute", value: 0.5 });
+  const regRejects = (regularization, message) => rejects(() => mkt.fit(letter, { ...small, regularization }), new RegExp(`^fit options: \`regularization\`: ${message}$`));
+  regRejects({ kind: "relative" }, "missing field `value`");
+  regRejects({ value: 1 }, "missing field `kind`");
+  regRejects(["relative", 1], "missing field `kind`");
+  regRejects(new Map([["kind", "relative"], ["value", 1]]), "missing field `kind`");
+  regRejects({ value: new Set() }, "expected any value, got a value of another kind");
+  regRejects({ value: 10n ** 30n }, "Couldn't deserialize i64 or u64 from a BigInt outside i64::MIN\\.\\.u64::MAX bounds");
+  regRejects({ kind: null, value: 1 }, "expected variant of enum Regularization, got null");
+  regRejects({ kind: 1, value: 1 }, "expected variant of enum Regularization, got 1\\.0");
+  regRejects({ kind: { relative: 1 }, value: 1 }, "expected unit, got 1\\.0");
+  regRejects({ kind: ["relative"], value: 1 }, 'expected "relative" or "absolute", got the string "0"');
+  regRejects({ kind: "relative", value: "x" }, "expected a number, got an object");
+  regRejects(1, "expected adjacently tagged enum Regularization, got 1\\.0");
+  regRejects("relative", "expected adjacently tagged enum Regularization, got a value of another kind");
+});
+
 test("fit: bad options", () => {
   rejects(() => mkt.fit(letter, 5), /fit options: expected an object, got number/);
   rejects(() => mkt.fit(letter, { kk: 3 }), /fit options: unknown field `kk`; the fields are k, init, seed/);
