@@ -79,7 +79,7 @@ fn kmp_matches_the_textbook_formula() {
     let gmr = mkt_gmm::gmr::Gmr::new(&model.gmm);
     let reference = mkt_gmm::gmr::linspace(model.time_range.0, model.time_range.1, 30);
     let points = desired_points(&reference, &r.source_via_times);
-    assert_eq!(r.points, points.iter().map(|p| p.0).collect::<Vec<_>>());
+    assert_eq!(r.parameters.points, points.iter().map(|p| p.0).collect::<Vec<_>>());
     // The similarity, as kmp applies it: via the two-point fit's exact image of the reference.
     let src: Vec<[f64; 3]> = t.source_via.iter().map(|p| [p[0], p[1], 0.0]).collect();
     let tar: Vec<[f64; 3]> = t.target_via.iter().map(|p| [p[0], p[1], 0.0]).collect();

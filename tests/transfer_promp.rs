@@ -46,12 +46,12 @@ fn conditioning_equals_the_closed_form() {
     let h = observation_matrix(&basis, 2, &r.via_times);
     let y = DVector::from_iterator(tar.len() * 2, tar.iter().flatten().copied());
     // Textbook: μ + Σ Hᵀ (H Σ Hᵀ)⁻¹ (y − H μ), with an LU solve (not the module's Cholesky).
-    let (mu, sigma) = (&r.prior_mean, &r.prior_covariance);
+    let (mu, sigma) = (&r.parameters.prior_mean, &r.parameters.prior_covariance);
     let s: DMatrix<f64> = &h * sigma * h.transpose();
     let gain = s.lu().solve(&(&y - &h * mu)).expect("S is invertible");
     let expected = mu + sigma * h.transpose() * gain;
     let scale = expected.amax();
-    let diff = (&r.weights - &expected).amax();
+    let diff = (&r.parameters.weights - &expected).amax();
     assert!(diff <= 1e-9 * scale, "conditioned weights differ from the closed form by {diff} (scale {scale})");
 }
 

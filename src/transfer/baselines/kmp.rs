@@ -42,12 +42,11 @@ use nalgebra::{DMatrix, DVector};
 use super::super::error::TransferError;
 use super::super::map::{vec3, Vec3};
 use super::super::metrics::bounding_diagonal;
-use super::super::metrics::Metrics;
 use super::super::retime::readout;
 use super::super::task::{Method, Task};
 use super::least_squares_similarity;
-use super::promp::{trajectory_metrics, BaselineResultJson};
-use crate::gmr::{linspace, Gmr, Reproduction};
+use super::trajectory::{trajectory_metrics, BaselineParameters, BaselineResult};
+use crate::gmr::{linspace, Gmr};
 use crate::model::Model;
 
 /// Default number of reference points N.
@@ -82,41 +81,21 @@ impl Default for KmpParams {
     }
 }
 
-/// What the KMP baseline produces.
+/// What KMP fits besides the trajectory ([`KmpResult`]'s `parameters`).
 #[derive(Debug, Clone)]
-pub struct KmpResult {
-    /// Times of the via-points (the new ones when re-timed).
-    pub via_times: Vec<f64>,
-    /// The source via times t_j.
-    pub source_via_times: Vec<f64>,
-    /// The source GMR reproduction at the task's samples over the model's time range.
-    pub source_trajectory: Reproduction,
-    /// Output times.
-    pub times: Vec<f64>,
-    /// The predicted mean trajectory, `n × D`.
-    pub trajectory: DMatrix<f64>,
+pub struct KmpWeights {
     /// The desired points' times s_p (the reference with the via-points in).
     pub points: Vec<f64>,
     /// The weights α, P × D (row p: α_p).
     pub weights: DMatrix<f64>,
-    /// Metrics, as for the GMM methods (`time_ms` filled in by the caller).
-    pub metrics: Metrics,
 }
 
-impl KmpResult {
-    /// The `result.json` document (as ProMP's: no mixture).
-    pub fn to_json(&self) -> BaselineResultJson {
-        BaselineResultJson::new(
-            Method::Kmp,
-            &self.source_via_times,
-            &self.source_trajectory,
-            &self.via_times,
-            &self.times,
-            &self.trajectory,
-            self.metrics,
-        )
-    }
+impl BaselineParameters for KmpWeights {
+    const METHOD: Method = Method::Kmp;
 }
+
+/// What the KMP baseline produces.
+pub type KmpResult = BaselineResult<KmpWeights>;
 
 /// The squared-exponential kernel of width `h`.
 fn kernel(s: f64, r: f64, h: f64) -> f64 {
@@ -268,9 +247,8 @@ pub fn kmp_transfer(model: &Model, task: &Task, params: &KmpParams) -> Result<Km
         source_trajectory,
         times: out.times,
         trajectory,
-        points: points.iter().map(|q| q.0).collect(),
-        weights,
         metrics,
+        parameters: KmpWeights { points: points.iter().map(|q| q.0).collect(), weights },
     })
 }
 

@@ -10,9 +10,14 @@
 //!   least-squares scale and offset on z. Neither baseline optimises the priors.
 //! - **promp** ([`promp`]): Probabilistic Movement Primitives learned from the demonstrations,
 //!   conditioned on the via-points.
+//! - **kmp** ([`kmp`]): Kernelized Movement Primitives on the source GMR's reference.
+//!
+//! The two trajectory baselines share one result type, `result.json` document and metrics
+//! ([`trajectory`]).
 
 pub mod kmp;
 pub mod promp;
+pub mod trajectory;
 
 use nalgebra::{Matrix2, Matrix3};
 

@@ -38,12 +38,12 @@ use nalgebra::{DMatrix, DVector};
 
 use super::super::error::TransferError;
 use super::super::map::{vec3, Vec3};
-use super::super::metrics::{normalised_jerk, procrustes_disparity, via_error, Metrics};
 use super::super::retime::readout;
 use super::super::task::{Method, Task};
 use super::least_squares_similarity;
+use super::trajectory::{trajectory_metrics, BaselineParameters, BaselineResult};
 use crate::align::Aligned;
-use crate::gmr::{linspace, Gmr, Reproduction};
+use crate::gmr::{linspace, Gmr};
 use crate::model::Model;
 
 /// Default number of basis functions per axis.
@@ -250,113 +250,23 @@ pub fn positions(basis: &Basis, dim: usize, w: &DVector<f64>, times: &[f64]) -> 
     x
 }
 
-/// The metrics of a trajectory-only baseline (ProMP, KMP), as for the mixture methods: the via
-/// error of `at` (the un-retimed mean at given times) at the source via times `via_times`
-/// (w⁻¹(τ_j) = t_j: where the re-timed output passes via-point j at τ_j), the shape distance of
-/// the un-retimed trajectory `plain` to the source mean `source` (re-timing moves no position),
-/// the jerk of the output `trajectory` at `times`.
-pub(crate) fn trajectory_metrics(
-    source: &DMatrix<f64>,
-    plain: &DMatrix<f64>,
-    times: &[f64],
-    trajectory: &DMatrix<f64>,
-    via_times: &[f64],
-    target_via: &[Vec3],
-    at: &dyn Fn(&[f64]) -> DMatrix<f64>,
-) -> Metrics {
-    let (m, d) = (target_via.len(), trajectory.ncols());
-    let targets = DMatrix::from_fn(m, d, |i, j| target_via[i][j]);
-    let (via_error_mean, via_error_max) = via_error(&targets, &at(via_times));
-    Metrics {
-        via_error_mean,
-        via_error_max,
-        shape_distance: procrustes_disparity(source, plain),
-        jerk: normalised_jerk(times, trajectory),
-        // Conditioning hits the via-points by construction: no mixture is corrected.
-        ..Metrics::default()
-    }
-}
-
-/// What the ProMP baseline produces.
+/// What ProMP fits besides the trajectory ([`PrompResult`]'s `parameters`).
 #[derive(Debug, Clone)]
-pub struct PrompResult {
-    /// Times of the via-points (the new ones when re-timed).
-    pub via_times: Vec<f64>,
-    /// The source via times t_j (closest approach or `source_via_times`).
-    pub source_via_times: Vec<f64>,
-    /// The source GMR reproduction at the output times (the reference of the shape distance,
-    /// as for the other methods).
-    pub source_trajectory: Reproduction,
-    /// Output times.
-    pub times: Vec<f64>,
-    /// The conditioned mean trajectory, `n × D`.
-    pub trajectory: DMatrix<f64>,
+pub struct PrompWeights {
     /// The similarity-mapped prior weight mean (before conditioning).
     pub prior_mean: DVector<f64>,
     /// The prior weight covariance Σ_w (similarity-mapped Σ_emp plus σ_p² I).
     pub prior_covariance: DMatrix<f64>,
     /// The conditioned weight mean μ⁺.
     pub weights: DVector<f64>,
-    /// Metrics, as for the GMM methods (`time_ms` filled in by the caller).
-    pub metrics: Metrics,
 }
 
-/// `result.json` of `mkt transfer` for a baseline without a mixture (`"promp"`, `"kmp"`).
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct BaselineResultJson {
-    /// `"promp"` or `"kmp"`.
-    pub method: &'static str,
-    /// `{via_times, trajectory: {t, x}}` of the source GMR.
-    pub source: serde_json::Value,
-    /// `{via_times, trajectory: {t, x}}` of the output (via_times: where it passes the
-    /// via-points, the new times with re-timing).
-    pub target: serde_json::Value,
-    /// Metrics.
-    pub metrics: Metrics,
-    /// Always empty (kept for the shape of result.json).
-    pub warnings: Vec<super::super::result::TransferWarning>,
+impl BaselineParameters for PrompWeights {
+    const METHOD: Method = Method::Promp;
 }
 
-fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
-}
-
-impl BaselineResultJson {
-    /// The document of `method` with source via times `source_via_times` and source mean
-    /// `source`, output `trajectory` at `times` passing the via-points at `via_times`.
-    pub fn new(
-        method: Method,
-        source_via_times: &[f64],
-        source: &Reproduction,
-        via_times: &[f64],
-        times: &[f64],
-        trajectory: &DMatrix<f64>,
-        metrics: Metrics,
-    ) -> Self {
-        Self {
-            method: method.name(),
-            source: serde_json::json!({"via_times": source_via_times, "trajectory": {"t": source.t, "x": rows(&source.mean)}}),
-            target: serde_json::json!({"via_times": via_times, "trajectory": {"t": times, "x": rows(trajectory)}}),
-            metrics,
-            warnings: Vec::new(),
-        }
-    }
-}
-
-impl PrompResult {
-    /// The `result.json` document.
-    pub fn to_json(&self) -> BaselineResultJson {
-        BaselineResultJson::new(
-            Method::Promp,
-            &self.source_via_times,
-            &self.source_trajectory,
-            &self.via_times,
-            &self.times,
-            &self.trajectory,
-            self.metrics,
-        )
-    }
-}
+/// What the ProMP baseline produces.
+pub type PrompResult = BaselineResult<PrompWeights>;
 
 /// Runs the ProMP baseline (see the module docs) on `aligned`, the demos `model` was fitted
 /// on (its time range is the basis's).
@@ -426,10 +336,8 @@ pub fn promp_transfer(model: &Model, aligned: &Aligned, task: &Task, params: &Pr
         source_trajectory,
         times: out.times,
         trajectory,
-        prior_mean,
-        prior_covariance,
-        weights,
         metrics,
+        parameters: PrompWeights { prior_mean, prior_covariance, weights },
     })
 }
 
