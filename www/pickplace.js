@@ -1,7 +1,7 @@
 // The pick-and-place view: a 3D demonstration mapped into the UR5 workspace, transferred to each
 // pick→place pair, and run as a UR5 joint path (IK, limits and speeds checked in WASM).
 
-import { OrbitCamera, drawScene, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
+import { OrbitCamera, drawScene, toolTip, PICK_COLOUR, PLACE_COLOUR } from "./render3d.js";
 import { loadFile as loadKept, saveFile as keepFile } from "./persist.js";
 import { TARGET_COLOUR, fitCanvas } from "./render2d.js";
 import { $, clearError, download, fillSelect, fillTable, fmt, linePlot, messageOf, oneBased, showError, showNotes, urscriptOptions, warningsList, wireUrscriptControl } from "./ui.js";
@@ -691,10 +691,7 @@ export class PickPlaceView {
   objectBottom() {
     const s = this.s;
     if (!s.frames || !s.path) return null;
-    if (this.carrying()) {
-      const f = s.frames, o = 96, l = s.toolLength ?? TOOL_LENGTH;
-      return [f[o + 3] + f[o + 2] * l, f[o + 7] + f[o + 6] * l, f[o + 11] + f[o + 10] * l];
-    }
+    if (this.carrying()) return toolTip(s.frames, s.toolLength ?? TOOL_LENGTH);
     const p = s.time >= this.releaseTime() ? s.places[s.pair[1]] : s.picks[s.pair[0]];
     return [...p];
   }

@@ -95,6 +95,12 @@ function frameAt(frames, i) {
   return { p: [frames[o + 3], frames[o + 7], frames[o + 11]], z: [frames[o + 2], frames[o + 6], frames[o + 10]], x: [frames[o], frames[o + 4], frames[o + 8]] };
 }
 
+/** The tool tip (the TCP) of arm `frames`: `length` along the flange frame's z from its origin. */
+export function toolTip(frames, length) {
+  const fl = frameAt(frames, 6);
+  return add(fl.p, mul(fl.z, length));
+}
+
 /**
  * Draws the whole scene. `scene`: {table: {x0,x1,y0,y1}, picks: [[x,y,z]], places: [[x,y,z]],
  * pair: [i, j], trajectories: [{x: Float64Array n×3, colour, width, alpha}], arm: {frames, tool}
@@ -321,7 +327,7 @@ function armItems(ctx, cam, arm, items) {
   // Tool: along the flange's z, a body and two fingers.
   const fl = F[6];
   const L = arm.tool ?? 0.15;
-  const tip = add(fl.p, mul(fl.z, L));
+  const tip = toolTip(arm.frames, L);
   const body = add(fl.p, mul(fl.z, L * 0.55));
   seg(fl.p, body, 0.06, "#2f3540", "#59606b");
   const open = arm.gripperOpen === false ? 0.012 : 0.03;

@@ -229,6 +229,17 @@ export async function chooseLetter(page, letter) {
   await page.waitForFunction(([l, n]) => window.mktState.handwriting.loads > n && window.mktState.handwriting.source === `letter ${l}`, [letter, before]);
 }
 
+/** Chooses a 3D set and a robot in the pick-and-place view and waits for the first path of both. */
+export async function choosePickPlace(page, dataset, robot) {
+  await page.selectOption("#pp-robot", robot);
+  await page.selectOption("#pp-dataset", dataset);
+  await page.waitForFunction(
+    ([d, r]) => { const s = window.mktState.pickPlace; return s.loaded && s.dataset === d && s.robot === r && s.pathSamples > 0; },
+    [dataset, robot],
+    { timeout: 30_000 },
+  );
+}
+
 /**
  * Chooses K in the list and waits until the fit is over: used (the model line reads "K = …")
  * or refused (the model's error box shows). Resolves to the error text or null.

@@ -25,7 +25,7 @@
 //   node --test tests/browser/pick_place_semantics.test.mjs     (needs pkg/ built: scripts/build-wasm.sh)
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { openApp, shownPickPlaceErrors, state } from "./harness.mjs";
+import { choosePickPlace, openApp, shownPickPlaceErrors, state } from "./harness.mjs";
 
 const MM = 1e-3;
 const LIFT = 0.05; // the default lift-off height (docs/pick-place.md, `liftHeight`)
@@ -168,15 +168,7 @@ async function assertSemantics(t, what) {
   return path;
 }
 
-async function choose(dataset, robot) {
-  await page.selectOption("#pp-robot", robot);
-  await page.selectOption("#pp-dataset", dataset);
-  await page.waitForFunction(
-    ([d, r]) => { const s = window.mktState.pickPlace; return s.loaded && s.dataset === d && s.robot === r && s.pathSamples > 0; },
-    [dataset, robot],
-    { timeout: 30_000 },
-  );
-}
+const choose = (dataset, robot) => choosePickPlace(page, dataset, robot);
 
 async function choosePair(i, j) {
   await page.selectOption("#pp-pick", String(i));

@@ -10,7 +10,7 @@
 //   node --test tests/browser/pickplace-pairs.test.mjs     (needs pkg/ built: scripts/build-wasm.sh)
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { openApp, shownPickPlaceErrors, state } from "./harness.mjs";
+import { choosePickPlace, openApp, shownPickPlaceErrors, state } from "./harness.mjs";
 
 let page, problems, close;
 
@@ -34,13 +34,7 @@ for (const dataset of DATASETS) {
   for (const [robot, robotName] of ROBOTS) {
     test(`${dataset} on ${robot}: every pick → place pair plans and plays to its final sample`, async (t) => {
       await page.selectOption("#pp-speed", "8");
-      await page.selectOption("#pp-robot", robot);
-      await page.selectOption("#pp-dataset", dataset);
-      await page.waitForFunction(
-        ([d, r]) => { const s = window.mktState.pickPlace; return s.loaded && s.dataset === d && s.robot === r && s.pathSamples > 0; },
-        [dataset, robot],
-        { timeout: 30_000 },
-      );
+      await choosePickPlace(page, dataset, robot);
       const loaded = await pp();
       assert.match(loaded.info, robotName, "the info line names the chosen robot");
       assert.equal(loaded.picks.length, 3);
