@@ -137,6 +137,9 @@ pub struct Measures {
     pub jerk_ratio: f64,
     /// max(0, crossings of the target − crossings of the source).
     pub extra_crossings: usize,
+    /// The target GMR's spread over the source's ([`drag::relative_spread`] of each; `None`
+    /// for `promp` and `kmp`, which have no mixture).
+    pub spread_ratio: Option<f64>,
 }
 
 /// One task of one method.
@@ -171,6 +174,8 @@ pub struct Summary {
     pub jerk_ratio_median: f64,
     /// Extra self-crossings, mean per successful task.
     pub extra_crossings_mean: f64,
+    /// The largest spread ratio over the tasks (`None` for the methods without a mixture).
+    pub spread_max: Option<f64>,
     /// The largest jump of the drag sweep, in cursor steps ([`drag`]; in the overall summary
     /// only, `None` elsewhere and for the methods that need the demos).
     pub drag_jump: Option<f64>,
@@ -287,6 +292,7 @@ fn measures(outcome: &crate::transfer::outcome::Outcome, size: f64, source_jerk:
         shape_distance: m.shape_distance,
         jerk_ratio: if source_jerk > 0.0 { jerk / source_jerk } else { f64::NAN },
         extra_crossings: self_crossings(outcome.target_mean()).saturating_sub(source_crossings),
+        spread_ratio: outcome.spread_ratio(),
     }
 }
 
@@ -399,6 +405,7 @@ fn summarise(records: &[Record], methods: &[Method], keep: impl Fn(&Record) -> b
                 } else {
                     ok.iter().map(|x| x.extra_crossings as f64).sum::<f64>() / ok.len() as f64
                 },
+                spread_max: ok.iter().filter_map(|x| x.spread_ratio).reduce(f64::max),
                 drag_jump: None,
             }
         })

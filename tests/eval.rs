@@ -48,6 +48,21 @@ fn eval_on_a_subset_measures_what_it_says() {
     let direct = report.overall.iter().find(|s| s.method == "direct").unwrap();
     assert_eq!(direct.successes, direct.tasks, "direct never fails");
     assert!(direct.shape_distance[1] < 1e-9, "direct keeps the shape");
+    // The spread ratio (issue 23, item 2): measured for every mixture, 1 for `direct` (its
+    // target is the source), absent for the baselines without a mixture.
+    for r in &report.records {
+        let Ok(m) = &r.outcome else { continue };
+        match r.method {
+            "promp" | "kmp" => assert_eq!(m.spread_ratio, None, "{r:?}"),
+            "direct" => assert!((m.spread_ratio.unwrap() - 1.0).abs() < 1e-12, "{r:?}"),
+            _ => assert!(m.spread_ratio.is_some_and(|v| v.is_finite() && v > 0.0), "{r:?}"),
+        }
+    }
+    for s in &report.overall {
+        let worst =
+            report.records.iter().filter(|r| r.method == s.method).filter_map(|r| r.outcome.as_ref().ok()?.spread_ratio).reduce(f64::max);
+        assert_eq!(s.spread_max, worst, "{}", s.method);
+    }
     // Seeded: the same report again.
     let again = evaluate(&sets(), &params).unwrap();
     assert_eq!(report, again);

@@ -90,6 +90,17 @@ impl Outcome {
         }
     }
 
+    /// The target GMR's relative spread over the source's (issue 23's conditioning measure,
+    /// [`super::metrics::relative_spread`]); `None` for ProMP and KMP, which have no mixture.
+    pub fn spread_ratio(&self) -> Option<f64> {
+        match self {
+            Self::Mixture(r) => {
+                Some(super::metrics::relative_spread(&r.target_trajectory) / super::metrics::relative_spread(&r.source_trajectory))
+            }
+            Self::Promp(_) | Self::Kmp(_) => None,
+        }
+    }
+
     /// The warnings (none for ProMP and KMP).
     pub fn warnings(&self) -> &[TransferWarning] {
         match self {
