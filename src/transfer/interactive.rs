@@ -36,7 +36,7 @@ use super::baselines::affine_map;
 use super::error::TransferError;
 use super::exact::ExactRefinement;
 use super::map::{norm, sub, vec3, ComponentMap, Vec3, MAX_D};
-use super::metrics::{normalised_jerk, procrustes_disparity, relative_spread, via_error, Metrics};
+use super::metrics::{normalised_jerk, procrustes_disparity, spread_ratio, via_error, Metrics};
 use super::paper::case1::{case1_map, DEGENERATE_FRACTION};
 use super::paper::case2::{axis_plan, feasible_start, junction_time, solve_scale_energy_with, AxisPlan, ScaleEnergy};
 use super::paper::knowledge::knowledge;
@@ -61,7 +61,7 @@ pub const MISS_FRACTION: f64 = 1e-6;
 /// size gets a `large_correction` warning.
 pub const LARGE_CORRECTION: f64 = 1.0;
 
-/// A target GMR spread above this multiple of the source's ([`relative_spread`]) gets a
+/// A target GMR spread above this multiple of the source's ([`spread_ratio`]) gets a
 /// `spread_inflated` warning in the result (issue 23's conditioning bound).
 pub const SPREAD_BOUND: f64 = 3.0;
 
@@ -969,7 +969,7 @@ impl InteractiveTransfer {
         };
         let knowledge = self.knowledge();
         let mut warnings = self.warnings.clone();
-        let spread = relative_spread(&target_trajectory) / relative_spread(&source_trajectory);
+        let spread = spread_ratio(&target_trajectory, &source_trajectory);
         if spread > SPREAD_BOUND {
             warnings.push(TransferWarning { kind: WarningKind::SpreadInflated { ratio: spread } });
         }

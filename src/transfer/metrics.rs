@@ -56,6 +56,12 @@ pub fn relative_spread(r: &crate::gmr::Reproduction) -> f64 {
     top / size
 }
 
+/// The spread ratio of issue 23's conditioning bound: the target's [`relative_spread`] over the
+/// source's (docs/continuity.md, "Conditioning").
+pub fn spread_ratio(target: &crate::gmr::Reproduction, source: &crate::gmr::Reproduction) -> f64 {
+    relative_spread(target) / relative_spread(source)
+}
+
 /// The diagonal of the bounding box of the rows of `x`.
 pub fn bounding_diagonal(x: &DMatrix<f64>) -> f64 {
     (0..x.ncols())

@@ -91,12 +91,10 @@ impl Outcome {
     }
 
     /// The target GMR's relative spread over the source's (issue 23's conditioning measure,
-    /// [`super::metrics::relative_spread`]); `None` for ProMP and KMP, which have no mixture.
+    /// [`super::metrics::spread_ratio`]); `None` for ProMP and KMP, which have no mixture.
     pub fn spread_ratio(&self) -> Option<f64> {
         match self {
-            Self::Mixture(r) => {
-                Some(super::metrics::relative_spread(&r.target_trajectory) / super::metrics::relative_spread(&r.source_trajectory))
-            }
+            Self::Mixture(r) => Some(super::metrics::spread_ratio(&r.target_trajectory, &r.source_trajectory)),
             Self::Promp(_) | Self::Kmp(_) => None,
         }
     }
