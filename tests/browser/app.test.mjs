@@ -9,7 +9,7 @@ import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { readFile, copyFile, mkdir } from "node:fs/promises";
 import { join } from "node:path";
-import { openApp, launch, PHONE, openPage, waitReady, state, screenshotColours, visibleText, canvasColours as canvasColoursOf, median, nearestSampleDistance, diagonal, ROOT } from "./harness.mjs";
+import { openApp, launch, PHONE, openPage, waitReady, state, screenshotColours, visibleText, canvasColours as canvasColoursOf, withCanvasPixels, median, nearestSampleDistance, diagonal, ROOT } from "./harness.mjs";
 
 let server, browser, page, problems, close, caps;
 
@@ -213,19 +213,12 @@ test("switching the method and K refits and redraws", async (t) => {
 
 /** Pixels of the handwriting canvas within `tol` (per channel) of the colour `hex`. */
 function pixelsOf(hex, tol = 8) {
-  return page.evaluate(([h, t]) => {
-    const want = [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
-    const src = document.getElementById("hw-canvas");
-    const c = document.createElement("canvas");
-    c.width = src.width;
-    c.height = src.height;
-    const ctx = c.getContext("2d", { willReadFrequently: true });
-    ctx.drawImage(src, 0, 0);
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+  const want = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+  return withCanvasPixels(page, "hw-canvas", (d, [w, t]) => {
     let n = 0;
-    for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - want[0]) <= t && Math.abs(d[k + 1] - want[1]) <= t && Math.abs(d[k + 2] - want[2]) <= t) n++;
+    for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - w[0]) <= t && Math.abs(d[k + 1] - w[1]) <= t && Math.abs(d[k + 2] - w[2]) <= t) n++;
     return n;
-  }, [hex, tol]);
+  }, [want, tol]);
 }
 
 test("the method overlay and the metrics table include the ProMP baseline (promp), in its colour; it is not a selectable method", async (t) => {

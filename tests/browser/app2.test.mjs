@@ -7,7 +7,7 @@ import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { readFile } from "node:fs/promises";
 import { join } from "node:path";
-import { openApp, launch, PHONE, openPage, waitReady, state, visibleText, canvasColours as canvasColoursOf, median, nearestSampleDistance, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
+import { openApp, launch, PHONE, openPage, waitReady, state, visibleText, canvasColours as canvasColoursOf, withCanvasPixels, median, nearestSampleDistance, diagonal, chooseLetter, chooseK, seeded, axeViolations, ROOT } from "./harness.mjs";
 
 let server, browser, page, problems, close;
 
@@ -479,18 +479,12 @@ test("small things: µs timings, nice axis ticks, no −0.00, drawing clears the
 const canvasColours = (id) => canvasColoursOf(page, id);
 
 /** A digest of a canvas's pixels (changes when anything drawn changes). */
-const canvasDigest = (id) => page.evaluate((i) => {
-  const src = document.getElementById(i);
-  const c = document.createElement("canvas");
-  c.width = src.width;
-  c.height = src.height;
-  const ctx = c.getContext("2d", { willReadFrequently: true });
-  ctx.drawImage(src, 0, 0);
-  const d = ctx.getImageData(0, 0, c.width, c.height).data;
-  let h = 0;
-  for (let k = 0; k < d.length; k += 7) h = (Math.imul(h, 31) + d[k]) | 0;
-  return h;
-}, id);
+const canvasDigest = (id) =>
+  withCanvasPixels(page, id, (d) => {
+    let h = 0;
+    for (let k = 0; k < d.length; k += 7) h = (Math.imul(h, 31) + d[k]) | 0;
+    return h;
+  });
 
 test("the paper-figures menu sets up each experiment in one click and says what it shows", async (t) => {
   const figures = await page.evaluate(() => [...document.querySelectorAll("#hw-figure option")].filter((o) => o.value).map((o) => o.value));

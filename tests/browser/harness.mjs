@@ -147,20 +147,34 @@ export const shownPickPlaceErrors = (page) =>
     ["err-pp-task", "err-pp-loc", "err-pp-path"].map((id) => document.getElementById(id)).filter((e) => !e.hidden).map((e) => `${e.id}: ${e.textContent}`),
   );
 
-/** The number of distinct colours on canvas `id` (read from a copy, so the page's own canvas never becomes a readback canvas). */
-export const canvasColours = (page, id) =>
-  page.evaluate((i) => {
+/**
+ * `reduce(data, arg)` run in the page over the RGBA pixels of canvas `id`, read from a copy (so
+ * the page's own canvas never becomes a readback canvas).
+ */
+export async function withCanvasPixels(page, id, reduce, arg) {
+  const pixels = await page.evaluateHandle((i) => {
     const src = document.getElementById(i);
     const c = document.createElement("canvas");
     c.width = src.width;
     c.height = src.height;
     const ctx = c.getContext("2d", { willReadFrequently: true });
     ctx.drawImage(src, 0, 0);
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    return ctx.getImageData(0, 0, c.width, c.height).data;
+  }, id);
+  try {
+    return await pixels.evaluate(reduce, arg);
+  } finally {
+    await pixels.dispose();
+  }
+}
+
+/** The number of distinct colours on canvas `id`. */
+export const canvasColours = (page, id) =>
+  withCanvasPixels(page, id, (d) => {
     const seen = new Set();
     for (let k = 0; k < d.length; k += 4) seen.add((d[k] << 24) | (d[k + 1] << 16) | (d[k + 2] << 8) | d[k + 3]);
     return seen.size;
-  }, id);
+  });
 
 export const state = (page) => page.evaluate(() => JSON.parse(JSON.stringify(window.mktState)));
 
