@@ -167,7 +167,9 @@ fn sixth_via_point(k: usize, tries: usize, seed: u64) -> (usize, f64) {
         assert!(miss <= EXACT, "K = {k}, row {row}: miss {miss:e}");
         assert!(r.target_trajectory.mean.iter().all(|v| v.is_finite()));
         let n_split = r.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ComponentSplit { .. })).count();
-        assert_eq!(r.source.n_components(), k + n_split);
+        let added: usize =
+            r.warnings.iter().map(|w| if let WarningKind::ComponentSplit { pieces, .. } = w.kind { pieces - 1 } else { 0 }).sum();
+        assert_eq!(r.source.n_components(), k + added);
         splits += n_split;
         worst_change = worst_change.max(split_change(&w, &r));
     }

@@ -275,8 +275,13 @@ fn an_empty_segment_gets_a_split_component() {
     let mut t = paper_task(via.clone(), via, "mkt");
     t.source_via_times = Some(times);
     let r = transfer(&l.model, &t).unwrap();
-    assert!(r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ComponentSplit { segment: 1, .. })), "{:?}", r.warnings);
-    assert_eq!(r.source.n_components(), l.model.gmm.n_components() + 1);
+    let pieces: Vec<usize> = r
+        .warnings
+        .iter()
+        .filter_map(|w| if let WarningKind::ComponentSplit { segment: 1, pieces, .. } = w.kind { Some(pieces) } else { None })
+        .collect();
+    assert_eq!(pieces.len(), 1, "{:?}", r.warnings);
+    assert_eq!(r.source.n_components(), l.model.gmm.n_components() + pieces[0] - 1);
     // The baselines need no segmentation.
     t.method = Method::Affine;
     assert!(transfer(&l.model, &t).is_ok());

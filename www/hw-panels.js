@@ -124,8 +124,10 @@ export function drawPanels(view) {
     betaTimeEnd: t.length ? t[t.length - 1] : null,
     knowledgeRows: kn.length,
     // A via-point in a segment without a component splits one (a `component_split` warning
-    // each): the knowledge table then lists the split mixture, K + splits rows.
-    splitComponents: warns.filter((w) => w && w.kind === "component_split").length,
+    // each, with the pieces it became: 5 for the quadrature split, 2 for the pair): the
+    // knowledge table then lists the split mixture, K + the components the splits added.
+    splits: warns.filter((w) => w && w.kind === "component_split").length,
+    splitComponents: warns.filter((w) => w && w.kind === "component_split").reduce((n, w) => n + (w.pieces || 2) - 1, 0),
     resultK: r ? s.resultK : null,
     trajectoryTimeEnd: s.traj && s.traj.t.length ? s.traj.t[s.traj.t.length - 1] : null,
     metricsMethods: rows.map((row) => row[0]),

@@ -47,7 +47,7 @@ use super::result::{TimedPoints, TransferResult, TransferWarning, WarningKind};
 use super::shape_fit::ShapeFit;
 use super::similarity::similarity_map;
 use super::source_grid::SourceGrid;
-use super::split::split_for_segments;
+use super::split::{split_for_segments, SplitKinds};
 use super::task::{Method, Task};
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;
@@ -243,10 +243,16 @@ impl InteractiveTransfer {
             (Err(TransferError::EmptySegment { .. }), true) => {
                 // Via-points anywhere: split components until every segment holds one (the
                 // split mixture's grid is the model's store too, so equal splits share it).
-                let (split, splits) = split_for_segments(source.gmm(), &via_times, grid, size)?;
+                let kinds = if matches!(task.method, Method::Mkt | Method::MktSimilarity) {
+                    SplitKinds::Pair
+                } else {
+                    SplitKinds::QuadratureOrPair
+                };
+                let (split, splits) = split_for_segments(source.gmm(), &via_times, grid, size, kinds)?;
                 for sp in splits {
-                    static_warnings
-                        .push(TransferWarning { kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment } });
+                    static_warnings.push(TransferWarning {
+                        kind: WarningKind::ComponentSplit { component: sp.component, segment: sp.segment, pieces: sp.pieces },
+                    });
                 }
                 source = model.transfer_cache.grid(&split, model.time_range, task.samples);
                 gmr = Gmr::new(source.gmm());

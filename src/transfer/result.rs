@@ -49,6 +49,8 @@ pub enum WarningKind {
         component: usize,
         /// The segment that held no component.
         segment: usize,
+        /// The pieces it was split into (5 for the quadrature split, 2 for the pair).
+        pieces: usize,
     },
     /// The exact refinement could not hit every via-point (more via-points than the
     /// components can carry: their rows of the refinement's matrix are nearly dependent).
@@ -118,9 +120,9 @@ impl TransferWarning {
                 segment + 1,
                 reason.describe()
             ),
-            WarningKind::ComponentSplit { component, segment } => format!(
-                "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split in two \
-                 along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
+            WarningKind::ComponentSplit { component, segment, pieces } => format!(
+                "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split into \
+                 {pieces} along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
                 segment + 1
             ),
             WarningKind::ViaPointsMissed { error } => format!(

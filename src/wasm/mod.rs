@@ -695,7 +695,16 @@ export interface TransferTask {
 /** A degenerate case met and handled by a transfer. */
 export interface TransferWarning {
   /** Which case (see the repository README's transfer section). */
-  kind: "degenerate_axis" | "coincident_via_points" | "infeasible_axis" | "no_junction_root" | "component_split" | "mode_switched";
+  kind:
+    | "degenerate_axis"
+    | "coincident_via_points"
+    | "infeasible_axis"
+    | "no_junction_root"
+    | "component_split"
+    | "mode_switched"
+    | "via_points_missed"
+    | "large_correction"
+    | "spread_inflated";
   /** What happened and what was done. */
   message: string;
   /** The segment (0-based), when the case concerns one. */
@@ -710,6 +719,14 @@ export interface TransferWarning {
   component?: number;
   /** The time concerned. */
   time?: number;
+  /** `component_split`: the pieces the component became (5 quadrature pieces, or 2 halves). */
+  pieces?: number;
+  /** `via_points_missed`: the largest miss, over the size. */
+  error?: number;
+  /** `large_correction`: the largest mean or slope shift, over the size. */
+  correction?: number;
+  /** `spread_inflated`: the target's spread ratio (its spread over the source's, each relative to its size). */
+  ratio?: number;
   /** `mode_switched`: why `auto` used the similarity for the segment. */
   reason?: { kind: "axis_aligned" | "sign_flip" | "scale_ratio"; axis?: number; fraction?: number; gamma?: number; ratio?: number };
 }
