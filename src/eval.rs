@@ -179,6 +179,8 @@ pub struct Summary {
     /// The largest jump of the drag sweep, in cursor steps ([`drag`]; in the overall summary
     /// only, `None` elsewhere and for the methods that need the demos).
     pub drag_jump: Option<f64>,
+    /// The largest spread ratio over the drag sweep's states (as [`Self::drag_jump`]).
+    pub drag_spread: Option<f64>,
 }
 
 /// Everything an evaluation produces.
@@ -213,7 +215,7 @@ pub fn self_crossings(x: &DMatrix<f64>) -> usize {
 }
 
 /// Source via-point sample indices (see the module docs).
-fn via_indices(mean: &DMatrix<f64>) -> Vec<usize> {
+pub fn via_indices(mean: &DMatrix<f64>) -> Vec<usize> {
     let n = mean.nrows();
     let axis = mean.ncols() - 1; // y in 2D, z in 3D
     let mut idx = vec![0];
@@ -302,7 +304,7 @@ fn measures(outcome: &crate::transfer::outcome::Outcome, size: f64, source_jerk:
 /// [`FitError`] when a set cannot be fitted (the set's name is in the message).
 pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitError> {
     let mut records = Vec::new();
-    let mut jumps: Vec<(&'static str, f64)> = Vec::new();
+    let mut jumps: Vec<(&'static str, drag::DragFigures)> = Vec::new();
     let mut rng = Pcg64::seed_from_u64(params.seed);
     for set in sets {
         let fit = FitParams::default();
@@ -333,7 +335,9 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
     let mut overall = summarise(&records, &params.methods, |_| true);
     if params.drag_steps > 0 {
         for s in overall.iter_mut() {
-            s.drag_jump = jumps.iter().filter(|(m, _)| *m == s.method).map(|(_, j)| *j).reduce(f64::max);
+            let figures = || jumps.iter().filter(|(m, _)| *m == s.method).map(|(_, f)| f);
+            s.drag_jump = figures().map(|f| f.jump).reduce(f64::max);
+            s.drag_spread = figures().map(|f| f.spread_ratio).reduce(f64::max);
         }
     }
     let by_perturbation = params
@@ -348,11 +352,21 @@ pub fn evaluate(sets: &[DemoSet], params: &EvalParams) -> Result<Report, FitErro
     Ok(Report { records, overall, by_perturbation })
 }
 
+/// The drag sweep measures the spread of every this many states (and of the first and the last):
+/// a full result per measured state made `mkt eval` 4 × slower (24 → 106 s) when every state was measured, 2.6 × every 5th.
+pub const DRAG_MEASURE_EVERY: usize = 10;
+
 /// The drag sweep of one set: the unperturbed task (targets at the source via-points), each
 /// via-point dragged in two directions over [`drag::DRAG_LENGTH`] × size, per method (the
 /// methods without a mixture, `promp` and `kmp`, have no interactive session and are skipped:
-/// `kmp` was counted as an infinite jump). A drag that errors counts as an infinite jump.
-fn drag_jumps(model: &Model, source: &crate::gmr::Reproduction, base: &[usize], params: &EvalParams) -> Vec<(&'static str, f64)> {
+/// `kmp` was counted as an infinite jump), with the spread ratio of every state. A drag that
+/// errors counts as an infinite jump and spread.
+fn drag_jumps(
+    model: &Model,
+    source: &crate::gmr::Reproduction,
+    base: &[usize],
+    params: &EvalParams,
+) -> Vec<(&'static str, drag::DragFigures)> {
     let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
     let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
     let mut out = Vec::new();
@@ -363,7 +377,14 @@ fn drag_jumps(model: &Model, source: &crate::gmr::Reproduction, base: &[usize], 
         for i in 0..via.len() {
             for direction in drag::directions(model.dim(), 2) {
                 let spec = drag::Drag { via: i, direction, length: drag::DRAG_LENGTH, steps: params.drag_steps };
-                out.push((method.name(), drag::drag(model, &task, &spec, false).map_or(f64::INFINITY, |f| f.jump)));
+                let failed = drag::DragFigures {
+                    jump: f64::INFINITY,
+                    jump_step: 0,
+                    spread_ratio: f64::INFINITY,
+                    mean_distance: f64::INFINITY,
+                    via_error: f64::INFINITY,
+                };
+                out.push((method.name(), drag::drag(model, &task, &spec, DRAG_MEASURE_EVERY).unwrap_or(failed)));
             }
         }
     }
@@ -407,6 +428,7 @@ fn summarise(records: &[Record], methods: &[Method], keep: impl Fn(&Record) -> b
                 },
                 spread_max: ok.iter().filter_map(|x| x.spread_ratio).reduce(f64::max),
                 drag_jump: None,
+                drag_spread: None,
             }
         })
         .collect()

@@ -62,6 +62,15 @@ fn eval_on_a_subset_measures_what_it_says() {
         let worst =
             report.records.iter().filter(|r| r.method == s.method).filter_map(|r| r.outcome.as_ref().ok()?.spread_ratio).reduce(f64::max);
         assert_eq!(s.spread_max, worst, "{}", s.method);
+        // The drag sweep's states: measured for every mixture method (1 for `direct`, whose
+        // target is the source in every state), within issue 23's bound for `auto` (W and C:
+        // C's fourth via-point took it to 6.04 before the quadrature split).
+        match s.method {
+            "promp" | "kmp" => assert_eq!(s.drag_spread, None),
+            "direct" => assert!((s.drag_spread.unwrap() - 1.0).abs() < 1e-12),
+            "auto" => assert!(s.drag_spread.is_some_and(|v| v <= 3.0), "{:?}", s.drag_spread),
+            _ => assert!(s.drag_spread.is_some_and(|v| v.is_finite() && v > 0.0), "{}", s.method),
+        }
     }
     // Seeded: the same report again.
     let again = evaluate(&sets(), &params).unwrap();

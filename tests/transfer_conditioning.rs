@@ -1,10 +1,12 @@
 //! Conditioning of the target mixture (issue 23, item 2): the exact refinement and the shape
 //! fit must not inflate it. Over seeded tasks with randomly moved via-points (as `mkt eval`'s
-//! `move 0.25`) and over the states of drag sweeps, the target GMR's largest standard
-//! deviation over the target's size stays within 3 × the source's (the spread ratio of
-//! `mkt_gmm::eval::drag::relative_spread`), the component means stay within a few sizes of
-//! the path, and every via-point is hit or a warning says it is not. `MKT_LONG_SWEEPS=1` runs
-//! every shipped set and more trials.
+//! `move 0.25`) and over the states of `mkt eval`'s drag sweeps, the target GMR's largest
+//! standard deviation over the target's size stays within 3 × the source's (the spread ratio
+//! of `mkt_gmm::eval::drag::relative_spread`) for `auto` where the quadrature split of
+//! `transfer::split` gets it there, and within the measured bounds below elsewhere (issue 23's
+//! 3 is not met on every task: docs/continuity.md, "Conditioning"); the component means stay
+//! within a few sizes of the path, and every via-point is hit or a warning says it is not. `MKT_LONG_SWEEPS=1` runs every shipped set, more trials and every
+//! drag step.
 
 mod common;
 
@@ -14,9 +16,13 @@ use mkt_gmm::transfer::{transfer, Method, Task, WarningKind};
 
 const SPREAD_BOUND: f64 = 3.0;
 const MEAN_BOUND: f64 = 3.0;
-/// The spread bound `auto` is held to on the `mkt eval` kind of task (the issue asks for 3, met
-/// on 169 of the long run's 176 tasks, worst 4.21; above 3 the result warns: docs/continuity.md).
-const HARD_BOUND: f64 = 4.5;
+/// The spread bound `auto` is held to on the `mkt eval` kind of task (the issue asks for 3; the
+/// long run's worst is 3.31, T, trial 1, and 2 of its 176 tasks are over 3; 4.21 and 7 before
+/// the quadrature split; above 3 the result warns: docs/continuity.md, "Conditioning").
+const HARD_BOUND: f64 = 3.5;
+/// The bound on the states of `mkt eval`'s drag sweeps (measured worst 4.29, F; C's fourth
+/// via-point reached 6.04 before the quadrature split).
+const DRAG_BOUND: f64 = 4.5;
 
 /// `v ≤ bound`, false for NaN.
 fn within(v: f64, bound: f64) -> bool {
@@ -97,12 +103,12 @@ fn randomly_moved_via_points_keep_the_mixture_well_conditioned() {
                     if !crowded && ratio > worst[mi].0 {
                         worst[mi] = (ratio, format!("{label}; {published:.2} with exact false"));
                     }
-                    // `auto` on the `mkt eval` kind of task: its refinements (the shape fit, then
-                    // the minimum-norm one) keep the spread within HARD_BOUND × the source's (or
-                    // 1.25 × what its maps alone give, exact false, where those exceed it), and
-                    // the means near the path; above SPREAD_BOUND a `spread_inflated` warning
-                    // says so (checked for every method below). Crowded via-points (more than the
-                    // components can meet smoothly) are only held to the warning.
+                    // `auto` on the `mkt eval` kind of task keeps the spread within HARD_BOUND ×
+                    // the source's (or 1.25 × what its maps alone give, exact false, where those
+                    // exceed it) and the means near the path; above SPREAD_BOUND a
+                    // `spread_inflated` warning says so (checked for every method below). Crowded
+                    // via-points (a via-point every 12 samples, more than the components can meet
+                    // smoothly) are only held to the warning.
                     let inflated = r.warnings.iter().any(|w| matches!(w.kind, WarningKind::SpreadInflated { .. }));
                     if (ratio > SPREAD_BOUND) != inflated {
                         failures.push(format!("{label}: spread ratio {ratio:.2} but the spread_inflated warning is {inflated}"));
@@ -142,7 +148,7 @@ fn randomly_moved_via_points_keep_the_mixture_well_conditioned() {
 
 /// `auto`'s spread ratio on one `move 0.25`-like task of [`randomly_moved_via_points_keep_the_mixture_well_conditioned`]
 /// (the same seed and order: trial `trial` of `set`, not crowded).
-fn moved_task_spread(set: &str, trial: usize) -> f64 {
+fn moved_task(set: &str, trial: usize) -> (f64, mkt_gmm::transfer::TransferResult, f64) {
     let model = fit(set, 4);
     let (_, size) = extent(&reproduction(&model, 200));
     let (src, times) = via(&model, false);
@@ -151,19 +157,79 @@ fn moved_task_spread(set: &str, trial: usize) -> f64 {
     let target = (0..=trial).map(|_| perturb(&src, &ext, 0.25, &[], &mut g)).last().unwrap();
     let doc = serde_json::json!({"samples": 200, "method": "auto", "source_via": src, "source_via_times": times, "target_via": target});
     let r = transfer(&model, &Task::from_json(&doc.to_string()).unwrap()).unwrap();
-    relative_spread(&r.target_trajectory) / relative_spread(&model.reproduce(200))
+    (relative_spread(&r.target_trajectory) / relative_spread(&model.reproduce(200)), r, size)
 }
 
-/// The long run's worst task for `auto` (docs/continuity.md, "Conditioning"): C, trial 2 was
-/// 5.87 × the source's spread while the spread penalties weighted every component alike (a
-/// split half with a prior of 0.02 was sheared 0.5 × size off the path at the end), now 4.21.
-/// T, trial 1 is the next (4.04).
+/// The long run's worst task for `auto` before the quadrature split (docs/continuity.md,
+/// "Conditioning"): C, trial 2 was 4.21 × the source's spread (a split half with 5 % of its
+/// component's prior and the same width as its twin, pulled against it at the end). T, trial 1
+/// (4.04 before) is now the worst, at 3.31.
 #[test]
 fn the_worst_moved_tasks_stay_within_the_bound() {
-    for (set, trial) in [("data/letters/C.json", 2), ("data/letters/T.json", 1)] {
-        let ratio = moved_task_spread(set, trial);
-        assert!(within(ratio, HARD_BOUND), "{set}, trial {trial}: spread ratio {ratio:.2}");
+    let (ratio, r, size) = moved_task("data/letters/C.json", 2);
+    assert!(within(ratio, SPREAD_BOUND), "C, trial 2: spread ratio {ratio:.2}");
+    assert!(r.metrics.via_error_max <= 1e-9 * size, "C, trial 2: via error {:e}", r.metrics.via_error_max / size);
+    let (ratio, ..) = moved_task("data/letters/T.json", 1);
+    assert!(within(ratio, HARD_BOUND), "T, trial 1: spread ratio {ratio:.2}");
+}
+
+/// `mkt eval`'s drag sweep of one shipped set (K by BIC, the unperturbed task on its via-points,
+/// each via-point dragged in two directions over [`DRAG_LENGTH`] × size): per method, the
+/// worst spread ratio over the states and the worst jump.
+fn eval_drags(set: &mkt_gmm::demos::DemoSet, method: Method, steps: usize, measure_every: usize) -> Vec<(String, f64, f64)> {
+    let model = mkt_gmm::model::Model::fit(set, &mkt_gmm::model::FitParams::default()).unwrap().0;
+    let source = model.reproduce(200);
+    let base = mkt_gmm::eval::via_indices(&source.mean);
+    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
+    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
+    let doc = serde_json::json!({"samples": 200, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
+    let task = Task::from_json(&doc.to_string()).unwrap();
+    let mut out = Vec::new();
+    for i in 0..via.len() {
+        for (di, direction) in directions(model.dim(), 2).into_iter().enumerate() {
+            let spec = Drag { via: i, direction, length: DRAG_LENGTH, steps };
+            let f = drag(&model, &task, &spec, measure_every).unwrap();
+            out.push((format!("{} {} via {i} direction {di}", set.name, method.name()), f.spread_ratio, f.jump));
+        }
     }
+    out
+}
+
+/// The drag that inflated most before the quadrature split: C's fourth via-point (t = 187)
+/// dragged by 0.6 × size took the spread to 6.04 × the source's (the split half at t = 193 had
+/// 5 % of its component's prior and the same width, so at the end the two were pulled apart).
+#[test]
+fn dragging_cs_fourth_via_point_keeps_the_tube() {
+    let set = shipped_sets().into_iter().find(|s| s.name == "C").unwrap();
+    for (label, spread, jump) in eval_drags(&set, Method::Auto, 200, 1).into_iter().filter(|(l, ..)| l.contains("via 3 ")) {
+        assert!(within(spread, SPREAD_BOUND) && within(jump, 5.0), "{label}: spread ratio {spread:.2}, jump {jump:.2}");
+    }
+}
+
+/// Every state of `mkt eval`'s drag sweeps (the sets where the spread was over the bound
+/// before the quadrature split, and one 3D set; every set with `MKT_LONG_SWEEPS=1`) stays
+/// within [`DRAG_BOUND`] for `auto`, and its drags continuous (issue 23's ≤ 5 × the cursor step).
+#[test]
+fn eval_drag_states_keep_the_mixture_well_conditioned() {
+    let names = ["B", "C", "E", "F", "L", "3D-pick-box"];
+    let (steps, every) = if long() { (DRAG_STEPS, 1) } else { (40, 1) };
+    let mut failures = Vec::new();
+    let mut worst = (0.0f64, String::new());
+    for set in shipped_sets().into_iter().filter(|s| long() || names.contains(&s.name.as_str())) {
+        for (label, spread, jump) in eval_drags(&set, Method::Auto, steps, every) {
+            if spread > worst.0 {
+                worst = (spread, label.clone());
+            }
+            if !within(spread, DRAG_BOUND) {
+                failures.push(format!("{label}: spread ratio {spread:.2}"));
+            }
+            if !within(jump, 5.0) {
+                failures.push(format!("{label}: jump {jump:.2} × the cursor step"));
+            }
+        }
+    }
+    eprintln!("worst spread ratio over the eval drag states: {:.2} ({})", worst.0, worst.1);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
@@ -174,17 +240,14 @@ fn drag_states_keep_the_mixture_well_conditioned() {
         let model = fit(&set, 4);
         for kind in TaskKind::ALL {
             let Some(task) = sweep_task(&model, kind, Method::Auto, None, 200) else { continue };
-            let mut paper = task.clone();
-            paper.exact = Some(false);
             let last = task.source_via.len() - 1;
             for dir in directions(model.dim(), 2) {
                 let spec = Drag { via: last, direction: dir, length: DRAG_LENGTH, steps: if long() { DRAG_STEPS } else { 40 } };
-                let f = drag(&model, &task, &spec, true).unwrap();
-                let published = drag(&model, &paper, &spec, true).unwrap().spread_ratio;
+                let f = drag(&model, &task, &spec, 1).unwrap();
                 worst = worst.max(f.spread_ratio);
-                if !(within(f.spread_ratio, HARD_BOUND.max(1.25 * published)) && within(f.mean_distance, MEAN_BOUND)) {
+                if !(within(f.spread_ratio, SPREAD_BOUND) && within(f.mean_distance, MEAN_BOUND)) {
                     failures.push(format!(
-                        "{set} {}: spread ratio {:.2} ({published:.2} with exact false), mean distance {:.2}",
+                        "{set} {}: spread ratio {:.2}, mean distance {:.2}",
                         kind.name(),
                         f.spread_ratio,
                         f.mean_distance
@@ -194,5 +257,36 @@ fn drag_states_keep_the_mixture_well_conditioned() {
         }
     }
     eprintln!("worst spread ratio over the drag states: {worst:.2}");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The states of the continuity sweep (`tests/transfer_continuity.rs`: every via-point of every
+/// shipped set, six directions, Case 1, Case 2 and mixed, K = 4; 1 340 drags, every 10th state
+/// measured), long run only (`MKT_LONG_SWEEPS=1`, about 40 s). Measured: 1 328 drags stay
+/// within 3 × the source's spread; the 12 drags of I's Case-1 via-points 2 and 3 (t = 121 and
+/// 133, a 12-sample segment between components of σ_t ≈ 20) reach 8.55, and are held to 9 here
+/// (docs/continuity.md, "Conditioning": what is left).
+#[test]
+fn continuity_sweep_states_stay_within_the_bound_except_is_short_segment() {
+    if !long() {
+        return;
+    }
+    let mut failures = Vec::new();
+    for set in sets() {
+        let model = fit(&set, 4);
+        for kind in TaskKind::ALL {
+            let Some(task) = sweep_task(&model, kind, Method::Auto, None, 200) else { continue };
+            for via in 0..task.source_via.len() {
+                for (di, dir) in directions(model.dim(), 6).into_iter().enumerate() {
+                    let spec = Drag { via, direction: dir, length: DRAG_LENGTH, steps: DRAG_STEPS };
+                    let spread = drag(&model, &task, &spec, 10).unwrap().spread_ratio;
+                    let bound = if set.ends_with("/I.json") && kind == TaskKind::Case1 { 9.0 } else { SPREAD_BOUND };
+                    if !within(spread, bound) {
+                        failures.push(format!("{set} {} via {via} direction {di}: spread ratio {spread:.2}", kind.name()));
+                    }
+                }
+            }
+        }
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -86,7 +86,7 @@ fn row(model: &Model, kind: TaskKind, via: usize, dir: &[f64], label: String) ->
     for (mi, (_, method, exact)) in METHODS.iter().enumerate() {
         let task = sweep_task(model, kind, *method, *exact, 200).unwrap();
         let spec = Drag { via, direction: dir.to_vec(), length: DRAG_LENGTH, steps: DRAG_STEPS };
-        jumps[mi] = drag(model, &task, &spec, false).map(|f| f.jump).unwrap_or(f64::INFINITY);
+        jumps[mi] = drag(model, &task, &spec, 0).map(|f| f.jump).unwrap_or(f64::INFINITY);
     }
     Row { label, jumps }
 }

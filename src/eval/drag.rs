@@ -141,12 +141,13 @@ pub fn mean_distance(gmm: &crate::gmm::Gmm, mean: &DMatrix<f64>) -> f64 {
         / size
 }
 
-/// Runs `drag` on `task` over `model`. With `conditioning`, every state's spread ratio, mean
-/// distance and via error are measured too (a full result per state).
+/// Runs `drag` on `task` over `model`. With `measure_every` = n > 0, the spread ratio, mean
+/// distance and via error of the first state, of every n-th and of the last are measured too
+/// (a full result per measured state; 1 measures every state).
 ///
 /// # Errors
 /// The first [`TransferError`] of a state (the task, or a target along the drag).
-pub fn drag(model: &Model, task: &Task, drag: &Drag, conditioning: bool) -> Result<DragFigures, TransferError> {
+pub fn drag(model: &Model, task: &Task, drag: &Drag, measure_every: usize) -> Result<DragFigures, TransferError> {
     let mut session = InteractiveTransfer::new(model, task)?;
     let d = session.dim();
     let source = model.reproduce(task.samples);
@@ -166,7 +167,7 @@ pub fn drag(model: &Model, task: &Task, drag: &Drag, conditioning: bool) -> Resu
         out.via_error = out.via_error.max(r.metrics.via_error_max / size);
         Ok(())
     };
-    if conditioning {
+    if measure_every > 0 {
         out.spread_ratio = 0.0;
         out.mean_distance = 0.0;
         out.via_error = 0.0;
@@ -190,7 +191,7 @@ pub fn drag(model: &Model, task: &Task, drag: &Drag, conditioning: bool) -> Resu
             out.jump = moved;
             out.jump_step = i;
         }
-        if conditioning {
+        if measure_every > 0 && (i % measure_every == 0 || i == drag.steps) {
             measure(&session, &mut out)?;
         }
         std::mem::swap(&mut previous, &mut current);

@@ -67,12 +67,12 @@ fn fmt(v: f64) -> String {
 
 fn table(rows: &[Summary]) -> String {
     let mut out = String::from(
-        "| method | success | via err median | via err p90 | via err max | shape median | shape p90 | jerk ratio median | extra loops / task | worst spread ratio | worst drag jump |\n\
-         | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        "| method | success | via err median | via err p90 | via err max | shape median | shape p90 | jerk ratio median | extra loops / task | worst spread ratio | worst drag jump | worst drag spread |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for s in rows {
         out += &format!(
-            "| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             s.method,
             s.successes,
             s.tasks,
@@ -84,7 +84,8 @@ fn table(rows: &[Summary]) -> String {
             fmt(s.jerk_ratio_median),
             fmt(s.extra_crossings_mean),
             fmt(s.spread_max.unwrap_or(f64::NAN)),
-            fmt(s.drag_jump.unwrap_or(f64::NAN))
+            fmt(s.drag_jump.unwrap_or(f64::NAN)),
+            fmt(s.drag_spread.unwrap_or(f64::NAN))
         );
     }
     out
