@@ -173,9 +173,9 @@ fn the_worst_moved_tasks_stay_within_the_bound() {
     assert!(within(ratio, HARD_BOUND), "T, trial 1: spread ratio {ratio:.2}");
 }
 
-/// `mkt eval`'s drag sweep of one shipped set (K by BIC, the unperturbed task on its via-points,
-/// each via-point dragged in two directions over [`DRAG_LENGTH`] × size): per method, the
-/// worst spread ratio over the states and the worst jump.
+/// `mkt eval`'s drag sweep of one shipped set under `method` (K by BIC, the unperturbed task
+/// on its via-points, each via-point dragged in two directions over [`DRAG_LENGTH`] × size):
+/// per drag, its label, the worst spread ratio over its measured states and its worst jump.
 fn eval_drags(set: &mkt_gmm::demos::DemoSet, method: Method, steps: usize, measure_every: usize) -> Vec<(String, f64, f64)> {
     let model = mkt_gmm::model::Model::fit(set, &mkt_gmm::model::FitParams::default()).unwrap().0;
     let source = model.reproduce(200);
@@ -201,9 +201,25 @@ fn eval_drags(set: &mkt_gmm::demos::DemoSet, method: Method, steps: usize, measu
 #[test]
 fn dragging_cs_fourth_via_point_keeps_the_tube() {
     let set = shipped_sets().into_iter().find(|s| s.name == "C").unwrap();
-    for (label, spread, jump) in eval_drags(&set, Method::Auto, 200, 1).into_iter().filter(|(l, ..)| l.contains("via 3 ")) {
+    let drags: Vec<_> = eval_drags(&set, Method::Auto, 200, 1).into_iter().filter(|(l, ..)| l.contains("via 3 ")).collect();
+    assert_eq!(drags.len(), 2, "two directions");
+    for (label, spread, jump) in drags {
         assert!(within(spread, SPREAD_BOUND) && within(jump, 5.0), "{label}: spread ratio {spread:.2}, jump {jump:.2}");
     }
+    // The split that does it: the quadrature split's five pieces.
+    let model = mkt_gmm::model::Model::fit(&set, &mkt_gmm::model::FitParams::default()).unwrap().0;
+    let source = model.reproduce(200);
+    let base = mkt_gmm::eval::via_indices(&source.mean);
+    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
+    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
+    let doc = serde_json::json!({"samples": 200, "source_via": via, "source_via_times": times, "target_via": via});
+    let r = transfer(&model, &Task::from_json(&doc.to_string()).unwrap()).unwrap();
+    let pieces: Vec<usize> = r
+        .warnings
+        .iter()
+        .filter_map(|w| if let WarningKind::ComponentSplit { pieces, .. } = w.kind { Some(pieces) } else { None })
+        .collect();
+    assert_eq!(pieces, vec![5], "{:?}", r.warnings);
 }
 
 /// Every state of `mkt eval`'s drag sweeps (the sets where the spread was over the bound
@@ -212,11 +228,11 @@ fn dragging_cs_fourth_via_point_keeps_the_tube() {
 #[test]
 fn eval_drag_states_keep_the_mixture_well_conditioned() {
     let names = ["B", "C", "E", "F", "L", "3D-pick-box"];
-    let (steps, every) = if long() { (DRAG_STEPS, 1) } else { (40, 1) };
+    let steps = if long() { DRAG_STEPS } else { 40 };
     let mut failures = Vec::new();
     let mut worst = (0.0f64, String::new());
     for set in shipped_sets().into_iter().filter(|s| long() || names.contains(&s.name.as_str())) {
-        for (label, spread, jump) in eval_drags(&set, Method::Auto, steps, every) {
+        for (label, spread, jump) in eval_drags(&set, Method::Auto, steps, 1) {
             if spread > worst.0 {
                 worst = (spread, label.clone());
             }
@@ -280,7 +296,8 @@ fn continuity_sweep_states_stay_within_the_bound_except_is_short_segment() {
                 for (di, dir) in directions(model.dim(), 6).into_iter().enumerate() {
                     let spec = Drag { via, direction: dir, length: DRAG_LENGTH, steps: DRAG_STEPS };
                     let spread = drag(&model, &task, &spec, 10).unwrap().spread_ratio;
-                    let bound = if set.ends_with("/I.json") && kind == TaskKind::Case1 { 9.0 } else { SPREAD_BOUND };
+                    let is = set.ends_with("/I.json") && kind == TaskKind::Case1 && (via == 2 || via == 3);
+                    let bound = if is { 9.0 } else { SPREAD_BOUND };
                     if !within(spread, bound) {
                         failures.push(format!("{set} {} via {via} direction {di}: spread ratio {spread:.2}", kind.name()));
                     }

@@ -162,9 +162,11 @@ pub fn drag(model: &Model, task: &Task, drag: &Drag, measure_every: usize) -> Re
     let mut out = DragFigures { jump: 0.0, jump_step: 0, spread_ratio: f64::NAN, mean_distance: f64::NAN, via_error: f64::NAN };
     let measure = |session: &InteractiveTransfer, out: &mut DragFigures| -> Result<(), TransferError> {
         let r = session.result()?;
-        out.spread_ratio = out.spread_ratio.max(relative_spread(&r.target_trajectory) / source_spread);
-        out.mean_distance = out.mean_distance.max(mean_distance(&r.target, &r.target_trajectory.mean));
-        out.via_error = out.via_error.max(r.metrics.via_error_max / size);
+        // The largest so far, NaN once any state is NaN (f64::max would drop it).
+        let worst = |a: f64, b: f64| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) };
+        out.spread_ratio = worst(out.spread_ratio, relative_spread(&r.target_trajectory) / source_spread);
+        out.mean_distance = worst(out.mean_distance, mean_distance(&r.target, &r.target_trajectory.mean));
+        out.via_error = worst(out.via_error, r.metrics.via_error_max / size);
         Ok(())
     };
     if measure_every > 0 {

@@ -43,7 +43,7 @@ pub enum WarningKind {
         /// Why.
         reason: auto::SwitchReason,
     },
-    /// A component split in two so that a segment without one can be adapted ([`split`]).
+    /// A component split into pieces so that a segment without one can be adapted ([`split`]).
     ComponentSplit {
         /// The source component split (index before the split).
         component: usize,
@@ -122,7 +122,7 @@ impl TransferWarning {
             ),
             WarningKind::ComponentSplit { component, segment, pieces } => format!(
                 "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split into \
-                 {pieces} along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
+                 {pieces} pieces along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
                 segment + 1
             ),
             WarningKind::ViaPointsMissed { error } => format!(

@@ -26,11 +26,12 @@
 //! so one piece lies at τ*, inside the empty segment. The rule integrates polynomials up to
 //! degree 2·5 − 1 exactly, so the pieces' time marginal keeps the first nine moments of the
 //! original, and the source GMR mean changes only where the pieces overlap a neighbour.
-//! The pieces are narrower than the pair below (v = 0.54 a² against at most ρ s), so the
-//! piece in the segment dominates there and the refinements need not pull overlapping
-//! components apart to meet its via-points: that tug of war was what inflated the target's
-//! GMR covariance (issue 23, item 2; docs/continuity.md, "Conditioning"). It needs
-//! s' ≥ [`MIN_PIECE_SHARE`] · s.
+//! Where the pair below must take a small ρ to keep the source (v = 0.54 a² > ρ s), the pieces
+//! are the narrower, so the piece in the segment dominates it and the refinements need not
+//! pull overlapping components apart to meet its via-points: that tug of war was what
+//! inflated the target's GMR covariance (issue 23, item 2; docs/continuity.md,
+//! "Conditioning"). It needs s' ≥ [`MIN_PIECE_SHARE`] · s, so a pair with ρ = 0.9 within the
+//! tolerance (s' = 0.1 s) is always the narrower.
 //!
 //! **Pair split.** Two halves, the second at τ*:
 //!
@@ -204,7 +205,8 @@ pub fn split_quadrature(gmm: &Gmm, c: usize, at: f64) -> Option<Gmm> {
     if v.is_nan() || s - v < MIN_PIECE_SHARE * s {
         return None;
     }
-    let sd = v.sqrt() * a.signum();
+    // √v (the nodes are symmetric, so the sign of `a` only orders them).
+    let sd = a / anchor;
     let pieces: Vec<(f64, f64)> = QUADRATURE_NODES.iter().map(|&(x, w)| (w, x * sd)).collect();
     replace_by_pieces(gmm, c, &pieces, s - v).ok()
 }
@@ -322,8 +324,8 @@ mod tests {
                 assert!((a.mean_at(t) - b.mean_at(t)).amax() < 1e-12, "t = {t}");
             }
         }
-        // Too far out in the tail (the pieces would keep less than MIN_PIECE_SHARE of s).
-        assert!(split_quadrature(&g, 0, 5.0 + 1.36 * 2.0).is_none());
+        // Too far out in the tail: a = 2.5 gives v = 3.40, s' = 0.6 = 0.15 s, below MIN_PIECE_SHARE.
+        assert!(split_quadrature(&g, 0, 7.5).is_none());
     }
 
     #[test]
@@ -332,6 +334,6 @@ mod tests {
         let grid: Vec<f64> = (0..=100).map(|i| i as f64 * 0.1).collect();
         let (s, splits) = split_for_segments(&g, &[0.0, 3.0, 4.0, 9.0, 10.0], &grid, 5.0, SplitKinds::QuadratureOrPair).unwrap();
         assert!(segment(&[0.0, 3.0, 4.0, 9.0, 10.0], &s.time_means()).is_ok());
-        assert_eq!(s.n_components(), 1 + splits.len());
+        assert_eq!(s.n_components(), 1 + splits.iter().map(|sp| sp.pieces - 1).sum::<usize>());
     }
 }

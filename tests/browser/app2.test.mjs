@@ -46,7 +46,7 @@ function assertPanelsConsistent(s, kValue, label) {
   // One knowledge row per component of the mixture transferred: the model's K, plus one per
   // component the core split for a segment that held none (each split is a listed warning).
   assert.equal(p.knowledgeRows, s.k + p.splitComponents, `${label}: one knowledge row per component (K = ${s.k}, ${p.splitComponents} split)`);
-  if (p.splits) assert.equal(s.warningTexts.filter((w) => /was split into \d+/.test(w)).length, p.splits, `${label}: each split is listed in the warnings`);
+  if (p.splits) assert.equal(s.warningTexts.filter((w) => /was split into \d+ pieces/.test(w)).length, p.splits, `${label}: each split is listed in the warnings`);
   assert.equal(p.resultK, s.k, `${label}: the shown result comes from this model`);
   assert.ok(Math.abs(p.betaTimeEnd - p.trajectoryTimeEnd) < 1e-9, `${label}: β plot spans the trajectory's time (${p.betaTimeEnd} vs ${p.trajectoryTimeEnd})`);
   assert.equal(s.knowledgeRows, p.knowledgeRows);

@@ -44,7 +44,7 @@ async function toPickPlace(p = page) {
   await p.waitForFunction(() => window.mktState.pickPlace.pathSamples > 0, null, { timeout: 60_000 });
 }
 
-test("1. β after a component split: K + 1 curves, as the knowledge table's rows", async () => {
+test("1. β after a component split: K + the added pieces' curves, as the knowledge table's rows", async () => {
   await chooseLetter(page, "W");
   let s = await hw();
   assert.equal(s.k, 4);

@@ -36,8 +36,8 @@ test("the robot-path settings round-trip through the hash (issue 26, item 10)", 
 test("core messages are numbered from 1 as the page counts (issue 26, item 9)", async () => {
   const { oneBased } = await import("../../www/ui.js");
   assert.equal(
-    oneBased("segment 0 (via-points 0–1) held no Gaussian component: source component 2 was split in two"),
-    "segment 1 (via-points 1–2) held no Gaussian component: source component 3 was split in two",
+    oneBased("segment 0 (via-points 0–1) held no Gaussian component: source component 2 was split into 5 pieces"),
+    "segment 1 (via-points 1–2) held no Gaussian component: source component 3 was split into 5 pieces",
   );
   assert.equal(oneBased("target via-points 1 and 2 (almost) coincide"), "target via-points 2 and 3 (almost) coincide");
   assert.equal(oneBased("components 3 and 4: β_k = β_{k+1} has no root; used t = 12.5000"), "components 4 and 5: β_k = β_{k+1} has no root; used t = 12.5000");
