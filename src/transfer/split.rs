@@ -148,27 +148,24 @@ pub fn split_for_segments(
         let c = (0..beta.len()).max_by(|&a, &b| beta[a].total_cmp(&beta[b])).unwrap_or(0);
         // Half the tolerance: a margin for times between the grid points.
         let mut within = |g: &Gmm| change(g) <= 0.5 * SPLIT_TOLERANCE * size;
+        let (s, a) = (current.covariances()[c][(0, 0)], centre - current.means()[c][0]);
         // The narrowest pieces within the tolerance: the pair with the largest ρ that keeps it
         // (else the last), or the quadrature split where its pieces are narrower.
         let mut next = None;
-        let mut pair_ok = false;
+        let (mut pair_ok, mut pair_variance) = (false, f64::INFINITY);
         for &rho in &VARIANCE_SHARES {
-            let candidate = split_component(&current, c, centre, rho).map_err(|_| err.clone())?;
-            pair_ok = within(&candidate);
+            let (halves, s_half) = pair_pieces(s, a, rho);
+            let candidate = replace_by_pieces(&current, c, &halves, s_half).map_err(|_| err.clone())?;
+            (pair_ok, pair_variance) = (within(&candidate), s_half);
             next = Some(candidate);
             if pair_ok {
                 break;
             }
         }
-        // The time variance s' of the piece at τ* (the time mean nearest it).
-        let piece_variance = |g: &Gmm| {
-            let means = g.time_means();
-            let i = (0..means.len()).min_by(|&a, &b| (means[a] - centre).abs().total_cmp(&(means[b] - centre).abs())).unwrap_or(0);
-            g.covariances()[i][(0, 0)]
-        };
-        if let Some(q) = split_quadrature(&current, c, centre).filter(|_| kinds == SplitKinds::QuadratureOrPair) {
-            let narrower = next.as_ref().is_none_or(|p| !pair_ok || piece_variance(&q) < piece_variance(p));
-            if narrower && within(&q) {
+        let quadrature =
+            quadrature_pieces(s, a).filter(|&(_, s_piece)| kinds == SplitKinds::QuadratureOrPair && (!pair_ok || s_piece < pair_variance));
+        if let Some((pieces, s_piece)) = quadrature {
+            if let Some(q) = replace_by_pieces(&current, c, &pieces, s_piece).ok().filter(|q| within(q)) {
                 next = Some(q);
             }
         }
@@ -185,21 +182,31 @@ pub fn split_for_segments(
 /// # Errors
 /// The mixture error if the result is not a valid mixture (not expected).
 pub fn split_component(gmm: &Gmm, c: usize, at: f64, rho: f64) -> Result<Gmm, crate::gmm::FitError> {
-    let s = gmm.covariances()[c][(0, 0)];
-    let a2 = at - gmm.means()[c][0];
-    let w2 = (0.5f64).min(rho * s / (rho * s + a2 * a2));
-    let w1 = 1.0 - w2;
-    let a1 = -w2 * a2 / w1;
-    let s_half = s - (w1 * a1 * a1 + w2 * a2 * a2);
-    replace_by_pieces(gmm, c, &[(w1, a1), (w2, a2)], s_half)
+    let (halves, s_half) = pair_pieces(gmm.covariances()[c][(0, 0)], at - gmm.means()[c][0], rho);
+    replace_by_pieces(gmm, c, &halves, s_half)
 }
 
 /// `gmm` with component `c` replaced by the Gauss–Hermite pieces of [`QUADRATURE_NODES`], one at
 /// `at` (see the module docs); `None` when the pieces would keep less than
 /// [`MIN_PIECE_SHARE`] of the time variance (`at` too far out in the component's tail).
 pub fn split_quadrature(gmm: &Gmm, c: usize, at: f64) -> Option<Gmm> {
-    let s = gmm.covariances()[c][(0, 0)];
-    let a = at - gmm.means()[c][0];
+    let (pieces, s_piece) = quadrature_pieces(gmm.covariances()[c][(0, 0)], at - gmm.means()[c][0])?;
+    replace_by_pieces(gmm, c, &pieces, s_piece).ok()
+}
+
+/// The pair split of a component with time variance `s` whose second half lies `a` from its
+/// time mean, with variance share `rho`: the halves (w_i, a_i) and their time variance s'.
+fn pair_pieces(s: f64, a: f64, rho: f64) -> ([(f64, f64); 2], f64) {
+    let w2 = (0.5f64).min(rho * s / (rho * s + a * a));
+    let w1 = 1.0 - w2;
+    let a1 = -w2 * a / w1;
+    ([(w1, a1), (w2, a)], s - (w1 * a1 * a1 + w2 * a * a))
+}
+
+/// The quadrature split of a component with time variance `s` with a piece `a` from its time
+/// mean: the pieces (w_i, a_i) and their time variance s' = s − v; `None` below
+/// [`MIN_PIECE_SHARE`].
+fn quadrature_pieces(s: f64, a: f64) -> Option<([(f64, f64); QUADRATURE_NODES.len()], f64)> {
     let anchor = QUADRATURE_NODES.iter().map(|&(x, _)| x).find(|&x| x > 0.0)?;
     let v = (a / anchor).powi(2);
     if v.is_nan() || s - v < MIN_PIECE_SHARE * s {
@@ -207,8 +214,7 @@ pub fn split_quadrature(gmm: &Gmm, c: usize, at: f64) -> Option<Gmm> {
     }
     // √v (the nodes are symmetric, so the sign of `a` only orders them).
     let sd = a / anchor;
-    let pieces: Vec<(f64, f64)> = QUADRATURE_NODES.iter().map(|&(x, w)| (w, x * sd)).collect();
-    replace_by_pieces(gmm, c, &pieces, s - v).ok()
+    Some((QUADRATURE_NODES.map(|(x, w)| (w, x * sd)), s - v))
 }
 
 /// `gmm` with component `c` replaced by pieces (w_i, a_i) on its regression line with time
