@@ -367,28 +367,33 @@ fn drag_jumps(
     base: &[usize],
     params: &EvalParams,
 ) -> Vec<(&'static str, drag::DragFigures)> {
-    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
-    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
+    let failed = drag::DragFigures {
+        jump: f64::INFINITY,
+        jump_step: 0,
+        spread_ratio: f64::INFINITY,
+        mean_distance: f64::INFINITY,
+        via_error: f64::INFINITY,
+    };
     let mut out = Vec::new();
     for &method in params.methods.iter().filter(|m| m.mixture_refusal().is_none()) {
-        let doc =
-            serde_json::json!({"samples": SAMPLES, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
-        let task = Task::from_json(&doc.to_string()).expect("the evaluation's task documents are valid JSON of the schema");
-        for i in 0..via.len() {
+        let task = unperturbed_task(source, base, method);
+        for i in 0..base.len() {
             for direction in drag::directions(model.dim(), 2) {
                 let spec = drag::Drag { via: i, direction, length: drag::DRAG_LENGTH, steps: params.drag_steps };
-                let failed = drag::DragFigures {
-                    jump: f64::INFINITY,
-                    jump_step: 0,
-                    spread_ratio: f64::INFINITY,
-                    mean_distance: f64::INFINITY,
-                    via_error: f64::INFINITY,
-                };
                 out.push((method.name(), drag::drag(model, &task, &spec, DRAG_MEASURE_EVERY).unwrap_or(failed)));
             }
         }
     }
     out
+}
+
+/// The unperturbed task of the drag sweep: `method` with the source and target via-points both
+/// at the rows `base` of the source reproduction `source` ([`via_indices`]).
+pub fn unperturbed_task(source: &crate::gmr::Reproduction, base: &[usize], method: Method) -> Task {
+    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
+    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
+    let doc = serde_json::json!({"samples": SAMPLES, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
+    Task::from_json(&doc.to_string()).expect("the evaluation's task documents are valid JSON of the schema")
 }
 
 /// Nearest-rank quantile of sorted values (NaN for none).

@@ -180,12 +180,9 @@ fn eval_drags(set: &mkt_gmm::demos::DemoSet, method: Method, steps: usize, measu
     let model = mkt_gmm::model::Model::fit(set, &mkt_gmm::model::FitParams::default()).unwrap().0;
     let source = model.reproduce(200);
     let base = mkt_gmm::eval::via_indices(&source.mean);
-    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
-    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
-    let doc = serde_json::json!({"samples": 200, "method": method, "source_via": via, "source_via_times": times, "target_via": via});
-    let task = Task::from_json(&doc.to_string()).unwrap();
+    let task = mkt_gmm::eval::unperturbed_task(&source, &base, method);
     let mut out = Vec::new();
-    for i in 0..via.len() {
+    for i in 0..base.len() {
         for (di, direction) in directions(model.dim(), 2).into_iter().enumerate() {
             let spec = Drag { via: i, direction, length: DRAG_LENGTH, steps };
             let f = drag(&model, &task, &spec, measure_every).unwrap();
@@ -209,11 +206,7 @@ fn dragging_cs_fourth_via_point_keeps_the_tube() {
     // The split that does it: the quadrature split's five pieces.
     let model = mkt_gmm::model::Model::fit(&set, &mkt_gmm::model::FitParams::default()).unwrap().0;
     let source = model.reproduce(200);
-    let base = mkt_gmm::eval::via_indices(&source.mean);
-    let via: Vec<Vec<f64>> = base.iter().map(|&i| source.mean.row(i).iter().copied().collect()).collect();
-    let times: Vec<f64> = base.iter().map(|&i| source.t[i]).collect();
-    let doc = serde_json::json!({"samples": 200, "source_via": via, "source_via_times": times, "target_via": via});
-    let r = transfer(&model, &Task::from_json(&doc.to_string()).unwrap()).unwrap();
+    let r = transfer(&model, &mkt_gmm::eval::unperturbed_task(&source, &mkt_gmm::eval::via_indices(&source.mean), Method::Auto)).unwrap();
     let pieces: Vec<usize> = r
         .warnings
         .iter()
