@@ -5,8 +5,8 @@
 //! of `mkt_gmm::eval::drag::relative_spread`) for `auto` where the quadrature split of
 //! `transfer::split` gets it there, and within the measured bounds below elsewhere (issue 23's
 //! 3 is not met on every task: docs/continuity.md, "Conditioning"); the component means stay
-//! within a few sizes of the path, and every via-point is hit or a warning says it is not. `MKT_LONG_SWEEPS=1` runs every shipped set, more trials and every
-//! drag step.
+//! within a few sizes of the path, and every via-point is hit or a warning says it is not.
+//! `MKT_LONG_SWEEPS=1` runs every shipped set, more trials and every drag step.
 
 mod common;
 
@@ -276,7 +276,7 @@ fn drag_states_keep_the_mixture_well_conditioned() {
 /// 133, a 12-sample segment between components of σ_t ≈ 20) reach 8.55, and are held to 9 here
 /// (docs/continuity.md, "Conditioning": what is left).
 #[test]
-fn continuity_sweep_states_stay_within_the_bound_except_is_short_segment() {
+fn continuity_sweep_states_stay_within_the_bound_except_at_letter_is_close_via_points() {
     if !long() {
         return;
     }
@@ -289,8 +289,8 @@ fn continuity_sweep_states_stay_within_the_bound_except_is_short_segment() {
                 for (di, dir) in directions(model.dim(), 6).into_iter().enumerate() {
                     let spec = Drag { via, direction: dir, length: DRAG_LENGTH, steps: DRAG_STEPS };
                     let spread = drag(&model, &task, &spec, 10).unwrap().spread_ratio;
-                    let is = set.ends_with("/I.json") && kind == TaskKind::Case1 && (via == 2 || via == 3);
-                    let bound = if is { 9.0 } else { SPREAD_BOUND };
+                    let letter_i_close = set.ends_with("/I.json") && kind == TaskKind::Case1 && (via == 2 || via == 3);
+                    let bound = if letter_i_close { 9.0 } else { SPREAD_BOUND };
                     if !within(spread, bound) {
                         failures.push(format!("{set} {} via {via} direction {di}: spread ratio {spread:.2}", kind.name()));
                     }

@@ -118,6 +118,7 @@ export function drawPanels(view) {
   warningsList($("hw-warnings"), texts);
   // What each panel was drawn from (window.mktState.handwriting.panels): the browser tests
   // check they all describe the same model.
+  const splitWarnings = warns.filter((w) => w && w.kind === "component_split");
   view.drawn = {
     fitK: fit.k,
     betaComponents: K,
@@ -126,8 +127,8 @@ export function drawPanels(view) {
     // A via-point in a segment without a component splits one (a `component_split` warning
     // each, with the pieces it became: 5 for the quadrature split, 2 for the pair): the
     // knowledge table then lists the split mixture, K + the components the splits added.
-    splits: warns.filter((w) => w && w.kind === "component_split").length,
-    splitComponents: warns.filter((w) => w && w.kind === "component_split").reduce((n, w) => n + (w.pieces || 2) - 1, 0),
+    splits: splitWarnings.length,
+    splitComponents: splitWarnings.reduce((n, w) => n + (w.pieces || 2) - 1, 0),
     resultK: r ? s.resultK : null,
     trajectoryTimeEnd: s.traj && s.traj.t.length ? s.traj.t[s.traj.t.length - 1] : null,
     metricsMethods: rows.map((row) => row[0]),
