@@ -67,7 +67,9 @@ export function drawPanels(view) {
   const beta = r && r.beta ? r.beta : fit.repro.beta;
   const t = r && r.beta ? r.t : fit.repro.t;
   // The result's own component count: a via-point in a segment without a component splits
-  // one (a `component_split` warning), so the target mixture can have more than the model's K.
+  // one (a `component_split` warning), and via-points closer in time than a component is wide
+  // refine it into narrower pieces (`component_refined`), so the target mixture can have more
+  // than the model's K.
   const K = t.length ? Math.round(beta.length / t.length) : fit.k;
   const series = [];
   for (let k = 0; k < K; k++) {
@@ -118,15 +120,16 @@ export function drawPanels(view) {
   warningsList($("hw-warnings"), texts);
   // What each panel was drawn from (window.mktState.handwriting.panels): the browser tests
   // check they all describe the same model.
-  const splitWarnings = warns.filter((w) => w && w.kind === "component_split");
+  const splitWarnings = warns.filter((w) => w && (w.kind === "component_split" || w.kind === "component_refined"));
   view.drawn = {
     fitK: fit.k,
     betaComponents: K,
     betaTimeEnd: t.length ? t[t.length - 1] : null,
     knowledgeRows: kn.length,
     // A via-point in a segment without a component splits one (a `component_split` warning
-    // each, with the pieces it became: 5 for the quadrature split, 2 for the pair): the
-    // knowledge table then lists the split mixture, K + the components the splits added.
+    // each, with the pieces it became: 5 for the quadrature split, 2 for the pair), and a
+    // segment shorter than a component is wide refines it (`component_refined`, 21 pieces):
+    // the knowledge table then lists the split mixture, K + the components the splits added.
     splits: splitWarnings.length,
     splitComponents: splitWarnings.reduce((n, w) => n + (w.pieces || 2) - 1, 0),
     resultK: r ? s.resultK : null,

@@ -24,6 +24,12 @@
 //! the blend of up to three variants (no alignment, the rotation, the reflection) and, per
 //! segment, of its modes, with continuous weights; only the variants and modes of positive
 //! weight are computed.
+//!
+//! **Pieces** (`auto` with exact via-points closer in time than the components are wide:
+//! [`super::split::split_for_resolution`], docs/exact-transfer.md §3). The segments, pseudo
+//! via-points and maps are those of the mixture before the resolution split, its components the
+//! pieces' parents; each piece takes the blend of their maps weighted by their activations at
+//! its time mean, and only the shape fit and the exact refinement see the pieces.
 
 use nalgebra::{Complex, DMatrix};
 
@@ -47,7 +53,7 @@ use super::result::{TimedPoints, TransferResult, TransferWarning, WarningKind};
 use super::shape_fit::ShapeFit;
 use super::similarity::similarity_map;
 use super::source_grid::SourceGrid;
-use super::split::{split_for_segments, SplitKinds};
+use super::split::{split_for_resolution, split_for_segments, SplitKinds};
 use super::task::{Method, Task};
 use crate::gmm::Gmm;
 use crate::gmr::Gmr;
@@ -126,7 +132,15 @@ pub struct InteractiveTransfer {
     /// dividing by the size).
     correction: (f64, f64),
     pseudo: Vec<Pseudo>,
+    /// Each component's map: its segment's (a piece: the blend of its parents', below), then the
+    /// refinements' shifts.
     maps: Vec<ComponentMap>,
+    /// The number of the segments' components, the parents of the components (the same unless
+    /// the resolution split replaced components by pieces: docs/exact-transfer.md §3).
+    parents: usize,
+    /// For each component, the parents whose maps it blends and their weights (empty: each its
+    /// own).
+    map_blend: Vec<Vec<(usize, f64)>>,
     tar_mu_s: Vec<Vec3>,
     tar_slope: Vec<Vec3>,
     z: Vec<f64>,
@@ -140,6 +154,8 @@ pub struct InteractiveTransfer {
 /// kept per transfer (issue 25: a prepared transfer holds only its state; these are a few
 /// K- and P-sized vectors).
 struct Scratch {
+    /// The maps of the segments' components (the parents, when the resolution split made pieces).
+    parent_maps: Vec<ComponentMap>,
     /// Blend buffers: the maps and pseudo targets of the variants so far, and of a segment's
     /// modes so far, and the modes of the dominant variant.
     blend_maps: Vec<ComponentMap>,
@@ -165,6 +181,7 @@ impl Scratch {
         let segmented = method.is_mkt();
         let sized = |yes: bool, n: usize| if yes { n } else { 0 };
         Self {
+            parent_maps: vec![ComponentMap::identity(); k],
             blend_maps: vec![ComponentMap::identity(); sized(blends, k)],
             blend_pseudo: vec![[0.0; MAX_D]; sized(blends, p)],
             mode_maps: vec![ComponentMap::identity(); sized(segmented, k)],
@@ -289,6 +306,25 @@ impl InteractiveTransfer {
                 .collect::<Vec<_>>()
         });
         pseudo.shrink_to_fit();
+        // `auto`'s exact via-points closer in time than the components are wide: the resolution
+        // split (docs/exact-transfer.md §3). The segments, pseudo via-points and maps stay those
+        // of the mixture above (its components are the pieces' parents; a piece blends their
+        // maps); only the refinements see the pieces.
+        let parents = k;
+        let mut map_blend = Vec::new();
+        if task.method == Method::Auto && task.is_exact() {
+            let refined = split_for_resolution(source.gmm(), &via_times)?;
+            if !refined.splits.is_empty() {
+                for sp in &refined.splits {
+                    static_warnings.push(TransferWarning {
+                        kind: WarningKind::ComponentRefined { component: sp.component, segment: sp.segment, pieces: sp.pieces },
+                    });
+                }
+                source = model.transfer_cache.grid(&refined.gmm, model.time_range, task.samples);
+                map_blend = refined.maps;
+            }
+        }
+        let k = source.components.len();
         static_warnings.shrink_to_fit();
         // Eq. 10's evaluation points: the real via-points, then the pseudo ones.
         let m = via_times.len();
@@ -324,6 +360,8 @@ impl InteractiveTransfer {
             segments,
             pseudo,
             maps: vec![ComponentMap::identity(); k],
+            parents,
+            map_blend,
             tar_mu_s: source.components.iter().map(|c| c.mu_s).collect(),
             tar_slope: source.components.iter().map(|c| c.slope).collect(),
             priors: source.gmm().priors().to_vec(),
@@ -462,7 +500,7 @@ impl InteractiveTransfer {
     /// Recomputes maps, target components and π for the current targets.
     fn update(&mut self) {
         let d = self.d;
-        let mut scratch = Scratch::new(self.method, self.source.components.len(), self.via_times.len(), self.pseudo.len());
+        let mut scratch = Scratch::new(self.method, self.parents, self.via_times.len(), self.pseudo.len());
         self.warnings.clear();
         for i in 0..self.static_warnings.len() {
             let w = self.static_warnings[i];
@@ -474,12 +512,26 @@ impl InteractiveTransfer {
             }
         }
         match self.method {
-            Method::Direct | Method::Promp | Method::Kmp => self.maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
+            Method::Direct | Method::Promp | Method::Kmp => scratch.parent_maps.iter_mut().for_each(|m| *m = ComponentMap::identity()),
             Method::Affine => {
                 let map = affine_map(d, &self.source_via, &self.target_via);
-                self.maps.iter_mut().for_each(|m| *m = map);
+                scratch.parent_maps.iter_mut().for_each(|m| *m = map);
             }
             Method::Auto | Method::Mkt | Method::MktSimilarity => self.segment_maps(&mut scratch),
+        }
+        for (c, map) in self.maps.iter_mut().enumerate() {
+            *map = match self.map_blend.get(c).and_then(|lent| lent.split_first()) {
+                None => scratch.parent_maps[c],
+                Some((&(first, w0), rest)) => {
+                    // The weighted blend, one lerp at a time (as the variants' blend).
+                    let (mut out, mut total) = (scratch.parent_maps[first], w0);
+                    for &(j, w) in rest {
+                        total += w;
+                        out = out.lerp(d, &scratch.parent_maps[j], w / total);
+                    }
+                    out
+                }
+            };
         }
         for c in 0..self.source.components.len() {
             let comp = self.source.components[c];
@@ -618,8 +670,9 @@ impl InteractiveTransfer {
             self.maps_for_alignment(scratch);
             let first = total == 0.0;
             let share = w / (total + w);
-            for c in 0..self.maps.len() {
-                scratch.blend_maps[c] = if first { self.maps[c] } else { scratch.blend_maps[c].lerp(d, &self.maps[c], share) };
+            for c in 0..scratch.parent_maps.len() {
+                scratch.blend_maps[c] =
+                    if first { scratch.parent_maps[c] } else { scratch.blend_maps[c].lerp(d, &scratch.parent_maps[c], share) };
             }
             for (b, p) in scratch.blend_pseudo.iter_mut().zip(&self.pseudo) {
                 *b = if first { p.target } else { lerp3(b, &p.target, share) };
@@ -649,7 +702,7 @@ impl InteractiveTransfer {
                 scratch.best_modes.copy_from_slice(&self.modes);
             }
         }
-        self.maps.copy_from_slice(&scratch.blend_maps);
+        scratch.parent_maps.copy_from_slice(&scratch.blend_maps);
         for (p, b) in self.pseudo.iter_mut().zip(&scratch.blend_pseudo) {
             p.target = *b;
         }
@@ -680,7 +733,7 @@ impl InteractiveTransfer {
         for (saved, ps) in scratch.saved_pseudo.iter().zip(self.pseudo.iter_mut()) {
             ps.source = *saved;
         }
-        for map in self.maps.iter_mut() {
+        for map in scratch.parent_maps.iter_mut() {
             *map = map.compose(d, &global.map);
         }
     }
@@ -744,7 +797,8 @@ impl InteractiveTransfer {
                 self.mode_map(scratch, plan, mode, pa, pb, qa, qb, ta, tb);
                 let share = w / (total + w);
                 for c in plan.seg.components.clone() {
-                    scratch.mode_maps[c] = if total == 0.0 { self.maps[c] } else { scratch.mode_maps[c].lerp(d, &self.maps[c], share) };
+                    scratch.mode_maps[c] =
+                        if total == 0.0 { scratch.parent_maps[c] } else { scratch.mode_maps[c].lerp(d, &scratch.parent_maps[c], share) };
                 }
                 for p in plan.pseudo.clone() {
                     let t = self.pseudo[p].target;
@@ -753,7 +807,7 @@ impl InteractiveTransfer {
                 total += w;
             }
             for c in plan.seg.components.clone() {
-                self.maps[c] = scratch.mode_maps[c];
+                scratch.parent_maps[c] = scratch.mode_maps[c];
             }
             for p in plan.pseudo.clone() {
                 self.pseudo[p].target = scratch.mode_pseudo[p];
@@ -780,13 +834,13 @@ impl InteractiveTransfer {
         match mode {
             SegmentMode::Shear => {
                 let map = residual_shear(d, &pa, &pb, &qa, &qb, ta, tb, self.detail[s]);
-                self.set_segment_map(plan, map);
+                self.set_segment_map(scratch, plan, map);
             }
             SegmentMode::Similarity => {
                 let tol_plane = self.tol[0].hypot(self.tol[1]);
                 let (map, degenerate) = similarity_map(d, &pa, &pb, &qa, &qb, ta, tb, tol_plane, self.tol[2]);
                 self.report_degenerate(s, &degenerate);
-                self.set_segment_map(plan, map);
+                self.set_segment_map(scratch, plan, map);
             }
             SegmentMode::Diagonal if plan.seg.case() == Case::One => {
                 let c = if self.method == Method::Auto {
@@ -795,16 +849,16 @@ impl InteractiveTransfer {
                     case1_map(d, &pa, &pb, &qa, &qb, ta, tb, &self.tol)
                 };
                 self.report_degenerate(s, &c.degenerate);
-                self.set_segment_map(plan, c.map);
+                self.set_segment_map(scratch, plan, c.map);
             }
             SegmentMode::Diagonal => self.case2_maps(scratch, plan, pa, pb, qa, qb, ta, tb),
         }
     }
 
     /// One map for every component of a segment; its pseudo via-points follow it.
-    fn set_segment_map(&mut self, plan: &SegmentPlan, map: ComponentMap) {
+    fn set_segment_map(&mut self, scratch: &mut Scratch, plan: &SegmentPlan, map: ComponentMap) {
         for c in plan.seg.components.clone() {
-            self.maps[c] = map;
+            scratch.parent_maps[c] = map;
         }
         for p in plan.pseudo.clone() {
             let ps = self.pseudo[p];
@@ -897,7 +951,7 @@ impl InteractiveTransfer {
             let (src_prev, src_next) = (point(self, j), point(self, j + 1));
             let (t_prev, t_next) = (time(self, j), time(self, j + 1));
             let map = ComponentMap::diagonal(d, &scratch.gammas[c], &h, &src_prev, &q_prev, t_prev);
-            self.maps[c] = map;
+            scratch.parent_maps[c] = map;
             let q_next = if j + 1 == n { qb } else { map.apply(d, t_next, &src_next) };
             if j + 1 < n {
                 self.pseudo[plan.pseudo.start + j].target = q_next;

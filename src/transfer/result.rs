@@ -52,6 +52,16 @@ pub enum WarningKind {
         /// The pieces it was split into (5 for the quadrature split, 2 for the pair).
         pieces: usize,
     },
+    /// A source component wider in time than a segment it takes part in was replaced by
+    /// narrower pieces on its regression line (docs/exact-transfer.md §3).
+    ComponentRefined {
+        /// The source component (index in the model's mixture).
+        component: usize,
+        /// The shortest segment it takes part in.
+        segment: usize,
+        /// The pieces it was replaced by.
+        pieces: usize,
+    },
     /// The exact refinement could not hit every via-point (more via-points than the
     /// components can carry: their rows of the refinement's matrix are nearly dependent).
     ViaPointsMissed {
@@ -123,6 +133,12 @@ impl TransferWarning {
             WarningKind::ComponentSplit { component, segment, pieces } => format!(
                 "segment {segment} (via-points {segment}–{}) held no Gaussian component: source component {component} was split into \
                  {pieces} pieces along its regression line (the source reproduction is kept; see docs/exact-transfer.md)",
+                segment + 1
+            ),
+            WarningKind::ComponentRefined { component, segment, pieces } => format!(
+                "segment {segment} (via-points {segment}–{}) is shorter than source component {component} is wide: the component was \
+                 replaced by {pieces} narrower pieces along its regression line, so that meeting the via-points does not widen the \
+                 variance tube (the source reproduction is kept; see docs/exact-transfer.md §3)",
                 segment + 1
             ),
             WarningKind::ViaPointsMissed { error } => format!(

@@ -1,5 +1,6 @@
-//! Via-points anywhere: splitting a component so that every segment holds one (beyond the
-//! paper; the mathematics is in `docs/exact-transfer.md` §2).
+//! Via-points anywhere: splitting a component so that every segment holds one, and refining
+//! components that are wider than the segments they take part in (beyond the paper; the
+//! mathematics is in `docs/exact-transfer.md` §2 and §3).
 //!
 //! A segment (t_a, t_b) between two via-points that holds no component's time mean cannot be
 //! adapted by Eqs. 5–14. The component c with the largest activation β_c(τ*) at the segment's
@@ -52,6 +53,21 @@
 //! letters. Splitting repeats until no segment is empty (at most [`MAX_SPLITS`] splits per
 //! via-point). The splits depend on the source and the via times only, never on the target
 //! positions, so a drag does not change them.
+//!
+//! **Resolution split** ([`split_for_resolution`], `auto` with exact via-points). A component
+//! whose time standard deviation exceeds [`RESOLUTION_GAP_RATIO`] × the shortest segment it
+//! takes part in is replaced by a Gaussian comb of the same form: N(t; μ, s) = N(·; 0, v) *
+//! N(·; μ, s') sampled at a_i = i h,
+//!
+//! ```text
+//! w_i ∝ N(a_i; 0, v),   |a_i| ≤ 3.5 √v,   s' = 0.08 s,   v = s − s',   h = 1.25 √s'
+//! ```
+//!
+//! (21 pieces; by Poisson summation the time density's relative error is about
+//! 2 exp(−2π² s'/h²) ≈ 7e-6, plus the 4.7e-4 of the mass beyond the reach). Narrow pieces let
+//! the exact refinement bend the mean between via-points closer in time than the components are
+//! wide without pulling whole components apart, which inflated the target's GMR covariance
+//! (issue 23, item 2).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -220,12 +236,26 @@ fn quadrature_pieces(s: f64, a: f64) -> Option<([(f64, f64); QUADRATURE_NODES.le
 /// `gmm` with component `c` replaced by pieces (w_i, a_i) on its regression line with time
 /// variance `s_piece` (module docs), components kept in time order.
 fn replace_by_pieces(gmm: &Gmm, c: usize, pieces: &[(f64, f64)], s_piece: f64) -> Result<Gmm, crate::gmm::FitError> {
-    let (mean, sigma, prior) = (&gmm.means()[c], &gmm.covariances()[c], gmm.priors()[c]);
-    let n = mean.len();
-    let s = sigma[(0, 0)];
-    let b = DVector::from_fn(n - 1, |i, _| sigma[(i + 1, 0)] / s);
-    let conditional = sigma.view((1, 1), (n - 1, n - 1)) - &b * b.transpose() * s;
-    let piece = |a: f64| {
+    replace_components(gmm, &[Replacement { component: c, pieces, s_piece }]).map(|(g, _)| g)
+}
+
+/// One component to replace: its pieces (w_i, a_i) and their time variance.
+struct Replacement<'a> {
+    component: usize,
+    pieces: &'a [(f64, f64)],
+    s_piece: f64,
+}
+
+/// `gmm` with each listed component `c` replaced by its pieces (w_i, a_i) on its regression
+/// line with time variance `s_piece` (module docs), components kept in time order, and for each
+/// component of the result the component of `gmm` it came from.
+fn replace_components(gmm: &Gmm, replaced: &[Replacement<'_>]) -> Result<(Gmm, Vec<usize>), crate::gmm::FitError> {
+    let piece = |c: usize, a: f64, s_piece: f64| {
+        let (mean, sigma) = (&gmm.means()[c], &gmm.covariances()[c]);
+        let n = mean.len();
+        let s = sigma[(0, 0)];
+        let b = DVector::from_fn(n - 1, |i, _| sigma[(i + 1, 0)] / s);
+        let conditional = sigma.view((1, 1), (n - 1, n - 1)) - &b * b.transpose() * s;
         let mut mu = mean.clone();
         mu[0] += a;
         for i in 1..n {
@@ -243,26 +273,129 @@ fn replace_by_pieces(gmm: &Gmm, c: usize, pieces: &[(f64, f64)], s_piece: f64) -
         crate::linalg::symmetrize(&mut cov);
         (mu, cov)
     };
-    let mut parts: Vec<(f64, DVector<f64>, DMatrix<f64>)> = Vec::with_capacity(gmm.n_components() + pieces.len());
+    let mut parts: Vec<(f64, DVector<f64>, DMatrix<f64>, usize)> = Vec::with_capacity(gmm.n_components());
     for k in 0..gmm.n_components() {
-        if k == c {
-            for &(w, a) in pieces {
-                let (m, cv) = piece(a);
-                parts.push((w * prior, m, cv));
+        if let Some(r) = replaced.iter().find(|r| r.component == k) {
+            for &(w, a) in r.pieces {
+                let (m, cv) = piece(k, a, r.s_piece);
+                parts.push((w * gmm.priors()[k], m, cv, k));
             }
         } else {
-            parts.push((gmm.priors()[k], gmm.means()[k].clone(), gmm.covariances()[k].clone()));
+            parts.push((gmm.priors()[k], gmm.means()[k].clone(), gmm.covariances()[k].clone(), k));
         }
     }
     let order = argsort_by_key(parts.len(), |i| parts[i].1[0]);
     let mut parts: Vec<Option<_>> = parts.into_iter().map(Some).collect();
-    let (mut priors, mut means, mut covs) = (Vec::new(), Vec::new(), Vec::new());
-    for (p, m, s) in order.into_iter().filter_map(|i| parts[i].take()) {
+    let (mut priors, mut means, mut covs, mut parents) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (p, m, s, k) in order.into_iter().filter_map(|i| parts[i].take()) {
         priors.push(p);
         means.push(m);
         covs.push(s);
+        parents.push(k);
     }
-    Gmm::new(priors, means, covs)
+    Ok((Gmm::new(priors, means, covs)?, parents))
+}
+
+/// The time-variance share s'/s of a resolution piece ([`split_for_resolution`]): pieces of
+/// 0.28 × the width (0.1 and 0.12 measured within 0.5 of it, docs/exact-transfer.md §3).
+pub const RESOLUTION_SHARE: f64 = 0.08;
+/// The spacing h of the resolution pieces, in units of their time standard deviation √s'.
+pub const RESOLUTION_SPACING: f64 = 1.25;
+/// The resolution pieces reach this many √v either side of the component's time mean.
+pub const RESOLUTION_REACH: f64 = 3.5;
+/// A component takes part in a segment where its activation reaches this at the segment's
+/// ends or centre.
+pub const RESOLUTION_ACTIVE: f64 = 0.05;
+/// A component is refined when its time standard deviation exceeds this × the shortest segment
+/// it takes part in.
+pub const RESOLUTION_GAP_RATIO: f64 = 0.7;
+
+/// What [`split_for_resolution`] made: the mixture, the splits, and for each of its components
+/// the blend of the given mixture's maps it takes.
+#[derive(Debug, Clone)]
+pub struct Resolution {
+    /// The refined mixture (the model's own when nothing was refined).
+    pub gmm: Gmm,
+    /// One per refined component: the component, the shortest segment it takes part in, its pieces.
+    pub splits: Vec<Split>,
+    /// For each component of `gmm`, the components of the mixture given whose maps it takes and
+    /// their weights: a component kept whole its own; a piece the activations β_k(μ_t) of the
+    /// given mixture at its time mean (those ≥ [`MAP_SHARE_MIN`], renormalised), so a piece far
+    /// out in its parent's tail follows the segment it lies in, and neighbouring pieces blend.
+    pub maps: Vec<Vec<(usize, f64)>>,
+}
+
+/// The least activation with which a component lends its map to a piece.
+pub const MAP_SHARE_MIN: f64 = 1e-3;
+
+/// `gmm` with every component wider in time than [`RESOLUTION_GAP_RATIO`] × the shortest
+/// segment of `via_times` it takes part in replaced by the narrower pieces of a Gaussian comb
+/// on its regression line (docs/exact-transfer.md §3). Depends on the source and the via times
+/// only, so a drag does not change it.
+///
+/// # Errors
+/// [`TransferError::InvalidTarget`] if the pieces are not a valid mixture (not expected).
+pub fn split_for_resolution(gmm: &Gmm, via_times: &[f64]) -> Result<Resolution, TransferError> {
+    let k = gmm.n_components();
+    let gmr = Gmr::new(gmm);
+    let mut beta = vec![0.0; k];
+    // For each component, the shortest segment it takes part in.
+    let mut shortest: Vec<Option<(usize, f64)>> = vec![None; k];
+    for (j, w) in via_times.windows(2).enumerate() {
+        let gap = w[1] - w[0];
+        for t in [w[0], 0.5 * (w[0] + w[1]), w[1]] {
+            gmr.beta_into(t, &mut beta);
+            for c in 0..k {
+                if beta[c] >= RESOLUTION_ACTIVE && shortest[c].is_none_or(|(_, g)| gap < g) {
+                    shortest[c] = Some((j, gap));
+                }
+            }
+        }
+    }
+    let mut combs = Vec::new();
+    let mut splits = Vec::new();
+    for (c, found) in shortest.iter().enumerate() {
+        let s = gmm.covariances()[c][(0, 0)];
+        let Some((segment, gap)) = *found else { continue };
+        if s.sqrt() <= RESOLUTION_GAP_RATIO * gap {
+            continue;
+        }
+        let (pieces, s_piece) = comb_pieces(s);
+        splits.push(Split { component: c, segment, pieces: pieces.len() });
+        combs.push((c, pieces, s_piece));
+    }
+    if combs.is_empty() {
+        return Ok(Resolution { gmm: gmm.clone(), splits, maps: (0..k).map(|c| vec![(c, 1.0)]).collect() });
+    }
+    let replaced: Vec<Replacement<'_>> = combs.iter().map(|(c, p, s)| Replacement { component: *c, pieces: p, s_piece: *s }).collect();
+    let (refined, parents) = replace_components(gmm, &replaced).map_err(|e| TransferError::InvalidTarget(e.to_string()))?;
+    let maps = parents
+        .iter()
+        .zip(refined.time_means())
+        .map(|(&parent, t)| {
+            if !combs.iter().any(|(c, ..)| *c == parent) {
+                return vec![(parent, 1.0)];
+            }
+            gmr.beta_into(t, &mut beta);
+            let lent: Vec<(usize, f64)> = (0..k).filter(|&j| beta[j] >= MAP_SHARE_MIN).map(|j| (j, beta[j])).collect();
+            let total: f64 = lent.iter().map(|l| l.1).sum();
+            lent.into_iter().map(|(j, b)| (j, b / total)).collect()
+        })
+        .collect();
+    Ok(Resolution { gmm: refined, splits, maps })
+}
+
+/// The comb of a component with time variance `s`: pieces (w_i, a_i) at a_i = i h,
+/// |a_i| ≤ [`RESOLUTION_REACH`] √v, with w_i ∝ N(a_i; 0, v), and their time variance
+/// s' = [`RESOLUTION_SHARE`] s (v = s − s', h = [`RESOLUTION_SPACING`] √s').
+fn comb_pieces(s: f64) -> (Vec<(f64, f64)>, f64) {
+    let s_piece = RESOLUTION_SHARE * s;
+    let v = s - s_piece;
+    let h = RESOLUTION_SPACING * s_piece.sqrt();
+    let n = (RESOLUTION_REACH * v.sqrt() / h).ceil() as i64;
+    let weights: Vec<f64> = (-n..=n).map(|i| (-(i as f64 * h).powi(2) / (2.0 * v)).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    ((-n..=n).zip(&weights).map(|(i, w)| (w / total, i as f64 * h)).collect(), s_piece)
 }
 
 #[cfg(test)]
@@ -341,5 +474,66 @@ mod tests {
         let (s, splits) = split_for_segments(&g, &[0.0, 3.0, 4.0, 9.0, 10.0], &grid, 5.0, SplitKinds::QuadratureOrPair).unwrap();
         assert!(segment(&[0.0, 3.0, 4.0, 9.0, 10.0], &s.time_means()).is_ok());
         assert_eq!(s.n_components(), 1 + splits.iter().map(|sp| sp.pieces - 1).sum::<usize>());
+    }
+
+    fn two_components() -> Gmm {
+        let cov = |s: f64, b: f64| DMatrix::from_row_slice(3, 3, &[s, b * s, 0.0, b * s, 0.5 + b * b * s, 0.0, 0.0, 0.0, 0.3]);
+        Gmm::new(
+            vec![0.4, 0.6],
+            vec![DVector::from_vec(vec![30.0, 1.0, 2.0]), DVector::from_vec(vec![70.0, -1.0, 0.0])],
+            vec![cov(100.0, 0.05), cov(144.0, -0.02)],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_lone_component_comb_keeps_its_gmr_exactly_and_its_time_density() {
+        let g = one_component();
+        let (pieces, s_piece) = comb_pieces(4.0);
+        // s' = 0.08 s; h = 1.25 √s'; n = ⌈3.5 √(0.92 s) / h⌉ = 10 either side.
+        assert_eq!(pieces.len(), 21);
+        assert!((s_piece - 0.32).abs() < 1e-15);
+        let (c, parents) = replace_components(&g, &[Replacement { component: 0, pieces: &pieces, s_piece }]).unwrap();
+        assert_eq!(parents, vec![0; 21]);
+        let (a, b) = (Gmr::new(&g), Gmr::new(&c));
+        let density = |m: &Gmm, t: f64| -> f64 {
+            (0..m.n_components())
+                .map(|i| {
+                    let (mu, v) = (m.time_means()[i], m.covariances()[i][(0, 0)]);
+                    m.priors()[i] * (-(t - mu).powi(2) / (2.0 * v)).exp() / (std::f64::consts::TAU * v).sqrt()
+                })
+                .sum()
+        };
+        let peak = density(&g, 5.0);
+        for i in 0..=80 {
+            let t = 5.0 + (i as f64 - 40.0) * 0.15; // ±3 σ
+            assert!((a.mean_at(t) - b.mean_at(t)).amax() < 1e-12, "t = {t}");
+            // The comb's truncation at ±3.5 √v (4.7e-4 of the mass) and its spacing (Poisson
+            // summation: 2 exp(−2π² s'/h²) = 7e-6) bound the change of the density.
+            assert!((density(&g, t) - density(&c, t)).abs() <= 1e-3 * peak, "t = {t}: {} against {}", density(&c, t), density(&g, t));
+        }
+    }
+
+    #[test]
+    fn the_resolution_split_refines_the_components_wider_than_their_short_segments() {
+        let g = two_components();
+        // Segments of 40 and 30 samples: both components (σ_t = 10, 12) are narrower than 0.7 × the gap.
+        let wide = split_for_resolution(&g, &[0.0, 40.0, 70.0, 100.0]).unwrap();
+        assert!(wide.splits.is_empty() && wide.gmm == g && wide.maps == vec![vec![(0, 1.0)], vec![(1, 1.0)]]);
+        // A 10-sample segment at 60–70, where only the second component is active (β_1 < 0.05).
+        let short = split_for_resolution(&g, &[0.0, 40.0, 60.0, 70.0, 100.0]).unwrap();
+        assert_eq!(short.splits, vec![Split { component: 1, segment: 2, pieces: 21 }], "{:?}", short.splits);
+        assert_eq!(short.gmm.n_components(), 22);
+        // The component kept whole keeps its map; each piece blends the maps by the activations
+        // at its time mean, which sum to 1.
+        assert_eq!(short.maps.iter().filter(|m| m.as_slice() == [(0, 1.0)]).count(), 1);
+        for (c, lent) in short.maps.iter().enumerate() {
+            assert!((lent.iter().map(|l| l.1).sum::<f64>() - 1.0).abs() < 1e-12, "component {c}: {lent:?}");
+        }
+        // The refined mixture keeps the GMR mean (where the first component is far) and the priors.
+        assert!((short.gmm.priors().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let (a, b) = (Gmr::new(&g), Gmr::new(&short.gmm));
+        let worst = (0..=100).map(|t| (a.mean_at(t as f64) - b.mean_at(t as f64)).amax()).fold(0.0, f64::max);
+        assert!(worst < 1e-3, "{worst}");
     }
 }

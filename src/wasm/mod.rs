@@ -701,6 +701,7 @@ export interface TransferWarning {
     | "infeasible_axis"
     | "no_junction_root"
     | "component_split"
+    | "component_refined"
     | "mode_switched"
     | "via_points_missed"
     | "large_correction"
@@ -719,7 +720,8 @@ export interface TransferWarning {
   component?: number;
   /** The time concerned. */
   time?: number;
-  /** `component_split`: the pieces the component became (5 quadrature pieces, or 2 halves). */
+  /** `component_split`: the pieces the component became (5 quadrature pieces, or 2 halves);
+   * `component_refined`: the narrower pieces of the resolution split. */
   pieces?: number;
   /** `via_points_missed`: the largest miss, over the size. */
   error?: number;
