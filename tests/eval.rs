@@ -115,11 +115,12 @@ fn auto_meets_the_readme_targets_against_promp() {
     assert!(auto.shape_distance[0] < promp.shape_distance[0], "below promp's: {} vs {}", auto.shape_distance[0], promp.shape_distance[0]);
     assert!((0.8..=1.25).contains(&auto.jerk_ratio_median), "median jerk ratio {}", auto.jerk_ratio_median);
     // Issue 23 puts continuity first: the blends of auto's guards (docs/continuity.md) cost
-    // extra loops (0.406 → 0.440 per task on this evaluation, against promp's 0.409); item 5
-    // of the issue re-measures this against the re-tuned baselines. Until then the bound is
-    // promp's figure plus the measured 0.035.
+    // extra loops (0.406 → 0.440 per task on this evaluation, against promp's 0.409), and its
+    // item 2, the resolution split (docs/exact-transfer.md §3), 0.429 → 0.460; item 5 compares
+    // loops per perturbation against the re-tuned baselines (README). The bound here is issue
+    // 11's promp's figure plus the measured 0.055.
     assert!(
-        auto.extra_crossings_mean <= promp.extra_crossings_mean + 0.035,
+        auto.extra_crossings_mean <= promp.extra_crossings_mean + 0.055,
         "extra loops {} vs promp's {}",
         auto.extra_crossings_mean,
         promp.extra_crossings_mean

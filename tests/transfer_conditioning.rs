@@ -2,10 +2,9 @@
 //! fit must not inflate it. Over seeded tasks with randomly moved via-points (as `mkt eval`'s
 //! `move 0.25`) and over the states of `mkt eval`'s drag sweeps, the target GMR's largest
 //! standard deviation over the target's size stays within 3 × the source's (the spread ratio
-//! of `mkt_gmm::eval::drag::relative_spread`) for `auto` where the quadrature split of
-//! `transfer::split` gets it there, and within the measured bounds below elsewhere (issue 23's
-//! 3 is not met on every task: docs/continuity.md, "Conditioning"); the component means stay
-//! within a few sizes of the path, and every via-point is hit or a warning says it is not.
+//! of `mkt_gmm::eval::drag::relative_spread`) for `auto`, which the resolution split of
+//! `transfer::split` gets there (docs/exact-transfer.md §3); the component means stay within a
+//! few sizes of the path, and every via-point is hit or a warning says it is not.
 //! `MKT_LONG_SWEEPS=1` runs every shipped set, more trials and every drag step.
 
 mod common;
@@ -16,13 +15,6 @@ use mkt_gmm::transfer::{transfer, Method, Task, WarningKind};
 
 const SPREAD_BOUND: f64 = 3.0;
 const MEAN_BOUND: f64 = 3.0;
-/// The spread bound `auto` is held to on the `mkt eval` kind of task (the issue asks for 3; the
-/// long run's worst is 3.31, T, trial 1, and 2 of its 176 tasks are over 3; 4.21 and 7 before
-/// the quadrature split; above 3 the result warns: docs/continuity.md, "Conditioning").
-const HARD_BOUND: f64 = 3.5;
-/// The bound on the states of `mkt eval`'s drag sweeps (measured worst 4.29, F; C's fourth
-/// via-point reached 6.04 before the quadrature split).
-const DRAG_BOUND: f64 = 4.5;
 
 /// `v ≤ bound`, false for NaN.
 fn within(v: f64, bound: f64) -> bool {
@@ -103,12 +95,10 @@ fn randomly_moved_via_points_keep_the_mixture_well_conditioned() {
                     if !crowded && ratio > worst[mi].0 {
                         worst[mi] = (ratio, format!("{label}; {published:.2} with exact false"));
                     }
-                    // `auto` on the `mkt eval` kind of task keeps the spread within HARD_BOUND ×
-                    // the source's (or 1.25 × what its maps alone give, exact false, where those
-                    // exceed it) and the means near the path; above SPREAD_BOUND a
+                    // `auto` on the `mkt eval` kind of task keeps the spread within SPREAD_BOUND ×
+                    // the source's and the means near the path; above SPREAD_BOUND a
                     // `spread_inflated` warning says so (checked for every method below). Crowded
-                    // via-points (a via-point every 12 samples, more than the components can meet
-                    // smoothly) are only held to the warning.
+                    // via-points (a via-point every 12 samples) are only held to the warning.
                     let inflated = r.warnings.iter().any(|w| matches!(w.kind, WarningKind::SpreadInflated { .. }));
                     if (ratio > SPREAD_BOUND) != inflated {
                         failures.push(format!("{label}: spread ratio {ratio:.2} but the spread_inflated warning is {inflated}"));
@@ -117,7 +107,7 @@ fn randomly_moved_via_points_keep_the_mixture_well_conditioned() {
                         over[mi] += 1;
                     }
                     let checked = *method == Method::Auto && !crowded;
-                    if checked && !within(ratio, HARD_BOUND.max(1.25 * published)) {
+                    if checked && !within(ratio, SPREAD_BOUND) {
                         failures.push(format!("{label}: spread ratio {ratio:.2} ({published:.2} with exact false)"));
                     }
                     if checked && !within(means, MEAN_BOUND) {
@@ -160,17 +150,38 @@ fn moved_task(set: &str, trial: usize) -> (f64, mkt_gmm::transfer::TransferResul
     (relative_spread(&r.target_trajectory) / relative_spread(&model.reproduce(200)), r, size)
 }
 
-/// The long run's worst task for `auto` before the quadrature split (docs/continuity.md,
-/// "Conditioning"): C, trial 2 was 4.21 × the source's spread (a split half with 5 % of its
-/// component's prior and the same width as its twin, pulled against it at the end). T, trial 1
-/// (4.04 before) is now the worst, at 3.31.
+/// The long run's worst tasks for `auto` (docs/continuity.md, "Conditioning"): C, trial 2 was
+/// 4.21 × the source's spread before the quadrature split (a split half with 5 % of its
+/// component's prior and the same width as its twin, pulled against it at the end); T, trial 1
+/// was 4.04 before it and 3.31 after, before the resolution split.
 #[test]
 fn the_worst_moved_tasks_stay_within_the_bound() {
-    let (ratio, r, size) = moved_task("data/letters/C.json", 2);
-    assert!(within(ratio, SPREAD_BOUND), "C, trial 2: spread ratio {ratio:.2}");
-    assert!(r.metrics.via_error_max <= 1e-9 * size, "C, trial 2: via error {:e}", r.metrics.via_error_max / size);
-    let (ratio, ..) = moved_task("data/letters/T.json", 1);
-    assert!(within(ratio, HARD_BOUND), "T, trial 1: spread ratio {ratio:.2}");
+    for (set, trial) in [("data/letters/C.json", 2), ("data/letters/T.json", 1)] {
+        let (ratio, r, size) = moved_task(set, trial);
+        assert!(within(ratio, SPREAD_BOUND), "{set}, trial {trial}: spread ratio {ratio:.2}");
+        assert!(r.metrics.via_error_max <= 1e-9 * size, "{set}, trial {trial}: via error {:e}", r.metrics.via_error_max / size);
+    }
+}
+
+/// Every task of `mkt eval --trials 4 --seed 0` (22 sets, 352 tasks; the same perturbations in
+/// the same order) meets its via-points and keeps `auto`'s spread within the bound. Before the
+/// resolution split, 3 tasks were over 3: F's `move 0.25` trials 3 and 0 (4.82, 3.49: seven
+/// via-points 8–17 samples apart on components of σ_t ≈ 10) and L's trial 0 (3.33).
+#[test]
+fn every_eval_task_keeps_autos_spread_within_the_bound() {
+    let params = mkt_gmm::eval::EvalParams { methods: vec![Method::Auto], drag_steps: 0, ..Default::default() };
+    let report = mkt_gmm::eval::evaluate(&shipped_sets(), &params).unwrap();
+    assert_eq!(report.records.len(), 352);
+    let mut failures = Vec::new();
+    for r in &report.records {
+        match &r.outcome {
+            Ok(m) if within(m.spread_ratio.unwrap_or(f64::NAN), SPREAD_BOUND) && m.via_error <= 1e-9 => {}
+            other => failures.push(format!("{} {} trial {}: {other:?}", r.set, r.perturbation, r.trial)),
+        }
+    }
+    let worst = report.overall[0].spread_max.unwrap();
+    eprintln!("auto's worst spread ratio over mkt eval's tasks: {worst:.2}");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// `mkt eval`'s drag sweep of one shipped set under `method` (K by BIC, the unperturbed task
@@ -203,7 +214,8 @@ fn dragging_cs_fourth_via_point_keeps_the_tube() {
     for (label, spread, jump) in drags {
         assert!(within(spread, SPREAD_BOUND) && within(jump, 5.0), "{label}: spread ratio {spread:.2}, jump {jump:.2}");
     }
-    // The split that does it: the quadrature split's five pieces.
+    // The split that does it: the quadrature split's five pieces (and the resolution split
+    // refines the first segment's component).
     let model = mkt_gmm::model::Model::fit(&set, &mkt_gmm::model::FitParams::default()).unwrap().0;
     let source = model.reproduce(200);
     let r = transfer(&model, &mkt_gmm::eval::unperturbed_task(&source, &mkt_gmm::eval::via_indices(&source.mean), Method::Auto)).unwrap();
@@ -217,7 +229,7 @@ fn dragging_cs_fourth_via_point_keeps_the_tube() {
 
 /// Every state of `mkt eval`'s drag sweeps (the sets where the spread was over the bound
 /// before the quadrature split, and one 3D set; every set with `MKT_LONG_SWEEPS=1`) stays
-/// within [`DRAG_BOUND`] for `auto`, and its drags continuous (issue 23's ≤ 5 × the cursor step).
+/// within [`SPREAD_BOUND`] for `auto`, and its drags continuous (issue 23's ≤ 5 × the cursor step).
 #[test]
 fn eval_drag_states_keep_the_mixture_well_conditioned() {
     let names = ["B", "C", "E", "F", "L", "3D-pick-box"];
@@ -229,7 +241,7 @@ fn eval_drag_states_keep_the_mixture_well_conditioned() {
             if spread > worst.0 {
                 worst = (spread, label.clone());
             }
-            if !within(spread, DRAG_BOUND) {
+            if !within(spread, SPREAD_BOUND) {
                 failures.push(format!("{label}: spread ratio {spread:.2}"));
             }
             if !within(jump, 5.0) {
@@ -271,16 +283,16 @@ fn drag_states_keep_the_mixture_well_conditioned() {
 
 /// The states of the continuity sweep (`tests/transfer_continuity.rs`: every via-point of every
 /// shipped set, six directions, Case 1, Case 2 and mixed, K = 4; 1 340 drags, every 10th state
-/// measured), long run only (`MKT_LONG_SWEEPS=1`, about 40 s). Measured: 1 328 drags stay
-/// within 3 × the source's spread; the 12 drags of I's Case-1 via-points 2 and 3 (t = 121 and
-/// 133, a 12-sample segment between components of σ_t ≈ 20) reach 8.55, and are held to 9 here
-/// (docs/continuity.md, "Conditioning": what is left).
+/// measured), long run only (`MKT_LONG_SWEEPS=1`, about 60 s): every drag stays within 3 × the
+/// source's spread. Before the resolution split, I's Case-1 via-points 2 and 3 (t = 121 and 133,
+/// a 12-sample segment between components of σ_t = 25–37) reached 8.55 ([`dragging_is_close_via_points_keeps_the_tube`]).
 #[test]
-fn continuity_sweep_states_stay_within_the_bound_except_at_letter_is_close_via_points() {
+fn continuity_sweep_states_stay_within_the_bound() {
     if !long() {
         return;
     }
     let mut failures = Vec::new();
+    let mut worst = (0.0f64, String::new());
     for set in sets() {
         let model = fit(&set, 4);
         for kind in TaskKind::ALL {
@@ -289,14 +301,43 @@ fn continuity_sweep_states_stay_within_the_bound_except_at_letter_is_close_via_p
                 for (di, dir) in directions(model.dim(), 6).into_iter().enumerate() {
                     let spec = Drag { via, direction: dir, length: DRAG_LENGTH, steps: DRAG_STEPS };
                     let spread = drag(&model, &task, &spec, 10).unwrap().spread_ratio;
-                    let letter_i_close = set.ends_with("/I.json") && kind == TaskKind::Case1 && (via == 2 || via == 3);
-                    let bound = if letter_i_close { 9.0 } else { SPREAD_BOUND };
-                    if !within(spread, bound) {
-                        failures.push(format!("{set} {} via {via} direction {di}: spread ratio {spread:.2}", kind.name()));
+                    let label = format!("{set} {} via {via} direction {di}", kind.name());
+                    if spread > worst.0 {
+                        worst = (spread, label.clone());
+                    }
+                    if !within(spread, SPREAD_BOUND) {
+                        failures.push(format!("{label}: spread ratio {spread:.2}"));
                     }
                 }
             }
         }
     }
+    eprintln!("worst spread ratio over the continuity sweep's states: {:.2} ({})", worst.0, worst.1);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// I's Case-1 via-points 2 and 3 (t = 121 and 133, K = 4): a 12-sample segment inside
+/// components of σ_t = 25–37. Dragging either by 0.6 × size took the spread to 5.9–8.55 × the
+/// source's (the wide third component, sheared to meet both, carried 15 % of the activation at
+/// the end, 3 sizes off the path). The resolution split replaces the components by pieces of
+/// 0.28 × their width, and every 5th state stays within the bound, the drag continuous.
+#[test]
+fn dragging_is_close_via_points_keeps_the_tube() {
+    let model = fit("data/letters/I.json", 4);
+    let task = sweep_task(&model, TaskKind::Case1, Method::Auto, None, 200).unwrap();
+    let times = task.source_via_times.clone().unwrap();
+    assert!((times[2] - 121.0).abs() < 1.0 && (times[3] - 133.4).abs() < 1.0, "{times:?}");
+    let steps = if long() { DRAG_STEPS } else { 50 };
+    for via in [2, 3] {
+        for (di, dir) in directions(model.dim(), if long() { 6 } else { 2 }).into_iter().enumerate() {
+            let spec = Drag { via, direction: dir, length: DRAG_LENGTH, steps };
+            let f = drag(&model, &task, &spec, 5).unwrap();
+            assert!(
+                within(f.spread_ratio, SPREAD_BOUND) && within(f.jump, 5.0),
+                "via {via} direction {di}: spread ratio {:.2}, jump {:.2}",
+                f.spread_ratio,
+                f.jump
+            );
+        }
+    }
 }

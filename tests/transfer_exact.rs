@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use mkt_gmm::model::Model;
 use mkt_gmm::transfer::split::SPLIT_TOLERANCE;
-use mkt_gmm::transfer::{transfer, InteractiveTransfer, Task, TransferError, TransferResult, WarningKind};
+use mkt_gmm::transfer::{transfer, InteractiveTransfer, Method, Task, TransferError, TransferResult, WarningKind};
 use rand::Rng;
 
 /// Exactness tolerance, relative to the size (the source reproduction's bounding-box diagonal).
@@ -357,4 +357,41 @@ fn a_drag_at_k_8_equals_a_fresh_transfer_after_every_move() {
             }
         }
     }
+}
+
+/// The splits keep the source: on every shipped set (K by BIC, as `mkt eval`), with the targets
+/// on the source via-points (`mkt eval`'s, plus one inserted at t = 37, 91, 143 or 171), `auto`'s
+/// target path stays within the split tolerance of the source reproduction. These tasks make
+/// quadrature splits and resolution splits (docs/exact-transfer.md §2, §3); measured worst
+/// 0.0023 × size before the resolution split.
+#[test]
+fn targets_on_the_source_via_points_keep_the_source_through_the_splits() {
+    let mut worst = (0.0f64, String::new());
+    let mut refined = 0;
+    for set in shipped_sets() {
+        let model = Model::fit(&set, &mkt_gmm::model::FitParams::default()).unwrap().0;
+        let source = model.reproduce(200);
+        let size = mkt_gmm::transfer::metrics::bounding_diagonal(&source.mean);
+        let base = mkt_gmm::eval::via_indices(&source.mean);
+        for extra in [None, Some(37usize), Some(91), Some(143), Some(171)] {
+            let mut idx = base.clone();
+            if let Some(e) = extra {
+                if idx.iter().any(|&i| i.abs_diff(e) < 4) {
+                    continue;
+                }
+                idx.push(e);
+                idx.sort_unstable();
+            }
+            let task = mkt_gmm::eval::unperturbed_task(&source, &idx, Method::Auto);
+            let r = transfer(&model, &task).unwrap();
+            refined += r.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ComponentRefined { .. })).count();
+            let dev = (&r.target_trajectory.mean - &source.mean).row_iter().map(|row| row.norm()).fold(0.0, f64::max) / size;
+            if dev > worst.0 {
+                worst = (dev, format!("{} {extra:?}", set.name));
+            }
+        }
+    }
+    eprintln!("worst distance from the source: {:.2e} × size ({}); {refined} components refined", worst.0, worst.1);
+    assert!(refined > 0, "the tasks exercise the resolution split");
+    assert!(worst.0 <= SPLIT_TOLERANCE, "{:.2e} × size ({})", worst.0, worst.1);
 }
