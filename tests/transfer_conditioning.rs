@@ -327,6 +327,9 @@ fn dragging_is_close_via_points_keeps_the_tube() {
     let task = sweep_task(&model, TaskKind::Case1, Method::Auto, None, 200).unwrap();
     let times = task.source_via_times.clone().unwrap();
     assert!((times[2] - 121.0).abs() < 1.0 && (times[3] - 133.4).abs() < 1.0, "{times:?}");
+    // What does it: the resolution split refines the components around the short segment.
+    let r = transfer(&model, &task).unwrap();
+    assert!(r.warnings.iter().any(|w| matches!(w.kind, WarningKind::ComponentRefined { segment: 2, .. })), "{:?}", r.warnings);
     let steps = if long() { DRAG_STEPS } else { 50 };
     for via in [2, 3] {
         for (di, dir) in directions(model.dim(), if long() { 6 } else { 2 }).into_iter().enumerate() {

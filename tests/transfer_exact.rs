@@ -385,6 +385,9 @@ fn targets_on_the_source_via_points_keep_the_source_through_the_splits() {
             let task = mkt_gmm::eval::unperturbed_task(&source, &idx, Method::Auto);
             let r = transfer(&model, &task).unwrap();
             refined += r.warnings.iter().filter(|w| matches!(w.kind, WarningKind::ComponentRefined { .. })).count();
+            // One knowledge row per target component, pieces included, in order.
+            let rows: Vec<usize> = r.knowledge.iter().map(|kn| kn.component).collect();
+            assert_eq!(rows, (0..r.target.n_components()).collect::<Vec<_>>(), "{} {extra:?}", set.name);
             let dev = (&r.target_trajectory.mean - &source.mean).row_iter().map(|row| row.norm()).fold(0.0, f64::max) / size;
             if dev > worst.0 {
                 worst = (dev, format!("{} {extra:?}", set.name));

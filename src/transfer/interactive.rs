@@ -1056,36 +1056,45 @@ impl InteractiveTransfer {
         })
     }
 
-    /// Motion knowledge per component (empty when no segmentation exists, for a baseline).
+    /// Motion knowledge per component (empty when no segmentation exists, for a baseline). After
+    /// the resolution split, one row per piece, with the segment and via-point pair of the parent
+    /// whose map dominates its blend.
     pub fn knowledge(&self) -> Vec<super::Knowledge> {
         let Some(segments) = &self.segments else { return Vec::new() };
-        let mut out = Vec::with_capacity(self.maps.len());
+        // Each segment component's plan and place in it; a row per component, in time order.
+        let mut place = vec![None; self.parents];
         for plan in segments {
+            for (j, c) in plan.seg.components.clone().enumerate() {
+                place[c] = Some((plan, j));
+            }
+        }
+        let mut out = Vec::with_capacity(self.maps.len());
+        for c in 0..self.maps.len() {
+            let parent = self.map_blend.get(c).and_then(|lent| lent.iter().max_by(|a, b| a.1.total_cmp(&b.1))).map_or(c, |l| l.0);
+            let Some(Some((plan, j))) = place.get(parent).copied() else { continue };
             let s = plan.seg.index;
             let n = plan.seg.components.len();
-            for (j, c) in plan.seg.components.clone().enumerate() {
-                // The component's pair: its via-points (Case 1) or its links of the pseudo chain (Case 2).
-                let chain = |j: usize| -> Vec3 {
-                    match j {
-                        0 => self.source_via[s],
-                        j if j == n => self.source_via[s + 1],
-                        j => self.pseudo[plan.pseudo.start + j - 1].source,
-                    }
-                };
-                let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
-                let mut kn = knowledge(
-                    c,
-                    s,
-                    plan.seg.case(),
-                    &self.source.gmm().means()[c],
-                    &self.source.gmm().covariances()[c],
-                    &qa,
-                    &qb,
-                    &self.maps[c],
-                );
-                kn.mode = self.modes[s];
-                out.push(kn);
-            }
+            // The component's pair: its via-points (Case 1) or its links of the pseudo chain (Case 2).
+            let chain = |j: usize| -> Vec3 {
+                match j {
+                    0 => self.source_via[s],
+                    j if j == n => self.source_via[s + 1],
+                    j => self.pseudo[plan.pseudo.start + j - 1].source,
+                }
+            };
+            let (qa, qb) = if n == 1 { (self.source_via[s], self.source_via[s + 1]) } else { (chain(j), chain(j + 1)) };
+            let mut kn = knowledge(
+                c,
+                s,
+                plan.seg.case(),
+                &self.source.gmm().means()[c],
+                &self.source.gmm().covariances()[c],
+                &qa,
+                &qb,
+                &self.maps[c],
+            );
+            kn.mode = self.modes[s];
+            out.push(kn);
         }
         out
     }

@@ -55,7 +55,7 @@ pub enum WarningKind {
     /// A source component wider in time than a segment it takes part in was replaced by
     /// narrower pieces on its regression line (docs/exact-transfer.md §3).
     ComponentRefined {
-        /// The source component (index in the model's mixture).
+        /// The source component (index in the mixture after the splits for empty segments).
         component: usize,
         /// The shortest segment it takes part in.
         segment: usize,
@@ -136,9 +136,8 @@ impl TransferWarning {
                 segment + 1
             ),
             WarningKind::ComponentRefined { component, segment, pieces } => format!(
-                "segment {segment} (via-points {segment}–{}) is shorter than source component {component} is wide: the component was \
-                 replaced by {pieces} narrower pieces along its regression line, so that meeting the via-points does not widen the \
-                 variance tube (the source reproduction is kept; see docs/exact-transfer.md §3)",
+                "segment {segment} (via-points {segment}–{}) is shorter than source component {component} is wide: it was replaced by \
+                 {pieces} narrower pieces (docs/exact-transfer.md §3)",
                 segment + 1
             ),
             WarningKind::ViaPointsMissed { error } => format!(

@@ -64,7 +64,7 @@
 //! ```
 //!
 //! (21 pieces; by Poisson summation the time density's relative error is about
-//! 2 exp(−2π² s'/h²) ≈ 7e-6, plus the 4.7e-4 of the mass beyond the reach). Narrow pieces let
+//! 2 exp(−2π² s' v / ((v + s') h²)) ≈ 2e-5, plus the 4.7e-4 of the mass beyond the reach). Narrow pieces let
 //! the exact refinement bend the mean between via-points closer in time than the components are
 //! wide without pulling whole components apart, which inflated the target's GMR covariance
 //! (issue 23, item 2).
@@ -103,7 +103,7 @@ pub const MAX_SPLITS: usize = 4;
 pub struct Split {
     /// The component split.
     pub component: usize,
-    /// The segment that held no component.
+    /// The segment that held no component (a resolution split: the shortest it takes part in).
     pub segment: usize,
     /// The pieces it was replaced by.
     pub pieces: usize,
@@ -249,6 +249,7 @@ struct Replacement<'a> {
 /// `gmm` with each listed component `c` replaced by its pieces (w_i, a_i) on its regression
 /// line with time variance `s_piece` (module docs), components kept in time order, and for each
 /// component of the result the component of `gmm` it came from.
+#[inline(never)]
 fn replace_components(gmm: &Gmm, replaced: &[Replacement<'_>]) -> Result<(Gmm, Vec<usize>), crate::gmm::FitError> {
     let piece = |c: usize, a: f64, s_piece: f64| {
         let (mean, sigma) = (&gmm.means()[c], &gmm.covariances()[c]);
@@ -297,7 +298,8 @@ fn replace_components(gmm: &Gmm, replaced: &[Replacement<'_>]) -> Result<(Gmm, V
 }
 
 /// The time-variance share s'/s of a resolution piece ([`split_for_resolution`]): pieces of
-/// 0.28 × the width (0.1 and 0.12 measured within 0.5 of it, docs/exact-transfer.md §3).
+/// 0.28 × the width (with 0.1 and 0.12, I's close via-points reached 3.19 and 3.26, over the
+/// bound of 3; docs/exact-transfer.md §3).
 pub const RESOLUTION_SHARE: f64 = 0.08;
 /// The spacing h of the resolution pieces, in units of their time standard deviation √s'.
 pub const RESOLUTION_SPACING: f64 = 1.25;
@@ -509,7 +511,7 @@ mod tests {
             let t = 5.0 + (i as f64 - 40.0) * 0.15; // ±3 σ
             assert!((a.mean_at(t) - b.mean_at(t)).amax() < 1e-12, "t = {t}");
             // The comb's truncation at ±3.5 √v (4.7e-4 of the mass) and its spacing (Poisson
-            // summation: 2 exp(−2π² s'/h²) = 7e-6) bound the change of the density.
+            // summation: 2 exp(−2π² s' v / ((v + s') h²)) ≈ 2e-5) bound the change of the density.
             assert!((density(&g, t) - density(&c, t)).abs() <= 1e-3 * peak, "t = {t}: {} against {}", density(&c, t), density(&g, t));
         }
     }
