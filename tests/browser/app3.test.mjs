@@ -323,11 +323,12 @@ test("9. warnings count via-points, segments and components from 1, as the page 
   const raw = core.filter((w) => w.segment !== undefined);
   assert.ok(raw.length >= 1, "a warning about a segment");
   for (const w of raw) {
-    // Each segment warning (a split, a refinement) as the page shows it, counted from 1.
+    // Each segment warning (a split, a refinement) as the page shows it: its segment and
+    // component counted from 1.
     const named = `segment ${w.segment + 1} (via-points ${w.segment + 1}–${w.segment + 2})`;
-    const text = s.warningTexts.find((x) => x.includes(named));
-    assert.ok(text, `a warning text names ${named} (core segment ${w.segment}): ${JSON.stringify(s.warningTexts)}`);
-    if (w.component !== undefined) assert.ok(text.includes(`source component ${w.component + 1}`), `"${text}": component ${w.component + 1}, as in the knowledge table`);
+    const component = w.component === undefined ? "" : `source component ${w.component + 1}`;
+    const text = s.warningTexts.find((x) => x.includes(named) && x.includes(component));
+    assert.ok(text, `a warning text names ${named} and "${component}" (core segment ${w.segment}): ${JSON.stringify(s.warningTexts)}`);
     // The segment named lies next to the via-point just added (numbered as on the canvas).
     assert.ok([w.segment + 1, w.segment + 2].includes(s.selected + 1), `the segment touches the added via-point ${s.selected + 1}`);
   }
